@@ -1,0 +1,6 @@
+find_package(yaml-cpp REQUIRED)
+add_library(cdpr_host_config STATIC config/robot_file.cpp)
+add_library(cdpr::host_config ALIAS cdpr_host_config)
+target_include_directories(cdpr_host_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdpr_host_config PUBLIC cdpr::core PRIVATE yaml-cpp)
+target_compile_options(cdpr_host_config PRIVATE -Wall -Wextra -Werror)

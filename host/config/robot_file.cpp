@@ -1,0 +1,231 @@
+#include "config/robot_file.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace cdpr::host {
+namespace {
+
+// Thrown inside this file only, turned into a RobotFileError at the API boundary.
+struct KeyError {
+  std::string key;
+  std::string reason;
+};
+
+std::string join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+void require_map(const YAML::Node& node, const std::string& key) {
+  if (!node.IsMap()) throw KeyError{key, "expected a mapping"};
+}
+
+void check_keys(const YAML::Node& node, const std::string& prefix, std::initializer_list<const char*> allowed) {
+  for (const auto& item : node) {
+    const std::string k = item.first.as<std::string>();
+    bool known = false;
+    for (const char* a : allowed) known = known || k == a;
+    if (!known) throw KeyError{join(prefix, k), "unknown key"};
+  }
+}
+
+YAML::Node required(const YAML::Node& node, const std::string& prefix, const char* key) {
+  const YAML::Node child = node[key];
+  if (!child) throw KeyError{join(prefix, key), "missing"};
+  return child;
+}
+
+double number(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) throw KeyError{key, "expected a number"};
+  try {
+    return node.as<double>();
+  } catch (const YAML::Exception&) {
+    throw KeyError{key, "expected a number, got '" + node.Scalar() + "'"};
+  }
+}
+
+int integer(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) throw KeyError{key, "expected an integer"};
+  try {
+    return node.as<int>();
+  } catch (const YAML::Exception&) {
+    throw KeyError{key, "expected an integer, got '" + node.Scalar() + "'"};
+  }
+}
+
+Vec3<double> vec3(const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() != 3)
+    throw KeyError{key, "expected a list of 3 numbers" +
+                            (node.IsSequence() ? ", got " + std::to_string(node.size()) : std::string())};
+  Vec3<double> v;
+  for (int i = 0; i < 3; ++i) v[i] = number(node[i], key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Mat3<double> mat3(const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() != 3) throw KeyError{key, "expected a 3x3 matrix (a list of 3 rows)"};
+  Mat3<double> m;
+  for (int r = 0; r < 3; ++r) m.row(r) = vec3(node[r], key + "[" + std::to_string(r) + "]").transpose();
+  return m;
+}
+
+void copy_name(const std::string& name, char* out, const std::string& key) {
+  if (name.empty()) throw KeyError{key, "must not be empty"};
+  if (name.size() >= static_cast<size_t>(kNameCapacity))
+    throw KeyError{key, "longer than " + std::to_string(kNameCapacity - 1) + " characters"};
+  std::memset(out, 0, kNameCapacity);
+  std::memcpy(out, name.data(), name.size());
+}
+
+std::string scalar_string(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) throw KeyError{key, "expected a string"};
+  return node.Scalar();
+}
+
+Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
+  require_map(node, prefix);
+  check_keys(node, prefix, {"name", "pulley", "attachment", "winch"});
+  Cable c;
+  copy_name(scalar_string(required(node, prefix, "name"), join(prefix, "name")), c.name, join(prefix, "name"));
+  const std::string pp = join(prefix, "pulley");
+  const YAML::Node pulley = required(node, prefix, "pulley");
+  require_map(pulley, pp);
+  check_keys(pulley, pp, {"d", "radius", "x", "y", "z"});
+  c.d = vec3(required(pulley, pp, "d"), join(pp, "d"));
+  c.radius = number(required(pulley, pp, "radius"), join(pp, "radius"));
+  c.x = vec3(required(pulley, pp, "x"), join(pp, "x"));
+  c.y = vec3(required(pulley, pp, "y"), join(pp, "y"));
+  c.z = vec3(required(pulley, pp, "z"), join(pp, "z"));
+  c.attachment = vec3(required(node, prefix, "attachment"), join(prefix, "attachment"));
+  const std::string wp = join(prefix, "winch");
+  const YAML::Node winch = required(node, prefix, "winch");
+  require_map(winch, wp);
+  check_keys(winch, wp, {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset"});
+  c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
+  c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
+  c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
+  c.winch.counts_per_rev = integer(required(winch, wp, "counts_per_rev"), join(wp, "counts_per_rev"));
+  c.winch.sign = integer(required(winch, wp, "sign"), join(wp, "sign"));
+  c.winch.length_offset = number(required(winch, wp, "length_offset"), join(wp, "length_offset"));
+  return c;
+}
+
+Robot parse_robot(const YAML::Node& root) {
+  require_map(root, "");
+  check_keys(root, "", {"name", "gravity", "angles", "platform", "cables"});
+  Robot robot;
+  copy_name(scalar_string(required(root, "", "name"), "name"), robot.name, "name");
+  robot.gravity = vec3(required(root, "", "gravity"), "gravity");
+  if (const YAML::Node angles = root["angles"]) {
+    const std::string a = scalar_string(angles, "angles");
+    if (a == "xyz") robot.angles = AngleConvention::kXyz;
+    else if (a == "zyx") robot.angles = AngleConvention::kZyx;
+    else throw KeyError{"angles", "expected 'xyz' or 'zyx', got '" + a + "'"};
+  }
+  const YAML::Node platform = required(root, "", "platform");
+  require_map(platform, "platform");
+  check_keys(platform, "platform", {"mass", "inertia_com", "com", "wrench"});
+  robot.mass = number(required(platform, "platform", "mass"), "platform.mass");
+  robot.inertia_com = mat3(required(platform, "platform", "inertia_com"), "platform.inertia_com");
+  robot.com = vec3(required(platform, "platform", "com"), "platform.com");
+  if (const YAML::Node wrench = platform["wrench"]) {
+    require_map(wrench, "platform.wrench");
+    check_keys(wrench, "platform.wrench", {"force", "point", "moment"});
+    if (wrench["force"]) robot.wrench.force = vec3(wrench["force"], "platform.wrench.force");
+    if (wrench["point"]) robot.wrench.point = vec3(wrench["point"], "platform.wrench.point");
+    if (wrench["moment"]) robot.wrench.moment = vec3(wrench["moment"], "platform.wrench.moment");
+  }
+  const YAML::Node cables = required(root, "", "cables");
+  if (!cables.IsSequence()) throw KeyError{"cables", "expected a list of cables"};
+  if (cables.size() < static_cast<size_t>(kMinCables) || cables.size() > static_cast<size_t>(kMaxCables))
+    throw KeyError{"cables", "an underactuated robot needs 2 to 5 cables, got " + std::to_string(cables.size())};
+  robot.n = static_cast<int>(cables.size());
+  for (int i = 0; i < robot.n; ++i) robot.cables[i] = parse_cable(cables[i], "cables[" + std::to_string(i) + "]");
+
+  const RobotError e = validate_robot(robot);
+  if (!e.ok()) {
+    const std::string key = e.cable >= 0 ? "cables[" + std::to_string(e.cable) + "]." + e.key : std::string(e.key);
+    throw KeyError{key, e.reason};
+  }
+  return robot;
+}
+
+}  // namespace
+
+std::string RobotFileError::message() const {
+  std::string m = file + ": ";
+  if (!key.empty()) m += key + ": ";
+  return m + reason;
+}
+
+RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin) {
+  RobotFileResult result;
+  result.error.file = origin;
+  try {
+    result.robot = parse_robot(YAML::Load(text));
+    result.ok = true;
+  } catch (const KeyError& e) {
+    result.error.key = e.key;
+    result.error.reason = e.reason;
+  } catch (const YAML::Exception& e) {
+    result.error.reason = std::string("not valid YAML: ") + e.what();
+  }
+  return result;
+}
+
+RobotFileResult load_robot_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    RobotFileResult result;
+    result.error = RobotFileError{path, "", "cannot be opened"};
+    return result;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_robot_yaml(text.str(), path);
+}
+
+namespace {
+std::string fmt_number(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+std::string fmt_vec(const Vec3<double>& v) {
+  return "[" + fmt_number(v[0]) + ", " + fmt_number(v[1]) + ", " + fmt_number(v[2]) + "]";
+}
+}  // namespace
+
+std::string robot_to_yaml(const Robot& robot) {
+  std::ostringstream y;
+  y << "name: " << robot.name << "\n";
+  y << "gravity: " << fmt_vec(robot.gravity) << "\n";
+  y << "angles: " << (robot.angles == AngleConvention::kZyx ? "zyx" : "xyz") << "\n";
+  y << "platform:\n";
+  y << "  mass: " << fmt_number(robot.mass) << "\n";
+  y << "  inertia_com: [" << fmt_vec(robot.inertia_com.row(0).transpose()) << ", "
+    << fmt_vec(robot.inertia_com.row(1).transpose()) << ", " << fmt_vec(robot.inertia_com.row(2).transpose())
+    << "]\n";
+  y << "  com: " << fmt_vec(robot.com) << "\n";
+  y << "  wrench: {force: " << fmt_vec(robot.wrench.force) << ", point: " << fmt_vec(robot.wrench.point)
+    << ", moment: " << fmt_vec(robot.wrench.moment) << "}\n";
+  y << "cables:\n";
+  for (int i = 0; i < robot.n; ++i) {
+    const Cable& c = robot.cables[i];
+    y << "  - name: \"" << c.name << "\"\n";
+    y << "    pulley: {d: " << fmt_vec(c.d) << ", radius: " << fmt_number(c.radius) << ", x: " << fmt_vec(c.x)
+      << ", y: " << fmt_vec(c.y) << ", z: " << fmt_vec(c.z) << "}\n";
+    y << "    attachment: " << fmt_vec(c.attachment) << "\n";
+    y << "    winch: {node_id: " << c.winch.node_id << ", drum_radius: " << fmt_number(c.winch.drum_radius)
+      << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
+      << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset) << "}\n";
+  }
+  return y.str();
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,31 @@
+// Robot files (YAML, design.md §4) <-> cdpr::Robot. Strict: unknown keys, missing keys, wrong
+// shapes and everything validate_robot() refuses come back as an error naming the file, the key
+// and the reason.
+#pragma once
+
+#include <string>
+
+#include "cdpr/model/robot.hpp"
+
+namespace cdpr::host {
+
+struct RobotFileError {
+  std::string file;
+  std::string key;     // e.g. "cables[2].pulley.z"; empty when the file as a whole is at fault
+  std::string reason;
+  std::string message() const;  // "file: key: reason"
+};
+
+struct RobotFileResult {
+  bool ok = false;
+  Robot robot;
+  RobotFileError error;
+};
+
+RobotFileResult load_robot_file(const std::string& path);
+// `origin` names the text in errors (a path, or "<string>").
+RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin);
+// The YAML that parse_robot_yaml() reads back into the same robot (full double precision).
+std::string robot_to_yaml(const Robot& robot);
+
+}  // namespace cdpr::host

@@ -1,0 +1,21 @@
+# The firmware core: C++17, Eigen only, no heap, no exceptions, no I/O.
+# Also built stand-alone by targets/baremetal for a Cortex-M7.
+cmake_minimum_required(VERSION 3.20)
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+endif()
+
+add_library(cdpr_core STATIC
+  src/status.cpp
+  src/robot_validation.cpp
+  src/coordinate_split.cpp
+  src/modal_analysis.cpp
+  src/equilibrium_analysis.cpp
+)
+add_library(cdpr::core ALIAS cdpr_core)
+target_include_directories(cdpr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cdpr_core PUBLIC Eigen3::Eigen)
+target_compile_features(cdpr_core PUBLIC cxx_std_17)
+# Warnings are errors in the firmware; exceptions and RTTI are off as on the target.
+target_compile_options(cdpr_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                         -Werror -fno-exceptions -fno-rtti)

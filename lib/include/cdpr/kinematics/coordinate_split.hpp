@@ -1,0 +1,55 @@
+// The split of the pose into n dependent and λ = 6 − n free coordinates by a permutation P (eq. 13),
+// and the free-motion bases J⊥ (eq. 21-22) and Ξ⊥ = D J⊥ (eq. 23).
+#pragma once
+
+#include <Eigen/LU>
+
+#include "cdpr/capacity.hpp"
+#include "cdpr/kinematics/pose_kinematics.hpp"
+#include "cdpr/status.hpp"
+
+namespace cdpr {
+
+// P as index lists: ζ_P = Pζ = [ζ_d; ζ_f] with ζ_d = ζ[order[0..n−1]], ζ_f = ζ[order[n..5]].
+struct CoordinateSplit {
+  int n = 0;
+  int order[6] = {0, 1, 2, 3, 4, 5};
+  int dependent(int k) const { return order[k]; }
+  int free(int j) const { return order[n + j]; }
+  int free_count() const { return 6 - n; }
+};
+
+// A split from the n dependent indices given (ascending or not); the free ones follow in ascending
+// order. Refuses repeated or out-of-range indices.
+Status make_split(int n, const int* dependent, CoordinateSplit& split);
+
+// The split whose J_d is best conditioned at this pose: it maximises |det J_d| / Π‖columns‖
+// over all C(6, n) choices, a measure independent of the units of the columns (m vs rad).
+// Refuses (kSingular) when even the best J_d is numerically singular.
+Status choose_split(const MatN6<double>& J, CoordinateSplit& split);
+
+// J⊥ = Pᵀ [−J_d⁻¹ J_f; I] (eq. 21-22) and Ξ⊥ = D J⊥ (eq. 23).
+template <class S>
+Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& split, Mat6F<S>& J_perp,
+                         Mat6F<S>& Xi_perp) {
+  const int n = kin.n;
+  if (n == 0 || split.n != n) return Status::kInvalidArgument;
+  const int lambda = 6 - n;
+  MatNN<S> Jd(n, n);
+  MatNF<S> Jf(n, lambda);
+  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent(k));
+  for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free(j));
+  const Eigen::PartialPivLU<MatNN<S>> lu(Jd);
+  using std::abs;
+  if (!(abs(lu.determinant()) > S(1e-14) * Jd.cwiseAbs().maxCoeff())) return Status::kSingular;
+  const MatNF<S> X = lu.solve(Jf);  // J_d⁻¹ J_f
+  J_perp.setZero(6, lambda);
+  for (int k = 0; k < n; ++k) J_perp.row(split.dependent(k)) = -X.row(k);
+  for (int j = 0; j < lambda; ++j) J_perp(split.free(j), j) = S(1);
+  Xi_perp.resize(6, lambda);
+  Xi_perp.template topRows<3>() = J_perp.template topRows<3>();
+  Xi_perp.template bottomRows<3>() = kin.H * J_perp.template bottomRows<3>();
+  return Status::kOk;
+}
+
+}  // namespace cdpr

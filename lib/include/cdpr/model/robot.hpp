@@ -1,0 +1,109 @@
+// The robot description: a plain struct, constant during the control cycle (Pinocchio's "Model").
+// Templated on the scalar so that identification can carry Ceres Jets through the same equations;
+// `cast<T>()` converts. Everything is in SI units in the world frame unless said otherwise.
+#pragma once
+
+#include "cdpr/capacity.hpp"
+#include "cdpr/model/rotation.hpp"
+#include "cdpr/status.hpp"
+
+namespace cdpr {
+
+inline constexpr int kNameCapacity = 32;
+
+// Cable length <-> drive counts; used by the bus layer, validated with the robot.
+struct WinchParams {
+  int node_id = 1;              // CANopen node id, 1..127
+  double drum_radius = 0.02;    // m
+  double gear_ratio = 1.0;      // motor turns per drum turn
+  int counts_per_rev = 4096;    // encoder counts per motor turn
+  int sign = 1;                 // +1: positive counts lengthen the cable
+  double length_offset = 0.0;   // m, cable length at zero counts
+};
+
+template <class S>
+struct CableT {
+  char name[kNameCapacity] = {};
+  Vec3<S> d = Vec3<S>::Zero();       // entry point D on the swivel axis, world frame
+  S radius = S(0.025);               // pulley radius r
+  Vec3<S> x = Vec3<S>::UnitX();      // pulley frame; z is the swivel axis, the incoming cable
+  Vec3<S> y = Vec3<S>::UnitY();      //   runs along +z at D
+  Vec3<S> z = Vec3<S>::UnitZ();
+  Vec3<S> attachment = Vec3<S>::Zero();  // P→A_i in the platform frame (ᴾa′_i)
+  WinchParams winch;
+
+  template <class T>
+  CableT<T> cast() const {
+    CableT<T> c;
+    for (int k = 0; k < kNameCapacity; ++k) c.name[k] = name[k];
+    c.d = d.template cast<T>();
+    c.radius = T(radius);
+    c.x = x.template cast<T>();
+    c.y = y.template cast<T>();
+    c.z = z.template cast<T>();
+    c.attachment = attachment.template cast<T>();
+    c.winch = winch;
+    return c;
+  }
+};
+
+// External wrench besides gravity: a world-fixed force φ applied at a platform-fixed point Q and a
+// world-fixed moment μ (eq. 25). With these choices F of eq. (39) vanishes.
+template <class S>
+struct ExternalWrenchT {
+  Vec3<S> force = Vec3<S>::Zero();   // world frame
+  Vec3<S> point = Vec3<S>::Zero();   // P→Q in the platform frame
+  Vec3<S> moment = Vec3<S>::Zero();  // world frame
+};
+
+template <class S>
+struct RobotT {
+  char name[kNameCapacity] = {};
+  int n = 0;                           // number of cables, 2..5
+  CableT<S> cables[kMaxCables];
+  S mass = S(1);                       // kg
+  Mat3<S> inertia_com = Mat3<S>::Identity();  // about G, platform frame (ᴾI_G)
+  Vec3<S> com = Vec3<S>::Zero();       // P→G in the platform frame (ᴾs′)
+  Vec3<S> gravity = Vec3<S>(S(0), S(0), S(-9.81));  // m/s², world frame
+  ExternalWrenchT<S> wrench;
+  AngleConvention angles = AngleConvention::kXyz;  // meaning of ε in every pose
+
+  int free_count() const { return 6 - n; }  // λ
+
+  template <class T>
+  RobotT<T> cast() const {
+    RobotT<T> r;
+    for (int k = 0; k < kNameCapacity; ++k) r.name[k] = name[k];
+    r.n = n;
+    for (int i = 0; i < kMaxCables; ++i) r.cables[i] = cables[i].template cast<T>();
+    r.mass = T(mass);
+    r.inertia_com = inertia_com.template cast<T>();
+    r.com = com.template cast<T>();
+    r.gravity = gravity.template cast<T>();
+    r.wrench.force = wrench.force.template cast<T>();
+    r.wrench.point = wrench.point.template cast<T>();
+    r.wrench.moment = wrench.moment.template cast<T>();
+    r.angles = angles;
+    return r;
+  }
+};
+
+using Cable = CableT<double>;
+using Robot = RobotT<double>;
+
+// What is wrong with a robot: `cable` is the cable's index (-1: not a cable's field), `key` the
+// field's name as in the robot file (e.g. "pulley.z"), `reason` a sentence.
+struct RobotError {
+  Status status = Status::kOk;
+  int cable = -1;
+  const char* key = "";
+  const char* reason = "";
+  bool ok() const { return status == Status::kOk; }
+};
+
+// Checks everything the equations rely on: 2 ≤ n ≤ 5, finite numbers, m > 0, a symmetric positive
+// definite and physically realisable inertia, orthonormal right-handed pulley frames, r > 0, distinct
+// pulleys and attachment points, and sane winch parameters with unique node ids.
+RobotError validate_robot(const Robot& robot);
+
+}  // namespace cdpr

@@ -1,0 +1,79 @@
+// A damped Newton iteration with a hard iteration cap, fixed-capacity storage and a status for
+// every way it can fail. Shared by the geometrico-static problems (statics/equilibrium.hpp).
+//
+// A Problem provides:
+//   int size() const;                                              // unknowns = equations
+//   Status evaluate(const VecU<S>& x, VecU<S>& r, MatUU<S>& J);    // residual and Jacobian
+//   void limit_step(VecU<S>& dx) const;                            // e.g. cap angle steps
+#pragma once
+
+#include <Eigen/LU>
+
+#include "cdpr/capacity.hpp"
+#include "cdpr/status.hpp"
+
+namespace cdpr {
+
+struct NewtonOptions {
+  int max_iterations = 60;
+  int max_backtracks = 16;
+  double tolerance = 1e-11;   // on ‖r‖∞, in the problem's (scaled) units
+};
+
+struct NewtonReport {
+  int iterations = 0;
+  double residual = 0.0;      // ‖r‖∞ at exit
+};
+
+template <class S, class Problem>
+Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options, NewtonReport& report) {
+  using std::abs;
+  const int m = problem.size();
+  VecU<S> r(m), r_trial(m), dx(m), x_trial(m);
+  MatUU<S> J(m, m), J_trial(m, m);
+  Status st = problem.evaluate(x, r, J);
+  if (st != Status::kOk) return st;
+  bool polished = false;
+  for (int it = 0; it <= options.max_iterations; ++it) {
+    report.iterations = it;
+    report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
+    if (report.residual <= options.tolerance && polished) return Status::kOk;
+    const Eigen::PartialPivLU<MatUU<S>> lu(J);
+    if (!(abs(lu.determinant()) > S(0)) || !(lu.rcond() > 1e-13)) return Status::kSingular;
+    dx = -lu.solve(r);
+    problem.limit_step(dx);
+    if (report.residual <= options.tolerance) {
+      // One more full step from inside the tolerance: Newton's quadratic convergence takes the
+      // residual to round-off. Kept only if it does not make things worse.
+      x_trial = x + dx;
+      if (problem.evaluate(x_trial, r_trial, J_trial) == Status::kOk &&
+          r_trial.template lpNorm<Eigen::Infinity>() <= r.template lpNorm<Eigen::Infinity>()) {
+        x = x_trial; r = r_trial; J = J_trial;
+        report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
+      }
+      problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
+      return Status::kOk;
+    }
+    S alpha(1);
+    bool accepted = false;
+    const S norm = r.norm();
+    for (int b = 0; b < options.max_backtracks; ++b) {
+      x_trial = x + alpha * dx;
+      if (problem.evaluate(x_trial, r_trial, J_trial) == Status::kOk &&
+          r_trial.norm() < (S(1) - S(1e-4) * alpha) * norm) {
+        accepted = true;
+        break;
+      }
+      alpha *= S(0.5);
+    }
+    if (!accepted) {
+      problem.evaluate(x, r, J);
+      return Status::kNoConvergence;
+    }
+    x = x_trial; r = r_trial; J = J_trial;
+    polished = false;
+  }
+  return Status::kNoConvergence;
+}
+
+}  // namespace cdpr

@@ -1,0 +1,58 @@
+#include "cdpr/kinematics/coordinate_split.hpp"
+
+#include <cmath>
+
+namespace cdpr {
+
+Status make_split(int n, const int* dependent, CoordinateSplit& split) {
+  if (n < kMinCables || n > kMaxCables) return Status::kInvalidArgument;
+  bool used[6] = {false, false, false, false, false, false};
+  CoordinateSplit s;
+  s.n = n;
+  for (int k = 0; k < n; ++k) {
+    if (dependent[k] < 0 || dependent[k] > 5 || used[dependent[k]]) return Status::kInvalidArgument;
+    used[dependent[k]] = true;
+    s.order[k] = dependent[k];
+  }
+  int next = n;
+  for (int i = 0; i < 6; ++i) {
+    if (!used[i]) s.order[next++] = i;
+  }
+  split = s;
+  return Status::kOk;
+}
+
+Status choose_split(const MatN6<double>& J, CoordinateSplit& split) {
+  const int n = static_cast<int>(J.rows());
+  if (n < kMinCables || n > kMaxCables) return Status::kInvalidArgument;
+  double norms[6];
+  for (int c = 0; c < 6; ++c) norms[c] = J.col(c).norm();
+  double best = -1.0;
+  CoordinateSplit best_split;
+  // Enumerate the n-subsets of {0..5} by bit masks: at most 2^6 = 64 candidates.
+  for (int mask = 0; mask < 64; ++mask) {
+    int dependent[6];
+    int count = 0;
+    for (int i = 0; i < 6; ++i) {
+      if (mask & (1 << i)) dependent[count++] = i;
+    }
+    if (count != n) continue;
+    MatNN<double> Jd(n, n);
+    double scale = 1.0;
+    for (int k = 0; k < n; ++k) {
+      Jd.col(k) = J.col(dependent[k]);
+      scale *= norms[dependent[k]];
+    }
+    if (!(scale > 0.0)) continue;
+    const double measure = std::abs(Eigen::PartialPivLU<MatNN<double>>(Jd).determinant()) / scale;
+    if (measure > best) {
+      best = measure;
+      make_split(n, dependent, best_split);
+    }
+  }
+  if (!(best > 1e-10)) return Status::kSingular;
+  split = best_split;
+  return Status::kOk;
+}
+
+}  // namespace cdpr

@@ -1,0 +1,86 @@
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include "cdpr/model/robot.hpp"
+
+namespace cdpr {
+namespace {
+
+constexpr double kFrameTolerance = 1e-6;   // orthonormality of pulley frames
+constexpr double kDistinctPoints = 1e-6;   // m, two pulleys or attachments closer are one point
+
+bool finite(const Vec3<double>& v) { return v.allFinite(); }
+
+RobotError error(int cable, const char* key, const char* reason) {
+  return RobotError{Status::kInvalidRobot, cable, key, reason};
+}
+
+RobotError validate_cable(const Cable& c, int i) {
+  if (!finite(c.d)) return error(i, "pulley.d", "is not finite");
+  if (!std::isfinite(c.radius)) return error(i, "pulley.radius", "is not finite");
+  if (c.radius <= 0.0) return error(i, "pulley.radius", "must be positive");
+  if (!finite(c.x)) return error(i, "pulley.x", "is not finite");
+  if (!finite(c.y)) return error(i, "pulley.y", "is not finite");
+  if (!finite(c.z)) return error(i, "pulley.z", "is not finite");
+  if (std::abs(c.x.norm() - 1.0) > kFrameTolerance) return error(i, "pulley.x", "is not a unit vector");
+  if (std::abs(c.y.norm() - 1.0) > kFrameTolerance) return error(i, "pulley.y", "is not a unit vector");
+  if (std::abs(c.z.norm() - 1.0) > kFrameTolerance) return error(i, "pulley.z", "is not a unit vector");
+  if (std::abs(c.x.dot(c.y)) > kFrameTolerance) return error(i, "pulley.y", "is not orthogonal to pulley.x");
+  if (std::abs(c.x.dot(c.z)) > kFrameTolerance || std::abs(c.y.dot(c.z)) > kFrameTolerance)
+    return error(i, "pulley.z", "is not orthogonal to pulley.x and pulley.y");
+  if ((c.x.cross(c.y) - c.z).norm() > kFrameTolerance)
+    return error(i, "pulley.z", "the frame is left-handed (z must equal x cross y)");
+  if (!finite(c.attachment)) return error(i, "attachment", "is not finite");
+  const WinchParams& w = c.winch;
+  if (w.node_id < 1 || w.node_id > 127) return error(i, "winch.node_id", "must be a CANopen node id in 1..127");
+  if (!std::isfinite(w.drum_radius) || w.drum_radius <= 0.0) return error(i, "winch.drum_radius", "must be positive and finite");
+  if (!std::isfinite(w.gear_ratio) || w.gear_ratio <= 0.0) return error(i, "winch.gear_ratio", "must be positive and finite");
+  if (w.counts_per_rev <= 0) return error(i, "winch.counts_per_rev", "must be positive");
+  if (w.sign != 1 && w.sign != -1) return error(i, "winch.sign", "must be +1 or -1");
+  if (!std::isfinite(w.length_offset)) return error(i, "winch.length_offset", "is not finite");
+  return {};
+}
+
+}  // namespace
+
+RobotError validate_robot(const Robot& robot) {
+  if (robot.n < kMinCables || robot.n > kMaxCables)
+    return error(-1, "cables", "an underactuated robot needs 2 to 5 cables");
+  if (!std::isfinite(robot.mass)) return error(-1, "platform.mass", "is not finite");
+  if (robot.mass <= 0.0) return error(-1, "platform.mass", "must be positive");
+  if (!robot.inertia_com.allFinite()) return error(-1, "platform.inertia_com", "is not finite");
+  if ((robot.inertia_com - robot.inertia_com.transpose()).cwiseAbs().maxCoeff() >
+      1e-9 * robot.inertia_com.cwiseAbs().maxCoeff())
+    return error(-1, "platform.inertia_com", "is not symmetric");
+  const Eigen::SelfAdjointEigenSolver<Mat3<double>> principal(robot.inertia_com, Eigen::EigenvaluesOnly);
+  const Vec3<double> moments = principal.eigenvalues();  // ascending
+  if (principal.info() != Eigen::Success || moments[0] <= 0.0)
+    return error(-1, "platform.inertia_com", "is not positive definite");
+  if (moments[2] > moments[0] + moments[1] + 1e-9 * moments[2])
+    return error(-1, "platform.inertia_com",
+                 "is not a physical inertia: the principal moments violate the triangle inequality");
+  if (!finite(robot.com)) return error(-1, "platform.com", "is not finite");
+  if (!finite(robot.gravity)) return error(-1, "gravity", "is not finite");
+  if (!finite(robot.wrench.force)) return error(-1, "platform.wrench.force", "is not finite");
+  if (!finite(robot.wrench.point)) return error(-1, "platform.wrench.point", "is not finite");
+  if (!finite(robot.wrench.moment)) return error(-1, "platform.wrench.moment", "is not finite");
+  if ((robot.gravity * robot.mass + robot.wrench.force).norm() <= 0.0)
+    return error(-1, "gravity", "no gravity and no external force: the cables cannot be taut");
+
+  for (int i = 0; i < robot.n; ++i) {
+    const RobotError e = validate_cable(robot.cables[i], i);
+    if (!e.ok()) return e;
+    for (int j = 0; j < i; ++j) {
+      if ((robot.cables[i].d - robot.cables[j].d).norm() < kDistinctPoints)
+        return error(i, "pulley.d", "coincides with the pulley of an earlier cable");
+      if ((robot.cables[i].attachment - robot.cables[j].attachment).norm() < kDistinctPoints)
+        return error(i, "attachment", "coincides with the attachment of an earlier cable");
+      if (robot.cables[i].winch.node_id == robot.cables[j].winch.node_id)
+        return error(i, "winch.node_id", "is used by an earlier cable");
+    }
+  }
+  return {};
+}
+
+}  // namespace cdpr

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+include(GoogleTest)
+
+# Shared test helpers: paths to the repository, the robot files and ../shared.
+add_library(cdpr_test_support INTERFACE)
+target_include_directories(cdpr_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(cdpr_test_support INTERFACE
+  CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(cdpr_test_support INTERFACE cdpr::core cdpr::host_config GTest::gtest GTest::gtest_main)
+
+function(cdpr_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE cdpr_test_support nlohmann_json::nlohmann_json)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+cdpr_test(test_rotation unit unit/rotation_test.cpp)
+cdpr_test(test_swivel_pulley unit unit/swivel_pulley_test.cpp)
+cdpr_test(test_jacobians unit unit/jacobians_test.cpp)
+cdpr_test(test_statics unit unit/statics_test.cpp)
+cdpr_test(test_stiffness unit unit/stiffness_test.cpp)
+cdpr_test(test_modal unit unit/modal_test.cpp)
+cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
+cdpr_test(test_no_heap unit unit/no_heap_test.cpp)
+cdpr_test(test_experiments integration integration/experiments_test.cpp)
+cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
+cdpr_test(test_cli integration integration/cli_test.cpp)
+target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
+add_dependencies(test_cli cdpr)
+
+add_subdirectory(bench)

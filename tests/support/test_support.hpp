@@ -1,0 +1,28 @@
+// Helpers shared by the test suites.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cdpr/model/robot.hpp"
+#include "config/robot_file.hpp"
+
+namespace cdpr::test {
+
+inline std::string source_path(const std::string& relative) { return std::string(CDPR_SOURCE_DIR) + "/" + relative; }
+inline std::string shared_path(const std::string& relative) { return std::string(CDPR_SHARED_DIR) + "/" + relative; }
+
+inline Robot load_robot(const std::string& name) {
+  const auto result = host::load_robot_file(source_path("targets/robots/" + name + ".yaml"));
+  EXPECT_TRUE(result.ok) << result.error.message();
+  return result.robot;
+}
+
+inline Vec6<double> pose(double x, double y, double z, double e1, double e2, double e3) {
+  Vec6<double> p;
+  p << x, y, z, e1, e2, e3;
+  return p;
+}
+
+}  // namespace cdpr::test
