@@ -22,6 +22,12 @@ Status make_split(int n, const int* dependent, CoordinateSplit& split) {
   return Status::kOk;
 }
 
+Status default_controlled_split(int n, CoordinateSplit& split) {
+  static constexpr int kTwo[2] = {0, 2};
+  static constexpr int kMore[5] = {0, 1, 2, 5, 4};
+  return make_split(n, n == 2 ? kTwo : kMore, split);
+}
+
 Status choose_split(const MatN6<double>& J, CoordinateSplit& split) {
   const int n = static_cast<int>(J.rows());
   if (n < kMinCables || n > kMaxCables) return Status::kInvalidArgument;

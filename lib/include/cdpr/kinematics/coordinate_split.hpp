@@ -23,6 +23,11 @@ struct CoordinateSplit {
 // order. Refuses repeated or out-of-range indices.
 Status make_split(int n, const int* dependent, CoordinateSplit& split);
 
+// The controlled coordinates a task usually gives for n cables: 2 → x z (with two cables P hangs
+// near the vertical plane of the cables, so x and y are not independent at rest), 3 → x y z,
+// 4 → x y z ε3 (the paper's Section VI), 5 → x y z ε2 ε3.
+Status default_controlled_split(int n, CoordinateSplit& split);
+
 // The split whose J_d is best conditioned at this pose: it maximises |det J_d| / Π‖columns‖
 // over all C(6, n) choices, a measure independent of the units of the columns (m vs rad).
 // Refuses (kSingular) when even the best J_d is numerically singular.

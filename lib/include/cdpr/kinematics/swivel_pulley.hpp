@@ -36,7 +36,7 @@ struct CableGeometry {
 template <class S>
 Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const Vec3<S>& a_prime,
                                 CableGeometry<S>& out) {
-  using std::atan; using std::atan2; using std::cos; using std::sin; using std::sqrt;
+  using std::atan2; using std::cos; using std::sin; using std::sqrt;
   const Vec3<S> rho_star = a - cable.d;
   const S px = cable.x.dot(rho_star);
   const S py = cable.y.dot(rho_star);
@@ -56,7 +56,8 @@ Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const 
   out.u = cs * cable.x + ss * cable.y;
   out.w = cable.z.cross(out.u);
   const S q = h / s;
-  out.psi = S(2) * atan(q + sqrt(outside) / s);  // sqrt(1 − 2r/s + q²) = sqrt(outside)/s
+  const S half_tangent = q + sqrt(outside) / s;  // sqrt(1 − 2r/s + q²) = sqrt(outside)/s
+  out.psi = S(2) * atan2(half_tangent, S(1));     // = 2 atan(·), in the form every autodiff type has
   const S cp = cos(out.psi), sp = sin(out.psi);
   out.n = cp * out.u + sp * cable.z;
   out.t = sp * out.u - cp * cable.z;

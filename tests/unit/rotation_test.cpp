@@ -1,0 +1,78 @@
+// R(ε), H(ε) (eq. 3) and the change of parametrisation, for both conventions.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cdpr/model/rotation.hpp"
+#include "cdpr/model/skew.hpp"
+#include "finite_difference.hpp"
+
+namespace cdpr {
+namespace {
+
+Vec3<double> vee(const Mat3<double>& w) { return Vec3<double>(w(2, 1), w(0, 2), w(1, 0)); }
+
+class RotationTest : public ::testing::TestWithParam<AngleConvention> {};
+
+TEST_P(RotationTest, IsAProperRotation) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3<double> e(angle(rng), angle(rng), angle(rng));
+    const Mat3<double> R = rotation_matrix(GetParam(), e);
+    EXPECT_LT((R * R.transpose() - Mat3<double>::Identity()).norm(), 1e-14);
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-14);
+  }
+}
+
+// ω̃ = Ṙ Rᵀ: H ε̇ must equal the angular velocity read off the finite-difference derivative of R.
+TEST_P(RotationTest, AngularVelocityMapMatchesFiniteDifferences) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> angle(-1.4, 1.4);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3<double> e(angle(rng), angle(rng), angle(rng));
+    const Vec3<double> rate(angle(rng), angle(rng), angle(rng));
+    const double h = 1e-6;
+    const Mat3<double> dR =
+        (rotation_matrix(GetParam(), Vec3<double>(e + h * rate)) - rotation_matrix(GetParam(), Vec3<double>(e - h * rate))) /
+        (2 * h);
+    const Vec3<double> omega = vee(dR * rotation_matrix(GetParam(), e).transpose());
+    EXPECT_LT((angular_velocity_map(GetParam(), e) * rate - omega).norm(), 1e-8);
+  }
+}
+
+TEST_P(RotationTest, AnglesFromRotationRoundTrip) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  std::uniform_real_distribution<double> wide(-3.1, 3.1);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Vec3<double> e(wide(rng), angle(rng), wide(rng));
+    const Vec3<double> back = angles_from_rotation(GetParam(), rotation_matrix(GetParam(), e));
+    EXPECT_LT((back - e).norm(), 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothConventions, RotationTest,
+                         ::testing::Values(AngleConvention::kXyz, AngleConvention::kZyx));
+
+TEST(Rotation, XyzIsRxRyRzAboutMovingAxes) {
+  const Vec3<double> e(0.3, -0.2, 0.7);
+  const Mat3<double> expected = (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitZ()))
+                                    .toRotationMatrix();
+  EXPECT_LT((rotation_matrix(AngleConvention::kXyz, e) - expected).norm(), 1e-15);
+  const Mat3<double> zyx = (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitX()))
+                               .toRotationMatrix();
+  EXPECT_LT((rotation_matrix(AngleConvention::kZyx, e) - zyx).norm(), 1e-15);
+}
+
+TEST(Rotation, SkewIsTheCrossProduct) {
+  const Vec3<double> a(0.1, -2.0, 3.0), b(4.0, 0.5, -0.25);
+  EXPECT_LT((skew(a) * b - a.cross(b)).norm(), 1e-15);
+}
+
+}  // namespace
+}  // namespace cdpr
