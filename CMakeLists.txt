@@ -12,6 +12,7 @@ option(CDPR_BUILD_HOST "Build host/ (Linux: robot files, later CAN, LCM, simulat
 option(CDPR_BUILD_TOOLS "Build tools/ (the cdpr CLI)" ON)
 option(CDPR_BUILD_TESTS "Build tests/ (GoogleTest, benchmarks)" ON)
 
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_subdirectory(lib)
 if(CDPR_BUILD_HOST)
   add_subdirectory(host)

@@ -5,13 +5,14 @@ if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
 
-add_library(cdpr_core STATIC
-  src/status.cpp
-  src/robot_validation.cpp
-  src/coordinate_split.cpp
-  src/modal_analysis.cpp
-  src/equilibrium_analysis.cpp
-)
+set(CDPR_CORE_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/robot_validation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/coordinate_split.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/modal_analysis.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/equilibrium_analysis.cpp
+  CACHE INTERNAL "lib/ sources, also compiled by the no-heap test and the bare-metal check")
+add_library(cdpr_core STATIC ${CDPR_CORE_SOURCES})
 add_library(cdpr::core ALIAS cdpr_core)
 target_include_directories(cdpr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cdpr_core PUBLIC Eigen3::Eigen)

@@ -23,8 +23,17 @@ cdpr_test(test_jacobians unit unit/jacobians_test.cpp)
 cdpr_test(test_statics unit unit/statics_test.cpp)
 cdpr_test(test_stiffness unit unit/stiffness_test.cpp)
 cdpr_test(test_modal unit unit/modal_test.cpp)
-#cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
-#cdpr_test(test_no_heap unit unit/no_heap_test.cpp)
+cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
+# The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
+# aborts on any allocation inside the library, and links the loader without the normal core.
+add_executable(test_no_heap unit/no_heap_test.cpp ${CDPR_CORE_SOURCES} ${PROJECT_SOURCE_DIR}/host/config/robot_file.cpp)
+target_include_directories(test_no_heap PRIVATE ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/host
+                           ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(test_no_heap PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_options(test_no_heap PRIVATE -UNDEBUG -O2)
+target_link_libraries(test_no_heap PRIVATE Eigen3::Eigen yaml-cpp GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)
 cdpr_test(test_experiments integration integration/experiments_test.cpp)
 cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
 #cdpr_test(test_cli integration integration/cli_test.cpp)

@@ -1,0 +1,162 @@
+// Robot files: the shipped ones load; every defective one is refused naming the file, the key and
+// the reason; writing and reading back is exact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <dirent.h>
+#include <set>
+#include <string>
+
+#include "config/robot_file.hpp"
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+struct BadFile {
+  const char* file;
+  const char* key;
+  const char* reason;
+};
+
+const BadFile kBadFiles[] = {
+    {"01-missing-mass.yaml", "platform.mass", "missing"},
+    {"02-unknown-top-key.yaml", "colour", "unknown key"},
+    {"03-unknown-cable-key.yaml", "cables[1].pulleys", "unknown key"},
+    {"04-short-vector.yaml", "cables[0].attachment", "expected a list of 3 numbers, got 2"},
+    {"05-non-unit-axis.yaml", "cables[2].pulley.x", "not a unit vector"},
+    {"06-non-orthogonal-frame.yaml", "cables[0].pulley.y", "not orthogonal"},
+    {"07-left-handed-frame.yaml", "cables[0].pulley.z", "left-handed"},
+    {"08-inertia-not-spd.yaml", "platform.inertia_com", "not positive definite"},
+    {"09-inertia-not-symmetric.yaml", "platform.inertia_com", "not symmetric"},
+    {"10-inertia-not-physical.yaml", "platform.inertia_com", "triangle inequality"},
+    {"11-negative-mass.yaml", "platform.mass", "must be positive"},
+    {"12-mass-not-a-number.yaml", "platform.mass", "expected a number"},
+    {"13-one-cable.yaml", "cables", "2 to 5 cables"},
+    {"14-six-cables.yaml", "cables", "2 to 5 cables"},
+    {"15-nan-pulley.yaml", "cables[1].pulley.d", "not finite"},
+    {"16-coincident-pulleys.yaml", "cables[1].pulley.d", "coincides"},
+    {"17-zero-radius.yaml", "cables[3].pulley.radius", "must be positive"},
+    {"18-duplicate-node-id.yaml", "cables[2].winch.node_id", "used by an earlier cable"},
+    {"19-bad-winch-sign.yaml", "cables[0].winch.sign", "+1 or -1"},
+    {"20-missing-winch.yaml", "cables[3].winch", "missing"},
+    {"21-bad-angles.yaml", "angles", "expected 'xyz' or 'zyx'"},
+    {"22-not-yaml.yaml", "", "not valid YAML"},
+    {"23-infinite-gravity.yaml", "gravity", "not finite"},
+    {"24-matrix-row-short.yaml", "platform.inertia_com[1]", "expected a list of 3 numbers"},
+};
+
+class BadRobotFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadRobotFile, IsRefusedNamingFileKeyAndReason) {
+  const std::string path = test::source_path(std::string("tests/data/bad_robots/") + GetParam().file);
+  const host::RobotFileResult r = host::load_robot_file(path);
+  ASSERT_FALSE(r.ok) << path << " was accepted";
+  EXPECT_EQ(r.error.file, path);
+  EXPECT_EQ(r.error.key, GetParam().key);
+  EXPECT_NE(r.error.reason.find(GetParam().reason), std::string::npos) << r.error.message();
+  const std::string m = r.error.message();
+  EXPECT_EQ(m.find(path), 0u);
+  if (*GetParam().key) EXPECT_NE(m.find(std::string(": ") + GetParam().key + ": "), std::string::npos) << m;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, BadRobotFile, ::testing::ValuesIn(kBadFiles), [](const auto& info) {
+  std::string n = info.param.file;
+  n = n.substr(0, n.size() - 5);
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return "f" + n;
+});
+
+// Every file in the folder has a row above (a new defect file cannot go untested).
+TEST(BadRobotFiles, EveryFileIsInTheTable) {
+  std::set<std::string> listed;
+  for (const BadFile& b : kBadFiles) listed.insert(b.file);
+  DIR* dir = opendir(test::source_path("tests/data/bad_robots").c_str());
+  ASSERT_NE(dir, nullptr);
+  int files = 0;
+  while (dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.size() < 5 || name.substr(name.size() - 5) != ".yaml") continue;
+    EXPECT_TRUE(listed.count(name)) << name;
+    ++files;
+  }
+  closedir(dir);
+  EXPECT_EQ(files, static_cast<int>(listed.size()));
+  EXPECT_GE(files, 15);
+}
+
+TEST(RobotFile, MissingFileIsNamed) {
+  const host::RobotFileResult r = host::load_robot_file("/nonexistent/robot.yaml");
+  ASSERT_FALSE(r.ok);
+  EXPECT_EQ(r.error.message(), "/nonexistent/robot.yaml: cannot be opened");
+}
+
+TEST(RobotFile, ShippedRobotsLoad) {
+  for (const char* name : {"unibo-4cable", "unibo-3cable", "unibo-2cable"}) {
+    const Robot r = test::load_robot(name);
+    EXPECT_EQ(std::string(r.name), name);
+    EXPECT_TRUE(validate_robot(r).ok());
+  }
+  const Robot r4 = test::load_robot("unibo-4cable");
+  const Robot r3 = test::load_robot("unibo-3cable");
+  const Robot r2 = test::load_robot("unibo-2cable");
+  EXPECT_EQ(r4.n, 4);
+  EXPECT_EQ(r3.n, 3);
+  EXPECT_EQ(r2.n, 2);
+  // The 2-cable robot is cables 1 and 3 of the 4-cable one, the 3-cable robot cables 1-3.
+  EXPECT_EQ(r2.cables[1].d, r4.cables[2].d);
+  EXPECT_EQ(std::string(r2.cables[1].name), "3");
+  EXPECT_EQ(r3.cables[2].attachment, r4.cables[2].attachment);
+  // Table 1: swivel axes z = −i, −j, i, j.
+  EXPECT_EQ(r4.cables[0].z, Vec3<double>(-1, 0, 0));
+  EXPECT_EQ(r4.cables[1].z, Vec3<double>(0, -1, 0));
+  EXPECT_EQ(r4.cables[2].z, Vec3<double>(1, 0, 0));
+  EXPECT_EQ(r4.cables[3].z, Vec3<double>(0, 1, 0));
+  EXPECT_DOUBLE_EQ(r4.mass, 8.0);
+  EXPECT_DOUBLE_EQ(r4.inertia_com(2, 2), 0.2602);
+}
+
+TEST(RobotFile, WriteReadRoundTripIsExact) {
+  Robot r = test::load_robot("unibo-4cable");
+  r.wrench.force = Vec3<double>(1.0 / 3.0, -2.0, 0.1);
+  r.wrench.point = Vec3<double>(0.1, std::sqrt(2.0), 0.0);
+  r.wrench.moment = Vec3<double>(0.0, 0.0, 1e-7);
+  r.angles = AngleConvention::kZyx;
+  r.cables[1].winch.sign = -1;
+  r.cables[1].winch.length_offset = 0.123456789012345;
+  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
+  ASSERT_TRUE(back.ok) << back.error.message();
+  const Robot& b = back.robot;
+  EXPECT_EQ(b.n, r.n);
+  EXPECT_EQ(b.angles, r.angles);
+  EXPECT_EQ(b.wrench.force, r.wrench.force);
+  EXPECT_EQ(b.wrench.point, r.wrench.point);
+  EXPECT_EQ(b.wrench.moment, r.wrench.moment);
+  EXPECT_EQ(b.inertia_com, r.inertia_com);
+  for (int i = 0; i < r.n; ++i) {
+    EXPECT_EQ(b.cables[i].d, r.cables[i].d);
+    EXPECT_EQ(b.cables[i].z, r.cables[i].z);
+    EXPECT_EQ(b.cables[i].winch.sign, r.cables[i].winch.sign);
+    EXPECT_EQ(b.cables[i].winch.length_offset, r.cables[i].winch.length_offset);
+  }
+}
+
+// Validation in lib/ refuses what the file loader would, so robots built in code are held to the
+// same rules.
+TEST(RobotValidation, RefusesInCodeRobots) {
+  Robot r = test::load_robot("unibo-3cable");
+  r.n = 6;
+  EXPECT_EQ(validate_robot(r).status, Status::kInvalidRobot);
+  r = test::load_robot("unibo-3cable");
+  r.cables[1].attachment = r.cables[0].attachment;
+  const RobotError e = validate_robot(r);
+  EXPECT_EQ(e.cable, 1);
+  EXPECT_STREQ(e.key, "attachment");
+  r = test::load_robot("unibo-3cable");
+  r.gravity.setZero();
+  EXPECT_STREQ(validate_robot(r).key, "gravity");
+}
+
+}  // namespace
+}  // namespace cdpr
