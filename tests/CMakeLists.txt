@@ -36,8 +36,8 @@ target_link_libraries(test_no_heap PRIVATE Eigen3::Eigen yaml-cpp GTest::gtest G
 gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)
 cdpr_test(test_experiments integration integration/experiments_test.cpp)
 cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
-#cdpr_test(test_cli integration integration/cli_test.cpp)
-#target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
-#add_dependencies(test_cli cdpr)
+cdpr_test(test_cli integration integration/cli_test.cpp)
+target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
+add_dependencies(test_cli cdpr)
 
 #add_subdirectory(bench)

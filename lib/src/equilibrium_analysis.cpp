@@ -13,6 +13,7 @@ double pose_distance(const Vec6<double>& a, const Vec6<double>& b) { return (a -
 template <class Solve>
 Status search(const Robot& robot, const Vec6<double>& guess, const int* free_angles, int free_angle_count,
               const AnalysisOptions& options, Solve&& solve, EquilibriumAnalysis& out) {
+  out.slack_cable = -1;
   Status first = Status::kNoConvergence;
   bool have_stable = false, have_any = false;
   double best = 0.0;
@@ -30,6 +31,11 @@ Status search(const Robot& robot, const Vec6<double>& guess, const int* free_ang
     Equilibrium<double> eq;
     PoseKinematics<double> kin;
     Status st = solve(start, eq, kin);
+    if (st == Status::kSlackCable && attempt == 0 && eq.tensions.size() == robot.n) {
+      Eigen::Index lowest = 0;
+      eq.tensions.minCoeff(&lowest);
+      out.slack_cable = static_cast<int>(lowest);
+    }
     if (st == Status::kOk) {
       candidate.pose = eq.pose;
       candidate.tensions = eq.tensions;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/statics/hanging_guess.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
@@ -119,6 +120,33 @@ TEST(AuthorsExperiments, ReproduceModelledFrequenciesOfAll98) {
       std::printf("  %d cables, mode %zu: mean %.2f%%  max %.2f%%  (%d measured)\n", n, j + 1,
                   s.sum[j] / std::max(1, s.count[j]), s.max[j], s.count[j]);
   }
+}
+
+// Without any guess from the user: the hanging-pose guess from the lengths alone leads to the
+// authors' equilibrium in every experiment.
+TEST(AuthorsExperiments, EquilibriumFromLengthsAloneNeedsNoGuess) {
+  std::ifstream probe(kDataDir + "experiments.json");
+  if (!probe) GTEST_SKIP() << "no " << kDataDir << " (the shared data folder is absent)";
+  const json cal = read_json(kDataDir + "robot-calibrated.json");
+  const json rows = read_json(kDataDir + "experiments.json")["rows"];
+  int found = 0;
+  for (const auto& row : rows) {
+    const Robot robot = calibrated_robot(cal, row["cables"].get<std::vector<int>>());
+    VecN<double> lengths(robot.n);
+    for (int i = 0; i < robot.n; ++i) lengths[i] = row["l"][i].get<double>();
+    Vec6<double> authors_pose;
+    for (int k = 0; k < 6; ++k) authors_pose[k] = row["pose"][k].get<double>();
+    Vec6<double> guess;
+    ASSERT_EQ(hanging_pose_guess(robot, lengths, guess), Status::kOk);
+    EquilibriumAnalysis a;
+    const Status st = analyse_at_lengths(robot, lengths, guess, AnalysisOptions{}, a);
+    EXPECT_EQ(st, Status::kOk) << "experiment " << row["exp"] << ": " << status_name(st);
+    if (st == Status::kOk) {
+      EXPECT_LT((a.pose - authors_pose).cwiseAbs().maxCoeff(), 1e-9) << "experiment " << row["exp"];
+      ++found;
+    }
+  }
+  std::printf("equilibria found from the lengths alone: %d of %zu\n", found, rows.size());
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
-#include "cdpr/motion/straight_path.hpp"
+#include "cdpr/motion/path_frequencies.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
@@ -44,25 +44,12 @@ TEST(PaperSection6, EquilibriumAnglesAtStartAndEnd) {
 
 void frequency_range(AngleLaw law, double& f_min, double& f_max) {
   const Robot robot = test::load_robot("unibo-4cable");
-  const CoordinateSplit controlled = p_and_eps3();
-  f_min = 1e9;
-  f_max = 0.0;
-  Vec6<double> previous = kStart;
-  const int samples = 201;
-  for (int k = 0; k < samples; ++k) {
-    const double s = static_cast<double>(k) / (samples - 1);
-    Vec6<double> guess = straight_path_pose(kStart, kEnd, s, controlled, law);
-    if (k > 0) {  // continuation: the free angles start from the previous equilibrium
-      guess[3] = previous[3];
-      guess[4] = previous[4];
-    }
-    EquilibriumAnalysis a;
-    ASSERT_EQ(analyse_at_controlled(robot, controlled, guess, AnalysisOptions{}, a), Status::kOk) << "s = " << s;
-    ASSERT_TRUE(a.modal.stable) << "s = " << s;
-    previous = a.pose;
-    f_min = std::min(f_min, a.modal.frequencies_hz[0]);
-    f_max = std::max(f_max, a.modal.frequencies_hz[1]);
-  }
+  static PathSample samples[201];
+  PathFrequencies result;
+  ASSERT_EQ(analyse_path(robot, p_and_eps3(), kStart, kEnd, law, 201, samples, result), Status::kOk);
+  for (const PathSample& s : samples) ASSERT_TRUE(s.stable) << "s = " << s.s;
+  f_min = result.f_min;
+  f_max = result.f_max;
 }
 
 TEST(PaperSection6, FrequencyRangeAlongThePathWithMeanEpsilon3) {

@@ -30,6 +30,7 @@ struct EquilibriumAnalysis {
   VecN<double> lengths;
   NewtonReport report;
   int restarts = 0;                  // restarts used to find a stable equilibrium
+  int slack_cable = -1;              // on kSlackCable: the cable with the lowest tension
   FreeMotion<double> free_motion;
   ModalAnalysis modal;
 };

@@ -28,7 +28,7 @@ struct ManifoldProblem {
     for (int k = 0; k < robot.n; ++k) J.col(k) = kin.J.col(split.dependent(k));
     return Status::kOk;
   }
-  void limit_step(VecU<S>&) const {}
+  void limit_step(const VecU<S>&, VecU<S>&) const {}
 };
 }  // namespace detail
 

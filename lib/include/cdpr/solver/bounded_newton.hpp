@@ -4,7 +4,7 @@
 // A Problem provides:
 //   int size() const;                                              // unknowns = equations
 //   Status evaluate(const VecU<S>& x, VecU<S>& r, MatUU<S>& J);    // residual and Jacobian
-//   void limit_step(VecU<S>& dx) const;                            // e.g. cap angle steps
+//   void limit_step(const VecU<S>& x, VecU<S>& dx) const;          // e.g. cap angle steps
 #pragma once
 
 #include <Eigen/LU>
@@ -41,7 +41,7 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
     const Eigen::PartialPivLU<MatUU<S>> lu(J);
     if (!(abs(lu.determinant()) > S(0)) || !(lu.rcond() > 1e-13)) return Status::kSingular;
     dx = -lu.solve(r);
-    problem.limit_step(dx);
+    problem.limit_step(x, dx);
     if (report.residual <= options.tolerance) {
       // One more full step from inside the tolerance: Newton's quadratic convergence takes the
       // residual to round-off. Kept only if it does not make things worse.

@@ -18,6 +18,10 @@
 namespace cdpr {
 
 inline constexpr double kMaxAngleStep = 0.3;  // rad per Newton step: stays in one basin
+// Tensions stay strictly positive along the iteration (fraction-to-the-boundary rule of interior-point
+// methods), so Newton cannot converge onto an equilibrium that needs a pushing cable.
+inline constexpr double kFractionToBoundary = 0.9;
+inline constexpr double kTensionFloor = 1e-3;  // initial scaled tension when least squares gives ≤ 0
 
 template <class S>
 struct Equilibrium {
@@ -31,6 +35,26 @@ namespace detail {
 template <class S>
 S force_scale(const RobotT<S>& robot) {
   return (robot.mass * robot.gravity + robot.wrench.force).norm();
+}
+
+// Scales dx so that the tensions x[offset..offset+n) keep at least (1 − kFractionToBoundary) of their value.
+template <class S>
+void keep_tensions_positive(const VecU<S>& x, VecU<S>& dx, int offset, int n) {
+  S alpha(1);
+  for (int i = offset; i < offset + n; ++i) {
+    if (dx[i] < S(0)) {
+      const S limit = S(kFractionToBoundary) * x[i] / -dx[i];
+      if (limit < alpha) alpha = limit;
+    }
+  }
+  dx *= alpha;
+}
+
+template <class S>
+void start_tensions(VecN<S>& tau_scaled) {
+  for (int i = 0; i < tau_scaled.size(); ++i) {
+    if (!(tau_scaled[i] > S(kTensionFloor))) tau_scaled[i] = S(kTensionFloor);
+  }
 }
 
 template <class S>
@@ -74,9 +98,10 @@ struct LengthsProblem {
     J.block(n, 6, 6, n) = kin.Xi.transpose();
     return Status::kOk;
   }
-  void limit_step(VecU<S>& dx) const {
+  void limit_step(const VecU<S>& x, VecU<S>& dx) const {
     static constexpr int kAngles[3] = {3, 4, 5};
     cap_angles(dx, kAngles, 3);
+    keep_tensions_positive(x, dx, 6, robot.n);
   }
 };
 
@@ -104,26 +129,37 @@ struct ControlledProblem {
     J.rightCols(n) = kin.Xi.transpose();
     return Status::kOk;
   }
-  void limit_step(VecU<S>& dx) const {
+  void limit_step(const VecU<S>& x, VecU<S>& dx) const {
     int rows[kMaxFree];
     int count = 0;
     for (int j = 0; j < 6 - robot.n; ++j) {
       if (split.free(j) >= 3) rows[count++] = j;
     }
     cap_angles(dx, rows, count);
+    keep_tensions_positive(x, dx, 6 - robot.n, robot.n);
   }
 };
 
+// After Newton: on success the tensions are positive by construction; on failure, an iterate pinned
+// against τ = 0 means no taut equilibrium is near: that is a slack cable, not just non-convergence.
 template <class S>
-Status finish(const RobotT<S>& robot, const PoseKinematics<S>& kin, const VecU<S>& x, int tension_offset, S W,
-              const NewtonReport& report, Equilibrium<S>& out) {
+Status finish(Status newton, const RobotT<S>& robot, const PoseKinematics<S>& kin, const VecU<S>& x,
+              int tension_offset, S W, const NewtonReport& report, Equilibrium<S>& out) {
   out.pose = kin.zeta;
   out.tensions = x.segment(tension_offset, robot.n) * W;
   out.report = report;
-  for (int i = 0; i < robot.n; ++i) {
-    if (!(out.tensions[i] > S(0))) return Status::kSlackCable;
+  if (newton == Status::kOk) {
+    for (int i = 0; i < robot.n; ++i) {
+      if (!(out.tensions[i] > S(0))) return Status::kSlackCable;
+    }
+    return Status::kOk;
   }
-  return Status::kOk;
+  if (newton == Status::kNoConvergence || newton == Status::kSingular) {
+    for (int i = 0; i < robot.n; ++i) {
+      if (x[tension_offset + i] < S(10 * kTensionFloor)) return Status::kSlackCable;
+    }
+  }
+  return newton;
 }
 
 }  // namespace detail
@@ -146,12 +182,14 @@ Status equilibrium_from_lengths(const RobotT<S>& robot, const VecN<S>& lengths, 
   if (st != Status::kOk) return st;
   VecU<S> x(6 + robot.n);
   x.template head<6>() = guess;
-  x.tail(robot.n) = tau / W;
+  VecN<S> tau_scaled = tau / W;
+  detail::start_tensions(tau_scaled);
+  x.tail(robot.n) = tau_scaled;
   detail::LengthsProblem<S> problem{robot, lengths, kin, W};
   NewtonReport report;
   st = bounded_newton<S>(problem, x, options, report);
-  if (st != Status::kOk) return st;
-  return detail::finish(robot, kin, x, 6, W, report, out);
+  if (kin.n == 0) return st;  // failed before any pose was evaluated
+  return detail::finish(st, robot, kin, x, 6, W, report, out);
 }
 
 // (b) Equilibrium with the controlled coordinates ζ[split.dependent(k)] held at their values in
@@ -170,13 +208,15 @@ Status equilibrium_from_controlled(const RobotT<S>& robot, const CoordinateSplit
   const int lambda = 6 - robot.n;
   VecU<S> x(6);
   for (int j = 0; j < lambda; ++j) x[j] = pose[controlled.free(j)];
-  x.tail(robot.n) = tau / W;
+  VecN<S> tau_scaled = tau / W;
+  detail::start_tensions(tau_scaled);
+  x.tail(robot.n) = tau_scaled;
   Vec6<S> zeta = pose;
   detail::ControlledProblem<S> problem{robot, controlled, zeta, kin, W};
   NewtonReport report;
   st = bounded_newton<S>(problem, x, options, report);
-  if (st != Status::kOk) return st;
-  return detail::finish(robot, kin, x, lambda, W, report, out);
+  if (kin.n == 0) return st;
+  return detail::finish(st, robot, kin, x, lambda, W, report, out);
 }
 
 }  // namespace cdpr

@@ -1,0 +1,124 @@
+// The cdpr CLI as a script would use it: JSON keys of design.md §4, text output, the PNG plot,
+// and failures that exit non-zero with "status" and "error".
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string out;
+};
+
+CliRun cdpr(const std::string& args) {
+  const std::string cmd = std::string(CDPR_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  CliRun r{-1, ""};
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string robot(const char* name) { return test::source_path(std::string("targets/robots/") + name + ".yaml"); }
+
+TEST(Cli, FreqFromPoseGivesTheContractKeys) {
+  const CliRun r = cdpr("freq --robot " + robot("unibo-4cable") + " --pose 0.36 -0.82 -0.37 0 0 0.12 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["pose"].size(), 6u);
+  EXPECT_EQ(j["tensions"].size(), 4u);
+  EXPECT_EQ(j["stable"], true);
+  ASSERT_EQ(j["frequencies_hz"].size(), 2u);
+  EXPECT_LE(j["frequencies_hz"][0].get<double>(), j["frequencies_hz"][1].get<double>());
+  EXPECT_NEAR(j["pose"][3].get<double>(), -0.35, 0.02);  // the paper's ζs
+  EXPECT_NEAR(j["pose"][4].get<double>(), 0.51, 0.02);
+}
+
+TEST(Cli, FreqFromLengthsFindsTheSamePose) {
+  const CliRun a = cdpr("freq --robot " + robot("unibo-4cable") + " --pose 1.0 -0.2 -0.3 0 0 0.05 --json");
+  ASSERT_EQ(a.exit_code, 0);
+  const auto ja = nlohmann::json::parse(a.out);
+  std::string lengths;
+  for (const auto& l : ja["lengths"]) lengths += " " + std::to_string(l.get<double>());
+  const CliRun b = cdpr("freq --robot " + robot("unibo-4cable") + " --lengths" + lengths + " --json");
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  const auto jb = nlohmann::json::parse(b.out);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(jb["pose"][k].get<double>(), ja["pose"][k].get<double>(), 1e-5);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(jb["frequencies_hz"][k].get<double>(), ja["frequencies_hz"][k].get<double>(), 1e-5);
+}
+
+TEST(Cli, FreqTextIsReadable) {
+  const CliRun r = cdpr("freq --robot " + robot("unibo-2cable") + " --pose 0.83 -0.54 -0.67 0 0 0");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("natural frequencies"), std::string::npos);
+  EXPECT_NE(r.out.find("stable"), std::string::npos);
+  EXPECT_EQ(r.out.find('{'), std::string::npos);
+}
+
+TEST(Cli, PathWritesSamplesRangeAndPlot) {
+  const std::string png = testing::TempDir() + "cdpr_path_test.png";
+  std::remove(png.c_str());
+  const CliRun r = cdpr("path --robot " + robot("unibo-4cable") +
+                     " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --samples 41 --json"
+                     " --plot " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["samples"].size(), 41u);
+  EXPECT_EQ(j["samples"][0]["s"], 0.0);
+  EXPECT_EQ(j["samples"][40]["s"], 1.0);
+  EXPECT_EQ(j["samples"][7]["pose"].size(), 6u);
+  EXPECT_EQ(j["samples"][7]["frequencies_hz"].size(), 2u);
+  EXPECT_NEAR(j["f_min"].get<double>(), 1.19, 0.03);
+  EXPECT_NEAR(j["f_max"].get<double>(), 2.21, 0.03);
+  std::ifstream f(png, std::ios::binary);
+  ASSERT_TRUE(f) << "no plot at " << png;
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+}
+
+TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
+  struct Case {
+    std::string args, status;
+  };
+  const std::string bad = test::source_path("tests/data/bad_robots/07-left-handed-frame.yaml");
+  const Case cases[] = {
+      {"freq --robot " + robot("unibo-4cable") + " --pose 4 3 -0.5 0 0 0 --json", "kSlackCable"},
+      {"freq --robot " + bad + " --pose 1 0 0 0 0 0 --json", "kInvalidRobot"},
+      {"freq --robot " + robot("unibo-4cable") + " --lengths 1 2 3 --json", "kInvalidArgument"},
+      {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 nan 0 0 0 --json", "kInvalidArgument"},
+      {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 -0.3 0 0 0 --controlled x y y e3 --json",
+       "kInvalidArgument"},
+      {"path --robot " + robot("unibo-4cable") + " --from 1 0 -0.3 0 0 0 --to 5 4 -0.3 0 0 0 --json", "kSlackCable"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = cdpr(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    nlohmann::json j;
+    ASSERT_NO_THROW(j = nlohmann::json::parse(r.out)) << c.args << "\n" << r.out;
+    EXPECT_EQ(j["status"], c.status) << c.args;
+    EXPECT_FALSE(j["error"].get<std::string>().empty());
+    EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  }
+  // The text form puts the error on stderr and still exits non-zero.
+  EXPECT_NE(cdpr("freq --robot " + bad + " --pose 1 0 0 0 0 0").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace cdpr

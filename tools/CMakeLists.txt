@@ -1,0 +1,13 @@
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(cdpr
+  cdpr/main.cpp
+  cdpr/cli_common.cpp
+  cdpr/freq_command.cpp
+  cdpr/path_command.cpp
+  cdpr/gnuplot_plot.cpp
+)
+target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)

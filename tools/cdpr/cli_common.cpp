@@ -1,0 +1,122 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "config/robot_file.hpp"
+
+namespace cdpr::cli {
+
+namespace {
+const char* const kNames[6] = {"x", "y", "z", "e1", "e2", "e3"};
+}
+
+const char* coordinate_name(int index) { return index >= 0 && index < 6 ? kNames[index] : "?"; }
+
+int fail(const Output& out, const std::string& status, const std::string& error) {
+  if (out.json) {
+    std::printf("%s\n", nlohmann::json{{"status", status}, {"error", error}}.dump(2).c_str());
+  } else {
+    std::fprintf(stderr, "error: %s (%s)\n", error.c_str(), status.c_str());
+  }
+  return 2;
+}
+
+int fail(const Output& out, Status status, const std::string& context) {
+  return fail(out, status_name(status), context + ": " + status_message(status));
+}
+
+bool load_robot(const std::string& path, Robot& robot, std::string& error) {
+  const host::RobotFileResult r = host::load_robot_file(path);
+  if (!r.ok) {
+    error = r.error.message();
+    return false;
+  }
+  robot = r.robot;
+  return true;
+}
+
+bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error) {
+  if (v.size() != 6) {
+    error = fmt::format("a pose has 6 numbers (x y z e1 e2 e3), got {}", v.size());
+    return false;
+  }
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(v[k])) {
+      error = fmt::format("pose coordinate {} is not finite", kNames[k]);
+      return false;
+    }
+    pose[k] = v[k];
+  }
+  return true;
+}
+
+bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
+                      std::string& error) {
+  if (names.empty()) {
+    default_controlled_split(robot.n, split);
+    return true;
+  }
+  if (static_cast<int>(names.size()) != robot.n) {
+    error = fmt::format("--controlled needs exactly n = {} coordinates for this robot, got {}", robot.n, names.size());
+    return false;
+  }
+  int idx[kMaxCables];
+  for (int k = 0; k < robot.n; ++k) {
+    idx[k] = -1;
+    for (int c = 0; c < 6; ++c)
+      if (names[k] == kNames[c] || names[k] == std::to_string(c)) idx[k] = c;
+    if (idx[k] < 0) {
+      error = fmt::format("unknown coordinate '{}' (use x y z e1 e2 e3 or 0..5)", names[k]);
+      return false;
+    }
+  }
+  if (make_split(robot.n, idx, split) != Status::kOk) {
+    error = "--controlled names a coordinate twice";
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json to_json(const Vec6<double>& v) { return to_json_vector(v); }
+
+nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
+  nlohmann::json j;
+  j["status"] = "ok";
+  j["robot"] = robot.name;
+  j["pose"] = to_json(a.pose);
+  j["tensions"] = to_json_vector(a.tensions);
+  j["lengths"] = to_json_vector(a.lengths);
+  j["stable"] = a.modal.stable;
+  j["frequencies_hz"] = to_json_vector(a.modal.frequencies_hz);
+  nlohmann::json free = nlohmann::json::array();
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k) free.push_back(coordinate_name(a.free_motion.split.free(k)));
+  j["free_coordinates"] = free;
+  nlohmann::json modes = nlohmann::json::array();
+  for (int m = 0; m < a.modal.lambda; ++m) modes.push_back(to_json_vector(a.modal.modes.col(m)));
+  j["modes"] = modes;
+  j["iterations"] = a.report.iterations;
+  j["equilibrium_residual"] = a.report.residual;
+  return j;
+}
+
+std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
+  std::string t = fmt::format("robot {} ({} cables, {} free coordinates)\n", robot.name, robot.n, a.modal.lambda);
+  t += fmt::format("equilibrium pose   x {:.4f}  y {:.4f}  z {:.4f} m   e1 {:.4f}  e2 {:.4f}  e3 {:.4f} rad\n",
+                   a.pose[0], a.pose[1], a.pose[2], a.pose[3], a.pose[4], a.pose[5]);
+  t += "cable tensions     ";
+  for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.2f} N  ", robot.cables[i].name, a.tensions[i]);
+  t += "\ncable lengths      ";
+  for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.4f} m  ", robot.cables[i].name, a.lengths[i]);
+  t += fmt::format("\nstability          {}\n", a.modal.stable ? "stable" : "UNSTABLE");
+  t += "natural frequencies";
+  for (int j = 0; j < a.modal.lambda; ++j) t += fmt::format("  {:.4f}", a.modal.frequencies_hz[j]);
+  t += " Hz\nfree coordinates  ";
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free(k)));
+  t += "\n";
+  return t;
+}
+
+}  // namespace cdpr::cli

@@ -1,0 +1,48 @@
+// What every `cdpr` subcommand shares: loading the robot, reading poses and controlled-coordinate
+// names, and reporting in JSON (design.md §4) or as text, with a non-zero exit on failure.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/model/robot.hpp"
+
+namespace cdpr::cli {
+
+struct Output {
+  bool json = false;
+};
+
+// A failure: prints {"status", "error"} (JSON) or "error: ..." (text) and returns the exit code.
+int fail(const Output& out, const std::string& status, const std::string& error);
+int fail(const Output& out, Status status, const std::string& context);
+
+// Loads and validates; on failure fills `error` with "file: key: reason".
+bool load_robot(const std::string& path, Robot& robot, std::string& error);
+
+// Six numbers → pose; NaN/Inf refused.
+bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error);
+
+// "x y z e1 e2 e3" names or indices 0..5 → the controlled split (defaults per n when empty).
+bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
+                      std::string& error);
+
+const char* coordinate_name(int index);  // "x", "y", "z", "e1", "e2", "e3"
+
+nlohmann::json to_json(const Vec6<double>& v);
+template <class V>
+nlohmann::json to_json_vector(const V& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+// The JSON of an equilibrium analysis: pose, tensions, lengths, stable, frequencies_hz, ...
+nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a);
+// The same as readable text.
+std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a);
+
+}  // namespace cdpr::cli

@@ -1,0 +1,11 @@
+// The subcommands of `cdpr`: each registers its options on the app and runs when chosen.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace cdpr::cli {
+
+void add_freq_command(CLI::App& app, int& exit_code);
+void add_path_command(CLI::App& app, int& exit_code);
+
+}  // namespace cdpr::cli

@@ -1,0 +1,14 @@
+// cdpr: the command-line front end of the model (design.md §4).
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cdpr: statics, natural frequencies and planning for underactuated cable-driven parallel robots"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  cdpr::cli::add_freq_command(app, exit_code);
+  cdpr::cli::add_path_command(app, exit_code);
+  CLI11_PARSE(app, argc, argv);
+  return exit_code;
+}
