@@ -21,4 +21,5 @@ target_link_libraries(cdpr_core PUBLIC Eigen3::Eigen)
 target_compile_features(cdpr_core PUBLIC cxx_std_17)
 # Warnings are errors in the firmware; exceptions and RTTI are off as on the target.
 target_compile_options(cdpr_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-                                         -Werror -fno-exceptions -fno-rtti)
+                                         -Werror -fno-exceptions -fno-rtti
+                                         -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen

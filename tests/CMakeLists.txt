@@ -41,3 +41,7 @@ target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 
 #add_subdirectory(bench)
+
+# lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
+add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)
+set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 900)

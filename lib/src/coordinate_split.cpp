@@ -50,7 +50,7 @@ Status choose_split(const MatN6<double>& J, CoordinateSplit& split) {
       scale *= norms[dependent[k]];
     }
     if (!(scale > 0.0)) continue;
-    const double measure = std::abs(Eigen::PartialPivLU<MatNN<double>>(Jd).determinant()) / scale;
+    const double measure = std::abs(Eigen::FullPivLU<MatNN<double>>(Jd).determinant()) / scale;
     if (measure > best) {
       best = measure;
       make_split(n, dependent, best_split);

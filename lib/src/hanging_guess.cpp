@@ -1,8 +1,7 @@
 #include "cdpr/statics/hanging_guess.hpp"
 
-#include <Eigen/QR>
-
 #include "cdpr/kinematics/pose_kinematics.hpp"
+#include "cdpr/solver/dense_solve.hpp"
 
 namespace cdpr {
 namespace {
@@ -40,7 +39,20 @@ Status hanging_pose_guess(const Robot& robot, const VecN<double>& lengths, Vec6<
     if (compute_pose_kinematics(robot, best, kin) != Status::kOk) break;
     const VecN<double> r = kin.lengths - lengths;
     const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxCables, 3> Jp = kin.J.leftCols<3>();
-    Vec3<double> step = -Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxCables, 3>>(Jp).solve(r);
+    Vec3<double> step;
+    if (robot.n <= 3) {  // minimum-norm step −Jpᵀ (Jp Jpᵀ)⁻¹ r
+      const MatNN<double> gram = Jp * Jp.transpose();
+      const Eigen::FullPivLU<MatNN<double>> lu = rank_revealing_lu(gram);
+      if (!lu.isInvertible()) break;
+      const VecN<double> y = lu.solve(r);
+      step = -Jp.transpose() * y;
+    } else {  // least-squares step −(Jpᵀ Jp)⁻¹ Jpᵀ r
+      const Mat3<double> gram = Jp.transpose() * Jp;
+      const Eigen::FullPivLU<Mat3<double>> lu = rank_revealing_lu(gram);
+      if (!lu.isInvertible()) break;
+      const Vec3<double> rhs = Jp.transpose() * r;
+      step = -lu.solve(rhs);
+    }
     if (step.norm() > kMaxStep) step *= kMaxStep / step.norm();
     Vec6<double> next = best;
     next.head<3>() += step;

@@ -1,10 +1,9 @@
 #include "cdpr/dynamics/modal_analysis.hpp"
 
 #include <cmath>
-#include <complex>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 namespace cdpr {
 namespace {
@@ -12,6 +11,20 @@ namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kSymmetryTolerance = 1e-10;   // relative, decides the symmetric route
 constexpr double kRealTolerance = 1e-9;        // relative imaginary part still called real
+
+// Only heap-free Eigen paths (see solver/dense_solve.hpp): the two-sided Jacobi SVD of square
+// matrices, the Hessenberg reduction and the real Schur form computed from it.
+using Svd = Eigen::JacobiSVD<MatFF<double>, Eigen::NoQRPreconditioner>;
+
+// Insertion sort of the first `n` indices by `key` (n ≤ 4).
+void sort_indices(const double* key, int n, int* idx) {
+  for (int j = 0; j < n; ++j) idx[j] = j;
+  for (int j = 1; j < n; ++j) {
+    for (int k = j; k > 0 && key[idx[k]] < key[idx[k - 1]]; --k) {
+      const int t = idx[k]; idx[k] = idx[k - 1]; idx[k - 1] = t;
+    }
+  }
+}
 
 }  // namespace
 
@@ -23,63 +36,88 @@ Status modal_analysis(const MatFF<double>& M_perp, const MatFF<double>& K_perp, 
     return Status::kInvalidArgument;
   if (!M_perp.allFinite() || !K_perp.allFinite()) return Status::kNotFinite;
 
-  // M⊥₀ = L Lᵀ turns the generalised problem into a standard one, A = L⁻¹ K⊥₀ L⁻ᵀ, similar to
-  // M⊥₀⁻¹ K⊥₀; its eigenvectors v give γ = L⁻ᵀ v, already M-normalised when ‖v‖ = 1.
-  const Eigen::LLT<MatFF<double>> llt(M_perp);
-  if (llt.info() != Eigen::Success) return Status::kSingular;
-  MatFF<double> A = llt.matrixL().solve(K_perp);
-  A = llt.matrixL().solve(A.transpose()).transpose();
+  // M⊥₀ = U Σ Uᵀ. With W = U Σ^(-1/2) the generalised problem K γ = ω² M γ becomes the standard
+  // A v = ω² v with A = Wᵀ K W (similar to M⁻¹K) and γ = W v, M-normalised when ‖v‖ = 1.
+  const Svd mass(M_perp, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const VecF<double>& sigma = mass.singularValues();
+  if (!(sigma[lambda - 1] > 1e-12 * sigma[0])) return Status::kSingular;
+  for (int j = 0; j < lambda; ++j) {
+    // A symmetric matrix has U = V column by column iff it is positive definite.
+    if (mass.matrixU().col(j).dot(mass.matrixV().col(j)) < 0.5) return Status::kSingular;
+  }
+  MatFF<double> W = mass.matrixU();
+  for (int j = 0; j < lambda; ++j) W.col(j) /= std::sqrt(sigma[j]);
+  const MatFF<double> A = W.transpose() * K_perp * W;
 
   const double scale = K_perp.cwiseAbs().maxCoeff();
   const bool symmetric = (K_perp - K_perp.transpose()).cwiseAbs().maxCoeff() <= kSymmetryTolerance * scale;
 
-  VecF<double> values(lambda);
+  double values[kMaxFree];
+  double imaginary[kMaxFree] = {0.0, 0.0, 0.0, 0.0};
   MatFF<double> vectors(lambda, lambda);
-  double max_imag = 0.0;
   if (symmetric) {
+    // Shift by c ≥ spectral radius: B = A + cI is positive semi-definite, so its SVD is its eigen
+    // decomposition (U = V), and ω² = σ − c.
     const MatFF<double> As = 0.5 * (A + A.transpose());
-    const Eigen::SelfAdjointEigenSolver<MatFF<double>> eig(As);
-    if (eig.info() != Eigen::Success) return Status::kEigenFailure;
-    values = eig.eigenvalues();
-    vectors = eig.eigenvectors();
+    const double c = As.cwiseAbs().colwise().sum().maxCoeff();
+    const MatFF<double> B = As + c * MatFF<double>::Identity(lambda, lambda);
+    const Svd eig(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    for (int j = 0; j < lambda; ++j) values[j] = eig.singularValues()[j] - c;
+    vectors = eig.matrixU();
   } else {
-    const Eigen::EigenSolver<MatFF<double>> eig(A);
-    if (eig.info() != Eigen::Success) return Status::kEigenFailure;
-    // Sort by real part (insertion sort over at most 4 entries).
-    int idx[kMaxFree];
-    for (int j = 0; j < lambda; ++j) idx[j] = j;
-    for (int j = 1; j < lambda; ++j) {
-      for (int k = j; k > 0 && eig.eigenvalues()[idx[k]].real() < eig.eigenvalues()[idx[k - 1]].real(); --k) {
-        const int tmp = idx[k]; idx[k] = idx[k - 1]; idx[k - 1] = tmp;
+    // Real Schur form T of A (A = Q T Qᵀ): its 1×1 and 2×2 diagonal blocks carry the eigenvalues.
+    const Eigen::HessenbergDecomposition<MatFF<double>> hessenberg(A);
+    const MatFF<double> H = hessenberg.matrixH();
+    const MatFF<double> identity = MatFF<double>::Identity(lambda, lambda);
+    Eigen::RealSchur<MatFF<double>> schur(lambda);
+    schur.computeFromHessenberg(H, identity, false);
+    if (schur.info() != Eigen::Success) return Status::kEigenFailure;
+    const MatFF<double>& T = schur.matrixT();
+    for (int i = 0; i < lambda;) {
+      if (i + 1 < lambda && T(i + 1, i) != 0.0) {
+        const double mean = 0.5 * (T(i, i) + T(i + 1, i + 1));
+        const double half = 0.5 * (T(i, i) - T(i + 1, i + 1));
+        const double disc = half * half + T(i, i + 1) * T(i + 1, i);
+        const double root = std::sqrt(std::fabs(disc));
+        values[i] = disc >= 0.0 ? mean + root : mean;
+        values[i + 1] = disc >= 0.0 ? mean - root : mean;
+        imaginary[i] = disc >= 0.0 ? 0.0 : root;
+        imaginary[i + 1] = disc >= 0.0 ? 0.0 : -root;
+        i += 2;
+      } else {
+        values[i] = T(i, i);
+        ++i;
       }
     }
+    // Each mode: the null vector of A − ω²I, the right singular vector of its smallest singular
+    // value. (For a complex pair, an unstable case, it is the nearest real direction.)
     for (int j = 0; j < lambda; ++j) {
-      const std::complex<double> ev = eig.eigenvalues()[idx[j]];
-      values[j] = ev.real();
-      max_imag = std::fmax(max_imag, std::abs(ev.imag()) / std::fmax(std::abs(ev), 1e-300));
-      // A real eigenvalue has a real eigenvector up to a complex phase: rotate the largest
-      // component onto the real axis and keep the real part.
-      Eigen::Matrix<std::complex<double>, Eigen::Dynamic, 1, 0, kMaxFree, 1> v = eig.eigenvectors().col(idx[j]);
-      Eigen::Index big = 0;
-      v.cwiseAbs().maxCoeff(&big);
-      const std::complex<double> phase = std::conj(v[big]) / std::abs(v[big]);
-      vectors.col(j) = (v * phase).real();
-      vectors.col(j).normalize();
+      const MatFF<double> shifted = A - values[j] * MatFF<double>::Identity(lambda, lambda);
+      const Svd null(shifted, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      vectors.col(j) = null.matrixV().col(lambda - 1);
     }
   }
 
-  out.omega_squared = values;
+  int order[kMaxFree];
+  sort_indices(values, lambda, order);
+  out.omega_squared.resize(lambda);
   out.frequencies_hz.resize(lambda);
-  out.modes = llt.matrixU().solve(vectors);  // γ = L⁻ᵀ v
-  bool stable = max_imag <= kRealTolerance;
+  out.modes.resize(lambda, lambda);
+  double max_imag = 0.0;
+  bool stable = true;
   for (int j = 0; j < lambda; ++j) {
-    const double w2 = values[j];
-    stable = stable && w2 > 0.0;
+    const int k = order[j];
+    const double w2 = values[k];
+    const double magnitude = std::sqrt(w2 * w2 + imaginary[k] * imaginary[k]);
+    max_imag = std::fmax(max_imag, std::fabs(imaginary[k]) / std::fmax(magnitude, 1e-300));
+    out.omega_squared[j] = w2;
     out.frequencies_hz[j] = w2 > 0.0 ? std::sqrt(w2) / kTwoPi : 0.0;
+    stable = stable && w2 > 0.0;
+    out.modes.col(j) = W * vectors.col(k);
     const double g = std::sqrt(out.modes.col(j).dot(M_perp * out.modes.col(j)));
     out.modes.col(j) /= g;
   }
-  out.stable = stable;
+  out.stable = stable && max_imag <= kRealTolerance;
   out.symmetric = symmetric;
   out.max_relative_imaginary = max_imag;
   out.lambda = lambda;

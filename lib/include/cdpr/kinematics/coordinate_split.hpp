@@ -2,10 +2,9 @@
 // and the free-motion bases J⊥ (eq. 21-22) and Ξ⊥ = D J⊥ (eq. 23).
 #pragma once
 
-#include <Eigen/LU>
-
 #include "cdpr/capacity.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
+#include "cdpr/solver/dense_solve.hpp"
 #include "cdpr/status.hpp"
 
 namespace cdpr {
@@ -44,10 +43,10 @@ Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& sp
   MatNF<S> Jf(n, lambda);
   for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent(k));
   for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free(j));
-  const Eigen::PartialPivLU<MatNN<S>> lu(Jd);
-  using std::abs;
-  if (!(abs(lu.determinant()) > S(1e-14) * Jd.cwiseAbs().maxCoeff())) return Status::kSingular;
-  const MatNF<S> X = lu.solve(Jf);  // J_d⁻¹ J_f
+  const Eigen::FullPivLU<MatNN<S>> lu = rank_revealing_lu(Jd);
+  if (!lu.isInvertible()) return Status::kSingular;  // rank(D_d) < n or a kinematic singularity
+  MatNF<S> X;
+  solve_columns(lu, Jf, X);  // J_d⁻¹ J_f
   J_perp.setZero(6, lambda);
   for (int k = 0; k < n; ++k) J_perp.row(split.dependent(k)) = -X.row(k);
   for (int j = 0; j < lambda; ++j) J_perp(split.free(j), j) = S(1);

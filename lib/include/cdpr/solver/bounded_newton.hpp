@@ -7,9 +7,8 @@
 //   void limit_step(const VecU<S>& x, VecU<S>& dx) const;          // e.g. cap angle steps
 #pragma once
 
-#include <Eigen/LU>
-
 #include "cdpr/capacity.hpp"
+#include "cdpr/solver/dense_solve.hpp"
 #include "cdpr/status.hpp"
 
 namespace cdpr {
@@ -27,7 +26,6 @@ struct NewtonReport {
 
 template <class S, class Problem>
 Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options, NewtonReport& report) {
-  using std::abs;
   const int m = problem.size();
   VecU<S> r(m), r_trial(m), dx(m), x_trial(m);
   MatUU<S> J(m, m), J_trial(m, m);
@@ -38,8 +36,8 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
     report.iterations = it;
     report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
     if (report.residual <= options.tolerance && polished) return Status::kOk;
-    const Eigen::PartialPivLU<MatUU<S>> lu(J);
-    if (!(abs(lu.determinant()) > S(0)) || !(lu.rcond() > 1e-13)) return Status::kSingular;
+    const Eigen::FullPivLU<MatUU<S>> lu = rank_revealing_lu(J);
+    if (!lu.isInvertible()) return Status::kSingular;
     dx = -lu.solve(r);
     problem.limit_step(x, dx);
     if (report.residual <= options.tolerance) {
