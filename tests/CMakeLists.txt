@@ -40,7 +40,7 @@ cdpr_test(test_cli integration integration/cli_test.cpp)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 
-#add_subdirectory(bench)
+add_subdirectory(bench)
 
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)
