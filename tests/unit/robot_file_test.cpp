@@ -57,7 +57,9 @@ TEST_P(BadRobotFile, IsRefusedNamingFileKeyAndReason) {
   EXPECT_NE(r.error.reason.find(GetParam().reason), std::string::npos) << r.error.message();
   const std::string m = r.error.message();
   EXPECT_EQ(m.find(path), 0u);
-  if (*GetParam().key) EXPECT_NE(m.find(std::string(": ") + GetParam().key + ": "), std::string::npos) << m;
+  if (*GetParam().key) {
+    EXPECT_NE(m.find(std::string(": ") + GetParam().key + ": "), std::string::npos) << m;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, BadRobotFile, ::testing::ValuesIn(kBadFiles), [](const auto& info) {

@@ -148,7 +148,9 @@ TEST(Statics, UnstableEquilibriumIsReportedNotHidden) {
   const Status st = analyse_at_lengths(robot, lengths, inverted, no_search, flipped);
   EXPECT_TRUE(st == Status::kUnstable || st == Status::kSlackCable || st == Status::kNoConvergence)
       << status_name(st);
-  if (st == Status::kUnstable) EXPECT_FALSE(flipped.modal.stable);
+  if (st == Status::kUnstable) {
+    EXPECT_FALSE(flipped.modal.stable);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,59 @@
+#include "cdpr/motion/trapezoidal_law.hpp"
+
+#include <cmath>
+
+namespace cdpr {
+
+Status make_trapezoid(double T, double alpha, TrapezoidalLaw& law) {
+  if (!std::isfinite(T) || !std::isfinite(alpha)) return Status::kNotFinite;
+  if (!(T > 0.0) || !(alpha > 0.0) || alpha > 0.5) return Status::kInvalidArgument;
+  law.T = T;
+  law.alpha = alpha;
+  return Status::kOk;
+}
+
+Status time_optimal_trapezoid(const double* displacement, const double* v_max, const double* a_max, int count,
+                              TrapezoidalLaw& law) {
+  double V = 0.0, A = 0.0;
+  bool moving = false;
+  for (int k = 0; k < count; ++k) {
+    if (!std::isfinite(displacement[k]) || !std::isfinite(v_max[k]) || !std::isfinite(a_max[k]))
+      return Status::kNotFinite;
+    if (!(v_max[k] > 0.0) || !(a_max[k] > 0.0)) return Status::kInvalidArgument;
+    const double d = std::fabs(displacement[k]);
+    if (d == 0.0) continue;
+    const double vk = v_max[k] / d, ak = a_max[k] / d;
+    V = moving ? std::fmin(V, vk) : vk;
+    A = moving ? std::fmin(A, ak) : ak;
+    moving = true;
+  }
+  if (!moving) return Status::kInvalidArgument;
+  if (V * V / A < 1.0) return make_trapezoid(1.0 / V + V / A, (V / A) / (1.0 / V + V / A), law);
+  return make_trapezoid(2.0 / std::sqrt(A), 0.5, law);
+}
+
+LawSample sample_law(const TrapezoidalLaw& law, double t) {
+  LawSample s;
+  const double T = law.T, a = law.alpha;
+  if (t <= 0.0) return s;
+  if (t >= T) {
+    s.u = 1.0;
+    return s;
+  }
+  const double tau = t / T, k = 2.0 * a * (1.0 - a);
+  if (tau < a) {
+    s.u = tau * tau / k;
+    s.du = 2.0 * tau / (k * T);
+    s.ddu = 2.0 / (k * T * T);
+  } else if (tau <= 1.0 - a) {
+    s.u = (2.0 * tau - a) / (2.0 * (1.0 - a));
+    s.du = 1.0 / ((1.0 - a) * T);
+  } else {
+    s.u = (-2.0 * a * a + 2.0 * a - 1.0 + 2.0 * tau - tau * tau) / k;
+    s.du = (2.0 - 2.0 * tau) / (k * T);
+    s.ddu = -2.0 / (k * T * T);
+  }
+  return s;
+}
+
+}  // namespace cdpr
