@@ -15,6 +15,10 @@ set(CDPR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/hanging_guess.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/trapezoidal_law.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/input_shaper.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/shaped_law.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/internal_dynamics.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/setpoint_generator.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp
   CACHE INTERNAL "lib/ sources, also compiled by the no-heap test and the bare-metal check")
 add_library(cdpr_core STATIC ${CDPR_CORE_SOURCES})
 add_library(cdpr::core ALIAS cdpr_core)

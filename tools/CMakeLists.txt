@@ -8,6 +8,8 @@ add_executable(cdpr
   cdpr/freq_command.cpp
   cdpr/path_command.cpp
   cdpr/gnuplot_plot.cpp
+  cdpr/plan_command.cpp
+  cdpr/shaper_command.cpp
 )
 target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)

@@ -76,3 +76,20 @@ TEST(Rotation, SkewIsTheCrossProduct) {
 
 }  // namespace
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+TEST_P(RotationTest, RateOfTheAngularVelocityMapMatchesFiniteDifferences) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> angle(-1.4, 1.4);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3<double> e(angle(rng), angle(rng), angle(rng));
+    const Vec3<double> rate(angle(rng), angle(rng), angle(rng));
+    const double h = 1e-6;
+    const Mat3<double> fd = (angular_velocity_map(GetParam(), Vec3<double>(e + h * rate)) -
+                             angular_velocity_map(GetParam(), Vec3<double>(e - h * rate))) / (2 * h);
+    EXPECT_LT((angular_velocity_map_rate(GetParam(), e, rate) - fd).norm(), 1e-8);
+  }
+}
+}  // namespace
+}  // namespace cdpr

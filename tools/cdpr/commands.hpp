@@ -7,5 +7,7 @@ namespace cdpr::cli {
 
 void add_freq_command(CLI::App& app, int& exit_code);
 void add_path_command(CLI::App& app, int& exit_code);
+void add_plan_command(CLI::App& app, int& exit_code);
+void add_shaper_command(CLI::App& app, int& exit_code);
 
 }  // namespace cdpr::cli

@@ -9,6 +9,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   cdpr::cli::add_freq_command(app, exit_code);
   cdpr::cli::add_path_command(app, exit_code);
+  cdpr::cli::add_plan_command(app, exit_code);
+  cdpr::cli::add_shaper_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -63,6 +63,26 @@ Mat3<S> angular_velocity_map(AngleConvention convention, const Vec3<S>& eps) {
   return h;
 }
 
+// Ḣ = dH/dt for the angle rates ε̇ (needed for Ḋ in the internal dynamics, eq. 67).
+template <class S>
+Mat3<S> angular_velocity_map_rate(AngleConvention convention, const Vec3<S>& eps, const Vec3<S>& rate) {
+  using std::cos; using std::sin;
+  const S c1 = cos(eps[0]), s1 = sin(eps[0]);
+  const S c2 = cos(eps[1]), s2 = sin(eps[1]);
+  const S d1 = rate[0], d2 = rate[1];
+  Mat3<S> h;
+  if (convention == AngleConvention::kZyx) {
+    h << S(0), -c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2,
+         S(0), -s1 * d1, c1 * c2 * d1 - s1 * s2 * d2,
+         S(0), S(0), -c2 * d2;
+  } else {
+    h << S(0), S(0), c2 * d2,
+         S(0), -s1 * d1, -c1 * c2 * d1 + s1 * s2 * d2,
+         S(0), c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2;
+  }
+  return h;
+}
+
 // The angles of a rotation matrix in the given convention (the principal branch, |ε2| ≤ π/2).
 // Used to move a pose between parametrisations.
 template <class S>

@@ -1,0 +1,35 @@
+// The internal dynamics of eq. (65-68): while the controlled coordinates ζ_d follow a trajectory,
+// the free coordinates ζ_f obey the platform dynamics (24) projected on the free twists Ξ⊥:
+//   Ξ⊥ᵀ M D ζ̈ = Ξ⊥ᵀ (f − (M Ḋ + C D) ζ̇),   with Ξ⊥ᵀ M D Pᵀ = [M_d M_f]   (eq. 65-67)
+//   ζ̈_f = M_f⁻¹ (Ξ⊥ᵀ (f − (M Ḋ + C D) ζ̇) − M_d ζ̈_d)                      (eq. 68)
+// C is eq. (25)'s: [0, −m ω̃ s̃′; 0, ω̃ I_P]. The cable tensions follow from the full balance
+// Ξᵀτ = f − M v̇ − C v with v = Dζ̇ and v̇ = Dζ̈ + Ḋζ̇.
+#pragma once
+
+#include "cdpr/capacity.hpp"
+#include "cdpr/kinematics/coordinate_split.hpp"
+#include "cdpr/kinematics/pose_kinematics.hpp"
+#include "cdpr/model/robot.hpp"
+
+namespace cdpr {
+
+// How the controlled coordinates move: prescribed (ζ̈_d given: a trajectory, eq. 68), or with the
+// cable lengths held (free motion: ζ̈_d follows from l̈ = Jζ̈ + J̇ζ̇ = 0, so
+// ζ̈_d = −J_d⁻¹(J_f ζ̈_f + J̇ζ̇), with (J̇ζ̇)_i = vᵀK_i v + ξ_iᵀḊζ̇ from eq. 33-36 per cable).
+enum class ControlledMotion { kPrescribed, kLengthsHeld };
+
+struct DynamicsOutput {
+  VecF<double> free_acceleration;  // ζ̈_f, in the order of controlled.free(j)
+  VecN<double> controlled_acceleration;  // ζ̈_d (as given, or from the held lengths)
+  VecN<double> tensions;           // τ (only when asked)
+};
+
+// `controlled` lists the controlled coordinates as its dependent ones; `zeta`, `zeta_dot` hold the
+// whole pose and rate, `controlled_acceleration` ζ̈_d (ignored when the lengths are held). Fills
+// `kin` at `zeta`.
+Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
+                         const Vec6<double>& zeta, const Vec6<double>& zeta_dot,
+                         const VecN<double>& controlled_acceleration, bool with_tensions, PoseKinematics<double>& kin,
+                         DynamicsOutput& out);
+
+}  // namespace cdpr

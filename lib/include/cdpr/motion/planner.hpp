@@ -1,0 +1,44 @@
+// Planning a move from the model: equilibria at both ends, natural frequencies along the path,
+// the shaper designed from [f_min, f_max], the motion law (given, or timed from limits), and the
+// predicted residual bound. Section VI's three laws: STD_T, STD_T-IS and STD_{T+ΔT}.
+#pragma once
+
+#include "cdpr/motion/path_frequencies.hpp"
+#include "cdpr/motion/setpoint_generator.hpp"
+
+namespace cdpr {
+
+inline constexpr int kMaxPathSamples = 65;
+
+enum class LawKind { kStandard, kShaped, kStandardLong };
+enum class ShaperChoice { kMulti, kBand, kZv, kZvd, kZvdd, kMzv, kEi, kEi2, kEi3 };
+
+struct MoveRequest {
+  Vec6<double> from = Vec6<double>::Zero();   // controlled coordinates of the start (others: a guess)
+  Vec6<double> to = Vec6<double>::Zero();     // controlled coordinates of the goal
+  CoordinateSplit controlled;
+  LawKind kind = LawKind::kShaped;
+  double T = 1.5, alpha = 0.2;                // the law, unless limits are given
+  bool use_limits = false;
+  double v_max[kMaxCables] = {};              // per controlled coordinate (m/s or rad/s)
+  double a_max[kMaxCables] = {};
+  ShaperChoice shaper = ShaperChoice::kMulti;
+  double zeta = 0.0, v_tol = 0.05;            // damping ratio, tolerance (band and EI shapers)
+  int path_samples = 33;                      // ≤ kMaxPathSamples
+  AngleLaw frequency_angle_law = AngleLaw::kLinear;  // how controlled angles move while sampling f
+  double control_period = 1e-3, hold_time = 2.0, min_tension = 1.0;
+};
+
+struct PlanReport {
+  double f_min = 0.0, f_max = 0.0;  // along the path
+  double predicted_residual = 0.0;  // max over [f_min, f_max] of |sinc(πfαT) sinc(πf(1−α)T)| V(f)
+  int failed_end = -1;              // 0 start, 1 goal, 2 a path sample, when the plan fails there
+};
+
+// The residual amplitude of one undamped mode after a (shaped) trapezoid, relative to a step:
+// |sinc(π f α T) · sinc(π f (1 − α) T)| × V(f)   (sinc x = sin x / x).
+double trapezoid_residual_ratio(const ShapedLaw& law, double f_hz);
+
+Status plan_move(const Robot& robot, const MoveRequest& request, Plan& plan, PlanReport& report);
+
+}  // namespace cdpr

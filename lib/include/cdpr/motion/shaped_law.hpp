@@ -1,0 +1,69 @@
+// The input-shaped motion law u_IS = u * S (eq. 63-64), evaluated analytically online:
+// u_IS(t) = Σ A_i u(t − t_i), cost proportional to the number of impulses, no history; and a
+// fixed-capacity ring-buffer convolution for references that arrive as a stream of samples.
+#pragma once
+
+#include "cdpr/motion/input_shaper.hpp"
+#include "cdpr/motion/trapezoidal_law.hpp"
+#include "cdpr/status.hpp"
+
+namespace cdpr {
+
+struct ShapedLaw {
+  TrapezoidalLaw law;
+  InputShaper shaper;  // one unit impulse at 0 for the unshaped law
+  double duration() const { return law.T + shaper.duration(); }
+};
+
+// The identity shaper (one impulse of 1 at t = 0).
+InputShaper unit_shaper();
+
+LawSample sample_shaped(const ShapedLaw& shaped, double t);
+
+// Streamed references: y[k] = Σ A_i x[k − round(t_i/dt)]. Impulse times are rounded to the sample
+// period (the rounding is reported); Capacity samples of history bound the shaper's duration.
+template <int Capacity>
+class StreamShaper {
+ public:
+  Status init(const InputShaper& shaper, double dt) {
+    if (!(dt > 0.0) || validate_shaper(shaper, true) != Status::kOk) return Status::kInvalidArgument;
+    max_rounding_ = 0.0;
+    for (int i = 0; i < shaper.count; ++i) {
+      const double steps = shaper.impulses[i].t / dt;
+      const long rounded = static_cast<long>(steps + 0.5);
+      if (rounded >= Capacity) return Status::kInvalidArgument;  // longer than the history
+      delay_[i] = static_cast<int>(rounded);
+      amplitude_[i] = shaper.impulses[i].a;
+      const double err = (static_cast<double>(rounded) - steps) * dt;
+      max_rounding_ = err * err > max_rounding_ * max_rounding_ ? (err < 0 ? -err : err) : max_rounding_;
+    }
+    count_ = shaper.count;
+    head_ = 0;
+    filled_ = false;
+    return Status::kOk;
+  }
+  // Pushes x[k] and returns y[k]; before any history exists the first sample stands for the past.
+  double push(double x) {
+    if (!filled_) {
+      for (int k = 0; k < Capacity; ++k) history_[k] = x;
+      filled_ = true;
+    }
+    head_ = (head_ + 1) % Capacity;
+    history_[head_] = x;
+    double y = 0.0;
+    for (int i = 0; i < count_; ++i) y += amplitude_[i] * history_[(head_ - delay_[i] + Capacity) % Capacity];
+    return y;
+  }
+  double max_rounding() const { return max_rounding_; }  // s
+
+ private:
+  double history_[Capacity] = {};
+  int delay_[kMaxImpulses] = {};
+  double amplitude_[kMaxImpulses] = {};
+  int count_ = 0;
+  int head_ = 0;
+  bool filled_ = false;
+  double max_rounding_ = 0.0;
+};
+
+}  // namespace cdpr

@@ -1,0 +1,234 @@
+// cdpr plan: the move from one pose to another with the laws of the paper's Section VI (STD_T,
+// STD_T-IS, STD_{T+ΔT}), each simulated through the internal dynamics: residual oscillation of the
+// free coordinates after arrival, the minimum predicted tension per cable, CSV and a plot of the
+// free coordinates over time (the analogue of Fig. 7).
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cdpr/motion/planner.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "gnuplot_plot.hpp"
+
+namespace cdpr::cli {
+namespace {
+
+struct PlanOptions {
+  std::string robot;
+  std::vector<double> from, to;
+  std::vector<std::string> controlled, laws{"std", "is", "std-long"};
+  double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
+  std::vector<double> v_max, a_max;
+  std::string shaper = "multi", freq_angle_law = "mean", csv, plot;
+  Output out;
+};
+
+struct LawRun {
+  std::string name;
+  Plan plan;
+  PlanReport report;
+  TensionPrediction prediction;
+  Status status = Status::kOk;
+  std::vector<Setpoint> trace;  // every 10 ms
+};
+
+ShaperChoice shaper_choice(const std::string& s) {
+  static const std::pair<const char*, ShaperChoice> kMap[] = {
+      {"multi", ShaperChoice::kMulti}, {"band", ShaperChoice::kBand}, {"zv", ShaperChoice::kZv},
+      {"zvd", ShaperChoice::kZvd},     {"zvdd", ShaperChoice::kZvdd}, {"mzv", ShaperChoice::kMzv},
+      {"ei", ShaperChoice::kEi},       {"ei2", ShaperChoice::kEi2},   {"ei3", ShaperChoice::kEi3}};
+  for (const auto& [name, c] : kMap)
+    if (s == name) return c;
+  return ShaperChoice::kMulti;
+}
+
+const char* law_title(const std::string& law) {
+  return law == "std" ? "STD_T" : law == "is" ? "STD_T-IS" : "STD_{T+dT}";
+}
+
+int run(const PlanOptions& o) {
+  Robot robot;
+  std::string error;
+  if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
+  MoveRequest req;
+  if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
+  if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
+  if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  req.T = o.T;
+  req.alpha = o.alpha;
+  if (!o.v_max.empty() || !o.a_max.empty()) {
+    if (static_cast<int>(o.v_max.size()) != robot.n || static_cast<int>(o.a_max.size()) != robot.n)
+      return fail(o.out, "kInvalidArgument", fmt::format("--vmax and --amax need n = {} values each", robot.n));
+    req.use_limits = true;
+    for (int k = 0; k < robot.n; ++k) {
+      req.v_max[k] = o.v_max[k];
+      req.a_max[k] = o.a_max[k];
+    }
+  }
+  req.shaper = shaper_choice(o.shaper);
+  req.zeta = o.zeta;
+  req.v_tol = o.v_tol;
+  req.frequency_angle_law = o.freq_angle_law == "linear" ? AngleLaw::kLinear : AngleLaw::kHoldMean;
+  req.control_period = 1.0 / o.rate;
+  req.hold_time = o.hold;
+  req.min_tension = o.min_tension;
+
+  std::vector<LawRun> runs;
+  for (const std::string& law : o.laws) {
+    LawRun r;
+    r.name = law;
+    req.kind = law == "std" ? LawKind::kStandard : law == "is" ? LawKind::kShaped : LawKind::kStandardLong;
+    Status st = plan_move(robot, req, r.plan, r.report);
+    if (st != Status::kOk) {
+      const char* where[3] = {"the start pose", "the goal pose", "the path"};
+      return fail(o.out, st, fmt::format("planning {} ({})", law, r.report.failed_end >= 0 ? where[r.report.failed_end] : "the law"));
+    }
+    r.plan.stream_tensions = true;
+    auto gen = std::make_unique<SetpointGenerator>();
+    r.status = gen->start(robot, r.plan, &r.prediction);
+    Status traced = r.status;
+    if (r.status == Status::kSlackCable) {
+      // Refused for the robot, but show what it would have done (the curve a person wants to see).
+      Plan unchecked = r.plan;
+      unchecked.min_tension = -1e300;
+      traced = gen->start(robot, unchecked, nullptr);
+    }
+    if (traced == Status::kOk) {
+      const double end = r.plan.motion.duration() + r.plan.hold_time;
+      for (int k = 0; k * 0.01 <= end + 1e-9; ++k) {
+        Setpoint s;
+        if (gen->update(k * 0.01, s) != Status::kOk) break;
+        r.trace.push_back(s);
+      }
+    }
+    runs.push_back(std::move(r));
+  }
+
+  const int lambda = 6 - robot.n;
+  if (!o.csv.empty()) {
+    std::ofstream csv(o.csv);
+    csv << "law,t,x,y,z,e1,e2,e3";
+    for (int i = 0; i < robot.n; ++i) csv << ",l_" << robot.cables[i].name;
+    for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
+    csv << "\n";
+    for (const LawRun& r : runs)
+      for (const Setpoint& s : r.trace) {
+        csv << r.name << fmt::format(",{:.3f}", s.t);
+        for (int k = 0; k < 6; ++k) csv << fmt::format(",{:.9g}", s.pose[k]);
+        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.9g}", s.lengths[i]);
+        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", s.tensions[i]);
+        csv << "\n";
+      }
+  }
+  if (!o.plot.empty()) {
+    PlotSpec spec;
+    spec.title = fmt::format("{}: free coordinates along the move (T = {:.3g} s, alpha = {:.2g})", robot.name,
+                             runs.front().plan.motion.law.T, o.alpha);
+    spec.x_label = "t [s]";
+    spec.y_label = "free coordinate [rad or m]";
+    for (const LawRun& r : runs)
+      for (int j = 0; j < lambda; ++j) {
+        PlotSeries series{fmt::format("{} {}{}", law_title(r.name), coordinate_name(r.plan.controlled.free(j)),
+                                      r.status == Status::kOk ? "" : " (refused: slack)"),
+                          {}, {}};
+        for (const Setpoint& s : r.trace) {
+          series.x.push_back(s.t);
+          series.y.push_back(s.pose[r.plan.controlled.free(j)]);
+        }
+        spec.series.push_back(series);
+      }
+    if (!write_png_plot(o.plot, spec, error)) return fail(o.out, "kPlotFailed", error);
+  }
+
+  // A refused law is a result of the comparison; the command fails only when nothing is executable.
+  bool refused = true;
+  for (const LawRun& r : runs) refused = refused && r.status != Status::kOk;
+  if (o.out.json) {
+    nlohmann::json j;
+    j["status"] = refused ? "kSlackCable" : "ok";
+    if (refused) j["error"] = "every law's predicted tension falls below the minimum (see laws[].status)";
+    j["robot"] = robot.name;
+    j["f_min"] = runs.front().report.f_min;
+    j["f_max"] = runs.front().report.f_max;
+    nlohmann::json laws = nlohmann::json::array();
+    for (const LawRun& r : runs) {
+      nlohmann::json impulses = nlohmann::json::array();
+      for (int i = 0; i < r.plan.motion.shaper.count; ++i)
+        impulses.push_back({{"t", r.plan.motion.shaper.impulses[i].t}, {"a", r.plan.motion.shaper.impulses[i].a}});
+      nlohmann::json free = nlohmann::json::array();
+      for (int k = 0; k < lambda; ++k) free.push_back(coordinate_name(r.plan.controlled.free(k)));
+      laws.push_back({{"law", r.name},
+                      {"status", status_name(r.status)},
+                      {"duration", r.plan.motion.duration()},
+                      {"T", r.plan.motion.law.T},
+                      {"alpha", r.plan.motion.law.alpha},
+                      {"impulses", impulses},
+                      {"free_coordinates", free},
+                      {"residual_amplitude", to_json_vector(r.prediction.residual_amplitude)},
+                      {"min_tension", to_json_vector(r.prediction.min_tension)},
+                      {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
+                      {"predicted_residual_ratio", r.report.predicted_residual}});
+    }
+    j["laws"] = laws;
+    if (!o.plot.empty()) j["plot"] = o.plot;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz\n", robot.name, runs.front().report.f_min,
+                runs.front().report.f_max);
+    for (const LawRun& r : runs) {
+      std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s)%s\n", law_title(r.name),
+                  r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
+                  r.plan.motion.shaper.count == 1 ? "" : "s",
+                  r.status == Status::kOk ? "" : fmt::format("  REFUSED: {}", status_message(r.status)).c_str());
+      std::printf("  residual oscillation after arrival:");
+      for (int j = 0; j < lambda; ++j)
+        std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free(j)), r.prediction.residual_amplitude[j]);
+      std::printf("\n  minimum predicted tension:");
+      for (int i = 0; i < robot.n; ++i)
+        std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
+      std::printf("\n");
+      if (r.status == Status::kSlackCable)
+        std::printf("  refused before any motion: cable %s would drop to %.2f N at t = %.3f s\n",
+                    robot.cables[r.prediction.worst_cable].name, r.prediction.min_tension[r.prediction.worst_cable],
+                    r.prediction.worst_time);
+    }
+    if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
+  }
+  return refused ? 3 : 0;
+}
+
+}  // namespace
+
+void add_plan_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand("plan", "plan and simulate a move with the laws of Section VI");
+  cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
+  cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(2, 5);
+  cmd->add_option("--law", o->laws, "std, is, std-long (default: all three)")
+      ->check(CLI::IsMember({"std", "is", "std-long"}))
+      ->expected(1, 3);
+  cmd->add_option("--T", o->T, "trapezoid duration T (s)");
+  cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]");
+  cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T)")->expected(2, 5);
+  cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates")->expected(2, 5);
+  cmd->add_option("--shaper", o->shaper, "multi (eq. 70), band, zv, zvd, zvdd, mzv, ei, ei2, ei3")
+      ->check(CLI::IsMember({"multi", "band", "zv", "zvd", "zvdd", "mzv", "ei", "ei2", "ei3"}));
+  cmd->add_option("--damping", o->zeta, "damping ratio for the shaper design");
+  cmd->add_option("--tolerance", o->v_tol, "residual tolerance of band and EI shapers");
+  cmd->add_option("--freq-angle-law", o->freq_angle_law, "controlled angles while sampling frequencies: mean (as the paper) or linear")
+      ->check(CLI::IsMember({"mean", "linear"}));
+  cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0));
+  cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")->check(CLI::Range(0.0, 60.0));
+  cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)");
+  cmd->add_option("--csv", o->csv, "write the simulated setpoints");
+  cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
+  cmd->add_flag("--json", o->out.json, "machine-readable output");
+  cmd->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace cdpr::cli
