@@ -24,6 +24,7 @@ cdpr_test(test_statics unit unit/statics_test.cpp)
 cdpr_test(test_stiffness unit unit/stiffness_test.cpp)
 cdpr_test(test_modal unit unit/modal_test.cpp)
 cdpr_test(test_input_shaper unit unit/input_shaper_test.cpp)
+cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
 # The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
 # aborts on any allocation inside the library, and links the loader without the normal core.
@@ -37,6 +38,7 @@ target_link_libraries(test_no_heap PRIVATE Eigen3::Eigen yaml-cpp GTest::gtest G
 gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)
 cdpr_test(test_experiments integration integration/experiments_test.cpp)
 cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
+cdpr_test(test_setpoint_generator integration integration/setpoint_generator_test.cpp)
 cdpr_test(test_cli integration integration/cli_test.cpp)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)

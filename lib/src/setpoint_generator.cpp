@@ -184,8 +184,15 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
 
 Status SetpointGenerator::update(double t, Setpoint& out) {
   if (phase_ == Phase::kIdle) return Status::kInvalidArgument;
-  if (!std::isfinite(t)) return Status::kNotFinite;
-  if (t < t_ - 1e-12) return Status::kInvalidArgument;  // time does not run backwards
+  // A clock fault is a fault: stop rather than guess.
+  if (!std::isfinite(t)) {
+    phase_ = Phase::kIdle;
+    return Status::kNotFinite;
+  }
+  if (t < t_ - 1e-12) {  // time does not run backwards
+    phase_ = Phase::kIdle;
+    return Status::kInvalidArgument;
+  }
   int steps = 0;
   while (t_ + 0.5 * h_ <= t) {
     if (++steps > kMaxStepsPerUpdate) {

@@ -182,7 +182,9 @@ int run(const PlanOptions& o) {
       std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s)%s\n", law_title(r.name),
                   r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
                   r.plan.motion.shaper.count == 1 ? "" : "s",
-                  r.status == Status::kOk ? "" : fmt::format("  REFUSED: {}", status_message(r.status)).c_str());
+                  r.status == Status::kOk ? ""
+                  : r.status == Status::kSlackCable ? "  REFUSED: predicted tension below the minimum"
+                                                    : status_message(r.status));
       std::printf("  residual oscillation after arrival:");
       for (int j = 0; j < lambda; ++j)
         std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free(j)), r.prediction.residual_amplitude[j]);

@@ -1,0 +1,146 @@
+// Motion laws, shaped laws and the exact single-mode oracle.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cdpr/capacity.hpp"
+#include "cdpr/motion/planner.hpp"
+#include "cdpr/motion/shaped_law.hpp"
+
+namespace cdpr {
+namespace {
+
+TEST(TrapezoidalLaw, BoundaryValuesContinuityAndDerivatives) {
+  for (double alpha : {0.1, 0.2, 0.35, 0.5}) {
+    TrapezoidalLaw law;
+    ASSERT_EQ(make_trapezoid(1.5, alpha, law), Status::kOk);
+    EXPECT_EQ(sample_law(law, 0.0).u, 0.0);
+    EXPECT_NEAR(sample_law(law, 1.5).u, 1.0, 1e-15);
+    EXPECT_NEAR(sample_law(law, 1.5 - 1e-12).u, 1.0, 1e-9);
+    for (double edge : {alpha * 1.5, (1 - alpha) * 1.5}) {
+      EXPECT_NEAR(sample_law(law, edge - 1e-9).u, sample_law(law, edge + 1e-9).u, 1e-8);
+      EXPECT_NEAR(sample_law(law, edge - 1e-9).du, sample_law(law, edge + 1e-9).du, 1e-7);
+    }
+    const double h = 1e-6;
+    for (int k = 1; k < 100; ++k) {
+      const double t = 1.5 * k / 100.0 + 1e-4;
+      const LawSample s = sample_law(law, t);
+      EXPECT_NEAR(s.du, (sample_law(law, t + h).u - sample_law(law, t - h).u) / (2 * h), 1e-6);
+      EXPECT_NEAR(s.ddu, (sample_law(law, t + h).du - sample_law(law, t - h).du) / (2 * h), 1e-4);
+      EXPECT_GE(s.u, 0.0);
+      EXPECT_LE(s.u, 1.0);
+    }
+  }
+}
+
+TEST(TrapezoidalLaw, TimeOptimalFromLimitsRespectsThemAndTouchesOne) {
+  const double d[4] = {1.46, 1.37, 0.0, -0.12}, v[4] = {0.8, 0.8, 0.5, 0.3}, a[4] = {2.0, 2.0, 1.0, 1.0};
+  TrapezoidalLaw law;
+  ASSERT_EQ(time_optimal_trapezoid(d, v, a, 4, law), Status::kOk);
+  double peak_v = 0, peak_a = 0;
+  for (int k = 0; k <= 20000; ++k) {
+    const LawSample s = sample_law(law, law.T * k / 20000.0);
+    peak_v = std::fmax(peak_v, s.du);
+    peak_a = std::fmax(peak_a, std::fabs(s.ddu));
+  }
+  EXPECT_NEAR(peak_v * d[0], v[0], 1e-3);  // the binding coordinate reaches its limits
+  EXPECT_NEAR(peak_a * d[0], a[0], 1e-6);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_LE(peak_v * std::fabs(d[k]), v[k] + 1e-9);
+    EXPECT_LE(peak_a * std::fabs(d[k]), a[k] + 1e-9);
+  }
+  // A short move never reaches the velocity limit: a triangle.
+  const double small[1] = {0.01}, vs[1] = {1.0}, as[1] = {1.0};
+  ASSERT_EQ(time_optimal_trapezoid(small, vs, as, 1, law), Status::kOk);
+  EXPECT_EQ(law.alpha, 0.5);
+  EXPECT_NEAR(law.T, 2 * std::sqrt(0.01), 1e-12);
+}
+
+TEST(TrapezoidalLaw, ImpossibleLimitsAreRefused) {
+  TrapezoidalLaw law;
+  const double d[2] = {1.0, 1.0}, v[2] = {1.0, 0.0}, a[2] = {1.0, 1.0}, nan[2] = {1.0, std::nan("")};
+  EXPECT_EQ(time_optimal_trapezoid(d, v, a, 2, law), Status::kInvalidArgument);
+  EXPECT_EQ(time_optimal_trapezoid(d, nan, a, 2, law), Status::kNotFinite);
+  const double zero[2] = {0.0, 0.0}, ok[2] = {1.0, 1.0};
+  EXPECT_EQ(time_optimal_trapezoid(zero, ok, ok, 2, law), Status::kInvalidArgument);  // nothing to move
+  EXPECT_EQ(make_trapezoid(-1.0, 0.2, law), Status::kInvalidArgument);
+  EXPECT_EQ(make_trapezoid(1.0, 0.6, law), Status::kInvalidArgument);
+  EXPECT_EQ(make_trapezoid(1.0, 0.0, law), Status::kInvalidArgument);
+}
+
+// Positive shapers are convex combinations of shifted laws: they keep the velocity and
+// acceleration limits of the law they shape.
+TEST(ShapedLaw, PositiveShapersKeepTheLimits) {
+  ShapedLaw plain{{1.5, 0.2}, unit_shaper()};
+  double v0 = 0, a0 = 0;
+  for (int k = 0; k <= 5000; ++k) {
+    const LawSample s = sample_shaped(plain, 1.5 * k / 5000.0);
+    v0 = std::fmax(v0, std::fabs(s.du));
+    a0 = std::fmax(a0, std::fabs(s.ddu));
+  }
+  for (ShaperType t : {ShaperType::kZv, ShaperType::kZvd, ShaperType::kMzv, ShaperType::kEi, ShaperType::kEi3}) {
+    ShapedLaw shaped{{1.5, 0.2}, {}};
+    ASSERT_EQ(design_shaper(t, 1.7, 0.02, 0.05, shaped.shaper), Status::kOk);
+    for (int k = 0; k <= 10000; ++k) {
+      const LawSample s = sample_shaped(shaped, shaped.duration() * k / 10000.0);
+      EXPECT_LE(std::fabs(s.du), v0 + 1e-12);
+      EXPECT_LE(std::fabs(s.ddu), a0 + 1e-12);
+      EXPECT_GE(s.u, -1e-15);
+      EXPECT_LE(s.u, 1.0 + 1e-15);
+    }
+    EXPECT_NEAR(sample_shaped(shaped, shaped.duration()).u, 1.0, 1e-12);
+  }
+}
+
+TEST(ShapedLaw, StreamedConvolutionMatchesTheAnalyticLaw) {
+  ShapedLaw shaped{{1.2, 0.25}, {}};
+  ASSERT_EQ(multi_mode_shaper(1.25, 2.75, shaped.shaper), Status::kOk);  // Δt = 0.25 s: on the 1 ms grid
+  StreamShaper<2048> stream;
+  ASSERT_EQ(stream.init(shaped.shaper, 1e-3), Status::kOk);
+  EXPECT_LT(stream.max_rounding(), 1e-12);
+  for (int k = 0; k <= 2500; ++k) {
+    const double t = k * 1e-3;
+    const double y = stream.push(sample_law(shaped.law, t).u);
+    EXPECT_NEAR(y, sample_shaped(shaped, t).u, 1e-12) << t;
+  }
+  StreamShaper<100> short_history;
+  EXPECT_EQ(short_history.init(shaped.shaper, 1e-3), Status::kInvalidArgument);  // 0.75 s > 100 samples
+}
+
+// One undamped mode q̈ = −ω²(q − u(t)) driven by the (shaped) law: after the move, the oscillation
+// amplitude of q − 1 is |sinc(π f α T) sinc(π f (1−α) T)| V(f) exactly.
+double simulated_residual(const ShapedLaw& law, double f) {
+  const double w = 2 * kPi * f, h = 1e-4;
+  double q = 0, p = 0;
+  auto acc = [&](double t, double qq) { return -w * w * (qq - sample_shaped(law, t).u); };
+  double t = 0;
+  while (t < law.duration()) {
+    const double k1q = p, k1p = acc(t, q);
+    const double k2q = p + 0.5 * h * k1p, k2p = acc(t + 0.5 * h, q + 0.5 * h * k1q);
+    const double k3q = p + 0.5 * h * k2p, k3p = acc(t + 0.5 * h, q + 0.5 * h * k2q);
+    const double k4q = p + h * k3p, k4p = acc(t + h, q + h * k3q);
+    q += h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
+    p += h / 6 * (k1p + 2 * k2p + 2 * k3p + k4p);
+    t += h;
+  }
+  // Past the end u = 1: exact free oscillation about 1 (the step past duration is inside it).
+  return std::hypot(q - 1.0, p / w);
+}
+
+TEST(ShapedLaw, ExactOracleForOneMode) {
+  ShapedLaw plain{{1.5, 0.2}, unit_shaper()};
+  ShapedLaw paper{{1.5, 0.2}, {}};
+  ASSERT_EQ(multi_mode_shaper(1.19, 2.21, paper.shaper), Status::kOk);
+  ShapedLaw zvd{{0.9, 0.3}, {}};
+  ASSERT_EQ(design_shaper(ShaperType::kZvd, 1.4, 0.0, 0.05, zvd.shaper), Status::kOk);
+  for (const ShapedLaw* law : {&plain, &paper, &zvd}) {
+    for (double f : {0.6, 1.19, 1.5, 1.7, 2.21, 3.3}) {
+      const double oracle = trapezoid_residual_ratio(*law, f);
+      const double simulated = simulated_residual(*law, f);
+      EXPECT_NEAR(simulated, oracle, 2e-4 + 1e-3 * oracle) << "f " << f;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cdpr
