@@ -159,12 +159,12 @@ Status validate_shaper(const InputShaper& s, bool allow_negative) {
 // ---- band shaper -------------------------------------------------------------------------------
 namespace {
 
-constexpr int kGrid = 24;         // design grid over the band
+constexpr int kGrid = 16;         // design grid over the band (the dense check guards it)
 constexpr int kCheckGrid = 256;   // verification grid
-constexpr int kScanSteps = 64;    // duration scan
-constexpr int kBisections = 24;
-constexpr int kAmplitudeScan = 12;
-constexpr int kGoldenSteps = 24;
+constexpr int kScanSteps = 32;    // duration scan
+constexpr int kBisections = 18;
+constexpr int kAmplitudeScan = 8;
+constexpr int kGoldenSteps = 16;
 
 // Precomputed phasors of one spacing Δ: residual_j = |Σ_i A_i p[j][i]|.
 struct Phasors {
@@ -178,11 +178,22 @@ void phasors(double f_min, double f_max, double zeta, double spacing, int k, Pha
   for (int j = 0; j < kGrid; ++j) {
     const double f = f_min + (f_max - f_min) * j / (kGrid - 1);
     const double w = kTwoPi * f, wd = w * std::sqrt(1.0 - zeta * zeta);
+    // Powers of one phasor and one decay per frequency instead of k of each.
+    const double step_re = std::cos(wd * spacing), step_im = std::sin(wd * spacing);
+    const double decay = std::exp(-zeta * w * spacing);
+    double g = 1.0;  // e^(−ζω(k−1−i)Δ), built from the last impulse backwards
+    double gains[5];
+    for (int i = k - 1; i >= 0; --i) {
+      gains[i] = g;
+      g *= decay;
+    }
+    double re = 1.0, im = 0.0;  // e^(i ω_d i Δ)
     for (int i = 0; i < k; ++i) {
-      const double t = i * spacing;
-      const double g = std::exp(-zeta * w * ((k - 1) * spacing - t));
-      p.re[j][i] = g * std::cos(wd * t);
-      p.im[j][i] = g * std::sin(wd * t);
+      p.re[j][i] = gains[i] * re;
+      p.im[j][i] = gains[i] * im;
+      const double next_re = re * step_re - im * step_im;
+      im = re * step_im + im * step_re;
+      re = next_re;
     }
   }
 }
@@ -263,11 +274,28 @@ double best_amplitudes(const Phasors& p, double zeta, double wc, double spacing,
   return best;
 }
 
+// Worst residual of a uniformly spaced shaper on the dense grid (phasor powers, one sincos and one
+// exp per frequency).
 double dense_worst(const InputShaper& s, double f_min, double f_max, double zeta) {
+  const int k = s.count;
+  const double spacing = k > 1 ? s.impulses[1].t : 0.0;
   double worst = 0.0;
   for (int j = 0; j < kCheckGrid; ++j) {
     const double f = f_min + (f_max - f_min) * j / (kCheckGrid - 1);
-    worst = std::fmax(worst, residual_vibration(s, f, zeta));
+    const double w = kTwoPi * f, wd = w * std::sqrt(1.0 - zeta * zeta);
+    const double step_re = std::cos(wd * spacing), step_im = std::sin(wd * spacing);
+    const double growth = std::exp(zeta * w * spacing);
+    double re = 0.0, im = 0.0, pr = 1.0, pi = 0.0, g = 1.0;
+    for (int i = 0; i < k; ++i) {
+      re += s.impulses[i].a * g * pr;
+      im += s.impulses[i].a * g * pi;
+      const double next = pr * step_re - pi * step_im;
+      pi = pr * step_im + pi * step_re;
+      pr = next;
+      g *= growth;
+    }
+    const double scale = std::exp(-zeta * w * spacing * (k - 1));
+    worst = std::fmax(worst, scale * std::sqrt(re * re + im * im));
   }
   return worst;
 }
@@ -292,7 +320,12 @@ Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputS
   bool found = false;
   InputShaper best;
   int best_family = 0;
-  for (int k = 3; k <= 5; ++k) {
+  // The 3- and 4-impulse families first; the 5-impulse family (two parameters, ten times the cost)
+  // only when neither meets the tolerance.
+  static constexpr int kFamilies[3] = {4, 3, 5};  // the paper's 4-impulse family first: it prunes the rest
+  for (int family = 0; family < 3; ++family) {
+    const int k = kFamilies[family];
+    if (k == 5 && found) break;
     Phasors p;
     double a = 0, b = 0;
     auto feasible = [&](double duration) {

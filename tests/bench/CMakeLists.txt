@@ -5,3 +5,7 @@ target_compile_options(bench_model PRIVATE -Wall -Wextra)
 # Figures go in the notes, never into assertions: CTest only checks the benchmarks still run.
 add_test(NAME bench_model_smoke COMMAND bench_model --benchmark_min_time=0.001)
 set_tests_properties(bench_model_smoke PROPERTIES LABELS bench)
+add_executable(bench_motion motion_bench.cpp)
+target_link_libraries(bench_motion PRIVATE cdpr_test_support benchmark::benchmark)
+add_test(NAME bench_motion_smoke COMMAND bench_motion --benchmark_min_time=0.001)
+set_tests_properties(bench_motion_smoke PROPERTIES LABELS bench)

@@ -93,6 +93,52 @@ TEST(Cli, PathWritesSamplesRangeAndPlot) {
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
 }
 
+TEST(Cli, ShaperGivesThePaperImpulses) {
+  const CliRun r = cdpr("shaper --freqs 1.19 1.7 2.21 --type multi --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["impulses"].size(), 4u);
+  EXPECT_NEAR(j["impulses"][0]["a"].get<double>(), 0.1575, 5e-5);
+  EXPECT_NEAR(j["impulses"][3]["t"].get<double>(), 0.882, 5e-4);
+  EXPECT_NEAR(j["duration"].get<double>(), 0.882, 5e-4);
+  const CliRun band = cdpr("shaper --band 1.19 2.21 --tolerance 0.05 --json");
+  ASSERT_EQ(band.exit_code, 0);
+  const auto b = nlohmann::json::parse(band.out);
+  EXPECT_LT(b["duration"].get<double>(), 0.882);
+  EXPECT_LE(b["max_residual"].get<double>(), 0.05);
+  const CliRun zv = cdpr("shaper --freqs 1.7 --type zv");
+  EXPECT_EQ(zv.exit_code, 0);
+  EXPECT_NE(zv.out.find("0.29412"), std::string::npos) << zv.out;
+}
+
+TEST(Cli, PlanReportsTheThreeLaws) {
+  const std::string png = testing::TempDir() + "cdpr_plan_test.png";
+  std::remove(png.c_str());
+  const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") +
+                        " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --hold 1 --json"
+                        " --plot " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["laws"].size(), 3u);
+  for (const auto& law : j["laws"]) {
+    EXPECT_EQ(law["residual_amplitude"].size(), 2u);
+    EXPECT_EQ(law["min_tension"].size(), 4u);
+    EXPECT_GT(law["duration"].get<double>(), 1.4);
+  }
+  EXPECT_EQ(j["laws"][0]["law"], "std");
+  EXPECT_EQ(j["laws"][0]["status"], "kSlackCable");  // refused: a cable would go slack
+  EXPECT_EQ(j["laws"][1]["status"], "ok");
+  EXPECT_LT(j["laws"][1]["residual_amplitude"][0].get<double>(), j["laws"][2]["residual_amplitude"][0].get<double>());
+  std::ifstream f(png, std::ios::binary);
+  EXPECT_TRUE(f) << "no plot at " << png;
+  // Only STD_T: everything refused, so the command fails with the status.
+  const CliRun only = cdpr("plan --robot " + robot("unibo-4cable") +
+                           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std --json");
+  EXPECT_NE(only.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(only.out)["status"], "kSlackCable");
+}
+
 TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
   struct Case {
     std::string args, status;
@@ -106,6 +152,10 @@ TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
       {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 -0.3 0 0 0 --controlled x y y e3 --json",
        "kInvalidArgument"},
       {"path --robot " + robot("unibo-4cable") + " --from 1 0 -0.3 0 0 0 --to 5 4 -0.3 0 0 0 --json", "kSlackCable"},
+      {"plan --robot " + robot("unibo-4cable") + " --from 1 -0.2 -0.3 0 0 0 --to 5 4 -0.3 0 0 0 --json", "kSlackCable"},
+      {"plan --robot " + robot("unibo-4cable") + " --from 1 -0.2 -0.3 0 0 0 --to 1.2 0 -0.3 0 0 0 --alpha 0.9 --json",
+       "kInvalidArgument"},
+      {"shaper --freqs 1.0 6.0 --type multi --json", "kInvalidArgument"},
   };
   for (const Case& c : cases) {
     const CliRun r = cdpr(c.args);

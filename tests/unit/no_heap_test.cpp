@@ -8,6 +8,7 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/constraint_manifold.hpp"
+#include "cdpr/motion/planner.hpp"
 #include "test_support.hpp"
 
 extern "C" void* __libc_malloc(size_t);
@@ -132,6 +133,40 @@ TEST(NoHeap, ModelCallsDoNotAllocate) {
     EXPECT_GT(f0, 0.0);
     EXPECT_EQ(allocations, 0) << name;
   }
+}
+
+// The control path of the motion module: planning, the dry run in start() and every update().
+TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  MoveRequest request;
+  request.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
+  request.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
+  ASSERT_EQ(default_controlled_split(4, request.controlled), Status::kOk);
+  request.shaper = ShaperChoice::kBand;
+  request.hold_time = 0.2;
+  static Plan plan;
+  static PlanReport report;
+  static SetpointGenerator generator;
+  static Setpoint setpoint;
+  Status planned, started, updated = Status::kOk;
+  long allocations = -1;
+  int updates = 0;
+  {
+    NoHeap guard;
+    planned = plan_move(robot, request, plan, report);
+    plan.stream_tensions = true;
+    started = generator.start(robot, plan);
+    for (int k = 0; k <= 2600 && updated == Status::kOk; k += 7) {
+      updated = generator.update(k * 1e-3, setpoint);
+      ++updates;
+    }
+    allocations = g_allocations;
+  }
+  EXPECT_EQ(planned, Status::kOk);
+  EXPECT_EQ(started, Status::kOk);
+  EXPECT_EQ(updated, Status::kOk);
+  EXPECT_GT(updates, 300);
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

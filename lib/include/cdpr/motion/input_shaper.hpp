@@ -41,8 +41,8 @@ struct BandShaperReport {
   int family_impulses = 0;    // which family won (3, 4 or 5 uniformly spaced impulses)
 };
 
-// The shortest positive shaper (within symmetric 3-, 4- and 5-impulse families with uniform
-// spacing, damping-weighted) whose residual vibration (eq. 69 with damping) stays ≤ v_tol at every
+// The shortest positive shaper (within symmetric 3- and 4-impulse families with uniform spacing,
+// damping-weighted; a 5-impulse family when neither suffices) whose residual vibration (eq. 69 with damping) stays ≤ v_tol at every
 // frequency of [f_min, f_max]. Bounded search; kNoConvergence if none up to 3/f_min long meets it.
 Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputShaper& out,
                    BandShaperReport* report = nullptr);

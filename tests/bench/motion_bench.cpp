@@ -1,0 +1,94 @@
+// Speed of the motion module: one SetpointGenerator::update (one RK4 step of the internal dynamics
+// and the IK) for n = 2..5, the band-shaper design, one shaped-law sample.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "cdpr/motion/planner.hpp"
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+Robot robot_with(int n) {
+  if (n == 2) return test::load_robot("unibo-2cable");
+  if (n == 3) return test::load_robot("unibo-3cable");
+  Robot r = test::load_robot("unibo-4cable");
+  if (n == 5) {  // the prototype plus a fifth pulley above the middle (only to time n = 5)
+    Cable& c = r.cables[4];
+    c = r.cables[0];
+    c.name[0] = '5';
+    c.d = Vec3<double>(1.1, -0.2, 0.56);
+    c.attachment = Vec3<double>(0.0, 0.0, 0.27);
+    c.winch.node_id = 5;
+    r.n = 5;
+  }
+  return r;
+}
+
+// A short move inside each robot's static workspace.
+void move_for(int n, Vec6<double>& from, Vec6<double>& to) {
+  if (n == 2) { from = test::pose(0.83, -0.54, -0.67, 0, 0, 0); to = test::pose(0.93, -0.54, -0.62, 0, 0, 0); }
+  if (n == 3) { from = test::pose(1.07, -0.85, -0.40, 0, 0, 0); to = test::pose(1.17, -0.75, -0.40, 0, 0, 0); }
+  if (n == 4) { from = test::pose(0.36, -0.82, -0.37, 0, 0, 0.12); to = test::pose(1.82, 0.55, -0.37, 0, 0, 0); }
+  if (n == 5) { from = test::pose(1.1, -0.2, -0.3, 0, 0, 0); to = test::pose(1.1, -0.2, -0.25, 0, 0, 0); }
+}
+
+void BM_SetpointUpdate(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Robot robot = robot_with(n);
+  MoveRequest r;
+  move_for(n, r.from, r.to);
+  default_controlled_split(n, r.controlled);
+  r.T = 2.0;
+  r.hold_time = 0.0;
+  r.min_tension = -1e9;
+  Plan plan;
+  PlanReport report;
+  Status st = plan_move(robot, r, plan, report);
+  auto gen = std::make_unique<SetpointGenerator>();
+  if (st == Status::kOk) st = gen->start(robot, plan);
+  if (st != Status::kOk) {
+    state.SkipWithError(status_name(st));
+    return;
+  }
+  Setpoint s;
+  int k = 0;
+  const int cycles = static_cast<int>(plan.motion.duration() * 1000) - 1;
+  for (auto _ : state) {
+    if (++k > cycles) {  // restart the move outside the timing
+      state.PauseTiming();
+      gen->start(robot, plan);
+      k = 1;
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(gen->update(k * 1e-3, s));
+  }
+}
+BENCHMARK(BM_SetpointUpdate)->DenseRange(2, 5)->ComputeStatistics("max", worst);
+
+void BM_BandShaperDesign(benchmark::State& state) {
+  InputShaper s;
+  for (auto _ : state) benchmark::DoNotOptimize(band_shaper(1.19, 2.21, 0.02, 0.05, s));
+}
+BENCHMARK(BM_BandShaperDesign)->ComputeStatistics("max", worst);
+
+void BM_ShapedLawSample(benchmark::State& state) {
+  ShapedLaw law{{1.5, 0.2}, {}};
+  multi_mode_shaper(1.19, 2.21, law.shaper);
+  double t = 0.0;
+  for (auto _ : state) {
+    t = t > 2.4 ? 0.0 : t + 1e-3;
+    benchmark::DoNotOptimize(sample_shaped(law, t));
+  }
+}
+BENCHMARK(BM_ShapedLawSample)->ComputeStatistics("max", worst);
+
+}  // namespace
+}  // namespace cdpr
+
+BENCHMARK_MAIN();
