@@ -19,6 +19,11 @@ set(CDPR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/internal_dynamics.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/setpoint_generator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/canopen.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cia402.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/winch_map.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/bus_load.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/drive_master.cpp
   CACHE INTERNAL "lib/ sources, also compiled by the no-heap test and the bare-metal check")
 add_library(cdpr_core STATIC ${CDPR_CORE_SOURCES})
 add_library(cdpr::core ALIAS cdpr_core)

@@ -25,6 +25,7 @@ cdpr_test(test_stiffness unit unit/stiffness_test.cpp)
 cdpr_test(test_modal unit unit/modal_test.cpp)
 cdpr_test(test_input_shaper unit unit/input_shaper_test.cpp)
 cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
+cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
 # The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
 # aborts on any allocation inside the library, and links the loader without the normal core.

@@ -1,0 +1,162 @@
+// The cyclic CANopen master of the winch drives (CiA 402, cyclic synchronous position mode).
+// CANopenNode style: init(config), then process(now, received frames) → frames to send, every
+// cycle; time comes in, nothing reads a clock, no heap, bounded work per call.
+//
+// Bring-up: NMT reset communication, wait for every boot-up; per drive by expedited SDO: mode 8
+// (CSP), interpolation period 0x60C2 = the SYNC period, RPDO1 = target position (0x607A, on SYNC),
+// RPDO2 = controlword (0x6040, on change), TPDO1 = statusword + position actual (on every SYNC),
+// heartbeat producer, following-error window; NMT start; SYNC starts; each target is set to the
+// drive's actual position before the enable sequence (no jump on enable), then shutdown → switch on
+// → enable operation. Then CSP targets every SYNC, statusword and position read back.
+// Supervision: an EMCY, a statusword fault, a heartbeat timeout, an unexpected boot-up, a
+// following error or missed TPDOs quick-stop every drive in the same cycle and latch a fault naming
+// the drive and the cause, until reset_fault().
+#pragma once
+
+#include <cstdint>
+
+#include "cdpr/bus/can_frame.hpp"
+#include "cdpr/bus/canopen.hpp"
+#include "cdpr/bus/cia402.hpp"
+#include "cdpr/bus/winch_map.hpp"
+#include "cdpr/status.hpp"
+
+namespace cdpr::bus {
+
+inline constexpr int kMaxDrives = 8;
+inline constexpr int kMaxFramesPerCycle = 64;
+inline constexpr int kMaxConfigSdos = 24;
+
+struct FrameBuffer {
+  CanFrame frames[kMaxFramesPerCycle];
+  int count = 0;
+  bool push(const CanFrame& f) {
+    if (count >= kMaxFramesPerCycle) return false;
+    frames[count++] = f;
+    return true;
+  }
+  void clear() { count = 0; }
+};
+
+struct DriveConfig {
+  WinchMap winch;
+  std::int32_t following_error_counts = 20000;  // |target − actual| beyond this is a fault
+};
+
+struct MasterConfig {
+  int drives = 0;
+  DriveConfig drive[kMaxDrives];
+  std::uint32_t sync_period_us = 1000;
+  std::uint16_t heartbeat_period_ms = 50;    // drive producer period
+  std::uint32_t heartbeat_timeout_us = 200000;
+  std::uint32_t boot_timeout_us = 2000000;
+  std::uint32_t sdo_timeout_us = 100000;
+  std::uint32_t enable_timeout_us = 1000000;
+  int max_missed_tpdos = 3;                  // consecutive SYNCs without a TPDO from a drive
+};
+
+enum class MasterState { kIdle, kBooting, kConfiguring, kEnabling, kOperational, kFault, kStopped };
+
+enum class FaultCause {
+  kNone,
+  kEmergency,
+  kStatuswordFault,
+  kHeartbeatTimeout,
+  kUnexpectedBootUp,
+  kFollowingError,
+  kMissedTpdo,
+  kSdoAbort,
+  kSdoTimeout,
+  kBootTimeout,
+  kEnableTimeout,
+  kTxOverflow,
+};
+
+struct Fault {
+  FaultCause cause = FaultCause::kNone;
+  int drive = -1;             // index into MasterConfig::drive
+  std::uint32_t detail = 0;   // EMCY error code, SDO abort code, following error, ...
+  std::uint64_t time_us = 0;
+};
+
+const char* master_state_name(MasterState s);
+const char* fault_cause_name(FaultCause c);
+
+struct DriveStatus {
+  DriveState state = DriveState::kUnknown;
+  std::uint16_t statusword = 0;
+  std::int32_t actual_counts = 0;
+  std::int32_t target_counts = 0;
+  bool position_known = false;
+  std::uint64_t last_heartbeat_us = 0;
+  int missed_tpdos = 0;
+  bool booted = false;
+};
+
+struct MasterCounters {
+  std::uint32_t ignored_frames = 0;   // malformed, unknown COB-ID, foreign node, wrong length
+  std::uint32_t unexpected_sdo = 0;   // out-of-sequence or unsolicited SDO responses
+  std::uint32_t syncs = 0;
+  std::uint32_t transitions = 0;      // state changes of the master (for logging)
+};
+
+class DriveMaster {
+ public:
+  Status init(const MasterConfig& config);
+  // Starts the bring-up at the next process() call.
+  Status start();
+  // One cycle. `now_us` is monotonic; `rx` the frames received since the last call.
+  Status process(std::uint64_t now_us, const CanFrame* rx, int rx_count, FrameBuffer& tx);
+  // CSP targets (cable lengths, m) for the next SYNC; refused while not operational or when a target
+  // would move faster than the winch's speed limit (the drives keep the previous targets).
+  Status set_target_lengths(const double* lengths, int count);
+  // Clears a latched fault: faulted drives get a fault reset, then the enable sequence runs again
+  // with targets at the actual positions.
+  Status reset_fault();
+  // Disables every drive (controlword 0) and stops the nodes.
+  Status shutdown();
+
+  MasterState state() const { return state_; }
+  const Fault& fault() const { return fault_; }
+  const DriveStatus& drive(int i) const { return drives_[i]; }
+  double actual_length(int i) const { return config_.drive[i].winch.to_length(drives_[i].actual_counts); }
+  const MasterCounters& counters() const { return counters_; }
+
+ private:
+  struct Sdo {
+    std::uint16_t index;
+    std::uint8_t subindex;
+    std::uint32_t value;
+    std::uint8_t size;
+  };
+  void build_configuration(int i);
+  void handle(const CanFrame& f, std::uint64_t now);
+  void raise(FaultCause cause, int drive, std::uint32_t detail, std::uint64_t now);
+  void enter(MasterState s);
+  int drive_of(std::uint8_t node) const;
+  bool send(FrameBuffer& tx, const CanFrame& f);
+  void send_controlword(FrameBuffer& tx, int i, std::uint16_t cw);
+  void send_targets(FrameBuffer& tx);
+
+  MasterConfig config_;
+  MasterState state_ = MasterState::kIdle;
+  Fault fault_;
+  MasterCounters counters_;
+  DriveStatus drives_[kMaxDrives];
+  Sdo sdo_queue_[kMaxDrives][kMaxConfigSdos];
+  int sdo_count_[kMaxDrives] = {};
+  int sdo_next_[kMaxDrives] = {};
+  bool sdo_waiting_[kMaxDrives] = {};
+  std::uint64_t sdo_sent_us_[kMaxDrives] = {};
+  std::uint16_t controlword_[kMaxDrives] = {};
+  bool controlword_dirty_[kMaxDrives] = {};
+  std::uint64_t state_since_us_ = 0;
+  std::uint64_t next_sync_us_ = 0;
+  std::uint64_t now_us_ = 0;
+  bool started_ = false;
+  bool pending_reset_ = false;
+  bool pending_shutdown_ = false;
+  bool quick_stop_pending_ = false;
+};
+
+}  // namespace cdpr::bus
