@@ -29,7 +29,8 @@ cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
 # The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
 # aborts on any allocation inside the library, and links the loader without the normal core.
-add_executable(test_no_heap unit/no_heap_test.cpp ${CDPR_CORE_SOURCES} ${PROJECT_SOURCE_DIR}/host/config/robot_file.cpp)
+add_executable(test_no_heap unit/no_heap_test.cpp ${CDPR_CORE_SOURCES} ${PROJECT_SOURCE_DIR}/host/config/robot_file.cpp
+               ${PROJECT_SOURCE_DIR}/host/can/loopback_bus.cpp ${PROJECT_SOURCE_DIR}/host/sim/virtual_drive.cpp)
 target_include_directories(test_no_heap PRIVATE ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/host
                            ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(test_no_heap PRIVATE EIGEN_RUNTIME_NO_MALLOC
@@ -40,6 +41,8 @@ gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)
 cdpr_test(test_experiments integration integration/experiments_test.cpp)
 cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
 cdpr_test(test_setpoint_generator integration integration/setpoint_generator_test.cpp)
+cdpr_test(test_drive_master integration integration/drive_master_test.cpp)
+target_link_libraries(test_drive_master PRIVATE cdpr::host_bus)
 cdpr_test(test_cli integration integration/cli_test.cpp)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)

@@ -9,6 +9,7 @@
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/constraint_manifold.hpp"
 #include "cdpr/motion/planner.hpp"
+#include "bus_rig.hpp"
 #include "test_support.hpp"
 
 extern "C" void* __libc_malloc(size_t);
@@ -166,6 +167,51 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   EXPECT_EQ(started, Status::kOk);
   EXPECT_EQ(updated, Status::kOk);
   EXPECT_GT(updates, 300);
+  EXPECT_EQ(allocations, 0);
+}
+
+// DriveMaster::process through bring-up, streaming and a fault: only the master's calls are
+// counted (the virtual drives and the loopback bus are host code and may allocate).
+TEST(NoHeap, DriveMasterProcessDoesNotAllocate) {
+  static test::BusRig rig;
+  rig.build(4);
+  long allocations = 0;
+  std::vector<bus::CanFrame> rx;
+  rx.reserve(256);
+  auto cycle = [&] {
+    rx.clear();
+    rig.master_port->receive(rx);
+    rig.last_tx.clear();
+    {
+      NoHeap guard;
+      rig.master.process(rig.now, rx.data(), static_cast<int>(rx.size()), rig.last_tx);
+      allocations += g_allocations;
+    }
+    for (int k = 0; k < rig.last_tx.count; ++k) rig.master_port->send(rig.last_tx.frames[k]);
+    for (size_t i = 0; i < rig.drives.size(); ++i) {
+      std::vector<bus::CanFrame> in, out;
+      rig.drive_ports[i]->receive(in);
+      rig.drives[i].process(rig.now, in, out);
+      for (const auto& f : out) rig.drive_ports[i]->send(f);
+    }
+    rig.now += 1000;
+  };
+  for (int k = 0; k < 2000 && rig.master.state() != bus::MasterState::kOperational; ++k) cycle();
+  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
+  double l[4];
+  for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
+  for (int k = 0; k < 500; ++k) {
+    for (double& x : l) x += 1e-4;
+    {
+      NoHeap guard;
+      rig.master.set_target_lengths(l, 4);
+      allocations += g_allocations;
+    }
+    cycle();
+  }
+  rig.drives[1].inject_emergency(0x8611);
+  for (int k = 0; k < 10; ++k) cycle();
+  EXPECT_EQ(rig.master.state(), bus::MasterState::kFault);
   EXPECT_EQ(allocations, 0);
 }
 

@@ -1,0 +1,184 @@
+// DriveMaster ↔ virtual CiA 402 drives over the in-process loopback bus: bring-up, CSP streaming,
+// every supervised fault (quick stop of all drives in the same cycle, latched cause), reset,
+// shutdown, malformed frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bus_rig.hpp"
+
+namespace cdpr {
+namespace {
+
+using bus::FaultCause;
+using bus::MasterState;
+
+struct LoopbackRig : test::BusRig {
+  explicit LoopbackRig(int n) { build(n); }
+};
+
+TEST(DriveMaster, BringsUpFourDrivesWithoutAJump) {
+  LoopbackRig rig(4);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000)) << bus::master_state_name(rig.master.state()) << " "
+                                                              << bus::fault_cause_name(rig.master.fault().cause);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(rig.drives[i].state(), bus::DriveState::kOperationEnabled);
+    EXPECT_EQ(rig.drives[i].nmt(), bus::NmtState::kOperational);
+    // The target was set to the actual position before enabling: the drive did not move.
+    EXPECT_EQ(rig.drives[i].position(), 10000 * (i + 1));
+    EXPECT_EQ(rig.master.drive(i).target_counts, 10000 * (i + 1));
+  }
+  EXPECT_EQ(rig.master.counters().ignored_frames, 0u);
+  EXPECT_EQ(rig.master.counters().unexpected_sdo, 0u);
+}
+
+TEST(DriveMaster, StreamsTargetsAndReadsPositionsBack) {
+  LoopbackRig rig(4);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  double start[4];
+  for (int i = 0; i < 4; ++i) start[i] = rig.master.actual_length(i);
+  for (int k = 0; k < 1000; ++k) {
+    double l[4];
+    for (int i = 0; i < 4; ++i) l[i] = start[i] + 0.05 * std::sin(2 * kPi * 0.5 * k * 1e-3) * (i % 2 ? 1 : -1);
+    ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
+    rig.cycle();
+  }
+  for (int i = 0; i < 4; ++i) {
+    const double target = rig.config.drive[i].winch.to_length(rig.master.drive(i).target_counts);
+    EXPECT_NEAR(rig.master.actual_length(i), target, 2e-3) << i;  // follows within a few ms of motion
+  }
+  EXPECT_EQ(rig.master.state(), MasterState::kOperational);
+  // A jump beyond the winch speed is refused and the targets stay.
+  double jump[4];
+  for (int i = 0; i < 4; ++i) jump[i] = rig.master.actual_length(i) + 0.1;
+  EXPECT_EQ(rig.master.set_target_lengths(jump, 4), Status::kInvalidArgument);
+}
+
+struct Injection {
+  const char* name;
+  FaultCause cause;
+  std::function<void(LoopbackRig&)> inject;
+};
+
+class FaultInjection : public ::testing::TestWithParam<Injection> {};
+
+TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
+  LoopbackRig rig(4);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  for (int k = 0; k < 20; ++k) rig.cycle();
+  GetParam().inject(rig);
+  int cycles = 0;
+  while (rig.master.state() == MasterState::kOperational && cycles < 1000) {
+    rig.cycle();
+    ++cycles;
+  }
+  ASSERT_EQ(rig.master.state(), MasterState::kFault);
+  // The cycle that saw the fault sent the quick stop to all four drives.
+  EXPECT_TRUE(rig.quick_stopped_all());
+  EXPECT_EQ(rig.master.fault().cause, GetParam().cause) << bus::fault_cause_name(rig.master.fault().cause);
+  EXPECT_EQ(rig.master.fault().drive, 2);  // node 3, the one at fault
+  rig.cycle();
+  // Every drive still listening got it; a rebooted one is pre-operational and disabled anyway.
+  for (const auto& d : rig.drives) {
+    if (d.nmt() == bus::NmtState::kOperational) {
+      EXPECT_GE(d.quick_stops_received(), 1);
+    } else {
+      EXPECT_EQ(d.state(), bus::DriveState::kSwitchOnDisabled);
+    }
+  }
+  // Latched: streaming is refused until an explicit reset.
+  double l[4] = {1, 1, 1, 1};
+  EXPECT_EQ(rig.master.set_target_lengths(l, 4), Status::kInvalidArgument);
+  for (int k = 0; k < 50; ++k) rig.cycle();
+  EXPECT_EQ(rig.master.state(), MasterState::kFault);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Causes, FaultInjection,
+    ::testing::Values(
+        Injection{"emergency", FaultCause::kEmergency, [](LoopbackRig& r) { r.drives[2].inject_emergency(0x8611); }},
+        Injection{"statusword", FaultCause::kStatuswordFault, [](LoopbackRig& r) { r.drives[2].enter_fault(); }},
+        Injection{"heartbeat", FaultCause::kHeartbeatTimeout, [](LoopbackRig& r) { r.drives[2].stop_heartbeat(true); }},
+        Injection{"bootup", FaultCause::kUnexpectedBootUp, [](LoopbackRig& r) { r.drives[2].reboot(); }},
+        Injection{"following", FaultCause::kFollowingError,
+                  [](LoopbackRig& r) {
+                    r.drives[2].freeze_position(true);
+                    double l[4];
+                    for (int i = 0; i < 4; ++i) l[i] = r.master.actual_length(i);
+                    for (int k = 0; k < 1000; ++k) {  // keep moving: the frozen drive falls behind
+                      for (int i = 0; i < 4; ++i) l[i] += 0.0009;
+                      if (r.master.set_target_lengths(l, 4) != Status::kOk) break;
+                      r.cycle();
+                    }
+                  }},
+        Injection{"tpdo", FaultCause::kMissedTpdo, [](LoopbackRig& r) { r.drives[2].silence_tpdo(true); }}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(DriveMaster, ResetAfterAFaultReEnablesWithoutAJump) {
+  LoopbackRig rig(4);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  rig.drives[1].inject_emergency(0x2310);  // overcurrent
+  ASSERT_TRUE(rig.run_until(MasterState::kFault, 20));
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kEmergency);
+  EXPECT_EQ(rig.master.fault().detail, 0x2310u);
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  ASSERT_EQ(rig.master.reset_fault(), Status::kOk);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 500)) << bus::fault_cause_name(rig.master.fault().cause);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drives[i].position());
+}
+
+TEST(DriveMaster, RefusedTransitionIsAnEnableTimeout) {
+  LoopbackRig rig(2);
+  rig.drives[1].refuse_transitions(true);
+  ASSERT_TRUE(rig.run_until(MasterState::kFault, 3000));
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kEnableTimeout);
+  EXPECT_EQ(rig.master.fault().drive, 1);
+}
+
+TEST(DriveMaster, ShutdownDisablesAndStops) {
+  LoopbackRig rig(3);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  ASSERT_EQ(rig.master.shutdown(), Status::kOk);
+  rig.cycle();
+  rig.cycle();
+  EXPECT_EQ(rig.master.state(), MasterState::kStopped);
+  for (const auto& d : rig.drives) {
+    EXPECT_EQ(d.state(), bus::DriveState::kSwitchOnDisabled);
+    EXPECT_EQ(d.nmt(), bus::NmtState::kStopped);
+  }
+}
+
+TEST(DriveMaster, MalformedFramesAreIgnoredAndCounted) {
+  LoopbackRig rig(2);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  auto noise = rig.loopback.attach();
+  std::uint8_t b[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  noise->send(bus::make_frame(0x181, b, 3));   // TPDO of node 1 with a wrong length
+  noise->send(bus::make_frame(0x123, b, 8));   // unknown COB-ID
+  noise->send(bus::make_frame(0x709, b, 1));   // heartbeat of a node not on this bus
+  bus::SdoResponse ack;
+  ack.index = 0x6060;
+  noise->send(bus::sdo_response_frame(1, ack));  // unsolicited SDO response (valid, but nobody asked)
+  bus::CanFrame err = bus::make_frame(0x000, b, 8);
+  err.can_id |= bus::kCanErrFlag;
+  noise->send(err);
+  rig.cycle();
+  EXPECT_EQ(rig.master.state(), MasterState::kOperational);
+  EXPECT_GE(rig.master.counters().ignored_frames, 4u);
+  EXPECT_GE(rig.master.counters().unexpected_sdo, 1u);
+}
+
+TEST(DriveMaster, BadConfigurationIsRefused) {
+  bus::DriveMaster m;
+  bus::MasterConfig c;
+  EXPECT_EQ(m.init(c), Status::kInvalidArgument);  // no drives
+  c.drives = 2;
+  c.drive[0].winch.params.node_id = 3;
+  c.drive[1].winch.params.node_id = 3;
+  EXPECT_EQ(m.init(c), Status::kInvalidArgument);  // duplicate node
+  c.drive[1].winch.params.node_id = 200;
+  EXPECT_EQ(m.init(c), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace cdpr
