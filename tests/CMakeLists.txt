@@ -52,3 +52,13 @@ add_subdirectory(bench)
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)
 set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 900)
+
+# CAN on a real kernel vcan0: natively where PF_CAN exists, otherwise inside a VM (tools/vcan).
+# Linked statically so the VM's initramfs needs nothing but the binary.
+add_executable(test_vcan vcan/vcan_test.cpp)
+target_include_directories(test_vcan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(test_vcan PRIVATE cdpr::host_bus cdpr::core GTest::gtest GTest::gtest_main)
+target_link_options(test_vcan PRIVATE -static)
+add_test(NAME vcan_drive_bus COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-vcan-tests.sh $<TARGET_FILE:test_vcan>
+         ${CMAKE_BINARY_DIR}/vcan-vm)
+set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900)

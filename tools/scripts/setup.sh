@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
   gnuplot-nox
+  qemu-system-x86 busybox-static cpio can-utils xz-utils python3
 )
 missing=()
 for p in "${packages[@]}"; do

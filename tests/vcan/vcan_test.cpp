@@ -1,0 +1,156 @@
+// CAN tests on a real kernel vcan0 (natively where the kernel has SocketCAN, else inside the VM
+// runner tools/vcan/run-vcan-tests.sh): the SocketCAN port, and DriveMaster ↔ virtual drives with
+// one socket each, as separate nodes on the wire. can-utils' candump records the traffic of the
+// bring-up test; the runner checks that capture independently.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "bus_rig.hpp"
+#include "can/socketcan_port.hpp"
+
+namespace cdpr {
+namespace {
+
+const char* interface_name() {
+  const char* e = std::getenv("CDPR_VCAN");
+  return e ? e : "vcan0";
+}
+
+std::unique_ptr<host::CanPort> open_port() {
+  std::string error;
+  auto p = host::SocketCanPort::open(interface_name(), error);
+  EXPECT_TRUE(p) << error;
+  return p;
+}
+
+TEST(Vcan, WhereThisRuns) {
+  ASSERT_TRUE(host::SocketCanPort::kernel_supports_can()) << "no SocketCAN in this kernel: use the VM runner";
+  std::printf("vcan tests: real kernel SocketCAN on %s (%s)\n", interface_name(),
+              std::getenv("CDPR_IN_VM") ? "inside the VM runner" : "native");
+}
+
+TEST(Vcan, FramesArriveInOrderAndFast) {
+  std::string error;
+  auto a = host::SocketCanPort::open(interface_name(), error);
+  ASSERT_TRUE(a) << error;
+  auto b = host::SocketCanPort::open(interface_name(), error);
+  ASSERT_TRUE(b) << error;
+  const int n = 20000;
+  int received = 0, expected = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<bus::CanFrame> rx;
+  for (int k = 0; k < n; ++k) {
+    std::uint8_t d[8];
+    bus::put_u32(d, static_cast<std::uint32_t>(k));
+    bus::put_u32(d + 4, 0xC0FFEEu);
+    ASSERT_TRUE(a->send(bus::make_frame(0x123, d, 8)));
+    if (k % 64 == 63) {
+      rx.clear();
+      b->receive(rx);
+      for (const auto& f : rx) {
+        EXPECT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
+        ++expected;
+      }
+      received += static_cast<int>(rx.size());
+    }
+  }
+  for (int k = 0; k < 100 && received < n; ++k) {
+    b->wait_readable(10);
+    rx.clear();
+    b->receive(rx);
+    for (const auto& f : rx) {
+      EXPECT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
+      ++expected;
+    }
+    received += static_cast<int>(rx.size());
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(received, n);
+  EXPECT_GT(b->stats().last_rx_timestamp_ns, 0u);  // kernel receive timestamps arrive
+  std::printf("SocketCAN throughput on %s: %d frames in %.3f s = %.0f frames/s (ENOBUFS deferrals: %llu)\n",
+              interface_name(), n, s, n / s, static_cast<unsigned long long>(a->stats().enobufs));
+}
+
+TEST(Vcan, FiltersAndErrorFrames) {
+  std::string error;
+  auto a = host::SocketCanPort::open(interface_name(), error);
+  auto b = host::SocketCanPort::open(interface_name(), error);
+  ASSERT_TRUE(a && b) << error;
+  ASSERT_TRUE(b->set_filters({{0x180, 0x780}}));  // TPDO1 range only
+  std::uint8_t d[2] = {1, 2};
+  a->send(bus::make_frame(0x181, d, 2));
+  a->send(bus::make_frame(0x201, d, 2));  // filtered out
+  bus::CanFrame busoff = bus::make_frame(0x040, d, 8);  // CAN_ERR_BUSOFF class bit
+  busoff.can_id |= bus::kCanErrFlag;
+  a->send(busoff);
+  std::vector<bus::CanFrame> rx;
+  for (int k = 0; k < 20 && rx.size() < 2; ++k) {
+    b->wait_readable(10);
+    b->receive(rx);
+  }
+  ASSERT_EQ(rx.size(), 2u);
+  EXPECT_EQ(rx[0].id(), 0x181u);
+  EXPECT_TRUE(rx[1].is_error());
+  EXPECT_EQ(b->stats().error_frames, 1u);
+  EXPECT_TRUE(b->stats().bus_off);
+}
+
+struct VcanRig : test::BusRig {
+  explicit VcanRig(int n) { build(n, open_port); }
+};
+
+TEST(Vcan, DriveMasterBringUpStreamAndShutdown) {
+  VcanRig rig(4);
+  // Each cycle frames cross the kernel: give them time to arrive.
+  auto cycle = [&] {
+    rig.cycle();
+    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
+  };
+  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) cycle();
+  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational)
+      << bus::master_state_name(rig.master.state()) << ": " << bus::fault_cause_name(rig.master.fault().cause);
+  double l[4];
+  for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
+  for (int k = 0; k < 300; ++k) {
+    for (double& x : l) x += 2e-4;
+    ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
+    cycle();
+  }
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(rig.master.actual_length(i), l[i], 5e-3);
+  ASSERT_EQ(rig.master.shutdown(), Status::kOk);
+  for (int k = 0; k < 5; ++k) cycle();
+  EXPECT_EQ(rig.master.state(), bus::MasterState::kStopped);
+  for (const auto& d : rig.drives) EXPECT_EQ(d.state(), bus::DriveState::kSwitchOnDisabled);
+}
+
+TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
+  VcanRig rig(4);
+  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) {
+    rig.cycle();
+    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
+  }
+  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
+  rig.drives[2].inject_emergency(0x8611);
+  for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) {
+    rig.cycle();
+    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
+  }
+  ASSERT_EQ(rig.master.state(), bus::MasterState::kFault);
+  EXPECT_TRUE(rig.quick_stopped_all());
+  EXPECT_EQ(rig.master.fault().cause, bus::FaultCause::kEmergency);
+  EXPECT_EQ(rig.master.fault().drive, 2);
+  // No stale targets after the fault: the master streams no RPDO1 while latched.
+  for (int k = 0; k < 5; ++k) {
+    rig.cycle();
+    for (int f = 0; f < rig.last_tx.count; ++f) {
+      const std::uint32_t id = rig.last_tx.frames[f].id();
+      EXPECT_FALSE(id > bus::kRpdo1Base && id <= bus::kRpdo1Base + 127);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cdpr

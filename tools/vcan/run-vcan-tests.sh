@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Runs the CAN test binary against a real kernel vcan0 and checks, from an independent capture by
+# can-utils' candump, the CANopen sequence of the bring-up on the wire.
+#  - natively where this kernel has SocketCAN (creating vcan0 if needed: root);
+#  - otherwise inside a VM: Debian's own kernel under qemu (TCG), an initramfs with busybox, the
+#    can, can-raw, can-dev and vcan modules, the (static) test binary and candump.
+# Says which of the two ran. Usage: run-vcan-tests.sh TEST_BINARY [CACHE_DIR]
+set -euo pipefail
+bin=$(readlink -f "$1")
+cache=$(mkdir -p "${2:-/tmp/cdpr-vcan-vm}" && cd "${2:-/tmp/cdpr-vcan-vm}" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
+bringup_filter='Vcan.DriveMasterBringUpStreamAndShutdown'
+
+native_can() {
+  python3 - <<'PY' 2>/dev/null
+import socket, sys
+try:
+    socket.socket(socket.PF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()
+except OSError:
+    sys.exit(1)
+PY
+}
+
+if native_can; then
+  echo "vcan runner: this kernel has SocketCAN: running natively"
+  if ! ip link show vcan0 >/dev/null 2>&1; then
+    modprobe vcan 2>/dev/null || true
+    ip link add dev vcan0 type vcan && ip link set up vcan0
+  fi
+  capture="$cache/capture.log"
+  candump -L vcan0 > "$capture" & dump=$!
+  sleep 0.2
+  rc=0
+  "$bin" --gtest_filter="$bringup_filter" || rc=$?
+  kill "$dump" 2>/dev/null || true
+  wait "$dump" 2>/dev/null || true
+  "$bin" --gtest_filter="-$bringup_filter" || rc=$?
+  "$here/check-capture.sh" "$capture" || rc=$?
+  exit $rc
+fi
+
+echo "vcan runner: no SocketCAN in this kernel: running the tests in a VM with a real vcan0"
+for tool in qemu-system-x86_64 cpio candump; do
+  command -v "$tool" >/dev/null || { echo "FAIL: $tool is missing (apt-get install qemu-system-x86 cpio can-utils)"; exit 1; }
+done
+busybox=/bin/busybox
+[ -x "$busybox" ] && "$busybox" --list | grep -qx insmod || { echo "FAIL: busybox-static is missing"; exit 1; }
+
+# Debian's current kernel package, unpacked once into the cache.
+image=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
+[ -n "$image" ] || { apt-get update -qq; image=$(apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/ {print $2; exit}'); }
+kernel_dir="$cache/$image"
+if [ ! -d "$kernel_dir/boot" ]; then
+  rm -rf "$kernel_dir" && mkdir -p "$kernel_dir"
+  (cd "$cache" && rm -f ./*.deb && apt-get download "$image" >/dev/null && dpkg -x ./"$image"_*.deb "$kernel_dir" && rm -f ./*.deb)
+fi
+vmlinuz=$(ls "$kernel_dir"/boot/vmlinuz-* | head -n 1)
+
+root="$cache/initramfs"
+rm -rf "$root" && mkdir -p "$root"/{bin,proc,sys,dev,m,lib/x86_64-linux-gnu,lib64}
+cp "$busybox" "$root/bin/busybox"
+for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do
+  src=$(find "$kernel_dir/lib/modules" -path "*/kernel/$m*" | head -n 1)
+  [ -n "$src" ] || { echo "FAIL: module $m not in $image"; exit 1; }
+  case "$src" in
+    *.xz) xz -dc "$src" > "$root/m/$(basename "$m")" ;;
+    *.zst) zstd -dqc "$src" > "$root/m/$(basename "$m")" ;;
+    *) cp "$src" "$root/m/$(basename "$m")" ;;
+  esac
+done
+cp "$bin" "$root/test_vcan"
+cp "$(command -v candump)" "$root/candump"
+for lib in $(ldd "$(command -v candump)" | awk '/=>/ {print $3} /ld-linux/ {print $1}'); do
+  mkdir -p "$root$(dirname "$lib")" && cp "$lib" "$root$lib"
+done
+cat > "$root/init" <<INIT
+#!/bin/busybox sh
+/bin/busybox --install -s /bin
+mount -t proc proc /proc
+mount -t sysfs sys /sys
+mount -t devtmpfs dev /dev 2>/dev/null
+for m in can can-raw can-dev vcan; do insmod /m/\$m.ko || echo "insmod \$m failed"; done
+ip link add dev vcan0 type vcan && ip link set up vcan0
+export CDPR_IN_VM=1
+/candump -L vcan0 > /capture.log &
+dump=\$!
+sleep 1
+rc=0
+/test_vcan --gtest_color=no --gtest_filter='$bringup_filter' || rc=\$?
+kill \$dump
+sleep 1
+/test_vcan --gtest_color=no --gtest_filter='-$bringup_filter' || rc=\$?
+echo "=== CDPR CAPTURE BEGIN ==="
+cat /capture.log
+echo "=== CDPR CAPTURE END ==="
+echo "CDPR_VCAN_EXIT=\$rc"
+poweroff -f
+INIT
+chmod +x "$root/init"
+(cd "$root" && find . | cpio -o -H newc --quiet | gzip -1) > "$cache/initrd.gz"
+
+log="$cache/vm.log"
+timeout 800 qemu-system-x86_64 -accel tcg -m 512 -nographic -no-reboot -kernel "$vmlinuz" -initrd "$cache/initrd.gz" \
+  -append "console=ttyS0 quiet panic=-1" > "$log" 2>&1 || true
+tr -d '\r' < "$log" | sed -n '/=== CDPR CAPTURE BEGIN ===/,/=== CDPR CAPTURE END ===/p' | sed '1d;$d' > "$cache/capture.log"
+tr -d '\r' < "$log" | sed '/=== CDPR CAPTURE BEGIN ===/,/=== CDPR CAPTURE END ===/d' | grep -v '^\s*$' || true
+rc=$(tr -d '\r' < "$log" | sed -n 's/^CDPR_VCAN_EXIT=\([0-9]*\).*/\1/p' | tail -n 1)
+[ -n "$rc" ] || { echo "FAIL: the VM did not report the tests' exit status (see $log)"; exit 1; }
+"$here/check-capture.sh" "$cache/capture.log" || rc=1
+exit "$rc"
