@@ -37,6 +37,9 @@ class SocketCanPort : public CanPort {
   bool wait_readable(int timeout_ms);
   // Retries deferred frames (called by send and receive too).
   void flush();
+  // Drops deferred frames, e.g. after a fault or a bus-off: no stale target reaches a drive later.
+  void discard_pending() { deferred_.clear(); }
+  int pending() const { return static_cast<int>(deferred_.size()); }
   const SocketCanStats& stats() const { return stats_; }
   // Whether this kernel has SocketCAN at all.
   static bool kernel_supports_can();

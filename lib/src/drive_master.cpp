@@ -31,6 +31,7 @@ const char* fault_cause_name(FaultCause c) {
     case FaultCause::kBootTimeout: return "no boot-up";
     case FaultCause::kEnableTimeout: return "enable timeout";
     case FaultCause::kTxOverflow: return "transmit buffer overflow";
+    case FaultCause::kBusOff: return "bus off";
   }
   return "?";
 }
@@ -143,7 +144,13 @@ void DriveMaster::send_targets(FrameBuffer& tx) {
 }
 
 void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
-  if (f.is_error() || f.is_remote() || f.is_extended()) {
+  if (f.is_error()) {
+    ++counters_.error_frames;
+    if ((f.can_id & kCanErrBusOff) && state_ != MasterState::kIdle && state_ != MasterState::kStopped)
+      raise(FaultCause::kBusOff, -1, f.can_id, now);
+    return;
+  }
+  if (f.is_remote() || f.is_extended()) {
     ++counters_.ignored_frames;
     return;
   }

@@ -164,8 +164,25 @@ TEST(DriveMaster, MalformedFramesAreIgnoredAndCounted) {
   noise->send(err);
   rig.cycle();
   EXPECT_EQ(rig.master.state(), MasterState::kOperational);
-  EXPECT_GE(rig.master.counters().ignored_frames, 4u);
+  EXPECT_GE(rig.master.counters().ignored_frames, 3u);
+  EXPECT_EQ(rig.master.counters().error_frames, 1u);  // an error frame without bus-off: counted, not a fault
   EXPECT_GE(rig.master.counters().unexpected_sdo, 1u);
+}
+
+TEST(DriveMaster, BusOffIsAFaultOfTheWholeBus) {
+  LoopbackRig rig(2);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  auto controller = rig.loopback.attach();
+  std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  bus::CanFrame busoff = bus::make_frame(0, b, 8);
+  busoff.can_id = bus::kCanErrFlag | bus::kCanErrBusOff;
+  controller->send(busoff);
+  rig.cycle();
+  EXPECT_EQ(rig.master.state(), MasterState::kFault);
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kBusOff);
+  EXPECT_EQ(rig.master.fault().drive, -1);
+  EXPECT_TRUE(rig.quick_stopped_all());
+  EXPECT_EQ(rig.master.counters().error_frames, 1u);
 }
 
 TEST(DriveMaster, BadConfigurationIsRefused) {

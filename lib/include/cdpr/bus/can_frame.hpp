@@ -11,6 +11,7 @@ inline constexpr std::uint32_t kCanEffFlag = 0x80000000u;  // extended (29-bit) 
 inline constexpr std::uint32_t kCanRtrFlag = 0x40000000u;  // remote transmission request
 inline constexpr std::uint32_t kCanErrFlag = 0x20000000u;  // error frame (SocketCAN)
 inline constexpr std::uint32_t kCanSffMask = 0x000007FFu;
+inline constexpr std::uint32_t kCanErrBusOff = 0x00000040u;  // error class of an error frame
 
 struct CanFrame {
   std::uint32_t can_id = 0;  // 11-bit id plus the flags above

@@ -70,6 +70,7 @@ enum class FaultCause {
   kBootTimeout,
   kEnableTimeout,
   kTxOverflow,
+  kBusOff,                   // an error frame reporting bus-off (SocketCAN error class 0x40)
 };
 
 struct Fault {
@@ -95,6 +96,7 @@ struct DriveStatus {
 
 struct MasterCounters {
   std::uint32_t ignored_frames = 0;   // malformed, unknown COB-ID, foreign node, wrong length
+  std::uint32_t error_frames = 0;     // controller/bus error frames
   std::uint32_t unexpected_sdo = 0;   // out-of-sequence or unsolicited SDO responses
   std::uint32_t syncs = 0;
   std::uint32_t transitions = 0;      // state changes of the master (for logging)
