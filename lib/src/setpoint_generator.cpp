@@ -132,9 +132,11 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
   TensionPrediction p;
   p.min_tension = VecN<double>::Constant(robot.n, 1e300);
   p.residual_amplitude = VecF<double>::Zero(lambda);
+  p.max_length_rate = VecN<double>::Zero(robot.n);
   for (int i = 0; i < robot.n; ++i) p.min_tension_time[i] = 0.0;
   auto arm = [&] {
     t_ = 0.0;
+    last_request_ = 0.0;
     phase_ = Phase::kMoving;
     last_pose_ = plan_.start;
     x_.zf.resize(lambda);
@@ -152,6 +154,15 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     DynamicsOutput dyn;
     st = derivative(t_, phase_, x_, dx, nullptr, true, &dyn);
     if (st != Status::kOk) break;
+    if (phase_ == Phase::kMoving) {
+      Vec6<double> zeta, zeta_dot;
+      VecN<double> zd_ddot;
+      if (pose_of(t_, phase_, x_, zeta, zeta_dot, zd_ddot) == Status::kOk &&
+          compute_pose_kinematics(robot, zeta, kin_) == Status::kOk) {
+        const VecN<double> rate = kin_.J * zeta_dot;
+        for (int i = 0; i < robot.n; ++i) p.max_length_rate[i] = std::fmax(p.max_length_rate[i], std::fabs(rate[i]));
+      }
+    }
     for (int i = 0; i < robot.n; ++i) {
       if (dyn.tensions[i] < p.min_tension[i]) {
         p.min_tension[i] = dyn.tensions[i];
@@ -189,10 +200,11 @@ Status SetpointGenerator::update(double t, Setpoint& out) {
     phase_ = Phase::kIdle;
     return Status::kNotFinite;
   }
-  if (t < t_ - 1e-12) {  // time does not run backwards
+  if (t < last_request_ - 1e-12) {  // time does not run backwards
     phase_ = Phase::kIdle;
     return Status::kInvalidArgument;
   }
+  last_request_ = t;
   int steps = 0;
   while (t_ + 0.5 * h_ <= t) {
     if (++steps > kMaxStepsPerUpdate) {

@@ -162,7 +162,14 @@ TEST(SetpointGenerator, StreamIsConsistentAndEndsAtTheGoal) {
   }
   EXPECT_EQ(previous.phase, Phase::kHolding);
   for (int k : {0, 1, 2, 5}) EXPECT_NEAR(previous.pose[k], plan.goal[k], 5e-3);
-  // Time does not run backwards, and jumps beyond the bounded step count are refused.
+  // Off-grid times from a real clock are fine (each update lands on the nearest step)...
+  auto jittery = std::make_unique<SetpointGenerator>();
+  ASSERT_EQ(jittery->start(robot, plan), Status::kOk);
+  for (int k = 1; k < 500; ++k) {
+    Setpoint j;
+    ASSERT_EQ(jittery->update(k * 1e-3 + ((k * 7919) % 13) * 3e-5, j), Status::kOk) << k;
+  }
+  // ...but time does not run backwards, and jumps beyond the bounded step count are refused.
   Setpoint s;
   EXPECT_EQ(gen->update(0.5, s), Status::kInvalidArgument);
   EXPECT_EQ(gen->phase(), Phase::kIdle);

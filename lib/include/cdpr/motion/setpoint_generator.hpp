@@ -51,6 +51,7 @@ struct TensionPrediction {
   int worst_cable = -1;
   double worst_time = 0.0;
   VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
+  VecN<double> max_length_rate;         // per cable: peak |l̇| over the move (m/s), for the winch limits
   int steps = 0;
 };
 
@@ -82,7 +83,8 @@ class SetpointGenerator {
   const Robot* robot_ = nullptr;
   Plan plan_;
   Phase phase_ = Phase::kIdle;
-  double t_ = 0.0;
+  double t_ = 0.0;             // integration time, on the step grid
+  double last_request_ = 0.0;  // the t of the last update(t), which must not decrease
   double h_ = 1e-3;
   State x_;
   VecN<double> held_lengths_;

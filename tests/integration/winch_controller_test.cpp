@@ -1,0 +1,88 @@
+// The winch-controller program as an operator runs it: a planned move on the simulated drives,
+// SIGINT, a refused move, an interface that cannot be opened.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+};
+
+// Runs the program with `args`; if `interrupt_after_s` > 0 sends SIGINT then.
+Result run(const std::string& args, double interrupt_after_s = 0.0) {
+  int pipefd[2];
+  EXPECT_EQ(pipe(pipefd), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(pipefd[1], 1);
+    dup2(pipefd[1], 2);
+    close(pipefd[0]);
+    const std::string cmd = std::string("exec ") + CDPR_WINCH_CONTROLLER + " " + args;
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(pipefd[1]);
+  if (interrupt_after_s > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
+    kill(pid, SIGINT);
+  }
+  Result r;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(pipefd[0], buf, sizeof buf)) > 0) r.out.append(buf, static_cast<size_t>(n));
+  close(pipefd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kRobot = "--robot " + test::source_path("targets/robots/unibo-4cable.yaml");
+const std::string kMove = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0";
+
+TEST(WinchController, ExecutesAPlannedMoveAndStopsCleanly) {
+  const Result r = run(kRobot + kMove + " --duration 3.5 --rate 500 --no-realtime");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  for (const char* line : {"bus: in-process loopback", "master: idle -> booting", "master: enabling -> operational",
+                           "move started", "move complete", "disabling the drives", "stopped cleanly"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+}
+
+TEST(WinchController, SigintDisablesTheDrives) {
+  const Result r = run(kRobot + " --rate 500", 0.8);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("signal: disabling the drives"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stopped cleanly"), std::string::npos) << r.out;
+  // It says whether real-time scheduling was granted.
+  EXPECT_NE(r.out.find("real time:"), std::string::npos) << r.out;
+}
+
+TEST(WinchController, RefusesAMoveBeforeAnyMotion) {
+  const Result r = run(kRobot + kMove + " --max-cable-speed 0.5 --no-realtime");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("refused before any motion: cable 1"), std::string::npos) << r.out;
+  const Result std_t = run(kRobot + kMove + " --T 0.8 --no-realtime");
+  EXPECT_EQ(std_t.exit_code, 2) << std_t.out;
+  EXPECT_NE(std_t.out.find("refused"), std::string::npos) << std_t.out;
+}
+
+TEST(WinchController, ReportsAnInterfaceItCannotOpen) {
+  const Result r = run(kRobot + " --can cdpr-no-such-can0 --duration 1 --no-realtime");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("error:"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace cdpr
