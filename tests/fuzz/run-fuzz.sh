@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Builds the CANopen decoder fuzz target with clang's libFuzzer (+ASan/UBSan) and runs it for a
+# bounded time. Usage: run-fuzz.sh SOURCE_DIR BUILD_DIR [SECONDS]
+set -euo pipefail
+src=$1; out=$2; seconds=${3:-60}
+command -v clang++ >/dev/null || { echo "FAIL: clang++ missing (apt-get install clang libfuzzer-14-dev libclang-rt-14-dev)"; exit 1; }
+mkdir -p "$out/corpus"
+clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+  -I"$src/lib/include" -I/usr/include/eigen3 \
+  "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$src/lib/src/canopen.cpp" "$src/lib/src/cia402.cpp" \
+  "$src/lib/src/drive_master.cpp" "$src/lib/src/winch_map.cpp" "$src/lib/src/status.cpp" -o "$out/bus_decoders_fuzz"
+"$out/bus_decoders_fuzz" -max_total_time="$seconds" -max_len=256 -print_final_stats=1 "$out/corpus" 2>&1 | tail -n 12
+echo "fuzz: PASS (${seconds} s of libFuzzer on the CANopen decoders and DriveMaster, no crash)"
