@@ -94,7 +94,7 @@ Status analyse_at_controlled(const Robot& robot, const CoordinateSplit& controll
   int angles[kMaxFree];
   int count = 0;
   for (int j = 0; j < controlled.free_count(); ++j) {
-    if (controlled.free(j) >= 3) angles[count++] = controlled.free(j);
+    if (controlled.free_at(j) >= 3) angles[count++] = controlled.free_at(j);
   }
   return search(robot, pose, angles, count, options,
                 [&](const Vec6<double>& start, Equilibrium<double>& eq, PoseKinematics<double>& kin) {

@@ -41,8 +41,8 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   MatFF<double> Mf(lambda, lambda);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxFree, kMaxCables> Md(lambda, n);
   VecF<double> rhs = Xi_perp.transpose() * bias;
-  for (int j = 0; j < lambda; ++j) Mf.col(j) = MP.col(controlled.free(j));
-  for (int k = 0; k < n; ++k) Md.col(k) = MP.col(controlled.dependent(k));
+  for (int j = 0; j < lambda; ++j) Mf.col(j) = MP.col(controlled.free_at(j));
+  for (int k = 0; k < n; ++k) Md.col(k) = MP.col(controlled.dependent_at(k));
   if (motion == ControlledMotion::kPrescribed) {
     rhs -= Md * controlled_acceleration;
     out.controlled_acceleration = controlled_acceleration;
@@ -56,13 +56,13 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
       Jdot_zdot[i] = v.dot(Ki * v) + kin.Xi.row(i).dot(D_dot * zeta_dot);
     }
     MatNN<double> Jd(n, n);
-    for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent(k));
+    for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
     const Eigen::FullPivLU<MatNN<double>> jlu = rank_revealing_lu(Jd);
     if (!jlu.isInvertible()) return Status::kSingular;
     const VecN<double> drift = jlu.solve(Jdot_zdot);        // J_d⁻¹ J̇ζ̇
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
     for (int k = 0; k < n; ++k)
-      for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent(k), j);
+      for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
     Mf -= Md * X;
     rhs += Md * drift;
     const Eigen::FullPivLU<MatFF<double>> lu = rank_revealing_lu(Mf);
@@ -78,8 +78,8 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
 
   if (with_tensions) {
     Vec6<double> zeta_ddot;
-    for (int k = 0; k < n; ++k) zeta_ddot[controlled.dependent(k)] = out.controlled_acceleration[k];
-    for (int j = 0; j < lambda; ++j) zeta_ddot[controlled.free(j)] = out.free_acceleration[j];
+    for (int k = 0; k < n; ++k) zeta_ddot[controlled.dependent_at(k)] = out.controlled_acceleration[k];
+    for (int j = 0; j < lambda; ++j) zeta_ddot[controlled.free_at(j)] = out.free_acceleration[j];
     const Vec6<double> wrench = bias - M * (D * zeta_ddot);  // = Ξᵀτ
     const MatNN<double> gram = kin.Xi * kin.Xi.transpose();
     const Eigen::FullPivLU<MatNN<double>> g = rank_revealing_lu(gram);

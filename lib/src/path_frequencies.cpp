@@ -14,7 +14,7 @@ Status analyse_path(const Robot& robot, const CoordinateSplit& controlled, const
     const double s = static_cast<double>(k) / (count - 1);
     Vec6<double> guess = straight_path_pose(from, to, s, controlled, law);
     if (k > 0) {
-      for (int j = 0; j < controlled.free_count(); ++j) guess[controlled.free(j)] = previous[controlled.free(j)];
+      for (int j = 0; j < controlled.free_count(); ++j) guess[controlled.free_at(j)] = previous[controlled.free_at(j)];
     }
     EquilibriumAnalysis a;
     const Status st = analyse_at_controlled(robot, controlled, guess, options, a);

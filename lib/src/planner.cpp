@@ -28,7 +28,7 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
     return st;
   }
   Vec6<double> to_guess = r.to;
-  for (int j = 0; j < r.controlled.free_count(); ++j) to_guess[r.controlled.free(j)] = start.pose[r.controlled.free(j)];
+  for (int j = 0; j < r.controlled.free_count(); ++j) to_guess[r.controlled.free_at(j)] = start.pose[r.controlled.free_at(j)];
   st = analyse_at_controlled(robot, r.controlled, r.to, AnalysisOptions{}, goal);
   if (st != Status::kOk) st = analyse_at_controlled(robot, r.controlled, to_guess, AnalysisOptions{}, goal);
   if (st != Status::kOk) {
@@ -51,7 +51,7 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
   TrapezoidalLaw law;
   if (r.use_limits) {
     double d[kMaxCables];
-    for (int k = 0; k < robot.n; ++k) d[k] = goal.pose[r.controlled.dependent(k)] - start.pose[r.controlled.dependent(k)];
+    for (int k = 0; k < robot.n; ++k) d[k] = goal.pose[r.controlled.dependent_at(k)] - start.pose[r.controlled.dependent_at(k)];
     st = time_optimal_trapezoid(d, r.v_max, r.a_max, robot.n, law);
   } else {
     st = make_trapezoid(r.T, r.alpha, law);

@@ -13,14 +13,14 @@ Status SetpointGenerator::pose_of(double t, Phase phase, const State& x, Vec6<do
   zeta = last_pose_;
   zeta_dot.setZero();
   for (int j = 0; j < lambda; ++j) {
-    zeta[c.free(j)] = x.zf[j];
-    zeta_dot[c.free(j)] = x.zf_dot[j];
+    zeta[c.free_at(j)] = x.zf[j];
+    zeta_dot[c.free_at(j)] = x.zf_dot[j];
   }
   zd_ddot.setZero(n);
   if (phase == Phase::kMoving) {
     const LawSample u = sample_shaped(plan_.motion, t);
     for (int k = 0; k < n; ++k) {
-      const int i = c.dependent(k);
+      const int i = c.dependent_at(k);
       const double span = plan_.goal[i] - plan_.start[i];
       zeta[i] = plan_.start[i] + span * u.u;
       zeta_dot[i] = span * u.du;
@@ -35,7 +35,7 @@ Status SetpointGenerator::pose_of(double t, Phase phase, const State& x, Vec6<do
   st = free_motion_basis(kin_, c, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
   const Vec6<double> rate = J_perp * x.zf_dot;
-  for (int k = 0; k < n; ++k) zeta_dot[c.dependent(k)] = rate[c.dependent(k)];
+  for (int k = 0; k < n; ++k) zeta_dot[c.dependent_at(k)] = rate[c.dependent_at(k)];
   return Status::kOk;
 }
 
@@ -141,7 +141,7 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     last_pose_ = plan_.start;
     x_.zf.resize(lambda);
     x_.zf_dot = VecF<double>::Zero(lambda);
-    for (int j = 0; j < lambda; ++j) x_.zf[j] = plan_.start[plan_.controlled.free(j)];
+    for (int j = 0; j < lambda; ++j) x_.zf[j] = plan_.start[plan_.controlled.free_at(j)];
   };
   arm();
   const double end = plan.motion.duration() + plan.hold_time;
@@ -172,7 +172,7 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     if (phase_ == Phase::kHolding) {
       for (int j = 0; j < lambda; ++j)
         p.residual_amplitude[j] =
-            std::fmax(p.residual_amplitude[j], std::fabs(x_.zf[j] - plan_.goal[plan_.controlled.free(j)]));
+            std::fmax(p.residual_amplitude[j], std::fabs(x_.zf[j] - plan_.goal[plan_.controlled.free_at(j)]));
     }
     p.steps = static_cast<int>(s);
   }

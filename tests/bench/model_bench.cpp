@@ -7,7 +7,7 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
-#include "test_support.hpp"
+#include "bench_robots.hpp"
 
 namespace cdpr {
 namespace {
@@ -15,23 +15,6 @@ namespace {
 // The worst repetition, reported beside Google Benchmark's median (machines here are shared).
 double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
-// The prototype with n cables: 2 = cables 1, 3; 3 = 1-3; 4 = 1-4; 5 = 1-4 plus a fifth pulley
-// above the middle of the frame (not in the paper; only to time n = 5).
-Robot robot_with(int n) {
-  if (n == 2) return test::load_robot("unibo-2cable");
-  if (n == 3) return test::load_robot("unibo-3cable");
-  Robot r = test::load_robot("unibo-4cable");
-  if (n == 5) {
-    Cable& c = r.cables[4];
-    c = r.cables[0];
-    c.name[0] = '5';
-    c.d = Vec3<double>(1.1, -0.2, 0.56);
-    c.attachment = Vec3<double>(0.0, 0.0, 0.27);
-    c.winch.node_id = 5;
-    r.n = 5;
-  }
-  return r;
-}
 
 // Times only calls that succeed.
 #define CDPR_BENCH_EXPECT_OK(call, state)             \
@@ -55,7 +38,7 @@ Vec6<double> start_pose(int n) {
 }
 
 void BM_IkAndJacobians(benchmark::State& state) {
-  const Robot robot = robot_with(static_cast<int>(state.range(0)));
+  const Robot robot = test::bench_robot(static_cast<int>(state.range(0)));
   PoseKinematics<double> kin;
   const Vec6<double> pose = start_pose(robot.n);
   CDPR_BENCH_EXPECT_OK(compute_pose_kinematics(robot, pose, kin), state);
@@ -71,7 +54,7 @@ struct AtEquilibrium {
   EquilibriumAnalysis analysis;
   PoseKinematics<double> kin;
   Status status;
-  explicit AtEquilibrium(int n) : robot(robot_with(n)) {
+  explicit AtEquilibrium(int n) : robot(test::bench_robot(n)) {
     CoordinateSplit controlled;
     default_controlled_split(n, controlled);
     status = analyse_at_controlled(robot, controlled, start_pose(n), AnalysisOptions{}, analysis);

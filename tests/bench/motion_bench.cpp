@@ -7,28 +7,13 @@
 #include <vector>
 
 #include "cdpr/motion/planner.hpp"
-#include "test_support.hpp"
+#include "bench_robots.hpp"
 
 namespace cdpr {
 namespace {
 
 double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
-Robot robot_with(int n) {
-  if (n == 2) return test::load_robot("unibo-2cable");
-  if (n == 3) return test::load_robot("unibo-3cable");
-  Robot r = test::load_robot("unibo-4cable");
-  if (n == 5) {  // the prototype plus a fifth pulley above the middle (only to time n = 5)
-    Cable& c = r.cables[4];
-    c = r.cables[0];
-    c.name[0] = '5';
-    c.d = Vec3<double>(1.1, -0.2, 0.56);
-    c.attachment = Vec3<double>(0.0, 0.0, 0.27);
-    c.winch.node_id = 5;
-    r.n = 5;
-  }
-  return r;
-}
 
 // A short move inside each robot's static workspace.
 void move_for(int n, Vec6<double>& from, Vec6<double>& to) {
@@ -40,7 +25,7 @@ void move_for(int n, Vec6<double>& from, Vec6<double>& to) {
 
 void BM_SetpointUpdate(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const Robot robot = robot_with(n);
+  const Robot robot = test::bench_robot(n);
   MoveRequest r;
   move_for(n, r.from, r.to);
   default_controlled_split(n, r.controlled);

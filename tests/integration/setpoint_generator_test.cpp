@@ -52,7 +52,7 @@ TEST_P(FreeOscillation, HeldLengthsOscillateAtTheModalFrequencies) {
     const VecF<double> gamma = eq.modal.modes.col(mode);
     Vec6<double> displaced = eq.pose;
     const double amplitude = 0.01 / gamma.cwiseAbs().maxCoeff();  // 0.01 rad or m at most
-    for (int j = 0; j < lambda; ++j) displaced[controlled.free(j)] += amplitude * gamma[j];
+    for (int j = 0; j < lambda; ++j) displaced[controlled.free_at(j)] += amplitude * gamma[j];
     PoseKinematics<double> kin;
     ASSERT_EQ(solve_dependent_coordinates(robot, eq.lengths, controlled, displaced, kin), Status::kOk);
     Plan plan;
@@ -74,7 +74,7 @@ TEST_P(FreeOscillation, HeldLengthsOscillateAtTheModalFrequencies) {
       Setpoint s;
       ASSERT_EQ(gen->update(k * 1e-3, s), Status::kOk);
       double y = 0;
-      for (int j = 0; j < lambda; ++j) y += weight[j] * (s.pose[controlled.free(j)] - eq.pose[controlled.free(j)]);
+      for (int j = 0; j < lambda; ++j) y += weight[j] * (s.pose[controlled.free_at(j)] - eq.pose[controlled.free_at(j)]);
       if (k > 1 && previous * y < 0) {
         const double tc = (k - 1) * 1e-3 + 1e-3 * previous / (previous - y);  // linear interpolation
         if (first < 0) first = tc;

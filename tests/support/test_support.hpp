@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/model/robot.hpp"
 #include "config/robot_file.hpp"
 
@@ -23,6 +24,13 @@ inline Vec6<double> pose(double x, double y, double z, double e1, double e2, dou
   Vec6<double> p;
   p << x, y, z, e1, e2, e3;
   return p;
+}
+
+// The default controlled coordinates for n cables (x z | x y z | x y z e3 | x y z e2 e3).
+inline CoordinateSplit controlled(int n) {
+  CoordinateSplit s;
+  EXPECT_EQ(default_controlled_split(n, s), Status::kOk);
+  return s;
 }
 
 }  // namespace cdpr::test

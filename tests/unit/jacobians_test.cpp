@@ -69,7 +69,7 @@ TEST_P(JacobianTest, NullspacesAnnihilateTheJacobians) {
     EXPECT_LT((kin.Xi * Xi_perp).cwiseAbs().maxCoeff(), 1e-13);  // Ξ Ξ⊥ = 0
     for (int j = 0; j < split.free_count(); ++j) {               // the free rows of J⊥ are I (eq. 21)
       for (int i = 0; i < split.free_count(); ++i)
-        EXPECT_EQ(J_perp(split.free(i), j), i == j ? 1.0 : 0.0);
+        EXPECT_EQ(J_perp(split.free_at(i), j), i == j ? 1.0 : 0.0);
     }
   }
 }
@@ -87,12 +87,12 @@ TEST_P(JacobianTest, FreeMotionBasisIsTheTangentOfTheConstraintManifold) {
     ASSERT_EQ(free_motion_basis(kin, split, J_perp, Xi_perp), Status::kOk);
     const VecN<double> l0 = kin.lengths;
     Eigen::VectorXd zf(split.free_count());
-    for (int j = 0; j < split.free_count(); ++j) zf[j] = zeta[split.free(j)];
+    for (int j = 0; j < split.free_count(); ++j) zf[j] = zeta[split.free_at(j)];
     bool ok = true;
     const Eigen::MatrixXd fd = test::central_difference(
         [&](const Eigen::VectorXd& f) {
           Vec6<double> z = zeta;
-          for (int j = 0; j < split.free_count(); ++j) z[split.free(j)] = f[j];
+          for (int j = 0; j < split.free_count(); ++j) z[split.free_at(j)] = f[j];
           PoseKinematics<double> k2;
           ok = ok && solve_dependent_coordinates(r, l0, split, z, k2) == Status::kOk;
           return Eigen::VectorXd(z);
@@ -143,8 +143,8 @@ TEST(CoordinateSplit, RefusesBadIndices) {
   EXPECT_EQ(make_split(4, out_of_range, s), Status::kInvalidArgument);
   EXPECT_EQ(make_split(6, ok, s), Status::kInvalidArgument);
   ASSERT_EQ(make_split(4, ok, s), Status::kOk);
-  EXPECT_EQ(s.free(0), 3);
-  EXPECT_EQ(s.free(1), 4);
+  EXPECT_EQ(s.free_at(0), 3);
+  EXPECT_EQ(s.free_at(1), 4);
 }
 
 TEST(CoordinateSplit, ChosenSplitIsAtLeastAsWellConditionedAsAnyOther) {
@@ -157,7 +157,7 @@ TEST(CoordinateSplit, ChosenSplitIsAtLeastAsWellConditionedAsAnyOther) {
     Eigen::MatrixXd Jd(3, 3);
     double scale = 1;
     for (int k = 0; k < 3; ++k) {
-      Jd.col(k) = kin.J.col(s.dependent(k));
+      Jd.col(k) = kin.J.col(s.dependent_at(k));
       scale *= Jd.col(k).norm();
     }
     return std::abs(Jd.determinant()) / scale;

@@ -12,12 +12,6 @@
 namespace cdpr {
 namespace {
 
-CoordinateSplit controlled(int n) {
-  CoordinateSplit s;
-  EXPECT_EQ(default_controlled_split(n, s), Status::kOk);
-  return s;
-}
-
 struct Case {
   const char* robot;
   Vec6<double> pose;
@@ -32,7 +26,7 @@ class ModalTest : public ::testing::TestWithParam<Case> {
  protected:
   EquilibriumAnalysis analyse(const Robot& robot, const Vec6<double>& pose) {
     EquilibriumAnalysis a;
-    EXPECT_EQ(analyse_at_controlled(robot, controlled(robot.n), pose, AnalysisOptions{}, a), Status::kOk);
+    EXPECT_EQ(analyse_at_controlled(robot, test::controlled(robot.n), pose, AnalysisOptions{}, a), Status::kOk);
     return a;
   }
 };
@@ -144,11 +138,11 @@ TEST_P(ModalTest, FrequenciesFromFiniteDifferenceStiffness) {
   const CoordinateSplit& split = ref.free_motion.split;
   const int lambda = split.free_count();
   Eigen::VectorXd zf(lambda);
-  for (int j = 0; j < lambda; ++j) zf[j] = ref.pose[split.free(j)];
+  for (int j = 0; j < lambda; ++j) zf[j] = ref.pose[split.free_at(j)];
   const Eigen::MatrixXd K = -test::central_difference(
       [&](const Eigen::VectorXd& f) {
         Vec6<double> z = ref.pose;
-        for (int j = 0; j < lambda; ++j) z[split.free(j)] = f[j];
+        for (int j = 0; j < lambda; ++j) z[split.free_at(j)] = f[j];
         PoseKinematics<double> k;
         EXPECT_EQ(solve_dependent_coordinates(robot, ref.lengths, split, z, k), Status::kOk);
         Mat6F<double> Jp, Xp;
@@ -170,7 +164,7 @@ TEST(Modal, NonSymmetricStiffnessUsesTheGeneralSolver) {
   Robot robot = test::load_robot("unibo-4cable");
   robot.wrench.moment = Vec3<double>(0.8, -0.5, 0.6);
   EquilibriumAnalysis a;
-  ASSERT_EQ(analyse_at_controlled(robot, controlled(4), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), AnalysisOptions{}, a),
+  ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), AnalysisOptions{}, a),
             Status::kOk);
   EXPECT_FALSE(a.modal.symmetric);
   const Eigen::MatrixXd M = a.free_motion.M_perp, K = a.free_motion.K_perp;

@@ -12,12 +12,6 @@
 namespace cdpr {
 namespace {
 
-CoordinateSplit controlled(int n) {
-  CoordinateSplit s;
-  EXPECT_EQ(default_controlled_split(n, s), Status::kOk);
-  return s;
-}
-
 struct Case {
   const char* robot;
   Vec6<double> pose;  // controlled coordinates (the first n of x y z ε3 ε2) and a guess of the rest
@@ -29,7 +23,7 @@ TEST_P(StaticsTest, ControlledThenLengthsRoundTrip) {
   const Robot robot = test::load_robot(GetParam().robot);
   Equilibrium<double> eq;
   PoseKinematics<double> kin;
-  ASSERT_EQ(equilibrium_from_controlled(robot, controlled(robot.n), GetParam().pose, NewtonOptions{}, eq, kin),
+  ASSERT_EQ(equilibrium_from_controlled(robot, test::controlled(robot.n), GetParam().pose, NewtonOptions{}, eq, kin),
             Status::kOk);
   // Static balance holds and tensions are positive.
   const Vec6<double> f = external_wrench(robot, kin.R);
@@ -121,7 +115,7 @@ TEST(Statics, ControlledPoseOutsideTheStaticWorkspaceIsSlack) {
   // Far outside the pulleys' footprint: only a pushing cable could hold the platform there.
   const Status st = [&] {
     EquilibriumAnalysis a;
-    return analyse_at_controlled(robot, controlled(4), test::pose(4.0, 3.0, -0.5, 0, 0, 0), AnalysisOptions{}, a);
+    return analyse_at_controlled(robot, test::controlled(4), test::pose(4.0, 3.0, -0.5, 0, 0, 0), AnalysisOptions{}, a);
   }();
   EXPECT_TRUE(st == Status::kSlackCable || st == Status::kNoConvergence) << status_name(st);
 }
@@ -132,7 +126,7 @@ TEST(Statics, UnstableEquilibriumIsReportedNotHidden) {
   const Robot robot = test::load_robot("unibo-2cable");
   Equilibrium<double> eq;
   PoseKinematics<double> kin;
-  ASSERT_EQ(equilibrium_from_controlled(robot, controlled(2), test::pose(0.83, -0.54, -0.67, 0, 0, 0), NewtonOptions{},
+  ASSERT_EQ(equilibrium_from_controlled(robot, test::controlled(2), test::pose(0.83, -0.54, -0.67, 0, 0, 0), NewtonOptions{},
                                         eq, kin),
             Status::kOk);
   const VecN<double> lengths = kin.lengths;

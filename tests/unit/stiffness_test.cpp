@@ -59,11 +59,11 @@ Eigen::MatrixXd projected_wrench_stiffness_fd(const Loaded& s) {
   const VecN<double> l0 = s.kin.lengths;
   const int lambda = s.split.free_count();
   Eigen::VectorXd zf(lambda);
-  for (int j = 0; j < lambda; ++j) zf[j] = s.eq.pose[s.split.free(j)];
+  for (int j = 0; j < lambda; ++j) zf[j] = s.eq.pose[s.split.free_at(j)];
   return -test::central_difference(
       [&](const Eigen::VectorXd& f) {
         Vec6<double> z = s.eq.pose;
-        for (int j = 0; j < lambda; ++j) z[s.split.free(j)] = f[j];
+        for (int j = 0; j < lambda; ++j) z[s.split.free_at(j)] = f[j];
         PoseKinematics<double> k;
         EXPECT_EQ(solve_dependent_coordinates(s.robot, l0, s.split, z, k), Status::kOk);
         Mat6F<double> J_perp, Xi_perp;

@@ -92,7 +92,7 @@ nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
   j["stable"] = a.modal.stable;
   j["frequencies_hz"] = to_json_vector(a.modal.frequencies_hz);
   nlohmann::json free = nlohmann::json::array();
-  for (int k = 0; k < a.free_motion.split.free_count(); ++k) free.push_back(coordinate_name(a.free_motion.split.free(k)));
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k) free.push_back(coordinate_name(a.free_motion.split.free_at(k)));
   j["free_coordinates"] = free;
   nlohmann::json modes = nlohmann::json::array();
   for (int m = 0; m < a.modal.lambda; ++m) modes.push_back(to_json_vector(a.modal.modes.col(m)));
@@ -114,7 +114,7 @@ std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
   t += "natural frequencies";
   for (int j = 0; j < a.modal.lambda; ++j) t += fmt::format("  {:.4f}", a.modal.frequencies_hz[j]);
   t += " Hz\nfree coordinates  ";
-  for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free(k)));
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
   t += "\n";
   return t;
 }

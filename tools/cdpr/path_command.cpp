@@ -84,7 +84,7 @@ int run(const PathOptions& o) {
     j["status"] = "ok";
     j["robot"] = robot.name;
     nlohmann::json c = nlohmann::json::array();
-    for (int k = 0; k < robot.n; ++k) c.push_back(coordinate_name(controlled.dependent(k)));
+    for (int k = 0; k < robot.n; ++k) c.push_back(coordinate_name(controlled.dependent_at(k)));
     j["controlled"] = c;
     j["angle_law"] = o.angle_law;
     j["f_min"] = result.f_min;
@@ -99,7 +99,7 @@ int run(const PathOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("robot %s, %d samples from s = 0 to 1, controlled:", robot.name, o.samples);
-    for (int k = 0; k < robot.n; ++k) std::printf(" %s", coordinate_name(controlled.dependent(k)));
+    for (int k = 0; k < robot.n; ++k) std::printf(" %s", coordinate_name(controlled.dependent_at(k)));
     std::printf(" (controlled angles %s)\n", o.angle_law == "linear" ? "linear" : "held at their mean");
     std::printf("%8s", "s");
     for (int j = 0; j < lambda; ++j) std::printf("   f%d [Hz]", j + 1);

@@ -131,12 +131,12 @@ int run(const PlanOptions& o) {
     spec.y_label = "free coordinate [rad or m]";
     for (const LawRun& r : runs)
       for (int j = 0; j < lambda; ++j) {
-        PlotSeries series{fmt::format("{} {}{}", law_title(r.name), coordinate_name(r.plan.controlled.free(j)),
+        PlotSeries series{fmt::format("{} {}{}", law_title(r.name), coordinate_name(r.plan.controlled.free_at(j)),
                                       r.status == Status::kOk ? "" : " (refused: slack)"),
                           {}, {}};
         for (const Setpoint& s : r.trace) {
           series.x.push_back(s.t);
-          series.y.push_back(s.pose[r.plan.controlled.free(j)]);
+          series.y.push_back(s.pose[r.plan.controlled.free_at(j)]);
         }
         spec.series.push_back(series);
       }
@@ -159,7 +159,7 @@ int run(const PlanOptions& o) {
       for (int i = 0; i < r.plan.motion.shaper.count; ++i)
         impulses.push_back({{"t", r.plan.motion.shaper.impulses[i].t}, {"a", r.plan.motion.shaper.impulses[i].a}});
       nlohmann::json free = nlohmann::json::array();
-      for (int k = 0; k < lambda; ++k) free.push_back(coordinate_name(r.plan.controlled.free(k)));
+      for (int k = 0; k < lambda; ++k) free.push_back(coordinate_name(r.plan.controlled.free_at(k)));
       laws.push_back({{"law", r.name},
                       {"status", status_name(r.status)},
                       {"duration", r.plan.motion.duration()},
@@ -187,7 +187,7 @@ int run(const PlanOptions& o) {
                                                     : status_message(r.status));
       std::printf("  residual oscillation after arrival:");
       for (int j = 0; j < lambda; ++j)
-        std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free(j)), r.prediction.residual_amplitude[j]);
+        std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free_at(j)), r.prediction.residual_amplitude[j]);
       std::printf("\n  minimum predicted tension:");
       for (int i = 0; i < robot.n; ++i)
         std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);

@@ -43,7 +43,7 @@ Status analyse_free_motion(const Robot& robot, const PoseKinematics<double>& kin
 Status analyse_at_lengths(const Robot& robot, const VecN<double>& lengths, const Vec6<double>& guess,
                           const AnalysisOptions& options, EquilibriumAnalysis& out);
 
-// Equilibrium with ζ[controlled.dependent(k)] held at their values in `pose`, then modes.
+// Equilibrium with ζ[controlled.dependent_at(k)] held at their values in `pose`, then modes.
 Status analyse_at_controlled(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& pose,
                              const AnalysisOptions& options, EquilibriumAnalysis& out);
 

@@ -19,7 +19,7 @@ namespace cdpr {
 enum class ControlledMotion { kPrescribed, kLengthsHeld };
 
 struct DynamicsOutput {
-  VecF<double> free_acceleration;  // ζ̈_f, in the order of controlled.free(j)
+  VecF<double> free_acceleration;  // ζ̈_f, in the order of controlled.free_at(j)
   VecN<double> controlled_acceleration;  // ζ̈_d (as given, or from the held lengths)
   VecN<double> tensions;           // τ (only when asked)
 };

@@ -20,12 +20,12 @@ struct ManifoldProblem {
   int size() const { return robot.n; }
   Status evaluate(const VecU<S>& x, VecU<S>& r, MatUU<S>& J) {
     Vec6<S> z = zeta;
-    for (int k = 0; k < robot.n; ++k) z[split.dependent(k)] = x[k];
+    for (int k = 0; k < robot.n; ++k) z[split.dependent_at(k)] = x[k];
     const Status st = compute_pose_kinematics(robot, z, kin);
     if (st != Status::kOk) return st;
     r = kin.lengths - lengths;
     J.resize(robot.n, robot.n);
-    for (int k = 0; k < robot.n; ++k) J.col(k) = kin.J.col(split.dependent(k));
+    for (int k = 0; k < robot.n; ++k) J.col(k) = kin.J.col(split.dependent_at(k));
     return Status::kOk;
   }
   void limit_step(const VecU<S>&, VecU<S>&) const {}
@@ -41,7 +41,7 @@ Status solve_dependent_coordinates(const RobotT<S>& robot, const VecN<S>& length
   if (!all_finite(lengths) || !all_finite(zeta)) return Status::kNotFinite;
   Vec6<S> z = zeta;
   VecU<S> x(robot.n);
-  for (int k = 0; k < robot.n; ++k) x[k] = z[split.dependent(k)];
+  for (int k = 0; k < robot.n; ++k) x[k] = z[split.dependent_at(k)];
   detail::ManifoldProblem<S> problem{robot, lengths, split, z, kin};
   NewtonReport report;
   const Status st = bounded_newton<S>(problem, x, options, report);

@@ -13,8 +13,8 @@ namespace cdpr {
 struct CoordinateSplit {
   int n = 0;
   int order[6] = {0, 1, 2, 3, 4, 5};
-  int dependent(int k) const { return order[k]; }
-  int free(int j) const { return order[n + j]; }
+  int dependent_at(int k) const { return order[k]; }
+  int free_at(int j) const { return order[n + j]; }
   int free_count() const { return 6 - n; }
 };
 
@@ -41,15 +41,15 @@ Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& sp
   const int lambda = 6 - n;
   MatNN<S> Jd(n, n);
   MatNF<S> Jf(n, lambda);
-  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent(k));
-  for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free(j));
+  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent_at(k));
+  for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free_at(j));
   const Eigen::FullPivLU<MatNN<S>> lu = rank_revealing_lu(Jd);
   if (!lu.isInvertible()) return Status::kSingular;  // rank(D_d) < n or a kinematic singularity
   MatNF<S> X;
   solve_columns(lu, Jf, X);  // J_d⁻¹ J_f
   J_perp.setZero(6, lambda);
-  for (int k = 0; k < n; ++k) J_perp.row(split.dependent(k)) = -X.row(k);
-  for (int j = 0; j < lambda; ++j) J_perp(split.free(j), j) = S(1);
+  for (int k = 0; k < n; ++k) J_perp.row(split.dependent_at(k)) = -X.row(k);
+  for (int j = 0; j < lambda; ++j) J_perp(split.free_at(j), j) = S(1);
   Xi_perp.resize(6, lambda);
   Xi_perp.template topRows<3>() = J_perp.template topRows<3>();
   Xi_perp.template bottomRows<3>() = kin.H * J_perp.template bottomRows<3>();

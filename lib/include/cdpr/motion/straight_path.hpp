@@ -17,7 +17,7 @@ Vec6<S> straight_path_pose(const Vec6<S>& from, const Vec6<S>& to, const S& s, c
   Vec6<S> pose = from + s * (to - from);
   if (law == AngleLaw::kHoldMean) {
     for (int k = 0; k < controlled.n; ++k) {
-      const int c = controlled.dependent(k);
+      const int c = controlled.dependent_at(k);
       if (c >= 3) pose[c] = S(0.5) * (from[c] + to[c]);
     }
   }

@@ -116,7 +116,7 @@ struct ControlledProblem {
   Status evaluate(const VecU<S>& x, VecU<S>& r, MatUU<S>& J) {
     const int n = robot.n, lambda = 6 - n;
     Vec6<S> z = zeta;
-    for (int j = 0; j < lambda; ++j) z[split.free(j)] = x[j];
+    for (int j = 0; j < lambda; ++j) z[split.free_at(j)] = x[j];
     const Status st = compute_pose_kinematics(robot, z, kin);
     if (st != Status::kOk) return st;
     const VecN<S> tau = x.tail(n);
@@ -125,7 +125,7 @@ struct ControlledProblem {
     wrench_residual(robot, kin, tau, W, rw, Jw);
     r = rw;
     J.resize(6, 6);
-    for (int j = 0; j < lambda; ++j) J.col(j) = Jw.col(split.free(j));
+    for (int j = 0; j < lambda; ++j) J.col(j) = Jw.col(split.free_at(j));
     J.rightCols(n) = kin.Xi.transpose();
     return Status::kOk;
   }
@@ -133,7 +133,7 @@ struct ControlledProblem {
     int rows[kMaxFree];
     int count = 0;
     for (int j = 0; j < 6 - robot.n; ++j) {
-      if (split.free(j) >= 3) rows[count++] = j;
+      if (split.free_at(j) >= 3) rows[count++] = j;
     }
     cap_angles(dx, rows, count);
     keep_tensions_positive(x, dx, 6 - robot.n, robot.n);
@@ -192,7 +192,7 @@ Status equilibrium_from_lengths(const RobotT<S>& robot, const VecN<S>& lengths, 
   return detail::finish(st, robot, kin, x, 6, W, report, out);
 }
 
-// (b) Equilibrium with the controlled coordinates ζ[split.dependent(k)] held at their values in
+// (b) Equilibrium with the controlled coordinates ζ[split.dependent_at(k)] held at their values in
 // `pose`; the free ones start from their values in `pose`.
 template <class S>
 Status equilibrium_from_controlled(const RobotT<S>& robot, const CoordinateSplit& controlled, const Vec6<S>& pose,
@@ -207,7 +207,7 @@ Status equilibrium_from_controlled(const RobotT<S>& robot, const CoordinateSplit
   if (st != Status::kOk) return st;
   const int lambda = 6 - robot.n;
   VecU<S> x(6);
-  for (int j = 0; j < lambda; ++j) x[j] = pose[controlled.free(j)];
+  for (int j = 0; j < lambda; ++j) x[j] = pose[controlled.free_at(j)];
   VecN<S> tau_scaled = tau / W;
   detail::start_tensions(tau_scaled);
   x.tail(robot.n) = tau_scaled;
