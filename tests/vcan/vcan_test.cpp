@@ -98,6 +98,47 @@ TEST(Vcan, FiltersAndErrorFrames) {
   EXPECT_TRUE(b->stats().bus_off);
 }
 
+// With a token-bucket qdisc on the interface (set up by the runner, CDPR_VCAN_THROTTLED=1), the kernel
+// answers writes with ENOBUFS: the port must defer those frames, keep their order and lose none.
+TEST(VcanThrottled, EnobufsIsDeferredInOrderNotLost) {
+  if (!std::getenv("CDPR_VCAN_THROTTLED")) GTEST_SKIP() << "needs the runner's throttled vcan0 (tc tbf)";
+  std::string error;
+  auto a = host::SocketCanPort::open(interface_name(), error);
+  auto b = host::SocketCanPort::open(interface_name(), error);
+  ASSERT_TRUE(a && b) << error;
+  // Bursts of 200 frames (within the port's deferral bound), each drained before the next, as a
+  // cycle that overruns the bus for a moment would produce.
+  const int bursts = 10, burst = 200, n = bursts * burst;
+  std::vector<bus::CanFrame> rx;
+  for (int r = 0; r < bursts; ++r) {
+    for (int k = 0; k < burst; ++k) {
+      std::uint8_t d[8];
+      bus::put_u32(d, static_cast<std::uint32_t>(r * burst + k));
+      bus::put_u32(d + 4, 0);
+      ASSERT_TRUE(a->send(bus::make_frame(0x321, d, 8))) << "dropped at " << r * burst + k;
+    }
+    for (int k = 0; k < 2000 && static_cast<int>(rx.size()) < (r + 1) * burst; ++k) {
+      a->flush();
+      b->wait_readable(1);
+      b->receive(rx);
+    }
+  }
+  EXPECT_GT(a->stats().enobufs, 0u) << "the qdisc never pushed back: ENOBUFS was not exercised";
+  ASSERT_EQ(static_cast<int>(rx.size()), n);
+  for (int k = 0; k < n; ++k) ASSERT_EQ(bus::get_u32(rx[k].data), static_cast<std::uint32_t>(k));
+  EXPECT_EQ(a->stats().dropped, 0u);
+  std::printf("ENOBUFS on a throttled %s: %llu deferrals, %d frames delivered in order, none lost\n", interface_name(),
+              static_cast<unsigned long long>(a->stats().enobufs), n);
+  // An overload beyond the bound is reported (send() false, counted), never blocks the cycle; after
+  // a fault the controller discards what is still deferred, so nothing stale goes out later.
+  int refused = 0;
+  for (int k = 0; k < 1000; ++k) refused += a->send(bus::make_frame(0x322, nullptr, 0)) ? 0 : 1;
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(a->stats().dropped, static_cast<std::uint64_t>(refused));
+  a->discard_pending();
+  EXPECT_EQ(a->pending(), 0);
+}
+
 struct VcanRig : test::BusRig {
   explicit VcanRig(int n) { build(n, open_port); }
 };

@@ -1,9 +1,20 @@
 #!/usr/bin/env bash
-# Builds and runs every test: unit, integration, the bare-metal cross-build check and the benchmark
-# smoke run. The integration tests read the authors' experiments from ../shared/data when present.
+# Builds and runs every test: unit, integration, vcan (a real kernel vcan0: natively, or in a VM),
+# fuzz (bounded libFuzzer run), the bare-metal cross-build check and the benchmark smoke runs.
+# The integration tests read the authors' experiments from ../shared/data when present.
 # Usage: tools/scripts/run-tests.sh [BUILD_DIR]
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$top/build}
 cd "$build"
-ctest --output-on-failure -j"$(nproc)" --timeout 900
+rc=0
+ctest --output-on-failure -j"$(nproc)" --timeout 900 || rc=$?
+# What ctest hides for passing tests but a reader needs: where the CAN tests ran, the capture
+# check, the bare-metal sizes, the fuzzing statistics, the comparisons with the paper.
+log=Testing/Temporary/LastTest.log
+if [ -f "$log" ]; then
+  echo
+  echo "== highlights =="
+  grep -hE "^vcan runner:|vcan tests: real kernel|capture check:|SocketCAN throughput|baremetal check:|^ +text|cdpr_baremetal.elf|fuzz: PASS|stat::number_of_executed_units|experiments compared|distance to the measured|^  [234] cables, mode|printed eps|eps3 held|band shaper \[|law [0-9]: duration|mode [0-9]: modal|bus load, 4 drives" "$log" | sed 's/^/  /' || true
+fi
+exit $rc

@@ -11,7 +11,7 @@ packages=(
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
   gnuplot-nox
   qemu-system-x86 busybox-static cpio can-utils xz-utils python3
-  clang libfuzzer-14-dev libclang-rt-14-dev
+  clang libfuzzer-14-dev libclang-rt-14-dev iproute2
 )
 missing=()
 for p in "${packages[@]}"; do

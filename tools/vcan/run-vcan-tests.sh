@@ -34,13 +34,19 @@ if native_can; then
   "$bin" --gtest_filter="$bringup_filter" || rc=$?
   kill "$dump" 2>/dev/null || true
   wait "$dump" 2>/dev/null || true
-  "$bin" --gtest_filter="-$bringup_filter" || rc=$?
+  "$bin" --gtest_filter="-$bringup_filter:VcanThrottled.*" || rc=$?
+  if command -v tc >/dev/null && tc qdisc replace dev vcan0 root tbf rate 200kbit burst 1600 limit 4000 2>/dev/null; then
+    CDPR_VCAN_THROTTLED=1 "$bin" --gtest_filter='VcanThrottled.*' || rc=$?
+    tc qdisc del dev vcan0 root 2>/dev/null || true
+  else
+    echo "vcan runner: cannot throttle vcan0 here (tc tbf): the ENOBUFS test did not run"; rc=1
+  fi
   "$here/check-capture.sh" "$capture" || rc=$?
   exit $rc
 fi
 
 echo "vcan runner: no SocketCAN in this kernel: running the tests in a VM with a real vcan0"
-for tool in qemu-system-x86_64 cpio candump; do
+for tool in qemu-system-x86_64 cpio candump tc; do
   command -v "$tool" >/dev/null || { echo "FAIL: $tool is missing (apt-get install qemu-system-x86 cpio can-utils)"; exit 1; }
 done
 busybox=/bin/busybox
@@ -70,9 +76,17 @@ for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko driver
 done
 cp "$bin" "$root/test_vcan"
 cp "$(command -v candump)" "$root/candump"
-for lib in $(ldd "$(command -v candump)" | awk '/=>/ {print $3} /ld-linux/ {print $1}'); do
+cp "$(command -v tc)" "$root/tc"
+for lib in $(ldd "$(command -v candump)" "$(command -v tc)" | awk '/=>/ {print $3} /ld-linux/ {print $1}' | sort -u); do
   mkdir -p "$root$(dirname "$lib")" && cp "$lib" "$root$lib"
 done
+tbf=$(find "$kernel_dir/lib/modules" -path "*/kernel/net/sched/sch_tbf.ko*" | head -n 1)
+case "$tbf" in
+  *.xz) xz -dc "$tbf" > "$root/m/sch_tbf.ko" ;;
+  *.zst) zstd -dqc "$tbf" > "$root/m/sch_tbf.ko" ;;
+  "") echo "FAIL: sch_tbf not in $image"; exit 1 ;;
+  *) cp "$tbf" "$root/m/sch_tbf.ko" ;;
+esac
 cat > "$root/init" <<INIT
 #!/bin/busybox sh
 /bin/busybox --install -s /bin
@@ -89,7 +103,10 @@ rc=0
 /test_vcan --gtest_color=no --gtest_filter='$bringup_filter' || rc=\$?
 kill \$dump
 sleep 1
-/test_vcan --gtest_color=no --gtest_filter='-$bringup_filter' || rc=\$?
+/test_vcan --gtest_color=no --gtest_filter='-$bringup_filter:VcanThrottled.*' || rc=\$?
+insmod /m/sch_tbf.ko
+/tc qdisc replace dev vcan0 root tbf rate 200kbit burst 1600 limit 4000 || echo "tc failed"
+CDPR_VCAN_THROTTLED=1 /test_vcan --gtest_color=no --gtest_filter='VcanThrottled.*' || rc=\$?
 echo "=== CDPR CAPTURE BEGIN ==="
 cat /capture.log
 echo "=== CDPR CAPTURE END ==="
