@@ -23,6 +23,58 @@ VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config) {
   target_ = pending_target_ = config.initial_counts;
 }
 
+int VirtualDrive::Pdo::bytes() const {
+  int bits = 0;
+  for (int k = 0; k < count; ++k) bits += static_cast<int>(words[k] & 0xFF);
+  return bits / 8;
+}
+
+VirtualDrive::Pdo VirtualDrive::pdo(bool transmit, int k) const {
+  const std::uint16_t comm = static_cast<std::uint16_t>((transmit ? 0x1800 : 0x1400) + k);
+  const std::uint16_t map = static_cast<std::uint16_t>((transmit ? 0x1A00 : 0x1600) + k);
+  const std::uint8_t node = config_.node;
+  Pdo p;
+  // Factory defaults (CiA 402 drive profile): RPDO1 target, RPDO2 controlword, TPDO1 status + position.
+  if (transmit) {
+    p.cob = k == 0 ? kTpdo1Base + node : (0x80000000u | (kTpdo2Base + node));
+    p.type = k == 0 ? 1 : 255;
+    if (k == 0) { p.count = 2; p.words[0] = 0x60410010u; p.words[1] = 0x60640020u; }
+    else { p.count = 1; p.words[0] = 0x60410010u; }
+  } else {
+    p.cob = (k == 0 ? kRpdo1Base : kRpdo2Base) + node;
+    p.type = k == 0 ? 1 : 255;
+    p.count = 1;
+    p.words[0] = k == 0 ? 0x607A0020u : 0x60400010u;
+  }
+  if (has(comm, 1)) p.cob = od(comm, 1);
+  if (has(comm, 2)) p.type = od(comm, 2);
+  if (has(map, 0)) {
+    p.count = static_cast<int>(std::min<std::uint32_t>(od(map, 0), 8));
+    for (int j = 0; j < p.count; ++j) p.words[j] = od(map, static_cast<std::uint8_t>(j + 1));
+  }
+  p.enabled = (p.cob & 0x80000000u) == 0;
+  p.cob &= 0x7FF;
+  return p;
+}
+
+void VirtualDrive::send_tpdo(const Pdo& p, std::vector<CanFrame>& tx) {
+  std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int at = 0;
+  for (int j = 0; j < p.count && at < 8; ++j) {
+    const std::uint16_t index = static_cast<std::uint16_t>(p.words[j] >> 16);
+    const int n = static_cast<int>(p.words[j] & 0xFF) / 8;
+    std::uint32_t v = 0;
+    if (index == object::kStatusword) {
+      v = statusword_of(state_);
+      last_sent_statusword_ = static_cast<std::uint16_t>(v);  // only a PDO that carries it counts
+    }
+    if (index == object::kPositionActual) v = static_cast<std::uint32_t>(position());
+    for (int i = 0; i < n && at + i < 8; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+    at += n;
+  }
+  tx.push_back(make_frame(p.cob, b, at));
+}
+
 std::uint32_t VirtualDrive::od(std::uint16_t index, std::uint8_t sub) const {
   auto it = od_.find(key(index, sub));
   return it == od_.end() ? 0 : it->second;
@@ -72,7 +124,7 @@ void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
       } else {
         resp.write = false;
         resp.size = 4;
-        resp.value = req.index == object::kStatusword     ? statusword_of(state_)
+        resp.value = req.index == object::kStatusword       ? statusword_of(state_)
                      : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
                                                             : od(req.index, req.subindex);
       }
@@ -84,22 +136,32 @@ void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
   if (f.id() == kSyncId) {
     target_ = pending_target_;
     if (!tpdo_silent_) {
-      std::uint8_t b[6];
-      put_u16(b, statusword_of(state_));
-      put_u32(b + 2, static_cast<std::uint32_t>(position()));
-      tx.push_back(make_frame(kTpdo1Base + node, b, 6));
+      for (int k = 0; k < 2; ++k) {
+        const Pdo p = pdo(true, k);
+        if (p.enabled && p.type >= 1 && p.type <= 240) send_tpdo(p, tx);
+      }
     }
     return;
   }
-  if (f.id() == kRpdo1Base + node && f.len == 4) {
-    pending_target_ = static_cast<std::int32_t>(get_u32(f.data));
-    return;
-  }
-  if (f.id() == kRpdo2Base + node && f.len == 2) {
-    controlword_ = get_u16(f.data);
-    if ((controlword_ & 0x06) == 0x02) ++quick_stops_;
-    const DriveState next = apply_controlword(state_, controlword_);
-    if (!refuse_ || next == DriveState::kQuickStopActive || next == DriveState::kSwitchOnDisabled) state_ = next;
+  for (int k = 0; k < 2; ++k) {
+    const Pdo p = pdo(false, k);
+    if (!p.enabled || f.id() != p.cob || f.len != p.bytes()) continue;
+    int at = 0;
+    for (int j = 0; j < p.count; ++j) {
+      const std::uint16_t index = static_cast<std::uint16_t>(p.words[j] >> 16);
+      const int n = static_cast<int>(p.words[j] & 0xFF) / 8;
+      std::uint32_t v = 0;
+      for (int i = 0; i < n; ++i) v |= static_cast<std::uint32_t>(f.data[at + i]) << (8 * i);
+      at += n;
+      if (index == object::kTargetPosition) pending_target_ = static_cast<std::int32_t>(v);
+      if (index == object::kControlword) {
+        controlword_ = static_cast<std::uint16_t>(v);
+        if ((controlword_ & 0x06) == 0x02) ++quick_stops_;
+        const DriveState next = apply_controlword(state_, controlword_);
+        if (!refuse_ || next == DriveState::kQuickStopActive || next == DriveState::kSwitchOnDisabled) state_ = next;
+      }
+      // Any other index (the dummy 0x0007 included) is skipped.
+    }
   }
 }
 
@@ -135,6 +197,16 @@ void VirtualDrive::process(std::uint64_t now, const std::vector<CanFrame>& rx, s
     position_ += step;
     if (std::fabs(target_ - position_) < 0.5) position_ = target_;
   }
+  // Event-driven TPDOs (type 254/255): on entering operational and whenever the statusword changes.
+  const bool operational = nmt_ == NmtState::kOperational;
+  if (operational && !tpdo_silent_) {
+    for (int k = 0; k < 2; ++k) {
+      const Pdo p = pdo(true, k);
+      if (p.enabled && p.type >= 254 && (!was_operational_ || statusword_of(state_) != last_sent_statusword_))
+        send_tpdo(p, tx);
+    }
+  }
+  was_operational_ = operational;
   const std::uint32_t period_ms = od(object::kHeartbeatProducer, 0);
   if (period_ms > 0 && !heartbeat_stopped_ && now >= next_heartbeat_us_ && nmt_ != NmtState::kBootUp) {
     next_heartbeat_us_ = now + period_ms * 1000ull;

@@ -41,8 +41,19 @@ class VirtualDrive {
   int quick_stops_received() const { return quick_stops_; }
 
  private:
+  struct Pdo {
+    std::uint32_t cob = 0;
+    bool enabled = false;
+    std::uint32_t type = 0;  // 1..240: every n-th SYNC; 254/255: on change
+    int count = 0;
+    std::uint32_t words[8] = {};  // index << 16 | sub << 8 | bits
+    int bytes() const;
+  };
+  Pdo pdo(bool transmit, int k) const;  // as configured by SDO, else the factory default
+  void send_tpdo(const Pdo& p, std::vector<bus::CanFrame>& tx);
   void handle(const bus::CanFrame& f, std::vector<bus::CanFrame>& tx);
   std::uint32_t od(std::uint16_t index, std::uint8_t sub) const;
+  bool has(std::uint16_t index, std::uint8_t sub) const { return od_.count((std::uint32_t{index} << 8) | sub) > 0; }
 
   VirtualDriveConfig config_;
   bus::NmtState nmt_ = bus::NmtState::kPreOperational;
@@ -55,6 +66,8 @@ class VirtualDrive {
   bool boot_pending_ = true, reboot_pending_ = false, heartbeat_stopped_ = false, refuse_ = false, frozen_ = false,
        tpdo_silent_ = false;
   int pending_emcy_ = -1;
+  std::uint16_t last_sent_statusword_ = 0xFFFF;
+  bool was_operational_ = false;
   int quick_stops_ = 0;
 };
 

@@ -87,13 +87,20 @@ void DriveMaster::build_configuration(int i) {
   // Interpolation period = SYNC period, as value × 10^index s (index −4: 100 µs units).
   add(object::kInterpolationPeriod, 1, config_.sync_period_us / 100, 1);
   add(object::kInterpolationPeriod, 2, static_cast<std::uint8_t>(-4), 1);
-  // RPDO1: target position, taken at SYNC.
-  add(object::kRpdo1Communication, 1, 0x80000000u | (kRpdo1Base + node), 4);
+  // RPDO1: target position, taken at SYNC. Packed: drives 2k and 2k+1 share the COB-ID of drive 2k,
+  // the first maps the low half, the second the high half, each with a dummy for the other.
+  const bool packed = config_.packed;
+  const bool second = packed && (i % 2 == 1);
+  const std::uint32_t rpdo1 =
+      kRpdo1Base + static_cast<std::uint32_t>(config_.drive[packed ? i - (i % 2) : i].winch.params.node_id);
+  const std::uint32_t target_entry = 0x607A0020u, dummy_entry = (std::uint32_t{kDummyUnsigned32} << 16) | 0x20u;
+  add(object::kRpdo1Communication, 1, 0x80000000u | rpdo1, 4);
   add(object::kRpdo1Mapping, 0, 0, 1);
-  add(object::kRpdo1Mapping, 1, 0x607A0020u, 4);
-  add(object::kRpdo1Mapping, 0, 1, 1);
+  add(object::kRpdo1Mapping, 1, second ? dummy_entry : target_entry, 4);
+  if (packed) add(object::kRpdo1Mapping, 2, second ? target_entry : dummy_entry, 4);
+  add(object::kRpdo1Mapping, 0, packed ? 2 : 1, 1);
   add(object::kRpdo1Communication, 2, 1, 1);
-  add(object::kRpdo1Communication, 1, kRpdo1Base + node, 4);
+  add(object::kRpdo1Communication, 1, rpdo1, 4);
   // RPDO2: controlword, acted on at once.
   add(object::kRpdo1Communication + 1, 1, 0x80000000u | (kRpdo2Base + node), 4);
   add(object::kRpdo1Mapping + 1, 0, 0, 1);
@@ -101,14 +108,27 @@ void DriveMaster::build_configuration(int i) {
   add(object::kRpdo1Mapping + 1, 0, 1, 1);
   add(object::kRpdo1Communication + 1, 2, 255, 1);
   add(object::kRpdo1Communication + 1, 1, kRpdo2Base + node, 4);
-  // TPDO1: statusword + position actual, on every SYNC.
+  // TPDO1 on every SYNC: statusword + position actual, or (lean) position only.
   add(object::kTpdo1Communication, 1, 0x80000000u | (kTpdo1Base + node), 4);
   add(object::kTpdo1Mapping, 0, 0, 1);
-  add(object::kTpdo1Mapping, 1, 0x60410010u, 4);
-  add(object::kTpdo1Mapping, 2, 0x60640020u, 4);
-  add(object::kTpdo1Mapping, 0, 2, 1);
+  if (packed) {
+    add(object::kTpdo1Mapping, 1, 0x60640020u, 4);
+    add(object::kTpdo1Mapping, 0, 1, 1);
+  } else {
+    add(object::kTpdo1Mapping, 1, 0x60410010u, 4);
+    add(object::kTpdo1Mapping, 2, 0x60640020u, 4);
+    add(object::kTpdo1Mapping, 0, 2, 1);
+  }
   add(object::kTpdo1Communication, 2, 1, 1);
   add(object::kTpdo1Communication, 1, kTpdo1Base + node, 4);
+  if (packed) {  // TPDO2: statusword, sent by the drive when it changes
+    add(object::kTpdo1Communication + 1, 1, 0x80000000u | (kTpdo2Base + node), 4);
+    add(object::kTpdo1Mapping + 1, 0, 0, 1);
+    add(object::kTpdo1Mapping + 1, 1, 0x60410010u, 4);
+    add(object::kTpdo1Mapping + 1, 0, 1, 1);
+    add(object::kTpdo1Communication + 1, 2, 255, 1);
+    add(object::kTpdo1Communication + 1, 1, kTpdo2Base + node, 4);
+  }
   add(object::kHeartbeatProducer, 0, config_.heartbeat_period_ms, 2);
   sdo_count_[i] = n;
   sdo_next_[i] = 0;
@@ -136,6 +156,15 @@ void DriveMaster::send_controlword(FrameBuffer& tx, int i, std::uint16_t cw) {
 }
 
 void DriveMaster::send_targets(FrameBuffer& tx) {
+  if (config_.packed) {
+    for (int i = 0; i < config_.drives; i += 2) {
+      std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      put_u32(b, static_cast<std::uint32_t>(drives_[i].target_counts));
+      if (i + 1 < config_.drives) put_u32(b + 4, static_cast<std::uint32_t>(drives_[i + 1].target_counts));
+      send(tx, make_frame(kRpdo1Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), b, 8));
+    }
+    return;
+  }
   for (int i = 0; i < config_.drives; ++i) {
     std::uint8_t b[4];
     put_u32(b, static_cast<std::uint32_t>(drives_[i].target_counts));
@@ -179,14 +208,26 @@ void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
     if (emcy.error_code != 0 && state_ != MasterState::kIdle) raise(FaultCause::kEmergency, i, emcy.error_code, now);
     return;
   }
-  if (id > kTpdo1Base && id <= kTpdo1Base + 127) {
-    const int i = drive_of(static_cast<std::uint8_t>(id - kTpdo1Base));
-    if (i < 0 || f.len != 6) { ++counters_.ignored_frames; return; }
+  const bool tpdo1 = id > kTpdo1Base && id <= kTpdo1Base + 127;
+  const bool tpdo2 = config_.packed && id > kTpdo2Base && id <= kTpdo2Base + 127;
+  if (tpdo1 || tpdo2) {
+    const int i = drive_of(static_cast<std::uint8_t>(id - (tpdo1 ? kTpdo1Base : kTpdo2Base)));
+    const int want = tpdo2 ? 2 : (config_.packed ? 4 : 6);
+    if (i < 0 || f.len != want) { ++counters_.ignored_frames; return; }
     DriveStatus& d = drives_[i];
-    d.statusword = get_u16(f.data);
-    d.actual_counts = static_cast<std::int32_t>(get_u32(f.data + 2));
-    d.position_known = true;
-    d.missed_tpdos = 0;
+    if (tpdo2) {
+      d.statusword = get_u16(f.data);
+    } else if (config_.packed) {
+      d.actual_counts = static_cast<std::int32_t>(get_u32(f.data));
+      d.position_known = d.statusword_known;
+      d.missed_tpdos = 0;
+    } else {
+      d.statusword = get_u16(f.data);
+      d.actual_counts = static_cast<std::int32_t>(get_u32(f.data + 2));
+      d.position_known = true;
+      d.missed_tpdos = 0;
+    }
+    if (tpdo2) d.statusword_known = true;
     d.state = decode_statusword(d.statusword);
     if ((d.state == DriveState::kFault || d.state == DriveState::kFaultReactionActive) &&
         (state_ == MasterState::kEnabling || state_ == MasterState::kOperational))

@@ -20,6 +20,7 @@
 
 #include "can/can_port.hpp"
 #include "can/socketcan_port.hpp"
+#include "cdpr/bus/bus_load.hpp"
 #include "cdpr/bus/drive_master.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "config/robot_file.hpp"
@@ -47,7 +48,8 @@ int main(int argc, char** argv) {
   std::vector<double> from, to;
   double T = 1.5, alpha = 0.2;
   double max_speed = 1.5, max_accel = 10.0;
-  bool no_realtime = false;
+  bool no_realtime = false, packed = false;
+  double bitrate = 1e6, budget = 0.70;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
   app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0));
@@ -59,6 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-cable-speed", max_speed, "winch limit: cable speed (m/s)")->check(CLI::PositiveNumber);
   app.add_option("--max-cable-accel", max_accel, "winch limit: cable acceleration (m/s^2)")->check(CLI::PositiveNumber);
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO / mlockall");
+  app.add_flag("--packed", packed, "two drives' targets per RPDO frame and lean TPDOs (less bus load)");
+  app.add_option("--bitrate", bitrate, "CAN bitrate (bit/s) for the bus-load check")->check(CLI::PositiveNumber);
+  app.add_option("--bus-budget", budget, "refuse a configuration whose cyclic bus load exceeds this")->check(CLI::Range(0.05, 1.0));
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
@@ -127,6 +132,22 @@ int main(int argc, char** argv) {
   cdpr::bus::MasterConfig config;
   config.drives = n;
   config.sync_period_us = static_cast<std::uint32_t>(1e6 / rate);
+  config.packed = packed;
+  {
+    cdpr::bus::BusConfig bc{n, rate, bitrate, packed, 1000.0 / config.heartbeat_period_ms};
+    cdpr::bus::BusLoad load;
+    if (cdpr::bus::check_bus_load(bc, load, budget) != cdpr::Status::kOk) {
+      bc.packed = true;
+      const cdpr::bus::BusLoad with_packing = cdpr::bus::bus_load(bc, budget);
+      std::fprintf(stderr,
+                   "error: %d drives at %.0f Hz load the %.0f kbit/s bus to %.1f%% (budget %.0f%%); %.0f Hz would fit%s\n",
+                   n, rate, bitrate / 1e3, 100 * load.load, 100 * budget, load.max_rate_hz,
+                   packed ? "" : (with_packing.load <= budget ? ", or --packed (" + std::to_string(static_cast<int>(100 * with_packing.load)) + "%)" : std::string()).c_str());
+      return 2;
+    }
+    log(0, "bus load " + std::to_string(static_cast<int>(1000 * load.load) / 10.0).substr(0, 4) + "% of " +
+               std::to_string(static_cast<int>(bitrate / 1000)) + " kbit/s" + (packed ? " (packed)" : ""));
+  }
   for (int i = 0; i < n; ++i) {
     config.drive[i].winch.params = robot.cables[i].winch;
     config.drive[i].winch.limits = cdpr::bus::WinchLimits{max_speed, max_accel};

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "bus_rig.hpp"
+#include "cdpr/bus/bus_load.hpp"
 
 namespace cdpr {
 namespace {
@@ -183,6 +184,57 @@ TEST(DriveMaster, BusOffIsAFaultOfTheWholeBus) {
   EXPECT_EQ(rig.master.fault().drive, -1);
   EXPECT_TRUE(rig.quick_stopped_all());
   EXPECT_EQ(rig.master.counters().error_frames, 1u);
+}
+
+// The bus-load remedy as a master option: paired 8-byte targets (dummy-mapped halves), lean TPDOs.
+TEST(DriveMasterPacked, BringsUpStreamsAndSupervisesWithTheLeanLayout) {
+  test::BusRig rig;
+  rig.build(4, nullptr, true);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000)) << bus::fault_cause_name(rig.master.fault().cause);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.drives[i].position(), 10000 * (i + 1));  // no jump
+  double l[4];
+  for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
+  for (int k = 0; k < 300; ++k) {
+    for (int i = 0; i < 4; ++i) l[i] += (i % 2 ? 3e-4 : -3e-4);
+    ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
+    rig.cycle();
+    // Each SYNC cycle: two 8-byte target frames and the SYNC, nothing else from the master.
+    int rpdo = 0, sync = 0, other = 0;
+    for (int f = 0; f < rig.last_tx.count; ++f) {
+      const auto& fr = rig.last_tx.frames[f];
+      if (fr.id() == 0x080) ++sync;
+      else if (fr.id() > bus::kRpdo1Base && fr.id() <= bus::kRpdo1Base + 127 && fr.len == 8) ++rpdo;
+      else ++other;
+    }
+    EXPECT_EQ(rpdo, 2);
+    EXPECT_EQ(sync, 1);
+    EXPECT_EQ(other, 0);
+  }
+  // Drive 1 and drive 2 (one frame, two halves) each took their own half.
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(rig.master.actual_length(i), l[i], 3e-3) << i;
+  EXPECT_EQ(rig.drives[1].target(), rig.master.drive(1).target_counts);
+  EXPECT_EQ(rig.master.counters().ignored_frames, 0u);
+  // A drive fault is seen through the event-driven statusword TPDO.
+  rig.drives[3].enter_fault();
+  ASSERT_TRUE(rig.run_until(MasterState::kFault, 10));
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kStatuswordFault);
+  EXPECT_EQ(rig.master.fault().drive, 3);
+  EXPECT_TRUE(rig.quick_stopped_all());
+  // The same layout in the bus-load model.
+  const bus::BusLoad model = bus::bus_load(bus::BusConfig{4, 1000, 1e6, true, 0}, 0.7);
+  EXPECT_EQ(model.bits_per_cycle, bus::worst_case_frame_bits(0) + 2 * bus::worst_case_frame_bits(8) +
+                                      4 * bus::worst_case_frame_bits(4));
+}
+
+TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {
+  test::BusRig rig;
+  rig.build(3, nullptr, true);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  double l[3];
+  for (int i = 0; i < 3; ++i) l[i] = rig.master.actual_length(i) + 1e-4;
+  ASSERT_EQ(rig.master.set_target_lengths(l, 3), Status::kOk);
+  for (int k = 0; k < 50; ++k) rig.cycle();
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.drives[i].target(), rig.master.drive(i).target_counts);
 }
 
 TEST(DriveMaster, BadConfigurationIsRefused) {

@@ -78,6 +78,17 @@ TEST(WinchController, RefusesAMoveBeforeAnyMotion) {
   EXPECT_NE(std_t.out.find("refused"), std::string::npos) << std_t.out;
 }
 
+TEST(WinchController, RefusesABusOverItsBudgetAndOffersPacking) {
+  const Result r = run(kRobot + " --rate 900 --duration 1 --no-realtime");  // plain 81 %, packed 64 %
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("would fit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--packed"), std::string::npos) << r.out;
+  const Result packed = run(kRobot + " --rate 800 --packed --duration 1 --no-realtime");
+  EXPECT_EQ(packed.exit_code, 0) << packed.out;
+  EXPECT_NE(packed.out.find("(packed)"), std::string::npos) << packed.out;
+  EXPECT_NE(packed.out.find("enabling -> operational"), std::string::npos) << packed.out;
+}
+
 TEST(WinchController, ReportsAnInterfaceItCannotOpen) {
   const Result r = run(kRobot + " --can cdpr-no-such-can0 --duration 1 --no-realtime");
   EXPECT_EQ(r.exit_code, 2);

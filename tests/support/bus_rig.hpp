@@ -25,10 +25,11 @@ struct BusRig {
   std::uint64_t now = 1000;
 
   // `open` makes one port per participant (default: the loopback bus).
-  void build(int n, std::function<std::unique_ptr<host::CanPort>()> open = nullptr) {
+  void build(int n, std::function<std::unique_ptr<host::CanPort>()> open = nullptr, bool packed = false) {
     if (!open) open = [this] { return loopback.attach(); };
     master_port = open();
     config.drives = n;
+    config.packed = packed;
     for (int i = 0; i < n; ++i) {
       config.drive[i].winch.params.node_id = i + 1;
       config.drive[i].winch.params.drum_radius = 0.02;

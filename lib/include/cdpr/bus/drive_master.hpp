@@ -25,7 +25,7 @@ namespace cdpr::bus {
 
 inline constexpr int kMaxDrives = 8;
 inline constexpr int kMaxFramesPerCycle = 64;
-inline constexpr int kMaxConfigSdos = 24;
+inline constexpr int kMaxConfigSdos = 32;
 
 struct FrameBuffer {
   CanFrame frames[kMaxFramesPerCycle];
@@ -53,7 +53,13 @@ struct MasterConfig {
   std::uint32_t sdo_timeout_us = 100000;
   std::uint32_t enable_timeout_us = 1000000;
   int max_missed_tpdos = 3;                  // consecutive SYNCs without a TPDO from a drive
+  // The bus-load remedy (bus_load.hpp "packed"): two drives' 4-byte targets share one 8-byte RPDO
+  // (each maps its half, the other half as dummy 0x0007), and lean TPDOs: position only on SYNC
+  // (TPDO1, 4 bytes), statusword on change (TPDO2).
+  bool packed = false;
 };
+
+inline constexpr std::uint16_t kDummyUnsigned32 = 0x0007;  // CiA 301 dummy mapping entry
 
 enum class MasterState { kIdle, kBooting, kConfiguring, kEnabling, kOperational, kFault, kStopped };
 
@@ -89,6 +95,7 @@ struct DriveStatus {
   std::int32_t actual_counts = 0;
   std::int32_t target_counts = 0;
   bool position_known = false;
+  bool statusword_known = false;  // (packed) a TPDO2 has arrived since the enable sequence began
   std::uint64_t last_heartbeat_us = 0;
   int missed_tpdos = 0;
   bool booted = false;
