@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi binutils-arm-none-eabi
   gnuplot-nox
   qemu-system-x86 busybox-static cpio can-utils xz-utils python3
   clang libfuzzer-14-dev libclang-rt-14-dev iproute2
