@@ -64,7 +64,8 @@ target_link_libraries(test_vcan PRIVATE cdpr::host_bus cdpr::core GTest::gtest G
 target_link_options(test_vcan PRIVATE -static)
 add_test(NAME vcan_drive_bus COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-vcan-tests.sh $<TARGET_FILE:test_vcan>
          ${CMAKE_BINARY_DIR}/vcan-vm)
-set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900)
+# Alone: qemu under TCG needs the CPU that a parallel fuzzer would take.
+set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
 
 # Bounded-time fuzzing of the CANopen decoders and the master (libFuzzer, ASan, UBSan).
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}

@@ -47,11 +47,14 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
     bus::put_u32(d, static_cast<std::uint32_t>(k));
     bus::put_u32(d + 4, 0xC0FFEEu);
     ASSERT_TRUE(a->send(bus::make_frame(0x123, d, 8)));
-    if (k % 64 == 63) {
+    // Batches of 64, each received before the next is sent: a sender that outruns the kernel's
+    // softirq would overflow the device backlog (netdev_max_backlog) and lose frames by design.
+    for (int w = 0; k % 64 == 63 && received < k + 1 && w < 1000; ++w) {
+      if (w > 0) b->wait_readable(1);
       rx.clear();
       b->receive(rx);
       for (const auto& f : rx) {
-        EXPECT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
+        ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
         ++expected;
       }
       received += static_cast<int>(rx.size());
@@ -62,7 +65,7 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
     rx.clear();
     b->receive(rx);
     for (const auto& f : rx) {
-      EXPECT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
+      ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
       ++expected;
     }
     received += static_cast<int>(rx.size());
