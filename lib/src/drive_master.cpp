@@ -401,9 +401,12 @@ Status DriveMaster::process(std::uint64_t now, const CanFrame* rx, int rx_count,
     } else if (state_ == MasterState::kOperational) {
       for (int i = 0; i < n; ++i) {
         const DriveStatus& d = drives_[i];
-        const std::int32_t err = d.target_counts - d.actual_counts;
-        if ((err < 0 ? -err : err) > config_.drive[i].following_error_counts)
-          raise(FaultCause::kFollowingError, i, static_cast<std::uint32_t>(err < 0 ? -err : err), now);
+        // In 64 bits: a drive may report any int32 position (found by the fuzzer).
+        const std::int64_t err = static_cast<std::int64_t>(d.target_counts) - d.actual_counts;
+        const std::int64_t magnitude = err < 0 ? -err : err;
+        if (magnitude > config_.drive[i].following_error_counts)
+          raise(FaultCause::kFollowingError, i,
+                static_cast<std::uint32_t>(magnitude > 0xFFFFFFFFll ? 0xFFFFFFFFll : magnitude), now);
       }
       if (state_ == MasterState::kOperational) send_targets(tx);
     }

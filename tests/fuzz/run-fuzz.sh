@@ -9,5 +9,16 @@ clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-reco
   -I"$src/lib/include" -I/usr/include/eigen3 \
   "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$src/lib/src/canopen.cpp" "$src/lib/src/cia402.cpp" \
   "$src/lib/src/drive_master.cpp" "$src/lib/src/winch_map.cpp" "$src/lib/src/status.cpp" -o "$out/bus_decoders_fuzz"
-"$out/bus_decoders_fuzz" -max_total_time="$seconds" -max_len=256 -print_final_stats=1 "$out/corpus" 2>&1 | tail -n 12
+# The committed seeds include every input that once found a bug (regressions run first).
+cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
+set +e
+"$out/bus_decoders_fuzz" -max_total_time="$seconds" -max_len=256 -print_final_stats=1 -artifact_prefix="$out/" \
+  "$out/corpus" > "$out/fuzz.log" 2>&1
+rc=$?
+set -e
+grep -E "runtime error|ERROR|SUMMARY|artifact|stat::" "$out/fuzz.log" | tail -n 12
+if [ $rc -ne 0 ]; then
+  echo "fuzz: FAIL (exit $rc; the crashing input is in $out/, add it to tests/fuzz/corpus/ once fixed)"
+  exit $rc
+fi
 echo "fuzz: PASS (${seconds} s of libFuzzer on the CANopen decoders and DriveMaster, no crash)"

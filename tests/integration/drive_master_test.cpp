@@ -237,6 +237,25 @@ TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {
   for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.drives[i].target(), rig.master.drive(i).target_counts);
 }
 
+// Found by the fuzzer: a drive reporting a position at the end of the int32 range must give a
+// following-error fault, not an overflow.
+TEST(DriveMaster, ExtremePositionsAreAFollowingErrorNotAnOverflow) {
+  LoopbackRig rig(2);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  rig.drives[0].freeze_position(true);
+  auto liar = rig.loopback.attach();
+  std::uint8_t b[6];
+  bus::put_u16(b, 0x0027);
+  bus::put_u32(b + 2, 0x80000000u);  // INT32_MIN
+  liar->send(bus::make_frame(bus::kTpdo1Base + 1, b, 6));
+  rig.cycle();
+  rig.cycle();
+  EXPECT_EQ(rig.master.state(), MasterState::kFault);
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kFollowingError);
+  EXPECT_EQ(rig.master.fault().drive, 0);
+  EXPECT_GT(rig.master.fault().detail, 0x7FFFFFFFu);
+}
+
 TEST(DriveMaster, BadConfigurationIsRefused) {
   bus::DriveMaster m;
   bus::MasterConfig c;
