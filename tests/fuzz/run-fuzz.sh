@@ -12,7 +12,10 @@ clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-reco
 # The committed seeds include every input that once found a bug (regressions run first).
 cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
 set +e
-"$out/bus_decoders_fuzz" -max_total_time="$seconds" -max_len=256 -print_final_stats=1 -artifact_prefix="$out/" \
+# A fixed seed and run count make the CI run reproducible (the time bound only caps a slow machine);
+# exploratory fuzzing: run the binary by hand without -seed/-runs.
+"$out/bus_decoders_fuzz" -seed=20261213 -runs=${CDPR_FUZZ_RUNS:-5000000} -max_total_time="$seconds" -max_len=256 \
+  -print_final_stats=1 -artifact_prefix="$out/" \
   "$out/corpus" > "$out/fuzz.log" 2>&1
 rc=$?
 set -e
