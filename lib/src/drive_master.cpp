@@ -1,6 +1,7 @@
 #include "cdpr/bus/drive_master.hpp"
 
 #include <cmath>
+#include <initializer_list>
 
 namespace cdpr::bus {
 
@@ -87,48 +88,38 @@ void DriveMaster::build_configuration(int i) {
   // Interpolation period = SYNC period, as value × 10^index s (index −4: 100 µs units).
   add(object::kInterpolationPeriod, 1, config_.sync_period_us / 100, 1);
   add(object::kInterpolationPeriod, 2, static_cast<std::uint8_t>(-4), 1);
+  // Every PDO is configured the CiA 301 way: COB-ID disabled (bit 31), mapping cleared, entries
+  // written, count set, transmission type, COB-ID enabled.
+  auto add_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const PdoMapping& m, std::uint8_t type) {
+    add(comm, 1, 0x80000000u | cob, 4);
+    add(map, 0, 0, 1);
+    for (int k = 0; k < m.count; ++k) add(map, static_cast<std::uint8_t>(k + 1), m.mapping_word(k), 4);
+    add(map, 0, static_cast<std::uint32_t>(m.count), 1);
+    add(comm, 2, type, 1);
+    add(comm, 1, cob, 4);
+  };
+  auto mapping = [](std::initializer_list<PdoEntry> entries) {
+    PdoMapping m;
+    for (const PdoEntry& e : entries) m.entries[m.count++] = e;
+    return m;
+  };
+  const PdoEntry target{object::kTargetPosition, 0, 32}, dummy{kDummyUnsigned32, 0, 32};
+  const PdoEntry statusword{object::kStatusword, 0, 16}, position{object::kPositionActual, 0, 32};
   // RPDO1: target position, taken at SYNC. Packed: drives 2k and 2k+1 share the COB-ID of drive 2k,
   // the first maps the low half, the second the high half, each with a dummy for the other.
   const bool packed = config_.packed;
-  const bool second = packed && (i % 2 == 1);
   const std::uint32_t rpdo1 =
       kRpdo1Base + static_cast<std::uint32_t>(config_.drive[packed ? i - (i % 2) : i].winch.params.node_id);
-  const std::uint32_t target_entry = 0x607A0020u, dummy_entry = (std::uint32_t{kDummyUnsigned32} << 16) | 0x20u;
-  add(object::kRpdo1Communication, 1, 0x80000000u | rpdo1, 4);
-  add(object::kRpdo1Mapping, 0, 0, 1);
-  add(object::kRpdo1Mapping, 1, second ? dummy_entry : target_entry, 4);
-  if (packed) add(object::kRpdo1Mapping, 2, second ? target_entry : dummy_entry, 4);
-  add(object::kRpdo1Mapping, 0, packed ? 2 : 1, 1);
-  add(object::kRpdo1Communication, 2, 1, 1);
-  add(object::kRpdo1Communication, 1, rpdo1, 4);
+  add_pdo(object::kRpdo1Communication, object::kRpdo1Mapping, rpdo1,
+          !packed ? mapping({target}) : (i % 2 == 0 ? mapping({target, dummy}) : mapping({dummy, target})), 1);
   // RPDO2: controlword, acted on at once.
-  add(object::kRpdo1Communication + 1, 1, 0x80000000u | (kRpdo2Base + node), 4);
-  add(object::kRpdo1Mapping + 1, 0, 0, 1);
-  add(object::kRpdo1Mapping + 1, 1, 0x60400010u, 4);
-  add(object::kRpdo1Mapping + 1, 0, 1, 1);
-  add(object::kRpdo1Communication + 1, 2, 255, 1);
-  add(object::kRpdo1Communication + 1, 1, kRpdo2Base + node, 4);
+  add_pdo(object::kRpdo1Communication + 1, object::kRpdo1Mapping + 1, kRpdo2Base + node,
+          mapping({{object::kControlword, 0, 16}}), 255);
   // TPDO1 on every SYNC: statusword + position actual, or (lean) position only.
-  add(object::kTpdo1Communication, 1, 0x80000000u | (kTpdo1Base + node), 4);
-  add(object::kTpdo1Mapping, 0, 0, 1);
-  if (packed) {
-    add(object::kTpdo1Mapping, 1, 0x60640020u, 4);
-    add(object::kTpdo1Mapping, 0, 1, 1);
-  } else {
-    add(object::kTpdo1Mapping, 1, 0x60410010u, 4);
-    add(object::kTpdo1Mapping, 2, 0x60640020u, 4);
-    add(object::kTpdo1Mapping, 0, 2, 1);
-  }
-  add(object::kTpdo1Communication, 2, 1, 1);
-  add(object::kTpdo1Communication, 1, kTpdo1Base + node, 4);
-  if (packed) {  // TPDO2: statusword, sent by the drive when it changes
-    add(object::kTpdo1Communication + 1, 1, 0x80000000u | (kTpdo2Base + node), 4);
-    add(object::kTpdo1Mapping + 1, 0, 0, 1);
-    add(object::kTpdo1Mapping + 1, 1, 0x60410010u, 4);
-    add(object::kTpdo1Mapping + 1, 0, 1, 1);
-    add(object::kTpdo1Communication + 1, 2, 255, 1);
-    add(object::kTpdo1Communication + 1, 1, kTpdo2Base + node, 4);
-  }
+  add_pdo(object::kTpdo1Communication, object::kTpdo1Mapping, kTpdo1Base + node,
+          packed ? mapping({position}) : mapping({statusword, position}), 1);
+  // TPDO2 (lean layout): statusword, sent by the drive when it changes.
+  if (packed) add_pdo(object::kTpdo1Communication + 1, object::kTpdo1Mapping + 1, kTpdo2Base + node, mapping({statusword}), 255);
   add(object::kHeartbeatProducer, 0, config_.heartbeat_period_ms, 2);
   sdo_count_[i] = n;
   sdo_next_[i] = 0;

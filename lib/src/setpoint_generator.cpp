@@ -155,10 +155,10 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     st = derivative(t_, phase_, x_, dx, nullptr, true, &dyn);
     if (st != Status::kOk) break;
     if (phase_ == Phase::kMoving) {
+      // kin_ is at this state already (derivative() just evaluated it); only the rates are needed.
       Vec6<double> zeta, zeta_dot;
       VecN<double> zd_ddot;
-      if (pose_of(t_, phase_, x_, zeta, zeta_dot, zd_ddot) == Status::kOk &&
-          compute_pose_kinematics(robot, zeta, kin_) == Status::kOk) {
+      if (pose_of(t_, phase_, x_, zeta, zeta_dot, zd_ddot) == Status::kOk) {
         const VecN<double> rate = kin_.J * zeta_dot;
         for (int i = 0; i < robot.n; ++i) p.max_length_rate[i] = std::fmax(p.max_length_rate[i], std::fabs(rate[i]));
       }

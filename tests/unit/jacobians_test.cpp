@@ -28,6 +28,17 @@ class JacobianTest : public ::testing::TestWithParam<Case> {
     r.angles = GetParam().angles;
     return r;
   }
+  // Kinematics, the best-conditioned split and the free-motion bases at one pose.
+  struct AtPose {
+    PoseKinematics<double> kin;
+    CoordinateSplit split;
+    Mat6F<double> J_perp, Xi_perp;
+  };
+  static void at_pose(const Robot& r, const Vec6<double>& zeta, AtPose& a) {
+    ASSERT_EQ(compute_pose_kinematics(r, zeta, a.kin), Status::kOk);
+    ASSERT_EQ(choose_split(a.kin.J, a.split), Status::kOk);
+    ASSERT_EQ(free_motion_basis(a.kin, a.split, a.J_perp, a.Xi_perp), Status::kOk);
+  }
   // Poses inside the prototype's frame, below the pulleys.
   static std::vector<Vec6<double>> poses() {
     std::mt19937 rng(11);
@@ -59,12 +70,9 @@ TEST_P(JacobianTest, AnalyticJacobianIsTheGradientOfTheLengths) {
 TEST_P(JacobianTest, NullspacesAnnihilateTheJacobians) {
   const Robot r = robot();
   for (const Vec6<double>& zeta : poses()) {
-    PoseKinematics<double> kin;
-    ASSERT_EQ(compute_pose_kinematics(r, zeta, kin), Status::kOk);
-    CoordinateSplit split;
-    ASSERT_EQ(choose_split(kin.J, split), Status::kOk);
-    Mat6F<double> J_perp, Xi_perp;
-    ASSERT_EQ(free_motion_basis(kin, split, J_perp, Xi_perp), Status::kOk);
+    AtPose a;
+    ASSERT_NO_FATAL_FAILURE(at_pose(r, zeta, a));
+    const auto& [kin, split, J_perp, Xi_perp] = a;
     EXPECT_LT((kin.J * J_perp).cwiseAbs().maxCoeff(), 1e-13);   // eq. (18)
     EXPECT_LT((kin.Xi * Xi_perp).cwiseAbs().maxCoeff(), 1e-13);  // Ξ Ξ⊥ = 0
     for (int j = 0; j < split.free_count(); ++j) {               // the free rows of J⊥ are I (eq. 21)
@@ -79,12 +87,9 @@ TEST_P(JacobianTest, FreeMotionBasisIsTheTangentOfTheConstraintManifold) {
   const Robot r = robot();
   int checked = 0;
   for (const Vec6<double>& zeta : poses()) {
-    PoseKinematics<double> kin;
-    ASSERT_EQ(compute_pose_kinematics(r, zeta, kin), Status::kOk);
-    CoordinateSplit split;
-    ASSERT_EQ(choose_split(kin.J, split), Status::kOk);
-    Mat6F<double> J_perp, Xi_perp;
-    ASSERT_EQ(free_motion_basis(kin, split, J_perp, Xi_perp), Status::kOk);
+    AtPose a;
+    ASSERT_NO_FATAL_FAILURE(at_pose(r, zeta, a));
+    const auto& [kin, split, J_perp, Xi_perp] = a;
     const VecN<double> l0 = kin.lengths;
     Eigen::VectorXd zf(split.free_count());
     for (int j = 0; j < split.free_count(); ++j) zf[j] = zeta[split.free_at(j)];

@@ -42,6 +42,16 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
   int received = 0, expected = 0;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<bus::CanFrame> rx;
+  // Takes what has arrived and checks that the counter in the frames runs on without a gap.
+  auto drain = [&] {
+    rx.clear();
+    b->receive(rx);
+    for (const auto& f : rx) {
+      ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
+      ++expected;
+    }
+    received += static_cast<int>(rx.size());
+  };
   for (int k = 0; k < n; ++k) {
     std::uint8_t d[8];
     bus::put_u32(d, static_cast<std::uint32_t>(k));
@@ -51,24 +61,12 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
     // softirq would overflow the device backlog (netdev_max_backlog) and lose frames by design.
     for (int w = 0; k % 64 == 63 && received < k + 1 && w < 1000; ++w) {
       if (w > 0) b->wait_readable(1);
-      rx.clear();
-      b->receive(rx);
-      for (const auto& f : rx) {
-        ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
-        ++expected;
-      }
-      received += static_cast<int>(rx.size());
+      drain();
     }
   }
   for (int k = 0; k < 100 && received < n; ++k) {
     b->wait_readable(10);
-    rx.clear();
-    b->receive(rx);
-    for (const auto& f : rx) {
-      ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
-      ++expected;
-    }
-    received += static_cast<int>(rx.size());
+    drain();
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(received, n);
