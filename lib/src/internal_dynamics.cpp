@@ -11,33 +11,39 @@ namespace cdpr {
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
                          const Vec6<double>& zeta, const Vec6<double>& zeta_dot,
                          const VecN<double>& controlled_acceleration, bool with_tensions, PoseKinematics<double>& kin,
-                         DynamicsOutput& out) {
+                         DynamicsOutput& out, CableOutputs lengths) {
   const int n = robot.n, lambda = 6 - n;
   if (controlled.n != n) return Status::kInvalidArgument;
   if (motion == ControlledMotion::kPrescribed && controlled_acceleration.size() != n) return Status::kInvalidArgument;
   if (!zeta_dot.allFinite() || !controlled_acceleration.allFinite()) return Status::kNotFinite;
-  Status st = compute_pose_kinematics(robot, zeta, kin);
+  Status st = compute_pose_kinematics(robot, zeta, kin, lengths);
   if (st != Status::kOk) return st;
   Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin, controlled, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
 
-  const Mat6<double> D = twist_map(kin.H);
+  // Ḋζ̇ has only an angular part, Ḣ ε̇ (eq. 3).
   const Vec3<double> eps_dot = zeta_dot.tail<3>();
-  Mat6<double> D_dot = Mat6<double>::Zero();
-  D_dot.bottomRightCorner<3, 3>() = angular_velocity_map_rate(robot.angles, Vec3<double>(zeta.tail<3>()), eps_dot);
+  const Vec3<double> H_dot_eps_dot = angular_velocity_map_rate(robot.angles, kin.trig, eps_dot) * eps_dot;
+  Vec6<double> D_dot_zeta_dot;
+  D_dot_zeta_dot << 0.0, 0.0, 0.0, H_dot_eps_dot;
   const Mat6<double> M = mass_matrix(robot, kin.R);
-  const Vec6<double> v = D * zeta_dot;
+  Vec6<double> v;  // v = D ζ̇
+  v << zeta_dot.head<3>(), kin.H * eps_dot;
   const Vec3<double> omega = v.tail<3>();
-  const Mat3<double> s = skew(Vec3<double>(kin.R * robot.com));
-  const Mat3<double> w = skew(omega);
-  Vec6<double> Cv;  // C v of eq. (25)
-  Cv.head<3>() = -robot.mass * w * s * omega;
-  Cv.tail<3>() = w * M.bottomRightCorner<3, 3>() * omega;
+  const Vec3<double> s = kin.R * robot.com;
+  Vec6<double> Cv;  // C v of eq. (25): [−m ω × (s′ × ω); ω × (I_P ω)]
+  Cv.head<3>() = -robot.mass * omega.cross(Vec3<double>(s.cross(omega)));
+  Cv.tail<3>() = omega.cross(Vec3<double>(M.bottomRightCorner<3, 3>() * omega));
   const Vec6<double> f = external_wrench(robot, kin.R);
-  const Vec6<double> bias = f - M * (D_dot * zeta_dot) - Cv;  // f − (M Ḋ + C D) ζ̇
+  const Vec6<double> bias = f - M * D_dot_zeta_dot - Cv;  // f − (M Ḋ + C D) ζ̇
 
-  const Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxFree, 6> MP = Xi_perp.transpose() * M * D;  // before Pᵀ
+  // M_P = Ξ⊥ᵀ M D (eq. 66, before Pᵀ); D = blockdiag(I, H).
+  using MatF6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxFree, 6>;
+  const MatF6 XtM = Xi_perp.transpose() * M;
+  MatF6 MP(lambda, 6);
+  MP.leftCols<3>() = XtM.leftCols<3>();
+  MP.rightCols<3>() = XtM.rightCols<3>() * kin.H;
   MatFF<double> Mf(lambda, lambda);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxFree, kMaxCables> Md(lambda, n);
   VecF<double> rhs = Xi_perp.transpose() * bias;
@@ -46,6 +52,7 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   if (motion == ControlledMotion::kPrescribed) {
     rhs -= Md * controlled_acceleration;
     out.controlled_acceleration = controlled_acceleration;
+    if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
   } else {
     // ζ̈_d = −X ζ̈_f − J_d⁻¹ J̇ζ̇ with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
     VecN<double> Jdot_zdot(n);
@@ -53,39 +60,31 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
       VecN<double> unit = VecN<double>::Zero(n);
       unit[i] = 1.0;
       const Mat6<double> Ki = geometric_stiffness(kin, unit);
-      Jdot_zdot[i] = v.dot(Ki * v) + kin.Xi.row(i).dot(D_dot * zeta_dot);
+      Jdot_zdot[i] = v.dot(Ki * v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
     }
     MatNN<double> Jd(n, n);
     for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
-    const Eigen::FullPivLU<MatNN<double>> jlu = rank_revealing_lu(Jd);
-    if (!jlu.isInvertible()) return Status::kSingular;
-    const VecN<double> drift = jlu.solve(Jdot_zdot);        // J_d⁻¹ J̇ζ̇
+    VecN<double> drift;  // J_d⁻¹ J̇ζ̇
+    if (!solve_small(Jd, Jdot_zdot, drift)) return Status::kSingular;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
     for (int k = 0; k < n; ++k)
       for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
     Mf -= Md * X;
     rhs += Md * drift;
-    const Eigen::FullPivLU<MatFF<double>> lu = rank_revealing_lu(Mf);
-    if (!lu.isInvertible()) return Status::kSingular;
-    out.free_acceleration = lu.solve(rhs);
+    if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
     out.controlled_acceleration = -X * out.free_acceleration - drift;
-  }
-  if (motion == ControlledMotion::kPrescribed) {
-    const Eigen::FullPivLU<MatFF<double>> lu = rank_revealing_lu(Mf);
-    if (!lu.isInvertible()) return Status::kSingular;
-    out.free_acceleration = lu.solve(rhs);
   }
 
   if (with_tensions) {
     Vec6<double> zeta_ddot;
     for (int k = 0; k < n; ++k) zeta_ddot[controlled.dependent_at(k)] = out.controlled_acceleration[k];
     for (int j = 0; j < lambda; ++j) zeta_ddot[controlled.free_at(j)] = out.free_acceleration[j];
-    const Vec6<double> wrench = bias - M * (D * zeta_ddot);  // = Ξᵀτ
+    Vec6<double> v_dot_part;  // D ζ̈
+    v_dot_part << zeta_ddot.head<3>(), kin.H * zeta_ddot.tail<3>();
+    const Vec6<double> wrench = bias - M * v_dot_part;  // = Ξᵀτ
     const MatNN<double> gram = kin.Xi * kin.Xi.transpose();
-    const Eigen::FullPivLU<MatNN<double>> g = rank_revealing_lu(gram);
-    if (!g.isInvertible()) return Status::kSingular;
     const VecN<double> projected = kin.Xi * wrench;
-    out.tensions = g.solve(projected);
+    if (!solve_small(gram, projected, out.tensions)) return Status::kSingular;
   }
   return Status::kOk;
 }

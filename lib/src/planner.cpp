@@ -4,6 +4,7 @@
 
 namespace cdpr {
 namespace {
+constexpr double kMaxStepPhase = 0.05;  // h·ω_max of the generator's integration steps
 double sinc(double x) { return std::fabs(x) < 1e-12 ? 1.0 : std::sin(x) / x; }
 }  // namespace
 
@@ -86,6 +87,10 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
     p.motion.shaper = unit_shaper();
   }
   p.control_period = r.control_period;
+  // Integration steps short against the fastest mode (h·ω_max ≤ 0.05): one per period at 1 kHz
+  // for the prototype (h·ω ≈ 0.014).
+  const double h_omega = 2.0 * kPi * path.f_max * r.control_period;
+  p.substeps = h_omega > kMaxStepPhase ? static_cast<int>(std::ceil(h_omega / kMaxStepPhase)) : 1;
   p.hold_time = r.hold_time;
   p.min_tension = r.min_tension;
   double worst = 0.0;

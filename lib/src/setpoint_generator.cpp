@@ -6,8 +6,8 @@
 
 namespace cdpr {
 
-Status SetpointGenerator::pose_of(double t, Phase phase, const State& x, Vec6<double>& zeta, Vec6<double>& zeta_dot,
-                                  VecN<double>& zd_ddot) {
+Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const State& x, Vec6<double>& zeta,
+                                  Vec6<double>& zeta_dot, VecN<double>& zd_ddot) {
   const CoordinateSplit& c = plan_.controlled;
   const int n = c.n, lambda = 6 - n;
   zeta = last_pose_;
@@ -18,7 +18,7 @@ Status SetpointGenerator::pose_of(double t, Phase phase, const State& x, Vec6<do
   }
   zd_ddot.setZero(n);
   if (phase == Phase::kMoving) {
-    const LawSample u = sample_shaped(plan_.motion, t);
+    const LawSample u = sample_shaped(plan_.motion, t, accel_t);
     for (int k = 0; k < n; ++k) {
       const int i = c.dependent_at(k);
       const double span = plan_.goal[i] - plan_.start[i];
@@ -39,83 +39,105 @@ Status SetpointGenerator::pose_of(double t, Phase phase, const State& x, Vec6<do
   return Status::kOk;
 }
 
-Status SetpointGenerator::derivative(double t, Phase phase, const State& x, State& dx, Vec6<double>* zeta_out,
-                                     bool tensions, DynamicsOutput* out) {
-  Vec6<double> zeta, zeta_dot;
+Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const State& x, bool output,
+                                   Evaluation& e) {
   VecN<double> zd_ddot;
-  Status st = pose_of(t, phase, x, zeta, zeta_dot, zd_ddot);
+  Status st = pose_of(t, accel_t, phase, x, e.zeta, e.zeta_dot, zd_ddot);
   if (st != Status::kOk) return st;
+  const bool tensions = output && (dry_run_ || plan_.stream_tensions);
   DynamicsOutput dyn;
   st = internal_dynamics(*robot_, plan_.controlled,
-                         phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsHeld, zeta,
-                         zeta_dot, zd_ddot, tensions, kin_, dyn);
+                         phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsHeld,
+                         e.zeta, e.zeta_dot, zd_ddot, tensions, kin_, dyn,
+                         output ? CableOutputs::kAll : CableOutputs::kDirections);
   if (st != Status::kOk) return st;
   if (!dyn.free_acceleration.allFinite()) return Status::kNotFinite;
-  dx.zf = x.zf_dot;
-  dx.zf_dot = dyn.free_acceleration;
-  if (zeta_out) *zeta_out = zeta;
-  if (out) *out = dyn;
+  e.dx.zf = x.zf_dot;
+  e.dx.zf_dot = dyn.free_acceleration;
+  if (output) {
+    // kin_ is at this pose: the lengths and rates need no second inverse kinematics.
+    if (phase == Phase::kHolding) {
+      e.lengths = held_lengths_;
+      e.length_rates.setZero(robot_->n);
+      last_pose_ = e.zeta;
+    } else {
+      e.lengths = kin_.lengths;
+      e.length_rates = kin_.J * e.zeta_dot;
+    }
+    if (tensions) e.tensions = dyn.tensions;
+    else e.tensions.resize(0);
+  }
   return Status::kOk;
 }
 
-Status SetpointGenerator::step() {
-  const double t = t_, h = h_;
-  State k1, k2, k3, k4, y;
-  Status st = derivative(t, phase_, x_, k1, nullptr, false, nullptr);
-  if (st != Status::kOk) return st;
+double SetpointGenerator::accel_time_after(double t) {
+  if (phase_ != Phase::kMoving) return t;
+  const double next = corners_.next(t);
+  return t + 0.5 * (next - t < h_ ? next - t : h_);
+}
+
+// The output at (t_, x_), with the law's acceleration of the piece that starts there: it is also
+// the first stage of the next piece.
+Status SetpointGenerator::output_at_now() { return evaluate(t_, accel_time_after(t_), phase_, x_, true, now_); }
+
+// One Bogacki–Shampine 3(2) step from (t_, x_) to (b, ·), within which ζ̈_d is constant. Its first
+// stage is the cached evaluation now_; its last stage, at the new state, becomes now_.
+Status SetpointGenerator::piece(double b) {
+  const double t = t_, h = b - t_;
+  const State& k1 = now_.dx;
+  Evaluation k2, k3;
+  State y;
   y.zf = x_.zf + 0.5 * h * k1.zf;
   y.zf_dot = x_.zf_dot + 0.5 * h * k1.zf_dot;
-  if ((st = derivative(t + 0.5 * h, phase_, y, k2, nullptr, false, nullptr)) != Status::kOk) return st;
-  y.zf = x_.zf + 0.5 * h * k2.zf;
-  y.zf_dot = x_.zf_dot + 0.5 * h * k2.zf_dot;
-  if ((st = derivative(t + 0.5 * h, phase_, y, k3, nullptr, false, nullptr)) != Status::kOk) return st;
-  y.zf = x_.zf + h * k3.zf;
-  y.zf_dot = x_.zf_dot + h * k3.zf_dot;
-  if ((st = derivative(t + h, phase_, y, k4, nullptr, false, nullptr)) != Status::kOk) return st;
-  x_.zf += (h / 6.0) * (k1.zf + 2.0 * k2.zf + 2.0 * k3.zf + k4.zf);
-  x_.zf_dot += (h / 6.0) * (k1.zf_dot + 2.0 * k2.zf_dot + 2.0 * k3.zf_dot + k4.zf_dot);
-  t_ += h;
+  // Inside the piece ü is constant: the stages sample it where they are.
+  Status st = evaluate(t + 0.5 * h, t + 0.5 * h, phase_, y, false, k2);
+  if (st != Status::kOk) return st;
+  y.zf = x_.zf + 0.75 * h * k2.dx.zf;
+  y.zf_dot = x_.zf_dot + 0.75 * h * k2.dx.zf_dot;
+  if ((st = evaluate(t + 0.75 * h, t + 0.75 * h, phase_, y, false, k3)) != Status::kOk) return st;
+  x_.zf += h * ((2.0 / 9.0) * k1.zf + (1.0 / 3.0) * k2.dx.zf + (4.0 / 9.0) * k3.dx.zf);
+  x_.zf_dot += h * ((2.0 / 9.0) * k1.zf_dot + (1.0 / 3.0) * k2.dx.zf_dot + (4.0 / 9.0) * k3.dx.zf_dot);
+  t_ = b;
   // At the end of the move the winches stop: hold the lengths reached.
   if (phase_ == Phase::kMoving && t_ >= plan_.motion.duration() - 1e-12) {
     Vec6<double> zeta, zeta_dot;
     VecN<double> zd_ddot;
-    if ((st = pose_of(t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot)) != Status::kOk) return st;
+    if ((st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot)) != Status::kOk) return st;
     if ((st = compute_pose_kinematics(*robot_, zeta, kin_)) != Status::kOk) return st;
     held_lengths_ = kin_.lengths;
     last_pose_ = zeta;
     phase_ = Phase::kHolding;
   }
+  return output_at_now();
+}
+
+// One step of the grid, cut at the law's corners inside it (at most kMaxPiecesPerStep pieces;
+// corners closer than 1 ns to the end are not worth a cut).
+Status SetpointGenerator::step() {
+  const double end = t_ + h_;
+  for (int k = 1; k <= kMaxPiecesPerStep; ++k) {
+    double b = end;
+    if (phase_ == Phase::kMoving && k < kMaxPiecesPerStep) {
+      const double corner = corners_.next(t_);
+      if (corner < end - 1e-9) b = corner;
+    }
+    const Status st = piece(b);
+    if (st != Status::kOk || b == end) return st;
+  }
   return Status::kOk;
 }
 
-Status SetpointGenerator::fill(Setpoint& out, bool tensions) {
-  Vec6<double> zeta, zeta_dot;
-  VecN<double> zd_ddot;
-  Status st;
-  DynamicsOutput dyn;
-  if (tensions) {
-    State dx;
-    st = derivative(t_, phase_, x_, dx, nullptr, true, &dyn);
-    if (st != Status::kOk) return st;
-  }
-  st = pose_of(t_, phase_, x_, zeta, zeta_dot, zd_ddot);
-  if (st != Status::kOk) return st;
-  st = compute_pose_kinematics(*robot_, zeta, kin_);
-  if (st != Status::kOk) return st;
-  if (phase_ == Phase::kHolding) last_pose_ = zeta;
+void SetpointGenerator::fill(Setpoint& out) const {
   out.t = t_;
   out.phase = phase_;
-  out.pose = zeta;
-  out.pose_rate = zeta_dot;
-  out.lengths = phase_ == Phase::kHolding ? held_lengths_ : kin_.lengths;
-  out.length_rates = phase_ == Phase::kHolding ? VecN<double>(VecN<double>::Zero(robot_->n))
-                                               : VecN<double>(kin_.J * zeta_dot);
-  if (tensions) out.tensions = dyn.tensions;
-  return Status::kOk;
+  out.pose = now_.zeta;
+  out.pose_rate = now_.zeta_dot;
+  out.lengths = now_.lengths;
+  out.length_rates = now_.length_rates;
+  out.tensions = now_.tensions;
 }
 
-Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPrediction* prediction) {
-  phase_ = Phase::kIdle;
+Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
   if (plan.controlled.n != robot.n) return Status::kInvalidArgument;
   if (!plan.start.allFinite() || !plan.goal.allFinite()) return Status::kNotFinite;
   if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) || !std::isfinite(plan.min_tension))
@@ -123,78 +145,100 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
   if (validate_shaper(plan.motion.shaper, true) != Status::kOk) return Status::kInvalidArgument;
   TrapezoidalLaw check;
   if (make_trapezoid(plan.motion.law.T, plan.motion.law.alpha, check) != Status::kOk) return Status::kInvalidArgument;
+  return Status::kOk;
+}
+
+// At t = 0, at rest at the plan's start, with the evaluation there.
+void SetpointGenerator::reset() {
+  const int lambda = 6 - robot_->n;
+  t_ = 0.0;
+  last_request_ = 0.0;
+  phase_ = Phase::kMoving;
+  last_pose_ = plan_.start;
+  x_.zf.resize(lambda);
+  x_.zf_dot = VecF<double>::Zero(lambda);
+  for (int j = 0; j < lambda; ++j) x_.zf[j] = plan_.start[plan_.controlled.free_at(j)];
+}
+
+Status SetpointGenerator::arm(const Robot& robot, const Plan& plan) {
+  phase_ = Phase::kIdle;
+  const Status st0 = validate(robot, plan);
+  if (st0 != Status::kOk) return st0;
   robot_ = &robot;
   plan_ = plan;
+  plan_.motion.stop_at = kNoStop;
   h_ = plan.control_period / plan.substeps;
-  const int lambda = 6 - robot.n;
+  corners_.init(plan_.motion);
+  reset();
+  const Status st = output_at_now();
+  if (st != Status::kOk) phase_ = Phase::kIdle;
+  return st;
+}
 
-  // Dry run: the whole move and the hold window, tensions at every step.
+Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPrediction* prediction,
+                                SetpointObserver* observer) {
+  const int lambda = 6 - robot.n;
   TensionPrediction p;
   p.min_tension = VecN<double>::Constant(robot.n, 1e300);
   p.residual_amplitude = VecF<double>::Zero(lambda);
-  p.max_length_rate = VecN<double>::Zero(robot.n);
   for (int i = 0; i < robot.n; ++i) p.min_tension_time[i] = 0.0;
-  auto arm = [&] {
-    t_ = 0.0;
-    last_request_ = 0.0;
-    phase_ = Phase::kMoving;
-    last_pose_ = plan_.start;
-    x_.zf.resize(lambda);
-    x_.zf_dot = VecF<double>::Zero(lambda);
-    for (int j = 0; j < lambda; ++j) x_.zf[j] = plan_.start[plan_.controlled.free_at(j)];
-  };
-  arm();
-  const double end = plan.motion.duration() + plan.hold_time;
-  const long steps = static_cast<long>(std::ceil(end / h_ - 1e-9));
-  Status st = Status::kOk;
-  for (long s = 0; s <= steps && st == Status::kOk; ++s) {
-    if (s > 0) st = step();
-    if (st != Status::kOk) break;
-    State dx;
-    DynamicsOutput dyn;
-    st = derivative(t_, phase_, x_, dx, nullptr, true, &dyn);
-    if (st != Status::kOk) break;
-    if (phase_ == Phase::kMoving) {
-      // kin_ is at this state already (derivative() just evaluated it); only the rates are needed.
-      Vec6<double> zeta, zeta_dot;
-      VecN<double> zd_ddot;
-      if (pose_of(t_, phase_, x_, zeta, zeta_dot, zd_ddot) == Status::kOk) {
-        const VecN<double> rate = kin_.J * zeta_dot;
-        for (int i = 0; i < robot.n; ++i) p.max_length_rate[i] = std::fmax(p.max_length_rate[i], std::fabs(rate[i]));
-      }
-    }
-    for (int i = 0; i < robot.n; ++i) {
-      if (dyn.tensions[i] < p.min_tension[i]) {
-        p.min_tension[i] = dyn.tensions[i];
-        p.min_tension_time[i] = t_;
-      }
-    }
-    if (phase_ == Phase::kHolding) {
-      for (int j = 0; j < lambda; ++j)
-        p.residual_amplitude[j] =
-            std::fmax(p.residual_amplitude[j], std::fabs(x_.zf[j] - plan_.goal[plan_.controlled.free_at(j)]));
-    }
-    p.steps = static_cast<int>(s);
+
+  // Dry run: the stream itself, the move and the hold window, tensions at every control period.
+  dry_run_ = true;
+  Status st = arm(robot, plan);
+  if (st == Status::kOk) {
+    // At rest before the move (the law's acceleration sampled before it starts): the tensions the
+    // platform hangs on until the winches move, and the left limit of the first jump.
+    Evaluation rest;
+    st = evaluate(0.0, -1.0, Phase::kMoving, x_, true, rest);
+    for (int i = 0; i < robot.n && st == Status::kOk; ++i) p.min_tension[i] = rest.tensions[i];
   }
+  const double end = plan.motion.duration() + plan.hold_time;
+  const long periods = st == Status::kOk ? static_cast<long>(std::ceil(end / plan.control_period - 1e-9)) : -1;
+  for (long k = 0; k <= periods && st == Status::kOk; ++k) {
+    Setpoint s;
+    st = update(static_cast<double>(k) * plan.control_period, s);
+    if (st != Status::kOk) break;
+    for (int i = 0; i < robot.n; ++i) {
+      if (s.tensions[i] < p.min_tension[i]) {
+        p.min_tension[i] = s.tensions[i];
+        p.min_tension_time[i] = s.t;
+      }
+    }
+    if (s.phase == Phase::kHolding) {
+      for (int j = 0; j < lambda; ++j) {
+        const int c = plan_.controlled.free_at(j);
+        p.residual_amplitude[j] = std::fmax(p.residual_amplitude[j], std::fabs(s.pose[c] - plan_.goal[c]));
+      }
+    }
+    p.steps = static_cast<int>(k);
+    if (observer) st = observer->observe(s);
+  }
+  dry_run_ = false;
   for (int i = 0; i < robot.n; ++i) {
     if (p.worst_cable < 0 || p.min_tension[i] < p.min_tension[p.worst_cable]) p.worst_cable = i;
   }
   p.worst_time = p.worst_cable >= 0 ? p.min_tension_time[p.worst_cable] : 0.0;
   if (prediction) *prediction = p;
-  if (st != Status::kOk) {
-    phase_ = Phase::kIdle;
-    return st;
-  }
-  if (p.min_tension[p.worst_cable] < plan.min_tension) {
-    phase_ = Phase::kIdle;
-    return Status::kSlackCable;
-  }
-  arm();
-  return Status::kOk;
+  phase_ = Phase::kIdle;
+  if (st != Status::kOk) return st;
+  if (p.min_tension[p.worst_cable] < plan.min_tension) return Status::kSlackCable;
+  return arm(robot, plan);
+}
+
+Status SetpointGenerator::stop() {
+  if (phase_ != Phase::kMoving) return Status::kWrongState;
+  if (stopping()) return Status::kOk;
+  plan_.motion.stop_at = t_;
+  corners_.init(plan_.motion);
+  // The law's acceleration changes at t_: the cached first stage must be the new one.
+  const Status st = output_at_now();
+  if (st != Status::kOk) phase_ = Phase::kIdle;
+  return st;
 }
 
 Status SetpointGenerator::update(double t, Setpoint& out) {
-  if (phase_ == Phase::kIdle) return Status::kInvalidArgument;
+  if (phase_ == Phase::kIdle) return Status::kWrongState;
   // A clock fault is a fault: stop rather than guess.
   if (!std::isfinite(t)) {
     phase_ = Phase::kIdle;
@@ -202,14 +246,14 @@ Status SetpointGenerator::update(double t, Setpoint& out) {
   }
   if (t < last_request_ - 1e-12) {  // time does not run backwards
     phase_ = Phase::kIdle;
-    return Status::kInvalidArgument;
+    return Status::kTimeJump;
   }
   last_request_ = t;
   int steps = 0;
   while (t_ + 0.5 * h_ <= t) {
     if (++steps > kMaxStepsPerUpdate) {
       phase_ = Phase::kIdle;
-      return Status::kInvalidArgument;  // a jump the cycle cannot cover
+      return Status::kTimeJump;  // a jump the cycle cannot cover
     }
     const Status st = step();
     if (st != Status::kOk) {
@@ -217,13 +261,7 @@ Status SetpointGenerator::update(double t, Setpoint& out) {
       return st;
     }
   }
-  Setpoint s;
-  const Status st = fill(s, plan_.stream_tensions);
-  if (st != Status::kOk) {
-    phase_ = Phase::kIdle;
-    return st;
-  }
-  out = s;
+  fill(out);
   return Status::kOk;
 }
 

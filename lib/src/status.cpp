@@ -14,6 +14,16 @@ const char* status_name(Status status) {
     case Status::kSlackCable: return "kSlackCable";
     case Status::kUnstable: return "kUnstable";
     case Status::kEigenFailure: return "kEigenFailure";
+    case Status::kWrongState: return "kWrongState";
+    case Status::kSpeedLimit: return "kSpeedLimit";
+    case Status::kAccelerationLimit: return "kAccelerationLimit";
+    case Status::kBusOverload: return "kBusOverload";
+    case Status::kCapacityExceeded: return "kCapacityExceeded";
+    case Status::kOutOfRange: return "kOutOfRange";
+    case Status::kTimeJump: return "kTimeJump";
+    case Status::kStartMismatch: return "kStartMismatch";
+    case Status::kRefused: return "kRefused";
+    case Status::kFault: return "kFault";
   }
   return "kUnknown";
 }
@@ -30,6 +40,16 @@ const char* status_message(Status status) {
     case Status::kSlackCable: return "a cable would be slack (tension <= 0): no equilibrium with all cables taut";
     case Status::kUnstable: return "the equilibrium is unstable";
     case Status::kEigenFailure: return "the eigenvalue solver did not converge";
+    case Status::kWrongState: return "the command cannot be taken in the current state";
+    case Status::kSpeedLimit: return "a cable would exceed the winch's speed limit";
+    case Status::kAccelerationLimit: return "a cable would exceed the winch's acceleration limit";
+    case Status::kBusOverload: return "the cyclic CAN traffic exceeds the bus-load budget";
+    case Status::kCapacityExceeded: return "a fixed-capacity buffer is full";
+    case Status::kOutOfRange: return "a value is outside the representable range";
+    case Status::kTimeJump: return "time ran backwards or jumped further than one cycle may cover";
+    case Status::kStartMismatch: return "the cables are not at the lengths the move starts from";
+    case Status::kRefused: return "the move was refused before motion";
+    case Status::kFault: return "a fault is latched: the drives are stopped until a reset";
   }
   return "unknown status";
 }

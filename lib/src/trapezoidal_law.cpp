@@ -56,4 +56,43 @@ LawSample sample_law(const TrapezoidalLaw& law, double t) {
   return s;
 }
 
+double law_acceleration(const TrapezoidalLaw& law) { return 1.0 / (law.alpha * (1.0 - law.alpha) * law.T * law.T); }
+
+namespace {
+// Whether a stop at t_stop changes the law: only before its deceleration begins.
+bool stop_acts(const TrapezoidalLaw& law, double t_stop) { return t_stop < (1.0 - law.alpha) * law.T; }
+}  // namespace
+
+LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t) {
+  if (t <= t_stop || !stop_acts(law, t_stop)) return sample_law(law, t);
+  const LawSample at_stop = sample_law(law, t_stop);
+  const double A = law_acceleration(law);
+  const double rest = at_stop.du / A;  // time to rest
+  const double dt = t - t_stop < rest ? t - t_stop : rest;
+  LawSample s;
+  s.u = at_stop.u + at_stop.du * dt - 0.5 * A * dt * dt;
+  s.du = at_stop.du - A * dt;
+  s.ddu = t - t_stop < rest ? -A : 0.0;
+  return s;
+}
+
+double stopped_law_end(const TrapezoidalLaw& law, double t_stop) {
+  if (!stop_acts(law, t_stop)) return law.T;
+  const double t0 = t_stop > 0.0 ? t_stop : 0.0;
+  return t0 + sample_law(law, t0).du / law_acceleration(law);
+}
+
+int law_corners(const TrapezoidalLaw& law, double t_stop, double* corners) {
+  const double plain[4] = {0.0, law.alpha * law.T, (1.0 - law.alpha) * law.T, law.T};
+  int count = 0;
+  const bool stops = stop_acts(law, t_stop);
+  for (double c : plain)
+    if (!stops || c < t_stop) corners[count++] = c;
+  if (stops) {
+    if (t_stop > 0.0) corners[count++] = t_stop;
+    corners[count++] = stopped_law_end(law, t_stop);
+  }
+  return count;
+}
+
 }  // namespace cdpr

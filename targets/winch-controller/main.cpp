@@ -37,6 +37,23 @@ std::uint64_t monotonic_us() {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1000000ull + static_cast<std::uint64_t>(ts.tv_nsec) / 1000;
 }
 
+// Peak cable speed over a dry run (finite differences of the streamed lengths).
+struct PeakRate : cdpr::SetpointObserver {
+  double period = 1e-3;
+  bool first = true;
+  cdpr::VecN<double> last, peak;
+  cdpr::Status observe(const cdpr::Setpoint& s) override {
+    if (first) {
+      peak = cdpr::VecN<double>::Zero(s.lengths.size());
+      first = false;
+    } else {
+      for (int i = 0; i < s.lengths.size(); ++i) peak[i] = std::max(peak[i], std::abs(s.lengths[i] - last[i]) / period);
+    }
+    last = s.lengths;
+    return cdpr::Status::kOk;
+  }
+};
+
 void log(double t, const std::string& what) { std::printf("[%9.3f s] %s\n", t, what.c_str()); std::fflush(stdout); }
 
 }  // namespace
@@ -107,7 +124,9 @@ int main(int argc, char** argv) {
     cdpr::Status st = cdpr::plan_move(robot, req, *plan, report);
     auto check = std::make_unique<cdpr::SetpointGenerator>();
     cdpr::TensionPrediction prediction;
-    if (st == cdpr::Status::kOk) st = check->start(robot, *plan, &prediction);
+    PeakRate peak;
+    peak.period = plan->control_period;
+    if (st == cdpr::Status::kOk) st = check->start(robot, *plan, &prediction, &peak);
     if (st != cdpr::Status::kOk) {
       std::fprintf(stderr, "error: the move is refused before any motion: %s", cdpr::status_message(st));
       if (st == cdpr::Status::kSlackCable && prediction.worst_cable >= 0)
@@ -116,10 +135,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     for (int i = 0; i < n; ++i) {
-      if (prediction.max_length_rate[i] > max_speed) {
+      if (peak.peak[i] > max_speed) {
         std::fprintf(stderr, "error: the move is refused before any motion: cable %s would run at %.2f m/s, over the "
                      "winch limit of %.2f m/s (--max-cable-speed, or a longer --T)\n",
-                     robot.cables[i].name, prediction.max_length_rate[i], max_speed);
+                     robot.cables[i].name, peak.peak[i], max_speed);
         return 2;
       }
     }

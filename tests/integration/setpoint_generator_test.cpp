@@ -171,8 +171,9 @@ TEST(SetpointGenerator, StreamIsConsistentAndEndsAtTheGoal) {
   }
   // ...but time does not run backwards, and jumps beyond the bounded step count are refused.
   Setpoint s;
-  EXPECT_EQ(gen->update(0.5, s), Status::kInvalidArgument);
+  EXPECT_EQ(gen->update(0.5, s), Status::kTimeJump);
   EXPECT_EQ(gen->phase(), Phase::kIdle);
+  ASSERT_EQ(jittery->update(0.5 + kMaxStepsPerUpdate * 1.1e-3, s), Status::kTimeJump);  // too far at once
 }
 
 TEST(SetpointGenerator, BadInputIsRefusedBeforeAnyMotion) {
@@ -202,7 +203,7 @@ TEST(SetpointGenerator, BadInputIsRefusedBeforeAnyMotion) {
   broken.goal[0] = std::nan("");
   EXPECT_EQ(gen->start(robot, broken), Status::kNotFinite);
   Setpoint s;
-  EXPECT_EQ(gen->update(0.0, s), Status::kInvalidArgument);  // not started
+  EXPECT_EQ(gen->update(0.0, s), Status::kWrongState);  // not started
   ASSERT_EQ(gen->start(robot, plan), Status::kOk);
   EXPECT_EQ(gen->update(std::nan(""), s), Status::kNotFinite);
 }

@@ -64,6 +64,10 @@ TEST(SwivelPulley, MatchesIndependentTangentConstruction) {
     EXPECT_NEAR(g.psi, k.psi, 1e-12);
     EXPECT_LT((g.b - k.b).norm(), 1e-12);
     EXPECT_NEAR(g.length, k.length, 1e-12);
+    EXPECT_NEAR(g.sin_psi, std::sin(k.psi), 1e-12);
+    // σ: the angle of A's radial direction in the pulley frame's (x, y) plane.
+    const Vec3<double> rho = a - c.d;
+    EXPECT_NEAR(swivel_angle(c, g), std::atan2(c.y.dot(rho), c.x.dot(rho)), 1e-12);
     ++checked;
   }
   EXPECT_GT(checked, 1900);
@@ -127,7 +131,8 @@ TEST(SwivelPulley, LengthScalesWithGeometry) {
   ASSERT_EQ(swivel_pulley_kinematics(c, Vec3<double>(3.0 * a), kZero, g2), Status::kOk);
   EXPECT_NEAR(g2.length, 3.0 * g1.length, 1e-13);
   EXPECT_NEAR(g2.psi, g1.psi, 1e-13);
-  EXPECT_NEAR(g2.sigma, g1.sigma, 1e-13);
+  EXPECT_NEAR(swivel_angle(c, g2), swivel_angle(c, g1), 1e-13);
+  EXPECT_NEAR(g2.sin_psi, std::sin(g2.psi), 1e-15);
 }
 
 TEST(PoseKinematics, NanPoseIsRefused) {

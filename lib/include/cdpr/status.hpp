@@ -14,6 +14,16 @@ enum class Status {
   kSlackCable,              // a cable tension is not strictly positive at equilibrium
   kUnstable,                // the equilibrium is not stable (eq. 54)
   kEigenFailure,            // the eigen solver did not converge
+  kWrongState,              // the command cannot be taken in the current state (e.g. a move while moving)
+  kSpeedLimit,              // a cable-length step exceeds the winch's speed limit
+  kAccelerationLimit,       // a cable-length step exceeds the winch's acceleration limit
+  kBusOverload,             // the cyclic CAN traffic exceeds the bus-load budget
+  kCapacityExceeded,        // a fixed-capacity buffer, queue or table is full
+  kOutOfRange,              // a value outside what the target can represent (e.g. drive counts beyond int32)
+  kTimeJump,                // time ran backwards or jumped further than one call may cover
+  kStartMismatch,           // the drives are not at the lengths a move starts from
+  kRefused,                 // a move that its check refused before motion was submitted
+  kFault,                   // a latched fault: the drives are quick-stopped until a reset
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

@@ -15,8 +15,7 @@ namespace cdpr {
 // T_i of eq. (34): sinψ w wᵀ / (u·(a − d)) + n nᵀ / ‖ρ‖.
 template <class S>
 Mat3<S> tangent_rate_matrix(const CableGeometry<S>& c) {
-  using std::sin;
-  return (sin(c.psi) / c.swivel_offset) * (c.w * c.w.transpose()) + (c.n * c.n.transpose()) / c.rho_norm;
+  return (c.sin_psi / c.swivel_offset) * (c.w * c.w.transpose()) + (c.n * c.n.transpose()) / c.rho_norm;
 }
 
 // K of eq. (37).

@@ -26,10 +26,10 @@ struct DynamicsOutput {
 
 // `controlled` lists the controlled coordinates as its dependent ones; `zeta`, `zeta_dot` hold the
 // whole pose and rate, `controlled_acceleration` ζ̈_d (ignored when the lengths are held). Fills
-// `kin` at `zeta`.
+// `kin` at `zeta` (its lengths only when `lengths` = kAll).
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
                          const Vec6<double>& zeta, const Vec6<double>& zeta_dot,
                          const VecN<double>& controlled_acceleration, bool with_tensions, PoseKinematics<double>& kin,
-                         DynamicsOutput& out);
+                         DynamicsOutput& out, CableOutputs lengths = CableOutputs::kAll);
 
 }  // namespace cdpr

@@ -43,10 +43,8 @@ Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& sp
   MatNF<S> Jf(n, lambda);
   for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent_at(k));
   for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free_at(j));
-  const Eigen::FullPivLU<MatNN<S>> lu = rank_revealing_lu(Jd);
-  if (!lu.isInvertible()) return Status::kSingular;  // rank(D_d) < n or a kinematic singularity
   MatNF<S> X;
-  solve_columns(lu, Jf, X);  // J_d⁻¹ J_f
+  if (!solve_small(Jd, Jf, X)) return Status::kSingular;  // J_d⁻¹ J_f; rank(D_d) < n or a kinematic singularity
   J_perp.setZero(6, lambda);
   for (int k = 0; k < n; ++k) J_perp.row(split.dependent_at(k)) = -X.row(k);
   for (int j = 0; j < lambda; ++j) J_perp(split.free_at(j), j) = S(1);

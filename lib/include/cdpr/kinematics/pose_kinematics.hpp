@@ -15,6 +15,7 @@ template <class S>
 struct PoseKinematics {
   int n = 0;                      // 0 until a successful compute
   Vec6<S> zeta;                   // the pose
+  AngleTrig<S> trig;              // cos, sin of ε (shared by R, H and Ḣ)
   Mat3<S> R;                      // platform → world rotation
   Mat3<S> H;                      // ω = H ε̇
   CableGeometry<S> cables[kMaxCables];
@@ -32,25 +33,28 @@ Mat6<S> twist_map(const Mat3<S>& H) {
   return d;
 }
 
+// `outputs` = kDirections leaves the lengths (and ψ) unset; see CableOutputs.
 template <class S>
-Status compute_pose_kinematics(const RobotT<S>& robot, const Vec6<S>& zeta, PoseKinematics<S>& out) {
+Status compute_pose_kinematics(const RobotT<S>& robot, const Vec6<S>& zeta, PoseKinematics<S>& out,
+                               CableOutputs outputs = CableOutputs::kAll) {
   out.n = 0;
   if (robot.n < kMinCables || robot.n > kMaxCables) return Status::kInvalidRobot;
   if (!all_finite(zeta)) return Status::kNotFinite;
   const Vec3<S> p = zeta.template head<3>();
   const Vec3<S> eps = zeta.template tail<3>();
   out.zeta = zeta;
-  out.R = rotation_matrix(robot.angles, eps);
-  out.H = angular_velocity_map(robot.angles, eps);
-  out.lengths.resize(robot.n);
+  out.trig = angle_trig(eps);
+  out.R = rotation_matrix(robot.angles, out.trig);
+  out.H = angular_velocity_map(robot.angles, out.trig);
+  out.lengths.resize(outputs == CableOutputs::kAll ? robot.n : 0);
   out.Xi.resize(robot.n, 6);
   out.J.resize(robot.n, 6);
   for (int i = 0; i < robot.n; ++i) {
     const Vec3<S> a_prime = out.R * robot.cables[i].attachment;
-    const Status st = swivel_pulley_kinematics(robot.cables[i], Vec3<S>(p + a_prime), a_prime, out.cables[i]);
+    const Status st = swivel_pulley_kinematics(robot.cables[i], Vec3<S>(p + a_prime), a_prime, out.cables[i], outputs);
     if (st != Status::kOk) return st;
     const CableGeometry<S>& c = out.cables[i];
-    out.lengths[i] = c.length;
+    if (outputs == CableOutputs::kAll) out.lengths[i] = c.length;
     const Vec3<S> moment = c.a_prime.cross(c.t);
     out.Xi.template block<1, 3>(i, 0) = c.t.transpose();
     out.Xi.template block<1, 3>(i, 3) = moment.transpose();

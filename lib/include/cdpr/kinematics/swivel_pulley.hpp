@@ -25,17 +25,22 @@ struct CableGeometry {
   Vec3<S> u, w, n, t;
   Vec3<S> b;        // exit point B_i
   Vec3<S> rho;      // ρ_i = a_i − b_i
-  S sigma;          // swivel angle
   S psi;            // tangency angle
+  S sin_psi;        // sin ψ (used by T_i, eq. 34)
   S rho_norm;       // ‖ρ_i‖, the straight part
   S swivel_offset;  // u·(a − d), the distance of A from the swivel axis (denominator of eq. 34)
   S length;         // l_i
 };
 
+// What to compute: everything, or the directions only (t, u, w, n, ‖ρ‖, sin ψ: what Ξ, J and K
+// need), leaving ψ and the length unset: the inner stages of an integrator need no lengths, and ψ
+// costs the only inverse trigonometric call.
+enum class CableOutputs { kAll, kDirections };
+
 // Fills `out` for attachment point `a` (world frame) and its lever `a_prime`.
 template <class S>
 Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const Vec3<S>& a_prime,
-                                CableGeometry<S>& out) {
+                                CableGeometry<S>& out, CableOutputs outputs = CableOutputs::kAll) {
   using std::atan2; using std::cos; using std::sin; using std::sqrt;
   const Vec3<S> rho_star = a - cable.d;
   const S px = cable.x.dot(rho_star);
@@ -51,22 +56,34 @@ Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const 
 
   out.a = a;
   out.a_prime = a_prime;
-  out.sigma = atan2(py, px);
-  const S cs = px / s, ss = py / s;  // cos σ, sin σ without evaluating trigonometry twice
+  // σ itself is not needed by any equation (swivel_angle() gives it): cos σ, sin σ come from px, py.
+  const S cs = px / s, ss = py / s;
   out.u = cs * cable.x + ss * cable.y;
   out.w = cable.z.cross(out.u);
   const S q = h / s;
-  const S half_tangent = q + sqrt(outside) / s;  // sqrt(1 − 2r/s + q²) = sqrt(outside)/s
-  out.psi = S(2) * atan2(half_tangent, S(1));     // = 2 atan(·), in the form every autodiff type has
-  const S cp = cos(out.psi), sp = sin(out.psi);
+  const S half_tangent = q + sqrt(outside) / s;  // tan(ψ/2) = q + sqrt(1 − 2r/s + q²), sqrt(·) = sqrt(outside)/s
+  // cos ψ and sin ψ from the half-angle tangent: no trigonometric call.
+  const S tt = half_tangent * half_tangent;
+  const S cp = (S(1) - tt) / (S(1) + tt), sp = S(2) * half_tangent / (S(1) + tt);
+  out.sin_psi = sp;
   out.n = cp * out.u + sp * cable.z;
   out.t = sp * out.u - cp * cable.z;
   out.b = cable.d + r * (out.u + out.n);
   out.rho = a - out.b;
   out.rho_norm = out.rho.norm();
   out.swivel_offset = s;
-  out.length = out.rho_norm + r * (S(kPi) - out.psi);
+  if (outputs == CableOutputs::kAll) {
+    out.psi = S(2) * atan2(half_tangent, S(1));  // = 2 atan(·), in the form every autodiff type has
+    out.length = out.rho_norm + r * (S(kPi) - out.psi);
+  }
   return Status::kOk;
+}
+
+// The swivel angle σ_i of eq. (1-2) (for reports: the equations use u_i directly).
+template <class S>
+S swivel_angle(const CableT<S>& cable, const CableGeometry<S>& g) {
+  using std::atan2;
+  return atan2(cable.y.dot(g.u), cable.x.dot(g.u));
 }
 
 }  // namespace cdpr

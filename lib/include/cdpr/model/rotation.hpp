@@ -12,42 +12,75 @@ namespace cdpr {
 
 enum class AngleConvention { kXyz = 0, kZyx = 1 };
 
+// cos and sin of the three angles, evaluated once per pose and shared by R, H and Ḣ.
+template <class S>
+struct AngleTrig {
+  S c[3];
+  S s[3];
+};
+
+template <class S>
+AngleTrig<S> angle_trig(const Vec3<S>& eps) {
+  using std::cos; using std::sin;
+  AngleTrig<S> t;
+  for (int k = 0; k < 3; ++k) {
+    t.c[k] = cos(eps[k]);
+    t.s[k] = sin(eps[k]);
+  }
+  return t;
+}
+
+template <class S>
+Mat3<S> rotation_x(const S& c, const S& s) {
+  Mat3<S> r;
+  r << S(1), S(0), S(0), S(0), c, -s, S(0), s, c;
+  return r;
+}
+template <class S>
+Mat3<S> rotation_y(const S& c, const S& s) {
+  Mat3<S> r;
+  r << c, S(0), s, S(0), S(1), S(0), -s, S(0), c;
+  return r;
+}
+template <class S>
+Mat3<S> rotation_z(const S& c, const S& s) {
+  Mat3<S> r;
+  r << c, -s, S(0), s, c, S(0), S(0), S(0), S(1);
+  return r;
+}
 template <class S>
 Mat3<S> rotation_x(const S& a) {
   using std::cos; using std::sin;
-  Mat3<S> r;
-  r << S(1), S(0), S(0), S(0), cos(a), -sin(a), S(0), sin(a), cos(a);
-  return r;
+  return rotation_x(S(cos(a)), S(sin(a)));
 }
 template <class S>
 Mat3<S> rotation_y(const S& a) {
   using std::cos; using std::sin;
-  Mat3<S> r;
-  r << cos(a), S(0), sin(a), S(0), S(1), S(0), -sin(a), S(0), cos(a);
-  return r;
+  return rotation_y(S(cos(a)), S(sin(a)));
 }
 template <class S>
 Mat3<S> rotation_z(const S& a) {
   using std::cos; using std::sin;
-  Mat3<S> r;
-  r << cos(a), -sin(a), S(0), sin(a), cos(a), S(0), S(0), S(0), S(1);
-  return r;
+  return rotation_z(S(cos(a)), S(sin(a)));
 }
 
 template <class S>
-Mat3<S> rotation_matrix(AngleConvention convention, const Vec3<S>& eps) {
+Mat3<S> rotation_matrix(AngleConvention convention, const AngleTrig<S>& t) {
   if (convention == AngleConvention::kZyx) {
-    return rotation_z(eps[0]) * rotation_y(eps[1]) * rotation_x(eps[2]);
+    return rotation_z(t.c[0], t.s[0]) * rotation_y(t.c[1], t.s[1]) * rotation_x(t.c[2], t.s[2]);
   }
-  return rotation_x(eps[0]) * rotation_y(eps[1]) * rotation_z(eps[2]);
+  return rotation_x(t.c[0], t.s[0]) * rotation_y(t.c[1], t.s[1]) * rotation_z(t.c[2], t.s[2]);
+}
+template <class S>
+Mat3<S> rotation_matrix(AngleConvention convention, const Vec3<S>& eps) {
+  return rotation_matrix(convention, angle_trig(eps));
 }
 
 // H(ε) of eq. (3): its columns are the unit vectors of the three successive rotation axes.
 template <class S>
-Mat3<S> angular_velocity_map(AngleConvention convention, const Vec3<S>& eps) {
-  using std::cos; using std::sin;
-  const S c1 = cos(eps[0]), s1 = sin(eps[0]);
-  const S c2 = cos(eps[1]), s2 = sin(eps[1]);
+Mat3<S> angular_velocity_map(AngleConvention convention, const AngleTrig<S>& t) {
+  const S c1 = t.c[0], s1 = t.s[0];
+  const S c2 = t.c[1], s2 = t.s[1];
   Mat3<S> h;
   if (convention == AngleConvention::kZyx) {
     // [e_z, Rz e_y, Rz Ry e_x]
@@ -62,13 +95,16 @@ Mat3<S> angular_velocity_map(AngleConvention convention, const Vec3<S>& eps) {
   }
   return h;
 }
+template <class S>
+Mat3<S> angular_velocity_map(AngleConvention convention, const Vec3<S>& eps) {
+  return angular_velocity_map(convention, angle_trig(eps));
+}
 
 // Ḣ = dH/dt for the angle rates ε̇ (needed for Ḋ in the internal dynamics, eq. 67).
 template <class S>
-Mat3<S> angular_velocity_map_rate(AngleConvention convention, const Vec3<S>& eps, const Vec3<S>& rate) {
-  using std::cos; using std::sin;
-  const S c1 = cos(eps[0]), s1 = sin(eps[0]);
-  const S c2 = cos(eps[1]), s2 = sin(eps[1]);
+Mat3<S> angular_velocity_map_rate(AngleConvention convention, const AngleTrig<S>& t, const Vec3<S>& rate) {
+  const S c1 = t.c[0], s1 = t.s[0];
+  const S c2 = t.c[1], s2 = t.s[1];
   const S d1 = rate[0], d2 = rate[1];
   Mat3<S> h;
   if (convention == AngleConvention::kZyx) {
@@ -81,6 +117,10 @@ Mat3<S> angular_velocity_map_rate(AngleConvention convention, const Vec3<S>& eps
          S(0), c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2;
   }
   return h;
+}
+template <class S>
+Mat3<S> angular_velocity_map_rate(AngleConvention convention, const Vec3<S>& eps, const Vec3<S>& rate) {
+  return angular_velocity_map_rate(convention, angle_trig(eps), rate);
 }
 
 // The angles of a rotation matrix in the given convention (the principal branch, |ε2| ≤ π/2).

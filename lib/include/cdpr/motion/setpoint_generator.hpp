@@ -1,12 +1,24 @@
 // Cable-length setpoints every control cycle (Section VI, eq. 61 and 65-68):
 //   shaped law u_IS(t) → controlled coordinates ζ_d(t) = ζ_d,s + (ζ_d,e − ζ_d,s) u_IS(t)
-//   → free coordinates ζ_f(t) by fixed-step RK4 of the internal dynamics from rest at equilibrium
-//   → cable lengths and rates by inverse kinematics.
+//   → free coordinates ζ_f(t) by fixed-step integration of the internal dynamics from rest at
+//     equilibrium → cable lengths and rates by inverse kinematics.
 // After the move the winches hold the last lengths; the generator then predicts the free motion at
 // those lengths (what the platform really does), so its residual oscillation is the physical one.
-// start() runs the whole plan once (the move plus a hold window) to predict the cable tensions and
-// refuses a plan whose tension falls below the minimum, naming the cable and the time.
-// update(t) is the per-cycle call: fixed allocation, at most kMaxStepsPerUpdate RK4 steps.
+//
+// Integration: Bogacki–Shampine 3(2), whose last stage is the derivative at the new state ("first
+// same as last"). That evaluation is also the cycle's output (pose, lengths, rates, tensions), so a
+// step costs three evaluations of the model and no separate inverse kinematics. The law's
+// acceleration ζ̈_d jumps at its corners (LawCorners); a step is cut there, so each piece sees a
+// constant ζ̈_d and the method keeps its order (a fixed step straddling a jump errs by O(h): at
+// 1 kHz that moved Section VI's predicted residual by 4 %). Third order at h·ω ≈ 0.01 (1 kHz, 1-3 Hz
+// modes) is far below anything measurable; the planner picks substeps that keep h·ω_max ≤ 0.05.
+//
+// start() runs the whole plan once through update() itself, on the control-period grid (the move
+// plus a hold window), predicting the tensions and the residual, and handing every setpoint to an
+// optional observer (the controller's limit checks see exactly what the cycle will stream); it
+// refuses a plan whose tension falls below the minimum, naming the cable and the time. arm() starts
+// a plan without the dry run (one already checked). update(t) is the per-cycle call: fixed
+// allocation, at most kMaxStepsPerUpdate steps. stop() turns the move into a shaped stop.
 #pragma once
 
 #include "cdpr/capacity.hpp"
@@ -20,6 +32,7 @@
 namespace cdpr {
 
 inline constexpr int kMaxStepsPerUpdate = 64;
+inline constexpr int kMaxPiecesPerStep = 4;  // a step is cut at up to 3 corners of the law
 
 struct Plan {
   Vec6<double> start = Vec6<double>::Zero();  // static equilibrium at the start (all six coordinates)
@@ -51,34 +64,67 @@ struct TensionPrediction {
   int worst_cable = -1;
   double worst_time = 0.0;
   VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
-  VecN<double> max_length_rate;         // per cable: peak |l̇| over the move (m/s), for the winch limits
-  int steps = 0;
+  int steps = 0;                        // control periods predicted
+};
+
+// Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
+// kOk ends the dry run, and start() returns it.
+class SetpointObserver {
+ public:
+  virtual Status observe(const Setpoint& setpoint) = 0;
+
+ protected:
+  ~SetpointObserver() = default;
 };
 
 class SetpointGenerator {
  public:
   // Validates the plan, predicts tensions and residuals over the move and the hold window, and arms
   // the generator at t = 0. kSlackCable when a predicted tension drops below plan.min_tension
-  // (prediction names the cable and the time); the generator then stays idle.
-  Status start(const Robot& robot, const Plan& plan, TensionPrediction* prediction = nullptr);
+  // (prediction names the cable and the time); the generator then stays idle. The dry run is the
+  // stream itself: update(k · control_period) for k = 0, 1, ...; `observer` sees each setpoint.
+  Status start(const Robot& robot, const Plan& plan, TensionPrediction* prediction = nullptr,
+               SetpointObserver* observer = nullptr);
+
+  // Arms a plan at t = 0 without the dry run (for a plan start() has already accepted).
+  Status arm(const Robot& robot, const Plan& plan);
 
   // Advances to the step at or just before t (t must not decrease; at most kMaxStepsPerUpdate steps)
   // and returns the setpoint there. On any error the generator stops (idle) and `out` is untouched.
   Status update(double t, Setpoint& out);
 
+  // A shaped stop along the path, from the time of the last update: the base law decelerates at its
+  // own acceleration and the shaper spreads the deceleration over ΔT, as it spread the start (see
+  // ShapedLaw::stop_at). The move then ends at rest short of the goal and the lengths are held.
+  // kWrongState unless moving.
+  Status stop();
+
   Phase phase() const { return phase_; }
   double time() const { return t_; }
+  bool stopping() const { return plan_.motion.stop_at < kNoStop; }
+  const Plan& plan() const { return plan_; }
 
  private:
   struct State {
     VecF<double> zf, zf_dot;
   };
-  Status derivative(double t, Phase phase, const State& x, State& dx, Vec6<double>* zeta_guess, bool tensions,
-                    DynamicsOutput* out);
-  Status pose_of(double t, Phase phase, const State& x, Vec6<double>& zeta, Vec6<double>& zeta_dot,
+  // The model at one state: the derivative, and (for an output state) what the cycle streams.
+  struct Evaluation {
+    State dx;
+    Vec6<double> zeta = Vec6<double>::Zero(), zeta_dot = Vec6<double>::Zero();
+    VecN<double> lengths, length_rates, tensions;
+  };
+  Status validate(const Robot& robot, const Plan& plan) const;
+  void reset();
+  // `accel_t`: where the law's acceleration is sampled (inside the current piece).
+  Status evaluate(double t, double accel_t, Phase phase, const State& x, bool output, Evaluation& e);
+  Status pose_of(double t, double accel_t, Phase phase, const State& x, Vec6<double>& zeta, Vec6<double>& zeta_dot,
                  VecN<double>& zd_ddot);
+  double accel_time_after(double t);  // inside the piece that starts at t
+  Status output_at_now();
+  Status piece(double b);
   Status step();
-  Status fill(Setpoint& out, bool tensions);
+  void fill(Setpoint& out) const;
 
   const Robot* robot_ = nullptr;
   Plan plan_;
@@ -86,7 +132,10 @@ class SetpointGenerator {
   double t_ = 0.0;             // integration time, on the step grid
   double last_request_ = 0.0;  // the t of the last update(t), which must not decrease
   double h_ = 1e-3;
+  bool dry_run_ = false;       // tensions at every output state
   State x_;
+  Evaluation now_;             // at (t_, x_): the output, and the first stage of the next step
+  LawCorners corners_;
   VecN<double> held_lengths_;
   Vec6<double> last_pose_ = Vec6<double>::Zero();  // warm start for the held-lengths projection
   PoseKinematics<double> kin_;

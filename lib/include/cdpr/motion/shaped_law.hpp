@@ -9,16 +9,40 @@
 
 namespace cdpr {
 
+inline constexpr double kNoStop = 1e300;
+
 struct ShapedLaw {
   TrapezoidalLaw law;
-  InputShaper shaper;  // one unit impulse at 0 for the unshaped law
-  double duration() const { return law.T + shaper.duration(); }
+  InputShaper shaper;      // one unit impulse at 0 for the unshaped law
+  // A shaped stop: the base law u stops at this time (sample_stopped_law) and the shaper spreads
+  // the deceleration as it spread the start, so the stop excites the modes as little as the move.
+  double stop_at = kNoStop;
+  double duration() const { return stopped_law_end(law, stop_at) + shaper.duration(); }
 };
 
 // The identity shaper (one impulse of 1 at t = 0).
 InputShaper unit_shaper();
 
+// u_IS(t) = Σ A_i u(t − t_i), with the base law stopped at `stop_at` when set.
 LawSample sample_shaped(const ShapedLaw& shaped, double t);
+// The same with the acceleration taken at `accel_t` (u and u̇ are continuous, ü jumps at corners:
+// an integrator takes ü from inside its step, where it is constant).
+LawSample sample_shaped(const ShapedLaw& shaped, double t, double accel_t);
+
+// The corners of u_IS, where ü jumps: t_i + the base law's corners, for every impulse i. An
+// integrator that cuts its steps there sees a constant ü in each piece and keeps its order.
+// Monotone queries: next(t) is the first corner after t (+∞ when none); O(impulses) per call.
+class LawCorners {
+ public:
+  void init(const ShapedLaw& shaped);
+  double next(double t);
+
+ private:
+  const ShapedLaw* law_ = nullptr;
+  double base_[kMaxLawCorners] = {};
+  int base_count_ = 0;
+  int index_[kMaxImpulses] = {};  // per impulse: its first corner not yet passed
+};
 
 // Streamed references: y[k] = Σ A_i x[k − round(t_i/dt)]. Impulse times are rounded to the sample
 // period (the rounding is reported); Capacity samples of history bound the shaper's duration.

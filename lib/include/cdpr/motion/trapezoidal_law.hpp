@@ -34,4 +34,20 @@ Status time_optimal_trapezoid(const double* displacement, const double* v_max, c
 // u, u̇, ü at time t (u = 0 before 0, 1 after T).
 LawSample sample_law(const TrapezoidalLaw& law, double t);
 
+// The law's acceleration magnitude, 1 / (α(1 − α)T²) (u-units per s²).
+double law_acceleration(const TrapezoidalLaw& law);
+
+// The law stopped at time t_stop: until then the law itself; from then on a deceleration at the law's
+// own acceleration to rest, u̇(t_stop)/A later (at once the law itself when it is decelerating or done
+// by then, since it stops as fast anyway). t_stop = +∞: the law.
+LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t);
+
+// The time the stopped law comes to rest (T without a stop).
+double stopped_law_end(const TrapezoidalLaw& law, double t_stop);
+
+// The times where the (stopped) law's acceleration jumps, ascending: 0, αT, (1 − α)T, T, or with a
+// stop that acts the corners before t_stop, then t_stop and the time of rest. At most 5.
+inline constexpr int kMaxLawCorners = 5;
+int law_corners(const TrapezoidalLaw& law, double t_stop, double* corners);
+
 }  // namespace cdpr

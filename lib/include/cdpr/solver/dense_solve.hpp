@@ -33,4 +33,62 @@ void solve_columns(const Lu& lu, const B& b, X& x) {
   }
 }
 
+namespace detail {
+template <int N, class MatA, class MatB, class MatX>
+bool solve_fixed(const MatA& a, const MatB& b, MatX& x) {
+  using std::abs;
+  using S = typename MatA::Scalar;
+  using Square = Eigen::Matrix<S, N, N>;
+  using Column = Eigen::Matrix<S, N, 1>;
+  const Square fixed = a;
+  // Scale-free rank test: the Hadamard ratio |det A| / Π‖a_k‖ is 1 for orthogonal columns and 0 for
+  // dependent ones, whatever the units of the columns.
+  S scale(1);
+  for (int k = 0; k < N; ++k) scale *= fixed.col(k).norm();
+  if constexpr (N <= 4) {
+    // Eigen's closed-form inverse (cofactors) for N ≤ 4: no pivoting loop at all.
+    Square inverse = Square::Zero();
+    S det(0);
+    bool invertible = false;
+    fixed.computeInverseAndDetWithCheck(inverse, det, invertible, S(0));
+    if (!(abs(det) > S(kSingularThreshold) * scale)) return false;
+    x.resize(N, b.cols());
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      const Column bj = b.col(j);
+      const Column xj = inverse * bj;
+      x.col(j) = xj;
+    }
+  } else {
+    Eigen::FullPivLU<Square> lu(fixed);
+    lu.setThreshold(kSingularThreshold);
+    if (!lu.isInvertible() || !(abs(lu.determinant()) > S(kSingularThreshold) * scale)) return false;
+    x.resize(N, b.cols());
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      const Column bj = b.col(j);
+      const Column xj = lu.solve(bj);
+      x.col(j) = xj;
+    }
+  }
+  return true;
+}
+}  // namespace detail
+
+// X = A⁻¹ B for the small square systems of the control cycle (J_d, M_f, ΞΞᵀ: 1 ≤ size ≤ 6), or
+// false when A is numerically singular. The run-time size selects a fixed-size Eigen route (the
+// closed-form inverse up to 4 × 4, FullPivLU above), several times cheaper than the fixed-capacity
+// dynamic FullPivLU and just as heap-free.
+template <class MatA, class MatB, class MatX>
+bool solve_small(const MatA& a, const MatB& b, MatX& x) {
+  if (a.rows() != a.cols() || a.rows() != b.rows()) return false;
+  switch (a.rows()) {
+    case 1: return detail::solve_fixed<1>(a, b, x);
+    case 2: return detail::solve_fixed<2>(a, b, x);
+    case 3: return detail::solve_fixed<3>(a, b, x);
+    case 4: return detail::solve_fixed<4>(a, b, x);
+    case 5: return detail::solve_fixed<5>(a, b, x);
+    case 6: return detail::solve_fixed<6>(a, b, x);
+    default: return false;
+  }
+}
+
 }  // namespace cdpr

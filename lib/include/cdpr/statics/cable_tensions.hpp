@@ -16,10 +16,8 @@ Status rest_tensions(const RobotT<S>& robot, const PoseKinematics<S>& kin, VecN<
   if (kin.n == 0 || kin.n != robot.n) return Status::kInvalidArgument;
   const Vec6<S> f = external_wrench(robot, kin.R);
   const MatNN<S> gram = kin.Xi * kin.Xi.transpose();
-  const Eigen::FullPivLU<MatNN<S>> lu = rank_revealing_lu(gram);
-  if (!lu.isInvertible()) return Status::kSingular;
   const VecN<S> rhs = kin.Xi * f;
-  tensions = lu.solve(rhs);
+  if (!solve_small(gram, rhs, tensions)) return Status::kSingular;
   if (residual) *residual = (kin.Xi.transpose() * tensions - f).norm();
   return Status::kOk;
 }
