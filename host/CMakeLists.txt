@@ -6,7 +6,8 @@ target_link_libraries(cdpr_host_config PUBLIC cdpr::core PRIVATE yaml-cpp)
 target_compile_options(cdpr_host_config PRIVATE -Wall -Wextra -Werror)
 
 # CAN ports (loopback; SocketCAN where the kernel has it) and the simulated drives.
-add_library(cdpr_host_bus STATIC can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp)
+add_library(cdpr_host_bus STATIC can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp sim/drive_simulator.cpp
+            control/event_text.cpp)
 add_library(cdpr::host_bus ALIAS cdpr_host_bus)
 target_include_directories(cdpr_host_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdpr_host_bus PUBLIC cdpr::core)

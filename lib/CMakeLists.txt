@@ -24,6 +24,9 @@ set(CDPR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/winch_map.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/bus_load.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/drive_master.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/step_supervisor.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/move_check.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/winch_controller.cpp
   CACHE INTERNAL "lib/ sources, also compiled by the no-heap test and the bare-metal check")
 add_library(cdpr_core STATIC ${CDPR_CORE_SOURCES})
 add_library(cdpr::core ALIAS cdpr_core)

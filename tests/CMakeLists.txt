@@ -30,7 +30,8 @@ cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
 # The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
 # aborts on any allocation inside the library, and links the loader without the normal core.
 add_executable(test_no_heap unit/no_heap_test.cpp ${CDPR_CORE_SOURCES} ${PROJECT_SOURCE_DIR}/host/config/robot_file.cpp
-               ${PROJECT_SOURCE_DIR}/host/can/loopback_bus.cpp ${PROJECT_SOURCE_DIR}/host/sim/virtual_drive.cpp)
+               ${PROJECT_SOURCE_DIR}/host/can/loopback_bus.cpp ${PROJECT_SOURCE_DIR}/host/sim/virtual_drive.cpp
+               ${PROJECT_SOURCE_DIR}/host/sim/drive_simulator.cpp)
 target_include_directories(test_no_heap PRIVATE ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/host
                            ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(test_no_heap PRIVATE EIGEN_RUNTIME_NO_MALLOC

@@ -1,34 +1,35 @@
 #include "can/can_port.hpp"
 
+#include <algorithm>
+
 namespace cdpr::host {
 
 class LoopbackBus::Endpoint : public CanPort {
  public:
-  explicit Endpoint(LoopbackBus& bus) : bus_(bus) { bus_.queues_.push_back(&queue_); }
+  explicit Endpoint(LoopbackBus& bus) : bus_(bus) { bus_.endpoints_.push_back(this); }
   ~Endpoint() override {
-    for (auto it = bus_.queues_.begin(); it != bus_.queues_.end(); ++it)
-      if (*it == &queue_) {
-        bus_.queues_.erase(it);
-        break;
-      }
+    bus_.endpoints_.erase(std::remove(bus_.endpoints_.begin(), bus_.endpoints_.end(), this), bus_.endpoints_.end());
   }
   bool send(const bus::CanFrame& frame) override {
-    for (auto* q : bus_.queues_)
-      if (q != &queue_) q->push_back(frame);
+    for (Endpoint* e : bus_.endpoints_)
+      if (e != this && !e->queue_.push(frame)) ++bus_.dropped_;
     ++bus_.frames_;
     return true;
   }
-  int receive(std::vector<bus::CanFrame>& out) override {
-    const int n = static_cast<int>(queue_.size());
-    out.insert(out.end(), queue_.begin(), queue_.end());
-    queue_.clear();
-    return n;
+  int receive(bus::FrameBuffer& out) override {
+    int moved = 0;
+    bus::CanFrame f;
+    while (out.count < bus::kMaxFramesPerCycle && queue_.pop(f)) {
+      out.push(f);
+      ++moved;
+    }
+    return moved;
   }
-  std::string name() const override { return "loopback"; }
+  const char* name() const override { return "loopback"; }
 
  private:
   LoopbackBus& bus_;
-  std::deque<bus::CanFrame> queue_;
+  RingBuffer<bus::CanFrame, kLoopbackQueue> queue_;
 };
 
 std::unique_ptr<CanPort> LoopbackBus::attach() { return std::make_unique<Endpoint>(*this); }

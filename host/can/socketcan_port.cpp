@@ -70,7 +70,8 @@ void SocketCanPort::flush() {
       if (errno == ENOBUFS || errno == EAGAIN) ++stats_.enobufs;
       return;  // still full: try again next cycle
     }
-    deferred_.pop_front();
+    bus::CanFrame sent;
+    deferred_.pop(sent);
     ++stats_.sent;
   }
 }
@@ -87,18 +88,17 @@ bool SocketCanPort::send(const bus::CanFrame& frame) {
     ++stats_.enobufs;
   }
   // Keep order: behind what is already waiting.
-  if (deferred_.size() >= kMaxDeferred) {
+  if (!deferred_.push(frame)) {
     ++stats_.dropped;
     return false;
   }
-  deferred_.push_back(frame);
   return true;
 }
 
-int SocketCanPort::receive(std::vector<bus::CanFrame>& out) {
+int SocketCanPort::receive(bus::FrameBuffer& out) {
   flush();
   int count = 0;
-  for (;;) {
+  while (out.count < bus::kMaxFramesPerCycle) {
     bus::CanFrame f;
     char control[CMSG_SPACE(sizeof(timespec))];
     iovec iov{&f, sizeof(can_frame)};
@@ -121,7 +121,7 @@ int SocketCanPort::receive(std::vector<bus::CanFrame>& out) {
       if (f.can_id & CAN_ERR_BUSOFF) stats_.bus_off = true;
     }
     ++stats_.received;
-    out.push_back(f);
+    out.push(f);
     ++count;
   }
   return count;

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,8 +28,8 @@ class SocketCanPort : public CanPort {
   static std::unique_ptr<SocketCanPort> open(const std::string& interface, std::string& error);
   ~SocketCanPort() override;
   bool send(const bus::CanFrame& frame) override;
-  int receive(std::vector<bus::CanFrame>& out) override;
-  std::string name() const override { return interface_; }
+  int receive(bus::FrameBuffer& out) override;
+  const char* name() const override { return interface_.c_str(); }
   // Only frames whose (id & mask) == (filter & mask) pass; error frames always do.
   bool set_filters(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& id_mask);
   // Waits up to timeout_ms for a frame (0: just check).
@@ -38,8 +37,8 @@ class SocketCanPort : public CanPort {
   // Retries deferred frames (called by send and receive too).
   void flush();
   // Drops deferred frames, e.g. after a fault or a bus-off: no stale target reaches a drive later.
-  void discard_pending() { deferred_.clear(); }
-  int pending() const { return static_cast<int>(deferred_.size()); }
+  void discard_pending() override { deferred_.clear(); }
+  int pending() const { return deferred_.size(); }
   const SocketCanStats& stats() const { return stats_; }
   // Whether this kernel has SocketCAN at all.
   static bool kernel_supports_can();
@@ -48,9 +47,9 @@ class SocketCanPort : public CanPort {
   SocketCanPort(int fd, std::string interface) : fd_(fd), interface_(std::move(interface)) {}
   int fd_ = -1;
   std::string interface_;
-  std::deque<bus::CanFrame> deferred_;
+  static constexpr int kMaxDeferred = 256;
+  RingBuffer<bus::CanFrame, kMaxDeferred> deferred_;  // fixed: the cycle never allocates
   SocketCanStats stats_;
-  static constexpr size_t kMaxDeferred = 256;
 };
 
 }  // namespace cdpr::host

@@ -8,94 +8,147 @@ namespace cdpr::host {
 using namespace cdpr::bus;
 
 namespace {
+constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
+constexpr std::uint16_t kAbortConnectionOption = 0x6007;
+
 std::uint32_t key(std::uint16_t index, std::uint8_t sub) { return (static_cast<std::uint32_t>(index) << 8) | sub; }
 bool known_object(std::uint16_t index) {
   return index == object::kModesOfOperation || index == object::kInterpolationPeriod ||
          index == object::kHeartbeatProducer || index == object::kFollowingErrorWindow ||
          index == object::kControlword || index == object::kTargetPosition || index == object::kStatusword ||
-         index == object::kPositionActual || (index >= 0x1400 && index <= 0x1403) || (index >= 0x1600 && index <= 0x1603) ||
+         index == object::kPositionActual || index == kHeartbeatConsumer || index == kAbortConnectionOption ||
+         (index >= 0x1400 && index <= 0x1403) || (index >= 0x1600 && index <= 0x1603) ||
          (index >= 0x1800 && index <= 0x1803) || (index >= 0x1A00 && index <= 0x1A03);
+}
+bool pdo_parameter(std::uint16_t index) { return index >= 0x1400 && index <= 0x1A03; }
+
+PdoMapping mapping_from_words(const std::uint32_t* words, int count) {
+  PdoMapping m;
+  m.count = count;
+  for (int j = 0; j < count; ++j) {
+    m.entries[j].index = static_cast<std::uint16_t>(words[j] >> 16);
+    m.entries[j].subindex = static_cast<std::uint8_t>(words[j] >> 8);
+    m.entries[j].bits = static_cast<std::uint8_t>(words[j]);
+  }
+  return m;
 }
 }  // namespace
 
 VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config) {
   position_ = config.initial_counts;
   target_ = pending_target_ = config.initial_counts;
+  refresh_pdos();
 }
 
-int VirtualDrive::Pdo::bytes() const {
-  int bits = 0;
-  for (int k = 0; k < count; ++k) bits += static_cast<int>(words[k] & 0xFF);
-  return bits / 8;
+std::uint32_t VirtualDrive::od(std::uint16_t index, std::uint8_t sub) const {
+  const std::uint32_t k = key(index, sub);
+  for (int i = 0; i < od_count_; ++i)
+    if (od_[i].key == k) return od_[i].value;
+  return 0;
 }
 
-VirtualDrive::Pdo VirtualDrive::pdo(bool transmit, int k) const {
+bool VirtualDrive::has(std::uint16_t index, std::uint8_t sub) const {
+  const std::uint32_t k = key(index, sub);
+  for (int i = 0; i < od_count_; ++i)
+    if (od_[i].key == k) return true;
+  return false;
+}
+
+bool VirtualDrive::write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value) {
+  const std::uint32_t k = key(index, sub);
+  for (int i = 0; i < od_count_; ++i) {
+    if (od_[i].key == k) {
+      od_[i].value = value;
+      return true;
+    }
+  }
+  if (od_count_ == kObjects) return false;
+  od_[od_count_++] = Entry{k, value};
+  return true;
+}
+
+VirtualDrive::Pdo VirtualDrive::pdo_from_od(bool transmit, int k) const {
   const std::uint16_t comm = static_cast<std::uint16_t>((transmit ? 0x1800 : 0x1400) + k);
   const std::uint16_t map = static_cast<std::uint16_t>((transmit ? 0x1A00 : 0x1600) + k);
   const std::uint8_t node = config_.node;
+  // Factory defaults (CiA 402 drive profile): RPDO1 target, RPDO2 controlword, TPDO1 status +
+  // position, TPDO2 status (disabled).
+  std::uint32_t words[8] = {};
+  int count = 1;
   Pdo p;
-  // Factory defaults (CiA 402 drive profile): RPDO1 target, RPDO2 controlword, TPDO1 status + position.
   if (transmit) {
     p.cob = k == 0 ? kTpdo1Base + node : (0x80000000u | (kTpdo2Base + node));
     p.type = k == 0 ? 1 : 255;
-    if (k == 0) { p.count = 2; p.words[0] = 0x60410010u; p.words[1] = 0x60640020u; }
-    else { p.count = 1; p.words[0] = 0x60410010u; }
+    if (k == 0) { count = 2; words[0] = 0x60410010u; words[1] = 0x60640020u; }
+    else { words[0] = 0x60410010u; }
   } else {
     p.cob = (k == 0 ? kRpdo1Base : kRpdo2Base) + node;
     p.type = k == 0 ? 1 : 255;
-    p.count = 1;
-    p.words[0] = k == 0 ? 0x607A0020u : 0x60400010u;
+    words[0] = k == 0 ? 0x607A0020u : 0x60400010u;
   }
   if (has(comm, 1)) p.cob = od(comm, 1);
   if (has(comm, 2)) p.type = od(comm, 2);
   if (has(map, 0)) {
-    p.count = static_cast<int>(std::min<std::uint32_t>(od(map, 0), 8));
-    for (int j = 0; j < p.count; ++j) p.words[j] = od(map, static_cast<std::uint8_t>(j + 1));
+    count = static_cast<int>(std::min<std::uint32_t>(od(map, 0), 8));
+    for (int j = 0; j < count; ++j) words[j] = od(map, static_cast<std::uint8_t>(j + 1));
   }
+  p.mapping = mapping_from_words(words, count);
   p.enabled = (p.cob & 0x80000000u) == 0;
   p.cob &= 0x7FF;
   return p;
 }
 
-void VirtualDrive::send_tpdo(const Pdo& p, std::vector<CanFrame>& tx) {
-  std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  int at = 0;
-  for (int j = 0; j < p.count && at < 8; ++j) {
-    const std::uint16_t index = static_cast<std::uint16_t>(p.words[j] >> 16);
-    const int n = static_cast<int>(p.words[j] & 0xFF) / 8;
-    std::uint32_t v = 0;
-    if (index == object::kStatusword) {
-      v = statusword_of(state_);
-      last_sent_statusword_ = static_cast<std::uint16_t>(v);  // only a PDO that carries it counts
-    }
-    if (index == object::kPositionActual) v = static_cast<std::uint32_t>(position());
-    for (int i = 0; i < n && at + i < 8; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
-    at += n;
+void VirtualDrive::refresh_pdos() {
+  for (int k = 0; k < 2; ++k) {
+    rpdo_[k] = pdo_from_od(false, k);
+    tpdo_[k] = pdo_from_od(true, k);
   }
-  tx.push_back(make_frame(p.cob, b, at));
 }
 
-std::uint32_t VirtualDrive::od(std::uint16_t index, std::uint8_t sub) const {
-  auto it = od_.find(key(index, sub));
-  return it == od_.end() ? 0 : it->second;
+void VirtualDrive::send(const CanFrame& f, FrameBuffer& tx) {
+  if (!tx.push(f)) ++dropped_;
 }
 
-void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
+void VirtualDrive::send_tpdo(const Pdo& p, FrameBuffer& tx) {
+  std::uint32_t values[8] = {};
+  for (int j = 0; j < p.mapping.count; ++j) {
+    const std::uint16_t index = p.mapping.entries[j].index;
+    if (index == object::kStatusword) {
+      values[j] = statusword_of(state_);
+      last_sent_statusword_ = static_cast<std::uint16_t>(values[j]);  // only a PDO that carries it counts
+    }
+    if (index == object::kPositionActual) values[j] = static_cast<std::uint32_t>(position());
+  }
+  CanFrame f;
+  if (encode_pdo(p.cob, p.mapping, values, f)) send(f, tx);
+}
+
+void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx) {
   const std::uint8_t node = config_.node;
   NmtCommand cmd;
-  std::uint8_t target_node = 0;
+  std::uint8_t other = 0;
+  NmtState other_state;
   SdoRequest req;
-  if (decode_nmt(f, cmd, target_node)) {
-    if (target_node != 0 && target_node != node) return;
+  if (decode_nmt(f, cmd, other)) {
+    if (other != 0 && other != node) return;
     if (cmd == NmtCommand::kResetCommunication || cmd == NmtCommand::kResetNode) {
       nmt_ = NmtState::kPreOperational;
       boot_pending_ = true;
+      consuming_ = false;
     } else if (cmd == NmtCommand::kStart) {
       nmt_ = NmtState::kOperational;
     } else if (cmd == NmtCommand::kStop) {
       nmt_ = NmtState::kStopped;
     } else if (cmd == NmtCommand::kPreOperational) {
       nmt_ = NmtState::kPreOperational;
+    }
+    return;
+  }
+  if (decode_heartbeat(f, other, other_state)) {
+    const std::uint32_t consumer = od(kHeartbeatConsumer, 1);
+    if (consumer != 0 && other == ((consumer >> 16) & 0x7F)) {
+      master_seen_us_ = now;
+      consuming_ = true;  // CiA 301: monitoring starts with the first heartbeat received
     }
     return;
   }
@@ -114,12 +167,17 @@ void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
         resp.abort = true;
         resp.value = kSdoAbortNoObject;
       } else if (req.write) {
-        if (req.index == object::kModesOfOperation && req.value != 8) {
+        if ((req.index == object::kModesOfOperation && req.value != 8) ||
+            (req.index == kAbortConnectionOption && req.value > 3)) {
           resp.abort = true;
           resp.value = kSdoAbortValueRange;
+        } else if (!write_od(req.index, req.subindex, req.value)) {
+          resp.abort = true;
+          resp.value = kSdoAbortNoObject;  // the table is full: refuse rather than forget
         } else {
-          od_[key(req.index, req.subindex)] = req.value;
           resp.write = true;
+          if (pdo_parameter(req.index)) refresh_pdos();
+          if (req.index == kHeartbeatConsumer) consuming_ = false;
         }
       } else {
         resp.write = false;
@@ -129,33 +187,26 @@ void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
                                                             : od(req.index, req.subindex);
       }
     }
-    tx.push_back(sdo_response_frame(node, resp));
+    send(sdo_response_frame(node, resp), tx);
     return;
   }
   if (nmt_ != NmtState::kOperational) return;
   if (f.id() == kSyncId) {
     target_ = pending_target_;
     if (!tpdo_silent_) {
-      for (int k = 0; k < 2; ++k) {
-        const Pdo p = pdo(true, k);
+      for (const Pdo& p : tpdo_)
         if (p.enabled && p.type >= 1 && p.type <= 240) send_tpdo(p, tx);
-      }
     }
     return;
   }
-  for (int k = 0; k < 2; ++k) {
-    const Pdo p = pdo(false, k);
-    if (!p.enabled || f.id() != p.cob || f.len != p.bytes()) continue;
-    int at = 0;
-    for (int j = 0; j < p.count; ++j) {
-      const std::uint16_t index = static_cast<std::uint16_t>(p.words[j] >> 16);
-      const int n = static_cast<int>(p.words[j] & 0xFF) / 8;
-      std::uint32_t v = 0;
-      for (int i = 0; i < n; ++i) v |= static_cast<std::uint32_t>(f.data[at + i]) << (8 * i);
-      at += n;
-      if (index == object::kTargetPosition) pending_target_ = static_cast<std::int32_t>(v);
+  for (const Pdo& p : rpdo_) {
+    std::uint32_t values[8];
+    if (!p.enabled || f.id() != p.cob || !decode_pdo(f, p.mapping, values)) continue;
+    for (int j = 0; j < p.mapping.count; ++j) {
+      const std::uint16_t index = p.mapping.entries[j].index;
+      if (index == object::kTargetPosition) pending_target_ = static_cast<std::int32_t>(values[j]);
       if (index == object::kControlword) {
-        controlword_ = static_cast<std::uint16_t>(v);
+        controlword_ = static_cast<std::uint16_t>(values[j]);
         if ((controlword_ & 0x06) == 0x02) ++quick_stops_;
         const DriveState next = apply_controlword(state_, controlword_);
         if (!refuse_ || next == DriveState::kQuickStopActive || next == DriveState::kSwitchOnDisabled) state_ = next;
@@ -165,7 +216,26 @@ void VirtualDrive::handle(const CanFrame& f, std::vector<CanFrame>& tx) {
   }
 }
 
-void VirtualDrive::process(std::uint64_t now, const std::vector<CanFrame>& rx, std::vector<CanFrame>& tx) {
+// The master's heartbeat stopped for longer than the consumer time: report it (EMCY 0x8130) and
+// react as 0x6007 says (1 fault, 2 disable voltage, 3 quick stop; 0 nothing). Only while NMT
+// operational, as CiA 402 drives abort the connection.
+void VirtualDrive::supervise_master(std::uint64_t now, FrameBuffer& tx) {
+  const std::uint32_t consumer = od(kHeartbeatConsumer, 1);
+  const std::uint32_t ms = consumer & 0xFFFF;
+  if (!consuming_ || ms == 0 || nmt_ != NmtState::kOperational || now - master_seen_us_ <= ms * 1000ull) return;
+  consuming_ = false;  // re-armed by the next heartbeat
+  ++master_lost_;
+  Emergency e;
+  e.error_code = kEmcyHeartbeatLost;
+  e.error_register = 0x11;  // generic + communication
+  send(emcy_frame(config_.node, e), tx);
+  const std::uint32_t option = has(kAbortConnectionOption, 0) ? od(kAbortConnectionOption, 0) : 1;
+  if (option == 1) state_ = DriveState::kFault;
+  if (option == 2) state_ = DriveState::kSwitchOnDisabled;
+  if (option == 3 && state_ == DriveState::kOperationEnabled) state_ = DriveState::kQuickStopActive;
+}
+
+void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, FrameBuffer& tx) {
   const double dt = last_us_ == 0 ? 0.0 : (now - last_us_) * 1e-6;
   last_us_ = now;
   if (reboot_pending_) {
@@ -173,21 +243,23 @@ void VirtualDrive::process(std::uint64_t now, const std::vector<CanFrame>& rx, s
     state_ = DriveState::kSwitchOnDisabled;
     nmt_ = NmtState::kPreOperational;
     boot_pending_ = true;
+    consuming_ = false;
   }
-  for (const CanFrame& f : rx) handle(f, tx);
+  for (int k = 0; k < rx_count; ++k) handle(rx[k], now, tx);
   if (boot_pending_) {
     boot_pending_ = false;
-    tx.push_back(heartbeat_frame(config_.node, NmtState::kBootUp));
+    send(heartbeat_frame(config_.node, NmtState::kBootUp), tx);
     next_heartbeat_us_ = now;
   }
   if (pending_emcy_ >= 0) {
     Emergency e;
     e.error_code = static_cast<std::uint16_t>(pending_emcy_);
     e.error_register = 0x01;
-    tx.push_back(emcy_frame(config_.node, e));
+    send(emcy_frame(config_.node, e), tx);
     state_ = DriveState::kFault;
     pending_emcy_ = -1;
   }
+  supervise_master(now, tx);
   // CSP following: first order towards the target, rate limited, only when enabled.
   if (state_ == DriveState::kOperationEnabled && !frozen_ && dt > 0.0) {
     const double error = target_ - position_;
@@ -200,17 +272,15 @@ void VirtualDrive::process(std::uint64_t now, const std::vector<CanFrame>& rx, s
   // Event-driven TPDOs (type 254/255): on entering operational and whenever the statusword changes.
   const bool operational = nmt_ == NmtState::kOperational;
   if (operational && !tpdo_silent_) {
-    for (int k = 0; k < 2; ++k) {
-      const Pdo p = pdo(true, k);
+    for (const Pdo& p : tpdo_)
       if (p.enabled && p.type >= 254 && (!was_operational_ || statusword_of(state_) != last_sent_statusword_))
         send_tpdo(p, tx);
-    }
   }
   was_operational_ = operational;
   const std::uint32_t period_ms = od(object::kHeartbeatProducer, 0);
   if (period_ms > 0 && !heartbeat_stopped_ && now >= next_heartbeat_us_ && nmt_ != NmtState::kBootUp) {
     next_heartbeat_us_ = now + period_ms * 1000ull;
-    tx.push_back(heartbeat_frame(config_.node, nmt_));
+    send(heartbeat_frame(config_.node, nmt_), tx);
   }
 }
 

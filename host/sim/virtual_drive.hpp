@@ -1,14 +1,15 @@
 // A virtual CiA 402 servo drive that speaks CANopen on any port: NMT, an SDO server for the objects
-// the master configures, PDOs as mapped, SYNC-triggered TPDO, heartbeat, the power state machine and
-// CSP following with a rate-limited first-order response; with fault injection.
+// the master configures, PDOs as mapped (encoded and decoded with lib's PDO codec), SYNC-triggered
+// TPDOs, heartbeat producer and consumer (0x1016: the master's heartbeat, its loss handled as 0x6007
+// says), the power state machine and CSP following with a rate-limited first-order response; with
+// fault injection. Fixed-size state: process() allocates nothing.
 #pragma once
 
 #include <cstdint>
-#include <map>
-#include <vector>
 
 #include "cdpr/bus/canopen.hpp"
 #include "cdpr/bus/cia402.hpp"
+#include "cdpr/bus/drive_master.hpp"  // FrameBuffer
 
 namespace cdpr::host {
 
@@ -19,10 +20,15 @@ struct VirtualDriveConfig {
   double time_constant_s = 0.004;   // first-order following
 };
 
+// The CANopen emergency code a drive sends when the heartbeat it consumes stops (CiA 301: 0x8130,
+// "life guard error or heartbeat error").
+inline constexpr std::uint16_t kEmcyHeartbeatLost = 0x8130;
+
 class VirtualDrive {
  public:
   explicit VirtualDrive(const VirtualDriveConfig& config);
-  void process(std::uint64_t now_us, const std::vector<bus::CanFrame>& rx, std::vector<bus::CanFrame>& tx);
+  // One cycle at `now_us`: handles `rx`, moves the motor, appends what the drive sends to `tx`.
+  void process(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx);
 
   // Fault injection.
   void inject_emergency(std::uint16_t code) { pending_emcy_ = code; }
@@ -36,39 +42,56 @@ class VirtualDrive {
   bus::DriveState state() const { return state_; }
   bus::NmtState nmt() const { return nmt_; }
   std::int32_t position() const { return static_cast<std::int32_t>(position_); }
+  double position_counts() const { return position_; }  // not rounded: what the motor shaft does
   std::int32_t target() const { return target_; }
   std::uint16_t last_controlword() const { return controlword_; }
   int quick_stops_received() const { return quick_stops_; }
+  int master_heartbeats_lost() const { return master_lost_; }  // consumer timeouts seen
+  std::uint32_t heartbeat_consumer() const { return od(0x1016, 1); }  // node << 16 | ms, 0 if none
+  int dropped_frames() const { return dropped_; }                      // tx buffer full
 
  private:
   struct Pdo {
     std::uint32_t cob = 0;
     bool enabled = false;
     std::uint32_t type = 0;  // 1..240: every n-th SYNC; 254/255: on change
-    int count = 0;
-    std::uint32_t words[8] = {};  // index << 16 | sub << 8 | bits
-    int bytes() const;
+    bus::PdoMapping mapping;
   };
-  Pdo pdo(bool transmit, int k) const;  // as configured by SDO, else the factory default
-  void send_tpdo(const Pdo& p, std::vector<bus::CanFrame>& tx);
-  void handle(const bus::CanFrame& f, std::vector<bus::CanFrame>& tx);
+  static constexpr int kObjects = 96;  // object dictionary entries written by SDO
+  struct Entry {
+    std::uint32_t key = 0;  // index << 8 | subindex
+    std::uint32_t value = 0;
+  };
+  void refresh_pdos();  // after an SDO write to a PDO parameter
+  Pdo pdo_from_od(bool transmit, int k) const;
+  void send(const bus::CanFrame& f, bus::FrameBuffer& tx);
+  void send_tpdo(const Pdo& p, bus::FrameBuffer& tx);
+  void handle(const bus::CanFrame& f, std::uint64_t now, bus::FrameBuffer& tx);
+  void supervise_master(std::uint64_t now, bus::FrameBuffer& tx);
   std::uint32_t od(std::uint16_t index, std::uint8_t sub) const;
-  bool has(std::uint16_t index, std::uint8_t sub) const { return od_.count((std::uint32_t{index} << 8) | sub) > 0; }
+  bool has(std::uint16_t index, std::uint8_t sub) const;
+  bool write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
 
   VirtualDriveConfig config_;
   bus::NmtState nmt_ = bus::NmtState::kPreOperational;
   bus::DriveState state_ = bus::DriveState::kSwitchOnDisabled;
-  std::map<std::uint32_t, std::uint32_t> od_;
+  Entry od_[kObjects];
+  int od_count_ = 0;
+  Pdo rpdo_[2], tpdo_[2];
   double position_ = 0.0;
   std::int32_t target_ = 0, pending_target_ = 0;
   std::uint16_t controlword_ = 0;
   std::uint64_t last_us_ = 0, next_heartbeat_us_ = 0;
+  std::uint64_t master_seen_us_ = 0;  // the consumed heartbeat's last arrival
+  bool consuming_ = false;            // a master heartbeat arrived since the consumer was armed
   bool boot_pending_ = true, reboot_pending_ = false, heartbeat_stopped_ = false, refuse_ = false, frozen_ = false,
        tpdo_silent_ = false;
   int pending_emcy_ = -1;
   std::uint16_t last_sent_statusword_ = 0xFFFF;
   bool was_operational_ = false;
   int quick_stops_ = 0;
+  int master_lost_ = 0;
+  int dropped_ = 0;
 };
 
 }  // namespace cdpr::host

@@ -15,7 +15,7 @@ BusLoad bus_load(const BusConfig& c, double budget) {
     bits += c.drives * (worst_case_frame_bits(4) + worst_case_frame_bits(6));
   }
   out.bits_per_cycle = bits;
-  const double heartbeat_bits = c.drives * c.heartbeat_hz * worst_case_frame_bits(1);
+  const double heartbeat_bits = (c.drives * c.heartbeat_hz + c.master_heartbeat_hz) * worst_case_frame_bits(1);
   out.load = (bits * c.sync_rate_hz + heartbeat_bits) / c.bitrate;
   out.max_rate_hz = std::fmax(0.0, (budget * c.bitrate - heartbeat_bits) / bits);
   return out;
@@ -25,7 +25,7 @@ Status check_bus_load(const BusConfig& c, BusLoad& load, double budget) {
   if (c.drives < 1 || !(c.sync_rate_hz > 0.0) || !(c.bitrate > 0.0) || !(budget > 0.0 && budget <= 1.0))
     return Status::kInvalidArgument;
   load = bus_load(c, budget);
-  return load.load <= budget ? Status::kOk : Status::kInvalidArgument;
+  return load.load <= budget ? Status::kOk : Status::kBusOverload;
 }
 
 }  // namespace cdpr::bus

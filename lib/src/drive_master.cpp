@@ -5,6 +5,19 @@
 
 namespace cdpr::bus {
 
+namespace {
+PdoMapping mapping(std::initializer_list<PdoEntry> entries) {
+  PdoMapping m;
+  for (const PdoEntry& e : entries) m.entries[m.count++] = e;
+  return m;
+}
+constexpr PdoEntry kTarget{object::kTargetPosition, 0, 32}, kDummy{kDummyUnsigned32, 0, 32};
+constexpr PdoEntry kStatuswordEntry{object::kStatusword, 0, 16}, kPosition{object::kPositionActual, 0, 32};
+constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
+constexpr std::uint16_t kAbortConnectionOption = 0x6007;  // CiA 402: reaction to a lost master
+constexpr std::uint32_t kAbortWithFault = 1;
+}  // namespace
+
 const char* master_state_name(MasterState s) {
   switch (s) {
     case MasterState::kIdle: return "idle";
@@ -33,6 +46,7 @@ const char* fault_cause_name(FaultCause c) {
     case FaultCause::kEnableTimeout: return "enable timeout";
     case FaultCause::kTxOverflow: return "transmit buffer overflow";
     case FaultCause::kBusOff: return "bus off";
+    case FaultCause::kControllerStop: return "stopped by the controller";
   }
   return "?";
 }
@@ -40,9 +54,12 @@ const char* fault_cause_name(FaultCause c) {
 Status DriveMaster::init(const MasterConfig& config) {
   if (config.drives < 1 || config.drives > kMaxDrives || config.sync_period_us < 100 || config.max_missed_tpdos < 1)
     return Status::kInvalidArgument;
+  if (config.master_node_id < 1 || config.master_node_id > 127 || config.master_heartbeat_ms == 0 ||
+      (config.drive_consumer_ms != 0 && config.drive_consumer_ms <= config.master_heartbeat_ms))
+    return Status::kInvalidArgument;
   for (int i = 0; i < config.drives; ++i) {
     const int id = config.drive[i].winch.params.node_id;
-    if (id < 1 || id > 127) return Status::kInvalidArgument;
+    if (id < 1 || id > 127 || id == config.master_node_id) return Status::kInvalidArgument;
     for (int j = 0; j < i; ++j)
       if (config.drive[j].winch.params.node_id == id) return Status::kInvalidArgument;
   }
@@ -57,11 +74,23 @@ Status DriveMaster::init(const MasterConfig& config) {
     controlword_dirty_[i] = false;
   }
   started_ = pending_reset_ = pending_shutdown_ = quick_stop_pending_ = false;
+  tpdo1_ = config.packed ? mapping({kPosition}) : mapping({kStatuswordEntry, kPosition});
+  tpdo2_ = mapping({kStatuswordEntry});
   return Status::kOk;
 }
 
+PdoMapping DriveMaster::rpdo1_mapping(int i) const {
+  if (!config_.packed) return mapping({kTarget});
+  return i % 2 == 0 ? mapping({kTarget, kDummy}) : mapping({kDummy, kTarget});
+}
+
+PdoMapping DriveMaster::target_frame_mapping(int i) const {
+  if (!config_.packed) return mapping({kTarget});
+  return i + 1 < config_.drives ? mapping({kTarget, kTarget}) : mapping({kTarget, kDummy});
+}
+
 Status DriveMaster::start() {
-  if (config_.drives < 1) return Status::kInvalidArgument;
+  if (config_.drives < 1) return Status::kWrongState;
   started_ = true;
   return Status::kOk;
 }
@@ -98,28 +127,26 @@ void DriveMaster::build_configuration(int i) {
     add(comm, 2, type, 1);
     add(comm, 1, cob, 4);
   };
-  auto mapping = [](std::initializer_list<PdoEntry> entries) {
-    PdoMapping m;
-    for (const PdoEntry& e : entries) m.entries[m.count++] = e;
-    return m;
-  };
-  const PdoEntry target{object::kTargetPosition, 0, 32}, dummy{kDummyUnsigned32, 0, 32};
-  const PdoEntry statusword{object::kStatusword, 0, 16}, position{object::kPositionActual, 0, 32};
   // RPDO1: target position, taken at SYNC. Packed: drives 2k and 2k+1 share the COB-ID of drive 2k,
   // the first maps the low half, the second the high half, each with a dummy for the other.
   const bool packed = config_.packed;
   const std::uint32_t rpdo1 =
       kRpdo1Base + static_cast<std::uint32_t>(config_.drive[packed ? i - (i % 2) : i].winch.params.node_id);
-  add_pdo(object::kRpdo1Communication, object::kRpdo1Mapping, rpdo1,
-          !packed ? mapping({target}) : (i % 2 == 0 ? mapping({target, dummy}) : mapping({dummy, target})), 1);
+  add_pdo(object::kRpdo1Communication, object::kRpdo1Mapping, rpdo1, rpdo1_mapping(i), 1);
   // RPDO2: controlword, acted on at once.
   add_pdo(object::kRpdo1Communication + 1, object::kRpdo1Mapping + 1, kRpdo2Base + node,
           mapping({{object::kControlword, 0, 16}}), 255);
   // TPDO1 on every SYNC: statusword + position actual, or (lean) position only.
-  add_pdo(object::kTpdo1Communication, object::kTpdo1Mapping, kTpdo1Base + node,
-          packed ? mapping({position}) : mapping({statusword, position}), 1);
+  add_pdo(object::kTpdo1Communication, object::kTpdo1Mapping, kTpdo1Base + node, tpdo1_, 1);
   // TPDO2 (lean layout): statusword, sent by the drive when it changes.
-  if (packed) add_pdo(object::kTpdo1Communication + 1, object::kTpdo1Mapping + 1, kTpdo2Base + node, mapping({statusword}), 255);
+  if (packed) add_pdo(object::kTpdo1Communication + 1, object::kTpdo1Mapping + 1, kTpdo2Base + node, tpdo2_, 255);
+  // The master's heartbeat watched by the drive; its loss is a fault (the drive's fault reaction
+  // stops the winch): the drives stop when the controller dies.
+  if (config_.drive_consumer_ms > 0) {
+    add(kHeartbeatConsumer, 1,
+        (static_cast<std::uint32_t>(config_.master_node_id) << 16) | config_.drive_consumer_ms, 4);
+    add(kAbortConnectionOption, 0, kAbortWithFault, 2);
+  }
   add(object::kHeartbeatProducer, 0, config_.heartbeat_period_ms, 2);
   sdo_count_[i] = n;
   sdo_next_[i] = 0;
@@ -147,19 +174,14 @@ void DriveMaster::send_controlword(FrameBuffer& tx, int i, std::uint16_t cw) {
 }
 
 void DriveMaster::send_targets(FrameBuffer& tx) {
-  if (config_.packed) {
-    for (int i = 0; i < config_.drives; i += 2) {
-      std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-      put_u32(b, static_cast<std::uint32_t>(drives_[i].target_counts));
-      if (i + 1 < config_.drives) put_u32(b + 4, static_cast<std::uint32_t>(drives_[i + 1].target_counts));
-      send(tx, make_frame(kRpdo1Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), b, 8));
-    }
-    return;
-  }
-  for (int i = 0; i < config_.drives; ++i) {
-    std::uint8_t b[4];
-    put_u32(b, static_cast<std::uint32_t>(drives_[i].target_counts));
-    send(tx, make_frame(kRpdo1Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), b, 4));
+  const int step = config_.packed ? 2 : 1;
+  for (int i = 0; i < config_.drives; i += step) {
+    const std::uint32_t values[2] = {static_cast<std::uint32_t>(drives_[i].target_counts),
+                                     i + 1 < config_.drives ? static_cast<std::uint32_t>(drives_[i + 1].target_counts) : 0u};
+    CanFrame f;
+    encode_pdo(kRpdo1Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), target_frame_mapping(i),
+               values, f);
+    send(tx, f);
   }
 }
 
@@ -203,22 +225,21 @@ void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
   const bool tpdo2 = config_.packed && id > kTpdo2Base && id <= kTpdo2Base + 127;
   if (tpdo1 || tpdo2) {
     const int i = drive_of(static_cast<std::uint8_t>(id - (tpdo1 ? kTpdo1Base : kTpdo2Base)));
-    const int want = tpdo2 ? 2 : (config_.packed ? 4 : 6);
-    if (i < 0 || f.len != want) { ++counters_.ignored_frames; return; }
+    const PdoMapping& m = tpdo2 ? tpdo2_ : tpdo1_;
+    std::uint32_t values[8];
+    if (i < 0 || !decode_pdo(f, m, values)) { ++counters_.ignored_frames; return; }
     DriveStatus& d = drives_[i];
-    if (tpdo2) {
-      d.statusword = get_u16(f.data);
-    } else if (config_.packed) {
-      d.actual_counts = static_cast<std::int32_t>(get_u32(f.data));
-      d.position_known = d.statusword_known;
+    for (int k = 0; k < m.count; ++k) {
+      if (m.entries[k].index == object::kStatusword) d.statusword = static_cast<std::uint16_t>(values[k]);
+      if (m.entries[k].index == object::kPositionActual) d.actual_counts = static_cast<std::int32_t>(values[k]);
+    }
+    if (tpdo1) {
+      // Packed: the position counts once a statusword (TPDO2) has been seen since the enable began.
+      d.position_known = config_.packed ? d.statusword_known : true;
       d.missed_tpdos = 0;
     } else {
-      d.statusword = get_u16(f.data);
-      d.actual_counts = static_cast<std::int32_t>(get_u32(f.data + 2));
-      d.position_known = true;
-      d.missed_tpdos = 0;
+      d.statusword_known = true;
     }
-    if (tpdo2) d.statusword_known = true;
     d.state = decode_statusword(d.statusword);
     if ((d.state == DriveState::kFault || d.state == DriveState::kFaultReactionActive) &&
         (state_ == MasterState::kEnabling || state_ == MasterState::kOperational))
@@ -243,22 +264,24 @@ void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
 
 Status DriveMaster::set_target_lengths(const double* lengths, int count) {
   if (count != config_.drives) return Status::kInvalidArgument;
-  if (state_ != MasterState::kOperational) return Status::kInvalidArgument;
+  if (state_ != MasterState::kOperational) return Status::kWrongState;
   std::int32_t next[kMaxDrives];
-  const double dt = config_.sync_period_us * 1e-6;
   for (int i = 0; i < count; ++i) {
-    const WinchMap& w = config_.drive[i].winch;
-    const Status st = w.to_counts(lengths[i], next[i]);
+    const Status st = config_.drive[i].winch.to_counts(lengths[i], next[i]);
     if (st != Status::kOk) return st;
-    const double step = std::fabs(w.to_length(next[i]) - w.to_length(drives_[i].target_counts));
-    if (step > w.limits.max_speed * dt * 1.5 + 1.0 / std::fabs(w.counts_per_metre())) return Status::kInvalidArgument;
   }
   for (int i = 0; i < count; ++i) drives_[i].target_counts = next[i];
   return Status::kOk;
 }
 
+Status DriveMaster::quick_stop(std::uint32_t detail) {
+  if (state_ == MasterState::kIdle || state_ == MasterState::kStopped) return Status::kWrongState;
+  raise(FaultCause::kControllerStop, -1, detail, now_us_);
+  return Status::kOk;
+}
+
 Status DriveMaster::reset_fault() {
-  if (state_ != MasterState::kFault) return Status::kInvalidArgument;
+  if (state_ != MasterState::kFault) return Status::kWrongState;
   pending_reset_ = true;
   return Status::kOk;
 }
@@ -285,7 +308,15 @@ Status DriveMaster::process(std::uint64_t now, const CanFrame* rx, int rx_count,
     for (int i = 0; i < n; ++i) drives_[i] = DriveStatus{};
     send(tx, nmt_frame(NmtCommand::kResetCommunication, 0));
     enter(MasterState::kBooting);
+    next_heartbeat_us_ = now;
     return Status::kOk;
+  }
+  // The master's own heartbeat, from the bring-up on: pre-operational until NMT start.
+  if (state_ != MasterState::kIdle && state_ != MasterState::kStopped && now >= next_heartbeat_us_) {
+    const bool before_start = state_ == MasterState::kBooting || state_ == MasterState::kConfiguring;
+    send(tx, heartbeat_frame(config_.master_node_id, before_start ? NmtState::kPreOperational : NmtState::kOperational));
+    next_heartbeat_us_ += config_.master_heartbeat_ms * 1000ull;
+    if (next_heartbeat_us_ <= now) next_heartbeat_us_ = now + config_.master_heartbeat_ms * 1000ull;
   }
 
   // Supervision of heartbeats once the drives produce them, and of TPDOs once SYNC runs.

@@ -9,13 +9,14 @@
 namespace cdpr {
 
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
-                         const Vec6<double>& zeta, const Vec6<double>& zeta_dot,
-                         const VecN<double>& controlled_acceleration, bool with_tensions, PoseKinematics<double>& kin,
-                         DynamicsOutput& out, CableOutputs lengths) {
+                         const Vec6<double>& zeta, const Vec6<double>& zeta_dot, const VecN<double>& prescribed,
+                         bool with_tensions, PoseKinematics<double>& kin, DynamicsOutput& out, CableOutputs lengths) {
   const int n = robot.n, lambda = 6 - n;
   if (controlled.n != n) return Status::kInvalidArgument;
-  if (motion == ControlledMotion::kPrescribed && controlled_acceleration.size() != n) return Status::kInvalidArgument;
-  if (!zeta_dot.allFinite() || !controlled_acceleration.allFinite()) return Status::kNotFinite;
+  if (motion == ControlledMotion::kPrescribed && prescribed.size() != n) return Status::kInvalidArgument;
+  if (motion == ControlledMotion::kLengthsPrescribed && prescribed.size() != n && prescribed.size() != 0)
+    return Status::kInvalidArgument;
+  if (!zeta_dot.allFinite() || !prescribed.allFinite()) return Status::kNotFinite;
   Status st = compute_pose_kinematics(robot, zeta, kin, lengths);
   if (st != Status::kOk) return st;
   Mat6F<double> J_perp, Xi_perp;
@@ -50,11 +51,11 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   for (int j = 0; j < lambda; ++j) Mf.col(j) = MP.col(controlled.free_at(j));
   for (int k = 0; k < n; ++k) Md.col(k) = MP.col(controlled.dependent_at(k));
   if (motion == ControlledMotion::kPrescribed) {
-    rhs -= Md * controlled_acceleration;
-    out.controlled_acceleration = controlled_acceleration;
+    rhs -= Md * prescribed;
+    out.controlled_acceleration = prescribed;
     if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
   } else {
-    // ζ̈_d = −X ζ̈_f − J_d⁻¹ J̇ζ̇ with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
+    // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
     VecN<double> Jdot_zdot(n);
     for (int i = 0; i < n; ++i) {
       VecN<double> unit = VecN<double>::Zero(n);
@@ -62,9 +63,10 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
       const Mat6<double> Ki = geometric_stiffness(kin, unit);
       Jdot_zdot[i] = v.dot(Ki * v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
     }
+    if (prescribed.size() == n) Jdot_zdot -= prescribed;
     MatNN<double> Jd(n, n);
     for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
-    VecN<double> drift;  // J_d⁻¹ J̇ζ̇
+    VecN<double> drift;  // J_d⁻¹ (J̇ζ̇ − l̈)
     if (!solve_small(Jd, Jdot_zdot, drift)) return Status::kSingular;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
     for (int k = 0; k < n; ++k)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cdpr/kinematics/constraint_manifold.hpp"
+#include "cdpr/solver/dense_solve.hpp"
 
 namespace cdpr {
 
@@ -28,15 +29,64 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
     }
     return Status::kOk;
   }
-  // Lengths held: ζ_d on the manifold, ζ̇_d = −J_d⁻¹ J_f ζ̇_f.
-  Status st = solve_dependent_coordinates(*robot_, held_lengths_, c, zeta, kin_);
+  // Lengths prescribed (the arrival ramp, then held): ζ_d on the manifold l(ζ) = l(t), and
+  // ζ̇_d = J_d⁻¹(l̇ − J_f ζ̇_f); `zd_ddot` returns l̈ for the dynamics.
+  VecN<double> lengths, rates;
+  arrival_at(t, accel_t, lengths, rates, zd_ddot);
+  Status st = solve_dependent_coordinates(*robot_, lengths, c, zeta, kin_);
   if (st != Status::kOk) return st;
   Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin_, c, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
   const Vec6<double> rate = J_perp * x.zf_dot;
-  for (int k = 0; k < n; ++k) zeta_dot[c.dependent_at(k)] = rate[c.dependent_at(k)];
+  VecN<double> from_lengths = VecN<double>::Zero(n);  // J_d⁻¹ l̇
+  if (phase == Phase::kArriving) {
+    MatNN<double> Jd(n, n);
+    for (int k = 0; k < n; ++k) Jd.col(k) = kin_.J.col(c.dependent_at(k));
+    if (!solve_small(Jd, rates, from_lengths)) return Status::kSingular;
+  }
+  for (int k = 0; k < n; ++k) zeta_dot[c.dependent_at(k)] = rate[c.dependent_at(k)] + from_lengths[k];
   return Status::kOk;
+}
+
+void SetpointGenerator::arrival_at(double t, double accel_t, VecN<double>& lengths, VecN<double>& rates,
+                                   VecN<double>& accel) const {
+  const double d = arrival_duration_;
+  const double tau = t - arrival_t0_ < d ? (t - arrival_t0_ > 0.0 ? t - arrival_t0_ : 0.0) : d;
+  const bool ramping = accel_t - arrival_t0_ < d;
+  lengths = arrival_lengths_;
+  rates.setZero(arrival_lengths_.size());
+  accel.setZero(arrival_lengths_.size());
+  if (!(d > 0.0)) return;
+  for (int i = 0; i < arrival_lengths_.size(); ++i) {
+    const double r = arrival_rates_[i], a = -r / d;  // common duration, each cable its own deceleration
+    lengths[i] += r * tau + 0.5 * a * tau * tau;
+    rates[i] = r + a * tau;
+    accel[i] = ramping ? a : 0.0;
+  }
+}
+
+Status SetpointGenerator::arrive() {
+  // kin_ and now_ may not be at this state: evaluate the pose and its rates under the law.
+  Vec6<double> zeta, zeta_dot;
+  VecN<double> zd_ddot;
+  Status st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot);
+  if (st == Status::kOk) st = compute_pose_kinematics(*robot_, zeta, kin_);
+  if (st != Status::kOk) return st;
+  arrival_t0_ = t_;
+  arrival_lengths_ = kin_.lengths;
+  arrival_rates_ = kin_.J * zeta_dot;
+  const double fastest = arrival_rates_.cwiseAbs().maxCoeff();
+  arrival_duration_ = plan_.arrival_deceleration > 0.0 ? fastest / plan_.arrival_deceleration : 0.0;
+  last_pose_ = zeta;
+  phase_ = arrival_duration_ > 0.0 ? Phase::kArriving : Phase::kHolding;
+  return Status::kOk;
+}
+
+double SetpointGenerator::next_corner(double t) {
+  if (phase_ == Phase::kMoving) return corners_.next(t);
+  if (phase_ == Phase::kArriving && arrival_t0_ + arrival_duration_ > t + 1e-12) return arrival_t0_ + arrival_duration_;
+  return kNoStop;
 }
 
 Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const State& x, bool output,
@@ -47,7 +97,7 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
   const bool tensions = output && (dry_run_ || plan_.stream_tensions);
   DynamicsOutput dyn;
   st = internal_dynamics(*robot_, plan_.controlled,
-                         phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsHeld,
+                         phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsPrescribed,
                          e.zeta, e.zeta_dot, zd_ddot, tensions, kin_, dyn,
                          output ? CableOutputs::kAll : CableOutputs::kDirections);
   if (st != Status::kOk) return st;
@@ -56,9 +106,9 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
   e.dx.zf_dot = dyn.free_acceleration;
   if (output) {
     // kin_ is at this pose: the lengths and rates need no second inverse kinematics.
-    if (phase == Phase::kHolding) {
-      e.lengths = held_lengths_;
-      e.length_rates.setZero(robot_->n);
+    if (phase != Phase::kMoving) {
+      VecN<double> accel;
+      arrival_at(t, accel_t, e.lengths, e.length_rates, accel);
       last_pose_ = e.zeta;
     } else {
       e.lengths = kin_.lengths;
@@ -71,8 +121,7 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
 }
 
 double SetpointGenerator::accel_time_after(double t) {
-  if (phase_ != Phase::kMoving) return t;
-  const double next = corners_.next(t);
+  const double next = next_corner(t);
   return t + 0.5 * (next - t < h_ ? next - t : h_);
 }
 
@@ -98,16 +147,9 @@ Status SetpointGenerator::piece(double b) {
   x_.zf += h * ((2.0 / 9.0) * k1.zf + (1.0 / 3.0) * k2.dx.zf + (4.0 / 9.0) * k3.dx.zf);
   x_.zf_dot += h * ((2.0 / 9.0) * k1.zf_dot + (1.0 / 3.0) * k2.dx.zf_dot + (4.0 / 9.0) * k3.dx.zf_dot);
   t_ = b;
-  // At the end of the move the winches stop: hold the lengths reached.
-  if (phase_ == Phase::kMoving && t_ >= plan_.motion.duration() - 1e-12) {
-    Vec6<double> zeta, zeta_dot;
-    VecN<double> zd_ddot;
-    if ((st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot)) != Status::kOk) return st;
-    if ((st = compute_pose_kinematics(*robot_, zeta, kin_)) != Status::kOk) return st;
-    held_lengths_ = kin_.lengths;
-    last_pose_ = zeta;
-    phase_ = Phase::kHolding;
-  }
+  // At the end of the law the winches ramp to rest, then hold.
+  if (phase_ == Phase::kMoving && t_ >= plan_.motion.duration() - 1e-12 && (st = arrive()) != Status::kOk) return st;
+  if (phase_ == Phase::kArriving && t_ >= arrival_t0_ + arrival_duration_ - 1e-12) phase_ = Phase::kHolding;
   return output_at_now();
 }
 
@@ -117,8 +159,8 @@ Status SetpointGenerator::step() {
   const double end = t_ + h_;
   for (int k = 1; k <= kMaxPiecesPerStep; ++k) {
     double b = end;
-    if (phase_ == Phase::kMoving && k < kMaxPiecesPerStep) {
-      const double corner = corners_.next(t_);
+    if (k < kMaxPiecesPerStep) {
+      const double corner = next_corner(t_);
       if (corner < end - 1e-9) b = corner;
     }
     const Status st = piece(b);
@@ -140,7 +182,8 @@ void SetpointGenerator::fill(Setpoint& out) const {
 Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
   if (plan.controlled.n != robot.n) return Status::kInvalidArgument;
   if (!plan.start.allFinite() || !plan.goal.allFinite()) return Status::kNotFinite;
-  if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) || !std::isfinite(plan.min_tension))
+  if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) || !std::isfinite(plan.min_tension) ||
+      !(plan.arrival_deceleration >= 0.0) || !std::isfinite(plan.arrival_deceleration))
     return Status::kInvalidArgument;
   if (validate_shaper(plan.motion.shaper, true) != Status::kOk) return Status::kInvalidArgument;
   TrapezoidalLaw check;
@@ -205,16 +248,23 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
         p.min_tension_time[i] = s.t;
       }
     }
-    if (s.phase == Phase::kHolding) {
+    if (s.phase != Phase::kMoving) {
       for (int j = 0; j < lambda; ++j) {
         const int c = plan_.controlled.free_at(j);
         p.residual_amplitude[j] = std::fmax(p.residual_amplitude[j], std::fabs(s.pose[c] - plan_.goal[c]));
       }
     }
     p.steps = static_cast<int>(k);
+    if (k == 0) p.start_lengths = s.lengths;
     if (observer) st = observer->observe(s);
   }
   dry_run_ = false;
+  // Where the winches come to rest (the next move starts there), whether or not the hold window
+  // reached it.
+  if (phase_ == Phase::kArriving || phase_ == Phase::kHolding) {
+    VecN<double> rates, accel;
+    arrival_at(arrival_t0_ + arrival_duration_, arrival_t0_ + arrival_duration_, p.held_lengths, rates, accel);
+  }
   for (int i = 0; i < robot.n; ++i) {
     if (p.worst_cable < 0 || p.min_tension[i] < p.min_tension[p.worst_cable]) p.worst_cable = i;
   }

@@ -11,18 +11,22 @@ double WinchMap::counts_per_metre() const {
 Status WinchMap::to_counts(double length, std::int32_t& counts) const {
   if (!std::isfinite(length)) return Status::kNotFinite;
   const double c = std::round((length - params.length_offset) * counts_per_metre());
-  if (!(c >= -2147483648.0 && c <= 2147483647.0)) return Status::kInvalidArgument;
+  if (!(c >= -2147483648.0 && c <= 2147483647.0)) return Status::kOutOfRange;
   counts = static_cast<std::int32_t>(c);
   return Status::kOk;
 }
 
 double WinchMap::to_length(std::int32_t counts) const { return params.length_offset + counts / counts_per_metre(); }
 
-Status WinchMap::check_step(double previous_rate, double previous_length, double length, double dt, double& rate) const {
-  if (!std::isfinite(length) || !std::isfinite(previous_length) || !(dt > 0.0)) return Status::kNotFinite;
+Status WinchLimits::check_step(double previous_rate, double previous_length, double length, double dt, double& rate,
+                               double& accel) const {
+  if (!std::isfinite(length) || !std::isfinite(previous_length) || !std::isfinite(previous_rate)) return Status::kNotFinite;
+  if (!(dt > 0.0)) return Status::kInvalidArgument;
+  constexpr double kTolerance = 1.0 + 1e-9;
   rate = (length - previous_length) / dt;
-  if (std::fabs(rate) > limits.max_speed * (1.0 + 1e-9)) return Status::kInvalidArgument;
-  if (std::fabs(rate - previous_rate) / dt > limits.max_accel * (1.0 + 1e-9)) return Status::kInvalidArgument;
+  accel = (rate - previous_rate) / dt;
+  if (std::fabs(rate) > max_speed * kTolerance) return Status::kSpeedLimit;
+  if (std::fabs(accel) > max_accel * kTolerance) return Status::kAccelerationLimit;
   return Status::kOk;
 }
 

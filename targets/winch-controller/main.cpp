@@ -1,9 +1,11 @@
 // winch-controller: the program that runs on the winch-controller PC.
-// Reads the robot file, opens the bus (--can IFACE for SocketCAN; by default the in-process loopback
-// bus with simulated CiA 402 drives), brings the drives up, then every cycle (absolute-time sleeps
-// with clock_nanosleep; SCHED_FIFO and mlockall when permitted) holds position or streams the
-// setpoints of a planned move (--to POSE). Logs every state transition; on SIGINT/SIGTERM or at the
-// end of --duration it disables the drives and exits cleanly.
+// Reads the robot file, plans and checks every goal before anything moves (tensions and winch
+// limits over the whole dry run), opens the bus (--can IFACE for SocketCAN; by default the in-process
+// loopback bus with simulated CiA 402 drives), then runs control::WinchController once per period
+// with absolute-time sleeps (SCHED_FIFO and mlockall when permitted), submitting the goals in
+// sequence, and prints the controller's events outside the cycle. On SIGINT/SIGTERM or at the end of
+// --duration a move in progress is stopped along its path (shaped), then the drives are disabled.
+// Exit status: 0 clean; 1 a fault or a refusal at run time; 2 refused before any motion.
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -21,10 +23,11 @@
 #include "can/can_port.hpp"
 #include "can/socketcan_port.hpp"
 #include "cdpr/bus/bus_load.hpp"
-#include "cdpr/bus/drive_master.hpp"
+#include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "config/robot_file.hpp"
-#include "sim/virtual_drive.hpp"
+#include "control/event_text.hpp"
+#include "sim/drive_simulator.hpp"
 
 namespace {
 
@@ -37,24 +40,31 @@ std::uint64_t monotonic_us() {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1000000ull + static_cast<std::uint64_t>(ts.tv_nsec) / 1000;
 }
 
-// Peak cable speed over a dry run (finite differences of the streamed lengths).
-struct PeakRate : cdpr::SetpointObserver {
-  double period = 1e-3;
-  bool first = true;
-  cdpr::VecN<double> last, peak;
-  cdpr::Status observe(const cdpr::Setpoint& s) override {
-    if (first) {
-      peak = cdpr::VecN<double>::Zero(s.lengths.size());
-      first = false;
-    } else {
-      for (int i = 0; i < s.lengths.size(); ++i) peak[i] = std::max(peak[i], std::abs(s.lengths[i] - last[i]) / period);
-    }
-    last = s.lengths;
-    return cdpr::Status::kOk;
-  }
-};
+void log(double t, const std::string& what) {
+  std::printf("[%9.3f s] %s\n", t, what.c_str());
+  std::fflush(stdout);
+}
 
-void log(double t, const std::string& what) { std::printf("[%9.3f s] %s\n", t, what.c_str()); std::fflush(stdout); }
+// Why check_move() refused a move, in words.
+std::string refusal(const cdpr::Robot& robot, const cdpr::control::MoveReport& r) {
+  using cdpr::Status;
+  char b[256];
+  if (r.status == Status::kSlackCable && r.tensions.worst_cable >= 0) {
+    std::snprintf(b, sizeof b, "cable %s would drop to %.2f N at t = %.3f s (below the minimum tension)",
+                  robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
+                  r.tensions.worst_time);
+    return b;
+  }
+  if (r.status == Status::kSpeedLimit || r.status == Status::kAccelerationLimit) {
+    const bool speed = r.status == Status::kSpeedLimit;
+    std::snprintf(b, sizeof b, "cable %s would run at %.3f %s at t = %.3f s, over the winch limit of %.3f %s (%s, or a longer --T)",
+                  robot.cables[r.violation.cable].name, std::fabs(r.violation.value), speed ? "m/s" : "m/s^2",
+                  r.violation.at, r.violation.limit, speed ? "m/s" : "m/s^2",
+                  speed ? "--max-cable-speed" : "--max-cable-accel");
+    return b;
+  }
+  return cdpr::status_message(r.status);
+}
 
 }  // namespace
 
@@ -62,25 +72,26 @@ int main(int argc, char** argv) {
   CLI::App app{"winch-controller: CiA 402 winch drives of a cable robot, cyclic synchronous position"};
   std::string robot_file, can_interface;
   double rate = 500.0, duration = 0.0;
-  std::vector<double> from, to;
+  std::vector<double> from;
+  std::vector<std::vector<double>> to_groups;
   double T = 1.5, alpha = 0.2;
   double max_speed = 1.5, max_accel = 10.0;
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
-  app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0));
-  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT)");
+  app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0))->capture_default_str();
+  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT)")->capture_default_str();
   app.add_option("--from", from, "pose the platform is at (x y z e1 e2 e3; simulated drives start there)")->expected(6);
-  app.add_option("--to", to, "execute a shaped move to this pose once the drives are enabled")->expected(6);
-  app.add_option("--T", T, "trapezoid duration (s)");
-  app.add_option("--alpha", alpha, "trapezoid acceleration fraction");
-  app.add_option("--max-cable-speed", max_speed, "winch limit: cable speed (m/s)")->check(CLI::PositiveNumber);
-  app.add_option("--max-cable-accel", max_accel, "winch limit: cable acceleration (m/s^2)")->check(CLI::PositiveNumber);
+  app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")->expected(6, 600);
+  app.add_option("--T", T, "trapezoid duration of each move (s)")->capture_default_str();
+  app.add_option("--alpha", alpha, "trapezoid acceleration fraction")->capture_default_str();
+  app.add_option("--max-cable-speed", max_speed, "winch limit: cable speed (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--max-cable-accel", max_accel, "winch limit: cable acceleration (m/s^2)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO / mlockall");
   app.add_flag("--packed", packed, "two drives' targets per RPDO frame and lean TPDOs (less bus load)");
-  app.add_option("--bitrate", bitrate, "CAN bitrate (bit/s) for the bus-load check")->check(CLI::PositiveNumber);
-  app.add_option("--bus-budget", budget, "refuse a configuration whose cyclic bus load exceeds this")->check(CLI::Range(0.05, 1.0));
+  app.add_option("--bitrate", bitrate, "CAN bitrate (bit/s) for the bus-load check")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--bus-budget", budget, "refuse a configuration whose cyclic bus load exceeds this")->check(CLI::Range(0.05, 1.0))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
@@ -90,70 +101,37 @@ int main(int argc, char** argv) {
   }
   const cdpr::Robot& robot = loaded.robot;
   const int n = robot.n;
-
-  // The move, planned (and its tensions checked) before anything moves.
-  std::unique_ptr<cdpr::Plan> plan;
-  cdpr::Vec6<double> start_pose = cdpr::Vec6<double>::Zero();
-  cdpr::CoordinateSplit controlled;
-  cdpr::default_controlled_split(n, controlled);
-  if (!to.empty() && from.empty()) {
+  std::vector<cdpr::Vec6<double>> goals;
+  {
+    std::vector<double> flat;
+    for (const auto& g : to_groups) flat.insert(flat.end(), g.begin(), g.end());
+    if (flat.size() % 6 != 0) {
+      std::fprintf(stderr, "error: --to takes goals of 6 numbers each (x y z e1 e2 e3), got %zu numbers\n", flat.size());
+      return 2;
+    }
+    for (size_t k = 0; k < flat.size(); k += 6) {
+      cdpr::Vec6<double> g;
+      for (int j = 0; j < 6; ++j) g[j] = flat[k + j];
+      goals.push_back(g);
+    }
+  }
+  if (!goals.empty() && from.empty()) {
     std::fprintf(stderr, "error: --to needs --from (the pose the platform is at)\n");
     return 2;
   }
-  if (!from.empty()) {
-    for (int k = 0; k < 6; ++k) start_pose[k] = from[k];
-    cdpr::EquilibriumAnalysis eq;
-    const cdpr::Status st = cdpr::analyse_at_controlled(robot, controlled, start_pose, {}, eq);
-    if (st != cdpr::Status::kOk) {
-      std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s\n", cdpr::status_message(st));
-      return 2;
-    }
-    start_pose = eq.pose;
-  }
-  if (!to.empty()) {
-    cdpr::MoveRequest req;
-    req.from = start_pose;
-    for (int k = 0; k < 6; ++k) req.to[k] = to[k];
-    req.controlled = controlled;
-    req.T = T;
-    req.alpha = alpha;
-    req.control_period = 1.0 / rate;
-    req.hold_time = 1.0;
-    plan = std::make_unique<cdpr::Plan>();
-    cdpr::PlanReport report;
-    cdpr::Status st = cdpr::plan_move(robot, req, *plan, report);
-    auto check = std::make_unique<cdpr::SetpointGenerator>();
-    cdpr::TensionPrediction prediction;
-    PeakRate peak;
-    peak.period = plan->control_period;
-    if (st == cdpr::Status::kOk) st = check->start(robot, *plan, &prediction, &peak);
-    if (st != cdpr::Status::kOk) {
-      std::fprintf(stderr, "error: the move is refused before any motion: %s", cdpr::status_message(st));
-      if (st == cdpr::Status::kSlackCable && prediction.worst_cable >= 0)
-        std::fprintf(stderr, " (cable %s at t = %.3f s)", robot.cables[prediction.worst_cable].name, prediction.worst_time);
-      std::fprintf(stderr, "\n");
-      return 2;
-    }
-    for (int i = 0; i < n; ++i) {
-      if (peak.peak[i] > max_speed) {
-        std::fprintf(stderr, "error: the move is refused before any motion: cable %s would run at %.2f m/s, over the "
-                     "winch limit of %.2f m/s (--max-cable-speed, or a longer --T)\n",
-                     robot.cables[i].name, peak.peak[i], max_speed);
-        return 2;
-      }
-    }
-    log(0, "move planned: " + std::to_string(plan->motion.duration()) + " s, frequencies " +
-               std::to_string(report.f_min) + "-" + std::to_string(report.f_max) + " Hz, shaper of " +
-               std::to_string(plan->motion.shaper.count) + " impulses");
-  }
 
-  // The bus.
-  cdpr::bus::MasterConfig config;
-  config.drives = n;
-  config.sync_period_us = static_cast<std::uint32_t>(1e6 / rate);
-  config.packed = packed;
+  // The bus configuration, and the controller whose limits every move is checked against.
+  cdpr::control::ControllerConfig config;
+  config.master.drives = n;
+  config.master.sync_period_us = static_cast<std::uint32_t>(1e6 / rate);
+  config.master.packed = packed;
+  for (int i = 0; i < n; ++i) {
+    config.master.drive[i].winch.params = robot.cables[i].winch;
+    config.master.drive[i].winch.limits = cdpr::bus::WinchLimits{max_speed, max_accel};
+  }
   {
-    cdpr::bus::BusConfig bc{n, rate, bitrate, packed, 1000.0 / config.heartbeat_period_ms};
+    cdpr::bus::BusConfig bc{n, rate, bitrate, packed, 1000.0 / config.master.heartbeat_period_ms,
+                            1000.0 / config.master.master_heartbeat_ms};
     cdpr::bus::BusLoad load;
     if (cdpr::bus::check_bus_load(bc, load, budget) != cdpr::Status::kOk) {
       bc.packed = true;
@@ -167,28 +145,73 @@ int main(int argc, char** argv) {
     log(0, "bus load " + std::to_string(static_cast<int>(1000 * load.load) / 10.0).substr(0, 4) + "% of " +
                std::to_string(static_cast<int>(bitrate / 1000)) + " kbit/s" + (packed ? " (packed)" : ""));
   }
-  for (int i = 0; i < n; ++i) {
-    config.drive[i].winch.params = robot.cables[i].winch;
-    config.drive[i].winch.limits = cdpr::bus::WinchLimits{max_speed, max_accel};
+  auto controller = std::make_unique<cdpr::control::WinchController>();
+  if (controller->init(robot, config) != cdpr::Status::kOk) {
+    std::fprintf(stderr, "error: invalid drive configuration (node ids 1..127, distinct, not the master's 127)\n");
+    return 2;
   }
-  cdpr::host::LoopbackBus loopback;
+
+  // Every move planned and checked before anything moves; each starts where the last one leaves the
+  // winches (the equilibrium at its held lengths).
+  cdpr::Vec6<double> start_pose = cdpr::Vec6<double>::Zero();
+  cdpr::CoordinateSplit controlled;
+  cdpr::default_controlled_split(n, controlled);
+  if (!from.empty()) {
+    for (int k = 0; k < 6; ++k) start_pose[k] = from[k];
+    cdpr::EquilibriumAnalysis eq;
+    const cdpr::Status st = cdpr::analyse_at_controlled(robot, controlled, start_pose, {}, eq);
+    if (st != cdpr::Status::kOk) {
+      std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s\n", cdpr::status_message(st));
+      return 2;
+    }
+    start_pose = eq.pose;
+  }
+  std::vector<std::unique_ptr<cdpr::control::CheckedMove>> moves;
+  cdpr::Vec6<double> at = start_pose;
+  for (size_t k = 0; k < goals.size(); ++k) {
+    cdpr::MoveRequest req;
+    req.from = at;
+    req.to = goals[k];
+    req.controlled = controlled;
+    req.T = T;
+    req.alpha = alpha;
+    req.control_period = config.master.sync_period_us * 1e-6;
+    req.hold_time = 1.0;
+    cdpr::Plan plan;
+    cdpr::PlanReport report;
+    auto move = std::make_unique<cdpr::control::CheckedMove>();
+    cdpr::Status st = cdpr::plan_move(robot, req, plan, report);
+    if (st == cdpr::Status::kOk) st = cdpr::control::check_move(robot, controller->limits(), plan, *move);
+    if (st != cdpr::Status::kOk) {
+      const std::string why = move->report().status == st ? refusal(robot, move->report()) : cdpr::status_message(st);
+      std::fprintf(stderr, "error: move %zu is refused before any motion: %s\n", k + 1, why.c_str());
+      return 2;
+    }
+    log(0, "move " + std::to_string(k + 1) + " planned: " + std::to_string(plan.motion.duration()) + " s, frequencies " +
+               std::to_string(report.f_min) + "-" + std::to_string(report.f_max) + " Hz, shaper of " +
+               std::to_string(plan.motion.shaper.count) + " impulses");
+    cdpr::EquilibriumAnalysis next;
+    st = cdpr::analyse_at_lengths(robot, move->report().tensions.held_lengths, plan.goal, {}, next);
+    at = st == cdpr::Status::kOk ? next.pose : plan.goal;
+    moves.push_back(std::move(move));
+  }
+
+  // The bus: SocketCAN, or the loopback bus with one simulated drive per cable.
+  cdpr::host::LoopbackBus loopback;  // before the ports attached to it
   std::unique_ptr<cdpr::host::CanPort> port;
-  std::vector<std::unique_ptr<cdpr::host::CanPort>> drive_ports;
-  std::vector<cdpr::host::VirtualDrive> drives;
+  cdpr::host::DriveSimulator drives;
+  bool simulated = false;
   if (can_interface.empty()) {
     port = loopback.attach();
-    cdpr::VecN<double> lengths;
-    cdpr::inverse_kinematics(robot, start_pose, lengths);
-    for (int i = 0; i < n; ++i) {
-      cdpr::bus::WinchMap w{robot.cables[i].winch, {}};
-      std::int32_t counts = 0;
-      if (!from.empty()) w.to_counts(lengths[i], counts);
-      cdpr::host::VirtualDriveConfig dc;
-      dc.node = static_cast<std::uint8_t>(robot.cables[i].winch.node_id);
-      dc.initial_counts = counts;
-      drives.emplace_back(dc);
-      drive_ports.push_back(loopback.attach());
+    cdpr::VecN<double> lengths = cdpr::VecN<double>::Zero(n);
+    for (int i = 0; i < n; ++i) lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
+    if (!from.empty()) cdpr::inverse_kinematics(robot, start_pose, lengths);
+    std::string error;
+    if (!drives.init(robot, lengths, [&] { return loopback.attach(); }, error)) {
+      std::fprintf(stderr, "error: %s\n", error.c_str());
+      return 2;
     }
+    simulated = true;
     log(0, "bus: in-process loopback with " + std::to_string(n) + " simulated CiA 402 drives");
   } else {
     std::string error;
@@ -200,12 +223,6 @@ int main(int argc, char** argv) {
     port = std::move(sc);
     log(0, "bus: SocketCAN " + can_interface);
   }
-  auto master = std::make_unique<cdpr::bus::DriveMaster>();
-  if (master->init(config) != cdpr::Status::kOk) {
-    std::fprintf(stderr, "error: invalid drive configuration (node ids 1..127, distinct)\n");
-    return 2;
-  }
-  master->start();
 
   if (!no_realtime) {
     sched_param sp{};
@@ -218,16 +235,17 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
-  auto generator = std::make_unique<cdpr::SetpointGenerator>();
-  bool moving = false, moved = false, shutting_down = false;
-  std::uint64_t move_cycles = 0;  // the trajectory clock: one setpoint step per control cycle
+  using cdpr::control::ControllerState;
+  controller->start();
+  size_t next_move = 0;
+  bool exiting = false, shut = false, trouble = false;
+  std::string exit_cause;
+  int drain = 0;
   const std::uint64_t period_ns = static_cast<std::uint64_t>(1e9 / rate);
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const std::uint64_t t0 = monotonic_us();
-  cdpr::bus::MasterState last_state = master->state();
-  std::vector<cdpr::bus::CanFrame> rx;
-  cdpr::bus::FrameBuffer tx;
+  cdpr::bus::FrameBuffer rx, tx;
   std::uint64_t late = 0, cycles = 0;
   for (;;) {
     const std::uint64_t now = monotonic_us();
@@ -235,79 +253,44 @@ int main(int argc, char** argv) {
     rx.clear();
     port->receive(rx);
     tx.clear();
-    master->process(now, rx.data(), static_cast<int>(rx.size()), tx);
+    const ControllerState before = controller->state();
+    controller->step(now, rx.frames, rx.count, tx);
+    // A fault in this step: frames still queued from earlier cycles are stale; the quick stop is not.
+    if (controller->state() == ControllerState::kFault && before != ControllerState::kFault) port->discard_pending();
     for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
-    for (size_t i = 0; i < drives.size(); ++i) {
-      std::vector<cdpr::bus::CanFrame> in, out;
-      drive_ports[i]->receive(in);
-      drives[i].process(now, in, out);
-      for (const auto& f : out) drive_ports[i]->send(f);
-    }
-    if (master->state() != last_state) {
-      std::string msg = std::string("master: ") + cdpr::bus::master_state_name(last_state) + " -> " +
-                        cdpr::bus::master_state_name(master->state());
-      if (master->state() == cdpr::bus::MasterState::kFault) {
-        const auto& f = master->fault();
-        msg += std::string(" (") + cdpr::bus::fault_cause_name(f.cause) +
-               (f.drive >= 0 ? std::string(", cable ") + robot.cables[f.drive].name : std::string(", whole bus")) +
-               ", detail 0x" + [&] { char b[16]; std::snprintf(b, sizeof b, "%X", f.detail); return std::string(b); }() + ")";
-        if (auto* sc = dynamic_cast<cdpr::host::SocketCanPort*>(port.get())) sc->discard_pending();
-        moving = false;
-      }
-      log(t, msg);
-      last_state = master->state();
-    }
-    if (master->state() == cdpr::bus::MasterState::kOperational && plan && !moving && !moved) {
-      // Only move if the drives are where the plan starts.
-      double worst = 0.0;
-      for (int i = 0; i < n; ++i) {
-        cdpr::VecN<double> l;
-        cdpr::inverse_kinematics(robot, plan->start, l);
-        worst = std::max(worst, std::abs(master->actual_length(i) - l[i]));
-      }
-      if (worst > 1e-3) {
-        log(t, "move refused: the cables are " + std::to_string(worst * 1e3) + " mm from the plan's start lengths");
-        moved = true;
-      } else if (generator->start(robot, *plan) == cdpr::Status::kOk) {
-        moving = true;
-        move_cycles = 0;
-        log(t, "move started");
-      }
-    }
-    if (moving) {
-      cdpr::Setpoint s;
-      // A late cycle slows the move a little instead of doubling a winch step.
-      const double tm = static_cast<double>(++move_cycles) / rate;
-      const cdpr::Status gs = generator->update(tm, s);
-      if (gs != cdpr::Status::kOk) {
-        log(t, std::string("move aborted: the setpoint generator stopped: ") + cdpr::status_message(gs));
-        moving = false;
-        moved = true;
-      } else if (master->set_target_lengths(s.lengths.data(), n) != cdpr::Status::kOk) {
-        std::string detail;
-        for (int i = 0; i < n; ++i) {
-          const double step = s.lengths[i] - config.drive[i].winch.to_length(master->drive(i).target_counts);
-          detail += std::string(" ") + robot.cables[i].name + ": " + std::to_string(step * 1e3) + " mm";
-        }
-        log(t, "move aborted: a setpoint step exceeds the winch limits (" + detail + " )");
-        moving = false;
-        moved = true;
-      } else if (s.phase == cdpr::Phase::kHolding) {
-        moving = false;
-        moved = true;
-        log(t, "move complete: holding at the goal lengths");
-      }
-    }
+    if (simulated) drives.process(now);
     ++cycles;
-    if ((g_stop || (duration > 0 && t >= duration)) && !shutting_down) {
-      shutting_down = true;
-      log(t, g_stop ? "signal: disabling the drives" : "duration reached: disabling the drives");
-      master->shutdown();
-    } else if (shutting_down && master->state() == cdpr::bus::MasterState::kStopped) {
-      // One more cycle delivers the last frames to the drives.
-      static int drain = 0;
-      if (++drain > 3) break;
+
+    // Outside the cycle: events, the next goal, the way out.
+    cdpr::control::Event e;
+    while (controller->pop_event(e)) {
+      if (e.code == cdpr::control::EventCode::kStateChanged) continue;  // the master's and the moves' say more
+      if (e.code == cdpr::control::EventCode::kFault || e.code == cdpr::control::EventCode::kMoveRefused ||
+          e.code == cdpr::control::EventCode::kCommandRefused)
+        trouble = true;
+      log(t, cdpr::host::describe(e, robot));
     }
+    if (controller->dropped_events() > 0 && cycles % 1000 == 0)
+      log(t, std::to_string(controller->dropped_events()) + " events were dropped (queue full)");
+    if (!exiting && controller->state() == ControllerState::kHolding && next_move < moves.size()) {
+      if (controller->submit(*moves[next_move]) == cdpr::Status::kOk) ++next_move;
+    }
+    if (!exiting && (g_stop || (duration > 0 && t >= duration))) {
+      exiting = true;
+      exit_cause = g_stop ? "signal" : "duration reached";
+      if (controller->state() == ControllerState::kMoving) {
+        log(t, exit_cause + ": stopping the move along its path first");
+        controller->stop_move();
+      }
+    }
+    if (exiting && !shut && controller->state() != ControllerState::kMoving &&
+        controller->state() != ControllerState::kStopping) {
+      shut = true;
+      log(t, exit_cause + ": disabling the drives");
+      if (controller->shutdown() != cdpr::Status::kOk) break;  // never brought up
+    }
+    if (shut && controller->state() == ControllerState::kShutdown && ++drain > 3) break;  // last frames delivered
+
     // Absolute-time sleep to the next period.
     next.tv_nsec += static_cast<long>(period_ns);
     while (next.tv_nsec >= 1000000000L) {
@@ -319,12 +302,13 @@ int main(int argc, char** argv) {
     if (now_ts.tv_sec > next.tv_sec || (now_ts.tv_sec == next.tv_sec && now_ts.tv_nsec > next.tv_nsec)) ++late;
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
-  for (size_t i = 0; i < drives.size(); ++i)
-    if (drives[i].state() != cdpr::bus::DriveState::kSwitchOnDisabled) {
+  for (int i = 0; i < drives.count(); ++i)
+    if (drives.drive(i).state() != cdpr::bus::DriveState::kSwitchOnDisabled) {
       log(0, "warning: a simulated drive is still enabled");
       return 1;
     }
-  std::printf("stopped cleanly after %llu cycles (%llu late); drives disabled\n", static_cast<unsigned long long>(cycles),
-              static_cast<unsigned long long>(late));
-  return 0;
+  std::printf("stopped %s after %llu cycles (%llu late); %u of %zu moves completed; drives disabled\n",
+              trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(cycles),
+              static_cast<unsigned long long>(late), controller->moves_completed(), moves.size());
+  return trouble ? 1 : 0;
 }

@@ -23,10 +23,10 @@ TEST(DriveMaster, BringsUpFourDrivesWithoutAJump) {
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000)) << bus::master_state_name(rig.master.state()) << " "
                                                               << bus::fault_cause_name(rig.master.fault().cause);
   for (int i = 0; i < 4; ++i) {
-    EXPECT_EQ(rig.drives[i].state(), bus::DriveState::kOperationEnabled);
-    EXPECT_EQ(rig.drives[i].nmt(), bus::NmtState::kOperational);
+    EXPECT_EQ(rig.drive(i).state(), bus::DriveState::kOperationEnabled);
+    EXPECT_EQ(rig.drive(i).nmt(), bus::NmtState::kOperational);
     // The target was set to the actual position before enabling: the drive did not move.
-    EXPECT_EQ(rig.drives[i].position(), 10000 * (i + 1));
+    EXPECT_EQ(rig.drive(i).position(), 10000 * (i + 1));
     EXPECT_EQ(rig.master.drive(i).target_counts, 10000 * (i + 1));
   }
   EXPECT_EQ(rig.master.counters().ignored_frames, 0u);
@@ -49,10 +49,18 @@ TEST(DriveMaster, StreamsTargetsAndReadsPositionsBack) {
     EXPECT_NEAR(rig.master.actual_length(i), target, 2e-3) << i;  // follows within a few ms of motion
   }
   EXPECT_EQ(rig.master.state(), MasterState::kOperational);
-  // A jump beyond the winch speed is refused and the targets stay.
-  double jump[4];
-  for (int i = 0; i < 4; ++i) jump[i] = rig.master.actual_length(i) + 0.1;
-  EXPECT_EQ(rig.master.set_target_lengths(jump, 4), Status::kInvalidArgument);
+  // A length the counts cannot hold, or NaN, is refused and the targets stay (speed and acceleration
+  // are the controller's to supervise: control/step_supervisor.hpp).
+  std::int32_t before[4];
+  for (int i = 0; i < 4; ++i) before[i] = rig.master.drive(i).target_counts;
+  double bad[4];
+  for (int i = 0; i < 4; ++i) bad[i] = rig.master.actual_length(i);
+  bad[2] = 1e9;
+  EXPECT_EQ(rig.master.set_target_lengths(bad, 4), Status::kOutOfRange);
+  bad[2] = std::nan("");
+  EXPECT_EQ(rig.master.set_target_lengths(bad, 4), Status::kNotFinite);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, before[i]);
+  EXPECT_EQ(rig.master.set_target_lengths(bad, 3), Status::kInvalidArgument);
 }
 
 struct Injection {
@@ -80,7 +88,8 @@ TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
   EXPECT_EQ(rig.master.fault().drive, 2);  // node 3, the one at fault
   rig.cycle();
   // Every drive still listening got it; a rebooted one is pre-operational and disabled anyway.
-  for (const auto& d : rig.drives) {
+  for (int di = 0; di < rig.count(); ++di) {
+    const auto& d = rig.drive(di);
     if (d.nmt() == bus::NmtState::kOperational) {
       EXPECT_GE(d.quick_stops_received(), 1);
     } else {
@@ -89,7 +98,7 @@ TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
   }
   // Latched: streaming is refused until an explicit reset.
   double l[4] = {1, 1, 1, 1};
-  EXPECT_EQ(rig.master.set_target_lengths(l, 4), Status::kInvalidArgument);
+  EXPECT_EQ(rig.master.set_target_lengths(l, 4), Status::kWrongState);
   for (int k = 0; k < 50; ++k) rig.cycle();
   EXPECT_EQ(rig.master.state(), MasterState::kFault);
 }
@@ -97,13 +106,13 @@ TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
 INSTANTIATE_TEST_SUITE_P(
     Causes, FaultInjection,
     ::testing::Values(
-        Injection{"emergency", FaultCause::kEmergency, [](LoopbackRig& r) { r.drives[2].inject_emergency(0x8611); }},
-        Injection{"statusword", FaultCause::kStatuswordFault, [](LoopbackRig& r) { r.drives[2].enter_fault(); }},
-        Injection{"heartbeat", FaultCause::kHeartbeatTimeout, [](LoopbackRig& r) { r.drives[2].stop_heartbeat(true); }},
-        Injection{"bootup", FaultCause::kUnexpectedBootUp, [](LoopbackRig& r) { r.drives[2].reboot(); }},
+        Injection{"emergency", FaultCause::kEmergency, [](LoopbackRig& r) { r.drive(2).inject_emergency(0x8611); }},
+        Injection{"statusword", FaultCause::kStatuswordFault, [](LoopbackRig& r) { r.drive(2).enter_fault(); }},
+        Injection{"heartbeat", FaultCause::kHeartbeatTimeout, [](LoopbackRig& r) { r.drive(2).stop_heartbeat(true); }},
+        Injection{"bootup", FaultCause::kUnexpectedBootUp, [](LoopbackRig& r) { r.drive(2).reboot(); }},
         Injection{"following", FaultCause::kFollowingError,
                   [](LoopbackRig& r) {
-                    r.drives[2].freeze_position(true);
+                    r.drive(2).freeze_position(true);
                     double l[4];
                     for (int i = 0; i < 4; ++i) l[i] = r.master.actual_length(i);
                     for (int k = 0; k < 1000; ++k) {  // keep moving: the frozen drive falls behind
@@ -112,25 +121,25 @@ INSTANTIATE_TEST_SUITE_P(
                       r.cycle();
                     }
                   }},
-        Injection{"tpdo", FaultCause::kMissedTpdo, [](LoopbackRig& r) { r.drives[2].silence_tpdo(true); }}),
+        Injection{"tpdo", FaultCause::kMissedTpdo, [](LoopbackRig& r) { r.drive(2).silence_tpdo(true); }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(DriveMaster, ResetAfterAFaultReEnablesWithoutAJump) {
   LoopbackRig rig(4);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
-  rig.drives[1].inject_emergency(0x2310);  // overcurrent
+  rig.drive(1).inject_emergency(0x2310);  // overcurrent
   ASSERT_TRUE(rig.run_until(MasterState::kFault, 20));
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kEmergency);
   EXPECT_EQ(rig.master.fault().detail, 0x2310u);
   for (int k = 0; k < 10; ++k) rig.cycle();
   ASSERT_EQ(rig.master.reset_fault(), Status::kOk);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 500)) << bus::fault_cause_name(rig.master.fault().cause);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drives[i].position());
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drive(i).position());
 }
 
 TEST(DriveMaster, RefusedTransitionIsAnEnableTimeout) {
   LoopbackRig rig(2);
-  rig.drives[1].refuse_transitions(true);
+  rig.drive(1).refuse_transitions(true);
   ASSERT_TRUE(rig.run_until(MasterState::kFault, 3000));
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kEnableTimeout);
   EXPECT_EQ(rig.master.fault().drive, 1);
@@ -143,7 +152,8 @@ TEST(DriveMaster, ShutdownDisablesAndStops) {
   rig.cycle();
   rig.cycle();
   EXPECT_EQ(rig.master.state(), MasterState::kStopped);
-  for (const auto& d : rig.drives) {
+  for (int di = 0; di < rig.count(); ++di) {
+    const auto& d = rig.drive(di);
     EXPECT_EQ(d.state(), bus::DriveState::kSwitchOnDisabled);
     EXPECT_EQ(d.nmt(), bus::NmtState::kStopped);
   }
@@ -191,31 +201,37 @@ TEST(DriveMasterPacked, BringsUpStreamsAndSupervisesWithTheLeanLayout) {
   test::BusRig rig;
   rig.build(4, nullptr, true);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000)) << bus::fault_cause_name(rig.master.fault().cause);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.drives[i].position(), 10000 * (i + 1));  // no jump
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.drive(i).position(), 10000 * (i + 1));  // no jump
   double l[4];
   for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
+  int heartbeats = 0;
   for (int k = 0; k < 300; ++k) {
     for (int i = 0; i < 4; ++i) l[i] += (i % 2 ? 3e-4 : -3e-4);
     ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
     rig.cycle();
-    // Each SYNC cycle: two 8-byte target frames and the SYNC, nothing else from the master.
-    int rpdo = 0, sync = 0, other = 0;
+    // Each SYNC cycle: two 8-byte target frames and the SYNC; every 50th the master's heartbeat;
+    // nothing else from the master.
+    int rpdo = 0, sync = 0, heartbeat = 0, other = 0;
     for (int f = 0; f < rig.last_tx.count; ++f) {
       const auto& fr = rig.last_tx.frames[f];
       if (fr.id() == 0x080) ++sync;
       else if (fr.id() > bus::kRpdo1Base && fr.id() <= bus::kRpdo1Base + 127 && fr.len == 8) ++rpdo;
+      else if (fr.id() == bus::kHeartbeatBase + rig.config.master_node_id && fr.len == 1) ++heartbeat;
       else ++other;
     }
     EXPECT_EQ(rpdo, 2);
     EXPECT_EQ(sync, 1);
+    EXPECT_LE(heartbeat, 1);
     EXPECT_EQ(other, 0);
+    heartbeats += heartbeat;
   }
+  EXPECT_EQ(heartbeats, 6);  // 300 ms at one per 50 ms
   // Drive 1 and drive 2 (one frame, two halves) each took their own half.
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(rig.master.actual_length(i), l[i], 3e-3) << i;
-  EXPECT_EQ(rig.drives[1].target(), rig.master.drive(1).target_counts);
+  EXPECT_EQ(rig.drive(1).target(), rig.master.drive(1).target_counts);
   EXPECT_EQ(rig.master.counters().ignored_frames, 0u);
   // A drive fault is seen through the event-driven statusword TPDO.
-  rig.drives[3].enter_fault();
+  rig.drive(3).enter_fault();
   ASSERT_TRUE(rig.run_until(MasterState::kFault, 10));
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kStatuswordFault);
   EXPECT_EQ(rig.master.fault().drive, 3);
@@ -234,7 +250,7 @@ TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {
   for (int i = 0; i < 3; ++i) l[i] = rig.master.actual_length(i) + 1e-4;
   ASSERT_EQ(rig.master.set_target_lengths(l, 3), Status::kOk);
   for (int k = 0; k < 50; ++k) rig.cycle();
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.drives[i].target(), rig.master.drive(i).target_counts);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.drive(i).target(), rig.master.drive(i).target_counts);
 }
 
 // Found by the fuzzer: a drive reporting a position at the end of the int32 range must give a
@@ -242,7 +258,7 @@ TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {
 TEST(DriveMaster, ExtremePositionsAreAFollowingErrorNotAnOverflow) {
   LoopbackRig rig(2);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
-  rig.drives[0].freeze_position(true);
+  rig.drive(0).freeze_position(true);
   auto liar = rig.loopback.attach();
   std::uint8_t b[6];
   bus::put_u16(b, 0x0027);

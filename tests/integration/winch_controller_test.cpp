@@ -72,7 +72,10 @@ TEST(WinchController, SigintDisablesTheDrives) {
 TEST(WinchController, RefusesAMoveBeforeAnyMotion) {
   const Result r = run(kRobot + kMove + " --max-cable-speed 0.5 --no-realtime");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("refused before any motion: cable 1"), std::string::npos) << r.out;
+  // The first cable to exceed the limit, the limit and the time.
+  EXPECT_NE(r.out.find("refused before any motion: cable"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("over the winch limit of 0.500 m/s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" at t = "), std::string::npos) << r.out;
   const Result std_t = run(kRobot + kMove + " --T 0.8 --no-realtime");
   EXPECT_EQ(std_t.exit_code, 2) << std_t.out;
   EXPECT_NE(std_t.out.find("refused"), std::string::npos) << std_t.out;

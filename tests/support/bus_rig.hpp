@@ -1,5 +1,5 @@
 // A DriveMaster and n virtual drives on one CAN port family (loopback or SocketCAN), stepped in
-// 1 ms cycles: master first, then each drive, frames moved through the ports.
+// 1 ms cycles: master first, then the drives (host::DriveSimulator), frames moved through the ports.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,17 +10,17 @@
 
 #include "can/can_port.hpp"
 #include "cdpr/bus/drive_master.hpp"
-#include "sim/virtual_drive.hpp"
+#include "sim/drive_simulator.hpp"
 
 namespace cdpr::test {
 
 struct BusRig {
   host::LoopbackBus loopback;  // declared first: it must outlive the ports attached to it
   std::unique_ptr<host::CanPort> master_port;
-  std::vector<std::unique_ptr<host::CanPort>> drive_ports;
-  std::vector<host::VirtualDrive> drives;
+  host::DriveSimulator drives;
   bus::MasterConfig config;
   bus::DriveMaster master;
+  bus::FrameBuffer rx;       // what the master received in the last cycle
   bus::FrameBuffer last_tx;  // what the master sent in the last cycle
   std::uint64_t now = 1000;
 
@@ -30,32 +30,33 @@ struct BusRig {
     master_port = open();
     config.drives = n;
     config.packed = packed;
+    std::vector<host::VirtualDriveConfig> dcs;
+    std::vector<bus::WinchMap> maps;
     for (int i = 0; i < n; ++i) {
       config.drive[i].winch.params.node_id = i + 1;
       config.drive[i].winch.params.drum_radius = 0.02;
       config.drive[i].winch.params.counts_per_rev = 4096;
       config.drive[i].winch.limits.max_speed = 1.0;
-      drive_ports.push_back(open());
       host::VirtualDriveConfig dc;
       dc.node = static_cast<std::uint8_t>(i + 1);
       dc.initial_counts = 10000 * (i + 1);  // drives start where they are, not at zero
-      drives.emplace_back(dc);
+      dcs.push_back(dc);
+      maps.push_back(config.drive[i].winch);
     }
+    std::string error;
+    ASSERT_TRUE(drives.init(dcs, maps, open, error)) << error;
     ASSERT_EQ(master.init(config), Status::kOk);
     ASSERT_EQ(master.start(), Status::kOk);
   }
+  host::VirtualDrive& drive(int i) { return drives.drive(i); }
+  int count() const { return drives.count(); }
   void cycle() {
-    std::vector<bus::CanFrame> rx;
+    rx.clear();
     master_port->receive(rx);
     last_tx.clear();
-    master.process(now, rx.data(), static_cast<int>(rx.size()), last_tx);
+    master.process(now, rx.frames, rx.count, last_tx);
     for (int k = 0; k < last_tx.count; ++k) master_port->send(last_tx.frames[k]);
-    for (size_t i = 0; i < drives.size(); ++i) {
-      std::vector<bus::CanFrame> in, out;
-      drive_ports[i]->receive(in);
-      drives[i].process(now, in, out);
-      for (const auto& f : out) drive_ports[i]->send(f);
-    }
+    drives.process(now);
     now += 1000;
   }
   bool run_until(bus::MasterState s, int max_cycles) {
@@ -74,7 +75,7 @@ struct BusRig {
           f.data[1] == 0)
         ++seen;
     }
-    return seen == static_cast<int>(drives.size());
+    return seen == count();
   }
 };
 

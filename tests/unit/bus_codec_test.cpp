@@ -157,14 +157,20 @@ TEST(WinchMap, LengthCountsRoundTripAndLimits) {
   EXPECT_EQ(c, -5 * 4096);
   EXPECT_NEAR(w.to_length(c), 0.3 + 2 * kPi * 0.02, 1e-12);
   EXPECT_EQ(w.to_counts(std::nan(""), c), Status::kNotFinite);
-  EXPECT_EQ(w.to_counts(1e9, c), Status::kInvalidArgument);
-  double rate;
+  EXPECT_EQ(w.to_counts(1e9, c), Status::kOutOfRange);
+  double rate, accel;
   w.limits.max_speed = 0.5;
   w.limits.max_accel = 5.0;
-  EXPECT_EQ(w.check_step(0.4, 1.0, 1.0004, 1e-3, rate), Status::kOk);  // 0.4 m/s, no acceleration
+  EXPECT_EQ(w.limits.check_step(0.4, 1.0, 1.0004, 1e-3, rate, accel), Status::kOk);  // 0.4 m/s, no acceleration
   EXPECT_NEAR(rate, 0.4, 1e-9);
-  EXPECT_EQ(w.check_step(0.6, 1.0, 1.0006, 1e-3, rate), Status::kInvalidArgument);  // 0.6 m/s
-  EXPECT_EQ(w.check_step(0.4, 1.0, 1.0, 1e-3, rate), Status::kInvalidArgument);     // 400 m/s²
+  EXPECT_NEAR(accel, 0.0, 1e-6);
+  EXPECT_EQ(w.limits.check_step(0.6, 1.0, 1.0006, 1e-3, rate, accel), Status::kSpeedLimit);       // 0.6 m/s
+  EXPECT_EQ(w.limits.check_step(0.4, 1.0, 1.0, 1e-3, rate, accel), Status::kAccelerationLimit);   // 400 m/s²
+  EXPECT_NEAR(accel, -400.0, 1e-6);
+  EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0 + 4.999e-6, 1e-3, rate, accel), Status::kOk);       // 4.999 m/s²
+  EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0 + 5.01e-6, 1e-3, rate, accel), Status::kAccelerationLimit);
+  EXPECT_EQ(w.limits.check_step(0.0, 1.0, std::nan(""), 1e-3, rate, accel), Status::kNotFinite);
+  EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0, 0.0, rate, accel), Status::kInvalidArgument);
 }
 
 TEST(BusLoad, FourDrivesAtOneKilohertz) {
@@ -175,8 +181,9 @@ TEST(BusLoad, FourDrivesAtOneKilohertz) {
   c.drives = 4;
   c.sync_rate_hz = 1000;
   c.heartbeat_hz = 0;
+  c.master_heartbeat_hz = 0;
   BusLoad load;
-  EXPECT_EQ(check_bus_load(c, load), Status::kInvalidArgument);
+  EXPECT_EQ(check_bus_load(c, load), Status::kBusOverload);
   EXPECT_NEAR(load.load, 0.895, 1e-9);  // "about 90 %"
   EXPECT_LT(load.max_rate_hz, 1000);
   EXPECT_NEAR(load.max_rate_hz, 0.7e6 / 895, 1e-6);
@@ -187,6 +194,9 @@ TEST(BusLoad, FourDrivesAtOneKilohertz) {
   c.packed = false;
   EXPECT_EQ(check_bus_load(c, load), Status::kOk);
   EXPECT_NEAR(load.load, 0.4475, 1e-9);
+  // The master's own heartbeat (one 1-byte frame per period) is on the bus too.
+  c.master_heartbeat_hz = 20;
+  EXPECT_NEAR(bus_load(c, 0.7).load - load.load, 20.0 * worst_case_frame_bits(1) / 1e6, 1e-12);
   std::printf("bus load, 4 drives, 1 Mbit/s: 1 kHz plain %.1f%%, packed %.1f%%; 500 Hz plain %.1f%%, packed %.1f%%\n",
               100 * bus_load(BusConfig{4, 1000, 1e6, false, 0}, 0.7).load, 100 * bus_load(BusConfig{4, 1000, 1e6, true, 0}, 0.7).load,
               100 * bus_load(BusConfig{4, 500, 1e6, false, 0}, 0.7).load, 100 * bus_load(BusConfig{4, 500, 1e6, true, 0}, 0.7).load);

@@ -8,8 +8,10 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/constraint_manifold.hpp"
+#include "can/can_port.hpp"
+#include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
-#include "bus_rig.hpp"
+#include "sim/drive_simulator.hpp"
 #include "test_support.hpp"
 
 extern "C" void* __libc_malloc(size_t);
@@ -170,49 +172,115 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   EXPECT_EQ(allocations, 0);
 }
 
-// DriveMaster::process through bring-up, streaming and a fault: only the master's calls are
-// counted (the virtual drives and the loopback bus are host code and may allocate).
-TEST(NoHeap, DriveMasterProcessDoesNotAllocate) {
-  static test::BusRig rig;
-  rig.build(4);
-  long allocations = 0;
-  std::vector<bus::CanFrame> rx;
-  rx.reserve(256);
-  auto cycle = [&] {
-    rx.clear();
-    rig.master_port->receive(rx);
-    rig.last_tx.clear();
-    {
-      NoHeap guard;
-      rig.master.process(rig.now, rx.data(), static_cast<int>(rx.size()), rig.last_tx);
-      allocations += g_allocations;
-    }
-    for (int k = 0; k < rig.last_tx.count; ++k) rig.master_port->send(rig.last_tx.frames[k]);
-    for (size_t i = 0; i < rig.drives.size(); ++i) {
-      std::vector<bus::CanFrame> in, out;
-      rig.drive_ports[i]->receive(in);
-      rig.drives[i].process(rig.now, in, out);
-      for (const auto& f : out) rig.drive_ports[i]->send(f);
-    }
-    rig.now += 1000;
-  };
-  for (int k = 0; k < 2000 && rig.master.state() != bus::MasterState::kOperational; ++k) cycle();
-  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
-  double l[4];
-  for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
-  for (int k = 0; k < 500; ++k) {
-    for (double& x : l) x += 1e-4;
-    {
-      NoHeap guard;
-      rig.master.set_target_lengths(l, 4);
-      allocations += g_allocations;
-    }
-    cycle();
+// The whole simulated cycle, as winch-controller and the host simulation run it: the loopback port,
+// WinchController::step (setpoints, supervision, the drive master), the simulated drives, the event
+// queue. Over more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one
+// allocation, and Eigen forbidden to allocate throughout. The planning between moves runs inside
+// the guard too (it is heap-free as well).
+TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  static control::ControllerConfig config;
+  config.master.drives = 4;
+  config.master.sync_period_us = 1000;
+  for (int i = 0; i < 4; ++i) {
+    config.master.drive[i].winch.params = robot.cables[i].winch;
+    config.master.drive[i].winch.limits = bus::WinchLimits{1.5, 10.0};
   }
-  rig.drives[1].inject_emergency(0x8611);
-  for (int k = 0; k < 10; ++k) cycle();
-  EXPECT_EQ(rig.master.state(), bus::MasterState::kFault);
+  static control::WinchController controller;
+  ASSERT_EQ(controller.init(robot, config), Status::kOk);
+  const Vec6<double> a = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
+  const Vec6<double> b = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
+  static EquilibriumAnalysis start;
+  ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), a, AnalysisOptions{}, start), Status::kOk);
+  static host::LoopbackBus loopback;
+  static std::unique_ptr<host::CanPort> port = loopback.attach();
+  static host::DriveSimulator drives;
+  std::string error;
+  ASSERT_TRUE(drives.init(robot, start.lengths, [] { return loopback.attach(); }, error)) << error;
+  ASSERT_EQ(controller.start(), Status::kOk);
+
+  static bus::FrameBuffer rx, tx;
+  static MoveRequest request;
+  static Plan plan;
+  static PlanReport report;
+  static control::CheckedMove move;
+  static EquilibriumAnalysis here;
+  request.controlled = test::controlled(4);
+  request.hold_time = 0.5;
+  std::uint64_t now = 1000;
+  long cycles = 0, allocations = 0;
+  int faults = 0, resets = 0, completed_before_fault = 0, stops = 0, events = 0;
+  bool planned_ok = true;
+  Status last_plan = Status::kOk, last_check = Status::kOk, last_submit = Status::kOk, last_analysis = Status::kOk;
+  // A move from wherever the platform hangs now to `goal`, planned and checked.
+  auto plan_to = [&](const Vec6<double>& goal) {
+    VecN<double> lengths(4);
+    for (int i = 0; i < 4; ++i) lengths[i] = controller.commanded_lengths()[i];
+    request.from = goal;  // overwritten below; a guess for the equilibrium
+    // The last pose streamed is the best guess of where the platform hangs.
+    const Vec6<double> guess = controller.setpoint().pose.norm() > 0 ? controller.setpoint().pose : start.pose;
+    last_analysis = analyse_at_lengths(robot, lengths, guess, AnalysisOptions{}, here);
+    if (last_analysis != Status::kOk) return false;
+    request.from = here.pose;
+    request.to = goal;
+    last_plan = plan_move(robot, request, plan, report);
+    if (last_plan != Status::kOk) return false;
+    last_check = control::check_move(robot, controller.limits(), plan, move);
+    if (last_check != Status::kOk) return false;
+    last_submit = controller.submit(move);
+    return last_submit == Status::kOk;
+  };
+  {
+    NoHeap guard;
+    for (; cycles < 101000; ++cycles) {
+      rx.clear();
+      port->receive(rx);
+      tx.clear();
+      controller.step(now, rx.frames, rx.count, tx);
+      for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
+      drives.process(now);
+      control::Event e;
+      while (controller.pop_event(e)) {
+        ++events;
+        if (e.code == control::EventCode::kFault) ++faults;
+      }
+      now += 1000;
+      const control::ControllerState s = controller.state();
+      // The script: A→B, B→A (a drive fault mid-move), reset, A'→B with a stop, then hold.
+      if (s == control::ControllerState::kHolding) {
+        const std::uint32_t done = controller.moves_completed();
+        if (done == 0 && faults == 0 && cycles > 100 && controller.move_time() == 0.0) planned_ok &= plan_to(b);
+        else if (done == 1 && faults == 0) planned_ok &= plan_to(a);
+        else if (faults == 1 && resets == 1 && stops == 0 && done == completed_before_fault) planned_ok &= plan_to(b);
+      }
+      if (s == control::ControllerState::kMoving && controller.moves_completed() == 1 && faults == 0 &&
+          controller.move_time() > 0.3) {
+        completed_before_fault = 1;
+        drives.drive(1).inject_emergency(0x2310);
+      }
+      if (s == control::ControllerState::kFault && resets == 0 && cycles % 500 == 0) {
+        controller.reset_fault();
+        ++resets;
+      }
+      if (s == control::ControllerState::kMoving && resets == 1 && stops == 0 && controller.move_time() > 0.6) {
+        controller.stop_move();
+        ++stops;
+      }
+    }
+    allocations = g_allocations;
+  }
+  EXPECT_TRUE(planned_ok) << status_name(last_analysis) << " " << status_name(last_plan) << " " << status_name(last_check)
+                          << " " << status_name(last_submit);
+  EXPECT_GE(cycles, 100000);
+  EXPECT_EQ(faults, 1);
+  EXPECT_EQ(resets, 1);
+  EXPECT_EQ(stops, 1);
+  EXPECT_EQ(controller.moves_completed(), 2u);  // A→B, and the stopped one (it ends at rest, held)
+  EXPECT_EQ(controller.state(), control::ControllerState::kHolding);
+  EXPECT_GT(events, 10);
   EXPECT_EQ(allocations, 0);
+  std::printf("whole simulated cycle: %ld cycles (bring-up, 3 moves, a drive fault mid-move, a reset, a shaped stop), "
+              "%d events, %ld allocations\n", cycles, events, allocations);
 }
 
 }  // namespace

@@ -19,6 +19,18 @@ const char* interface_name() {
   return e ? e : "vcan0";
 }
 
+// Appends everything that has arrived (the port hands over at most a FrameBuffer per call).
+int receive_all(host::CanPort& port, std::vector<bus::CanFrame>& out) {
+  int total = 0;
+  for (;;) {
+    bus::FrameBuffer fb;
+    const int n = port.receive(fb);
+    out.insert(out.end(), fb.frames, fb.frames + fb.count);
+    total += n;
+    if (fb.count < bus::kMaxFramesPerCycle) return total;
+  }
+}
+
 std::unique_ptr<host::CanPort> open_port() {
   std::string error;
   auto p = host::SocketCanPort::open(interface_name(), error);
@@ -45,7 +57,7 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
   // Takes what has arrived and checks that the counter in the frames runs on without a gap.
   auto drain = [&] {
     rx.clear();
-    b->receive(rx);
+    receive_all(*b, rx);
     for (const auto& f : rx) {
       ASSERT_EQ(bus::get_u32(f.data), static_cast<std::uint32_t>(expected));
       ++expected;
@@ -90,7 +102,7 @@ TEST(Vcan, FiltersAndErrorFrames) {
   std::vector<bus::CanFrame> rx;
   for (int k = 0; k < 20 && rx.size() < 2; ++k) {
     b->wait_readable(10);
-    b->receive(rx);
+    receive_all(*b, rx);
   }
   ASSERT_EQ(rx.size(), 2u);
   EXPECT_EQ(rx[0].id(), 0x181u);
@@ -121,7 +133,7 @@ TEST(VcanThrottled, EnobufsIsDeferredInOrderNotLost) {
     for (int k = 0; k < 2000 && static_cast<int>(rx.size()) < (r + 1) * burst; ++k) {
       a->flush();
       b->wait_readable(1);
-      b->receive(rx);
+      receive_all(*b, rx);
     }
   }
   EXPECT_GT(a->stats().enobufs, 0u) << "the qdisc never pushed back: ENOBUFS was not exercised";
@@ -165,7 +177,7 @@ TEST(Vcan, DriveMasterBringUpStreamAndShutdown) {
   ASSERT_EQ(rig.master.shutdown(), Status::kOk);
   for (int k = 0; k < 5; ++k) cycle();
   EXPECT_EQ(rig.master.state(), bus::MasterState::kStopped);
-  for (const auto& d : rig.drives) EXPECT_EQ(d.state(), bus::DriveState::kSwitchOnDisabled);
+  for (int di = 0; di < rig.count(); ++di) EXPECT_EQ(rig.drive(di).state(), bus::DriveState::kSwitchOnDisabled);
 }
 
 TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
@@ -175,7 +187,7 @@ TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
     static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
   }
   ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
-  rig.drives[2].inject_emergency(0x8611);
+  rig.drive(2).inject_emergency(0x8611);
   for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) {
     rig.cycle();
     static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);

@@ -17,6 +17,7 @@ struct BusConfig {
   double bitrate = 1e6;
   bool packed = false;
   double heartbeat_hz = 10.0;  // per drive, 1 byte
+  double master_heartbeat_hz = 20.0;  // the master's own heartbeat (drives stop when it is lost)
 };
 
 struct BusLoad {
@@ -26,8 +27,8 @@ struct BusLoad {
 };
 
 BusLoad bus_load(const BusConfig& config, double budget);
-// kInvalidArgument when the load exceeds the budget (default 70 %); `load.max_rate_hz` says which
-// rate would fit, and trying `packed` is the remedy.
+// kBusOverload when the load exceeds the budget (default 70 %); `load.max_rate_hz` says which
+// rate would fit, and trying `packed` is the remedy. kInvalidArgument for a meaningless config.
 Status check_bus_load(const BusConfig& config, BusLoad& load, double budget = 0.70);
 
 }  // namespace cdpr::bus

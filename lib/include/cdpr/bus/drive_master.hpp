@@ -5,12 +5,16 @@
 // Bring-up: NMT reset communication, wait for every boot-up; per drive by expedited SDO: mode 8
 // (CSP), interpolation period 0x60C2 = the SYNC period, RPDO1 = target position (0x607A, on SYNC),
 // RPDO2 = controlword (0x6040, on change), TPDO1 = statusword + position actual (on every SYNC),
-// heartbeat producer, following-error window; NMT start; SYNC starts; each target is set to the
-// drive's actual position before the enable sequence (no jump on enable), then shutdown → switch on
-// → enable operation. Then CSP targets every SYNC, statusword and position read back.
+// heartbeat producer, heartbeat consumer of the master (0x1016) with "fault" on its loss (0x6007);
+// NMT start; SYNC starts; each target is set to the drive's actual position before the enable
+// sequence (no jump on enable), then shutdown → switch on → enable operation. Then CSP targets every
+// SYNC, statusword and position read back. The master produces its own heartbeat from the start, so
+// the drives stop (fault, with their quick-stop reaction) when the controller dies.
 // Supervision: an EMCY, a statusword fault, a heartbeat timeout, an unexpected boot-up, a
 // following error or missed TPDOs quick-stop every drive in the same cycle and latch a fault naming
-// the drive and the cause, until reset_fault().
+// the drive and the cause, until reset_fault(); quick_stop() does the same on the controller's word.
+// Speed and acceleration limits are the controller's (control/step_supervisor.hpp): the master
+// converts lengths to counts.
 #pragma once
 
 #include <cstdint>
@@ -48,6 +52,11 @@ struct MasterConfig {
   DriveConfig drive[kMaxDrives];
   std::uint32_t sync_period_us = 1000;
   std::uint16_t heartbeat_period_ms = 50;    // drive producer period
+  std::uint8_t master_node_id = 0x7F;        // the master's heartbeat COB-ID is 0x700 + this
+  std::uint16_t master_heartbeat_ms = 50;    // the master's own heartbeat period
+  // Each drive's consumer time for the master's heartbeat (0x1016): silent this long, the drive
+  // faults (0x6007 = 1, its fault reaction stops the motor). 0: not configured (not recommended).
+  std::uint16_t drive_consumer_ms = 200;
   std::uint32_t heartbeat_timeout_us = 200000;
   std::uint32_t boot_timeout_us = 2000000;
   std::uint32_t sdo_timeout_us = 100000;
@@ -77,6 +86,7 @@ enum class FaultCause {
   kEnableTimeout,
   kTxOverflow,
   kBusOff,                   // an error frame reporting bus-off (SocketCAN error class 0x40)
+  kControllerStop,           // quick_stop(): the controller stopped the drives (its detail says why)
 };
 
 struct Fault {
@@ -116,9 +126,11 @@ class DriveMaster {
   Status start();
   // One cycle. `now_us` is monotonic; `rx` the frames received since the last call.
   Status process(std::uint64_t now_us, const CanFrame* rx, int rx_count, FrameBuffer& tx);
-  // CSP targets (cable lengths, m) for the next SYNC; refused while not operational or when a target
-  // would move faster than the winch's speed limit (the drives keep the previous targets).
+  // CSP targets (cable lengths, m) for the next SYNC: kWrongState while not operational, kNotFinite
+  // or kOutOfRange for a length the counts cannot hold (the drives keep the previous targets).
   Status set_target_lengths(const double* lengths, int count);
+  // Quick stop of every drive in the next process() call, latched as kControllerStop with `detail`.
+  Status quick_stop(std::uint32_t detail);
   // Clears a latched fault: faulted drives get a fault reset, then the enable sequence runs again
   // with targets at the actual positions.
   Status reset_fault();
@@ -139,6 +151,8 @@ class DriveMaster {
     std::uint8_t size;
   };
   void build_configuration(int i);
+  PdoMapping rpdo1_mapping(int i) const;  // as the drive maps its RPDO1
+  PdoMapping target_frame_mapping(int i) const;  // the target frame led by drive i, as the master packs it
   void handle(const CanFrame& f, std::uint64_t now);
   void raise(FaultCause cause, int drive, std::uint32_t detail, std::uint64_t now);
   void enter(MasterState s);
@@ -161,6 +175,8 @@ class DriveMaster {
   bool controlword_dirty_[kMaxDrives] = {};
   std::uint64_t state_since_us_ = 0;
   std::uint64_t next_sync_us_ = 0;
+  std::uint64_t next_heartbeat_us_ = 0;
+  PdoMapping tpdo1_, tpdo2_;  // the drives' TPDOs as configured (decoded with decode_pdo)
   std::uint64_t now_us_ = 0;
   bool started_ = false;
   bool pending_reset_ = false;

@@ -12,17 +12,21 @@ namespace cdpr::bus {
 struct WinchLimits {
   double max_speed = 0.5;  // m/s of cable
   double max_accel = 5.0;  // m/s² of cable
+  // The one check of a setpoint step against these limits: from `previous_length` moving at
+  // `previous_rate`, the next setpoint `length` dt later has rate (l − l_prev)/dt and acceleration
+  // (rate − previous_rate)/dt (finite differences of the stream the drive receives). kSpeedLimit or
+  // kAccelerationLimit (speed first) beyond the limits, with a relative tolerance of 1e-9.
+  Status check_step(double previous_rate, double previous_length, double length, double dt, double& rate,
+                    double& accel) const;
 };
 
 struct WinchMap {
   WinchParams params;
   WinchLimits limits;
   double counts_per_metre() const;
-  // kInvalidArgument when the counts would leave the int32 range.
+  // kOutOfRange when the counts would leave the int32 range, kNotFinite for NaN/Inf.
   Status to_counts(double length, std::int32_t& counts) const;
   double to_length(std::int32_t counts) const;
-  // Whether the step between consecutive setpoints (dt apart) keeps speed and acceleration limits.
-  Status check_step(double previous_rate, double previous_length, double length, double dt, double& rate) const;
 };
 
 }  // namespace cdpr::bus

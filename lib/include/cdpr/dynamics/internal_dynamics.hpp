@@ -14,22 +14,23 @@
 namespace cdpr {
 
 // How the controlled coordinates move: prescribed (ζ̈_d given: a trajectory, eq. 68), or with the
-// cable lengths held (free motion: ζ̈_d follows from l̈ = Jζ̈ + J̇ζ̇ = 0, so
-// ζ̈_d = −J_d⁻¹(J_f ζ̈_f + J̇ζ̇), with (J̇ζ̇)_i = vᵀK_i v + ξ_iᵀḊζ̇ from eq. 33-36 per cable).
-enum class ControlledMotion { kPrescribed, kLengthsHeld };
+// cable lengths prescribed (l̈ given; zero: held, the free motion of Section III): ζ̈_d follows from
+// l̈ = Jζ̈ + J̇ζ̇, so ζ̈_d = J_d⁻¹(l̈ − J_f ζ̈_f − J̇ζ̇), with (J̇ζ̇)_i = vᵀK_i v + ξ_iᵀḊζ̇ from eq. 33-36
+// per cable.
+enum class ControlledMotion { kPrescribed, kLengthsPrescribed };
 
 struct DynamicsOutput {
   VecF<double> free_acceleration;  // ζ̈_f, in the order of controlled.free_at(j)
-  VecN<double> controlled_acceleration;  // ζ̈_d (as given, or from the held lengths)
+  VecN<double> controlled_acceleration;  // ζ̈_d (as given, or from the prescribed lengths)
   VecN<double> tensions;           // τ (only when asked)
 };
 
 // `controlled` lists the controlled coordinates as its dependent ones; `zeta`, `zeta_dot` hold the
-// whole pose and rate, `controlled_acceleration` ζ̈_d (ignored when the lengths are held). Fills
-// `kin` at `zeta` (its lengths only when `lengths` = kAll).
+// whole pose and rate; `prescribed` is ζ̈_d (kPrescribed) or l̈ (kLengthsPrescribed; empty: held).
+// Fills `kin` at `zeta` (its lengths only when `lengths` = kAll).
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
-                         const Vec6<double>& zeta, const Vec6<double>& zeta_dot,
-                         const VecN<double>& controlled_acceleration, bool with_tensions, PoseKinematics<double>& kin,
-                         DynamicsOutput& out, CableOutputs lengths = CableOutputs::kAll);
+                         const Vec6<double>& zeta, const Vec6<double>& zeta_dot, const VecN<double>& prescribed,
+                         bool with_tensions, PoseKinematics<double>& kin, DynamicsOutput& out,
+                         CableOutputs lengths = CableOutputs::kAll);
 
 }  // namespace cdpr

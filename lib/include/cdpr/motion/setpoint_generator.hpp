@@ -2,8 +2,11 @@
 //   shaped law u_IS(t) → controlled coordinates ζ_d(t) = ζ_d,s + (ζ_d,e − ζ_d,s) u_IS(t)
 //   → free coordinates ζ_f(t) by fixed-step integration of the internal dynamics from rest at
 //     equilibrium → cable lengths and rates by inverse kinematics.
-// After the move the winches hold the last lengths; the generator then predicts the free motion at
-// those lengths (what the platform really does), so its residual oscillation is the physical one.
+// At the end of the law the cable rates are not zero: l = l(ζ_d, ζ_f) and the free coordinates still
+// swing (l̇ = J_f ζ̇_f). The winches then come to rest together on a short ramp of constant
+// deceleration (phase kArriving, at most plan.arrival_deceleration on any cable) instead of a
+// velocity step, and hold those lengths (kHolding); the generator predicts the free motion at the
+// prescribed lengths throughout (what the platform really does), so its residual is the physical one.
 //
 // Integration: Bogacki–Shampine 3(2), whose last stage is the derivative at the new state ("first
 // same as last"). That evaluation is also the cycle's output (pose, lengths, rates, tensions), so a
@@ -43,10 +46,12 @@ struct Plan {
   int substeps = 1;                           // RK4 steps per control period
   double hold_time = 2.0;                     // s predicted after arrival, lengths held
   double min_tension = 1.0;                   // N; below it start() refuses the plan
+  double arrival_deceleration = 2.0;          // m/s²: the winches' ramp to rest at arrival (0: a step)
   bool stream_tensions = false;               // compute τ in every update (costs one more evaluation)
 };
 
-enum class Phase { kIdle, kMoving, kHolding };
+// kMoving: the law drives ζ_d; kArriving: the winches ramp from their rates to rest; kHolding: at rest.
+enum class Phase { kIdle, kMoving, kArriving, kHolding };
 
 struct Setpoint {
   double t = 0.0;
@@ -64,14 +69,17 @@ struct TensionPrediction {
   int worst_cable = -1;
   double worst_time = 0.0;
   VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
+  VecN<double> start_lengths;           // the first setpoint (the plan's start)
+  VecN<double> held_lengths;            // what the winches hold after the move (the next move starts here)
   int steps = 0;                        // control periods predicted
 };
 
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
-// kOk ends the dry run, and start() returns it.
+// kOk ends the dry run, and start() returns it. (Not pure virtual: an abstract class would make the
+// firmware reference __cxa_pure_virtual.)
 class SetpointObserver {
  public:
-  virtual Status observe(const Setpoint& setpoint) = 0;
+  virtual Status observe(const Setpoint&) { return Status::kOk; }
 
  protected:
   ~SetpointObserver() = default;
@@ -125,6 +133,9 @@ class SetpointGenerator {
   Status piece(double b);
   Status step();
   void fill(Setpoint& out) const;
+  Status arrive();  // at the end of the law: the ramp from the cable rates there to rest
+  void arrival_at(double t, double accel_t, VecN<double>& lengths, VecN<double>& rates, VecN<double>& accel) const;
+  double next_corner(double t);  // of the law (moving) or of the arrival ramp
 
   const Robot* robot_ = nullptr;
   Plan plan_;
@@ -136,8 +147,11 @@ class SetpointGenerator {
   State x_;
   Evaluation now_;             // at (t_, x_): the output, and the first stage of the next step
   LawCorners corners_;
-  VecN<double> held_lengths_;
-  Vec6<double> last_pose_ = Vec6<double>::Zero();  // warm start for the held-lengths projection
+  // The arrival ramp: from `arrival_lengths_` at `arrival_t0_`, each cable decelerates from its rate
+  // to rest in the common `arrival_duration_`.
+  double arrival_t0_ = 0.0, arrival_duration_ = 0.0;
+  VecN<double> arrival_lengths_, arrival_rates_;
+  Vec6<double> last_pose_ = Vec6<double>::Zero();  // warm start for the prescribed-lengths projection
   PoseKinematics<double> kin_;
 };
 

@@ -1,0 +1,69 @@
+#include "sim/drive_simulator.hpp"
+
+namespace cdpr::host {
+
+bool DriveSimulator::init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
+                          const PortFactory& open, std::string& error) {
+  drives_.clear();
+  ports_.clear();
+  maps_.clear();
+  if (drives.size() != maps.size()) {
+    error = "one winch map per drive is needed";
+    return false;
+  }
+  drives_.reserve(drives.size());
+  for (size_t i = 0; i < drives.size(); ++i) {
+    auto port = open();
+    if (!port) {
+      error = "drive " + std::to_string(i + 1) + ": its port cannot be opened";
+      return false;
+    }
+    drives_.emplace_back(drives[i]);
+    ports_.push_back(std::move(port));
+    maps_.push_back(maps[i]);
+  }
+  return true;
+}
+
+bool DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const PortFactory& open, std::string& error,
+                          const SimulatedDriveSettings& settings) {
+  if (lengths.size() != robot.n) {
+    error = "one initial length per cable is needed";
+    return false;
+  }
+  std::vector<VirtualDriveConfig> drives;
+  std::vector<bus::WinchMap> maps;
+  for (int i = 0; i < robot.n; ++i) {
+    bus::WinchMap map{robot.cables[i].winch, {}};
+    std::int32_t counts = 0;
+    if (map.to_counts(lengths[i], counts) != Status::kOk) {
+      error = std::string("cable ") + robot.cables[i].name + ": its length has no drive counts (winch settings)";
+      return false;
+    }
+    VirtualDriveConfig dc;
+    dc.node = static_cast<std::uint8_t>(robot.cables[i].winch.node_id);
+    dc.initial_counts = counts;
+    dc.max_counts_per_s = settings.max_counts_per_s;
+    dc.time_constant_s = settings.time_constant_s;
+    drives.push_back(dc);
+    maps.push_back(map);
+  }
+  return init(drives, maps, open, error);
+}
+
+void DriveSimulator::process(std::uint64_t now_us) {
+  for (size_t i = 0; i < drives_.size(); ++i) {
+    rx_.clear();
+    ports_[i]->receive(rx_);
+    tx_.clear();
+    drives_[i].process(now_us, rx_.frames, rx_.count, tx_);
+    for (int k = 0; k < tx_.count; ++k) ports_[i]->send(tx_.frames[k]);
+  }
+}
+
+double DriveSimulator::length(int i) const {
+  const bus::WinchMap& m = maps_[static_cast<size_t>(i)];
+  return m.params.length_offset + drives_[static_cast<size_t>(i)].position_counts() / m.counts_per_metre();
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,37 @@
+// A move judged before any motion, outside the cycle (it takes tens of milliseconds): the plan's
+// dry run (SetpointGenerator::start: tensions over the move and a hold window) with the controller's
+// own winch-limit check (StepSupervisor) over every setpoint the cycle would stream. The controller
+// takes only a CheckedMove, and only an accepted one.
+#pragma once
+
+#include "cdpr/control/step_supervisor.hpp"
+#include "cdpr/motion/setpoint_generator.hpp"
+
+namespace cdpr::control {
+
+struct MoveReport {
+  // kOk, or why the move is refused: kSlackCable (tensions.worst_cable, worst_time), kSpeedLimit or
+  // kAccelerationLimit (violation), or the plan's or the generator's own status.
+  Status status = Status::kOk;
+  TensionPrediction tensions;
+  LimitViolation violation;
+  StepPeaks peaks;               // per cable, over the whole move as checked
+};
+
+class CheckedMove {
+ public:
+  bool accepted() const { return report_.status == Status::kOk; }
+  const Plan& plan() const { return plan_; }
+  const MoveReport& report() const { return report_; }
+
+ private:
+  friend Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out);
+  Plan plan_;
+  MoveReport report_;
+};
+
+// Judges `plan` for `robot` under `limits` (the controller's: WinchController::limits()); returns and
+// records the verdict. The plan's control period must be the limits' period (kInvalidArgument).
+Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out);
+
+}  // namespace cdpr::control

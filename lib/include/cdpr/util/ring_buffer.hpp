@@ -1,0 +1,46 @@
+// A fixed-capacity FIFO (ETL style): storage inside the object, no heap, O(1) push and pop.
+// Single-threaded; the LCM bridge's cross-thread ring is a different, lock-free type.
+#pragma once
+
+namespace cdpr {
+
+template <class T, int Capacity>
+class RingBuffer {
+  static_assert(Capacity > 0, "a ring buffer holds at least one element");
+
+ public:
+  static constexpr int capacity() { return Capacity; }
+  int size() const { return count_; }
+  bool empty() const { return count_ == 0; }
+  bool full() const { return count_ == Capacity; }
+
+  // False (and nothing stored) when full.
+  bool push(const T& value) {
+    if (count_ == Capacity) return false;
+    items_[(head_ + count_) % Capacity] = value;
+    ++count_;
+    return true;
+  }
+  // False when empty.
+  bool pop(T& out) {
+    if (count_ == 0) return false;
+    out = items_[head_];
+    head_ = (head_ + 1) % Capacity;
+    --count_;
+    return true;
+  }
+  const T& front() const { return items_[head_]; }
+  // The k-th element from the front (0 ≤ k < size()).
+  const T& at(int k) const { return items_[(head_ + k) % Capacity]; }
+  void clear() {
+    head_ = 0;
+    count_ = 0;
+  }
+
+ private:
+  T items_[Capacity] = {};
+  int head_ = 0;
+  int count_ = 0;
+};
+
+}  // namespace cdpr
