@@ -57,8 +57,9 @@ std::string refusal(const cdpr::Robot& robot, const cdpr::control::MoveReport& r
   }
   if (r.status == Status::kSpeedLimit || r.status == Status::kAccelerationLimit) {
     const bool speed = r.status == Status::kSpeedLimit;
-    std::snprintf(b, sizeof b, "cable %s would run at %.3f %s at t = %.3f s, over the winch limit of %.3f %s (%s, or a longer --T)",
-                  robot.cables[r.violation.cable].name, std::fabs(r.violation.value), speed ? "m/s" : "m/s^2",
+    std::snprintf(b, sizeof b, "cable %s would %s %.3f %s at t = %.3f s, over the winch limit of %.3f %s (%s, or a longer --T)",
+                  robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at", std::fabs(r.violation.value),
+                  speed ? "m/s" : "m/s^2",
                   r.violation.at, r.violation.limit, speed ? "m/s" : "m/s^2",
                   speed ? "--max-cable-speed" : "--max-cable-accel");
     return b;
@@ -187,9 +188,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: move %zu is refused before any motion: %s\n", k + 1, why.c_str());
       return 2;
     }
-    log(0, "move " + std::to_string(k + 1) + " planned: " + std::to_string(plan.motion.duration()) + " s, frequencies " +
-               std::to_string(report.f_min) + "-" + std::to_string(report.f_max) + " Hz, shaper of " +
-               std::to_string(plan.motion.shaper.count) + " impulses");
+    {
+      char b[200];
+      std::snprintf(b, sizeof b, "move %zu planned: %.3f s, frequencies %.3f-%.3f Hz, shaper of %d impulses", k + 1,
+                    plan.motion.duration(), report.f_min, report.f_max, plan.motion.shaper.count);
+      log(0, b);
+    }
     cdpr::EquilibriumAnalysis next;
     st = cdpr::analyse_at_lengths(robot, move->report().tensions.held_lengths, plan.goal, {}, next);
     at = st == cdpr::Status::kOk ? next.pose : plan.goal;

@@ -81,6 +81,42 @@ TEST(WinchController, RefusesAMoveBeforeAnyMotion) {
   EXPECT_NE(std_t.out.find("refused"), std::string::npos) << std_t.out;
 }
 
+// The user's command of issue 7: the option must act. Refused before motion, non-zero, naming the
+// cable and the acceleration.
+TEST(WinchController, MaxCableAccelActs) {
+  const Result r = run(kRobot + kMove + " --duration 4 --max-cable-accel 0.01 --no-realtime");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("refused before any motion: cable"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m/s^2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("over the winch limit of 0.010 m/s^2 (--max-cable-accel"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("move started"), std::string::npos) << r.out;  // nothing moved
+  // Without the option the same move runs.
+  const Result ok = run(kRobot + kMove + " --duration 4 --no-realtime");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+}
+
+TEST(WinchController, RunsAListOfGoalsInSequence) {
+  const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 7.5 --rate 500 --no-realtime");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("move 2 planned"), std::string::npos) << r.out;
+  size_t completed = 0;
+  for (size_t at = r.out.find("move complete"); at != std::string::npos; at = r.out.find("move complete", at + 1)) ++completed;
+  EXPECT_EQ(completed, 2u) << r.out;
+  EXPECT_NE(r.out.find("2 of 2 moves completed"), std::string::npos) << r.out;
+  // A goal of the wrong size is refused.
+  const Result bad = run(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1 2 3 4 5 6 7 --no-realtime");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+}
+
+TEST(WinchController, AStopDuringAMoveIsReportedAsThat) {
+  const Result r = run(kRobot + kMove + " --rate 500 --no-realtime", 1.0);  // SIGINT mid-move
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("signal: stopping the move along its path first"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shaped stop along the path"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("signal: disabling the drives"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("fault"), std::string::npos) << r.out;
+}
+
 TEST(WinchController, RefusesABusOverItsBudgetAndOffersPacking) {
   const Result r = run(kRobot + " --rate 900 --duration 1 --no-realtime");  // plain 81 %, packed 64 %
   EXPECT_EQ(r.exit_code, 2);

@@ -23,6 +23,7 @@ struct BusRig {
   bus::FrameBuffer rx;       // what the master received in the last cycle
   bus::FrameBuffer last_tx;  // what the master sent in the last cycle
   std::uint64_t now = 1000;
+  bool master_alive = true;  // false: the controller died (no more process() calls, no frames)
 
   // `open` makes one port per participant (default: the loopback bus).
   void build(int n, std::function<std::unique_ptr<host::CanPort>()> open = nullptr, bool packed = false) {
@@ -54,7 +55,7 @@ struct BusRig {
     rx.clear();
     master_port->receive(rx);
     last_tx.clear();
-    master.process(now, rx.frames, rx.count, last_tx);
+    if (master_alive) master.process(now, rx.frames, rx.count, last_tx);
     for (int k = 0; k < last_tx.count; ++k) master_port->send(last_tx.frames[k]);
     drives.process(now);
     now += 1000;

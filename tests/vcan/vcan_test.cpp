@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <unistd.h>
+
 #include "bus_rig.hpp"
 #include "can/socketcan_port.hpp"
 
@@ -204,6 +206,35 @@ TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
       EXPECT_FALSE(id > bus::kRpdo1Base && id <= bus::kRpdo1Base + 127);
     }
   }
+}
+
+// The drives stop when the controller dies: the master's heartbeat stops, and each drive faults
+// within its consumer time (0x1016, configured by the master at bring-up), across the kernel.
+TEST(Vcan, DrivesFaultWhenTheMasterFallsSilent) {
+  VcanRig rig(4);
+  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) {
+    rig.cycle();
+    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
+  }
+  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
+  for (int k = 0; k < 100; ++k) rig.cycle();
+  rig.master_alive = false;
+  const std::uint64_t died = rig.now;
+  std::uint64_t faulted = 0;
+  for (int k = 0; k < 600 && !faulted; ++k) {
+    rig.cycle();
+    usleep(200);  // let the frames cross the kernel as in real time
+    bool all = true;
+    for (int i = 0; i < 4; ++i) all = all && rig.drive(i).state() == bus::DriveState::kFault;
+    if (all) faulted = rig.now;
+  }
+  ASSERT_GT(faulted, 0u) << "the drives kept going without their master";
+  const double ms = (faulted - died) * 1e-3;
+  EXPECT_LE(ms, rig.config.drive_consumer_ms + 2.0);
+  EXPECT_GE(ms, rig.config.drive_consumer_ms - rig.config.master_heartbeat_ms - 2.0);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.drive(i).master_heartbeats_lost(), 1);
+  std::printf("vcan: master silent, the drives faulted %.0f ms later (consumer time %u ms)\n", ms,
+              static_cast<unsigned>(rig.config.drive_consumer_ms));
 }
 
 }  // namespace

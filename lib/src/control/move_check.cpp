@@ -5,7 +5,8 @@
 namespace cdpr::control {
 namespace {
 
-// Feeds every streamed setpoint to the supervisor, exactly as the cycle will.
+// Feeds every streamed setpoint to the supervisor, exactly as the cycle will. The dry run goes on
+// after a first violation (recorded), so the report also has the tensions of the whole move.
 class LimitObserver final : public SetpointObserver {
  public:
   explicit LimitObserver(StepSupervisor& supervisor) : supervisor_(supervisor) {}
@@ -15,7 +16,12 @@ class LimitObserver final : public SetpointObserver {
       first_ = false;
       return Status::kOk;
     }
-    return supervisor_.check(s.lengths.data(), s.t, violation);
+    LimitViolation v;
+    if (supervisor_.check(s.lengths.data(), s.t, v) != Status::kOk) {
+      if (violation.status == Status::kOk) violation = v;
+      supervisor_.accept(s.lengths.data(), s.t);  // measure the rest of the stream from here
+    }
+    return Status::kOk;
   }
   LimitViolation violation;
 
@@ -28,6 +34,7 @@ class LimitObserver final : public SetpointObserver {
 
 Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out) {
   out.plan_ = plan;
+  out.limits_ = limits;
   out.report_ = MoveReport{};
   MoveReport& r = out.report_;
   StepSupervisor supervisor;
@@ -38,10 +45,19 @@ Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan
   }
   LimitObserver observer(supervisor);
   SetpointGenerator generator;
-  r.status = generator.start(robot, plan, &r.tensions, &observer);
+  const Status dry_run = generator.start(robot, plan, &r.tensions, &observer);
   r.violation = observer.violation;
   r.peaks = supervisor.peaks();
+  // A winch that cannot follow comes first; then the tensions; then any other failure of the run.
+  r.status = r.violation.status != Status::kOk ? r.violation.status : dry_run;
   return r.status;
+}
+
+bool same_limits(const StepLimits& a, const StepLimits& b) {
+  if (a.n != b.n || a.period != b.period) return false;
+  for (int i = 0; i < a.n; ++i)
+    if (a.cable[i].max_speed != b.cable[i].max_speed || a.cable[i].max_accel != b.cable[i].max_accel) return false;
+  return true;
 }
 
 }  // namespace cdpr::control

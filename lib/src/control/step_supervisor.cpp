@@ -36,6 +36,18 @@ Status StepSupervisor::check(const double* lengths, double at, LimitViolation& v
       return st;
     }
   }
+  commit(lengths, rate, accel, at);
+  return Status::kOk;
+}
+
+void StepSupervisor::accept(const double* lengths, double at) {
+  double rate[kMaxCables], accel[kMaxCables];
+  for (int i = 0; i < limits_.n; ++i)  // the verdict is ignored: rate and acceleration are what it measured
+    limits_.cable[i].check_step(rate_[i], length_[i], lengths[i], limits_.period, rate[i], accel[i]);
+  commit(lengths, rate, accel, at);
+}
+
+void StepSupervisor::commit(const double* lengths, const double* rate, const double* accel, double at) {
   for (int i = 0; i < limits_.n; ++i) {
     length_[i] = lengths[i];
     rate_[i] = rate[i];
@@ -48,7 +60,6 @@ Status StepSupervisor::check(const double* lengths, double at, LimitViolation& v
       peaks_.accel_at[i] = at;
     }
   }
-  return Status::kOk;
 }
 
 }  // namespace cdpr::control

@@ -114,7 +114,8 @@ Status WinchController::submit(const CheckedMove& move) {
     refuse(Command::kSubmit, Status::kWrongState);
     return Status::kWrongState;
   }
-  if (move.plan().controlled.n != robot_->n || std::fabs(move.plan().control_period - period()) > 1e-12 * period()) {
+  // Checked against these very limits (and so this period), for this robot's cable count.
+  if (move.plan().controlled.n != robot_->n || !same_limits(move.limits(), limits())) {
     refuse(Command::kSubmit, Status::kInvalidArgument);
     return Status::kInvalidArgument;
   }

@@ -23,12 +23,17 @@ class CheckedMove {
   bool accepted() const { return report_.status == Status::kOk; }
   const Plan& plan() const { return plan_; }
   const MoveReport& report() const { return report_; }
+  const StepLimits& limits() const { return limits_; }  // what it was checked against
 
  private:
   friend Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out);
   Plan plan_;
   MoveReport report_;
+  StepLimits limits_;
 };
+
+// Whether two sets of limits are the same (a move checked against one is valid under the other).
+bool same_limits(const StepLimits& a, const StepLimits& b);
 
 // Judges `plan` for `robot` under `limits` (the controller's: WinchController::limits()); returns and
 // records the verdict. The plan's control period must be the limits' period (kInvalidArgument).

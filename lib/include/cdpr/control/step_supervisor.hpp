@@ -39,11 +39,14 @@ class StepSupervisor {
   // The next setpoint, `at` s into the move: kOk advances the state; otherwise `violation` names the
   // first cable and limit, and the state stays (the step was not taken).
   Status check(const double* lengths, double at, LimitViolation& violation);
+  // Takes the step whatever the limits say (a dry run measuring the peaks past a violation).
+  void accept(const double* lengths, double at);
 
   const StepLimits& limits() const { return limits_; }
   const StepPeaks& peaks() const { return peaks_; }
 
  private:
+  void commit(const double* lengths, const double* rate, const double* accel, double at);
   StepLimits limits_;
   double length_[kMaxCables] = {}, rate_[kMaxCables] = {};
   StepPeaks peaks_;

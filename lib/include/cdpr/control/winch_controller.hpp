@@ -51,7 +51,9 @@ class WinchController {
 
   // Commands. kWrongState when the state cannot take them now; a refusal is also an event.
   Status start();
-  Status submit(const CheckedMove& move);  // kRefused unless accepted; holding and nothing pending
+  // kRefused unless accepted; kWrongState unless holding with nothing pending; kInvalidArgument when
+  // it was checked against other limits than limits().
+  Status submit(const CheckedMove& move);
   Status stop_move();
   Status quick_stop();
   Status reset_fault();
@@ -61,6 +63,7 @@ class WinchController {
   Status step(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx);
 
   ControllerState state() const { return state_; }
+  bool move_pending() const { return move_pending_; }  // submitted, starts (or is refused) next step
   const bus::DriveMaster& master() const { return master_; }
   const VecN<double>& commanded_lengths() const { return commanded_; }  // what the drives are told
   const Setpoint& setpoint() const { return setpoint_; }  // the last one streamed (moving, stopping)

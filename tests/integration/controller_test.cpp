@@ -1,0 +1,434 @@
+// control::WinchController under a fake clock on the loopback bus with simulated drives, for the
+// 4-, 3- and 2-cable robots: moves accepted and completed, refusals before motion (slack, speed,
+// acceleration, wrong start lengths) each with its own status and event, a drive fault mid-move,
+// reset, stop, shutdown, a sequence, the drives stopping when the controller dies; and seeded
+// random moves over the three workspaces, streamed through the controller.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "controller_rig.hpp"
+
+namespace cdpr {
+namespace {
+
+using control::ControllerState;
+using control::EventCode;
+
+struct Robot3 {
+  const char* name;
+  Vec6<double> from, to;
+};
+
+// A move inside each prototype's static workspace (the 4-cable one is the paper's Section VI).
+const Robot3 kRobots[] = {
+    {"unibo-4cable", test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12), test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0)},
+    {"unibo-3cable", test::pose(1.07, -0.85, -0.40, 0, 0, 0), test::pose(1.22, -0.70, -0.32, 0, 0, 0)},
+    {"unibo-2cable", test::pose(0.83, -0.54, -0.67, 0, 0, 0), test::pose(1.03, -0.54, -0.55, 0, 0, 0)},
+};
+
+class EachRobot : public ::testing::TestWithParam<Robot3> {};
+
+TEST_P(EachRobot, AMoveIsAcceptedStreamedAsCheckedAndCompleted) {
+  test::ControllerRig rig;
+  rig.build(GetParam().name, GetParam().from);
+  ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 3000));
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, GetParam().to), move), Status::kOk)
+      << status_name(move.report().status);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  // The stream is the dry run itself: replay it with a fresh generator and compare every setpoint.
+  auto replay = std::make_unique<SetpointGenerator>();
+  ASSERT_EQ(replay->arm(rig.robot, move.plan()), Status::kOk);
+  rig.cycle();
+  ASSERT_EQ(rig.controller->state(), ControllerState::kMoving);
+  long k = 0;
+  double worst = 0.0;
+  while (rig.controller->state() == ControllerState::kMoving && k < 20000) {
+    Setpoint expected;
+    ASSERT_EQ(replay->update(static_cast<double>(k) * rig.controller->period(), expected), Status::kOk);
+    for (int i = 0; i < rig.robot.n; ++i)
+      worst = std::fmax(worst, std::fabs(expected.lengths[i] - rig.controller->commanded_lengths()[i]));
+    rig.cycle();
+    ++k;
+  }
+  EXPECT_EQ(worst, 0.0);  // bit for bit
+  ASSERT_EQ(rig.controller->state(), ControllerState::kHolding);
+  EXPECT_EQ(rig.controller->moves_completed(), 1u);
+  EXPECT_EQ(rig.count(EventCode::kMoveStarted), 1);
+  EXPECT_EQ(rig.count(EventCode::kMoveCompleted), 1);
+  EXPECT_EQ(rig.count(EventCode::kFault), 0);
+  // The winches hold where the dry run said they would, and the drives got there.
+  for (int i = 0; i < 20; ++i) rig.cycle();
+  for (int i = 0; i < rig.robot.n; ++i) {
+    EXPECT_NEAR(rig.controller->commanded_lengths()[i], move.report().tensions.held_lengths[i], 1e-12);
+    EXPECT_NEAR(rig.drives.length(i), move.report().tensions.held_lengths[i], 1e-4);
+  }
+  // Every step the drives received kept the limits (the supervisor's peaks over the stream).
+  for (int i = 0; i < rig.robot.n; ++i) {
+    EXPECT_LE(rig.controller->peaks().rate[i], rig.controller->limits().cable[i].max_speed);
+    EXPECT_LE(rig.controller->peaks().accel[i], rig.controller->limits().cable[i].max_accel);
+  }
+}
+
+TEST_P(EachRobot, ASequenceOfMovesStartsEachWhereTheLastLeftTheWinches) {
+  test::ControllerRig rig;
+  rig.build(GetParam().name, GetParam().from);
+  ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 3000));
+  const Vec6<double> goals[3] = {GetParam().to, GetParam().from, GetParam().to};
+  for (int m = 0; m < 3; ++m) {
+    control::CheckedMove move;
+    ASSERT_EQ(rig.check(rig.request(rig.pose_now(), goals[m]), move), Status::kOk) << m;
+    ASSERT_EQ(rig.controller->submit(move), Status::kOk) << m;
+    rig.cycle();
+    ASSERT_EQ(rig.controller->state(), ControllerState::kMoving) << m;  // accepted: at its start lengths
+    ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 20000)) << m;
+  }
+  EXPECT_EQ(rig.controller->moves_completed(), 3u);
+  EXPECT_EQ(rig.count(EventCode::kMoveRefused), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Prototypes, EachRobot, ::testing::ValuesIn(kRobots),
+                         [](const auto& info) { return std::string(info.param.name).substr(6); });
+
+// ---- refusals before motion -----------------------------------------------------------------------
+
+struct Section6 : ::testing::Test {
+  test::ControllerRig rig;
+  void SetUp() override {}
+  void bring_up(double max_speed = 1.5, double max_accel = 10.0) {
+    rig.build("unibo-4cable", kRobots[0].from, max_speed, max_accel);
+    ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 3000));
+  }
+  // A move refused by its check is refused by the controller too, with an event, and nothing moves.
+  void expect_refused_by_the_controller(const control::CheckedMove& move) {
+    const VecN<double> before = rig.controller->commanded_lengths();
+    EXPECT_EQ(rig.controller->submit(move), Status::kRefused);
+    for (int k = 0; k < 50; ++k) rig.cycle();
+    EXPECT_EQ(rig.controller->state(), ControllerState::kHolding);
+    const control::Event* e = rig.last(EventCode::kCommandRefused);
+    ASSERT_NE(e, nullptr);
+    EXPECT_EQ(e->status, Status::kRefused);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.controller->commanded_lengths()[i], before[i]);
+  }
+};
+
+TEST_F(Section6, SlackIsRefusedNamingTheCableAndTheTime) {
+  bring_up(2.0, 10.0);  // winches fast enough for STD_T: the tensions are what refuse it
+  control::CheckedMove move;
+  EXPECT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to, LawKind::kStandard), move), Status::kSlackCable);
+  EXPECT_FALSE(move.accepted());
+  const TensionPrediction& t = move.report().tensions;
+  EXPECT_TRUE(t.worst_cable == 1 || t.worst_cable == 3);  // cables 2 or 4, as in the paper's video
+  EXPECT_LT(t.min_tension[t.worst_cable], 0.0);
+  EXPECT_GT(t.worst_time, 0.5);
+  expect_refused_by_the_controller(move);
+}
+
+TEST_F(Section6, SpeedBeyondTheWinchLimitIsRefusedNamingTheCableTheLimitAndTheTime) {
+  bring_up(0.5, 10.0);
+  control::CheckedMove move;
+  EXPECT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kSpeedLimit);
+  const control::LimitViolation& v = move.report().violation;
+  EXPECT_EQ(v.status, Status::kSpeedLimit);
+  EXPECT_GE(v.cable, 0);
+  EXPECT_GT(std::fabs(v.value), 0.5);
+  EXPECT_EQ(v.limit, 0.5);
+  EXPECT_GT(v.at, 0.0);
+  expect_refused_by_the_controller(move);
+}
+
+TEST_F(Section6, AccelerationBeyondTheWinchLimitIsRefused) {
+  bring_up(1.5, 0.01);  // the user's --max-cable-accel 0.01
+  control::CheckedMove move;
+  EXPECT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kAccelerationLimit);
+  const control::LimitViolation& v = move.report().violation;
+  EXPECT_EQ(v.status, Status::kAccelerationLimit);
+  EXPECT_GT(std::fabs(v.value), 0.01);
+  EXPECT_EQ(v.limit, 0.01);
+  EXPECT_LT(v.at, 0.01);  // at the very first steps
+  expect_refused_by_the_controller(move);
+}
+
+TEST_F(Section6, AMoveFromOtherLengthsIsRefusedAtItsStartNamingTheCable) {
+  bring_up();
+  control::CheckedMove move;  // accepted, but planned from somewhere else
+  ASSERT_EQ(rig.check(rig.request(test::pose(0.46, -0.72, -0.37, 0, 0, 0.12), kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  rig.cycle();
+  EXPECT_EQ(rig.controller->state(), ControllerState::kHolding);
+  const control::Event* e = rig.last(EventCode::kMoveRefused);
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->status, Status::kStartMismatch);
+  EXPECT_GE(e->cable, 0);
+  EXPECT_GT(e->value, e->limit);
+  EXPECT_EQ(e->limit, rig.config.start_tolerance);
+}
+
+TEST_F(Section6, AMoveCheckedAgainstOtherLimitsOrWhileMovingIsRefused) {
+  bring_up();
+  control::CheckedMove move;
+  Plan plan;
+  PlanReport report;
+  ASSERT_EQ(plan_move(rig.robot, rig.request(rig.start_pose, kRobots[0].to), plan, report), Status::kOk);
+  control::StepLimits generous = rig.controller->limits();
+  for (int i = 0; i < 4; ++i) generous.cable[i].max_accel = 100.0;
+  ASSERT_EQ(control::check_move(rig.robot, generous, plan, move), Status::kOk);
+  EXPECT_EQ(rig.controller->submit(move), Status::kInvalidArgument);
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);  // one pending already
+  rig.cycle();
+  EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);  // moving
+  EXPECT_EQ(rig.controller->reset_fault(), Status::kWrongState);
+  EXPECT_EQ(rig.controller->start(), Status::kWrongState);
+  rig.cycle();
+  EXPECT_EQ(rig.count(EventCode::kCommandRefused), 5);
+}
+
+// ---- faults, reset, stop, shutdown ---------------------------------------------------------------
+
+TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMove) {
+  bring_up();
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  while (rig.controller->move_time() < 0.8) rig.cycle();
+  rig.drives.drive(2).inject_emergency(0x7121);  // motor blocked, on cable 3
+  int cycles = 0;
+  while (rig.controller->state() == ControllerState::kMoving && cycles < 50) {
+    rig.cycle();
+    ++cycles;
+  }
+  ASSERT_EQ(rig.controller->state(), ControllerState::kFault);
+  EXPECT_LE(cycles, 2);             // the EMCY arrives the next cycle, the fault is seen there
+  EXPECT_TRUE(rig.quick_stopped_all());  // in the very cycle the controller saw it
+  const control::Event* f = rig.last(EventCode::kFault);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->status, Status::kFault);
+  EXPECT_EQ(f->cable, 2);
+  EXPECT_EQ(static_cast<bus::FaultCause>(f->detail), bus::FaultCause::kEmergency);
+  EXPECT_EQ(f->detail2, 0x7121u);
+  const control::Event* a = rig.last(EventCode::kMoveAborted);
+  ASSERT_NE(a, nullptr);
+  EXPECT_NEAR(a->at, 0.8, 0.01);
+  rig.cycle();
+  for (int i = 0; i < 4; ++i)
+    if (i != 2) EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kQuickStopActive) << i;
+  // Latched: nothing is accepted until a reset.
+  EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);
+
+  // Reset: the drives are re-enabled where they stand, without a jump.
+  std::int32_t stood[4];
+  for (int i = 0; i < 4; ++i) stood[i] = rig.drives.drive(i).position();
+  ASSERT_EQ(rig.controller->reset_fault(), Status::kOk);
+  ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 2000));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(rig.controller->master().drive(i).target_counts, stood[i]) << i;
+    EXPECT_EQ(rig.drives.drive(i).position(), stood[i]) << i;
+    EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kOperationEnabled) << i;
+  }
+  EXPECT_EQ(rig.count(EventCode::kFaultReset), 1);
+  EXPECT_EQ(rig.count(EventCode::kFault), 1);  // the reset's own latency is not a second fault
+}
+
+TEST_F(Section6, QuickStopIsTheDrivesOwnAndLatches) {
+  bring_up();
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  while (rig.controller->move_time() < 0.5) rig.cycle();
+  ASSERT_EQ(rig.controller->quick_stop(), Status::kOk);
+  rig.cycle();
+  EXPECT_EQ(rig.controller->state(), ControllerState::kFault);
+  EXPECT_TRUE(rig.quick_stopped_all());
+  EXPECT_EQ(rig.count(EventCode::kQuickStop), 1);
+  EXPECT_EQ(rig.count(EventCode::kMoveAborted), 1);
+  EXPECT_EQ(rig.controller->master().fault().cause, bus::FaultCause::kControllerStop);
+}
+
+TEST_F(Section6, AStopDuringAMoveIsShapedAndEndsAtRestShortOfTheGoal) {
+  bring_up();
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  while (rig.controller->move_time() < 0.9) rig.cycle();
+  ASSERT_EQ(rig.controller->stop_move(), Status::kOk);
+  rig.cycle();
+  EXPECT_EQ(rig.controller->state(), ControllerState::kStopping);
+  const control::Event* s = rig.last(EventCode::kStopStarted);
+  ASSERT_NE(s, nullptr);
+  EXPECT_LT(s->value, move.plan().motion.duration());  // at rest sooner than the full move
+  ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 10000));
+  EXPECT_LT(rig.controller->move_time(), move.plan().motion.duration() + 0.2);
+  // Short of the goal: the controlled x stopped between start and goal.
+  const Vec6<double> here = rig.pose_now();
+  EXPECT_GT(here[0], kRobots[0].from[0] + 0.1);
+  EXPECT_LT(here[0], kRobots[0].to[0] - 0.1);
+  // The stop kept the winch limits, with no fault.
+  EXPECT_EQ(rig.count(EventCode::kFault), 0);
+  for (int i = 0; i < 4; ++i) EXPECT_LE(rig.controller->peaks().accel[i], rig.controller->limits().cable[i].max_accel);
+  EXPECT_EQ(rig.controller->stop_move(), Status::kWrongState);  // nothing to stop now
+}
+
+TEST_F(Section6, ShutdownDisablesEveryDrive) {
+  bring_up();
+  ASSERT_EQ(rig.controller->shutdown(), Status::kOk);
+  ASSERT_TRUE(rig.run_until(ControllerState::kShutdown, 10));
+  rig.cycle();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kSwitchOnDisabled);
+    EXPECT_EQ(rig.drives.drive(i).nmt(), bus::NmtState::kStopped);
+  }
+  EXPECT_EQ(rig.count(EventCode::kShutdown), 1);
+  EXPECT_EQ(rig.controller->shutdown(), Status::kWrongState);
+}
+
+// ---- the drives stop when the controller dies ----------------------------------------------------
+
+TEST_F(Section6, TheDrivesFaultWithinTheirConsumerTimeWhenTheMastersHeartbeatStops) {
+  bring_up();
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(rig.drives.drive(i).heartbeat_consumer(),
+              (std::uint32_t{rig.config.master.master_node_id} << 16) | rig.config.master.drive_consumer_ms);
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  while (rig.controller->move_time() < 0.7) rig.cycle();
+  // The controller dies mid-move: no more steps, no more frames; the drives live on.
+  rig.controller_alive = false;
+  const std::uint64_t died = rig.now;
+  std::uint64_t faulted = 0;
+  std::int32_t frozen[4] = {};
+  for (int k = 0; k < 1000; ++k) {
+    rig.cycle();
+    bool all = true;
+    for (int i = 0; i < 4; ++i) all = all && rig.drives.drive(i).state() == bus::DriveState::kFault;
+    if (all && !faulted) {
+      faulted = rig.now;
+      for (int i = 0; i < 4; ++i) frozen[i] = rig.drives.drive(i).position();
+    }
+  }
+  ASSERT_GT(faulted, 0u) << "the drives kept going without their master";
+  const double after_ms = (faulted - died) * 1e-3;
+  const double consumer_ms = rig.config.master.drive_consumer_ms;
+  const double period_ms = rig.config.master.master_heartbeat_ms;
+  EXPECT_GE(after_ms, consumer_ms - period_ms);  // not before the consumer time since the last heartbeat
+  EXPECT_LE(after_ms, consumer_ms + 2.0);        // and within it
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(rig.drives.drive(i).master_heartbeats_lost(), 1);
+    EXPECT_EQ(rig.drives.drive(i).position(), frozen[i]);  // the winches stay stopped
+  }
+  std::printf("master heartbeat lost: the drives faulted %.0f ms after the controller died (consumer time %.0f ms)\n",
+              after_ms, consumer_ms);
+}
+
+// ---- the per-cycle limit check --------------------------------------------------------------------
+
+TEST(StepSupervisor, ChecksEveryStepAndNamesTheFirstCableOverALimit) {
+  control::StepLimits limits;
+  limits.n = 3;
+  limits.period = 1e-3;
+  for (int i = 0; i < 3; ++i) limits.cable[i] = bus::WinchLimits{0.5, 5.0};
+  control::StepSupervisor s;
+  ASSERT_EQ(s.init(limits), Status::kOk);
+  double l[3] = {1.0, 2.0, 3.0};
+  s.reset(l);
+  control::LimitViolation v;
+  // Accelerate cable 2 at 4 m/s² for 100 steps: within the limits, up to 0.4 m/s.
+  for (int k = 1; k <= 100; ++k) {
+    l[1] += 4.0 * k * 1e-6;  // rate 4 k mm/s after step k
+    ASSERT_EQ(s.check(l, k * 1e-3, v), Status::kOk) << k;
+  }
+  EXPECT_NEAR(s.peaks().rate[1], 0.4, 1e-9);
+  EXPECT_NEAR(s.peaks().accel[1], 4.0, 1e-6);
+  // A sudden stop of cable 2: 400 m/s² — refused, and the state does not move.
+  double stop[3] = {l[0], l[1], l[2]};
+  EXPECT_EQ(s.check(stop, 0.101, v), Status::kAccelerationLimit);
+  EXPECT_EQ(v.cable, 1);
+  EXPECT_NEAR(v.value, -400.0, 1e-3);
+  EXPECT_EQ(v.limit, 5.0);
+  EXPECT_EQ(v.at, 0.101);
+  // Cable 3 jumping 1 mm: 1 m/s, the speed limit first.
+  double jump[3] = {l[0], l[1] + 4.0e-4, l[2] + 1e-3};
+  EXPECT_EQ(s.check(jump, 0.101, v), Status::kSpeedLimit);
+  EXPECT_EQ(v.cable, 2);
+  EXPECT_EQ(v.limit, 0.5);
+  double nan[3] = {l[0], std::nan(""), l[2]};
+  EXPECT_EQ(s.check(nan, 0.101, v), Status::kNotFinite);
+  control::StepLimits bad = limits;
+  bad.cable[1].max_accel = 0.0;
+  EXPECT_EQ(s.init(bad), Status::kInvalidArgument);
+}
+
+// ---- seeded random moves --------------------------------------------------------------------------
+
+// Random goals around each prototype's workspace, each from where the last one left the winches,
+// streamed through the controller at 500 Hz: no step in any cycle over a limit, no accepted move
+// predicting a tension below the minimum, and the stream's tensions as predicted.
+class RandomMoves : public ::testing::TestWithParam<Robot3> {};
+
+TEST_P(RandomMoves, NoCycleExceedsALimitAndNoAcceptedMoveGoesBelowTheMinimumTension) {
+  test::ControllerRig rig;
+  rig.build(GetParam().name, GetParam().from, 1.0, 6.0, 2000);
+  ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 3000));
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), duration(0.6, 2.5), alpha(0.1, 0.5);
+  const int n = rig.robot.n;
+  const CoordinateSplit c = test::controlled(n);
+  int planned = 0, accepted = 0, slack = 0, speed = 0, accel = 0, unreachable = 0;
+  double worst_rate = 0.0, worst_accel = 0.0, lowest = 1e300;
+  const Vec6<double> centre = 0.5 * (GetParam().from + GetParam().to);
+  for (int trial = 0; trial < 334; ++trial) {
+    const Vec6<double> here = rig.pose_now();
+    Vec6<double> goal = here;
+    for (int k = 0; k < n; ++k) {
+      const int i = c.dependent_at(k);
+      const double span = i < 3 ? 0.35 : 0.1;  // m or rad
+      goal[i] = centre[i] + span * unit(rng);
+    }
+    MoveRequest r = rig.request(here, goal);
+    r.T = duration(rng);
+    r.alpha = alpha(rng);
+    r.kind = trial % 3 == 0 ? LawKind::kStandardLong : LawKind::kShaped;
+    r.min_tension = 2.0;
+    control::CheckedMove move;
+    const Status st = rig.check(r, move);
+    ++planned;
+    if (st == Status::kSlackCable && move.report().status == Status::kSlackCable) ++slack;
+    else if (st == Status::kSpeedLimit) ++speed;
+    else if (st == Status::kAccelerationLimit) ++accel;
+    if (st != Status::kOk) {
+      if (move.report().status != st) ++unreachable;  // the planner refused an end or the path
+      continue;
+    }
+    ++accepted;
+    for (int i = 0; i < n; ++i) {
+      ASSERT_GE(move.report().tensions.min_tension[i], r.min_tension) << trial;
+      lowest = std::fmin(lowest, move.report().tensions.min_tension[i]);
+    }
+    ASSERT_TRUE(rig.run_move(move)) << trial << " " << control::controller_state_name(rig.controller->state());
+    ASSERT_EQ(rig.count(EventCode::kFault), 0) << trial;
+    ASSERT_EQ(rig.count(EventCode::kMoveRefused), 0) << trial;
+    for (int i = 0; i < n; ++i) {
+      const auto& peaks = rig.controller->peaks();
+      ASSERT_LE(peaks.rate[i], rig.controller->limits().cable[i].max_speed) << trial;
+      ASSERT_LE(peaks.accel[i], rig.controller->limits().cable[i].max_accel) << trial;
+      worst_rate = std::fmax(worst_rate, peaks.rate[i]);
+      worst_accel = std::fmax(worst_accel, peaks.accel[i]);
+    }
+  }
+  EXPECT_EQ(planned, 334);
+  EXPECT_GT(accepted, 100);
+  std::printf("random moves, %s: %d planned, %d accepted and streamed, refused: %d slack, %d speed, %d acceleration, "
+              "%d unreachable ends; worst step %.3f m/s, %.3f m/s^2 (limits 1.0, 6.0); lowest predicted tension %.2f N\n",
+              GetParam().name, planned, accepted, slack, speed, accel, unreachable, worst_rate, worst_accel, lowest);
+}
+
+INSTANTIATE_TEST_SUITE_P(Prototypes, RandomMoves, ::testing::ValuesIn(kRobots),
+                         [](const auto& info) { return std::string(info.param.name).substr(6); });
+
+}  // namespace
+}  // namespace cdpr
