@@ -34,59 +34,88 @@ Status from_pattern(const double* a, const double* half_periods, int count, doub
 
 }  // namespace
 
-const char* shaper_type_name(ShaperType type) {
-  switch (type) {
-    case ShaperType::kZv: return "zv";
-    case ShaperType::kZvd: return "zvd";
-    case ShaperType::kZvdd: return "zvdd";
-    case ShaperType::kMzv: return "mzv";
-    case ShaperType::kEi: return "ei";
-    case ShaperType::kEi2: return "ei2";
-    case ShaperType::kEi3: return "ei3";
+const char* shaper_kind_name(ShaperKind kind) {
+  switch (kind) {
+    case ShaperKind::kMulti: return "multi";
+    case ShaperKind::kBand: return "band";
+    case ShaperKind::kZv: return "zv";
+    case ShaperKind::kZvd: return "zvd";
+    case ShaperKind::kZvdd: return "zvdd";
+    case ShaperKind::kMzv: return "mzv";
+    case ShaperKind::kEi: return "ei";
+    case ShaperKind::kEi2: return "ei2";
+    case ShaperKind::kEi3: return "ei3";
   }
   return "?";
 }
 
-Status design_shaper(ShaperType type, double f_hz, double zeta, double v_tol, InputShaper& out) {
+bool parse_shaper_kind(const char* name, ShaperKind& kind) {
+  for (ShaperKind k : kShaperKinds) {
+    const char* a = shaper_kind_name(k);
+    const char* b = name;
+    while (*a && *a == *b) ++a, ++b;
+    if (*a == 0 && *b == 0) {
+      kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool is_single_mode(ShaperKind kind) { return kind != ShaperKind::kMulti && kind != ShaperKind::kBand; }
+
+Status design_band_shaper(ShaperKind kind, double f_min, double f_max, double zeta, double v_tol, InputShaper& out) {
+  switch (kind) {
+    case ShaperKind::kMulti: return multi_mode_shaper(f_min, f_max, out);
+    case ShaperKind::kBand: return band_shaper(f_min, f_max, zeta, v_tol, out);
+    default: return design_shaper(kind, 0.5 * (f_min + f_max), zeta, v_tol, out);
+  }
+}
+
+Status design_shaper(ShaperKind type, double f_hz, double zeta, double v_tol, InputShaper& out) {
+  if (!is_single_mode(type)) return Status::kInvalidArgument;
   if (!valid_mode(f_hz, zeta)) return std::isfinite(f_hz) && std::isfinite(zeta) ? Status::kInvalidArgument
                                                                                  : Status::kNotFinite;
-  const bool ei = type == ShaperType::kEi || type == ShaperType::kEi2 || type == ShaperType::kEi3;
+  const bool ei = type == ShaperKind::kEi || type == ShaperKind::kEi2 || type == ShaperKind::kEi3;
   if (ei && !(v_tol > 0.0 && v_tol < 1.0)) return std::isfinite(v_tol) ? Status::kInvalidArgument : Status::kNotFinite;
   const double V = v_tol;
   switch (type) {
-    case ShaperType::kZv: {
+    case ShaperKind::kZv: {
       const double a[2] = {1, 1}, h[2] = {0, 1};
       return from_pattern(a, h, 2, f_hz, zeta, out);
     }
-    case ShaperType::kZvd: {
+    case ShaperKind::kZvd: {
       const double a[3] = {1, 2, 1}, h[3] = {0, 1, 2};
       return from_pattern(a, h, 3, f_hz, zeta, out);
     }
-    case ShaperType::kZvdd: {
+    case ShaperKind::kZvdd: {
       const double a[4] = {1, 3, 3, 1}, h[4] = {0, 1, 2, 3};
       return from_pattern(a, h, 4, f_hz, zeta, out);
     }
-    case ShaperType::kMzv: {
+    case ShaperKind::kMzv: {
       // Three impulses 3/8 of a period apart (ω Δt = 3π/4): A2 = √2 A1 cancels the mode.
       const double a[3] = {1, std::sqrt(2.0), 1}, h[3] = {0, 0.75, 1.5};
       return from_pattern(a, h, 3, f_hz, zeta, out);
     }
-    case ShaperType::kEi: {
+    case ShaperKind::kEi: {
       const double a[3] = {(1 + V) / 4, (1 - V) / 2, (1 + V) / 4}, h[3] = {0, 1, 2};
       return from_pattern(a, h, 3, f_hz, zeta, out);
     }
-    case ShaperType::kEi2: {
+    case ShaperKind::kEi2: {
       const double X = std::cbrt(V * V * (std::sqrt(1 - V * V) + 1));
       const double a1 = (3 * X * X + 2 * X + 3 * V * V) / (16 * X);
       const double a[4] = {a1, 0.5 - a1, 0.5 - a1, a1}, h[4] = {0, 1, 2, 3};
       return from_pattern(a, h, 4, f_hz, zeta, out);
     }
-    case ShaperType::kEi3: {
+    case ShaperKind::kEi3: {
       const double a1 = (1 + 3 * V + 2 * std::sqrt(2 * V * (V + 1))) / 16;
       const double a2 = (1 - V) / 4;
       const double a[5] = {a1, a2, 1 - 2 * (a1 + a2), a2, a1}, h[5] = {0, 1, 2, 3, 4};
       return from_pattern(a, h, 5, f_hz, zeta, out);
     }
+    case ShaperKind::kMulti:
+    case ShaperKind::kBand:
+      break;
   }
   return Status::kInvalidArgument;
 }

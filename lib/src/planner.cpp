@@ -14,11 +14,10 @@ double trapezoid_residual_ratio(const ShapedLaw& law, double f_hz) {
          residual_vibration(law.shaper, f_hz, 0.0);
 }
 
-Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanReport& report) {
+Status analyse_move(const Robot& robot, const MoveRequest& r, MoveAnalysis& analysis, PlanReport& report) {
   report = PlanReport{};
   if (r.controlled.n != robot.n) return Status::kInvalidArgument;
-  if (!r.from.allFinite() || !r.to.allFinite() || !std::isfinite(r.T) || !std::isfinite(r.alpha))
-    return Status::kNotFinite;
+  if (!r.from.allFinite() || !r.to.allFinite()) return Status::kNotFinite;
   if (r.path_samples < 2 || r.path_samples > kMaxPathSamples) return Status::kInvalidArgument;
 
   // Both ends must be stable equilibria with all cables taut.
@@ -45,15 +44,27 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
     report.failed_end = 2;
     return st;
   }
-  report.f_min = path.f_min;
-  report.f_max = path.f_max;
+  analysis.controlled = r.controlled;
+  analysis.start = start.pose;
+  analysis.goal = goal.pose;
+  analysis.f_min = report.f_min = path.f_min;
+  analysis.f_max = report.f_max = path.f_max;
+  return Status::kOk;
+}
 
+Status plan_law(const MoveRequest& r, const MoveAnalysis& a, Plan& plan, PlanReport& report) {
+  report.f_min = a.f_min;
+  report.f_max = a.f_max;
+  report.predicted_residual = 0.0;
+  if (!std::isfinite(r.T) || !std::isfinite(r.alpha)) return Status::kNotFinite;
+  const int n = a.controlled.n;
   // The law: given, or the shortest within the limits.
   TrapezoidalLaw law;
+  Status st;
   if (r.use_limits) {
     double d[kMaxCables];
-    for (int k = 0; k < robot.n; ++k) d[k] = goal.pose[r.controlled.dependent_at(k)] - start.pose[r.controlled.dependent_at(k)];
-    st = time_optimal_trapezoid(d, r.v_max, r.a_max, robot.n, law);
+    for (int k = 0; k < n; ++k) d[k] = a.goal[a.controlled.dependent_at(k)] - a.start[a.controlled.dependent_at(k)];
+    st = time_optimal_trapezoid(d, r.v_max, r.a_max, n, law);
   } else {
     st = make_trapezoid(r.T, r.alpha, law);
   }
@@ -61,24 +72,13 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
 
   InputShaper shaper = unit_shaper();
   if (r.kind != LawKind::kStandard) {
-    const double fc = 0.5 * (path.f_min + path.f_max);
-    switch (r.shaper) {
-      case ShaperChoice::kMulti: st = multi_mode_shaper(path.f_min, path.f_max, shaper); break;
-      case ShaperChoice::kBand: st = band_shaper(path.f_min, path.f_max, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kZv: st = design_shaper(ShaperType::kZv, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kZvd: st = design_shaper(ShaperType::kZvd, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kZvdd: st = design_shaper(ShaperType::kZvdd, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kMzv: st = design_shaper(ShaperType::kMzv, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kEi: st = design_shaper(ShaperType::kEi, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kEi2: st = design_shaper(ShaperType::kEi2, fc, r.zeta, r.v_tol, shaper); break;
-      case ShaperChoice::kEi3: st = design_shaper(ShaperType::kEi3, fc, r.zeta, r.v_tol, shaper); break;
-    }
+    st = design_band_shaper(r.shaper, a.f_min, a.f_max, r.zeta, r.v_tol, shaper);
     if (st != Status::kOk) return st;
   }
   Plan p;
-  p.start = start.pose;
-  p.goal = goal.pose;
-  p.controlled = r.controlled;
+  p.start = a.start;
+  p.goal = a.goal;
+  p.controlled = a.controlled;
   p.motion.law = law;
   p.motion.shaper = shaper;
   if (r.kind == LawKind::kStandardLong) {
@@ -89,16 +89,23 @@ Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanRepor
   p.control_period = r.control_period;
   // Integration steps short against the fastest mode (h·ω_max ≤ 0.05): one per period at 1 kHz
   // for the prototype (h·ω ≈ 0.014).
-  const double h_omega = 2.0 * kPi * path.f_max * r.control_period;
+  const double h_omega = 2.0 * kPi * a.f_max * r.control_period;
   p.substeps = h_omega > kMaxStepPhase ? static_cast<int>(std::ceil(h_omega / kMaxStepPhase)) : 1;
   p.hold_time = r.hold_time;
   p.min_tension = r.min_tension;
   double worst = 0.0;
   for (int j = 0; j <= 64; ++j)
-    worst = std::fmax(worst, trapezoid_residual_ratio(p.motion, path.f_min + (path.f_max - path.f_min) * j / 64.0));
+    worst = std::fmax(worst, trapezoid_residual_ratio(p.motion, a.f_min + (a.f_max - a.f_min) * j / 64.0));
   report.predicted_residual = worst;
   plan = p;
   return Status::kOk;
+}
+
+Status plan_move(const Robot& robot, const MoveRequest& r, Plan& plan, PlanReport& report) {
+  MoveAnalysis analysis;
+  const Status st = analyse_move(robot, r, analysis, report);
+  if (st != Status::kOk) return st;
+  return plan_law(r, analysis, plan, report);
 }
 
 }  // namespace cdpr

@@ -210,3 +210,46 @@ TEST(SetpointGenerator, BadInputIsRefusedBeforeAnyMotion) {
 
 }  // namespace
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// Planning splits into one analysis of the move and cheap laws: each law made from the shared
+// analysis is exactly the plan that plan_move makes on its own.
+TEST(Planner, LawsFromOneAnalysisAreThePlansOfPlanMove) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  MoveRequest r;
+  r.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
+  r.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
+  default_controlled_split(4, r.controlled);
+  MoveAnalysis analysis;
+  PlanReport report;
+  ASSERT_EQ(analyse_move(robot, r, analysis, report), Status::kOk);
+  EXPECT_NEAR(analysis.f_min, 1.0821, 1e-4);  // ε3 linear along the path (MoveRequest's default)
+  for (LawKind kind : {LawKind::kStandard, LawKind::kShaped, LawKind::kStandardLong}) {
+    for (ShaperKind shaper : {ShaperKind::kMulti, ShaperKind::kBand, ShaperKind::kZvd}) {
+      r.kind = kind;
+      r.shaper = shaper;
+      Plan from_analysis, direct;
+      PlanReport a, b;
+      ASSERT_EQ(plan_law(r, analysis, from_analysis, a), Status::kOk);
+      ASSERT_EQ(plan_move(robot, r, direct, b), Status::kOk);
+      EXPECT_EQ(from_analysis.start, direct.start);
+      EXPECT_EQ(from_analysis.goal, direct.goal);
+      EXPECT_EQ(from_analysis.motion.law.T, direct.motion.law.T);
+      ASSERT_EQ(from_analysis.motion.shaper.count, direct.motion.shaper.count);
+      for (int i = 0; i < direct.motion.shaper.count; ++i) {
+        EXPECT_EQ(from_analysis.motion.shaper.impulses[i].t, direct.motion.shaper.impulses[i].t);
+        EXPECT_EQ(from_analysis.motion.shaper.impulses[i].a, direct.motion.shaper.impulses[i].a);
+      }
+      EXPECT_EQ(a.predicted_residual, b.predicted_residual);
+    }
+  }
+  // A law needs no robot: bad law parameters are refused without touching the analysis.
+  r.alpha = 0.7;
+  Plan p;
+  EXPECT_EQ(plan_law(r, analysis, p, report), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace cdpr

@@ -20,49 +20,49 @@ void expect_shaper(const InputShaper& s, std::initializer_list<double> a, std::i
 
 TEST(InputShaper, PublishedTablesAt1p7HzUndamped) {
   InputShaper s;
-  ASSERT_EQ(design_shaper(ShaperType::kZv, 1.7, 0.0, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZv, 1.7, 0.0, 0.05, s), Status::kOk);
   expect_shaper(s, {0.5, 0.5}, {0.0, 0.29412}, 1e-5);
-  ASSERT_EQ(design_shaper(ShaperType::kZvd, 1.7, 0.0, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZvd, 1.7, 0.0, 0.05, s), Status::kOk);
   expect_shaper(s, {0.25, 0.5, 0.25}, {0.0, 0.29412, 0.58824}, 1e-5);
-  ASSERT_EQ(design_shaper(ShaperType::kZvdd, 1.7, 0.0, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZvdd, 1.7, 0.0, 0.05, s), Status::kOk);
   expect_shaper(s, {0.125, 0.375, 0.375, 0.125}, {0.0, 0.29412, 0.58824, 0.88235}, 1e-5);
-  ASSERT_EQ(design_shaper(ShaperType::kMzv, 1.7, 0.0, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kMzv, 1.7, 0.0, 0.05, s), Status::kOk);
   expect_shaper(s, {0.29289, 0.41421, 0.29289}, {0.0, 0.22059, 0.44118}, 1e-5);
-  ASSERT_EQ(design_shaper(ShaperType::kEi, 1.7, 0.0, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kEi, 1.7, 0.0, 0.05, s), Status::kOk);
   expect_shaper(s, {0.2625, 0.475, 0.2625}, {0.0, 0.29412, 0.58824}, 1e-5);
 }
 
 TEST(InputShaper, DampedZvIsTheClassicForm) {
   const double f = 1.3, z = 0.05;
   InputShaper s;
-  ASSERT_EQ(design_shaper(ShaperType::kZv, f, z, 0.05, s), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZv, f, z, 0.05, s), Status::kOk);
   const double K = std::exp(-z * kPi / std::sqrt(1 - z * z));
   expect_shaper(s, {1 / (1 + K), K / (1 + K)}, {0.0, 0.5 / (f * std::sqrt(1 - z * z))}, 1e-12);
 }
 
 TEST(InputShaper, ZeroResidualAtTheDesignFrequencyWithDamping) {
-  for (ShaperType type : {ShaperType::kZv, ShaperType::kZvd, ShaperType::kZvdd, ShaperType::kMzv}) {
+  for (ShaperKind type : {ShaperKind::kZv, ShaperKind::kZvd, ShaperKind::kZvdd, ShaperKind::kMzv}) {
     for (double z : {0.0, 0.02, 0.1, 0.3}) {
       InputShaper s;
       ASSERT_EQ(design_shaper(type, 1.7, z, 0.05, s), Status::kOk);
-      EXPECT_LT(residual_vibration(s, 1.7, z), 1e-12) << shaper_type_name(type) << " zeta " << z;
+      EXPECT_LT(residual_vibration(s, 1.7, z), 1e-12) << shaper_kind_name(type) << " zeta " << z;
       EXPECT_EQ(validate_shaper(s), Status::kOk);
     }
   }
   // Undamped EI shapers: EI and 3-hump EI hold exactly V_tol at the design frequency, the 2-hump EI
   // has its zero there; the humps of the multi-hump ones never exceed V_tol.
   const struct {
-    ShaperType type;
+    ShaperKind type;
     double at_design;
-  } ei[] = {{ShaperType::kEi, 0.05}, {ShaperType::kEi2, 0.0}, {ShaperType::kEi3, 0.05}};
+  } ei[] = {{ShaperKind::kEi, 0.05}, {ShaperKind::kEi2, 0.0}, {ShaperKind::kEi3, 0.05}};
   for (const auto& e : ei) {
     InputShaper s;
     ASSERT_EQ(design_shaper(e.type, 1.7, 0.0, 0.05, s), Status::kOk);
-    EXPECT_NEAR(residual_vibration(s, 1.7, 0.0), e.at_design, 1e-9) << shaper_type_name(e.type);
-    if (e.type != ShaperType::kEi) {
+    EXPECT_NEAR(residual_vibration(s, 1.7, 0.0), e.at_design, 1e-9) << shaper_kind_name(e.type);
+    if (e.type != ShaperKind::kEi) {
       double hump = 0.0;
       for (int j = 0; j <= 1000; ++j) hump = std::fmax(hump, residual_vibration(s, 1.2 + j * 1e-3, 0.0));
-      EXPECT_NEAR(hump, 0.05, 1e-4) << shaper_type_name(e.type);
+      EXPECT_NEAR(hump, 0.05, 1e-4) << shaper_kind_name(e.type);
     }
   }
 }
@@ -78,21 +78,21 @@ double insensitivity(const InputShaper& s, double f) {
 
 TEST(InputShaper, InsensitivityWidthsAtFivePercent) {
   const struct {
-    ShaperType type;
+    ShaperKind type;
     double width, tol;
-  } expected[] = {{ShaperType::kZv, 0.064, 0.003}, {ShaperType::kZvd, 0.287, 0.01}, {ShaperType::kEi, 0.40, 0.02},
-                  {ShaperType::kEi2, 0.72, 0.03}};
+  } expected[] = {{ShaperKind::kZv, 0.064, 0.003}, {ShaperKind::kZvd, 0.287, 0.01}, {ShaperKind::kEi, 0.40, 0.02},
+                  {ShaperKind::kEi2, 0.72, 0.03}};
   for (const auto& e : expected) {
     InputShaper s;
     ASSERT_EQ(design_shaper(e.type, 1.7, 0.0, 0.05, s), Status::kOk);
     const double w = insensitivity(s, 1.7);
-    std::printf("%s: insensitivity %.3f of f (expected about %.3f)\n", shaper_type_name(e.type), w, e.width);
-    EXPECT_NEAR(w, e.width, e.tol) << shaper_type_name(e.type);
+    std::printf("%s: insensitivity %.3f of f (expected about %.3f)\n", shaper_kind_name(e.type), w, e.width);
+    EXPECT_NEAR(w, e.width, e.tol) << shaper_kind_name(e.type);
   }
   InputShaper ei3;
-  ASSERT_EQ(design_shaper(ShaperType::kEi3, 1.7, 0.0, 0.05, ei3), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kEi3, 1.7, 0.0, 0.05, ei3), Status::kOk);
   InputShaper ei2;
-  ASSERT_EQ(design_shaper(ShaperType::kEi2, 1.7, 0.0, 0.05, ei2), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kEi2, 1.7, 0.0, 0.05, ei2), Status::kOk);
   EXPECT_GT(insensitivity(ei3, 1.7), insensitivity(ei2, 1.7));
 }
 
@@ -122,8 +122,8 @@ TEST(InputShaper, BandShaperMeetsTheToleranceOnADenseGrid) {
 
 TEST(InputShaper, ConvolutionMultipliesTheResiduals) {
   InputShaper a, b, c;
-  ASSERT_EQ(design_shaper(ShaperType::kZv, 1.2, 0.0, 0.05, a), Status::kOk);
-  ASSERT_EQ(design_shaper(ShaperType::kZvd, 2.2, 0.0, 0.05, b), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZv, 1.2, 0.0, 0.05, a), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZvd, 2.2, 0.0, 0.05, b), Status::kOk);
   ASSERT_EQ(convolve_shapers(a, b, c), Status::kOk);
   EXPECT_EQ(validate_shaper(c), Status::kOk);
   EXPECT_NEAR(c.duration(), a.duration() + b.duration(), 1e-12);
@@ -132,17 +132,17 @@ TEST(InputShaper, ConvolutionMultipliesTheResiduals) {
   // ZV * ZV at one frequency merges into ZVD.
   InputShaper zvzv, zvd;
   ASSERT_EQ(convolve_shapers(a, a, zvzv), Status::kOk);
-  ASSERT_EQ(design_shaper(ShaperType::kZvd, 1.2, 0.0, 0.05, zvd), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZvd, 1.2, 0.0, 0.05, zvd), Status::kOk);
   ASSERT_EQ(zvzv.count, 3);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(zvzv.impulses[i].a, zvd.impulses[i].a, 1e-12);
 }
 
 TEST(InputShaper, BadInputIsRefused) {
   InputShaper s;
-  EXPECT_EQ(design_shaper(ShaperType::kZv, -1.0, 0.0, 0.05, s), Status::kInvalidArgument);
-  EXPECT_EQ(design_shaper(ShaperType::kZv, std::nan(""), 0.0, 0.05, s), Status::kNotFinite);
-  EXPECT_EQ(design_shaper(ShaperType::kZvd, 1.0, 1.0, 0.05, s), Status::kInvalidArgument);
-  EXPECT_EQ(design_shaper(ShaperType::kEi, 1.0, 0.0, 0.0, s), Status::kInvalidArgument);
+  EXPECT_EQ(design_shaper(ShaperKind::kZv, -1.0, 0.0, 0.05, s), Status::kInvalidArgument);
+  EXPECT_EQ(design_shaper(ShaperKind::kZv, std::nan(""), 0.0, 0.05, s), Status::kNotFinite);
+  EXPECT_EQ(design_shaper(ShaperKind::kZvd, 1.0, 1.0, 0.05, s), Status::kInvalidArgument);
+  EXPECT_EQ(design_shaper(ShaperKind::kEi, 1.0, 0.0, 0.0, s), Status::kInvalidArgument);
   EXPECT_EQ(multi_mode_shaper(2.0, 1.0, s), Status::kInvalidArgument);
   EXPECT_EQ(multi_mode_shaper(1.0, 6.0, s), Status::kInvalidArgument);  // f_max > 5 f_min: ½ − a < 0
   EXPECT_EQ(band_shaper(1.0, 2.0, 0.0, 1.5, s), Status::kInvalidArgument);
@@ -157,6 +157,33 @@ TEST(InputShaper, BadInputIsRefused) {
   bad.impulses[0].a = 1.4;
   EXPECT_EQ(validate_shaper(bad), Status::kInvalidArgument);  // negative, not allowed
   EXPECT_EQ(validate_shaper(bad, true), Status::kOk);
+}
+
+}  // namespace
+}  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// One list of kinds, one parser: every name reads back as its kind; nothing else is a kind.
+TEST(ShaperKinds, NamesRoundTripAndUnknownNamesAreRefused) {
+  int count = 0;
+  for (ShaperKind k : kShaperKinds) {
+    ShaperKind parsed = ShaperKind::kMulti;
+    ASSERT_TRUE(parse_shaper_kind(shaper_kind_name(k), parsed)) << shaper_kind_name(k);
+    EXPECT_EQ(parsed, k);
+    ++count;
+  }
+  EXPECT_EQ(count, 9);
+  ShaperKind k;
+  for (const char* bad : {"", "ZV", "zv ", "mult", "multi2", "ei4"}) EXPECT_FALSE(parse_shaper_kind(bad, k)) << bad;
+  // multi and band are band designs, not single-mode ones.
+  InputShaper s;
+  EXPECT_EQ(design_shaper(ShaperKind::kBand, 1.7, 0.0, 0.05, s), Status::kInvalidArgument);
+  EXPECT_EQ(design_band_shaper(ShaperKind::kZvd, 1.2, 2.2, 0.0, 0.05, s), Status::kOk);
+  InputShaper centre;
+  ASSERT_EQ(design_shaper(ShaperKind::kZvd, 1.7, 0.0, 0.05, centre), Status::kOk);
+  EXPECT_NEAR(s.duration(), centre.duration(), 1e-15);  // a single-mode kind is designed at the band's centre
 }
 
 }  // namespace

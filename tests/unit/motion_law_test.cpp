@@ -78,7 +78,7 @@ TEST(ShapedLaw, PositiveShapersKeepTheLimits) {
     v0 = std::fmax(v0, std::fabs(s.du));
     a0 = std::fmax(a0, std::fabs(s.ddu));
   }
-  for (ShaperType t : {ShaperType::kZv, ShaperType::kZvd, ShaperType::kMzv, ShaperType::kEi, ShaperType::kEi3}) {
+  for (ShaperKind t : {ShaperKind::kZv, ShaperKind::kZvd, ShaperKind::kMzv, ShaperKind::kEi, ShaperKind::kEi3}) {
     ShapedLaw shaped{{1.5, 0.2}, {}};
     ASSERT_EQ(design_shaper(t, 1.7, 0.02, 0.05, shaped.shaper), Status::kOk);
     for (int k = 0; k <= 10000; ++k) {
@@ -132,7 +132,7 @@ TEST(ShapedLaw, ExactOracleForOneMode) {
   ShapedLaw paper{{1.5, 0.2}, {}};
   ASSERT_EQ(multi_mode_shaper(1.19, 2.21, paper.shaper), Status::kOk);
   ShapedLaw zvd{{0.9, 0.3}, {}};
-  ASSERT_EQ(design_shaper(ShaperType::kZvd, 1.4, 0.0, 0.05, zvd.shaper), Status::kOk);
+  ASSERT_EQ(design_shaper(ShaperKind::kZvd, 1.4, 0.0, 0.05, zvd.shaper), Status::kOk);
   for (const ShapedLaw* law : {&plain, &paper, &zvd}) {
     for (double f : {0.6, 1.19, 1.5, 1.7, 2.21, 3.3}) {
       const double oracle = trapezoid_residual_ratio(*law, f);

@@ -145,7 +145,7 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   request.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
   request.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
   ASSERT_EQ(default_controlled_split(4, request.controlled), Status::kOk);
-  request.shaper = ShaperChoice::kBand;
+  request.shaper = ShaperKind::kBand;
   request.hold_time = 0.2;
   static Plan plan;
   static PlanReport report;

@@ -1,5 +1,7 @@
 #include "cli_common.hpp"
 
+#include "cdpr/motion/input_shaper.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -78,6 +80,18 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
     return false;
   }
   return true;
+}
+
+std::vector<std::string> shaper_kind_names() {
+  std::vector<std::string> names;
+  for (ShaperKind k : kShaperKinds) names.push_back(shaper_kind_name(k));
+  return names;
+}
+
+std::string shaper_kind_list() {
+  std::string list;
+  for (const std::string& n : shaper_kind_names()) list += (list.empty() ? "" : ", ") + n;
+  return list;
 }
 
 nlohmann::json to_json(const Vec6<double>& v) { return to_json_vector(v); }

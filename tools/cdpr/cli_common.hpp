@@ -32,6 +32,10 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
 
 const char* coordinate_name(int index);  // "x", "y", "z", "e1", "e2", "e3"
 
+// The names of lib's shaper kinds (for option checks and help), in lib's order.
+std::vector<std::string> shaper_kind_names();
+std::string shaper_kind_list();  // "multi, band, zv, ..."
+
 nlohmann::json to_json(const Vec6<double>& v);
 template <class V>
 nlohmann::json to_json_vector(const V& v) {

@@ -35,15 +35,22 @@ struct LawRun {
   std::vector<Setpoint> trace;  // every 10 ms
 };
 
-ShaperChoice shaper_choice(const std::string& s) {
-  static const std::pair<const char*, ShaperChoice> kMap[] = {
-      {"multi", ShaperChoice::kMulti}, {"band", ShaperChoice::kBand}, {"zv", ShaperChoice::kZv},
-      {"zvd", ShaperChoice::kZvd},     {"zvdd", ShaperChoice::kZvdd}, {"mzv", ShaperChoice::kMzv},
-      {"ei", ShaperChoice::kEi},       {"ei2", ShaperChoice::kEi2},   {"ei3", ShaperChoice::kEi3}};
-  for (const auto& [name, c] : kMap)
-    if (s == name) return c;
-  return ShaperChoice::kMulti;
-}
+// Keeps one setpoint every `every` seconds of a dry run.
+class Trace final : public SetpointObserver {
+ public:
+  Trace(std::vector<Setpoint>& out, double every) : out_(out), every_(every) {}
+  Status observe(const Setpoint& s) override {
+    if (s.t + 1e-9 >= next_) {
+      out_.push_back(s);
+      next_ += every_;
+    }
+    return Status::kOk;
+  }
+
+ private:
+  std::vector<Setpoint>& out_;
+  double every_, next_ = 0.0;
+};
 
 const char* law_title(const std::string& law) {
   return law == "std" ? "STD_T" : law == "is" ? "STD_T-IS" : "STD_{T+dT}";
@@ -68,7 +75,8 @@ int run(const PlanOptions& o) {
       req.a_max[k] = o.a_max[k];
     }
   }
-  req.shaper = shaper_choice(o.shaper);
+  if (!parse_shaper_kind(o.shaper.c_str(), req.shaper))
+    return fail(o.out, "kInvalidArgument", "--shaper: unknown kind '" + o.shaper + "' (" + shaper_kind_list() + ")");
   req.zeta = o.zeta;
   req.v_tol = o.v_tol;
   req.frequency_angle_law = o.freq_angle_law == "linear" ? AngleLaw::kLinear : AngleLaw::kHoldMean;
@@ -76,34 +84,27 @@ int run(const PlanOptions& o) {
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
 
+  // The expensive part (both equilibria, the frequencies along the path) once; then each law.
+  MoveAnalysis analysis;
+  PlanReport analysed;
+  Status st = analyse_move(robot, req, analysis, analysed);
+  if (st != Status::kOk) {
+    const char* where[3] = {"the start pose", "the goal pose", "the path"};
+    return fail(o.out, st, fmt::format("planning ({})", analysed.failed_end >= 0 ? where[analysed.failed_end] : "the move"));
+  }
   std::vector<LawRun> runs;
   for (const std::string& law : o.laws) {
     LawRun r;
     r.name = law;
     req.kind = law == "std" ? LawKind::kStandard : law == "is" ? LawKind::kShaped : LawKind::kStandardLong;
-    Status st = plan_move(robot, req, r.plan, r.report);
-    if (st != Status::kOk) {
-      const char* where[3] = {"the start pose", "the goal pose", "the path"};
-      return fail(o.out, st, fmt::format("planning {} ({})", law, r.report.failed_end >= 0 ? where[r.report.failed_end] : "the law"));
-    }
+    st = plan_law(req, analysis, r.plan, r.report);
+    if (st != Status::kOk) return fail(o.out, st, fmt::format("planning {} (the law)", law));
     r.plan.stream_tensions = true;
+    // One dry run per law: it predicts the tensions and the residual, and the trace is recorded as
+    // it goes (also for a law it refuses: the curve a person wants to see).
+    Trace trace(r.trace, 0.01);
     auto gen = std::make_unique<SetpointGenerator>();
-    r.status = gen->start(robot, r.plan, &r.prediction);
-    Status traced = r.status;
-    if (r.status == Status::kSlackCable) {
-      // Refused for the robot, but show what it would have done (the curve a person wants to see).
-      Plan unchecked = r.plan;
-      unchecked.min_tension = -1e300;
-      traced = gen->start(robot, unchecked, nullptr);
-    }
-    if (traced == Status::kOk) {
-      const double end = r.plan.motion.duration() + r.plan.hold_time;
-      for (int k = 0; k * 0.01 <= end + 1e-9; ++k) {
-        Setpoint s;
-        if (gen->update(k * 0.01, s) != Status::kOk) break;
-        r.trace.push_back(s);
-      }
-    }
+    r.status = gen->start(robot, r.plan, &r.prediction, &trace);
     runs.push_back(std::move(r));
   }
 
@@ -218,8 +219,8 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]");
   cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T)")->expected(2, 5);
   cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates")->expected(2, 5);
-  cmd->add_option("--shaper", o->shaper, "multi (eq. 70), band, zv, zvd, zvdd, mzv, ei, ei2, ei3")
-      ->check(CLI::IsMember({"multi", "band", "zv", "zvd", "zvdd", "mzv", "ei", "ei2", "ei3"}));
+  cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
+      ->check(CLI::IsMember(shaper_kind_names()));
   cmd->add_option("--damping", o->zeta, "damping ratio for the shaper design");
   cmd->add_option("--tolerance", o->v_tol, "residual tolerance of band and EI shapers");
   cmd->add_option("--freq-angle-law", o->freq_angle_law, "controlled angles while sampling frequencies: mean (as the paper) or linear")

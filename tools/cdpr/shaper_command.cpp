@@ -24,20 +24,16 @@ int run(const ShaperOptions& o) {
   std::vector<double> f = o.freqs.empty() ? o.band : o.freqs;
   std::sort(f.begin(), f.end());
   const std::string type = !o.type.empty() ? o.type : (o.band.empty() ? (f.size() >= 2 ? "multi" : "zv") : "band");
+  ShaperKind t;
+  if (!parse_shaper_kind(type.c_str(), t))
+    return fail(o.out, "kInvalidArgument", "--type: unknown kind '" + type + "' (" + shaper_kind_list() + ")");
   InputShaper s;
   Status st = Status::kOk;
-  if (type == "band") {
-    st = band_shaper(f.front(), f.back(), o.zeta, o.v_tol, s);
-  } else if (type == "multi") {
-    if (f.size() < 2) return fail(o.out, "kInvalidArgument", "multi needs at least two frequencies (f_min, f_max)");
-    st = multi_mode_shaper(f.front(), f.back(), s);
+  if (!is_single_mode(t)) {
+    if (t == ShaperKind::kMulti && f.size() < 2)
+      return fail(o.out, "kInvalidArgument", "multi needs at least two frequencies (f_min, f_max)");
+    st = design_band_shaper(t, f.front(), f.back(), o.zeta, o.v_tol, s);
   } else {
-    static const std::pair<const char*, ShaperType> kTypes[] = {
-        {"zv", ShaperType::kZv}, {"zvd", ShaperType::kZvd}, {"zvdd", ShaperType::kZvdd}, {"mzv", ShaperType::kMzv},
-        {"ei", ShaperType::kEi}, {"ei2", ShaperType::kEi2}, {"ei3", ShaperType::kEi3}};
-    ShaperType t = ShaperType::kZv;
-    for (const auto& [name, v] : kTypes)
-      if (type == name) t = v;
     // One shaper per frequency, convolved: every listed mode is cancelled.
     for (size_t k = 0; k < f.size() && st == Status::kOk; ++k) {
       InputShaper one;
@@ -83,8 +79,8 @@ void add_shaper_command(CLI::App& app, int& exit_code) {
   freqs->excludes(band);
   cmd->add_option("--damping", o->zeta, "damping ratio")->check(CLI::Range(0.0, 0.99));
   cmd->add_option("--tolerance", o->v_tol, "residual tolerance (band, EI)")->check(CLI::Range(1e-6, 0.99));
-  cmd->add_option("--type", o->type, "zv, zvd, zvdd, mzv, ei, ei2, ei3, multi (eq. 69-70) or band")
-      ->check(CLI::IsMember({"zv", "zvd", "zvdd", "mzv", "ei", "ei2", "ei3", "multi", "band"}));
+  cmd->add_option("--type", o->type, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
+      ->check(CLI::IsMember(shaper_kind_names()));
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -23,13 +23,25 @@ struct InputShaper {
   double duration() const { return count > 0 ? impulses[count - 1].t : 0.0; }  // ΔT = t_k
 };
 
-enum class ShaperType { kZv, kZvd, kZvdd, kMzv, kEi, kEi2, kEi3 };
+// Every shaper the library designs: the paper's multi-mode shaper (eq. 69-70), the band shaper,
+// and the single-mode ones. The one list of kinds and their names, for every tool.
+enum class ShaperKind { kMulti, kBand, kZv, kZvd, kZvdd, kMzv, kEi, kEi2, kEi3 };
+inline constexpr ShaperKind kShaperKinds[] = {ShaperKind::kMulti, ShaperKind::kBand, ShaperKind::kZv,
+                                              ShaperKind::kZvd,   ShaperKind::kZvdd, ShaperKind::kMzv,
+                                              ShaperKind::kEi,    ShaperKind::kEi2,  ShaperKind::kEi3};
 
-const char* shaper_type_name(ShaperType type);  // "zv", "zvd", ...
+const char* shaper_kind_name(ShaperKind kind);  // "multi", "band", "zv", "zvd", ...
+// The kind named `name` (as shaper_kind_name spells it); false when there is none.
+bool parse_shaper_kind(const char* name, ShaperKind& kind);
+bool is_single_mode(ShaperKind kind);  // zv … ei3
 
 // A single-mode shaper for the frequency f (Hz) and damping ratio ζ ∈ [0, 1); v_tol (0 < V < 1) is
-// the EI shapers' vibration level at f and unused by the others.
-Status design_shaper(ShaperType type, double f_hz, double zeta, double v_tol, InputShaper& out);
+// the EI shapers' vibration level at f and unused by the others. kInvalidArgument for multi, band.
+Status design_shaper(ShaperKind kind, double f_hz, double zeta, double v_tol, InputShaper& out);
+
+// A shaper for the frequency band [f_min, f_max] of a move: multi (eq. 69-70), band (the shortest
+// under v_tol), or a single-mode kind designed at the band's centre.
+Status design_band_shaper(ShaperKind kind, double f_min, double f_max, double zeta, double v_tol, InputShaper& out);
 
 // The paper's multi-mode zero-vibration shaper (eq. 69-70): zeros at f_min, (f_min + f_max)/2 and
 // f_max, t1 = 0, ΣA = 1: Δt = 1/(f_min + f_max), a = 1/(4(1 − cos 2π f_min Δt)),

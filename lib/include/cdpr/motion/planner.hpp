@@ -11,7 +11,6 @@ namespace cdpr {
 inline constexpr int kMaxPathSamples = 65;
 
 enum class LawKind { kStandard, kShaped, kStandardLong };
-enum class ShaperChoice { kMulti, kBand, kZv, kZvd, kZvdd, kMzv, kEi, kEi2, kEi3 };
 
 struct MoveRequest {
   Vec6<double> from = Vec6<double>::Zero();   // controlled coordinates of the start (others: a guess)
@@ -22,7 +21,7 @@ struct MoveRequest {
   bool use_limits = false;
   double v_max[kMaxCables] = {};              // per controlled coordinate (m/s or rad/s)
   double a_max[kMaxCables] = {};
-  ShaperChoice shaper = ShaperChoice::kMulti;
+  ShaperKind shaper = ShaperKind::kMulti;
   double zeta = 0.0, v_tol = 0.05;            // damping ratio, tolerance (band and EI shapers)
   int path_samples = 33;                      // ≤ kMaxPathSamples
   AngleLaw frequency_angle_law = AngleLaw::kLinear;  // how controlled angles move while sampling f
@@ -35,10 +34,24 @@ struct PlanReport {
   int failed_end = -1;              // 0 start, 1 goal, 2 a path sample, when the plan fails there
 };
 
+// What a move's laws share, and the expensive part of planning (both equilibria, the frequencies
+// along the path): computed once by analyse_move, then any number of laws are made from it.
+struct MoveAnalysis {
+  CoordinateSplit controlled;
+  Vec6<double> start = Vec6<double>::Zero();  // static equilibria at both ends
+  Vec6<double> goal = Vec6<double>::Zero();
+  double f_min = 0.0, f_max = 0.0;            // natural frequencies along the path
+};
+
 // The residual amplitude of one undamped mode after a (shaped) trapezoid, relative to a step:
 // |sinc(π f α T) · sinc(π f (1 − α) T)| × V(f)   (sinc x = sin x / x).
 double trapezoid_residual_ratio(const ShapedLaw& law, double f_hz);
 
+// The analysis of `request`'s move (its kind, law and shaper settings are not used).
+Status analyse_move(const Robot& robot, const MoveRequest& request, MoveAnalysis& analysis, PlanReport& report);
+// A law for an analysed move: request.kind, T/α or limits, shaper; cheap (no equilibrium solved).
+Status plan_law(const MoveRequest& request, const MoveAnalysis& analysis, Plan& plan, PlanReport& report);
+// Both in one call.
 Status plan_move(const Robot& robot, const MoveRequest& request, Plan& plan, PlanReport& report);
 
 }  // namespace cdpr
