@@ -15,6 +15,7 @@ set(CDPR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/hanging_guess.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/trapezoidal_law.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/input_shaper.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/band_shaper.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shaped_law.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/internal_dynamics.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/setpoint_generator.cpp

@@ -14,3 +14,8 @@ target_include_directories(bench_bus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../supp
 target_link_libraries(bench_bus PRIVATE cdpr::host_bus cdpr_test_support benchmark::benchmark)
 add_test(NAME bench_bus_smoke COMMAND bench_bus --benchmark_min_time=0.001)
 set_tests_properties(bench_bus_smoke PROPERTIES LABELS bench)
+add_executable(bench_control control_bench.cpp)
+target_include_directories(bench_control PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_link_libraries(bench_control PRIVATE cdpr::host_bus cdpr_test_support benchmark::benchmark)
+add_test(NAME bench_control_smoke COMMAND bench_control --benchmark_min_time=0.001)
+set_tests_properties(bench_control_smoke PROPERTIES LABELS bench)

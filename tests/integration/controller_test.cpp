@@ -216,7 +216,9 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
   EXPECT_NEAR(a->at, 0.8, 0.01);
   rig.cycle();
   for (int i = 0; i < 4; ++i)
-    if (i != 2) EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kQuickStopActive) << i;
+    if (i != 2) {
+      EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kQuickStopActive) << i;
+    }
   // Latched: nothing is accepted until a reset.
   EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);
 

@@ -120,6 +120,24 @@ TEST(InputShaper, BandShaperMeetsTheToleranceOnADenseGrid) {
   }
 }
 
+// A user's band (0.69-1.94 Hz, ratio 2.8) is too wide for one uniform family at 5 %: sub-band
+// shapers convolved meet the tolerance over the whole band (it used to end in "did not converge").
+TEST(InputShaper, AWideBandIsCoveredByConvolvedSubBandShapers) {
+  for (const auto& band : {std::pair<double, double>{0.69, 1.94}, std::pair<double, double>{0.5, 2.5}}) {
+    InputShaper s;
+    BandShaperReport report;
+    ASSERT_EQ(band_shaper(band.first, band.second, 0.0, 0.05, s, &report), Status::kOk) << band.first;
+    EXPECT_EQ(validate_shaper(s), Status::kOk);
+    EXPECT_GE(report.sub_bands, 2);
+    double worst = 0.0;
+    for (int j = 0; j <= 4000; ++j)
+      worst = std::fmax(worst, residual_vibration(s, band.first + (band.second - band.first) * j / 4000, 0.0));
+    EXPECT_LE(worst, 0.05 + 1e-6);
+    std::printf("band shaper [%.2f, %.2f] Hz (ratio %.1f), 5%%: %d sub-bands, %d impulses, %.3f s, worst %.4f\n",
+                band.first, band.second, band.second / band.first, report.sub_bands, s.count, s.duration(), worst);
+  }
+}
+
 TEST(InputShaper, ConvolutionMultipliesTheResiduals) {
   InputShaper a, b, c;
   ASSERT_EQ(design_shaper(ShaperKind::kZv, 1.2, 0.0, 0.05, a), Status::kOk);

@@ -40,7 +40,9 @@ TEST_P(ModalTest, PrototypeIsStableWithSixMinusNFrequencies) {
   for (int j = 0; j < a.modal.lambda; ++j) {
     EXPECT_GT(a.modal.frequencies_hz[j], 0.2);
     EXPECT_LT(a.modal.frequencies_hz[j], 4.0);  // "no natural frequency above 4 Hz" (Section V-A)
-    if (j > 0) EXPECT_GE(a.modal.frequencies_hz[j], a.modal.frequencies_hz[j - 1]);
+    if (j > 0) {
+      EXPECT_GE(a.modal.frequencies_hz[j], a.modal.frequencies_hz[j - 1]);
+    }
   }
 }
 

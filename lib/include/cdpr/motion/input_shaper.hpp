@@ -50,12 +50,16 @@ Status multi_mode_shaper(double f_min, double f_max, InputShaper& out);
 
 struct BandShaperReport {
   double max_residual = 0.0;  // over a dense grid of the band
-  int family_impulses = 0;    // which family won (3, 4 or 5 uniformly spaced impulses)
+  int family_impulses = 0;    // which family won (3, 4 or 5 uniformly spaced impulses; 0: convolved)
+  int sub_bands = 1;          // > 1: that many sub-band shapers convolved (a band too wide for one)
 };
 
 // The shortest positive shaper (within symmetric 3- and 4-impulse families with uniform spacing,
-// damping-weighted; a 5-impulse family when neither suffices) whose residual vibration (eq. 69 with damping) stays ≤ v_tol at every
-// frequency of [f_min, f_max]. Bounded search; kNoConvergence if none up to 3/f_min long meets it.
+// damping-weighted; a 5-impulse family when neither suffices) whose residual vibration (eq. 69 with
+// damping) stays ≤ v_tol at every frequency of [f_min, f_max]. A band too wide for any of them gets
+// 2 or 3 sub-bands of equal frequency ratio, one shaper each, convolved (more impulses: the product
+// of residuals stays ≤ v_tol). Bounded search (lib/src/band_shaper.cpp); kNoConvergence if even
+// that fails.
 Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputShaper& out,
                    BandShaperReport* report = nullptr);
 
