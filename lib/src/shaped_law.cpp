@@ -42,16 +42,6 @@ double LawCorners::next(double t) {
   return best;
 }
 
-LawSample sample_shaped(const ShapedLaw& shaped, double t) {
-  LawSample out;
-  for (int i = 0; i < shaped.shaper.count; ++i) {
-    const Impulse& p = shaped.shaper.impulses[i];
-    const LawSample s = sample_stopped_law(shaped.law, shaped.stop_at, t - p.t);
-    out.u += p.a * s.u;
-    out.du += p.a * s.du;
-    out.ddu += p.a * s.ddu;
-  }
-  return out;
-}
+LawSample sample_shaped(const ShapedLaw& shaped, double t) { return sample_shaped(shaped, t, t); }
 
 }  // namespace cdpr

@@ -156,18 +156,22 @@ TEST(VcanThrottled, EnobufsIsDeferredInOrderNotLost) {
 
 struct VcanRig : test::BusRig {
   explicit VcanRig(int n) { build(n, open_port); }
+  // Each cycle frames cross the kernel: give them time to arrive.
+  void kernel_cycle() {
+    cycle();
+    static_cast<host::SocketCanPort*>(master_port.get())->wait_readable(1);
+  }
+  void bring_up() {
+    for (int k = 0; k < 3000 && master.state() != bus::MasterState::kOperational; ++k) kernel_cycle();
+    ASSERT_EQ(master.state(), bus::MasterState::kOperational)
+        << bus::master_state_name(master.state()) << ": " << bus::fault_cause_name(master.fault().cause);
+  }
 };
 
 TEST(Vcan, DriveMasterBringUpStreamAndShutdown) {
   VcanRig rig(4);
-  // Each cycle frames cross the kernel: give them time to arrive.
-  auto cycle = [&] {
-    rig.cycle();
-    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
-  };
-  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) cycle();
-  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational)
-      << bus::master_state_name(rig.master.state()) << ": " << bus::fault_cause_name(rig.master.fault().cause);
+  rig.bring_up();
+  auto cycle = [&] { rig.kernel_cycle(); };
   double l[4];
   for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
   for (int k = 0; k < 300; ++k) {
@@ -184,16 +188,9 @@ TEST(Vcan, DriveMasterBringUpStreamAndShutdown) {
 
 TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
   VcanRig rig(4);
-  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) {
-    rig.cycle();
-    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
-  }
-  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
+  rig.bring_up();
   rig.drive(2).inject_emergency(0x8611);
-  for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) {
-    rig.cycle();
-    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
-  }
+  for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) rig.kernel_cycle();
   ASSERT_EQ(rig.master.state(), bus::MasterState::kFault);
   EXPECT_TRUE(rig.quick_stopped_all());
   EXPECT_EQ(rig.master.fault().cause, bus::FaultCause::kEmergency);
@@ -212,11 +209,7 @@ TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
 // within its consumer time (0x1016, configured by the master at bring-up), across the kernel.
 TEST(Vcan, DrivesFaultWhenTheMasterFallsSilent) {
   VcanRig rig(4);
-  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) {
-    rig.cycle();
-    static_cast<host::SocketCanPort*>(rig.master_port.get())->wait_readable(1);
-  }
-  ASSERT_EQ(rig.master.state(), bus::MasterState::kOperational);
+  rig.bring_up();
   for (int k = 0; k < 100; ++k) rig.cycle();
   rig.master_alive = false;
   const std::uint64_t died = rig.now;

@@ -96,13 +96,17 @@ void WinchController::refuse(Command c, Status why) {
 
 // ---- commands ------------------------------------------------------------------------------------
 
+// A command the state cannot take now: refused, and said so as an event.
+Status WinchController::gate(Command c, bool allowed) {
+  if (allowed) return Status::kOk;
+  refuse(c, Status::kWrongState);
+  return Status::kWrongState;
+}
+
 Status WinchController::start() {
-  if (!robot_ || state_ != ControllerState::kOff) {
-    refuse(Command::kStart, Status::kWrongState);
-    return Status::kWrongState;
-  }
-  start_requested_ = true;
-  return Status::kOk;
+  const Status st = gate(Command::kStart, robot_ && state_ == ControllerState::kOff);
+  if (st == Status::kOk) start_requested_ = true;
+  return st;
 }
 
 Status WinchController::submit(const CheckedMove& move) {
@@ -110,10 +114,8 @@ Status WinchController::submit(const CheckedMove& move) {
     refuse(Command::kSubmit, Status::kRefused);
     return Status::kRefused;
   }
-  if (state_ != ControllerState::kHolding || move_pending_) {
-    refuse(Command::kSubmit, Status::kWrongState);
-    return Status::kWrongState;
-  }
+  Status st = gate(Command::kSubmit, state_ == ControllerState::kHolding && !move_pending_);
+  if (st != Status::kOk) return st;
   // Checked against these very limits (and so this period), for this robot's cable count.
   if (move.plan().controlled.n != robot_->n || !same_limits(move.limits(), limits())) {
     refuse(Command::kSubmit, Status::kInvalidArgument);
@@ -126,39 +128,28 @@ Status WinchController::submit(const CheckedMove& move) {
 }
 
 Status WinchController::stop_move() {
-  if (state_ != ControllerState::kMoving) {
-    refuse(Command::kStop, Status::kWrongState);
-    return Status::kWrongState;
-  }
-  stop_requested_ = true;
-  return Status::kOk;
+  const Status st = gate(Command::kStop, state_ == ControllerState::kMoving);
+  if (st == Status::kOk) stop_requested_ = true;
+  return st;
 }
 
 Status WinchController::quick_stop() {
-  if (state_ == ControllerState::kOff || state_ == ControllerState::kShutdown) {
-    refuse(Command::kQuickStop, Status::kWrongState);
-    return Status::kWrongState;
-  }
-  quick_stop_requested_ = true;
-  return Status::kOk;
+  const Status st =
+      gate(Command::kQuickStop, state_ != ControllerState::kOff && state_ != ControllerState::kShutdown);
+  if (st == Status::kOk) quick_stop_requested_ = true;
+  return st;
 }
 
 Status WinchController::reset_fault() {
-  if (state_ != ControllerState::kFault) {
-    refuse(Command::kReset, Status::kWrongState);
-    return Status::kWrongState;
-  }
-  reset_requested_ = true;
-  return Status::kOk;
+  const Status st = gate(Command::kReset, state_ == ControllerState::kFault);
+  if (st == Status::kOk) reset_requested_ = true;
+  return st;
 }
 
 Status WinchController::shutdown() {
-  if (state_ == ControllerState::kOff || state_ == ControllerState::kShutdown) {
-    refuse(Command::kShutdown, Status::kWrongState);
-    return Status::kWrongState;
-  }
-  shutdown_requested_ = true;
-  return Status::kOk;
+  const Status st = gate(Command::kShutdown, state_ != ControllerState::kOff && state_ != ControllerState::kShutdown);
+  if (st == Status::kOk) shutdown_requested_ = true;
+  return st;
 }
 
 // ---- the cycle -----------------------------------------------------------------------------------

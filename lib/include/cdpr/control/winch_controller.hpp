@@ -78,6 +78,7 @@ class WinchController {
   void enter(ControllerState s);
   void emit(Event e);
   void refuse(Command c, Status why);
+  Status gate(Command c, bool allowed);
   void fault(Status why, int cable, double value, double limit);
   void begin_move();
   void advance_move();
