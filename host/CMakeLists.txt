@@ -5,6 +5,13 @@ target_include_directories(cdpr_host_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdpr_host_config PUBLIC cdpr::core PRIVATE yaml-cpp)
 target_compile_options(cdpr_host_config PRIVATE -Wall -Wextra -Werror)
 
+# The simulated robot: the 6-DoF plant on elastic cables.
+add_library(cdpr_host_sim STATIC sim/plant.cpp)
+add_library(cdpr::host_sim ALIAS cdpr_host_sim)
+target_include_directories(cdpr_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdpr_host_sim PUBLIC cdpr::core)
+target_compile_options(cdpr_host_sim PRIVATE -Wall -Wextra -Werror)
+
 # CAN ports (loopback; SocketCAN where the kernel has it) and the simulated drives.
 add_library(cdpr_host_bus STATIC can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp sim/drive_simulator.cpp
             control/event_text.cpp)

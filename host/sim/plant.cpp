@@ -1,0 +1,270 @@
+#include "sim/plant.hpp"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "cdpr/kinematics/swivel_pulley.hpp"
+#include "cdpr/model/rotation.hpp"
+
+namespace cdpr::host {
+
+std::string check_plant_settings(const PlantSettings& s) {
+  if (!std::isfinite(s.ea) || !(s.ea > 0.0)) return "ea: the cables' axial stiffness E*A must be positive (N)";
+  if (!std::isfinite(s.cable_damping) || s.cable_damping < 0.0 || s.cable_damping >= 1.0)
+    return "cable_damping: a damping ratio in [0, 1)";
+  if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return "platform_damping.linear: >= 0 (N s/m)";
+  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0)
+    return "platform_damping.angular: >= 0 (N m s/rad)";
+  if (!std::isfinite(s.step_phase) || !(s.step_phase > 0.0) || s.step_phase > 1.0)
+    return "step_phase: omega_max * h in (0, 1]";
+  return "";
+}
+
+Status Plant::forces(const State& x, const double* l0, Rate& dx, double* tensions, double* lengths) const {
+  const Robot& robot = *robot_;
+  const Mat3<double> R = x.q.toRotationMatrix();
+  const Vec3<double> s = R * robot.com;  // P→G
+  const Vec3<double> p = x.r - s;
+  const double m = robot.mass;
+  Vec3<double> F = m * robot.gravity + robot.wrench.force - settings_.linear_damping * x.v;
+  const Vec3<double> q_point = p + R * robot.wrench.point;
+  Vec3<double> M = (q_point - x.r).cross(robot.wrench.force) + robot.wrench.moment - settings_.angular_damping * x.w;
+  for (int i = 0; i < robot.n; ++i) {
+    const Vec3<double> a_prime = R * robot.cables[i].attachment;
+    const Vec3<double> a = p + a_prime;
+    CableGeometry<double> g;
+    const Status st = swivel_pulley_kinematics(robot.cables[i], a, a_prime, g);
+    if (st != Status::kOk) return st;
+    const Vec3<double> v_a = x.v + x.w.cross(Vec3<double>(a - x.r));
+    const double rate = g.t.dot(v_a);  // l̇ (eq. 4-5)
+    const double k = settings_.ea / l0[i];
+    const double c = 2.0 * settings_.cable_damping * std::sqrt(k * m);
+    const double tau = std::fmax(0.0, k * (g.length - l0[i]) + c * rate);  // cables only pull
+    const Vec3<double> pull = -tau * g.t;                                   // towards the pulley
+    F += pull;
+    M += Vec3<double>(a - x.r).cross(pull);
+    if (tensions) tensions[i] = tau;
+    if (lengths) lengths[i] = g.length;
+  }
+  const Mat3<double> I = R * robot.inertia_com * R.transpose();
+  dx.r = x.v;
+  dx.v = F / m;
+  dx.w = I.ldlt().solve(Vec3<double>(M - x.w.cross(Vec3<double>(I * x.w))));  // Euler's equations, world frame
+  const Eigen::Quaterniond omega(0.0, x.w.x(), x.w.y(), x.w.z());
+  dx.q.coeffs() = 0.5 * (omega * x.q).coeffs();  // q̇ = ½ ω ⊗ q (ω in the world frame)
+  return Status::kOk;
+}
+
+Plant::State Plant::displaced(const State& x, const Eigen::Matrix<double, 12, 1>& d) const {
+  State y = x;
+  y.r += d.segment<3>(0);
+  const Vec3<double> theta = d.segment<3>(3);
+  const double angle = theta.norm();
+  if (angle > 0.0) y.q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta / angle)) * x.q;
+  y.v += d.segment<3>(6);
+  y.w += d.segment<3>(9);
+  return y;
+}
+
+Vec6<double> Plant::pose_of(const State& x) const {
+  const Mat3<double> R = x.q.toRotationMatrix();
+  Vec6<double> z;
+  z.head<3>() = x.r - R * robot_->com;
+  z.tail<3>() = angles_from_rotation(robot_->angles, R);
+  return z;
+}
+
+Vec6<double> Plant::pose() const { return pose_of(x_); }
+
+void Plant::set_state(const Vec6<double>& pose, const Vec6<double>& twist) {
+  const Mat3<double> R = rotation_matrix(robot_->angles, Vec3<double>(pose.tail<3>()));
+  x_.q = Eigen::Quaterniond(R);
+  const Vec3<double> s = R * robot_->com;
+  x_.r = pose.head<3>() + s;
+  x_.w = twist.tail<3>();
+  x_.v = twist.head<3>() + x_.w.cross(s);  // v_G = v_P + ω × s′
+}
+
+Vec6<double> Plant::twist() const {
+  Vec6<double> t;
+  t.head<3>() = x_.v - x_.w.cross(Vec3<double>(x_.q.toRotationMatrix() * robot_->com));
+  t.tail<3>() = x_.w;
+  return t;
+}
+
+double Plant::energy(const double* l0) const {
+  const Robot& robot = *robot_;
+  const Mat3<double> R = x_.q.toRotationMatrix();
+  const Mat3<double> I = R * robot.inertia_com * R.transpose();
+  double e = 0.5 * robot.mass * x_.v.squaredNorm() + 0.5 * x_.w.dot(I * x_.w);
+  e -= robot.mass * robot.gravity.dot(x_.r);
+  const Vec3<double> p = x_.r - R * robot.com;
+  e -= robot.wrench.force.dot(Vec3<double>(p + R * robot.wrench.point));
+  for (int i = 0; i < robot.n; ++i) {
+    const double stretch = lengths_[i] - l0[i];
+    if (stretch > 0.0) e += 0.5 * (settings_.ea / l0[i]) * stretch * stretch;
+  }
+  return e;
+}
+
+Eigen::MatrixXd Plant::linearised(const double* l0) const {
+  auto f = [&](const State& y) {
+    Rate d;
+    Eigen::Matrix<double, 12, 1> out;
+    forces(y, l0, d, nullptr, nullptr);
+    out << d.r, y.w, d.v, d.w;  // δθ̇ = ω
+    return out;
+  };
+  Eigen::MatrixXd A(12, 12);
+  const double eps = 1e-6;
+  for (int j = 0; j < 12; ++j) {
+    Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();
+    d[j] = eps;
+    A.col(j) = (f(displaced(x_, d)) - f(displaced(x_, -d))) / (2.0 * eps);
+  }
+  return A;
+}
+
+Status Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
+                   const VecN<double>& unstretched, const Vec6<double>& guess, std::string& error) {
+  error = check_plant_settings(settings);
+  if (!error.empty()) return Status::kInvalidArgument;
+  if (!(control_period > 0.0) || unstretched.size() != robot.n || !unstretched.allFinite()) {
+    error = "a control period > 0 and one unstretched length per cable are needed";
+    return Status::kInvalidArgument;
+  }
+  for (int i = 0; i < robot.n; ++i)
+    if (!(unstretched[i] > 0.0)) {
+      error = std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive";
+      return Status::kInvalidArgument;
+    }
+  robot_ = &robot;
+  settings_ = settings;
+  const double* l0 = unstretched.data();
+
+  // The rest of the elastic cables: Newton on the net wrench at rest over the 6 pose coordinates
+  // (r_G, rotation vector), central-difference Jacobian. It starts a little below the guess (the
+  // rigid equilibrium, where the cables are not yet stretched) so that every cable pulls.
+  State x;
+  const Mat3<double> R0 = rotation_matrix(robot.angles, Vec3<double>(guess.tail<3>()));
+  x.q = Eigen::Quaterniond(R0);
+  x.r = guess.head<3>() + R0 * robot.com;
+  x.v.setZero();
+  x.w.setZero();
+  double k_sum = 0.0;
+  for (int i = 0; i < robot.n; ++i) k_sum += settings.ea / l0[i];
+  x.r += 2.0 * robot.mass * robot.gravity / k_sum;
+  auto residual = [&](const State& y, Vec6<double>& r) {
+    Rate d;
+    const Status st = forces(y, l0, d, nullptr, nullptr);
+    const Mat3<double> I = y.q.toRotationMatrix() * robot.inertia_com * y.q.toRotationMatrix().transpose();
+    r << robot.mass * d.v, I * d.w;  // the net force and moment about G
+    return st;
+  };
+  Vec6<double> r;
+  Status st = residual(x, r);
+  const double scale = (robot.mass * robot.gravity).norm();
+  bool converged = false;
+  for (int it = 0; it < 60 && st == Status::kOk; ++it) {
+    if (r.norm() < 1e-10 * scale) {
+      converged = true;
+      break;
+    }
+    Eigen::Matrix<double, 6, 6> J;
+    for (int j = 0; j < 6; ++j) {
+      Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();
+      d[j] = 1e-7;
+      Vec6<double> rp, rm;
+      residual(displaced(x, d), rp);
+      residual(displaced(x, -d), rm);
+      J.col(j) = (rp - rm) / 2e-7;
+    }
+    Eigen::Matrix<double, 12, 1> step = Eigen::Matrix<double, 12, 1>::Zero();
+    step.head<6>() = -J.fullPivLu().solve(r);
+    // Very stiff cables make the force tolerance finer than positions can resolve: a step at
+    // round-off with a small residual is converged too.
+    if (step.norm() < 1e-13 && r.norm() < 1e-6 * scale) {
+      converged = true;
+      break;
+    }
+    // Backtracking keeps the cables taut and the residual falling.
+    double alpha = 1.0;
+    State trial = x;
+    Vec6<double> rt;
+    for (int b = 0; b < 30; ++b, alpha *= 0.5) {
+      trial = displaced(x, alpha * step);
+      if (residual(trial, rt) == Status::kOk && rt.norm() < r.norm()) break;
+    }
+    x = trial;
+    st = residual(x, r);
+  }
+  if (st != Status::kOk) {
+    error = std::string("no rest of the elastic cables near the start pose: ") + status_message(st);
+    return st;
+  }
+  if (!converged) {
+    error = "no rest of the elastic cables near the start pose (Newton did not converge)";
+    return Status::kNoConvergence;
+  }
+  x_ = x;
+  tensions_.resize(robot.n);
+  lengths_.resize(robot.n);
+  Rate d;
+  forces(x_, l0, d, tensions_.data(), lengths_.data());
+  for (int i = 0; i < robot.n; ++i) {
+    if (!(tensions_[i] > 0.0)) {
+      error = std::string("cable ") + robot.cables[i].name + " is slack at the start";
+      return Status::kSlackCable;
+    }
+    slack_[i] = false;
+  }
+  // The step from the stiffest mode of the linearised system.
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(linearised(l0), false);
+  omega_max_ = 0.0;
+  for (int k = 0; k < 12; ++k) omega_max_ = std::fmax(omega_max_, std::abs(eig.eigenvalues()[k]));
+  const double h_max = settings.step_phase / omega_max_;
+  substeps_ = static_cast<int>(std::ceil(control_period / h_max - 1e-9));
+  if (substeps_ < 1) substeps_ = 1;
+  h_ = control_period / substeps_;
+  time_ = 0.0;
+  slack_count_ = 0;
+  return Status::kOk;
+}
+
+Status Plant::advance(const double* l0, double h) {
+  auto add = [](const State& x, const Rate& d, double dt) {
+    State y = x;
+    y.r += dt * d.r;
+    y.v += dt * d.v;
+    y.w += dt * d.w;
+    y.q.coeffs() += dt * d.q.coeffs();
+    return y;
+  };
+  Rate k1, k2, k3, k4;
+  Status st = forces(x_, l0, k1, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k1, 0.5 * h), l0, k2, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k2, 0.5 * h), l0, k3, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k3, h), l0, k4, nullptr, nullptr);
+  if (st != Status::kOk) return st;
+  x_.r += (h / 6.0) * (k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r);
+  x_.v += (h / 6.0) * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v);
+  x_.w += (h / 6.0) * (k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w);
+  x_.q.coeffs() += (h / 6.0) * (k1.q.coeffs() + 2.0 * k2.q.coeffs() + 2.0 * k3.q.coeffs() + k4.q.coeffs());
+  x_.q.normalize();
+  time_ += h;
+  Rate d;
+  st = forces(x_, l0, d, tensions_.data(), lengths_.data());
+  if (st != Status::kOk) return st;
+  for (int i = 0; i < robot_->n; ++i) {
+    const bool now_slack = !(tensions_[i] > 0.0);
+    if (now_slack && !slack_[i]) {
+      if (slack_count_ < kMaxSlackEvents) events_[slack_count_] = SlackEvent{i, time_};
+      ++slack_count_;
+    }
+    slack_[i] = now_slack;
+  }
+  return Status::kOk;
+}
+
+}  // namespace cdpr::host
