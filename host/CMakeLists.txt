@@ -19,3 +19,6 @@ add_library(cdpr::host_bus ALIAS cdpr_host_bus)
 target_include_directories(cdpr_host_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdpr_host_bus PUBLIC cdpr::core)
 target_compile_options(cdpr_host_bus PRIVATE -Wall -Wextra -Werror)
+
+find_package(Threads REQUIRED)
+add_subdirectory(lcm)

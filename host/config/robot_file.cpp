@@ -104,19 +104,41 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   const std::string wp = join(prefix, "winch");
   const YAML::Node winch = required(node, prefix, "winch");
   require_map(winch, wp);
-  check_keys(winch, wp, {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset"});
+  check_keys(winch, wp, {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
   c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
   c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
   c.winch.counts_per_rev = integer(required(winch, wp, "counts_per_rev"), join(wp, "counts_per_rev"));
   c.winch.sign = integer(required(winch, wp, "sign"), join(wp, "sign"));
   c.winch.length_offset = number(required(winch, wp, "length_offset"), join(wp, "length_offset"));
+  if (winch["following_error"]) c.winch.following_error = number(winch["following_error"], join(wp, "following_error"));
   return c;
+}
+
+// `sim: {ea: N, cable_damping: ratio, platform_damping: {linear: N s/m, angular: N m s/rad}}`.
+PlantSettings parse_sim(const YAML::Node& node) {
+  require_map(node, "sim");
+  check_keys(node, "sim", {"ea", "cable_damping", "platform_damping"});
+  PlantSettings s;
+  if (node["ea"]) s.ea = number(node["ea"], "sim.ea");
+  if (node["cable_damping"]) s.cable_damping = number(node["cable_damping"], "sim.cable_damping");
+  if (const YAML::Node d = node["platform_damping"]) {
+    require_map(d, "sim.platform_damping");
+    check_keys(d, "sim.platform_damping", {"linear", "angular"});
+    if (d["linear"]) s.linear_damping = number(d["linear"], "sim.platform_damping.linear");
+    if (d["angular"]) s.angular_damping = number(d["angular"], "sim.platform_damping.angular");
+  }
+  const std::string problem = check_plant_settings(s);
+  if (!problem.empty()) {
+    const size_t colon = problem.find(':');
+    throw KeyError{"sim." + problem.substr(0, colon), problem.substr(colon + 2)};
+  }
+  return s;
 }
 
 Robot parse_robot(const YAML::Node& root) {
   require_map(root, "");
-  check_keys(root, "", {"name", "gravity", "angles", "platform", "cables"});
+  check_keys(root, "", {"name", "gravity", "angles", "platform", "cables", "sim"});
   Robot robot;
   copy_name(scalar_string(required(root, "", "name"), "name"), robot.name, "name");
   robot.gravity = vec3(required(root, "", "gravity"), "gravity");
@@ -166,7 +188,12 @@ RobotFileResult parse_robot_yaml(const std::string& text, const std::string& ori
   RobotFileResult result;
   result.error.file = origin;
   try {
-    result.robot = parse_robot(YAML::Load(text));
+    const YAML::Node root = YAML::Load(text);
+    result.robot = parse_robot(root);
+    if (root["sim"]) {
+      result.sim = parse_sim(root["sim"]);
+      result.has_sim = true;
+    }
     result.ok = true;
   } catch (const KeyError& e) {
     result.error.key = e.key;
@@ -223,7 +250,8 @@ std::string robot_to_yaml(const Robot& robot) {
     y << "    attachment: " << fmt_vec(c.attachment) << "\n";
     y << "    winch: {node_id: " << c.winch.node_id << ", drum_radius: " << fmt_number(c.winch.drum_radius)
       << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
-      << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset) << "}\n";
+      << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)
+      << ", following_error: " << fmt_number(c.winch.following_error) << "}\n";
   }
   return y.str();
 }

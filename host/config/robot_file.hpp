@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cdpr/model/robot.hpp"
+#include "sim/plant_settings.hpp"
 
 namespace cdpr::host {
 
@@ -20,6 +21,9 @@ struct RobotFileResult {
   bool ok = false;
   Robot robot;
   RobotFileError error;
+  // The optional `sim` section: the simulated plant's cables and damping (defaults when absent).
+  bool has_sim = false;
+  PlantSettings sim;
 };
 
 RobotFileResult load_robot_file(const std::string& path);

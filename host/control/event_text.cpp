@@ -1,5 +1,6 @@
 #include "control/event_text.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include "cdpr/bus/drive_master.hpp"
@@ -92,6 +93,28 @@ std::string sdo_abort_text(std::uint32_t code) {
   for (const Known& k : kKnown)
     if (k.code == code) return hex(code, 8) + " " + k.text;
   return hex(code, 8) + " (unknown abort code)";
+}
+
+std::string refusal_text(const Robot& robot, const control::MoveReport& r, const char* speed_option,
+                         const char* accel_option) {
+  char b[320];
+  if (r.status == Status::kOk) return "";
+  if (r.status == Status::kSlackCable && r.tensions.worst_cable >= 0) {
+    std::snprintf(b, sizeof b, "cable %s would drop to %.2f N at t = %.3f s (below the minimum tension)",
+                  robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
+                  r.tensions.worst_time);
+    return b;
+  }
+  if ((r.status == Status::kSpeedLimit || r.status == Status::kAccelerationLimit) && r.violation.cable >= 0) {
+    const bool speed = r.status == Status::kSpeedLimit;
+    const char* option = speed ? speed_option : accel_option;
+    std::snprintf(b, sizeof b, "cable %s would %s %.3f %s at t = %.3f s, over the winch limit of %.3f %s%s%s%s",
+                  robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at", std::fabs(r.violation.value),
+                  speed ? "m/s" : "m/s^2", r.violation.at, r.violation.limit, speed ? "m/s" : "m/s^2",
+                  *option ? " (" : "", option, *option ? ", or a longer --T)" : "");
+    return b;
+  }
+  return status_message(r.status);
 }
 
 std::string describe(const control::Event& e, const Robot& robot) {

@@ -1,5 +1,7 @@
 #include "sim/drive_simulator.hpp"
 
+#include <cmath>
+
 namespace cdpr::host {
 
 bool DriveSimulator::init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
@@ -43,7 +45,7 @@ bool DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const
     VirtualDriveConfig dc;
     dc.node = static_cast<std::uint8_t>(robot.cables[i].winch.node_id);
     dc.initial_counts = counts;
-    dc.max_counts_per_s = settings.max_counts_per_s;
+    dc.max_counts_per_s = settings.max_speed * std::fabs(map.counts_per_metre());
     dc.time_constant_s = settings.time_constant_s;
     drives.push_back(dc);
     maps.push_back(map);

@@ -18,8 +18,8 @@
 namespace cdpr::host {
 
 struct SimulatedDriveSettings {
-  double max_counts_per_s = 2.0e6;  // the drive's own speed limit (counts/s)
-  double time_constant_s = 0.004;   // first-order position following
+  double max_speed = 3.0;           // m/s of cable: the drive's own speed limit (in counts through its winch map)
+  double time_constant_s = 0.0;     // the position loop's lag behind the interpolated CSP command
 };
 
 class DriveSimulator {

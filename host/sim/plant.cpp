@@ -9,19 +9,8 @@
 
 namespace cdpr::host {
 
-std::string check_plant_settings(const PlantSettings& s) {
-  if (!std::isfinite(s.ea) || !(s.ea > 0.0)) return "ea: the cables' axial stiffness E*A must be positive (N)";
-  if (!std::isfinite(s.cable_damping) || s.cable_damping < 0.0 || s.cable_damping >= 1.0)
-    return "cable_damping: a damping ratio in [0, 1)";
-  if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return "platform_damping.linear: >= 0 (N s/m)";
-  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0)
-    return "platform_damping.angular: >= 0 (N m s/rad)";
-  if (!std::isfinite(s.step_phase) || !(s.step_phase > 0.0) || s.step_phase > 1.0)
-    return "step_phase: omega_max * h in (0, 1]";
-  return "";
-}
-
-Status Plant::forces(const State& x, const double* l0, Rate& dx, double* tensions, double* lengths) const {
+Status Plant::forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
+                     double* lengths) const {
   const Robot& robot = *robot_;
   const Mat3<double> R = x.q.toRotationMatrix();
   const Vec3<double> s = R * robot.com;  // P→G
@@ -37,7 +26,7 @@ Status Plant::forces(const State& x, const double* l0, Rate& dx, double* tension
     const Status st = swivel_pulley_kinematics(robot.cables[i], a, a_prime, g);
     if (st != Status::kOk) return st;
     const Vec3<double> v_a = x.v + x.w.cross(Vec3<double>(a - x.r));
-    const double rate = g.t.dot(v_a);  // l̇ (eq. 4-5)
+    const double rate = g.t.dot(v_a) - (l0_rate ? l0_rate[i] : 0.0);  // d(l − l₀)/dt, l̇ by eq. 4-5
     const double k = settings_.ea / l0[i];
     const double c = 2.0 * settings_.cable_damping * std::sqrt(k * m);
     const double tau = std::fmax(0.0, k * (g.length - l0[i]) + c * rate);  // cables only pull
@@ -112,7 +101,7 @@ Eigen::MatrixXd Plant::linearised(const double* l0) const {
   auto f = [&](const State& y) {
     Rate d;
     Eigen::Matrix<double, 12, 1> out;
-    forces(y, l0, d, nullptr, nullptr);
+    forces(y, l0, nullptr, d, nullptr, nullptr);
     out << d.r, y.w, d.v, d.w;  // δθ̇ = ω
     return out;
   };
@@ -157,7 +146,7 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
   x.r += 2.0 * robot.mass * robot.gravity / k_sum;
   auto residual = [&](const State& y, Vec6<double>& r) {
     Rate d;
-    const Status st = forces(y, l0, d, nullptr, nullptr);
+    const Status st = forces(y, l0, nullptr, d, nullptr, nullptr);
     const Mat3<double> I = y.q.toRotationMatrix() * robot.inertia_com * y.q.toRotationMatrix().transpose();
     r << robot.mass * d.v, I * d.w;  // the net force and moment about G
     return st;
@@ -211,7 +200,7 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
   tensions_.resize(robot.n);
   lengths_.resize(robot.n);
   Rate d;
-  forces(x_, l0, d, tensions_.data(), lengths_.data());
+  forces(x_, l0, nullptr, d, tensions_.data(), lengths_.data());
   for (int i = 0; i < robot.n; ++i) {
     if (!(tensions_[i] > 0.0)) {
       error = std::string("cable ") + robot.cables[i].name + " is slack at the start";
@@ -232,7 +221,7 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
   return Status::kOk;
 }
 
-Status Plant::advance(const double* l0, double h) {
+Status Plant::advance(const double* from, const double* to, double h) {
   auto add = [](const State& x, const Rate& d, double dt) {
     State y = x;
     y.r += dt * d.r;
@@ -241,11 +230,17 @@ Status Plant::advance(const double* l0, double h) {
     y.q.coeffs() += dt * d.q.coeffs();
     return y;
   };
+  const int n = robot_->n;
+  double mid[kMaxCables], rate[kMaxCables];
+  for (int i = 0; i < n; ++i) {
+    mid[i] = 0.5 * (from[i] + to[i]);
+    rate[i] = h > 0.0 ? (to[i] - from[i]) / h : 0.0;
+  }
   Rate k1, k2, k3, k4;
-  Status st = forces(x_, l0, k1, nullptr, nullptr);
-  if (st == Status::kOk) st = forces(add(x_, k1, 0.5 * h), l0, k2, nullptr, nullptr);
-  if (st == Status::kOk) st = forces(add(x_, k2, 0.5 * h), l0, k3, nullptr, nullptr);
-  if (st == Status::kOk) st = forces(add(x_, k3, h), l0, k4, nullptr, nullptr);
+  Status st = forces(x_, from, rate, k1, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k1, 0.5 * h), mid, rate, k2, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k2, 0.5 * h), mid, rate, k3, nullptr, nullptr);
+  if (st == Status::kOk) st = forces(add(x_, k3, h), to, rate, k4, nullptr, nullptr);
   if (st != Status::kOk) return st;
   x_.r += (h / 6.0) * (k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r);
   x_.v += (h / 6.0) * (k1.v + 2.0 * k2.v + 2.0 * k3.v + k4.v);
@@ -254,7 +249,7 @@ Status Plant::advance(const double* l0, double h) {
   x_.q.normalize();
   time_ += h;
   Rate d;
-  st = forces(x_, l0, d, tensions_.data(), lengths_.data());
+  st = forces(x_, to, rate, d, tensions_.data(), lengths_.data());
   if (st != Status::kOk) return st;
   for (int i = 0; i < robot_->n; ++i) {
     const bool now_slack = !(tensions_[i] > 0.0);

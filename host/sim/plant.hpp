@@ -5,13 +5,16 @@
 // Each cable: its geometric length l and direction t from lib's swivel-pulley kinematics at the
 // platform's pose, its unstretched length l₀ from the drive's position through the winch map, and
 // tension τ = max(0, k(l − l₀) + c·l̇) with k = EA/l₀ and c = 2 ζ_c √(k m) (ζ_c: the damping ratio of
-// one cable's axial mode with the platform's mass). The platform: gravity at G, the robot file's
+// one cable's axial mode with the platform's mass) acting on the rate of stretch l̇ − l̇₀ (a winch that
+// pays out does not damp). The drives' lengths are linear over each step. The platform: gravity at G, the robot file's
 // external wrench (a world-fixed force at a platform point, a world-fixed moment), the cables' pulls
 // −τ t at their attachment points, and a small structural damping (−c_v v_G, −c_ω ω).
 //
 // Fixed-step RK4 with h chosen from the stiffest mode of the linearised elastic system
 // (ω_max·h ≤ step_phase); slack events counted with cable and time. Host code (it uses Eigen's
 // dynamic solvers at set-up), but advance() does not allocate.
+// (τ = max(0, k(l − l₀) + c(l̇ − l̇₀)): with l̇ in place of the stretch rate a winch paying out at
+// 0.7 m/s put 500 N of damping on a stiff cable; a slow move at EA = 1e7 N showed it.)
 #pragma once
 
 #include <cstdint>
@@ -22,23 +25,9 @@
 #include "cdpr/capacity.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/status.hpp"
+#include "sim/plant_settings.hpp"
 
 namespace cdpr::host {
-
-// Defaults like the prototype's: its cables are polymer lines (UHMWPE braid) of about 2 mm; an
-// effective modulus of 30-40 GPa on roughly 2.5-3 mm² of fibre gives EA ≈ 1e5 N, so k = EA/l ≈
-// 7e4 N/m at 1.4 m, an axial mode of the 8 kg platform near 30-50 Hz. (An estimate, not a
-// measurement: the paper models rigid cables.)
-struct PlantSettings {
-  double ea = 1.0e5;              // N, axial stiffness E·A of every cable
-  double cable_damping = 0.05;    // damping ratio of each cable's axial mode with the platform mass
-  double linear_damping = 0.4;    // N·s/m on v_G (≈ 0.3 % of critical at 1-2 Hz for 8 kg)
-  double angular_damping = 0.004; // N·m·s/rad on ω
-  double step_phase = 0.25;       // ω_max·h of the RK4 step
-};
-
-// What is wrong with a set of plant settings, or "" when nothing is.
-std::string check_plant_settings(const PlantSettings& s);
 
 struct SlackEvent {
   int cable = -1;
@@ -55,8 +44,10 @@ class Plant {
   Status init(const Robot& robot, const PlantSettings& settings, double control_period, const VecN<double>& unstretched,
               const Vec6<double>& guess, std::string& error);
 
-  // One RK4 step of h (normally step()), with the cables' unstretched lengths held over it.
-  Status advance(const double* unstretched, double h);
+  // One RK4 step of h (normally step()) while the cables' unstretched lengths go linearly from
+  // `from` to `to` (the drives' positions at the step's ends; the same array: held).
+  Status advance(const double* from, const double* to, double h);
+  Status advance(const double* held, double h) { return advance(held, held, h); }
 
   // Puts the platform at `pose` (robot convention) moving with `twist` [v_P; ω]: a displacement
   // before a release, for free-oscillation experiments. The outputs follow at the next advance().
@@ -96,7 +87,9 @@ class Plant {
     Vec3<double> r, v, w;
     Eigen::Quaterniond q;      // q̇ (not unit)
   };
-  Status forces(const State& x, const double* unstretched, Rate& dx, double* tensions, double* lengths) const;
+  // `l0` the unstretched lengths, `l0_rate` their rates (nullptr: held).
+  Status forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
+                double* lengths) const;
   State displaced(const State& x, const Eigen::Matrix<double, 12, 1>& d) const;
   Vec6<double> pose_of(const State& x) const;
 

@@ -37,7 +37,14 @@ PdoMapping mapping_from_words(const std::uint32_t* words, int count) {
 VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config) {
   position_ = config.initial_counts;
   target_ = pending_target_ = config.initial_counts;
+  from_ = config.initial_counts;
   refresh_pdos();
+}
+
+double VirtualDrive::command_counts(std::uint64_t now) const {
+  if (period_us_ == 0 || now >= sync_us_ + period_us_) return target_;
+  const double s = static_cast<double>(now - sync_us_) / static_cast<double>(period_us_);
+  return from_ + (target_ - from_) * s;
 }
 
 std::uint32_t VirtualDrive::od(std::uint16_t index, std::uint8_t sub) const {
@@ -192,7 +199,16 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
   }
   if (nmt_ != NmtState::kOperational) return;
   if (f.id() == kSyncId) {
+    // CSP: the new target is reached by linear interpolation over the interpolation period
+    // (0x60C2: value x 10^index s, set by the master to the SYNC period), from where the command is.
+    from_ = command_counts(now);
     target_ = pending_target_;
+    const std::uint32_t value = od(object::kInterpolationPeriod, 1);
+    const std::int8_t index = static_cast<std::int8_t>(od(object::kInterpolationPeriod, 2));
+    double seconds = value;
+    for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
+    period_us_ = value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : (sync_us_ > 0 ? now - sync_us_ : 0);
+    sync_us_ = now;
     if (!tpdo_silent_) {
       for (const Pdo& p : tpdo_)
         if (p.enabled && p.type >= 1 && p.type <= 240) send_tpdo(p, tx);
@@ -260,14 +276,18 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
     pending_emcy_ = -1;
   }
   supervise_master(now, tx);
-  // CSP following: first order towards the target, rate limited, only when enabled.
+  // CSP following of the interpolated command (first order when a lag is set), rate limited, only
+  // when enabled. Otherwise the command stays where the motor is (no jump on enable).
   if (state_ == DriveState::kOperationEnabled && !frozen_ && dt > 0.0) {
-    const double error = target_ - position_;
-    double step = error * std::min(1.0, dt / config_.time_constant_s);
+    const double command = command_counts(now);
+    const double error = command - position_;
+    double step = config_.time_constant_s > 0.0 ? error * std::min(1.0, dt / config_.time_constant_s) : error;
     const double limit = config_.max_counts_per_s * dt;
     step = std::max(-limit, std::min(limit, step));
     position_ += step;
-    if (std::fabs(target_ - position_) < 0.5) position_ = target_;
+  } else {
+    from_ = position_;
+    period_us_ = 0;
   }
   // Event-driven TPDOs (type 254/255): on entering operational and whenever the statusword changes.
   const bool operational = nmt_ == NmtState::kOperational;

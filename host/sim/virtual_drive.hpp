@@ -1,8 +1,12 @@
 // A virtual CiA 402 servo drive that speaks CANopen on any port: NMT, an SDO server for the objects
 // the master configures, PDOs as mapped (encoded and decoded with lib's PDO codec), SYNC-triggered
 // TPDOs, heartbeat producer and consumer (0x1016: the master's heartbeat, its loss handled as 0x6007
-// says), the power state machine and CSP following with a rate-limited first-order response; with
-// fault injection. Fixed-size state: process() allocates nothing.
+// says), the power state machine and cyclic synchronous position as drives do it: each SYNC's target
+// is reached by linear interpolation over the interpolation period (0x60C2, one period late), which a
+// position loop follows (a first-order lag, none by default) within a speed limit; with fault
+// injection. Fixed-size state: process() allocates nothing.
+// (Following the target staircase itself would step a stiff cable by v·T every period; a 4 ms
+// first-order follower instead lags by millimetres. Both showed in the elastic plant.)
 #pragma once
 
 #include <cstdint>
@@ -17,7 +21,7 @@ struct VirtualDriveConfig {
   std::uint8_t node = 1;
   std::int32_t initial_counts = 0;
   double max_counts_per_s = 2.0e6;  // rate limit of the position
-  double time_constant_s = 0.004;   // first-order following
+  double time_constant_s = 0.0;     // the position loop's first-order lag behind the interpolated command
 };
 
 // The CANopen emergency code a drive sends when the heartbeat it consumes stops (CiA 301: 0x8130,
@@ -40,6 +44,7 @@ class VirtualDrive {
   void enter_fault() { state_ = bus::DriveState::kFault; }
 
   bus::DriveState state() const { return state_; }
+  double command_counts(std::uint64_t now_us) const;  // the interpolated CSP command at now
   bus::NmtState nmt() const { return nmt_; }
   std::int32_t position() const { return static_cast<std::int32_t>(position_); }
   double position_counts() const { return position_; }  // not rounded: what the motor shaft does
@@ -80,6 +85,8 @@ class VirtualDrive {
   Pdo rpdo_[2], tpdo_[2];
   double position_ = 0.0;
   std::int32_t target_ = 0, pending_target_ = 0;
+  double from_ = 0.0;                      // where the interpolation towards target_ began
+  std::uint64_t sync_us_ = 0, period_us_ = 0;  // the last SYNC, the interpolation period
   std::uint16_t controlword_ = 0;
   std::uint64_t last_us_ = 0, next_heartbeat_us_ = 0;
   std::uint64_t master_seen_us_ = 0;  // the consumed heartbeat's last arrival

@@ -4,6 +4,23 @@
 
 namespace cdpr {
 
+namespace {
+const char* const kCoordinateNames[6] = {"x", "y", "z", "e1", "e2", "e3"};
+}  // namespace
+
+const char* coordinate_name(int index) { return index >= 0 && index < 6 ? kCoordinateNames[index] : "?"; }
+
+int coordinate_index(const char* name) {
+  for (int i = 0; i < 6; ++i) {
+    const char* a = kCoordinateNames[i];
+    const char* b = name;
+    while (*a && *a == *b) ++a, ++b;
+    if (*a == 0 && *b == 0) return i;
+  }
+  if (name[0] >= '0' && name[0] <= '5' && name[1] == 0) return name[0] - '0';
+  return -1;
+}
+
 Status make_split(int n, const int* dependent, CoordinateSplit& split) {
   if (n < kMinCables || n > kMaxCables) return Status::kInvalidArgument;
   bool used[6] = {false, false, false, false, false, false};

@@ -60,10 +60,15 @@ Status DriveMaster::init(const MasterConfig& config) {
   for (int i = 0; i < config.drives; ++i) {
     const int id = config.drive[i].winch.params.node_id;
     if (id < 1 || id > 127 || id == config.master_node_id) return Status::kInvalidArgument;
+    const double window = config.drive[i].winch.params.following_error * std::fabs(config.drive[i].winch.counts_per_metre());
+    if (!(window >= 1.0) || !(window < 2147483647.0)) return Status::kInvalidArgument;  // at least a count
     for (int j = 0; j < i; ++j)
       if (config.drive[j].winch.params.node_id == id) return Status::kInvalidArgument;
   }
   config_ = config;
+  for (int i = 0; i < config.drives; ++i)
+    following_window_[i] = static_cast<std::int64_t>(
+        std::llround(config.drive[i].winch.params.following_error * std::fabs(config.drive[i].winch.counts_per_metre())));
   state_ = MasterState::kIdle;
   fault_ = Fault{};
   counters_ = MasterCounters{};
@@ -426,7 +431,7 @@ Status DriveMaster::process(std::uint64_t now, const CanFrame* rx, int rx_count,
         // In 64 bits: a drive may report any int32 position (found by the fuzzer).
         const std::int64_t err = static_cast<std::int64_t>(d.target_counts) - d.actual_counts;
         const std::int64_t magnitude = err < 0 ? -err : err;
-        if (magnitude > config_.drive[i].following_error_counts)
+        if (magnitude > following_window_[i])
           raise(FaultCause::kFollowingError, i,
                 static_cast<std::uint32_t>(magnitude > 0xFFFFFFFFll ? 0xFFFFFFFFll : magnitude), now);
       }

@@ -39,6 +39,8 @@ RobotError validate_cable(const Cable& c, int i) {
   if (w.counts_per_rev <= 0) return error(i, "winch.counts_per_rev", "must be positive");
   if (w.sign != 1 && w.sign != -1) return error(i, "winch.sign", "must be +1 or -1");
   if (!std::isfinite(w.length_offset)) return error(i, "winch.length_offset", "is not finite");
+  if (!std::isfinite(w.following_error) || !(w.following_error > 0.0))
+    return error(i, "winch.following_error", "must be a positive length (m)");
   return {};
 }
 

@@ -45,28 +45,6 @@ void log(double t, const std::string& what) {
   std::fflush(stdout);
 }
 
-// Why check_move() refused a move, in words.
-std::string refusal(const cdpr::Robot& robot, const cdpr::control::MoveReport& r) {
-  using cdpr::Status;
-  char b[256];
-  if (r.status == Status::kSlackCable && r.tensions.worst_cable >= 0) {
-    std::snprintf(b, sizeof b, "cable %s would drop to %.2f N at t = %.3f s (below the minimum tension)",
-                  robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
-                  r.tensions.worst_time);
-    return b;
-  }
-  if (r.status == Status::kSpeedLimit || r.status == Status::kAccelerationLimit) {
-    const bool speed = r.status == Status::kSpeedLimit;
-    std::snprintf(b, sizeof b, "cable %s would %s %.3f %s at t = %.3f s, over the winch limit of %.3f %s (%s, or a longer --T)",
-                  robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at", std::fabs(r.violation.value),
-                  speed ? "m/s" : "m/s^2",
-                  r.violation.at, r.violation.limit, speed ? "m/s" : "m/s^2",
-                  speed ? "--max-cable-speed" : "--max-cable-accel");
-    return b;
-  }
-  return cdpr::status_message(r.status);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -184,7 +162,9 @@ int main(int argc, char** argv) {
     cdpr::Status st = cdpr::plan_move(robot, req, plan, report);
     if (st == cdpr::Status::kOk) st = cdpr::control::check_move(robot, controller->limits(), plan, *move);
     if (st != cdpr::Status::kOk) {
-      const std::string why = move->report().status == st ? refusal(robot, move->report()) : cdpr::status_message(st);
+      const std::string why = move->report().status == st
+                                  ? cdpr::host::refusal_text(robot, move->report(), "--max-cable-speed", "--max-cable-accel")
+                                  : cdpr::status_message(st);
       std::fprintf(stderr, "error: move %zu is refused before any motion: %s\n", k + 1, why.c_str());
       return 2;
     }

@@ -12,10 +12,8 @@
 namespace cdpr::cli {
 
 namespace {
-const char* const kNames[6] = {"x", "y", "z", "e1", "e2", "e3"};
 }
 
-const char* coordinate_name(int index) { return index >= 0 && index < 6 ? kNames[index] : "?"; }
 
 int fail(const Output& out, const std::string& status, const std::string& error) {
   if (out.json) {
@@ -47,7 +45,7 @@ bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& erro
   }
   for (int k = 0; k < 6; ++k) {
     if (!std::isfinite(v[k])) {
-      error = fmt::format("pose coordinate {} is not finite", kNames[k]);
+      error = fmt::format("pose coordinate {} is not finite", coordinate_name(k));
       return false;
     }
     pose[k] = v[k];
@@ -67,9 +65,7 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
   }
   int idx[kMaxCables];
   for (int k = 0; k < robot.n; ++k) {
-    idx[k] = -1;
-    for (int c = 0; c < 6; ++c)
-      if (names[k] == kNames[c] || names[k] == std::to_string(c)) idx[k] = c;
+    idx[k] = coordinate_index(names[k].c_str());
     if (idx[k] < 0) {
       error = fmt::format("unknown coordinate '{}' (use x y z e1 e2 e3 or 0..5)", names[k]);
       return false;

@@ -30,7 +30,6 @@ bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& erro
 bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
                       std::string& error);
 
-const char* coordinate_name(int index);  // "x", "y", "z", "e1", "e2", "e3"
 
 // The names of lib's shaper kinds (for option checks and help), in lib's order.
 std::vector<std::string> shaper_kind_names();

@@ -43,8 +43,7 @@ struct FrameBuffer {
 };
 
 struct DriveConfig {
-  WinchMap winch;
-  std::int32_t following_error_counts = 20000;  // |target − actual| beyond this is a fault
+  WinchMap winch;  // its params.following_error (m) is the window, in counts through the map
 };
 
 struct MasterConfig {
@@ -172,6 +171,7 @@ class DriveMaster {
   bool sdo_waiting_[kMaxDrives] = {};
   std::uint64_t sdo_sent_us_[kMaxDrives] = {};
   std::uint16_t controlword_[kMaxDrives] = {};
+  std::int64_t following_window_[kMaxDrives] = {};  // counts, from each winch's following_error (m)
   bool controlword_dirty_[kMaxDrives] = {};
   std::uint64_t state_since_us_ = 0;
   std::uint64_t next_sync_us_ = 0;

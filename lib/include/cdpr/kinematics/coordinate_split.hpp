@@ -18,6 +18,11 @@ struct CoordinateSplit {
   int free_count() const { return 6 - n; }
 };
 
+// The name of pose coordinate `index` (0..5): "x", "y", "z", "e1", "e2", "e3" ("?" otherwise).
+const char* coordinate_name(int index);
+// The index of a coordinate named so (or given as a digit 0..5), or -1.
+int coordinate_index(const char* name);
+
 // A split from the n dependent indices given (ascending or not); the free ones follow in ascending
 // order. Refuses repeated or out-of-range indices.
 Status make_split(int n, const int* dependent, CoordinateSplit& split);

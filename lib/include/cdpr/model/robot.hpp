@@ -19,6 +19,9 @@ struct WinchParams {
   int counts_per_rev = 4096;    // encoder counts per motor turn
   int sign = 1;                 // +1: positive counts lengthen the cable
   double length_offset = 0.0;   // m, cable length at zero counts
+  // m: |target − actual| beyond this is a fault (a blocked winch). A CSP drive trails its newest target
+  // by about 2 v T (it interpolates over one period, reported one period late): 5.6 mm at 1.4 m/s, 500 Hz.
+  double following_error = 0.02;
 };
 
 template <class S>

@@ -69,6 +69,8 @@ struct TensionPrediction {
   int worst_cable = -1;
   double worst_time = 0.0;
   VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
+  VecF<double> residual_range;          // per free coordinate: half its peak-to-peak after arrival
+                                        // (an oscillation's amplitude, whatever the rest it swings about)
   VecN<double> start_lengths;           // the first setpoint (the plan's start)
   VecN<double> held_lengths;            // what the winches hold after the move (the next move starts here)
   int steps = 0;                        // control periods predicted

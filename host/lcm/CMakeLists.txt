@@ -1,0 +1,53 @@
+# The LCM message types (host/lcm/types/*.lcm, package cdpr), generated at build time for C++ (the
+# programs), Java (a types jar for lcm-spy) and Python (the log tools): no hand-run scripts. Debian's
+# lcm-gen 1.3.1 is found by full path (pip's lcm package puts its own 1.5 first on PATH).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_program(CDPR_LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+
+set(CDPR_LCM_TYPES setpoint_t drives_t plant_t modal_t plan_t event_t bus_t command_t)
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(lcm_files "")
+set(cpp_headers "")
+set(java_sources "")
+set(python_sources ${gen}/python/cdpr/__init__.py)
+foreach(t ${CDPR_LCM_TYPES})
+  list(APPEND lcm_files ${CMAKE_CURRENT_SOURCE_DIR}/types/${t}.lcm)
+  list(APPEND cpp_headers ${gen}/cpp/cdpr/${t}.hpp)
+  list(APPEND java_sources ${gen}/java/cdpr/${t}.java)
+  list(APPEND python_sources ${gen}/python/cdpr/${t}.py)
+endforeach()
+add_custom_command(
+  OUTPUT ${cpp_headers} ${java_sources} ${python_sources}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/cpp ${gen}/java ${gen}/python
+  COMMAND ${CDPR_LCM_GEN} -x --cpp-std c++11 --cpp-hpath ${gen}/cpp ${lcm_files}
+  COMMAND ${CDPR_LCM_GEN} -j --jpath ${gen}/java ${lcm_files}
+  COMMAND ${CDPR_LCM_GEN} -p --ppath ${gen}/python ${lcm_files}
+  DEPENDS ${lcm_files}
+  COMMENT "lcm-gen: C++, Java and Python for the cdpr LCM types"
+  VERBATIM)
+add_custom_target(cdpr_lcm_generate DEPENDS ${cpp_headers} ${java_sources} ${python_sources})
+
+# C++: the generated headers and liblcm.
+add_library(cdpr_lcm_types INTERFACE)
+add_library(cdpr::lcm_types ALIAS cdpr_lcm_types)
+target_include_directories(cdpr_lcm_types INTERFACE $<BUILD_INTERFACE:${gen}/cpp>)
+target_link_libraries(cdpr_lcm_types INTERFACE PkgConfig::LCM)
+add_dependencies(cdpr_lcm_types cdpr_lcm_generate)
+set(CDPR_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "the generated Python types (log tools)")
+
+# Java: the types jar for lcm-spy, against Debian's lcm.jar.
+find_package(Java 11 REQUIRED COMPONENTS Development)
+include(UseJava)
+add_jar(cdpr_lcm_types_jar SOURCES ${java_sources} INCLUDE_JARS /usr/share/java/lcm.jar OUTPUT_NAME cdpr-lcm-types)
+add_dependencies(cdpr_lcm_types_jar cdpr_lcm_generate)
+get_target_property(CDPR_LCM_JAR cdpr_lcm_types_jar JAR_FILE)
+set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
+
+# The telemetry bridge: records from the control thread through a lock-free ring to a publisher
+# thread (LCM and/or its own log), commands from LCM to the control thread.
+add_library(cdpr_host_lcm STATIC telemetry.cpp command_listener.cpp)
+add_library(cdpr::host_lcm ALIAS cdpr_host_lcm)
+target_include_directories(cdpr_host_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(cdpr_host_lcm PUBLIC cdpr::core cdpr::lcm_types cdpr::host_bus Threads::Threads)
+target_compile_options(cdpr_host_lcm PRIVATE -Wall -Wextra -Werror)

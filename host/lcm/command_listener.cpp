@@ -1,0 +1,192 @@
+#include "lcm/command_listener.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "cdpr/command_t.hpp"
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "control/event_text.hpp"
+
+namespace cdpr::host {
+namespace {
+
+}  // namespace
+
+CommandListener::~CommandListener() { stop(); }
+
+bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+                            const MoveDefaults& defaults, std::string& error) {
+  if (!telemetry.lcm()) {
+    error = "commands need LCM (no --lcm-url)";
+    return false;
+  }
+  telemetry_ = &telemetry;
+  robot_ = &robot;
+  limits_ = limits;
+  defaults_ = defaults;
+  subscription_ = telemetry.lcm()->subscribe(telemetry.prefix() + "COMMAND", &CommandListener::on_message, this);
+  if (!subscription_) {
+    error = "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND";
+    return false;
+  }
+  subscription_->setQueueCapacity(16);  // commands are rare: a full queue means a flood, refuse it
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+  return true;
+}
+
+void CommandListener::stop() {
+  if (!thread_.joinable()) return;
+  running_ = false;
+  thread_.join();
+  if (telemetry_ && telemetry_->lcm() && subscription_) telemetry_->lcm()->unsubscribe(subscription_);
+  subscription_ = nullptr;
+}
+
+void CommandListener::run() {
+  while (running_.load()) telemetry_->lcm()->handleTimeout(20);
+}
+
+// ---- the control thread ----------------------------------------------------------------------------
+
+void CommandListener::observe(std::uint64_t utime, const control::WinchController& c) {
+  if (c.state() == control::ControllerState::kMoving || c.state() == control::ControllerState::kStopping)
+    last_pose_ = c.setpoint().pose;
+  const std::uint32_t s = sequence_.load(std::memory_order_relaxed);
+  sequence_.store(s + 1, std::memory_order_relaxed);  // odd: writing
+  std::atomic_thread_fence(std::memory_order_release);
+  snapshot_.utime = utime;
+  snapshot_.state = c.state();
+  snapshot_.pending = c.move_pending() || mailbox_.load(std::memory_order_relaxed) != 0;
+  snapshot_.n = static_cast<int>(c.commanded_lengths().size());
+  for (int i = 0; i < snapshot_.n; ++i) snapshot_.lengths[i] = c.commanded_lengths()[i];
+  for (int k = 0; k < 6; ++k) snapshot_.pose[k] = last_pose_[k];
+  std::atomic_thread_fence(std::memory_order_release);
+  sequence_.store(s + 2, std::memory_order_release);  // even: done
+}
+
+CommandListener::Snapshot CommandListener::read_snapshot() const {
+  for (;;) {
+    const std::uint32_t before = sequence_.load(std::memory_order_acquire);
+    if (before & 1u) continue;
+    Snapshot copy;
+    std::memcpy(static_cast<void*>(&copy), &snapshot_, sizeof(Snapshot));
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (sequence_.load(std::memory_order_relaxed) == before) return copy;
+  }
+}
+
+void CommandListener::deliver(control::WinchController& c) {
+  if (mailbox_.load(std::memory_order_acquire) == 1) {
+    if (c.submit(move_) == Status::kOk) submitted_.fetch_add(1, std::memory_order_relaxed);  // else the controller's own event
+    mailbox_.store(0, std::memory_order_release);
+  }
+  const int command = command_.exchange(0, std::memory_order_acq_rel);
+  switch (command) {
+    case cdpr::command_t::STOP: c.stop_move(); break;
+    case cdpr::command_t::QUICK_STOP: c.quick_stop(); break;
+    case cdpr::command_t::RESET: c.reset_fault(); break;
+    case cdpr::command_t::SHUTDOWN: c.shutdown(); break;
+    default: break;
+  }
+}
+
+// ---- the listener's thread -------------------------------------------------------------------------
+
+void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status status) {
+  refused_.fetch_add(1);
+  telemetry_->publish_refusal(utime, "command refused: " + why, status);
+}
+
+void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  received_.fetch_add(1);
+  const Snapshot now = read_snapshot();
+  cdpr::command_t cmd;
+  if (cmd.decode(rbuf->data, 0, rbuf->data_size) < 0) {
+    refuse(now.utime, "a malformed message (not a cdpr.command_t of this version)", Status::kInvalidArgument);
+    return;
+  }
+  if (cmd.command != cdpr::command_t::MOVE) {
+    if (cmd.command < cdpr::command_t::STOP || cmd.command > cdpr::command_t::SHUTDOWN) {
+      refuse(now.utime, "unknown command " + std::to_string(cmd.command), Status::kInvalidArgument);
+      return;
+    }
+    command_.store(cmd.command, std::memory_order_release);
+    return;
+  }
+  // A goal: validated, planned from where the winches are, checked.
+  Vec6<double> goal;
+  for (int k = 0; k < 6; ++k) goal[k] = cmd.goal[k];
+  if (!goal.allFinite() || !std::isfinite(cmd.T) || !std::isfinite(cmd.alpha)) {
+    refuse(now.utime, "the goal or the law's parameters are not finite numbers", Status::kNotFinite);
+    return;
+  }
+  MoveRequest req;
+  req.kind = defaults_.law;
+  if (!cmd.law.empty() && !parse_law(cmd.law, req.kind)) {
+    refuse(now.utime, "unknown law '" + cmd.law + "' (std, is, std-long)", Status::kInvalidArgument);
+    return;
+  }
+  req.shaper = defaults_.shaper;
+  if (!cmd.shaper.empty() && !parse_shaper_kind(cmd.shaper.c_str(), req.shaper)) {
+    std::string kinds;
+    for (ShaperKind k : kShaperKinds) kinds += std::string(kinds.empty() ? "" : ", ") + shaper_kind_name(k);
+    refuse(now.utime, "unknown shaper '" + cmd.shaper + "' (" + kinds + ")", Status::kInvalidArgument);
+    return;
+  }
+  if (now.state != control::ControllerState::kHolding || now.pending || mailbox_.load() != 0) {
+    refuse(now.utime,
+           std::string("the controller is ") + control::controller_state_name(now.state) +
+               (now.pending || mailbox_.load() != 0 ? " with a move pending" : "") + ": a goal is taken only when holding",
+           Status::kWrongState);
+    return;
+  }
+  req.T = cmd.T > 0.0 ? cmd.T : defaults_.T;
+  req.alpha = cmd.alpha > 0.0 ? cmd.alpha : defaults_.alpha;
+  req.min_tension = defaults_.min_tension;
+  req.hold_time = defaults_.hold_time;
+  req.control_period = defaults_.control_period;
+  req.frequency_angle_law = defaults_.frequency_angle_law;
+  default_controlled_split(robot_->n, req.controlled);
+  // From the equilibrium at the winches' lengths (the last streamed pose is the guess).
+  VecN<double> lengths(now.n);
+  for (int i = 0; i < now.n; ++i) lengths[i] = now.lengths[i];
+  Vec6<double> guess;
+  for (int k = 0; k < 6; ++k) guess[k] = now.pose[k];
+  if (guess.norm() == 0.0) guess = goal;
+  EquilibriumAnalysis here;
+  Status st = analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here);
+  if (st != Status::kOk) {
+    refuse(now.utime, std::string("no equilibrium at the winches' lengths to start from: ") + status_message(st), st);
+    return;
+  }
+  req.from = here.pose;
+  req.to = goal;
+  PlanRecord record;
+  record.utime = now.utime;
+  record.law = req.kind;
+  record.shaper = req.shaper;
+  st = plan_move(*robot_, req, record.plan, record.report);
+  if (st != Status::kOk) {
+    const char* where[3] = {"the start", "the goal", "a point of the path"};
+    refuse(now.utime,
+           std::string("no plan: ") + (record.report.failed_end >= 0 ? where[record.report.failed_end] : "the law") +
+               " is not a stable equilibrium with taut cables (" + status_message(st) + ")",
+           st);
+    return;
+  }
+  control::CheckedMove move;
+  control::check_move(*robot_, limits_, record.plan, move);
+  record.check = move.report();
+  record.text = move.accepted() ? "accepted" : "refused: " + refusal_text(*robot_, move.report());
+  telemetry_->publish_plan(record);
+  if (!move.accepted()) {
+    refuse(now.utime, "the move is " + record.text, move.report().status);
+    return;
+  }
+  move_ = move;
+  mailbox_.store(1, std::memory_order_release);
+}
+
+}  // namespace cdpr::host

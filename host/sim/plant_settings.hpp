@@ -1,0 +1,36 @@
+// The simulated plant's settings: the cables' elasticity and damping and the platform's structural
+// damping. Optional in a robot file (its `sim` section); every program that simulates takes them.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+namespace cdpr::host {
+
+// Defaults like the prototype's: its cables are polymer lines (UHMWPE braid) of about 2 mm; an
+// effective modulus of 30-40 GPa on roughly 2.5-3 mm² of fibre gives EA ≈ 1e5 N, so k = EA/l ≈
+// 7e4 N/m at 1.4 m; the 8 kg platform's elastic modes then lie from about 9 Hz (rocking) to 50 Hz
+// (stretching), above its 1-3 Hz pendulum modes. (An estimate, not a measurement: the paper models
+// rigid cables.)
+struct PlantSettings {
+  double ea = 1.0e5;              // N, axial stiffness E·A of every cable
+  double cable_damping = 0.05;    // damping ratio of each cable's axial mode with the platform mass
+  double linear_damping = 0.4;    // N·s/m on v_G (≈ 0.3 % of critical at 1-2 Hz for 8 kg)
+  double angular_damping = 0.004; // N·m·s/rad on ω
+  double step_phase = 0.25;       // ω_max·h of the RK4 step
+};
+
+// What is wrong with a set of plant settings ("key: reason"), or "" when nothing is.
+inline std::string check_plant_settings(const PlantSettings& s) {
+  if (!std::isfinite(s.ea) || !(s.ea > 0.0)) return "ea: the cables' axial stiffness E*A must be positive (N)";
+  if (!std::isfinite(s.cable_damping) || s.cable_damping < 0.0 || s.cable_damping >= 1.0)
+    return "cable_damping: a damping ratio in [0, 1)";
+  if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return "platform_damping.linear: >= 0 (N s/m)";
+  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0)
+    return "platform_damping.angular: >= 0 (N m s/rad)";
+  if (!std::isfinite(s.step_phase) || !(s.step_phase > 0.0) || s.step_phase > 1.0)
+    return "step_phase: omega_max * h in (0, 1]";
+  return "";
+}
+
+}  // namespace cdpr::host
