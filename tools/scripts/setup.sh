@@ -12,6 +12,8 @@ packages=(
   gnuplot-nox
   qemu-system-x86 busybox-static cpio can-utils xz-utils python3
   clang libfuzzer-14-dev libclang-rt-14-dev iproute2
+  liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
+  python3-matplotlib python3-numpy xvfb
 )
 missing=()
 for p in "${packages[@]}"; do
