@@ -51,3 +51,9 @@ add_library(cdpr::host_lcm ALIAS cdpr_host_lcm)
 target_include_directories(cdpr_host_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(cdpr_host_lcm PUBLIC cdpr::core cdpr::lcm_types cdpr::host_bus Threads::Threads)
 target_compile_options(cdpr_host_lcm PRIVATE -Wall -Wextra -Werror)
+
+# The host simulation's lock-step cycle (controller, bus, simulated drives, plant, telemetry).
+add_library(cdpr_host_simulation STATIC ../sim/simulation.cpp)
+add_library(cdpr::host_simulation ALIAS cdpr_host_simulation)
+target_link_libraries(cdpr_host_simulation PUBLIC cdpr::host_lcm cdpr::host_sim cdpr::host_bus)
+target_compile_options(cdpr_host_simulation PRIVATE -Wall -Wextra -Werror)

@@ -7,8 +7,8 @@
 // (--log, stamped with simulated time: byte-for-byte repeatable). Goals from --to, or over LCM.
 // At the end: per move, the residual oscillation after arrival measured on the plant beside the
 // generator's prediction, the minimum tensions, and the slack events.
-// Exit status: 0 done; 1 a fault, a refused move or a slack cable in the plant; 2 refused before any
-// motion or bad options.
+// Exit status: 0 done (slack cables in the plant are reported, not failures); 1 a fault or a refusal at
+// run time; 2 refused before any motion, or bad options.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -35,6 +35,7 @@
 #include "lcm/telemetry.hpp"
 #include "sim/drive_simulator.hpp"
 #include "sim/plant.hpp"
+#include "sim/simulation.hpp"
 
 namespace {
 
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry-rate", telemetry_rate, "SETPOINT, DRIVES, PLANT rate (Hz)")->check(CLI::Range(1.0, 4000.0))->capture_default_str();
   app.add_flag("--realtime", realtime, "pace the simulation to the wall clock");
   app.add_option("--json", json_path, "write the summary as JSON");
-  app.add_flag("--quiet", quiet, "no event lines");
+  app.add_flag("--quiet", quiet, "no event lines (the summary is still printed)");
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
@@ -154,6 +155,8 @@ int main(int argc, char** argv) {
     config.master.drive[i].winch.limits = cdpr::bus::WinchLimits{max_speed, max_accel};
   }
   const double period = config.master.sync_period_us * 1e-6;
+  // The limits every move is checked against: the controller's (the simulation's controller takes
+  // the same configuration).
   auto controller = std::make_unique<cdpr::control::WinchController>();
   if (controller->init(robot, config) != Status::kOk) {
     std::fprintf(stderr, "error: invalid drive configuration (node ids 1..127, distinct)\n");
@@ -170,6 +173,7 @@ int main(int argc, char** argv) {
 
   // Every goal planned and checked before anything moves (each from where the last leaves the winches).
   std::vector<std::unique_ptr<MoveRun>> runs;
+  int slack_seen = 0;
   std::vector<cdpr::host::PlanRecord> plans;
   cdpr::Vec6<double> at = start.pose;
   for (size_t k = 0; k < goals.size(); ++k) {
@@ -218,33 +222,20 @@ int main(int argc, char** argv) {
     runs.push_back(std::move(run));
   }
 
-  // The bus, the drives (at the start lengths), the plant (at rest on its elastic cables there).
-  cdpr::host::LoopbackBus loopback;
-  std::unique_ptr<cdpr::host::CanPort> port;
-  cdpr::host::DriveSimulator drives;
+  // The simulation: the bus, the drives at the start lengths, the plant at rest on its elastic cables.
+  cdpr::host::SimulationConfig sc;
+  sc.controller = config;
+  sc.plant = sim;
+  sc.drives = drive_settings;
+  sc.can_interface = can_interface;
+  auto simulation = std::make_unique<cdpr::host::Simulation>();
   std::string error;
-  cdpr::host::DriveSimulator::PortFactory open;
-  if (can_interface.empty()) {
-    open = [&] { return loopback.attach(); };
-  } else {
-    open = [&]() -> std::unique_ptr<cdpr::host::CanPort> {
-      std::string e;
-      auto p = cdpr::host::SocketCanPort::open(can_interface, e);
-      if (!p) error = e;
-      return p;
-    };
-  }
-  port = open();
-  if (!port || !drives.init(robot, start.lengths, open, error, drive_settings)) {
+  if (!simulation->init(robot, sc, start.pose, start.lengths, error)) {
     std::fprintf(stderr, "error: %s\n", error.c_str());
     return 2;
   }
-  const bool socketcan = !can_interface.empty();
-  cdpr::host::Plant plant;
-  if (plant.init(robot, sim, period, start.lengths, start.pose, error) != Status::kOk) {
-    std::fprintf(stderr, "error: plant: %s\n", error.c_str());
-    return 2;
-  }
+  const cdpr::host::Plant& plant = simulation->plant();
+  cdpr::control::WinchController& ctl = simulation->controller();
 
   // Telemetry (LCM and/or the log), and commands over LCM.
   cdpr::host::TelemetryConfig tc;
@@ -273,11 +264,12 @@ int main(int argc, char** argv) {
     defaults.min_tension = min_tension;
     defaults.hold_time = hold;
     defaults.control_period = period;
-    if (!listener.start(telemetry, robot, controller->limits(), defaults, error)) {
+    if (!listener.start(telemetry, robot, ctl.limits(), defaults, error)) {
       std::fprintf(stderr, "error: %s\n", error.c_str());
       return 2;
     }
   }
+  simulation->attach(&telemetry, commands ? &listener : nullptr);
   for (auto& p : plans) telemetry.publish_plan(p);
   telemetry.flush();  // the plans come first in the log, whatever the threads do
   if (!quiet) {
@@ -285,20 +277,13 @@ int main(int argc, char** argv) {
                 "RK4 step %.1f us (%d per control period)\n",
                 sim.ea, sim.cable_damping, sim.linear_damping, sim.angular_damping, plant.omega_max() / (2 * cdpr::kPi),
                 plant.step() * 1e6, plant.substeps());
-    std::printf("bus: %s; LCM: %s; log: %s\n", socketcan ? can_interface.c_str() : "in-process loopback",
+    std::printf("bus: %s; LCM: %s; log: %s\n", can_interface.empty() ? "in-process loopback" : can_interface.c_str(),
                 no_lcm ? "off" : (lcm_url + ", channels " + prefix + "*").c_str(), log_path.empty() ? "none" : log_path.c_str());
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
-  // The lock-step loop.
-  controller->start();
-  std::uint64_t now = 1000, cycle = 0;
-  cdpr::bus::FrameBuffer rx, tx;
-  double l0[cdpr::kMaxCables], l0_before[cdpr::kMaxCables];
-  for (int i = 0; i < n; ++i) l0[i] = drives.length(i);
-  const int substeps = plant.substeps();
-  const double h = plant.step();
+  // The lock-step loop; goals from the options in sequence, each with its window after arrival.
   size_t next_goal = 0;
   MoveRun* current = nullptr;
   double window_end = -1.0, done_at = -1.0;
@@ -306,50 +291,15 @@ int main(int argc, char** argv) {
   int drain = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (;;) {
-    const double t = (now - 1000) * 1e-6;
-    if (realtime) std::this_thread::sleep_until(wall0 + std::chrono::microseconds(now - 1000));
-    if (commands) listener.deliver(*controller);
-    rx.clear();
-    port->receive(rx);
-    tx.clear();
-    const ControllerState before = controller->state();
-    controller->step(now, rx.frames, rx.count, tx);
-    if (controller->state() == ControllerState::kFault && before != ControllerState::kFault) port->discard_pending();
-    for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
-    if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));  // across the kernel
-    for (int s = 0; s < substeps; ++s) {
-      drives.process(now + static_cast<std::uint64_t>(std::llround(s * h * 1e6)));
-      for (int i = 0; i < n; ++i) {
-        l0_before[i] = l0[i];
-        l0[i] = drives.length(i);
-      }
-      if (plant.advance(l0_before, l0, h) != Status::kOk) {
-        std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", plant.time());
-        trouble = true;
-        g_stop = true;
-        break;
-      }
-      if (current) {
-        for (int i = 0; i < n; ++i) {
-          current->min_tension[i] = std::fmin(current->min_tension[i], plant.tensions()[i]);
-          if (plant.slack(i)) current->slack_time[i] += h;
-        }
-      }
+    const double t = simulation->time();
+    if (realtime) std::this_thread::sleep_until(wall0 + std::chrono::microseconds(static_cast<long long>(t * 1e6)));
+    if (simulation->cycle() != Status::kOk) {
+      std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", plant.time());
+      trouble = true;
+      break;
     }
-    if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));
-    // The plant's slack events of this cycle, for the move under way.
-    static int seen_slack = 0;
-    for (; seen_slack < plant.slack_count() && seen_slack < cdpr::host::Plant::kMaxSlackEvents; ++seen_slack) {
-      const cdpr::host::SlackEvent& e = plant.slack_event(seen_slack);
-      if (current) {
-        ++current->slack_events;
-        current->slacks.emplace_back(e.cable, e.time);
-      }
-    }
-    // Outside the cycle: events to telemetry, the moves' bookkeeping.
-    cdpr::control::Event e;
-    while (controller->pop_event(e)) {
-      telemetry.push_event(e);
+    for (int k = 0; k < simulation->event_count(); ++k) {
+      const cdpr::control::Event& e = simulation->event(k);
       using cdpr::control::EventCode;
       if (e.code == EventCode::kFault || e.code == EventCode::kMoveRefused || e.code == EventCode::kCommandRefused) trouble = true;
       if (e.code == EventCode::kMoveStarted && current) current->started = t;
@@ -366,66 +316,52 @@ int main(int argc, char** argv) {
         current->high[j] = std::fmax(current->high[j], v);
       }
     }
-    if (telemetry.telemetry_cycle(cycle)) {
-      cdpr::plant_t pm{};
-      pm.utime = static_cast<std::int64_t>(now);
-      const cdpr::Vec6<double> pose = plant.pose(), twist = plant.twist();
-      for (int k = 0; k < 6; ++k) {
-        pm.pose[k] = pose[k];
-        pm.twist[k] = twist[k];
-      }
-      pm.n = static_cast<std::int8_t>(n);
-      for (int i = 0; i < n; ++i) {
-        pm.tensions[i] = plant.tensions()[i];
-        pm.stretch[i] = plant.lengths()[i] - l0[i];
-        pm.slack[i] = plant.slack(i);
-      }
-      pm.slack_events = plant.slack_count();
-      pm.energy = plant.energy(l0);
-      telemetry.push_plant(pm);
+    if (current && (current->completed < 0 || t <= window_end)) {  // the move's statistics so far
+      const cdpr::host::SimulationStats& s = simulation->stats();
+      current->min_tension = s.min_tension;
+      for (int i = 0; i < n; ++i) current->slack_time[i] = s.slack_time[i];
+      current->slack_events = s.slack_events;
     }
-    telemetry.after_step(now, *controller, cycle);
-    if (commands) listener.observe(now, *controller);
-
     // The next goal, once the last one's window is over; the end.
-    const bool idle = controller->state() == ControllerState::kHolding && !controller->move_pending();
+    const bool idle = ctl.state() == ControllerState::kHolding && !ctl.move_pending();
     if (idle && (!current || (current->completed >= 0 && t > window_end)) && next_goal < runs.size()) {
       current = runs[next_goal++].get();
       current->low = cdpr::VecF<double>::Constant(6 - n, 1e300);
       current->high = cdpr::VecF<double>::Constant(6 - n, -1e300);
-      current->min_tension = cdpr::VecN<double>::Constant(n, 1e300);
-      controller->submit(current->move);
+      simulation->reset_stats();
+      slack_seen = plant.slack_count();
+      ctl.submit(current->move);
     }
+    for (; current && slack_seen < plant.slack_count() && slack_seen < cdpr::host::Plant::kMaxSlackEvents; ++slack_seen)
+      current->slacks.emplace_back(plant.slack_event(slack_seen).cable, plant.slack_event(slack_seen).time);
     // Goals from the options: done when the last one's window is over. Without any, a run with LCM
     // waits for commands (until --duration, a SHUTDOWN command or SIGINT).
     if (done_at < 0 && !runs.empty() && next_goal == runs.size() && current && current->completed >= 0 && t > window_end &&
-        controller->state() == ControllerState::kHolding)
+        ctl.state() == ControllerState::kHolding)
       done_at = t;
     const bool finished = duration > 0 ? t >= duration : (done_at >= 0 || (runs.empty() && !commands));
-    if (!shutting && (g_stop || finished || controller->state() == ControllerState::kFault)) {
+    if (!shutting && (g_stop || finished || ctl.state() == ControllerState::kFault)) {
       shutting = true;
-      if (controller->state() == ControllerState::kMoving) controller->stop_move();
+      if (ctl.state() == ControllerState::kMoving) ctl.stop_move();
     }
-    if (shutting && controller->state() != ControllerState::kMoving && controller->state() != ControllerState::kStopping &&
-        controller->state() != ControllerState::kShutdown && drain == 0) {
-      if (controller->shutdown() != Status::kOk) break;
+    if (shutting && ctl.state() != ControllerState::kMoving && ctl.state() != ControllerState::kStopping &&
+        ctl.state() != ControllerState::kShutdown && drain == 0) {
+      if (ctl.shutdown() != Status::kOk) break;
       drain = 1;
     }
-    if (controller->state() == ControllerState::kShutdown && ++drain > 3) break;
-    if (cycle > 100 && controller->state() == ControllerState::kBringUp && t > 5.0) {
+    if (ctl.state() == ControllerState::kShutdown && ++drain > 3) break;
+    if (ctl.state() == ControllerState::kBringUp && t > 5.0) {
       std::fprintf(stderr, "error: the drives did not come up within 5 s\n");
       trouble = true;
       break;
     }
-    now += config.master.sync_period_us;
-    ++cycle;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (commands) listener.stop();
   telemetry.stop();
 
   // The summary: the plant beside the prediction, per move.
-  const double simulated = (now - 1000) * 1e-6;
+  const double simulated = simulation->time();
   nlohmann::json out;
   out["robot"] = robot.name;
   out["plant"] = {{"ea", sim.ea}, {"cable_damping", sim.cable_damping}, {"linear_damping", sim.linear_damping},
@@ -469,7 +405,7 @@ int main(int argc, char** argv) {
     m["slack_events"] = sl;
     slack_total += r.slack_events;
     moves.push_back(m);
-    if (!quiet) {
+    {
       std::printf("\nmove %zu (%s%s, %.3f s)%s\n", k + 1, r.law.c_str(), r.forced ? ", forced" : "",
                   r.move.plan().motion.duration(), r.completed >= 0 ? "" : ": not completed");
       if (r.forced) std::printf("  the planner refused it: %s\n", r.refusal.c_str());
@@ -491,13 +427,11 @@ int main(int argc, char** argv) {
   }
   out["moves"] = moves;
   out["slack_events"] = slack_total;
-  out["status"] = trouble ? "fault" : "ok";
-  if (!quiet)
-    std::printf("\nsimulated %.2f s in %.2f s of wall time (%.0fx real time); %llu messages published, %llu dropped\n",
+  out["status"] = trouble ? "fault" : (slack_total > 0 ? "slack" : "ok");
+  std::printf("\nsimulated %.2f s in %.2f s of wall time (%.0fx real time); %llu messages published, %llu dropped\n",
                 simulated, wall, simulated / wall, static_cast<unsigned long long>(telemetry.published()),
                 static_cast<unsigned long long>(telemetry.dropped()));
   if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
-  bool forced_slack = false;
-  for (const auto& r : runs) forced_slack = forced_slack || (r->forced && r->slack_events > 0);
-  return trouble || (slack_total > 0 && !forced_slack) ? 1 : 0;
+  // A slack cable is a result of the simulation (in the summary), not a failure of the program.
+  return trouble ? 1 : 0;
 }

@@ -4,6 +4,8 @@
   lcm_log.py LOG --csv DIR            one CSV per channel (DIR/<CHANNEL>.csv), a header row, time first
   lcm_log.py LOG --plot PNG [--title]  the free coordinates and the tensions of the PLANT channel
   lcm_log.py LOG --summary             channels, message counts, rates, the time span
+  lcm_log.py --laws PNG LOG:LABEL ...  the analogue of the paper's Fig. 7: one row per log (a law), the
+                                       plant's free coordinates and its tensions (the minimum marked)
 
 The log format (LCM's): per event a 28-byte big-endian header (sync word 0xEDA1DA01, event number,
 timestamp in microseconds, channel length, data length), the channel name, the data; the data starts
@@ -176,9 +178,64 @@ def plot(path, types, png, title, free_names):
     return len(t)
 
 
+def plant_series(path, types):
+    """(t, pose rows, tension rows, arrival times) of a simulation log's PLANT and EVENTS channels."""
+    t, pose, tensions, arrivals = [], [], [], []
+    for _, utime, channel, data in read_events(path):
+        msg = decode(types, data)
+        if msg is None:
+            continue
+        if channel.endswith("PLANT"):
+            t.append(utime * 1e-6)
+            pose.append(list(msg.pose))
+            tensions.append(list(msg.tensions)[: msg.n])
+        elif channel.endswith("EVENTS") and msg.name == "move complete":
+            arrivals.append(utime * 1e-6)
+    return t, pose, tensions, arrivals
+
+
+def plot_laws(png, logs, types, free_names, min_tension, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    index = {"x": 0, "y": 1, "z": 2, "e1": 3, "e2": 4, "e3": 5}
+    fig, axes = plt.subplots(len(logs), 2, figsize=(13, 3.2 * len(logs)), sharex=True, squeeze=False)
+    for row, spec in enumerate(logs):
+        path, _, label = spec.partition(":")
+        t, pose, tensions, arrivals = plant_series(path, types)
+        if not t:
+            sys.exit(f"error: {path} has no PLANT channel (a simulation's log is needed)")
+        left, right = axes[row]
+        for name in free_names:
+            k = index[name]
+            left.plot(t, [p[k] for p in pose], label=f"{name} [{'rad' if k >= 3 else 'm'}]")
+        right.axhline(min_tension, color="red", linestyle="--", linewidth=1, label=f"minimum {min_tension:g} N")
+        for i in range(len(tensions[0])):
+            right.plot(t, [x[i] for x in tensions], label=f"cable {i + 1}", linewidth=1)
+        for a in arrivals:
+            left.axvline(a, color="black", linestyle=":", linewidth=1)
+            right.axvline(a, color="black", linestyle=":", linewidth=1)
+        left.set_ylabel(label or os.path.basename(path))
+        left.grid(True, alpha=0.3)
+        right.grid(True, alpha=0.3)
+        left.legend(loc="upper right", fontsize=8)
+        right.legend(loc="upper right", fontsize=7, ncol=3)
+        if row == 0:
+            left.set_title("free coordinates of the plant (dotted: arrival)")
+            right.set_title("cable tensions in the plant [N]")
+    axes[-1][0].set_xlabel("t [s]")
+    axes[-1][1].set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("log")
+    ap.add_argument("log", nargs="?")
+    ap.add_argument("--laws", nargs="+", metavar=("PNG", "LOG:LABEL"), help="Fig. 7 analogue from several logs")
+    ap.add_argument("--min-tension", type=float, default=1.0, help="the line drawn on the tensions (N)")
     ap.add_argument("--types", help="directory of the generated Python types (package cdpr)")
     ap.add_argument("--csv", metavar="DIR", help="write one CSV per channel into DIR")
     ap.add_argument("--plot", metavar="PNG", help="plot the PLANT channel's free coordinates and tensions")
@@ -187,6 +244,17 @@ def main():
     ap.add_argument("--summary", action="store_true")
     args = ap.parse_args()
     types = load_types(find_types_dir(args.types))
+    if args.laws:
+        if len(args.laws) < 2:
+            sys.exit("error: --laws PNG LOG:LABEL [LOG:LABEL ...]")
+        try:
+            plot_laws(args.laws[0], args.laws[1:], types, args.free, args.min_tension, args.title)
+        except (OSError, ValueError) as e:
+            sys.exit(f"error: {e}")
+        print(f"plot of {len(args.laws) - 1} runs written to {args.laws[0]}")
+        return
+    if not args.log:
+        sys.exit("error: give a LOG (or --laws)")
     if not (args.csv or args.plot or args.summary):
         args.summary = True
     try:
