@@ -6,6 +6,7 @@
 
 #include "cdpr/command_t.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/statics/hanging_guess.hpp"
 #include "control/event_text.hpp"
 
 namespace cdpr::host {
@@ -154,9 +155,10 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
   for (int i = 0; i < now.n; ++i) lengths[i] = now.lengths[i];
   Vec6<double> guess;
   for (int k = 0; k < 6; ++k) guess[k] = now.pose[k];
-  if (guess.norm() == 0.0) guess = goal;
   EquilibriumAnalysis here;
-  Status st = analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here);
+  Status st = guess.norm() > 0.0 ? analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here) : Status::kNoConvergence;
+  if (st != Status::kOk && hanging_pose_guess(*robot_, lengths, guess) == Status::kOk)  // no pose known: from the lengths alone
+    st = analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here);
   if (st != Status::kOk) {
     refuse(now.utime, std::string("no equilibrium at the winches' lengths to start from: ") + status_message(st), st);
     return;

@@ -195,7 +195,8 @@ void Telemetry::emit(const char* channel, std::int64_t utime, const Msg& msg) {
 }
 
 void Telemetry::modal_at(const cdpr::setpoint_t& s) {
-  if (s.utime < next_modal_us_ || s.state < static_cast<std::int8_t>(control::ControllerState::kHolding)) return;
+  // At the setpoint's pose: none before the first move (phase idle).
+  if (s.utime < next_modal_us_ || s.phase == static_cast<std::int8_t>(Phase::kIdle)) return;
   next_modal_us_ = s.utime + static_cast<std::int64_t>(1e6 / config_.modal_rate_hz);
   const Robot& robot = *robot_;
   CoordinateSplit controlled;

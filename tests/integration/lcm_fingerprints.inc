@@ -1,0 +1,10 @@
+// The cdpr LCM types' fingerprints (cdpr::T::getHash()) and VERSION constants, pinned: a changed
+// type makes old logs unreadable, so a change here is deliberate (bump the type's VERSION too).
+    {"setpoint_t", {-8742910354584661098LL, 1}},
+    {"drives_t", {-8785654459754506586LL, 1}},
+    {"plant_t", {3897876680171583409LL, 1}},
+    {"modal_t", {-4320462018000427921LL, 1}},
+    {"plan_t", {-3467651251056926754LL, 1}},
+    {"event_t", {3066996884956398225LL, 1}},
+    {"bus_t", {-1065493604030331724LL, 1}},
+    {"command_t", {5046398308169731673LL, 1}},
