@@ -53,11 +53,21 @@ target_link_libraries(test_controller PRIVATE cdpr::host_bus)
 cdpr_test(test_winch_controller integration integration/winch_controller_test.cpp)
 target_compile_definitions(test_winch_controller PRIVATE CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>")
 add_dependencies(test_winch_controller winch-controller)
+cdpr_test(test_sim_program integration integration/sim_program_test.cpp)
+target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
+add_dependencies(test_sim_program cdpr-sim)
 cdpr_test(test_cli integration integration/cli_test.cpp)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 
 add_subdirectory(bench)
+
+# LCM as people use it: between processes (a private network namespace), lcm-spy on Java 17 (a
+# virtual display), the log converter.
+add_test(NAME lcm_processes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/processes_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME lcm_spy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/spy_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME lcm_log_tool COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/log_tool_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_processes lcm_spy lcm_log_tool PROPERTIES LABELS lcm TIMEOUT 300)
 
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)

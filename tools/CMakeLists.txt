@@ -13,3 +13,7 @@ add_executable(cdpr
 )
 target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)
+
+if(CDPR_BUILD_HOST)
+  add_subdirectory(lcm)
+endif()

@@ -51,7 +51,8 @@ struct MoveRun {
   cdpr::control::CheckedMove move;
   bool forced = false;           // refused by its check, run anyway (--force)
   std::string refusal;           // why the real check refused it
-  double started = -1.0, completed = -1.0;  // s, simulated
+  double started = -1.0, completed = -1.0;  // s, simulated (completed: holding again, goal or not)
+  double stopped = -1.0;                     // s into the move when a shaped stop began (-1: none)
   cdpr::VecF<double> low, high;  // the plant's free coordinates in the window after arrival
   cdpr::VecN<double> min_tension;
   int slack_events = 0;
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   std::vector<std::vector<double>> to_groups;
   double rate = 1000.0, duration = 0.0, T = 1.5, alpha = 0.2, hold = 2.0, min_tension = 1.0;
   double max_speed = 1.5, max_accel = 10.0, telemetry_rate = 100.0;
-  double ea = -1.0, cable_damping = -1.0;
+  double ea = 0.0, cable_damping = 0.0;
   cdpr::host::SimulatedDriveSettings drive_settings;
   std::vector<double> platform_damping;
   bool no_lcm = false, realtime = false, force = false, quiet = false;
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
   app.add_option("--min-tension", min_tension, "refuse a move whose predicted tension falls below this (N)")->capture_default_str();
   app.add_flag("--force", force, "run a move the planner refuses for its tensions (the plant shows why)");
   app.add_option("--rate", rate, "control rate (Hz)")->check(CLI::Range(50.0, 4000.0))->capture_default_str();
-  app.add_option("--duration", duration, "simulated seconds (0: until the goals are done)")->capture_default_str();
+  app.add_option("--duration", duration, "simulated seconds (0: until the goals are done); a move still running then stops along its path first")->capture_default_str();
   app.add_option("--max-cable-speed", max_speed, "winch limit (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-cable-accel", max_accel, "winch limit (m/s^2)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--ea", ea, "cables' axial stiffness E*A (N); default: the robot file's sim section, else 1e5");
@@ -121,8 +122,9 @@ int main(int argc, char** argv) {
   const cdpr::Robot& robot = loaded.robot;
   const int n = robot.n;
   cdpr::host::PlantSettings sim = loaded.sim;
-  if (ea > 0.0) sim.ea = ea;
-  if (cable_damping >= 0.0) sim.cable_damping = cable_damping;
+  // Given on the command line, they override the robot file (and are checked like it).
+  if (app.count("--ea")) sim.ea = ea;
+  if (app.count("--cable-damping")) sim.cable_damping = cable_damping;
   if (platform_damping.size() == 2) {
     sim.linear_damping = platform_damping[0];
     sim.angular_damping = platform_damping[1];
@@ -303,6 +305,7 @@ int main(int argc, char** argv) {
       using cdpr::control::EventCode;
       if (e.code == EventCode::kFault || e.code == EventCode::kMoveRefused || e.code == EventCode::kCommandRefused) trouble = true;
       if (e.code == EventCode::kMoveStarted && current) current->started = t;
+      if (e.code == EventCode::kStopStarted && current) current->stopped = e.at;
       if (e.code == EventCode::kMoveCompleted && current) {
         current->completed = t;
         window_end = t + hold;
@@ -381,7 +384,8 @@ int main(int argc, char** argv) {
     m["forced"] = r.forced;
     if (r.forced) m["refusal"] = r.refusal;
     m["duration"] = r.move.plan().motion.duration();
-    m["completed"] = r.completed >= 0;
+    m["completed"] = r.completed >= 0 && r.stopped < 0;  // it reached its goal
+    m["stopped_at"] = r.stopped >= 0 ? nlohmann::json(r.stopped) : nlohmann::json();
     nlohmann::json free = nlohmann::json::array(), predicted = nlohmann::json::array(), measured = nlohmann::json::array();
     for (int j = 0; j < 6 - n; ++j) {
       free.push_back(cdpr::coordinate_name(controlled.free_at(j)));
@@ -406,8 +410,13 @@ int main(int argc, char** argv) {
     slack_total += r.slack_events;
     moves.push_back(m);
     {
+      char how[96] = "";
+      if (r.stopped >= 0)
+        std::snprintf(how, sizeof how, ": stopped along its path %.3f s into it", r.stopped);
+      else if (r.completed < 0)
+        std::snprintf(how, sizeof how, ": not completed");
       std::printf("\nmove %zu (%s%s, %.3f s)%s\n", k + 1, r.law.c_str(), r.forced ? ", forced" : "",
-                  r.move.plan().motion.duration(), r.completed >= 0 ? "" : ": not completed");
+                  r.move.plan().motion.duration(), how);
       if (r.forced) std::printf("  the planner refused it: %s\n", r.refusal.c_str());
       std::printf("  residual after arrival (half peak-to-peak over %.1f s): generator", hold);
       for (int j = 0; j < 6 - n; ++j) std::printf(" %s %.4f", free[j].get<std::string>().c_str(), predicted[j].get<double>());

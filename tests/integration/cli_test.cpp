@@ -2,35 +2,20 @@
 // and failures that exit non-zero with "status" and "error".
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
+#include "program_runner.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string out;
-};
+using CliRun = test::ProgramResult;
 
-CliRun cdpr(const std::string& args) {
-  const std::string cmd = std::string(CDPR_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  CliRun r{-1, ""};
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun cdpr(const std::string& args) { return test::run_program(CDPR_CLI, args, 0.0, test::Output::kStdout); }
 
 std::string robot(const char* name) { return test::source_path(std::string("targets/robots/") + name + ".yaml"); }
 

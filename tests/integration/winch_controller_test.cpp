@@ -2,51 +2,18 @@
 // SIGINT, a refused move, an interface that cannot be opened.
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <csignal>
-#include <cstdio>
 #include <string>
-#include <sys/wait.h>
-#include <thread>
-#include <unistd.h>
 
+#include "program_runner.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-};
+using Result = test::ProgramResult;
 
-// Runs the program with `args`; if `interrupt_after_s` > 0 sends SIGINT then.
 Result run(const std::string& args, double interrupt_after_s = 0.0) {
-  int pipefd[2];
-  EXPECT_EQ(pipe(pipefd), 0);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    dup2(pipefd[1], 1);
-    dup2(pipefd[1], 2);
-    close(pipefd[0]);
-    const std::string cmd = std::string("exec ") + CDPR_WINCH_CONTROLLER + " " + args;
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(pipefd[1]);
-  if (interrupt_after_s > 0) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
-    kill(pid, SIGINT);
-  }
-  Result r;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(pipefd[0], buf, sizeof buf)) > 0) r.out.append(buf, static_cast<size_t>(n));
-  close(pipefd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return test::run_program(CDPR_WINCH_CONTROLLER, args, interrupt_after_s);
 }
 
 const std::string kRobot = "--robot " + test::source_path("targets/robots/unibo-4cable.yaml");

@@ -44,6 +44,11 @@ const BadFile kBadFiles[] = {
     {"22-not-yaml.yaml", "", "not valid YAML"},
     {"23-infinite-gravity.yaml", "gravity", "not finite"},
     {"24-matrix-row-short.yaml", "platform.inertia_com[1]", "expected a list of 3 numbers"},
+    {"25-sim-negative-ea.yaml", "sim.ea", "must be positive"},
+    {"26-sim-unknown-key.yaml", "sim.stiffness", "unknown key"},
+    {"27-sim-damping-ratio.yaml", "sim.cable_damping", "[0, 1)"},
+    {"28-sim-platform-damping.yaml", "sim.platform_damping.angular", ">= 0"},
+    {"29-negative-following-error.yaml", "cables[0].winch.following_error", "must be a positive length"},
 };
 
 class BadRobotFile : public ::testing::TestWithParam<BadFile> {};
@@ -117,6 +122,23 @@ TEST(RobotFile, ShippedRobotsLoad) {
   EXPECT_EQ(r4.cables[3].z, Vec3<double>(0, 1, 0));
   EXPECT_DOUBLE_EQ(r4.mass, 8.0);
   EXPECT_DOUBLE_EQ(r4.inertia_com(2, 2), 0.2602);
+}
+
+// The optional sim section sets the plant; absent, the defaults hold and has_sim says so.
+TEST(RobotFile, SimSectionSetsThePlant) {
+  const host::RobotFileResult plain = host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
+  ASSERT_TRUE(plain.ok);
+  EXPECT_FALSE(plain.has_sim);
+  EXPECT_EQ(plain.sim.ea, host::PlantSettings{}.ea);
+  std::string text = host::robot_to_yaml(plain.robot);
+  text += "sim: {ea: 2.5e6, cable_damping: 0.1, platform_damping: {angular: 0.02}}\n";
+  const host::RobotFileResult r = host::parse_robot_yaml(text, "<with sim>");
+  ASSERT_TRUE(r.ok) << r.error.message();
+  EXPECT_TRUE(r.has_sim);
+  EXPECT_EQ(r.sim.ea, 2.5e6);
+  EXPECT_EQ(r.sim.cable_damping, 0.1);
+  EXPECT_EQ(r.sim.linear_damping, host::PlantSettings{}.linear_damping);  // absent: the default
+  EXPECT_EQ(r.sim.angular_damping, 0.02);
 }
 
 TEST(RobotFile, WriteReadRoundTripIsExact) {

@@ -66,6 +66,8 @@ def read_events(path):
         if len(data) != data_len:
             raise ValueError(f"{path}: the last event is truncated")
         yield number, utime, channel, data
+    if at != len(blob):
+        raise ValueError(f"{path}: {len(blob) - at} bytes after the last whole event (the log is truncated)")
 
 
 def fields(msg):
@@ -117,7 +119,8 @@ def to_csv(path, types, out_dir):
 def summary(path, types):
     stats = {}
     for _, utime, channel, data in read_events(path):
-        s = stats.setdefault(channel, [0, utime, utime, decode(types, data).__class__.__name__ if decode(types, data) else "?"])
+        cls = types.get(data[:8])
+        s = stats.setdefault(channel, [0, utime, utime, cls.__name__ if cls else "?"])
         s[0] += 1
         s[1] = min(s[1], utime)
         s[2] = max(s[2], utime)

@@ -1,0 +1,215 @@
+// cdpr-sim as a person runs it: the paper's Section VI through the controller, the simulated drives
+// and the elastic plant (the main job's claims, from the program's JSON), a repeatable log, every
+// option acting, and bad options or plant settings refused before anything moves.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "program_runner.hpp"
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+using nlohmann::json;
+
+const std::string kRobot = "--robot " + test::source_path("targets/robots/unibo-4cable.yaml");
+const std::string kFrom = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12";
+const std::string kMove = kFrom + " --to 1.82 0.55 -0.37 0.38 -0.25 0";
+// The paper's winches are fast enough for STD_T (1.5 s); the shipped default limit (1 m/s) is not.
+const std::string kBase = kRobot + kMove + " --max-cable-speed 2 --no-lcm --quiet";
+
+std::string temp_path(const std::string& name) { return ::testing::TempDir() + "cdpr_sim_" + name; }
+
+test::ProgramResult sim(const std::string& args) { return test::run_program(CDPR_SIM, args); }
+
+// Runs and returns the JSON summary (empty when the program wrote none).
+json sim_json(const std::string& args, int expected_exit = 0) {
+  const std::string path = temp_path("summary.json");
+  std::remove(path.c_str());
+  const test::ProgramResult r = sim(args + " --json " + path);
+  EXPECT_EQ(r.exit_code, expected_exit) << args << "\n" << r.out;
+  std::ifstream f(path);
+  if (!f) return json();
+  return json::parse(f, nullptr, false);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+double max_of(const json& a) {
+  double m = 0.0;
+  for (const auto& v : a) m = std::max(m, v.get<double>());
+  return m;
+}
+
+// Section VI in the loop: the shaped law leaves a residual swing the planner predicted, the long
+// trapezoid one ~4x larger, both inside 10 % of what the rigid model predicts; neither drops a
+// cable to zero for more than a moment, and STD_T (refused) slackens cables 2 and 4 as predicted.
+TEST(CdprSim, SectionSixThroughThePlant) {
+  const json is = sim_json(kBase + " --law is");
+  const json longer = sim_json(kBase + " --law std-long");
+  ASSERT_TRUE(is.is_object() && longer.is_object());
+  EXPECT_EQ(is["status"], "ok");
+  const json& m_is = is["moves"][0];
+  const json& m_long = longer["moves"][0];
+  EXPECT_TRUE(m_is["completed"].get<bool>());
+  EXPECT_TRUE(m_is["slack_events"].empty());
+  for (int k = 0; k < 2; ++k) {
+    const double plant_is = m_is["residual_plant"][k], predicted_is = m_is["residual_predicted"][k];
+    const double plant_long = m_long["residual_plant"][k], predicted_long = m_long["residual_predicted"][k];
+    EXPECT_NEAR(plant_is / predicted_is, 1.0, 0.1) << "free coordinate " << k;
+    EXPECT_NEAR(plant_long / predicted_long, 1.0, 0.1) << "free coordinate " << k;
+    EXPECT_GT(plant_long, 3.0 * plant_is) << "free coordinate " << k;
+    EXPECT_LT(plant_is, 0.012) << "rad";
+  }
+  EXPECT_LT(max_of(m_long["slack_time"]), 0.05) << "s (a brief slack of cable 4 is the plant's, not the model's)";
+
+  const test::ProgramResult refused = sim(kBase + " --law std");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.out.find("refused before any motion: cable 4 would drop to -12.31 N"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("--force runs it anyway"), std::string::npos) << refused.out;
+
+  const json forced = sim_json(kBase + " --law std --force");
+  ASSERT_TRUE(forced.is_object());
+  EXPECT_EQ(forced["status"], "slack");
+  const json& slack = forced["moves"][0]["slack_time"];
+  EXPECT_GT(slack[1].get<double>(), 1.0);  // cable 2
+  EXPECT_GT(slack[3].get<double>(), 1.0);  // cable 4
+  EXPECT_EQ(slack[2].get<double>(), 0.0);  // cable 3 stays taut
+  EXPECT_TRUE(forced["moves"][0]["forced"].get<bool>());
+}
+
+// The simulation is deterministic: the same options give the same log, byte for byte (the log is
+// stamped with simulated time, and the publisher never drops when it is not paced).
+TEST(CdprSim, LogIsRepeatable) {
+  const std::string a = temp_path("a.lcm"), b = temp_path("b.lcm");
+  ASSERT_EQ(sim(kBase + " --log " + a).exit_code, 0);
+  ASSERT_EQ(sim(kBase + " --log " + b).exit_code, 0);
+  const std::string la = read_file(a), lb = read_file(b);
+  EXPECT_GT(la.size(), 100000u);
+  EXPECT_TRUE(la == lb) << "the logs differ";
+  EXPECT_NE(la.find("CDPR_SIM_PLANT"), std::string::npos);
+}
+
+// Options act: each changes what the summary reports.
+TEST(CdprSim, OptionsAct) {
+  const json base = sim_json(kBase);
+  ASSERT_TRUE(base.is_object());
+  EXPECT_EQ(base["plant"]["ea"], 1e5);
+  EXPECT_NEAR(base["plant"]["step"].get<double>(), 1e-3, 1e-12);
+
+  const json stiff = sim_json(kBase + " --ea 1e7 --cable-damping 0.2 --platform-damping 1.5 0.05");
+  EXPECT_EQ(stiff["plant"]["ea"], 1e7);
+  EXPECT_EQ(stiff["plant"]["cable_damping"], 0.2);
+  EXPECT_EQ(stiff["plant"]["linear_damping"], 1.5);
+  EXPECT_EQ(stiff["plant"]["angular_damping"], 0.05);
+  EXPECT_GT(stiff["plant"]["omega_max"].get<double>(), 5.0 * base["plant"]["omega_max"].get<double>());
+  EXPECT_GT(stiff["plant"]["substeps"].get<int>(), 1);  // the RK4 step follows the stiffest mode
+
+  const json fast = sim_json(kBase + " --rate 2000");
+  EXPECT_NEAR(fast["plant"]["step"].get<double>() * fast["plant"]["substeps"].get<int>(), 5e-4, 1e-12);
+
+  // A run cut short stops the move along its path (the stop takes its own time), and says so.
+  const json short_run = sim_json(kBase + " --duration 1.0");
+  EXPECT_GT(short_run["simulated_s"].get<double>(), 1.0);
+  EXPECT_LT(short_run["simulated_s"].get<double>(), base["simulated_s"].get<double>());
+  EXPECT_FALSE(short_run["moves"][0]["completed"].get<bool>());
+  EXPECT_NEAR(short_run["moves"][0]["stopped_at"].get<double>(), 1.0 - 0.033, 0.01);  // bring-up took 33 ms
+  EXPECT_TRUE(base["moves"][0]["stopped_at"].is_null());
+
+  const json held = sim_json(kBase + " --hold 3.5");
+  EXPECT_NEAR(held["simulated_s"].get<double>() - base["simulated_s"].get<double>(), 1.5, 0.01);
+
+  const json slower = sim_json(kBase + " --T 3.0 --alpha 0.3");
+  EXPECT_GT(slower["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>() + 0.5);
+
+  const json zv = sim_json(kBase + " --shaper zv");
+  EXPECT_LT(zv["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>());
+
+  // Telemetry at 50 Hz halves SETPOINT, DRIVES and PLANT.
+  const json sparse = sim_json(kBase + " --telemetry-rate 50");
+  const double all = base["telemetry"]["published"].get<double>(), fewer = sparse["telemetry"]["published"].get<double>();
+  EXPECT_LT(fewer, 0.6 * all);
+
+  // --min-tension 15 N refuses the shaped move (its predicted minimum is 11.51 N on cable 2).
+  const test::ProgramResult picky = sim(kBase + " --min-tension 15");
+  EXPECT_EQ(picky.exit_code, 2);
+  EXPECT_NE(picky.out.find("cable 2 would drop to 11.51 N"), std::string::npos) << picky.out;
+  // Winch limits refuse before anything moves, naming the option.
+  const test::ProgramResult slow = sim(kRobot + kMove + " --no-lcm --quiet --max-cable-speed 0.3");
+  EXPECT_EQ(slow.exit_code, 2);
+  EXPECT_NE(slow.out.find("--max-cable-speed"), std::string::npos) << slow.out;
+  const test::ProgramResult gentle = sim(kBase + " --max-cable-accel 0.5");
+  EXPECT_EQ(gentle.exit_code, 2);
+  EXPECT_NE(gentle.out.find("--max-cable-accel"), std::string::npos) << gentle.out;
+
+  // The drives' own speed limit below what the move needs: the controller sees its following error
+  // grow and faults (exit 1), the drives disabled.
+  const test::ProgramResult lagging = sim(kRobot + kMove + " --no-lcm --max-cable-speed 2 --drive-max-speed 0.2");
+  EXPECT_EQ(lagging.exit_code, 1) << lagging.out;
+  EXPECT_NE(lagging.out.find("following error"), std::string::npos) << lagging.out;
+
+  // The channel prefix names the log's channels.
+  const std::string log = temp_path("prefix.lcm");
+  ASSERT_EQ(sim(kBase + " --duration 0.5 --prefix LAB_ --log " + log).exit_code, 0);
+  const std::string bytes = read_file(log);
+  EXPECT_NE(bytes.find("LAB_PLANT"), std::string::npos);
+  EXPECT_EQ(bytes.find("CDPR_SIM_"), std::string::npos);
+
+  // --realtime paces to the wall clock; without it the simulation runs as fast as it can.
+  const json paced = sim_json(kRobot + kFrom + " --no-lcm --quiet --duration 0.5 --realtime");
+  EXPECT_GE(paced["wall_s"].get<double>(), 0.48);
+  EXPECT_GT(base["speed"].get<double>(), 10.0);
+
+  // Without --quiet the events are printed as they happen, with their simulated time.
+  const test::ProgramResult loud = sim(kRobot + kMove + " --no-lcm --max-cable-speed 2");
+  EXPECT_NE(loud.out.find("] move started"), std::string::npos) << loud.out;
+  EXPECT_EQ(sim(kBase).out.find("] move started"), std::string::npos);
+}
+
+// Bad input: a clear error, exit 2, nothing simulated.
+TEST(CdprSim, RefusesBadInput) {
+  struct Case {
+    std::string args, message, or_message = "";
+  };
+  const Case cases[] = {
+      {kBase + " --ea -3", "plant: ea: the cables' axial stiffness E*A must be positive"},
+      {kBase + " --ea nan", "plant: ea"},
+      {kBase + " --cable-damping 1", "cable_damping: a damping ratio in [0, 1)"},
+      {kBase + " --cable-damping -0.1", "cable_damping"},
+      {kBase + " --platform-damping 0.4 -1", "platform_damping.angular"},
+      {kBase + " --rate 10", "--rate"},
+      {kBase + " --law fast", "--law"},
+      {kBase + " --shaper zvx", "--shaper"},
+      {kBase + " --to 1 2 3", "--to"},
+      {kRobot + " --from 0.36 -0.82 3 -0.35 0.51 0.12 --no-lcm", "--from is not a stable equilibrium"},
+      {kRobot + kMove + " --lcm-url bogus://x", "LCM: cannot open bogus://x"},
+      {kRobot + kMove + " --no-lcm --can cdpr-no-such-if", "cdpr-no-such-if", "this kernel has no SocketCAN"},
+      {"--robot " + test::source_path("tests/data/bad_robots/25-sim-negative-ea.yaml") + kMove + " --no-lcm",
+       "sim.ea: the cables' axial stiffness E*A must be positive"},
+      {"--robot /nonexistent.yaml" + kMove, "/nonexistent.yaml"},
+  };
+  for (const Case& c : cases) {
+    const std::string json_path = temp_path("refused.json");
+    std::remove(json_path.c_str());
+    const test::ProgramResult r = sim(c.args + " --json " + json_path);
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.exit_code, 1) << c.args << " (1 is a fault during motion)";
+    EXPECT_TRUE(r.out.find(c.message) != std::string::npos ||
+                (!c.or_message.empty() && r.out.find(c.or_message) != std::string::npos))
+        << c.args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("move started"), std::string::npos) << c.args;
+    EXPECT_FALSE(std::ifstream(json_path).good()) << c.args << " wrote a summary";
+  }
+}
+
+}  // namespace
+}  // namespace cdpr

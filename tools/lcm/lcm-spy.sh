@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# lcm-spy with the cdpr types, on Java 17 (Debian's lcm-spy script passes -Xincgc, which Java 17
+# refuses). Usage: tools/lcm/lcm-spy.sh [--lcm-url URL] [TYPES_JAR]
+#   default URL: udpm://239.255.76.67:7667?ttl=0; default jar: the build's (or $CDPR_LCM_JAR).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+url='udpm://239.255.76.67:7667?ttl=0'
+jar=${CDPR_LCM_JAR:-$here/../../build/host/lcm/cdpr-lcm-types.jar}
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --lcm-url) url=$2; shift 2 ;;
+    --lcm-url=*) url=${1#--lcm-url=}; shift ;;
+    *) jar=$1; shift ;;
+  esac
+done
+[ -f "$jar" ] || { echo "error: no types jar at $jar (build first, or give its path)" >&2; exit 2; }
+for j in /usr/share/java/lcm.jar /usr/share/java/jchart2d.jar; do
+  [ -f "$j" ] || { echo "error: $j is missing (apt-get install liblcm-java libjchart2d-java)" >&2; exit 2; }
+done
+# Spy finds message types on CLASSPATH as well as -cp: set both.
+export CLASSPATH="/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$jar"
+exec java -Djava.net.preferIPv4Stack=true -cp "$CLASSPATH" lcm.spy.Spy --lcm-url="$url"
