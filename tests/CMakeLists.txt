@@ -79,8 +79,9 @@ add_executable(test_vcan vcan/vcan_test.cpp)
 target_include_directories(test_vcan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(test_vcan PRIVATE cdpr::host_bus cdpr::core GTest::gtest GTest::gtest_main)
 target_link_options(test_vcan PRIVATE -static)
+# Then the host simulation over the same vcan0 (cdpr-sim --can vcan0).
 add_test(NAME vcan_drive_bus COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-vcan-tests.sh $<TARGET_FILE:test_vcan>
-         ${CMAKE_BINARY_DIR}/vcan-vm)
+         ${CMAKE_BINARY_DIR}/vcan-vm $<TARGET_FILE:cdpr-sim> ${PROJECT_SOURCE_DIR}/targets/robots/unibo-4cable.yaml)
 # Alone: qemu under TCG needs the CPU that a parallel fuzzer would take.
 set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
 

@@ -123,13 +123,13 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     refuse(now.utime, "the goal or the law's parameters are not finite numbers", Status::kNotFinite);
     return;
   }
-  MoveRequest req;
-  req.kind = defaults_.law;
+  CoordinateSplit controlled;
+  default_controlled_split(robot_->n, controlled);
+  MoveRequest req = defaults_.request(Vec6<double>::Zero(), goal, controlled);
   if (!cmd.law.empty() && !parse_law(cmd.law, req.kind)) {
     refuse(now.utime, "unknown law '" + cmd.law + "' (std, is, std-long)", Status::kInvalidArgument);
     return;
   }
-  req.shaper = defaults_.shaper;
   if (!cmd.shaper.empty() && !parse_shaper_kind(cmd.shaper.c_str(), req.shaper)) {
     std::string kinds;
     for (ShaperKind k : kShaperKinds) kinds += std::string(kinds.empty() ? "" : ", ") + shaper_kind_name(k);
@@ -143,13 +143,8 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
            Status::kWrongState);
     return;
   }
-  req.T = cmd.T > 0.0 ? cmd.T : defaults_.T;
-  req.alpha = cmd.alpha > 0.0 ? cmd.alpha : defaults_.alpha;
-  req.min_tension = defaults_.min_tension;
-  req.hold_time = defaults_.hold_time;
-  req.control_period = defaults_.control_period;
-  req.frequency_angle_law = defaults_.frequency_angle_law;
-  default_controlled_split(robot_->n, req.controlled);
+  if (cmd.T > 0.0) req.T = cmd.T;
+  if (cmd.alpha > 0.0) req.alpha = cmd.alpha;
   // From the equilibrium at the winches' lengths (the last streamed pose is the guess).
   VecN<double> lengths(now.n);
   for (int i = 0; i < now.n; ++i) lengths[i] = now.lengths[i];
@@ -164,7 +159,6 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     return;
   }
   req.from = here.pose;
-  req.to = goal;
   PlanRecord record;
   record.utime = now.utime;
   record.law = req.kind;

@@ -22,13 +22,31 @@
 
 namespace cdpr::host {
 
+// How a program plans its goals, whether they come from its options or over LCM: one request for
+// both, so a goal sent as a command is planned exactly as the same goal given on the command line.
 struct MoveDefaults {
   LawKind law = LawKind::kShaped;
   ShaperKind shaper = ShaperKind::kMulti;
   double T = 1.5, alpha = 0.2;
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
-  AngleLaw frequency_angle_law = AngleLaw::kHoldMean;
+  AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
+
+  MoveRequest request(const Vec6<double>& from, const Vec6<double>& to, const CoordinateSplit& controlled) const {
+    MoveRequest req;
+    req.from = from;
+    req.to = to;
+    req.controlled = controlled;
+    req.kind = law;
+    req.shaper = shaper;
+    req.T = T;
+    req.alpha = alpha;
+    req.min_tension = min_tension;
+    req.hold_time = hold_time;
+    req.control_period = control_period;
+    req.frequency_angle_law = frequency_angle_law;
+    return req;
+  }
 };
 
 class CommandListener {

@@ -173,24 +173,23 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // How every goal is planned, from the options or over LCM.
+  cdpr::host::MoveDefaults defaults;
+  defaults.law = law;
+  defaults.shaper = kind;
+  defaults.T = T;
+  defaults.alpha = alpha;
+  defaults.min_tension = min_tension;
+  defaults.hold_time = hold;
+  defaults.control_period = period;
+
   // Every goal planned and checked before anything moves (each from where the last leaves the winches).
   std::vector<std::unique_ptr<MoveRun>> runs;
   int slack_seen = 0;
   std::vector<cdpr::host::PlanRecord> plans;
   cdpr::Vec6<double> at = start.pose;
   for (size_t k = 0; k < goals.size(); ++k) {
-    cdpr::MoveRequest req;
-    req.from = at;
-    req.to = goals[k];
-    req.controlled = controlled;
-    req.kind = law;
-    req.shaper = kind;
-    req.T = T;
-    req.alpha = alpha;
-    req.control_period = period;
-    req.hold_time = hold;
-    req.min_tension = min_tension;
-    req.frequency_angle_law = cdpr::AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
+    const cdpr::MoveRequest req = defaults.request(at, goals[k], controlled);
     auto run = std::make_unique<MoveRun>();
     run->law = law_name;
     cdpr::host::PlanRecord record;
@@ -258,14 +257,6 @@ int main(int argc, char** argv) {
   cdpr::host::CommandListener listener;
   const bool commands = !no_lcm;
   if (commands) {
-    cdpr::host::MoveDefaults defaults;
-    defaults.law = law;
-    defaults.shaper = kind;
-    defaults.T = T;
-    defaults.alpha = alpha;
-    defaults.min_tension = min_tension;
-    defaults.hold_time = hold;
-    defaults.control_period = period;
     if (!listener.start(telemetry, robot, ctl.limits(), defaults, error)) {
       std::fprintf(stderr, "error: %s\n", error.c_str());
       return 2;

@@ -3,8 +3,11 @@
 // limits over the whole dry run), opens the bus (--can IFACE for SocketCAN; by default the in-process
 // loopback bus with simulated CiA 402 drives), then runs control::WinchController once per period
 // with absolute-time sleeps (SCHED_FIFO and mlockall when permitted), submitting the goals in
-// sequence, and prints the controller's events outside the cycle. On SIGINT/SIGTERM or at the end of
-// --duration a move in progress is stopped along its path (shaped), then the drives are disabled.
+// sequence. Telemetry (SETPOINT, DRIVES, MODAL, PLAN, EVENTS, BUS on channels CDPR_*) goes through a
+// lock-free ring to a publisher thread that also prints the events; goals and stop/reset/shutdown
+// come over LCM (CDPR_COMMAND, e.g. from cdpr-command), planned and checked outside the cycle. On
+// SIGINT/SIGTERM, a SHUTDOWN command or at the end of --duration a move in progress is stopped along
+// its path (shaped), then the drives are disabled.
 // Exit status: 0 clean; 1 a fault or a refusal at run time; 2 refused before any motion.
 #include <atomic>
 #include <cerrno>
@@ -27,6 +30,8 @@
 #include "cdpr/motion/planner.hpp"
 #include "config/robot_file.hpp"
 #include "control/event_text.hpp"
+#include "lcm/command_listener.hpp"
+#include "lcm/telemetry.hpp"
 #include "sim/drive_simulator.hpp"
 
 namespace {
@@ -57,6 +62,9 @@ int main(int argc, char** argv) {
   double max_speed = 1.5, max_accel = 10.0;
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
+  std::string lcm_url = cdpr::host::kDefaultLcmUrl, prefix = cdpr::host::kControllerPrefix, log_path;
+  bool no_lcm = false, quiet = false;
+  double telemetry_rate = 100.0;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
   app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0))->capture_default_str();
@@ -71,6 +79,12 @@ int main(int argc, char** argv) {
   app.add_flag("--packed", packed, "two drives' targets per RPDO frame and lean TPDOs (less bus load)");
   app.add_option("--bitrate", bitrate, "CAN bitrate (bit/s) for the bus-load check")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--bus-budget", budget, "refuse a configuration whose cyclic bus load exceeds this")->check(CLI::Range(0.05, 1.0))->capture_default_str();
+  app.add_option("--lcm-url", lcm_url, "LCM URL for telemetry and commands")->capture_default_str();
+  app.add_flag("--no-lcm", no_lcm, "no LCM: no telemetry, no commands (the log, if any, is still written)");
+  app.add_option("--prefix", prefix, "LCM channel prefix")->capture_default_str();
+  app.add_option("--log", log_path, "write the telemetry to this LCM log as well");
+  app.add_option("--telemetry-rate", telemetry_rate, "SETPOINT and DRIVES rate (Hz)")->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  app.add_flag("--quiet", quiet, "no event lines (planning, bus and the final summary are still printed)");
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
@@ -108,10 +122,10 @@ int main(int argc, char** argv) {
     config.master.drive[i].winch.params = robot.cables[i].winch;
     config.master.drive[i].winch.limits = cdpr::bus::WinchLimits{max_speed, max_accel};
   }
+  cdpr::bus::BusLoad load;
   {
     cdpr::bus::BusConfig bc{n, rate, bitrate, packed, 1000.0 / config.master.heartbeat_period_ms,
                             1000.0 / config.master.master_heartbeat_ms};
-    cdpr::bus::BusLoad load;
     if (cdpr::bus::check_bus_load(bc, load, budget) != cdpr::Status::kOk) {
       bc.packed = true;
       const cdpr::bus::BusLoad with_packing = cdpr::bus::bus_load(bc, budget);
@@ -145,22 +159,25 @@ int main(int argc, char** argv) {
     }
     start_pose = eq.pose;
   }
+  // How every goal is planned, from the options or over LCM (cdpr-command).
+  cdpr::host::MoveDefaults defaults;
+  defaults.T = T;
+  defaults.alpha = alpha;
+  defaults.hold_time = 1.0;
+  defaults.control_period = config.master.sync_period_us * 1e-6;
   std::vector<std::unique_ptr<cdpr::control::CheckedMove>> moves;
+  std::vector<cdpr::host::PlanRecord> plans;  // for the PLAN channel
   cdpr::Vec6<double> at = start_pose;
   for (size_t k = 0; k < goals.size(); ++k) {
-    cdpr::MoveRequest req;
-    req.from = at;
-    req.to = goals[k];
-    req.controlled = controlled;
-    req.T = T;
-    req.alpha = alpha;
-    req.control_period = config.master.sync_period_us * 1e-6;
-    req.hold_time = 1.0;
-    cdpr::Plan plan;
-    cdpr::PlanReport report;
+    const cdpr::MoveRequest req = defaults.request(at, goals[k], controlled);
+    cdpr::host::PlanRecord record;
+    cdpr::Plan& plan = record.plan;
+    cdpr::PlanReport& report = record.report;
     auto move = std::make_unique<cdpr::control::CheckedMove>();
     cdpr::Status st = cdpr::plan_move(robot, req, plan, report);
     if (st == cdpr::Status::kOk) st = cdpr::control::check_move(robot, controller->limits(), plan, *move);
+    record.check = move->report();
+    record.text = "accepted";
     if (st != cdpr::Status::kOk) {
       const std::string why = move->report().status == st
                                   ? cdpr::host::refusal_text(robot, move->report(), "--max-cable-speed", "--max-cable-accel")
@@ -178,6 +195,7 @@ int main(int argc, char** argv) {
     st = cdpr::analyse_at_lengths(robot, move->report().tensions.held_lengths, plan.goal, {}, next);
     at = st == cdpr::Status::kOk ? next.pose : plan.goal;
     moves.push_back(std::move(move));
+    plans.push_back(record);
   }
 
   // The bus: SocketCAN, or the loopback bus with one simulated drive per cable.
@@ -216,6 +234,34 @@ int main(int argc, char** argv) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) log(0, "real time: memory locked");
     else log(0, std::string("real time: mlockall not permitted (") + std::strerror(errno) + ")");
   }
+  // Telemetry and commands: threads of their own, fed from the cycle without locks or heap.
+  cdpr::host::TelemetryConfig tc;
+  tc.url = no_lcm ? "" : lcm_url;
+  tc.prefix = prefix;
+  tc.log_path = log_path;
+  tc.print_events = !quiet;
+  tc.telemetry_rate_hz = telemetry_rate;
+  tc.control_period = config.master.sync_period_us * 1e-6;
+  tc.bus_load = load.load;
+  cdpr::host::Telemetry telemetry;
+  {
+    std::string error;
+    if (!telemetry.start(tc, robot, error)) {
+      std::fprintf(stderr, "error: %s (or --no-lcm)\n", error.c_str());
+      return 2;
+    }
+  }
+  cdpr::host::CommandListener listener;
+  if (!no_lcm) {
+    std::string error;
+    if (!listener.start(telemetry, robot, controller->limits(), defaults, error)) {
+      std::fprintf(stderr, "error: %s\n", error.c_str());
+      return 2;
+    }
+    log(0, "LCM: " + lcm_url + ", channels " + prefix + "* (commands on " + prefix + "COMMAND)");
+  }
+  for (auto& p : plans) telemetry.publish_plan(p);
+  telemetry.flush();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
@@ -232,8 +278,10 @@ int main(int argc, char** argv) {
   cdpr::bus::FrameBuffer rx, tx;
   std::uint64_t late = 0, cycles = 0;
   for (;;) {
-    const std::uint64_t now = monotonic_us();
-    const double t = (now - t0) * 1e-6;
+    // The control clock starts at 1 ms (as the simulation's): event times read as time since start.
+    const std::uint64_t now = monotonic_us() - t0 + 1000;
+    const double t = now * 1e-6;
+    if (!no_lcm) listener.deliver(*controller);
     rx.clear();
     port->receive(rx);
     tx.clear();
@@ -243,21 +291,29 @@ int main(int argc, char** argv) {
     if (controller->state() == ControllerState::kFault && before != ControllerState::kFault) port->discard_pending();
     for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
     if (simulated) drives.process(now);
-    ++cycles;
 
-    // Outside the cycle: events, the next goal, the way out.
+    // Events go to the publisher thread (which prints them); telemetry; the listener's snapshot.
     cdpr::control::Event e;
     while (controller->pop_event(e)) {
-      if (e.code == cdpr::control::EventCode::kStateChanged) continue;  // the master's and the moves' say more
       if (e.code == cdpr::control::EventCode::kFault || e.code == cdpr::control::EventCode::kMoveRefused ||
           e.code == cdpr::control::EventCode::kCommandRefused)
         trouble = true;
-      log(t, cdpr::host::describe(e, robot));
+      telemetry.push_event(e);
     }
+    telemetry.after_step(now, *controller, cycles, late);
+    if (!no_lcm) listener.observe(now, *controller);
+    ++cycles;
+
+    // Outside the cycle: the next goal, the way out.
     if (controller->dropped_events() > 0 && cycles % 1000 == 0)
       log(t, std::to_string(controller->dropped_events()) + " events were dropped (queue full)");
     if (!exiting && controller->state() == ControllerState::kHolding && next_move < moves.size()) {
       if (controller->submit(*moves[next_move]) == cdpr::Status::kOk) ++next_move;
+    }
+    if (!shut && controller->state() == ControllerState::kShutdown) {  // a SHUTDOWN command
+      exiting = shut = true;
+      exit_cause = "shutdown command";
+      log(t, "shutdown command: the drives are disabled");
     }
     if (!exiting && (g_stop || (duration > 0 && t >= duration))) {
       exiting = true;
@@ -286,13 +342,18 @@ int main(int argc, char** argv) {
     if (now_ts.tv_sec > next.tv_sec || (now_ts.tv_sec == next.tv_sec && now_ts.tv_nsec > next.tv_nsec)) ++late;
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
+  if (!no_lcm) listener.stop();
+  telemetry.stop();  // every event printed and published before the summary
   for (int i = 0; i < drives.count(); ++i)
     if (drives.drive(i).state() != cdpr::bus::DriveState::kSwitchOnDisabled) {
       log(0, "warning: a simulated drive is still enabled");
       return 1;
     }
-  std::printf("stopped %s after %llu cycles (%llu late); %u of %zu moves completed; drives disabled\n",
+  std::printf("stopped %s after %llu cycles (%llu late); %u moves completed (%zu given, %llu by command); drives disabled; "
+              "%llu messages published, %llu dropped\n",
               trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(cycles),
-              static_cast<unsigned long long>(late), controller->moves_completed(), moves.size());
+              static_cast<unsigned long long>(late), controller->moves_completed(), moves.size(),
+              static_cast<unsigned long long>(no_lcm ? 0 : listener.submitted()),
+              static_cast<unsigned long long>(telemetry.published()), static_cast<unsigned long long>(telemetry.dropped()));
   return trouble ? 1 : 0;
 }

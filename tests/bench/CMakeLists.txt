@@ -19,3 +19,7 @@ target_include_directories(bench_control PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../
 target_link_libraries(bench_control PRIVATE cdpr::host_bus cdpr_test_support benchmark::benchmark)
 add_test(NAME bench_control_smoke COMMAND bench_control --benchmark_min_time=0.001)
 set_tests_properties(bench_control_smoke PROPERTIES LABELS bench)
+add_executable(bench_sim sim_bench.cpp)
+target_link_libraries(bench_sim PRIVATE cdpr::host_simulation cdpr_test_support benchmark::benchmark)
+add_test(NAME bench_sim_smoke COMMAND bench_sim --benchmark_min_time=0.001)
+set_tests_properties(bench_sim_smoke PROPERTIES LABELS bench)

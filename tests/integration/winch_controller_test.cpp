@@ -16,7 +16,8 @@ Result run(const std::string& args, double interrupt_after_s = 0.0) {
   return test::run_program(CDPR_WINCH_CONTROLLER, args, interrupt_after_s);
 }
 
-const std::string kRobot = "--robot " + test::source_path("targets/robots/unibo-4cable.yaml");
+// memq: the telemetry runs in process (no network needed), as it does over UDP.
+const std::string kRobot = "--lcm-url memq:// --robot " + test::source_path("targets/robots/unibo-4cable.yaml");
 const std::string kMove = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0";
 
 TEST(WinchController, ExecutesAPlannedMoveAndStopsCleanly) {
@@ -69,7 +70,7 @@ TEST(WinchController, RunsAListOfGoalsInSequence) {
   size_t completed = 0;
   for (size_t at = r.out.find("move complete"); at != std::string::npos; at = r.out.find("move complete", at + 1)) ++completed;
   EXPECT_EQ(completed, 2u) << r.out;
-  EXPECT_NE(r.out.find("2 of 2 moves completed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 moves completed (2 given, 0 by command)"), std::string::npos) << r.out;
   // A goal of the wrong size is refused.
   const Result bad = run(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1 2 3 4 5 6 7 --no-realtime");
   EXPECT_EQ(bad.exit_code, 2) << bad.out;

@@ -59,5 +59,27 @@ for c in CDPR_SIM_EVENTS CDPR_SIM_PLAN CDPR_SIM_COMMAND; do
 done
 status=$("$python" -c "import json, sys; print(json.load(open(sys.argv[1]))['status'])" "$work/sim.json")
 [ "$status" = ok ] || { echo "FAIL: the simulation ended with status '$status'"; rc=1; }
-[ $rc = 0 ] && echo "lcm processes: PASS (3 processes; every channel at its rate; a goal run, a bad one refused)" || echo "lcm processes: FAIL"
+
+# winch-controller on the same network (channels CDPR_*): a goal over LCM, run on its simulated
+# drives, then a SHUTDOWN command ends it long before its --duration.
+"$build/targets/winch-controller/winch-controller" --robot "$top/targets/robots/unibo-4cable.yaml" \
+  --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-realtime --duration 30 --lcm-url "$url" > "$work/wc.out" 2>&1 &
+wc=$!
+wc_goal="no answer"
+for _ in 1 2 3 4 5 6; do
+  sleep 1
+  wc_goal=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --wait 2 move 1.82 0.55 -0.37 0.38 -0.25 0) && break
+done
+echo "$wc_goal" | sed 's/^/  winch-controller goal: /'
+case "$wc_goal" in *"move started"*) ;; *) echo "FAIL: winch-controller did not start the goal sent over LCM"; rc=1 ;; esac
+sleep 3.5  # the move (2.4 s) completes
+"$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ shutdown
+started=$(date +%s)
+wait $wc; wc_rc=$?
+sed 's/^/  winch-controller: /' "$work/wc.out" | grep -E "move complete|shutdown|stopped"
+[ $wc_rc = 0 ] || { echo "FAIL: winch-controller exited $wc_rc"; cat "$work/wc.out"; rc=1; }
+grep -q "1 moves completed (0 given, 1 by command)" "$work/wc.out" || { echo "FAIL: winch-controller's summary"; rc=1; }
+grep -q "shutdown command: the drives are disabled" "$work/wc.out" || { echo "FAIL: no shutdown by command"; rc=1; }
+[ $(( $(date +%s) - started )) -lt 5 ] || { echo "FAIL: winch-controller did not end on the SHUTDOWN command"; rc=1; }
+[ $rc = 0 ] && echo "lcm processes: PASS (cdpr-sim, lcm-logger, cdpr-command, winch-controller; every channel at its rate; goals run over LCM, a bad one refused, a shutdown obeyed)" || echo "lcm processes: FAIL"
 exit $rc

@@ -4,12 +4,23 @@
 #  - natively where this kernel has SocketCAN (creating vcan0 if needed: root);
 #  - otherwise inside a VM: Debian's own kernel under qemu (TCG), an initramfs with busybox, the
 #    can, can-raw, can-dev and vcan modules, the (static) test binary and candump.
-# Says which of the two ran. Usage: run-vcan-tests.sh TEST_BINARY [CACHE_DIR]
+# With SIM_BINARY and ROBOT_FILE it then runs the host simulation (cdpr-sim: controller, simulated
+# drives, plant) over that vcan0: the shaped move of Section VI, checked against the same run on the
+# in-process loopback bus (sim-check.py).
+# Says which of the two ran. Usage: run-vcan-tests.sh TEST_BINARY [CACHE_DIR [SIM_BINARY ROBOT_FILE]]
 set -euo pipefail
 bin=$(readlink -f "$1")
 cache=$(mkdir -p "${2:-/tmp/cdpr-vcan-vm}" && cd "${2:-/tmp/cdpr-vcan-vm}" && pwd)
+sim=${3:+$(readlink -f "$3")}
+robot=${4:+$(readlink -f "$4")}
 here=$(cd "$(dirname "$0")" && pwd)
 bringup_filter='Vcan.DriveMasterBringUpStreamAndShutdown'
+# The simulation's move: Section VI's STD_T-IS (the winches at the paper's speed).
+sim_args='--from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --max-cable-speed 2 --no-lcm --quiet'
+# The same run on the loopback bus, the reference for the run over vcan0.
+if [ -n "$sim" ]; then
+  "$sim" --robot "$robot" $sim_args --json "$cache/sim-loopback.json" > /dev/null
+fi
 
 native_can() {
   python3 - <<'PY' 2>/dev/null
@@ -42,6 +53,12 @@ if native_can; then
     echo "vcan runner: cannot throttle vcan0 here (tc tbf): the ENOBUFS test did not run"; rc=1
   fi
   "$here/check-capture.sh" "$capture" || rc=$?
+  if [ -n "$sim" ]; then
+    sim_rc=0
+    "$sim" --robot "$robot" $sim_args --can vcan0 --json "$cache/sim-vcan.json" > "$cache/sim-vcan.out" 2>&1 || sim_rc=$?
+    cat "$cache/sim-vcan.out"
+    python3 "$here/sim-check.py" "$sim_rc" "$cache/sim-vcan.json" "$cache/sim-loopback.json" natively || rc=1
+  fi
   exit $rc
 fi
 
@@ -77,7 +94,13 @@ done
 cp "$bin" "$root/test_vcan"
 cp "$(command -v candump)" "$root/candump"
 cp "$(command -v tc)" "$root/tc"
-for lib in $(ldd "$(command -v candump)" "$(command -v tc)" | awk '/=>/ {print $3} /ld-linux/ {print $1}' | sort -u); do
+dynamic=("$(command -v candump)" "$(command -v tc)")
+if [ -n "$sim" ]; then
+  cp "$sim" "$root/cdpr-sim"
+  cp "$robot" "$root/robot.yaml"
+  dynamic+=("$sim")
+fi
+for lib in $(ldd "${dynamic[@]}" | awk '/=>/ {print $3} /ld-linux/ {print $1}' | sort -u); do
   mkdir -p "$root$(dirname "$lib")" && cp "$lib" "$root$lib"
 done
 tbf=$(find "$kernel_dir/lib/modules" -path "*/kernel/net/sched/sch_tbf.ko*" | head -n 1)
@@ -107,6 +130,14 @@ sleep 1
 insmod /m/sch_tbf.ko
 /tc qdisc replace dev vcan0 root tbf rate 200kbit burst 1600 limit 4000 || echo "tc failed"
 CDPR_VCAN_THROTTLED=1 /test_vcan --gtest_color=no --gtest_filter='VcanThrottled.*' || rc=\$?
+/tc qdisc del dev vcan0 root 2>/dev/null
+if [ -x /cdpr-sim ]; then
+  /cdpr-sim --robot /robot.yaml $sim_args --can vcan0 --json /sim.json
+  echo "CDPR_SIM_EXIT=\$?"
+  echo "=== CDPR SIM BEGIN ==="
+  cat /sim.json
+  echo "=== CDPR SIM END ==="
+fi
 echo "=== CDPR CAPTURE BEGIN ==="
 cat /capture.log
 echo "=== CDPR CAPTURE END ==="
@@ -120,8 +151,13 @@ log="$cache/vm.log"
 timeout 800 qemu-system-x86_64 -accel tcg -m 512 -nographic -no-reboot -kernel "$vmlinuz" -initrd "$cache/initrd.gz" \
   -append "console=ttyS0 quiet panic=-1" > "$log" 2>&1 || true
 tr -d '\r' < "$log" | sed -n '/=== CDPR CAPTURE BEGIN ===/,/=== CDPR CAPTURE END ===/p' | sed '1d;$d' > "$cache/capture.log"
-tr -d '\r' < "$log" | sed '/=== CDPR CAPTURE BEGIN ===/,/=== CDPR CAPTURE END ===/d' | grep -v '^\s*$' || true
+tr -d '\r' < "$log" | sed -n '/=== CDPR SIM BEGIN ===/,/=== CDPR SIM END ===/p' | sed '1d;$d' > "$cache/sim-vcan.json"
+tr -d '\r' < "$log" | sed '/=== CDPR CAPTURE BEGIN ===/,/=== CDPR CAPTURE END ===/d;/=== CDPR SIM BEGIN ===/,/=== CDPR SIM END ===/d' | grep -v '^\s*$' || true
 rc=$(tr -d '\r' < "$log" | sed -n 's/^CDPR_VCAN_EXIT=\([0-9]*\).*/\1/p' | tail -n 1)
 [ -n "$rc" ] || { echo "FAIL: the VM did not report the tests' exit status (see $log)"; exit 1; }
 "$here/check-capture.sh" "$cache/capture.log" || rc=1
+if [ -n "$sim" ]; then
+  sim_rc=$(tr -d '\r' < "$log" | sed -n 's/^CDPR_SIM_EXIT=\([0-9]*\).*/\1/p' | tail -n 1)
+  python3 "$here/sim-check.py" "${sim_rc:-none}" "$cache/sim-vcan.json" "$cache/sim-loopback.json" "in the VM" || rc=1
+fi
 exit "$rc"
