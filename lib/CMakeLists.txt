@@ -18,6 +18,7 @@ set(CDPR_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/band_shaper.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/shaped_law.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/internal_dynamics.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cable_elasticity.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/setpoint_generator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/canopen.cpp

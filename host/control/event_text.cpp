@@ -100,9 +100,17 @@ std::string refusal_text(const Robot& robot, const control::MoveReport& r, const
   char b[320];
   if (r.status == Status::kOk) return "";
   if (r.status == Status::kSlackCable && r.tensions.worst_cable >= 0) {
-    std::snprintf(b, sizeof b, "cable %s would drop to %.2f N at t = %.3f s (below the minimum tension)",
-                  robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
-                  r.tensions.worst_time);
+    const double minimum = r.tensions.required;
+    if (r.tensions.elastic && r.tensions.min_tension[r.tensions.worst_cable] >= 0.0)
+      std::snprintf(b, sizeof b,
+                    "cable %s would drop to %.2f N at t = %.3f s (elastic cables; below the minimum tension plus "
+                    "the elastic model's margin, %.2f N)",
+                    robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
+                    r.tensions.worst_time, minimum);
+    else
+      std::snprintf(b, sizeof b, "cable %s would drop to %.2f N at t = %.3f s (%sbelow the minimum tension)",
+                    robot.cables[r.tensions.worst_cable].name, r.tensions.min_tension[r.tensions.worst_cable],
+                    r.tensions.worst_time, r.tensions.elastic ? "elastic cables; " : "");
     return b;
   }
   if ((r.status == Status::kSpeedLimit || r.status == Status::kAccelerationLimit) && r.violation.cable >= 0) {

@@ -31,6 +31,7 @@ struct MoveDefaults {
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
+  CableElasticity elasticity;  // the cables the tension prediction assumes (the plant's, from the robot file)
 
   MoveRequest request(const Vec6<double>& from, const Vec6<double>& to, const CoordinateSplit& controlled) const {
     MoveRequest req;
@@ -45,6 +46,7 @@ struct MoveDefaults {
     req.hold_time = hold_time;
     req.control_period = control_period;
     req.frequency_angle_law = frequency_angle_law;
+    req.elasticity = elasticity;
     return req;
   }
 };

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "cdpr/dynamics/cable_elasticity.hpp"
+
 namespace cdpr::host {
 
 // Defaults like the prototype's: its cables are polymer lines (UHMWPE braid) of about 2 mm; an
@@ -19,6 +21,9 @@ struct PlantSettings {
   double angular_damping = 0.004; // N·m·s/rad on ω
   double step_phase = 0.25;       // ω_max·h of the RK4 step
 };
+
+// The cables as the planner's tension prediction assumes them: the plant's.
+inline CableElasticity cable_elasticity(const PlantSettings& s) { return CableElasticity{s.ea, s.cable_damping}; }
 
 // What is wrong with a set of plant settings ("key: reason"), or "" when nothing is.
 inline std::string check_plant_settings(const PlantSettings& s) {

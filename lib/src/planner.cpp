@@ -93,6 +93,7 @@ Status plan_law(const MoveRequest& r, const MoveAnalysis& a, Plan& plan, PlanRep
   p.substeps = h_omega > kMaxStepPhase ? static_cast<int>(std::ceil(h_omega / kMaxStepPhase)) : 1;
   p.hold_time = r.hold_time;
   p.min_tension = r.min_tension;
+  p.elasticity = r.elasticity;
   double worst = 0.0;
   for (int j = 0; j <= 64; ++j)
     worst = std::fmax(worst, trapezoid_residual_ratio(p.motion, a.f_min + (a.f_max - a.f_min) * j / 64.0));

@@ -116,6 +116,10 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
     }
     if (tensions) e.tensions = dyn.tensions;
     else e.tensions.resize(0);
+    if (dry_run_) {
+      e.R = kin_.R;
+      e.Xi = kin_.Xi;
+    }
   }
   return Status::kOk;
 }
@@ -186,6 +190,7 @@ Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
       !(plan.arrival_deceleration >= 0.0) || !std::isfinite(plan.arrival_deceleration))
     return Status::kInvalidArgument;
   if (validate_shaper(plan.motion.shaper, true) != Status::kOk) return Status::kInvalidArgument;
+  if (validate_elasticity(plan.elasticity) != Status::kOk) return Status::kInvalidArgument;
   TrapezoidalLaw check;
   if (make_trapezoid(plan.motion.law.T, plan.motion.law.alpha, check) != Status::kOk) return Status::kInvalidArgument;
   return Status::kOk;
@@ -218,15 +223,52 @@ Status SetpointGenerator::arm(const Robot& robot, const Plan& plan) {
   return st;
 }
 
+namespace {
+// A dry-run setpoint as the cables' axial dynamics see it: the lengths the drives are sent (whole counts).
+void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<double>& R, const MatN6<double>& Xi,
+                    const VecN<double>& tensions, const Setpoint& s, ElasticSample& out) {
+  out.R = R;
+  out.Xi = Xi;
+  out.tensions = tensions;
+  out.lengths = s.lengths;
+  out.rates = s.length_rates;
+  out.commanded.resize(robot.n);
+  for (int i = 0; i < robot.n; ++i) out.commanded[i] = e.csp_drives ? robot.cables[i].winch.quantized(s.lengths[i]) : s.lengths[i];
+}
+
+void track_min(const VecN<double>& tensions, double t, VecN<double>& low, double* at) {
+  for (int i = 0; i < tensions.size(); ++i) {
+    if (tensions[i] < low[i]) {
+      low[i] = tensions[i];
+      at[i] = t;
+    }
+  }
+}
+
+void note_axial(const AxialModes& m, TensionPrediction& p) {
+  constexpr double kToHz = 1.0 / (2.0 * kPi);
+  if (m.n < 1) return;
+  p.axial_hz_min = p.axial_hz_min > 0.0 ? std::fmin(p.axial_hz_min, m.omega[0] * kToHz) : m.omega[0] * kToHz;
+  p.axial_hz_max = std::fmax(p.axial_hz_max, m.omega[m.n - 1] * kToHz);
+}
+}  // namespace
+
 Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPrediction* prediction,
                                 SetpointObserver* observer) {
   const int lambda = 6 - robot.n;
   TensionPrediction p;
   p.min_tension = VecN<double>::Constant(robot.n, 1e300);
+  p.rigid_min_tension = p.min_tension;
   p.residual_amplitude = VecF<double>::Zero(lambda);
   p.residual_range = VecF<double>::Zero(lambda);
   VecF<double> low = VecF<double>::Constant(lambda, 1e300), high = VecF<double>::Constant(lambda, -1e300);
-  for (int i = 0; i < robot.n; ++i) p.min_tension_time[i] = 0.0;
+  for (int i = 0; i < robot.n; ++i) p.min_tension_time[i] = p.rigid_min_tension_time[i] = 0.0;
+  const bool elastic = !plan.elasticity.rigid();
+  p.elastic = elastic;
+  p.required = plan.min_tension + (elastic ? plan.elasticity.margin : 0.0);
+  ElasticTensionFilter filter;
+  ElasticSample sample;
+  VecN<double> elastic_tensions;
 
   // Dry run: the stream itself, the move and the hold window, tensions at every control period.
   dry_run_ = true;
@@ -236,7 +278,16 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     // platform hangs on until the winches move, and the left limit of the first jump.
     Evaluation rest;
     st = evaluate(0.0, -1.0, Phase::kMoving, x_, true, rest);
-    for (int i = 0; i < robot.n && st == Status::kOk; ++i) p.min_tension[i] = rest.tensions[i];
+    for (int i = 0; i < robot.n && st == Status::kOk; ++i) p.min_tension[i] = p.rigid_min_tension[i] = rest.tensions[i];
+    if (st == Status::kOk && elastic) {
+      // The cables start at rest on those tensions; the first period carries them to the law's.
+      Setpoint at_rest;
+      at_rest.lengths = rest.lengths;
+      at_rest.length_rates = VecN<double>::Zero(robot.n);
+      elastic_sample(robot, plan.elasticity, rest.R, rest.Xi, rest.tensions, at_rest, sample);
+      st = filter.reset(robot, plan.elasticity, sample);
+      if (st == Status::kOk) note_axial(filter.modes(), p);
+    }
   }
   const double end = plan.motion.duration() + plan.hold_time;
   const long periods = st == Status::kOk ? static_cast<long>(std::ceil(end / plan.control_period - 1e-9)) : -1;
@@ -244,11 +295,18 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     Setpoint s;
     st = update(static_cast<double>(k) * plan.control_period, s);
     if (st != Status::kOk) break;
-    for (int i = 0; i < robot.n; ++i) {
-      if (s.tensions[i] < p.min_tension[i]) {
-        p.min_tension[i] = s.tensions[i];
-        p.min_tension_time[i] = s.t;
-      }
+    track_min(s.tensions, s.t, p.rigid_min_tension, p.rigid_min_tension_time);
+    if (!elastic) {
+      track_min(s.tensions, s.t, p.min_tension, p.min_tension_time);
+    } else if (k > 0) {
+      elastic_sample(robot, plan.elasticity, now_.R, now_.Xi, s.tensions, s, sample);
+      st = filter.step(plan.control_period, sample, elastic_tensions);
+      if (st != Status::kOk) break;
+      track_min(elastic_tensions, s.t, p.min_tension, p.min_tension_time);
+      note_axial(filter.modes(), p);
+      s.elastic_tensions = elastic_tensions;
+    } else {
+      s.elastic_tensions = sample.tensions;  // at rest: the first period has not yet moved the cables
     }
     if (s.phase != Phase::kMoving) {
       for (int j = 0; j < lambda; ++j) {
@@ -277,7 +335,7 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
   if (prediction) *prediction = p;
   phase_ = Phase::kIdle;
   if (st != Status::kOk) return st;
-  if (p.min_tension[p.worst_cable] < plan.min_tension) return Status::kSlackCable;
+  if (p.min_tension[p.worst_cable] < p.required) return Status::kSlackCable;
   return arm(robot, plan);
 }
 

@@ -2,15 +2,18 @@
 
 #include <cmath>
 
-namespace cdpr::bus {
+namespace cdpr {
 
-double WinchMap::counts_per_metre() const {
-  return params.sign * params.gear_ratio * params.counts_per_rev / (2.0 * kPi * params.drum_radius);
-}
+double WinchParams::counts(double length) const { return std::round((length - length_offset) * counts_per_metre()); }
+double WinchParams::quantized(double length) const { return length_offset + counts(length) / counts_per_metre(); }
+
+namespace bus {
+
+double WinchMap::counts_per_metre() const { return params.counts_per_metre(); }
 
 Status WinchMap::to_counts(double length, std::int32_t& counts) const {
   if (!std::isfinite(length)) return Status::kNotFinite;
-  const double c = std::round((length - params.length_offset) * counts_per_metre());
+  const double c = params.counts(length);
   if (!(c >= -2147483648.0 && c <= 2147483647.0)) return Status::kOutOfRange;
   counts = static_cast<std::int32_t>(c);
   return Status::kOk;
@@ -30,4 +33,5 @@ Status WinchLimits::check_step(double previous_rate, double previous_length, dou
   return Status::kOk;
 }
 
-}  // namespace cdpr::bus
+}  // namespace bus
+}  // namespace cdpr

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   double ea = 0.0, cable_damping = 0.0;
   cdpr::host::SimulatedDriveSettings drive_settings;
   std::vector<double> platform_damping;
-  bool no_lcm = false, realtime = false, force = false, quiet = false;
+  bool no_lcm = false, realtime = false, force = false, quiet = false, rigid_prediction = false;
   app.add_option("--robot", robot_file, "robot file (YAML); its optional sim section sets the plant")->required()->check(CLI::ExistingFile);
   app.add_option("--from", from, "the pose the platform starts at (x y z e1 e2 e3; its controlled coordinates)")->expected(6)->required();
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to)")->expected(6, 600);
@@ -91,6 +91,8 @@ int main(int argc, char** argv) {
   app.add_option("--hold", hold, "seconds after each arrival before the next goal (the residual window)")->capture_default_str();
   app.add_option("--min-tension", min_tension, "refuse a move whose predicted tension falls below this (N)")->capture_default_str();
   app.add_flag("--force", force, "run a move the planner refuses for its tensions (the plant shows why)");
+  app.add_flag("--rigid-prediction", rigid_prediction,
+               "judge tensions with rigid cables (the paper's model) instead of the plant's elastic ones");
   app.add_option("--rate", rate, "control rate (Hz)")->check(CLI::Range(50.0, 4000.0))->capture_default_str();
   app.add_option("--duration", duration, "simulated seconds (0: until the goals are done); a move still running then stops along its path first")->capture_default_str();
   app.add_option("--max-cable-speed", max_speed, "winch limit (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
@@ -182,6 +184,8 @@ int main(int argc, char** argv) {
   defaults.min_tension = min_tension;
   defaults.hold_time = hold;
   defaults.control_period = period;
+  // The planner assumes the cables the plant has (unless told to judge them rigid).
+  if (!rigid_prediction) defaults.elasticity = cdpr::CableElasticity{sim.ea, sim.cable_damping};
 
   // Every goal planned and checked before anything moves (each from where the last leaves the winches).
   std::vector<std::unique_ptr<MoveRun>> runs;
@@ -387,12 +391,17 @@ int main(int argc, char** argv) {
     m["residual_predicted"] = predicted;
     m["residual_plant"] = measured;
     nlohmann::json tp = nlohmann::json::array(), tm = nlohmann::json::array(), st = nlohmann::json::array();
+    nlohmann::json tr = nlohmann::json::array();
     for (int i = 0; i < n; ++i) {
       tp.push_back(p.min_tension[i]);
+      tr.push_back(p.rigid_min_tension.size() == n ? p.rigid_min_tension[i] : 0.0);
       tm.push_back(r.min_tension.size() == n ? r.min_tension[i] : 0.0);
       st.push_back(r.slack_time[i]);
     }
-    m["min_tension_predicted"] = tp;
+    m["min_tension_predicted"] = tp;  // what the move was judged by: elastic unless --rigid-prediction
+    m["min_tension_rigid"] = tr;
+    m["prediction"] = p.elastic ? "elastic" : "rigid";
+    m["axial_hz"] = {p.axial_hz_min, p.axial_hz_max};
     m["min_tension_plant"] = tm;
     m["slack_time"] = st;
     nlohmann::json sl = nlohmann::json::array();
@@ -413,8 +422,12 @@ int main(int argc, char** argv) {
       for (int j = 0; j < 6 - n; ++j) std::printf(" %s %.4f", free[j].get<std::string>().c_str(), predicted[j].get<double>());
       std::printf("; plant");
       for (int j = 0; j < 6 - n; ++j) std::printf(" %s %.4f", free[j].get<std::string>().c_str(), measured[j].get<double>());
-      std::printf("\n  minimum tension: generator");
+      std::printf("\n  minimum tension: predicted (%s)", p.elastic ? "elastic cables" : "rigid cables");
       for (int i = 0; i < n; ++i) std::printf(" %.2f", tp[i].get<double>());
+      if (p.elastic) {
+        std::printf(" N; rigid");
+        for (int i = 0; i < n; ++i) std::printf(" %.2f", tr[i].get<double>());
+      }
       std::printf(" N; plant");
       for (int i = 0; i < n; ++i) std::printf(" %.2f", tm[i].get<double>());
       std::printf(" N\n  slack in the plant: ");

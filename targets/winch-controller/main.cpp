@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
   std::string lcm_url = cdpr::host::kDefaultLcmUrl, prefix = cdpr::host::kControllerPrefix, log_path;
-  bool no_lcm = false, quiet = false;
+  bool no_lcm = false, quiet = false, rigid_cables = false;
   double telemetry_rate = 100.0;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   app.add_option("--prefix", prefix, "LCM channel prefix")->capture_default_str();
   app.add_option("--log", log_path, "write the telemetry to this LCM log as well");
   app.add_option("--telemetry-rate", telemetry_rate, "SETPOINT and DRIVES rate (Hz)")->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  app.add_flag("--rigid-cables", rigid_cables, "judge a move's tensions with rigid cables (the paper's model) instead of the robot file's elastic ones");
   app.add_flag("--quiet", quiet, "no event lines (planning, bus and the final summary are still printed)");
   CLI11_PARSE(app, argc, argv);
 
@@ -165,6 +166,8 @@ int main(int argc, char** argv) {
   defaults.alpha = alpha;
   defaults.hold_time = 1.0;
   defaults.control_period = config.master.sync_period_us * 1e-6;
+  // Tensions judged on elastic cables (the robot file's sim section: EA, damping), as the plant has them.
+  if (!rigid_cables) defaults.elasticity = cdpr::host::cable_elasticity(loaded.sim);
   std::vector<std::unique_ptr<cdpr::control::CheckedMove>> moves;
   std::vector<cdpr::host::PlanRecord> plans;  // for the PLAN channel
   cdpr::Vec6<double> at = start_pose;

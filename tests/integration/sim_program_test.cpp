@@ -50,18 +50,38 @@ double max_of(const json& a) {
   return m;
 }
 
-// Section VI in the loop: the shaped law leaves a residual swing the planner predicted, the long
-// trapezoid one ~4x larger, both inside 10 % of what the rigid model predicts; neither drops a
-// cable to zero for more than a moment, and STD_T (refused) slackens cables 2 and 4 as predicted.
+// Section VI in the loop. The planner judges tensions on the plant's elastic cables (EA 1e5 N): it
+// accepts STD_T-IS, which stays taut in the plant, and refuses STD_{T+dT} (cable 4, at the end of the
+// deceleration), which the rigid prediction accepted (3.85 N) and the plant shows going slack; the
+// elastic prediction is within 1 N of the plant's minima. Forced, the long trapezoid leaves a residual
+// swing ~4x the shaped law's, both within 10 % of the generator's. STD_T slackens cables 2 and 4.
 TEST(CdprSim, SectionSixThroughThePlant) {
   const json is = sim_json(kBase + " --law is");
-  const json longer = sim_json(kBase + " --law std-long");
-  ASSERT_TRUE(is.is_object() && longer.is_object());
+  ASSERT_TRUE(is.is_object());
   EXPECT_EQ(is["status"], "ok");
   const json& m_is = is["moves"][0];
-  const json& m_long = longer["moves"][0];
   EXPECT_TRUE(m_is["completed"].get<bool>());
   EXPECT_TRUE(m_is["slack_events"].empty());
+  EXPECT_EQ(m_is["prediction"], "elastic");
+  for (int i = 0; i < 4; ++i) {
+    const double plant = m_is["min_tension_plant"][i], predicted = m_is["min_tension_predicted"][i];
+    EXPECT_GT(plant, 1.0) << "cable " << i + 1 << ": an accepted move stays above --min-tension in the plant";
+    EXPECT_NEAR(predicted, plant, 1.0) << "cable " << i + 1;
+  }
+
+  const test::ProgramResult long_refused = sim(kBase + " --law std-long");
+  EXPECT_EQ(long_refused.exit_code, 2);
+  EXPECT_NE(long_refused.out.find("refused before any motion: cable 4 would drop to -6.00 N at t = 2.407 s"), std::string::npos)
+      << long_refused.out;
+  const json rigid = sim_json(kBase + " --law std-long --rigid-prediction");  // what the rigid model accepts
+  ASSERT_TRUE(rigid.is_object());
+  EXPECT_EQ(rigid["moves"][0]["prediction"], "rigid");
+  EXPECT_NEAR(rigid["moves"][0]["min_tension_predicted"][3].get<double>(), 3.85, 0.01);
+  EXPECT_GT(rigid["moves"][0]["slack_time"][3].get<double>(), 0.005) << "s: cable 4 goes slack in the plant";
+
+  const json longer = sim_json(kBase + " --law std-long --force");
+  ASSERT_TRUE(longer.is_object());
+  const json& m_long = longer["moves"][0];
   for (int k = 0; k < 2; ++k) {
     const double plant_is = m_is["residual_plant"][k], predicted_is = m_is["residual_predicted"][k];
     const double plant_long = m_long["residual_plant"][k], predicted_long = m_long["residual_predicted"][k];
@@ -70,11 +90,12 @@ TEST(CdprSim, SectionSixThroughThePlant) {
     EXPECT_GT(plant_long, 3.0 * plant_is) << "free coordinate " << k;
     EXPECT_LT(plant_is, 0.012) << "rad";
   }
-  EXPECT_LT(max_of(m_long["slack_time"]), 0.05) << "s (a brief slack of cable 4 is the plant's, not the model's)";
+  EXPECT_GT(m_long["slack_time"][3].get<double>(), 0.005);
+  EXPECT_LT(max_of(m_long["slack_time"]), 0.05) << "s";
 
   const test::ProgramResult refused = sim(kBase + " --law std");
   EXPECT_EQ(refused.exit_code, 2);
-  EXPECT_NE(refused.out.find("refused before any motion: cable 4 would drop to -12.31 N"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("refused before any motion: cable 2 would drop to -34.99 N"), std::string::npos) << refused.out;
   EXPECT_NE(refused.out.find("--force runs it anyway"), std::string::npos) << refused.out;
 
   const json forced = sim_json(kBase + " --law std --force");
@@ -106,7 +127,9 @@ TEST(CdprSim, OptionsAct) {
   EXPECT_EQ(base["plant"]["ea"], 1e5);
   EXPECT_NEAR(base["plant"]["step"].get<double>(), 1e-3, 1e-12);
 
-  const json stiff = sim_json(kBase + " --ea 1e7 --cable-damping 0.2 --platform-damping 1.5 0.05");
+  // (Steel-like cables on the prototype's 4096-count winches: a count is 31 um, 220 N; the planner
+  // refuses the move for it, --force runs it.)
+  const json stiff = sim_json(kBase + " --ea 1e7 --cable-damping 0.2 --platform-damping 1.5 0.05 --force");
   EXPECT_EQ(stiff["plant"]["ea"], 1e7);
   EXPECT_EQ(stiff["plant"]["cable_damping"], 0.2);
   EXPECT_EQ(stiff["plant"]["linear_damping"], 1.5);
@@ -131,7 +154,7 @@ TEST(CdprSim, OptionsAct) {
   const json slower = sim_json(kBase + " --T 3.0 --alpha 0.3");
   EXPECT_GT(slower["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>() + 0.5);
 
-  const json zv = sim_json(kBase + " --shaper zv");
+  const json zv = sim_json(kBase + " --shaper zv --force");  // its cable 2 dips below 1 N on elastic cables
   EXPECT_LT(zv["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>());
 
   // Telemetry at 50 Hz halves SETPOINT, DRIVES and PLANT.
@@ -139,10 +162,14 @@ TEST(CdprSim, OptionsAct) {
   const double all = base["telemetry"]["published"].get<double>(), fewer = sparse["telemetry"]["published"].get<double>();
   EXPECT_LT(fewer, 0.6 * all);
 
-  // --min-tension 15 N refuses the shaped move (its predicted minimum is 11.51 N on cable 2).
+  // --min-tension 15 N refuses the shaped move (its predicted minimum is 8.07 N on cable 4 with the
+  // elastic cables, 11.51 N on cable 2 with rigid ones: --rigid-prediction acts).
   const test::ProgramResult picky = sim(kBase + " --min-tension 15");
   EXPECT_EQ(picky.exit_code, 2);
-  EXPECT_NE(picky.out.find("cable 2 would drop to 11.51 N"), std::string::npos) << picky.out;
+  EXPECT_NE(picky.out.find("cable 4 would drop to 8.07 N"), std::string::npos) << picky.out;
+  const test::ProgramResult picky_rigid = sim(kBase + " --min-tension 15 --rigid-prediction");
+  EXPECT_EQ(picky_rigid.exit_code, 2);
+  EXPECT_NE(picky_rigid.out.find("cable 2 would drop to 11.51 N"), std::string::npos) << picky_rigid.out;
   // Winch limits refuse before anything moves, naming the option.
   const test::ProgramResult slow = sim(kRobot + kMove + " --no-lcm --quiet --max-cable-speed 0.3");
   EXPECT_EQ(slow.exit_code, 2);

@@ -151,7 +151,7 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   static PlanReport report;
   static SetpointGenerator generator;
   static Setpoint setpoint;
-  Status planned, started, updated = Status::kOk;
+  Status planned, started, elastic_started, started_again, updated = Status::kOk;
   long allocations = -1;
   int updates = 0;
   {
@@ -159,6 +159,12 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
     planned = plan_move(robot, request, plan, report);
     plan.stream_tensions = true;
     started = generator.start(robot, plan);
+    // The dry run with elastic cables: the axial-dynamics filter at every period.
+    static Plan elastic;
+    elastic = plan;
+    elastic.elasticity = CableElasticity{1e5, 0.05};
+    elastic_started = generator.start(robot, elastic);
+    started_again = generator.start(robot, plan);
     for (int k = 0; k <= 2600 && updated == Status::kOk; k += 7) {
       updated = generator.update(k * 1e-3, setpoint);
       ++updates;
@@ -167,6 +173,8 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   }
   EXPECT_EQ(planned, Status::kOk);
   EXPECT_EQ(started, Status::kOk);
+  EXPECT_EQ(elastic_started, Status::kOk);
+  EXPECT_EQ(started_again, Status::kOk);
   EXPECT_EQ(updated, Status::kOk);
   EXPECT_GT(updates, 300);
   EXPECT_EQ(allocations, 0);

@@ -38,6 +38,17 @@ bool load_robot(const std::string& path, Robot& robot, std::string& error) {
   return true;
 }
 
+bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error) {
+  const host::RobotFileResult r = host::load_robot_file(path);
+  if (!r.ok) {
+    error = r.error.message();
+    return false;
+  }
+  robot = r.robot;
+  cables = host::cable_elasticity(r.sim);
+  return true;
+}
+
 bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error) {
   if (v.size() != 6) {
     error = fmt::format("a pose has 6 numbers (x y z e1 e2 e3), got {}", v.size());

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cdpr/dynamics/cable_elasticity.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/model/robot.hpp"
 
@@ -22,6 +23,8 @@ int fail(const Output& out, Status status, const std::string& context);
 
 // Loads and validates; on failure fills `error` with "file: key: reason".
 bool load_robot(const std::string& path, Robot& robot, std::string& error);
+// The same, with the cables' elasticity from the file's `sim` section (the plant's defaults without one).
+bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error);
 
 // Six numbers → pose; NaN/Inf refused.
 bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error);

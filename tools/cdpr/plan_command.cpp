@@ -21,6 +21,8 @@ struct PlanOptions {
   std::vector<double> from, to;
   std::vector<std::string> controlled, laws{"std", "is", "std-long"};
   double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
+  double ea = -1.0;  // < 0: the robot file's (its sim section, else the plant's default)
+  bool rigid_cables = false;
   std::vector<double> v_max, a_max;
   std::string shaper = "multi", freq_angle_law = "mean", csv, plot;
   Output out;
@@ -59,8 +61,12 @@ const char* law_title(const std::string& law) {
 int run(const PlanOptions& o) {
   Robot robot;
   std::string error;
-  if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
   MoveRequest req;
+  if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
+  if (o.ea >= 0.0) req.elasticity.ea = o.ea;
+  if (o.rigid_cables) req.elasticity.ea = 0.0;
+  if (validate_elasticity(req.elasticity) != Status::kOk)
+    return fail(o.out, "kInvalidArgument", "--ea: the cables' axial stiffness E*A must be a positive number (N)");
   if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
   if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
   if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
@@ -114,12 +120,16 @@ int run(const PlanOptions& o) {
     csv << "law,t,x,y,z,e1,e2,e3";
     for (int i = 0; i < robot.n; ++i) csv << ",l_" << robot.cables[i].name;
     for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
+    for (int i = 0; i < robot.n; ++i) csv << ",rigid_tension_" << robot.cables[i].name;
     csv << "\n";
     for (const LawRun& r : runs)
       for (const Setpoint& s : r.trace) {
         csv << r.name << fmt::format(",{:.3f}", s.t);
         for (int k = 0; k < 6; ++k) csv << fmt::format(",{:.9g}", s.pose[k]);
         for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.9g}", s.lengths[i]);
+        // The tensions the law is judged by (elastic unless --rigid-cables), then the rigid ones.
+        const VecN<double>& judged = s.elastic_tensions.size() == robot.n ? s.elastic_tensions : s.tensions;
+        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", judged[i]);
         for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", s.tensions[i]);
         csv << "\n";
       }
@@ -171,6 +181,10 @@ int run(const PlanOptions& o) {
                       {"residual_amplitude", to_json_vector(r.prediction.residual_amplitude)},
                       {"min_tension", to_json_vector(r.prediction.min_tension)},
                       {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
+                      {"tension_model", r.prediction.elastic ? "elastic" : "rigid"},
+                      {"required_tension", r.prediction.required},
+                      {"min_tension_rigid", to_json_vector(r.prediction.rigid_min_tension)},
+                      {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
                       {"predicted_residual_ratio", r.report.predicted_residual}});
     }
     j["laws"] = laws;
@@ -179,6 +193,13 @@ int run(const PlanOptions& o) {
   } else {
     std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz\n", robot.name, runs.front().report.f_min,
                 runs.front().report.f_max);
+    if (req.elasticity.rigid())
+      std::printf("tensions predicted with rigid cables (the paper's model; --rigid-cables)\n");
+    else
+      std::printf("tensions predicted with elastic cables: EA %.3g N, damping ratio %.3g; axial modes %.1f-%.1f Hz along the move;\n"
+                  "a law is accepted when its minimum clears %.2f N (--min-tension) + %.2f N (the elastic model's margin)\n",
+                  req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
+                  runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
     for (const LawRun& r : runs) {
       std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s)%s\n", law_title(r.name),
                   r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
@@ -189,14 +210,19 @@ int run(const PlanOptions& o) {
       std::printf("  residual oscillation after arrival:");
       for (int j = 0; j < lambda; ++j)
         std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free_at(j)), r.prediction.residual_amplitude[j]);
-      std::printf("\n  minimum predicted tension:");
+      std::printf("\n  minimum predicted tension%s:", r.prediction.elastic ? " (elastic cables)" : "");
       for (int i = 0; i < robot.n; ++i)
         std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
+      if (r.prediction.elastic) {
+        std::printf("\n  with rigid cables it would be:");
+        for (int i = 0; i < robot.n; ++i) std::printf("  %s %.2f N", robot.cables[i].name, r.prediction.rigid_min_tension[i]);
+      }
       std::printf("\n");
       if (r.status == Status::kSlackCable)
-        std::printf("  refused before any motion: cable %s would drop to %.2f N at t = %.3f s\n",
+        std::printf("  refused before any motion: cable %s would drop to %.2f N at t = %.3f s (required: %.2f N%s)\n",
                     robot.cables[r.prediction.worst_cable].name, r.prediction.min_tension[r.prediction.worst_cable],
-                    r.prediction.worst_time);
+                    r.prediction.worst_time, r.prediction.required,
+                    r.prediction.elastic ? ", the minimum plus the elastic model's margin" : "");
     }
     if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
   }
@@ -228,6 +254,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0));
   cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")->check(CLI::Range(0.0, 60.0));
   cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)");
+  cmd->add_option("--ea", o->ea, "the cables' axial stiffness E*A for the tension prediction (N; default: the robot file's sim section, else 1e5)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--rigid-cables", o->rigid_cables, "predict tensions with rigid cables (the paper's model)");
   cmd->add_option("--csv", o->csv, "write the simulated setpoints");
   cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
   cmd->add_flag("--json", o->out.json, "machine-readable output");

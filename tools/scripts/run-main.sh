@@ -3,8 +3,8 @@
 #  1. the model: natural frequencies along the path from ζs to ζe (Fig. 6) and the move planned with
 #     the three laws, each simulated through the internal dynamics (cdpr path, cdpr plan);
 #  2. the same move through the host simulation (cdpr-sim: the deployed controller, simulated CiA 402
-#     drives, the elastic 6-DoF plant): STD_T-IS, STD_{T+dT}, and STD_T, which the planner refuses for
-#     its tensions and --force runs anyway; per law the residual oscillation of e1, e2 measured on the
+#     drives, the elastic 6-DoF plant): STD_T-IS, and STD_{T+dT} and STD_T, which the planner refuses
+#     for their tensions on elastic cables and --force runs anyway; per law the residual oscillation of e1, e2 measured on the
 #     plant beside the generator's prediction, the minimum tensions and the slack events;
 #  3. the analogue of Fig. 7 drawn from the plant's own logs (out/section6-plant.png), and the logs as
 #     CSV (out/section6-<law>/).
@@ -33,7 +33,8 @@ echo "== the host simulation: the controller, simulated drives and the elastic p
 # Winch speed 2 m/s: STD_T's unshaped trapezoid peaks at 1.56 m/s of cable.
 for law in is std-long std; do
   force=""
-  [ "$law" = std ] && force="--force"
+  # STD_T and STD_{T+dT} are refused for their tensions on the elastic cables; the plant shows why.
+  [ "$law" != is ] && force="--force"
   echo
   echo "-- $law $force"
   "$build/targets/host-sim/cdpr-sim" --robot "$robot" --from $from --to $to --law "$law" $force --T 1.5 --alpha 0.2 \
@@ -42,7 +43,7 @@ for law in is std-long std; do
   "$python" "$top/tools/lcm/lcm_log.py" "$out/section6-$law.lcm" --csv "$out/section6-$law" > /dev/null
 done
 "$python" "$top/tools/lcm/lcm_log.py" --laws "$out/section6-plant.png" \
-  "$out/section6-is.lcm:STD_T-IS" "$out/section6-std-long.lcm:STD_T+dT" "$out/section6-std.lcm:STD_T (forced)" \
+  "$out/section6-is.lcm:STD_T-IS" "$out/section6-std-long.lcm:STD_T+dT (forced)" "$out/section6-std.lcm:STD_T (forced)" \
   --title "Section VI through the elastic plant (EA 1e5 N): free coordinates and tensions" --min-tension 1
 echo
 echo "results in $out: section6-path.png (Fig. 6), section6-plan.png (Fig. 7, the model), section6-plant.png (Fig. 7, the plant), logs and CSV"

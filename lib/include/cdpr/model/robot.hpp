@@ -22,6 +22,10 @@ struct WinchParams {
   // m: |target − actual| beyond this is a fault (a blocked winch). A CSP drive trails its newest target
   // by about 2 v T (it interpolates over one period, reported one period late): 5.6 mm at 1.4 m/s, 500 Hz.
   double following_error = 0.02;
+  // counts = (l − length_offset) · counts_per_metre(), rounded: the one map of bus::WinchMap.
+  double counts_per_metre() const { return sign * gear_ratio * counts_per_rev / (2.0 * kPi * drum_radius); }
+  double counts(double length) const;     // rounded to whole counts (not range-checked)
+  double quantized(double length) const;  // the length the drive is really sent: whole counts back to metres
 };
 
 template <class S>

@@ -26,6 +26,7 @@ struct MoveRequest {
   int path_samples = 33;                      // ≤ kMaxPathSamples
   AngleLaw frequency_angle_law = AngleLaw::kLinear;  // how controlled angles move while sampling f
   double control_period = 1e-3, hold_time = 2.0, min_tension = 1.0;
+  CableElasticity elasticity;                 // what the tension prediction assumes (default rigid)
 };
 
 struct PlanReport {

@@ -25,6 +25,7 @@
 #pragma once
 
 #include "cdpr/capacity.hpp"
+#include "cdpr/dynamics/cable_elasticity.hpp"
 #include "cdpr/dynamics/internal_dynamics.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
@@ -48,6 +49,10 @@ struct Plan {
   double min_tension = 1.0;                   // N; below it start() refuses the plan
   double arrival_deceleration = 2.0;          // m/s²: the winches' ramp to rest at arrival (0: a step)
   bool stream_tensions = false;               // compute τ in every update (costs one more evaluation)
+  // The cables' elasticity the dry run's tension prediction assumes (rigid: the internal dynamics'
+  // tensions, the paper's model; elastic: those filtered through the cables' axial dynamics,
+  // dynamics/cable_elasticity.hpp, which is what start() then judges the plan by).
+  CableElasticity elasticity;
 };
 
 // kMoving: the law drives ζ_d; kArriving: the winches ramp from their rates to rest; kHolding: at rest.
@@ -60,12 +65,19 @@ struct Setpoint {
   Vec6<double> pose_rate = Vec6<double>::Zero();
   VecN<double> lengths;
   VecN<double> length_rates;
-  VecN<double> tensions;  // when plan.stream_tensions
+  VecN<double> tensions;  // when plan.stream_tensions (rigid cables: the internal dynamics)
+  VecN<double> elastic_tensions;  // in the dry run of a plan with elastic cables (what it is judged by)
 };
 
 struct TensionPrediction {
-  VecN<double> min_tension;             // per cable over the move and the hold window
-  double min_tension_time[kMaxCables];  // s
+  VecN<double> min_tension;             // per cable over the move and the hold window (elastic when
+  double min_tension_time[kMaxCables];  //   the plan's cables are), s; what the plan is judged by
+  VecN<double> rigid_min_tension;       // the same with rigid cables (the internal dynamics alone)
+  double rigid_min_tension_time[kMaxCables];
+  bool elastic = false;                 // whether min_tension accounts for the cables' axial dynamics
+  double required = 0.0;                // N: what min_tension had to clear (the plan's minimum, plus
+                                        //   the elastic model's margin when elastic)
+  double axial_hz_min = 0.0, axial_hz_max = 0.0;  // the cables' axial frequencies along the move
   int worst_cable = -1;
   double worst_time = 0.0;
   VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
@@ -123,6 +135,8 @@ class SetpointGenerator {
     State dx;
     Vec6<double> zeta = Vec6<double>::Zero(), zeta_dot = Vec6<double>::Zero();
     VecN<double> lengths, length_rates, tensions;
+    Mat3<double> R = Mat3<double>::Identity();  // in the dry run: the pose's rotation and Ξ, for the
+    MatN6<double> Xi;                           //   cables' axial dynamics
   };
   Status validate(const Robot& robot, const Plan& plan) const;
   void reset();
