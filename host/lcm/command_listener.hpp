@@ -28,6 +28,7 @@ struct MoveDefaults {
   LawKind law = LawKind::kShaped;
   ShaperKind shaper = ShaperKind::kMulti;
   double T = 1.5, alpha = 0.2;
+  double jerk_time = 0.0;  // s: a jerk-limited base law (0: the trapezoid)
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
@@ -42,6 +43,7 @@ struct MoveDefaults {
     req.shaper = shaper;
     req.T = T;
     req.alpha = alpha;
+    req.jerk_time = jerk_time;
     req.min_tension = min_tension;
     req.hold_time = hold_time;
     req.control_period = control_period;

@@ -10,7 +10,9 @@ double sinc(double x) { return std::fabs(x) < 1e-12 ? 1.0 : std::sin(x) / x; }
 
 double trapezoid_residual_ratio(const ShapedLaw& law, double f_hz) {
   const double T = law.law.T, a = law.law.alpha;
-  return std::fabs(sinc(kPi * f_hz * a * T) * sinc(kPi * f_hz * (1.0 - a) * T)) *
+  // A jerk limit is a moving average of jerk_time: one more factor |sinc(π f jerk_time)|.
+  const double jerk = law.jerk_time > 0.0 ? std::fabs(sinc(kPi * f_hz * law.jerk_time)) : 1.0;
+  return std::fabs(sinc(kPi * f_hz * a * T) * sinc(kPi * f_hz * (1.0 - a) * T)) * jerk *
          residual_vibration(law.shaper, f_hz, 0.0);
 }
 
@@ -56,7 +58,8 @@ Status plan_law(const MoveRequest& r, const MoveAnalysis& a, Plan& plan, PlanRep
   report.f_min = a.f_min;
   report.f_max = a.f_max;
   report.predicted_residual = 0.0;
-  if (!std::isfinite(r.T) || !std::isfinite(r.alpha)) return Status::kNotFinite;
+  if (!std::isfinite(r.T) || !std::isfinite(r.alpha) || !std::isfinite(r.jerk_time)) return Status::kNotFinite;
+  if (r.jerk_time < 0.0) return Status::kInvalidArgument;
   const int n = a.controlled.n;
   // The law: given, or the shortest within the limits.
   TrapezoidalLaw law;
@@ -81,6 +84,7 @@ Status plan_law(const MoveRequest& r, const MoveAnalysis& a, Plan& plan, PlanRep
   p.controlled = a.controlled;
   p.motion.law = law;
   p.motion.shaper = shaper;
+  p.motion.jerk_time = r.jerk_time;
   if (r.kind == LawKind::kStandardLong) {
     // STD_{T+ΔT}: the unshaped law stretched by the designed shaper's duration, same α.
     p.motion.law.T = law.T + shaper.duration();

@@ -191,6 +191,7 @@ Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
     return Status::kInvalidArgument;
   if (validate_shaper(plan.motion.shaper, true) != Status::kOk) return Status::kInvalidArgument;
   if (validate_elasticity(plan.elasticity) != Status::kOk) return Status::kInvalidArgument;
+  if (!std::isfinite(plan.motion.jerk_time) || plan.motion.jerk_time < 0.0) return Status::kInvalidArgument;
   TrapezoidalLaw check;
   if (make_trapezoid(plan.motion.law.T, plan.motion.law.alpha, check) != Status::kOk) return Status::kInvalidArgument;
   return Status::kOk;

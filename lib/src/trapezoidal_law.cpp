@@ -76,6 +76,27 @@ LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t)
   return s;
 }
 
+double integral_stopped_law(const TrapezoidalLaw& law, double t_stop, double t) {
+  if (!(t > 0.0)) return 0.0;
+  double corners[kMaxLawCorners];
+  const int count = law_corners(law, t_stop, corners);
+  double sum = 0.0, a = 0.0;
+  // Between corners ü is constant: ∫ over [a, b] = u(a) Δ + u̇(a) Δ²/2 + ü Δ³/6. After the last
+  // corner the law is at rest.
+  for (int k = 1; k <= count; ++k) {
+    const double b = k < count ? (corners[k] < t ? corners[k] : t) : t;
+    if (b > a) {
+      const LawSample at = sample_stopped_law(law, t_stop, a);
+      const double ddu = k < count ? sample_stopped_law(law, t_stop, 0.5 * (a + b)).ddu : 0.0;
+      const double d = b - a;
+      sum += at.u * d + 0.5 * at.du * d * d + ddu * d * d * d / 6.0;
+      a = b;
+    }
+    if (a >= t) break;
+  }
+  return sum;
+}
+
 double stopped_law_end(const TrapezoidalLaw& law, double t_stop) {
   if (!stop_acts(law, t_stop)) return law.T;
   const double t0 = t_stop > 0.0 ? t_stop : 0.0;

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
   std::string log_path, json_path, law_name = "is", shaper = "multi";
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
-  double rate = 1000.0, duration = 0.0, T = 1.5, alpha = 0.2, hold = 2.0, min_tension = 1.0;
+  double rate = 1000.0, duration = 0.0, T = 1.5, alpha = 0.2, jerk_time = 0.0, hold = 2.0, min_tension = 1.0;
   double max_speed = 1.5, max_accel = 10.0, telemetry_rate = 100.0;
   double ea = 0.0, cable_damping = 0.0;
   cdpr::host::SimulatedDriveSettings drive_settings;
@@ -88,6 +88,8 @@ int main(int argc, char** argv) {
   app.add_option("--shaper", shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();
   app.add_option("--T", T, "trapezoid duration (s)")->capture_default_str();
   app.add_option("--alpha", alpha, "trapezoid acceleration fraction")->capture_default_str();
+  app.add_option("--jerk-time", jerk_time, "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   app.add_option("--hold", hold, "seconds after each arrival before the next goal (the residual window)")->capture_default_str();
   app.add_option("--min-tension", min_tension, "refuse a move whose predicted tension falls below this (N)")->capture_default_str();
   app.add_flag("--force", force, "run a move the planner refuses for its tensions (the plant shows why)");
@@ -181,6 +183,7 @@ int main(int argc, char** argv) {
   defaults.shaper = kind;
   defaults.T = T;
   defaults.alpha = alpha;
+  defaults.jerk_time = jerk_time;
   defaults.min_tension = min_tension;
   defaults.hold_time = hold;
   defaults.control_period = period;

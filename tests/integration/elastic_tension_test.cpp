@@ -200,6 +200,28 @@ TEST(ElasticTension, PredictionFollowsThePlantAcrossEA) {
   EXPECT_GT(compared, 25);
 }
 
+// A jerk-limited base law (acceleration ramps of 0.1 s, about one period of the slowest axial mode)
+// stops STD_{T+dT}'s ringing: cable 4, slack for 20 ms after the plain trapezoid, stays taut in the
+// plant, and the prediction sees it (the move 0.1 s longer, the residual no larger).
+TEST(ElasticTension, JerkLimitStopsTheRinging) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  const CableElasticity e{1e5, 0.05};
+  PlantRun plain, smooth;
+  MoveRequest r = section6(robot, LawKind::kStandardLong, e);
+  ASSERT_TRUE(run_in_plant(robot, kFrom, r, 1e5, plain));
+  r.jerk_time = 0.1;
+  ASSERT_TRUE(run_in_plant(robot, kFrom, r, 1e5, smooth));
+  EXPECT_GT(plain.slack_time[3], 0.01);
+  EXPECT_EQ(smooth.slack_time[3], 0.0);
+  EXPECT_GT(smooth.plant_min[3], plain.plant_min[3] + 0.5);
+  EXPECT_GT(smooth.predicted.min_tension[3], plain.predicted.min_tension[3] + 5.0);
+  EXPECT_LE(smooth.predicted.residual_range.maxCoeff(), plain.predicted.residual_range.maxCoeff());
+  std::printf("STD_T+dT, cable 4: plain trapezoid %.2f N predicted, %.2f N in the plant (slack %.0f ms); "
+              "jerk time 0.1 s: %.2f N predicted, %.2f N in the plant\n",
+              plain.predicted.min_tension[3], plain.plant_min[3], 1e3 * plain.slack_time[3],
+              smooth.predicted.min_tension[3], smooth.plant_min[3]);
+}
+
 // Seeded random moves around each prototype's workspace at the default EA: every move the planner
 // accepts (elastic prediction, minimum 1 N plus the margin) stays above 1 N in the plant.
 struct Workspace {

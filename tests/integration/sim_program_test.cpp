@@ -154,6 +154,9 @@ TEST(CdprSim, OptionsAct) {
   const json slower = sim_json(kBase + " --T 3.0 --alpha 0.3");
   EXPECT_GT(slower["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>() + 0.5);
 
+  const json smooth = sim_json(kBase + " --jerk-time 0.1");
+  EXPECT_NEAR(smooth["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>() + 0.1, 1e-9);
+
   const json zv = sim_json(kBase + " --shaper zv --force");  // its cable 2 dips below 1 N on elastic cables
   EXPECT_LT(zv["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>());
 

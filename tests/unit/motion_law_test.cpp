@@ -133,13 +133,68 @@ TEST(ShapedLaw, ExactOracleForOneMode) {
   ASSERT_EQ(multi_mode_shaper(1.19, 2.21, paper.shaper), Status::kOk);
   ShapedLaw zvd{{0.9, 0.3}, {}};
   ASSERT_EQ(design_shaper(ShaperKind::kZvd, 1.4, 0.0, 0.05, zvd.shaper), Status::kOk);
-  for (const ShapedLaw* law : {&plain, &paper, &zvd}) {
+  // Jerk-limited base laws: one more factor |sinc(π f jerk_time)| in the oracle.
+  ShapedLaw plain_jerk = plain, paper_jerk = paper;
+  plain_jerk.jerk_time = 0.1;
+  paper_jerk.jerk_time = 0.3;
+  for (const ShapedLaw* law : {&plain, &paper, &zvd, &plain_jerk, &paper_jerk}) {
     for (double f : {0.6, 1.19, 1.5, 1.7, 2.21, 3.3}) {
       const double oracle = trapezoid_residual_ratio(*law, f);
       const double simulated = simulated_residual(*law, f);
       EXPECT_NEAR(simulated, oracle, 2e-4 + 1e-3 * oracle) << "f " << f;
     }
   }
+}
+
+// The jerk-limited law: u from 0 to 1 over T + jerk_time, u̇ and ü the derivatives of u (central
+// differences), ü continuous (no step anywhere, also at a stop), |ü| and |u̇| within the trapezoid's,
+// the jerk |dü/dt| within A / jerk_time; the integral used for u against quadrature.
+TEST(ShapedLaw, JerkLimitedLawIsSmoothAndKeepsTheLimits) {
+  const TrapezoidalLaw base{1.5, 0.2};
+  const double A = law_acceleration(base), V = sample_law(base, 0.75).du;
+  for (double stop : {kNoStop, 0.5}) {
+    ShapedLaw law{base, unit_shaper()};
+    law.jerk_time = 0.12;
+    law.stop_at = stop;
+    const double end = law.duration();
+    EXPECT_NEAR(end, stopped_law_end(base, stop) + 0.12, 1e-15);
+    EXPECT_EQ(sample_shaped(law, 0.0).u, 0.0);
+    EXPECT_NEAR(sample_shaped(law, end).u, sample_stopped_law(base, stop, 10.0).u, 1e-12);
+    const double h = 1e-5;
+    double worst_du = 0, worst_ddu = 0, worst_jump = 0, worst_jerk = 0;
+    for (double t = -0.05; t < end + 0.05; t += 1e-3) {
+      const LawSample s = sample_shaped(law, t), a = sample_shaped(law, t - h), b = sample_shaped(law, t + h);
+      worst_du = std::fmax(worst_du, std::fabs((b.u - a.u) / (2 * h) - s.du));
+      worst_ddu = std::fmax(worst_ddu, std::fabs((b.du - a.du) / (2 * h) - s.ddu));
+      worst_jump = std::fmax(worst_jump, std::fabs(b.ddu - a.ddu));
+      worst_jerk = std::fmax(worst_jerk, std::fabs(b.ddu - a.ddu) / (2 * h));
+      EXPECT_LE(std::fabs(s.ddu), A * (1 + 1e-12)) << t;
+      EXPECT_LE(std::fabs(s.du), V * (1 + 1e-12)) << t;
+    }
+    EXPECT_LT(worst_du, 1e-8);
+    EXPECT_LT(worst_ddu, h * A / 0.12);  // the jerk jumps at corners: central differences err by h·jerk there
+    EXPECT_LT(worst_jump, 3 * h * A / 0.12);  // continuous: a change of at most 2h times the jerk
+    EXPECT_LE(worst_jerk, A / 0.12 * (1 + 1e-6));
+    // ∫₀ᵗ u against the midpoint rule.
+    for (double t : {0.1, 0.3, 0.61, 1.2, 1.6, 2.5}) {
+      double sum = 0.0;
+      const int steps = 20000;
+      for (int k = 0; k < steps; ++k) sum += sample_stopped_law(base, stop, (k + 0.5) * t / steps).u * t / steps;
+      EXPECT_NEAR(integral_stopped_law(base, stop, t), sum, 1e-9) << t;
+    }
+  }
+  // The corners an integrator cuts at: the trapezoid's and those plus the jerk time, ascending.
+  ShapedLaw law{base, unit_shaper()};
+  law.jerk_time = 0.12;
+  LawCorners corners;
+  corners.init(law);
+  const double expected[] = {0.0, 0.12, 0.3, 0.42, 1.2, 1.32, 1.5, 1.62};
+  double t = -1.0;
+  for (double c : expected) {
+    t = corners.next(t);
+    EXPECT_NEAR(t, c, 1e-12);
+  }
+  EXPECT_EQ(corners.next(t), kNoStop);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ struct PlanOptions {
   std::vector<double> from, to;
   std::vector<std::string> controlled, laws{"std", "is", "std-long"};
   double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
+  double jerk_time = 0.0;
   double ea = -1.0;  // < 0: the robot file's (its sim section, else the plant's default)
   bool rigid_cables = false;
   std::vector<double> v_max, a_max;
@@ -72,6 +73,7 @@ int run(const PlanOptions& o) {
   if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
   req.T = o.T;
   req.alpha = o.alpha;
+  req.jerk_time = o.jerk_time;
   if (!o.v_max.empty() || !o.a_max.empty()) {
     if (static_cast<int>(o.v_max.size()) != robot.n || static_cast<int>(o.a_max.size()) != robot.n)
       return fail(o.out, "kInvalidArgument", fmt::format("--vmax and --amax need n = {} values each", robot.n));
@@ -176,6 +178,7 @@ int run(const PlanOptions& o) {
                       {"duration", r.plan.motion.duration()},
                       {"T", r.plan.motion.law.T},
                       {"alpha", r.plan.motion.law.alpha},
+                      {"jerk_time", r.plan.motion.jerk_time},
                       {"impulses", impulses},
                       {"free_coordinates", free},
                       {"residual_amplitude", to_json_vector(r.prediction.residual_amplitude)},
@@ -201,9 +204,10 @@ int run(const PlanOptions& o) {
                   req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
                   runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
     for (const LawRun& r : runs) {
-      std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s)%s\n", law_title(r.name),
+      std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s%s)%s\n", law_title(r.name),
                   r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
                   r.plan.motion.shaper.count == 1 ? "" : "s",
+                  r.plan.motion.jerk_time > 0 ? fmt::format(", jerk time {:.3f} s", r.plan.motion.jerk_time).c_str() : "",
                   r.status == Status::kOk ? ""
                   : r.status == Status::kSlackCable ? "  REFUSED: predicted tension below the minimum"
                                                     : status_message(r.status));
@@ -243,6 +247,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       ->expected(1, 3);
   cmd->add_option("--T", o->T, "trapezoid duration T (s)");
   cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]");
+  cmd->add_option("--jerk-time", o->jerk_time,
+                  "jerk-limited base law for every law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T)")->expected(2, 5);
   cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates")->expected(2, 5);
   cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")

@@ -18,6 +18,7 @@ struct MoveRequest {
   CoordinateSplit controlled;
   LawKind kind = LawKind::kShaped;
   double T = 1.5, alpha = 0.2;                // the law, unless limits are given
+  double jerk_time = 0.0;                     // s: a jerk-limited base law (ShapedLaw::jerk_time), 0: none
   bool use_limits = false;
   double v_max[kMaxCables] = {};              // per controlled coordinate (m/s or rad/s)
   double a_max[kMaxCables] = {};

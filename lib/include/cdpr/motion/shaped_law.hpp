@@ -17,8 +17,16 @@ struct ShapedLaw {
   // A shaped stop: the base law u stops at this time (sample_stopped_law) and the shaper spreads
   // the deceleration as it spread the start, so the stop excites the modes as little as the move.
   double stop_at = kNoStop;
-  double duration() const { return stopped_law_end(law, stop_at) + shaper.duration(); }
+  // A jerk-limited base law: the trapezoid averaged over a moving window of jerk_time (s), so each
+  // acceleration step becomes a ramp of that length (jerk = acceleration / jerk_time) and no cable
+  // acceleration jumps; speed and acceleration peaks are the trapezoid's, the move jerk_time longer.
+  // Its effect on a mode of frequency f is |sinc(π f jerk_time)|: jerk_time = 1/f nulls f. 0: the trapezoid.
+  double jerk_time = 0.0;
+  double duration() const { return stopped_law_end(law, stop_at) + jerk_time + shaper.duration(); }
 };
+
+// The base law of a shaped law at t: the (stopped) trapezoid, or its moving average over jerk_time.
+LawSample sample_base_law(const ShapedLaw& shaped, double t);
 
 // The identity shaper (one impulse of 1 at t = 0).
 InputShaper unit_shaper();
@@ -29,8 +37,9 @@ LawSample sample_shaped(const ShapedLaw& shaped, double t);
 // an integrator takes ü from inside its step, where it is constant).
 LawSample sample_shaped(const ShapedLaw& shaped, double t, double accel_t);
 
-// The corners of u_IS, where ü jumps: t_i + the base law's corners, for every impulse i. An
-// integrator that cuts its steps there sees a constant ü in each piece and keeps its order.
+// The corners of u_IS, where ü jumps: t_i + the base law's corners, for every impulse i (with a jerk
+// limit, where the jerk jumps: the trapezoid's corners and those plus jerk_time). An integrator that
+// cuts its steps there sees a smooth ü in each piece and keeps its order.
 // Monotone queries: next(t) is the first corner after t (+∞ when none); O(impulses) per call.
 class LawCorners {
  public:
@@ -39,7 +48,7 @@ class LawCorners {
 
  private:
   const ShapedLaw* law_ = nullptr;
-  double base_[kMaxLawCorners] = {};
+  double base_[2 * kMaxLawCorners] = {};
   int base_count_ = 0;
   int index_[kMaxImpulses] = {};  // per impulse: its first corner not yet passed
 };
