@@ -73,6 +73,40 @@ void BM_ShapedLawSample(benchmark::State& state) {
 }
 BENCHMARK(BM_ShapedLawSample)->ComputeStatistics("max", worst);
 
+// The same with a jerk-limited base law (two law samples and two integrals per impulse).
+void BM_JerkLimitedLawSample(benchmark::State& state) {
+  ShapedLaw law{{1.5, 0.2}, {}};
+  multi_mode_shaper(1.19, 2.21, law.shaper);
+  law.jerk_time = 0.1;
+  double t = 0.0;
+  for (auto _ : state) {
+    t = t > 2.5 ? 0.0 : t + 1e-3;
+    benchmark::DoNotOptimize(sample_shaped(law, t));
+  }
+}
+BENCHMARK(BM_JerkLimitedLawSample)->ComputeStatistics("max", worst);
+
+// The dry run of Section VI's shaped move (2.39 s and a 2 s hold at 1 kHz) with rigid cables
+// (arg 0) and with the elastic tension filter (arg 1, EA 1e5 N): what a move's acceptance costs.
+void BM_DryRun(benchmark::State& state) {
+  const Robot robot = test::bench_robot(4);
+  MoveRequest r;
+  r.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
+  r.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0);
+  default_controlled_split(4, r.controlled);
+  r.frequency_angle_law = AngleLaw::kHoldMean;
+  if (state.range(0) == 1) r.elasticity = CableElasticity{1e5, 0.05};
+  Plan plan;
+  PlanReport report;
+  if (plan_move(robot, r, plan, report) != Status::kOk) {
+    state.SkipWithError("planning failed");
+    return;
+  }
+  auto gen = std::make_unique<SetpointGenerator>();
+  for (auto _ : state) benchmark::DoNotOptimize(gen->start(robot, plan));
+}
+BENCHMARK(BM_DryRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace cdpr
 

@@ -124,6 +124,31 @@ TEST(Cli, PlanReportsTheThreeLaws) {
   EXPECT_EQ(nlohmann::json::parse(only.out)["status"], "kSlackCable");
 }
 
+// The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim
+// section) refuse STD_{T+dT}; --rigid-cables accepts it (the paper's model, 3.85 N on cable 4);
+// --ea changes the prediction; --jerk-time lengthens every law by its value.
+TEST(Cli, PlanTensionModelAndJerkOptionsAct) {
+  const std::string move = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std-long --json";
+  const auto elastic = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move).out);
+  const auto rigid = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --rigid-cables").out);
+  const auto stiff = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --ea 3e5").out);
+  const auto smooth = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --jerk-time 0.1").out);
+  const auto& e = elastic["laws"][0];
+  const auto& r = rigid["laws"][0];
+  EXPECT_EQ(e["tension_model"], "elastic");
+  EXPECT_EQ(e["status"], "kSlackCable");
+  EXPECT_NEAR(e["required_tension"].get<double>(), 3.5, 1e-12);  // 1 N + the 2.5 N margin
+  EXPECT_EQ(r["tension_model"], "rigid");
+  EXPECT_EQ(r["status"], "ok");
+  EXPECT_NEAR(r["min_tension"][3].get<double>(), 3.85, 0.01);
+  EXPECT_NEAR(e["min_tension_rigid"][3].get<double>(), 3.85, 0.01);
+  EXPECT_GT(stiff["laws"][0]["axial_hz"][0].get<double>(), 1.5 * e["axial_hz"][0].get<double>());
+  EXPECT_NE(stiff["laws"][0]["min_tension"][3].get<double>(), e["min_tension"][3].get<double>());
+  EXPECT_NEAR(smooth["laws"][0]["duration"].get<double>(), e["duration"].get<double>() + 0.1, 1e-9);
+  EXPECT_NEAR(smooth["laws"][0]["jerk_time"].get<double>(), 0.1, 1e-12);
+  EXPECT_NE(cdpr("plan --robot " + robot("unibo-4cable") + move + " --ea -5").exit_code, 0);
+}
+
 TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
   struct Case {
     std::string args, status;
