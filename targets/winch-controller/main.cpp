@@ -189,9 +189,13 @@ int main(int argc, char** argv) {
       return 2;
     }
     {
-      char b[200];
-      std::snprintf(b, sizeof b, "move %zu planned: %.3f s, frequencies %.3f-%.3f Hz, shaper of %d impulses", k + 1,
-                    plan.motion.duration(), report.f_min, report.f_max, plan.motion.shaper.count);
+      char b[320];
+      const cdpr::TensionPrediction& tp = move->report().tensions;
+      std::snprintf(b, sizeof b,
+                    "move %zu planned: %.3f s, frequencies %.3f-%.3f Hz, shaper of %d impulses; lowest tension %.2f N "
+                    "(cable %s, %s cables)",
+                    k + 1, plan.motion.duration(), report.f_min, report.f_max, plan.motion.shaper.count,
+                    tp.min_tension[tp.worst_cable], robot.cables[tp.worst_cable].name, tp.elastic ? "elastic" : "rigid");
       log(0, b);
     }
     cdpr::EquilibriumAnalysis next;

@@ -63,6 +63,19 @@ TEST(WinchController, MaxCableAccelActs) {
   EXPECT_EQ(ok.exit_code, 0) << ok.out;
 }
 
+// Tensions are judged on the robot file's elastic cables (EA 1e5 N by default); --rigid-cables
+// judges them with the paper's rigid model: the planned line says which, and the minimum differs.
+TEST(WinchController, RigidCablesActs) {
+  const Result elastic = run(kRobot + kMove + " --duration 0.1 --no-realtime");
+  const Result rigid = run(kRobot + kMove + " --duration 0.1 --no-realtime --rigid-cables");
+  EXPECT_EQ(elastic.exit_code, 0) << elastic.out;
+  EXPECT_EQ(rigid.exit_code, 0) << rigid.out;
+  // (500 Hz: the elastic minimum is on cable 4, the rigid one on cable 2, as at 1 kHz.)
+  EXPECT_NE(elastic.out.find(" N (cable 4, elastic cables)"), std::string::npos) << elastic.out;
+  EXPECT_NE(rigid.out.find("lowest tension 11.5"), std::string::npos) << rigid.out;
+  EXPECT_NE(rigid.out.find(" N (cable 2, rigid cables)"), std::string::npos) << rigid.out;
+}
+
 TEST(WinchController, RunsAListOfGoalsInSequence) {
   const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 7.5 --rate 500 --no-realtime");
   EXPECT_EQ(r.exit_code, 0) << r.out;
