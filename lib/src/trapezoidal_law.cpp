@@ -76,25 +76,37 @@ LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t)
   return s;
 }
 
-double integral_stopped_law(const TrapezoidalLaw& law, double t_stop, double t) {
+namespace {
+// ∫₀ᵗ u of the law itself, in closed form per branch (τ = t/T, k = 2α(1−α)):
+//   τ < α: T τ³/(3k);  α ≤ τ ≤ 1−α: P(αT) + T (τ² − ατ)/(2(1−α));
+//   τ > 1−α: P((1−α)T) + T [(−2α² + 2α − 1) σ + σ² − σ³/3]/k from σ = 1−α to τ;  t > T: P(T) + (t − T).
+double integral_law(const TrapezoidalLaw& law, double t) {
   if (!(t > 0.0)) return 0.0;
-  double corners[kMaxLawCorners];
-  const int count = law_corners(law, t_stop, corners);
-  double sum = 0.0, a = 0.0;
-  // Between corners ü is constant: ∫ over [a, b] = u(a) Δ + u̇(a) Δ²/2 + ü Δ³/6. After the last
-  // corner the law is at rest.
-  for (int k = 1; k <= count; ++k) {
-    const double b = k < count ? (corners[k] < t ? corners[k] : t) : t;
-    if (b > a) {
-      const LawSample at = sample_stopped_law(law, t_stop, a);
-      const double ddu = k < count ? sample_stopped_law(law, t_stop, 0.5 * (a + b)).ddu : 0.0;
-      const double d = b - a;
-      sum += at.u * d + 0.5 * at.du * d * d + ddu * d * d * d / 6.0;
-      a = b;
-    }
-    if (a >= t) break;
-  }
-  return sum;
+  const double T = law.T, a = law.alpha, k = 2.0 * a * (1.0 - a);
+  const auto first = [&](double tau) { return T * tau * tau * tau / (3.0 * k); };
+  const auto middle = [&](double tau) { return first(a) + T * (tau * tau - a * tau) / (2.0 * (1.0 - a)); };
+  const auto last = [&](double tau) {
+    const auto F = [&](double x) { return (-2.0 * a * a + 2.0 * a - 1.0) * x + x * x - x * x * x / 3.0; };
+    return middle(1.0 - a) + T * (F(tau) - F(1.0 - a)) / k;
+  };
+  const double tau = t / T;
+  if (tau < a) return first(tau);
+  if (tau <= 1.0 - a) return middle(tau);
+  if (tau < 1.0) return last(tau);
+  return last(1.0) + (t - T);
+}
+}  // namespace
+
+double integral_stopped_law(const TrapezoidalLaw& law, double t_stop, double t) {
+  if (t <= t_stop || !stop_acts(law, t_stop)) return integral_law(law, t);
+  // After the stop: from u(t_stop), u̇(t_stop) at −A to rest, then at rest.
+  const double t0 = t_stop > 0.0 ? t_stop : 0.0;
+  const LawSample at = sample_law(law, t0);
+  const double A = law_acceleration(law), rest = at.du / A;
+  const double d = t - t0 < rest ? t - t0 : rest;
+  const double moving = at.u * d + 0.5 * at.du * d * d - A * d * d * d / 6.0;
+  const double u_end = at.u + at.du * d - 0.5 * A * d * d;
+  return integral_law(law, t0) + moving + u_end * (t - t0 - d);
 }
 
 double stopped_law_end(const TrapezoidalLaw& law, double t_stop) {

@@ -33,6 +33,7 @@
 #include "control/event_text.hpp"
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
+#include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 #include "sim/plant.hpp"
 #include "sim/simulation.hpp"
@@ -69,16 +70,18 @@ double half_range(const cdpr::VecF<double>& low, const cdpr::VecF<double>& high,
 int main(int argc, char** argv) {
   CLI::App app{"cdpr-sim: the host simulation: the controller, simulated CiA 402 drives and an elastic 6-DoF plant, "
                "in lock-step; telemetry and commands over LCM"};
-  std::string robot_file, can_interface, lcm_url = cdpr::host::kDefaultLcmUrl, prefix = cdpr::host::kSimulationPrefix;
-  std::string log_path, json_path, law_name = "is", shaper = "multi";
+  std::string robot_file, can_interface;
+  std::string json_path, law_name = "is", shaper = "multi";
+  cdpr::host::TelemetryOptions lcm;
+  lcm.prefix = cdpr::host::kSimulationPrefix;
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
   double rate = 1000.0, duration = 0.0, T = 1.5, alpha = 0.2, jerk_time = 0.0, hold = 2.0, min_tension = 1.0;
-  double max_speed = 1.5, max_accel = 10.0, telemetry_rate = 100.0;
+  double max_speed = 1.5, max_accel = 10.0;
   double ea = 0.0, cable_damping = 0.0;
   cdpr::host::SimulatedDriveSettings drive_settings;
   std::vector<double> platform_damping;
-  bool no_lcm = false, realtime = false, force = false, quiet = false, rigid_prediction = false;
+  bool realtime = false, force = false, quiet = false, rigid_prediction = false;
   app.add_option("--robot", robot_file, "robot file (YAML); its optional sim section sets the plant")->required()->check(CLI::ExistingFile);
   app.add_option("--from", from, "the pose the platform starts at (x y z e1 e2 e3; its controlled coordinates)")->expected(6)->required();
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to)")->expected(6, 600);
@@ -108,11 +111,8 @@ int main(int argc, char** argv) {
   app.add_option("--drive-max-speed", drive_settings.max_speed, "simulated drives: their own speed limit (m/s of cable)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--can", can_interface, "SocketCAN interface for the controller and the simulated drives (default: loopback)");
-  app.add_option("--lcm-url", lcm_url, "LCM URL")->capture_default_str();
-  app.add_flag("--no-lcm", no_lcm, "no LCM (the log, if any, is still written)");
-  app.add_option("--prefix", prefix, "channel prefix")->capture_default_str();
-  app.add_option("--log", log_path, "write the program's own LCM log (simulated time stamps)");
-  app.add_option("--telemetry-rate", telemetry_rate, "SETPOINT, DRIVES, PLANT rate (Hz)")->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  cdpr::host::add_telemetry_options(app, lcm, "write the program's own LCM log (simulated time stamps)",
+                                    "SETPOINT, DRIVES, PLANT rate (Hz)");
   app.add_flag("--realtime", realtime, "pace the simulation to the wall clock");
   app.add_option("--json", json_path, "write the summary as JSON");
   app.add_flag("--quiet", quiet, "no event lines (the summary is still printed)");
@@ -247,12 +247,9 @@ int main(int argc, char** argv) {
 
   // Telemetry (LCM and/or the log), and commands over LCM.
   cdpr::host::TelemetryConfig tc;
-  tc.url = no_lcm ? "" : lcm_url;
-  tc.prefix = prefix;
-  tc.log_path = log_path;
+  lcm.apply(tc);
   tc.block_when_full = !realtime;
   tc.print_events = !quiet;
-  tc.telemetry_rate_hz = telemetry_rate;
   tc.control_period = period;
   tc.bus_load = cdpr::bus::bus_load(cdpr::bus::BusConfig{n, rate, 1e6, false, 1000.0 / config.master.heartbeat_period_ms,
                                                          1000.0 / config.master.master_heartbeat_ms}, 0.7).load;
@@ -262,7 +259,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   cdpr::host::CommandListener listener;
-  const bool commands = !no_lcm;
+  const bool commands = !lcm.no_lcm;
   if (commands) {
     if (!listener.start(telemetry, robot, ctl.limits(), defaults, error)) {
       std::fprintf(stderr, "error: %s\n", error.c_str());
@@ -278,7 +275,7 @@ int main(int argc, char** argv) {
                 sim.ea, sim.cable_damping, sim.linear_damping, sim.angular_damping, plant.omega_max() / (2 * cdpr::kPi),
                 plant.step() * 1e6, plant.substeps());
     std::printf("bus: %s; LCM: %s; log: %s\n", can_interface.empty() ? "in-process loopback" : can_interface.c_str(),
-                no_lcm ? "off" : (lcm_url + ", channels " + prefix + "*").c_str(), log_path.empty() ? "none" : log_path.c_str());
+                lcm.no_lcm ? "off" : (lcm.url + ", channels " + lcm.prefix + "*").c_str(), lcm.log_path.empty() ? "none" : lcm.log_path.c_str());
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -32,6 +32,7 @@
 #include "control/event_text.hpp"
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
+#include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 
 namespace {
@@ -62,9 +63,9 @@ int main(int argc, char** argv) {
   double max_speed = 1.5, max_accel = 10.0;
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
-  std::string lcm_url = cdpr::host::kDefaultLcmUrl, prefix = cdpr::host::kControllerPrefix, log_path;
-  bool no_lcm = false, quiet = false, rigid_cables = false;
-  double telemetry_rate = 100.0;
+  cdpr::host::TelemetryOptions lcm;
+  lcm.prefix = cdpr::host::kControllerPrefix;
+  bool quiet = false, rigid_cables = false;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
   app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0))->capture_default_str();
@@ -79,11 +80,7 @@ int main(int argc, char** argv) {
   app.add_flag("--packed", packed, "two drives' targets per RPDO frame and lean TPDOs (less bus load)");
   app.add_option("--bitrate", bitrate, "CAN bitrate (bit/s) for the bus-load check")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--bus-budget", budget, "refuse a configuration whose cyclic bus load exceeds this")->check(CLI::Range(0.05, 1.0))->capture_default_str();
-  app.add_option("--lcm-url", lcm_url, "LCM URL for telemetry and commands")->capture_default_str();
-  app.add_flag("--no-lcm", no_lcm, "no LCM: no telemetry, no commands (the log, if any, is still written)");
-  app.add_option("--prefix", prefix, "LCM channel prefix")->capture_default_str();
-  app.add_option("--log", log_path, "write the telemetry to this LCM log as well");
-  app.add_option("--telemetry-rate", telemetry_rate, "SETPOINT and DRIVES rate (Hz)")->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  cdpr::host::add_telemetry_options(app, lcm, "write the telemetry to this LCM log as well", "SETPOINT and DRIVES rate (Hz)");
   app.add_flag("--rigid-cables", rigid_cables, "judge a move's tensions with rigid cables (the paper's model) instead of the robot file's elastic ones");
   app.add_flag("--quiet", quiet, "no event lines (planning, bus and the final summary are still printed)");
   CLI11_PARSE(app, argc, argv);
@@ -243,11 +240,8 @@ int main(int argc, char** argv) {
   }
   // Telemetry and commands: threads of their own, fed from the cycle without locks or heap.
   cdpr::host::TelemetryConfig tc;
-  tc.url = no_lcm ? "" : lcm_url;
-  tc.prefix = prefix;
-  tc.log_path = log_path;
+  lcm.apply(tc);
   tc.print_events = !quiet;
-  tc.telemetry_rate_hz = telemetry_rate;
   tc.control_period = config.master.sync_period_us * 1e-6;
   tc.bus_load = load.load;
   cdpr::host::Telemetry telemetry;
@@ -259,13 +253,13 @@ int main(int argc, char** argv) {
     }
   }
   cdpr::host::CommandListener listener;
-  if (!no_lcm) {
+  if (!lcm.no_lcm) {
     std::string error;
     if (!listener.start(telemetry, robot, controller->limits(), defaults, error)) {
       std::fprintf(stderr, "error: %s\n", error.c_str());
       return 2;
     }
-    log(0, "LCM: " + lcm_url + ", channels " + prefix + "* (commands on " + prefix + "COMMAND)");
+    log(0, "LCM: " + lcm.url + ", channels " + lcm.prefix + "* (commands on " + lcm.prefix + "COMMAND)");
   }
   for (auto& p : plans) telemetry.publish_plan(p);
   telemetry.flush();
@@ -288,7 +282,7 @@ int main(int argc, char** argv) {
     // The control clock starts at 1 ms (as the simulation's): event times read as time since start.
     const std::uint64_t now = monotonic_us() - t0 + 1000;
     const double t = now * 1e-6;
-    if (!no_lcm) listener.deliver(*controller);
+    if (!lcm.no_lcm) listener.deliver(*controller);
     rx.clear();
     port->receive(rx);
     tx.clear();
@@ -308,7 +302,7 @@ int main(int argc, char** argv) {
       telemetry.push_event(e);
     }
     telemetry.after_step(now, *controller, cycles, late);
-    if (!no_lcm) listener.observe(now, *controller);
+    if (!lcm.no_lcm) listener.observe(now, *controller);
     ++cycles;
 
     // Outside the cycle: the next goal, the way out.
@@ -349,7 +343,7 @@ int main(int argc, char** argv) {
     if (now_ts.tv_sec > next.tv_sec || (now_ts.tv_sec == next.tv_sec && now_ts.tv_nsec > next.tv_nsec)) ++late;
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
-  if (!no_lcm) listener.stop();
+  if (!lcm.no_lcm) listener.stop();
   telemetry.stop();  // every event printed and published before the summary
   for (int i = 0; i < drives.count(); ++i)
     if (drives.drive(i).state() != cdpr::bus::DriveState::kSwitchOnDisabled) {
@@ -360,7 +354,7 @@ int main(int argc, char** argv) {
               "%llu messages published, %llu dropped\n",
               trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(cycles),
               static_cast<unsigned long long>(late), controller->moves_completed(), moves.size(),
-              static_cast<unsigned long long>(no_lcm ? 0 : listener.submitted()),
+              static_cast<unsigned long long>(lcm.no_lcm ? 0 : listener.submitted()),
               static_cast<unsigned long long>(telemetry.published()), static_cast<unsigned long long>(telemetry.dropped()));
   return trouble ? 1 : 0;
 }

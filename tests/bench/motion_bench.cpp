@@ -62,28 +62,24 @@ void BM_BandShaperDesign(benchmark::State& state) {
 }
 BENCHMARK(BM_BandShaperDesign)->ComputeStatistics("max", worst);
 
-void BM_ShapedLawSample(benchmark::State& state) {
+// Section VI's shaped law (eq. 70's shaper), sampled every millisecond over its duration, repeatedly.
+void sample_along(benchmark::State& state, double jerk_time) {
   ShapedLaw law{{1.5, 0.2}, {}};
   multi_mode_shaper(1.19, 2.21, law.shaper);
+  law.jerk_time = jerk_time;
+  const double end = law.duration();
   double t = 0.0;
   for (auto _ : state) {
-    t = t > 2.4 ? 0.0 : t + 1e-3;
+    t = t > end ? 0.0 : t + 1e-3;
     benchmark::DoNotOptimize(sample_shaped(law, t));
   }
 }
+
+void BM_ShapedLawSample(benchmark::State& state) { sample_along(state, 0.0); }
 BENCHMARK(BM_ShapedLawSample)->ComputeStatistics("max", worst);
 
 // The same with a jerk-limited base law (two law samples and two integrals per impulse).
-void BM_JerkLimitedLawSample(benchmark::State& state) {
-  ShapedLaw law{{1.5, 0.2}, {}};
-  multi_mode_shaper(1.19, 2.21, law.shaper);
-  law.jerk_time = 0.1;
-  double t = 0.0;
-  for (auto _ : state) {
-    t = t > 2.5 ? 0.0 : t + 1e-3;
-    benchmark::DoNotOptimize(sample_shaped(law, t));
-  }
-}
+void BM_JerkLimitedLawSample(benchmark::State& state) { sample_along(state, 0.1); }
 BENCHMARK(BM_JerkLimitedLawSample)->ComputeStatistics("max", worst);
 
 // The dry run of Section VI's shaped move (2.39 s and a 2 s hold at 1 kHz) with rigid cables

@@ -29,13 +29,8 @@ int fail(const Output& out, Status status, const std::string& context) {
 }
 
 bool load_robot(const std::string& path, Robot& robot, std::string& error) {
-  const host::RobotFileResult r = host::load_robot_file(path);
-  if (!r.ok) {
-    error = r.error.message();
-    return false;
-  }
-  robot = r.robot;
-  return true;
+  CableElasticity unused;
+  return load_robot(path, robot, unused, error);
 }
 
 bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error) {

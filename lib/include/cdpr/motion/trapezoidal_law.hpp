@@ -42,7 +42,7 @@ double law_acceleration(const TrapezoidalLaw& law);
 // by then, since it stops as fast anyway). t_stop = +∞: the law.
 LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t);
 
-// ∫₀ᵗ u of the stopped law (u-units · s), piece by piece between its corners: for the moving average
+// ∫₀ᵗ u of the stopped law (u-units · s), in closed form: for the moving average
 // of a jerk-limited law.
 double integral_stopped_law(const TrapezoidalLaw& law, double t_stop, double t);
 
