@@ -124,6 +124,45 @@ TEST(Cli, PlanReportsTheThreeLaws) {
   EXPECT_EQ(nlohmann::json::parse(only.out)["status"], "kSlackCable");
 }
 
+// The plan compares the laws by the simulated internal dynamics, not by the linear bound alone. On a
+// user's robot (tests/data/user_robots/user-3cable-b, from ../shared/data/user-robots: centre of mass
+// 1 cm below the attachments) the shaped law is worse than the unshaped one of the same duration while the bound says the
+// opposite: the plan recommends STD_{T+dT} and warns that bound and simulation disagree; on Section VI
+// it recommends STD_T-IS. --disagreement sets the factor of the warning.
+TEST(Cli, PlanRecommendsTheLawTheSimulationFavours) {
+  const std::string user = test::source_path("tests/data/user_robots/user-3cable-b.yaml");
+  const std::string move = " --from 0.2 -0.5 0.8 0 0 0 --to 0.5 -0.2 1.2 0 0 0 --T 1.5 --json";
+  const CliRun r = cdpr("plan --robot " + user + move);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["recommended"], "std-long");
+  ASSERT_FALSE(j["warnings"].empty());
+  bool names_the_pair = false;
+  for (const auto& w : j["warnings"])
+    names_the_pair = names_the_pair || (w.get<std::string>().find("STD_T-IS leaves 0.19x the residual of STD_{T+dT}") !=
+                                        std::string::npos);
+  EXPECT_TRUE(names_the_pair) << j["warnings"].dump();
+  const auto& is = j["laws"][1];
+  EXPECT_LT(is["linear_bound"].get<double>(), j["laws"][2]["linear_bound"].get<double>());     // the bound: IS better
+  EXPECT_GT(is["residual_amplitude"][0].get<double>(), j["laws"][2]["residual_amplitude"][0].get<double>());  // not so
+  EXPECT_EQ(is["residual_units"][0], "rad");
+  EXPECT_EQ(is["impulses"].size(), 4u);
+  EXPECT_NEAR(is["design_hz"][0].get<double>(), 0.693, 1e-3);
+  const auto quiet = nlohmann::json::parse(cdpr("plan --robot " + user + move + " --disagreement 100").out);
+  EXPECT_TRUE(quiet["warnings"].empty());
+  EXPECT_EQ(quiet["recommended"], "std-long");
+  const CliRun text = cdpr("plan --robot " + user + " --from 0.2 -0.5 0.8 0 0 0 --to 0.5 -0.2 1.2 0 0 0 --T 1.5");
+  EXPECT_NE(text.out.find("recommended: STD_{T+dT}"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("e1 0.0997 rad"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("impulses (t s, A): (0.0000, 0.2309)"), std::string::npos) << text.out;
+
+  const auto section6 = nlohmann::json::parse(
+      cdpr("plan --robot " + robot("unibo-4cable") +
+           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --rigid-cables --json")
+          .out);
+  EXPECT_EQ(section6["recommended"], "is");
+}
+
 // The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim
 // section) refuse STD_{T+dT}; --rigid-cables accepts it (the paper's model, 3.85 N on cable 4);
 // --ea changes the prediction; --jerk-time lengthens every law by its value.

@@ -3,6 +3,7 @@
 // free coordinates after arrival, the minimum predicted tension per cable, CSV and a plot of the
 // free coordinates over time (the analogue of Fig. 7).
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <memory>
 
@@ -22,6 +23,7 @@ struct PlanOptions {
   std::vector<std::string> controlled, laws{"std", "is", "std-long"};
   double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
   double jerk_time = 0.0;
+  double disagreement = 3.0;  // warn when the linear bound and the simulation disagree by more
   double ea = -1.0;  // < 0: the robot file's (its sim section, else the plant's default)
   bool rigid_cables = false;
   std::vector<double> v_max, a_max;
@@ -54,6 +56,75 @@ class Trace final : public SetpointObserver {
   std::vector<Setpoint>& out_;
   double every_, next_ = 0.0;
 };
+
+const char* law_title(const std::string& law);
+
+const char* unit_of(int coordinate) { return coordinate < 3 ? "m" : "rad"; }
+
+// The laws compared by what the simulated internal dynamics leave after arrival: per law the largest
+// over the free coordinates of its residual relative to the largest any law leaves there (unit-free,
+// so metres and radians compare), and the recommendation: the accepted law with the smallest (the
+// shorter on a tie within 1 %).
+struct Comparison {
+  std::vector<double> size;  // per law
+  int recommended = -1;
+  std::string why;
+  std::vector<std::string> warnings;
+};
+
+Comparison compare_laws(const std::vector<LawRun>& runs, double disagreement) {
+  Comparison c;
+  const int lambda = runs.empty() ? 0 : static_cast<int>(runs.front().prediction.residual_amplitude.size());
+  std::vector<double> largest(lambda, 0.0);
+  for (const LawRun& r : runs)
+    for (int j = 0; j < lambda; ++j) largest[j] = std::max(largest[j], r.prediction.residual_amplitude[j]);
+  for (const LawRun& r : runs) {
+    double size = 0.0;
+    for (int j = 0; j < lambda; ++j)
+      if (largest[j] > 0.0) size = std::max(size, r.prediction.residual_amplitude[j] / largest[j]);
+    c.size.push_back(size);
+  }
+  for (size_t k = 0; k < runs.size(); ++k) {
+    if (runs[k].status != Status::kOk) continue;
+    if (c.recommended < 0) {
+      c.recommended = static_cast<int>(k);
+      continue;
+    }
+    const double a = c.size[k], b = c.size[c.recommended];
+    const bool tie = std::fabs(a - b) <= 0.01 * std::max(a, b);
+    if ((!tie && a < b) || (tie && runs[k].plan.motion.duration() < runs[c.recommended].plan.motion.duration()))
+      c.recommended = static_cast<int>(k);
+  }
+  if (c.recommended < 0) {
+    c.why = "every law is refused";
+  } else {
+    const LawRun& best = runs[c.recommended];
+    c.why = fmt::format("the smallest residual after arrival in the simulated internal dynamics among the accepted laws");
+    for (size_t k = 0; k < runs.size(); ++k) {
+      if (static_cast<int>(k) == c.recommended || runs[k].status != Status::kOk || !(c.size[c.recommended] > 0.0)) continue;
+      c.why += fmt::format("; {} leaves {:.1f}x as much{}", law_title(runs[k].name), c.size[k] / c.size[c.recommended],
+                           std::fabs(runs[k].plan.motion.duration() - best.plan.motion.duration()) < 1e-9
+                               ? " in the same time"
+                               : fmt::format(" in {:.3f} s against {:.3f} s", runs[k].plan.motion.duration(),
+                                             best.plan.motion.duration()));
+    }
+  }
+  // The linear bound (one undamped mode, frequencies swept over the path's range, linear dynamics)
+  // ranks laws too; say when it ranks two of them differently from the simulation.
+  for (size_t a = 0; a < runs.size(); ++a)
+    for (size_t b = a + 1; b < runs.size(); ++b) {
+      const double bound_a = runs[a].report.predicted_residual, bound_b = runs[b].report.predicted_residual;
+      if (!(bound_a > 0.0 && bound_b > 0.0 && c.size[a] > 0.0 && c.size[b] > 0.0)) continue;
+      const double by_bound = bound_a / bound_b, by_simulation = c.size[a] / c.size[b];
+      const double factor = std::max(by_bound / by_simulation, by_simulation / by_bound);
+      if (factor > disagreement)
+        c.warnings.push_back(fmt::format(
+            "the linear bound says {} leaves {:.2f}x the residual of {}, the simulated dynamics {:.2f}x: they disagree "
+            "by {:.1f}x (the bound is a single-mode linear estimate; the recommendation follows the simulation)",
+            law_title(runs[a].name), by_bound, law_title(runs[b].name), by_simulation, factor));
+    }
+  return c;
+}
 
 const char* law_title(const std::string& law) {
   return law == "std" ? "STD_T" : law == "is" ? "STD_T-IS" : "STD_{T+dT}";
@@ -159,6 +230,7 @@ int run(const PlanOptions& o) {
   // A refused law is a result of the comparison; the command fails only when nothing is executable.
   bool refused = true;
   for (const LawRun& r : runs) refused = refused && r.status != Status::kOk;
+  const Comparison comparison = compare_laws(runs, o.disagreement);
   if (o.out.json) {
     nlohmann::json j;
     j["status"] = refused ? "kSlackCable" : "ok";
@@ -166,13 +238,19 @@ int run(const PlanOptions& o) {
     j["robot"] = robot.name;
     j["f_min"] = runs.front().report.f_min;
     j["f_max"] = runs.front().report.f_max;
+    j["recommended"] = comparison.recommended >= 0 ? nlohmann::json(runs[comparison.recommended].name) : nlohmann::json();
+    j["recommendation"] = comparison.why;
+    j["warnings"] = comparison.warnings;
     nlohmann::json laws = nlohmann::json::array();
     for (const LawRun& r : runs) {
       nlohmann::json impulses = nlohmann::json::array();
       for (int i = 0; i < r.plan.motion.shaper.count; ++i)
         impulses.push_back({{"t", r.plan.motion.shaper.impulses[i].t}, {"a", r.plan.motion.shaper.impulses[i].a}});
-      nlohmann::json free = nlohmann::json::array();
-      for (int k = 0; k < lambda; ++k) free.push_back(coordinate_name(r.plan.controlled.free_at(k)));
+      nlohmann::json free = nlohmann::json::array(), units = nlohmann::json::array();
+      for (int k = 0; k < lambda; ++k) {
+        free.push_back(coordinate_name(r.plan.controlled.free_at(k)));
+        units.push_back(unit_of(r.plan.controlled.free_at(k)));
+      }
       laws.push_back({{"law", r.name},
                       {"status", status_name(r.status)},
                       {"duration", r.plan.motion.duration()},
@@ -181,6 +259,9 @@ int run(const PlanOptions& o) {
                       {"jerk_time", r.plan.motion.jerk_time},
                       {"impulses", impulses},
                       {"free_coordinates", free},
+                      {"residual_units", units},
+                      {"shaper", r.name == "is" ? nlohmann::json(o.shaper) : nlohmann::json()},
+                      {"design_hz", {r.report.f_min, r.report.f_max}},
                       {"residual_amplitude", to_json_vector(r.prediction.residual_amplitude)},
                       {"min_tension", to_json_vector(r.prediction.min_tension)},
                       {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
@@ -188,7 +269,9 @@ int run(const PlanOptions& o) {
                       {"required_tension", r.prediction.required},
                       {"min_tension_rigid", to_json_vector(r.prediction.rigid_min_tension)},
                       {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
-                      {"predicted_residual_ratio", r.report.predicted_residual}});
+                      {"predicted_residual_ratio", r.report.predicted_residual},
+                      {"linear_bound", r.report.predicted_residual},
+                      {"simulated_residual_size", comparison.size[&r - runs.data()]}});
     }
     j["laws"] = laws;
     if (!o.plot.empty()) j["plot"] = o.plot;
@@ -211,9 +294,19 @@ int run(const PlanOptions& o) {
                   r.status == Status::kOk ? ""
                   : r.status == Status::kSlackCable ? "  REFUSED: predicted tension below the minimum"
                                                     : status_message(r.status));
-      std::printf("  residual oscillation after arrival:");
-      for (int j = 0; j < lambda; ++j)
-        std::printf("  %s %.4f", coordinate_name(r.plan.controlled.free_at(j)), r.prediction.residual_amplitude[j]);
+      if (r.plan.motion.shaper.count > 1) {
+        std::printf("  shaper %s designed for %.3f-%.3f Hz; impulses (t s, A):", o.shaper.c_str(), r.report.f_min,
+                    r.report.f_max);
+        for (int i = 0; i < r.plan.motion.shaper.count; ++i)
+          std::printf(" (%.4f, %.4f)", r.plan.motion.shaper.impulses[i].t, r.plan.motion.shaper.impulses[i].a);
+        std::printf("\n");
+      }
+      std::printf("  residual oscillation after arrival (simulated internal dynamics, peak):");
+      for (int j = 0; j < lambda; ++j) {
+        const int c = r.plan.controlled.free_at(j);
+        std::printf("  %s %.4f %s", coordinate_name(c), r.prediction.residual_amplitude[j], unit_of(c));
+      }
+      std::printf("\n  linear single-mode bound on the residual, relative to a step: %.3f", r.report.predicted_residual);
       std::printf("\n  minimum predicted tension%s:", r.prediction.elastic ? " (elastic cables)" : "");
       for (int i = 0; i < robot.n; ++i)
         std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
@@ -228,6 +321,10 @@ int run(const PlanOptions& o) {
                     r.prediction.worst_time, r.prediction.required,
                     r.prediction.elastic ? ", the minimum plus the elastic model's margin" : "");
     }
+    std::printf("\nrecommended: %s (%s)\n",
+                comparison.recommended >= 0 ? law_title(runs[comparison.recommended].name) : "none",
+                comparison.why.c_str());
+    for (const std::string& w : comparison.warnings) std::printf("warning: %s\n", w.c_str());
     if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
   }
   return refused ? 3 : 0;
@@ -264,6 +361,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--ea", o->ea, "the cables' axial stiffness E*A for the tension prediction (N; default: the robot file's sim section, else 1e5)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--rigid-cables", o->rigid_cables, "predict tensions with rigid cables (the paper's model)");
+  cmd->add_option("--disagreement", o->disagreement,
+                  "warn when the linear bound and the simulated dynamics compare two laws differently by more than this factor")
+      ->check(CLI::Range(1.0, 1e6))->capture_default_str();
   cmd->add_option("--csv", o->csv, "write the simulated setpoints");
   cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
