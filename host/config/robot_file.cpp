@@ -1,5 +1,6 @@
 #include "config/robot_file.hpp"
 
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
@@ -73,12 +74,58 @@ Mat3<double> mat3(const YAML::Node& node, const std::string& key) {
   return m;
 }
 
+// What a file loads with but a person should hear about (names shortened, implausible scales).
+thread_local std::vector<std::string>* g_warnings = nullptr;
+thread_local bool g_missing_winch = false;
+
+void warn(const std::string& key, const std::string& what) {
+  if (g_warnings) g_warnings->push_back(key + ": " + what);
+}
+
+// Names are the user's: one longer than the firmware's fixed record is kept, shortened there (on a
+// UTF-8 character boundary), with a warning.
 void copy_name(const std::string& name, char* out, const std::string& key) {
   if (name.empty()) throw KeyError{key, "must not be empty"};
-  if (name.size() >= static_cast<size_t>(kNameCapacity))
-    throw KeyError{key, "longer than " + std::to_string(kNameCapacity - 1) + " characters"};
+  size_t length = name.size();
+  if (length >= static_cast<size_t>(kNameCapacity)) {
+    length = kNameCapacity - 1;
+    while (length > 0 && (static_cast<unsigned char>(name[length]) & 0xC0) == 0x80) --length;
+    warn(key, "longer than " + std::to_string(kNameCapacity - 1) + " characters: shortened to '" + name.substr(0, length) +
+                  "' in the controller's records");
+  }
   std::memset(out, 0, kNameCapacity);
-  std::memcpy(out, name.data(), name.size());
+  std::memcpy(out, name.data(), length);
+}
+
+// Unit slips load without an error and give absurd numbers (a robot in millimetres: cable lengths of
+// 1600 m): warn, do not refuse, on scales no cable robot of this kind has.
+void plausibility(const Robot& r) {
+  char b[200];
+  if (r.mass > 500.0 || r.mass < 0.01) {
+    std::snprintf(b, sizeof b, "%.4g kg is implausible for a cable-suspended platform (grams or tonnes?)", r.mass);
+    warn("platform.mass", b);
+  }
+  for (int i = 0; i < r.n; ++i) {
+    const Cable& c = r.cables[i];
+    const std::string key = "cables[" + std::to_string(i) + "]";
+    if (c.d.norm() > 100.0) {
+      std::snprintf(b, sizeof b, "%.4g m from the origin: is the file in millimetres?", c.d.norm());
+      warn(key + ".pulley.d", b);
+    }
+    if (c.attachment.norm() > 5.0) {
+      std::snprintf(b, sizeof b, "%.4g m from P: is the file in millimetres?", c.attachment.norm());
+      warn(key + ".attachment", b);
+    }
+    if (c.radius > 0.5) {
+      std::snprintf(b, sizeof b, "a pulley radius of %.4g m (millimetres?)", c.radius);
+      warn(key + ".pulley.radius", b);
+    }
+  }
+  const double g = r.gravity.norm();
+  if (g < 9.7 || g > 9.9) {
+    std::snprintf(b, sizeof b, "|g| = %.4g m/s^2, not the Earth's 9.81", g);
+    warn("gravity", b);
+  }
 }
 
 std::string scalar_string(const YAML::Node& node, const std::string& key) {
@@ -102,7 +149,13 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   c.z = vec3(required(pulley, pp, "z"), join(pp, "z"));
   c.attachment = vec3(required(node, prefix, "attachment"), join(prefix, "attachment"));
   const std::string wp = join(prefix, "winch");
-  const YAML::Node winch = required(node, prefix, "winch");
+  // Drive settings matter only to the bus: without them the model works (freq, path, plan, shaper)
+  // and the programs that drive winches say what they assume or refuse (see winch_given).
+  const YAML::Node winch = node["winch"];
+  if (!winch) {
+    g_missing_winch = true;
+    return c;
+  }
   require_map(winch, wp);
   check_keys(winch, wp, {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
@@ -166,7 +219,10 @@ Robot parse_robot(const YAML::Node& root) {
   if (cables.size() < static_cast<size_t>(kMinCables) || cables.size() > static_cast<size_t>(kMaxCables))
     throw KeyError{"cables", "an underactuated robot needs 2 to 5 cables, got " + std::to_string(cables.size())};
   robot.n = static_cast<int>(cables.size());
-  for (int i = 0; i < robot.n; ++i) robot.cables[i] = parse_cable(cables[i], "cables[" + std::to_string(i) + "]");
+  for (int i = 0; i < robot.n; ++i) {
+    robot.cables[i] = parse_cable(cables[i], "cables[" + std::to_string(i) + "]");
+    if (!cables[i]["winch"]) robot.cables[i].winch.node_id = i + 1;  // distinct, as validation wants
+  }
 
   const RobotError e = validate_robot(robot);
   if (!e.ok()) {
@@ -189,16 +245,23 @@ RobotFileResult parse_robot_yaml(const std::string& text, const std::string& ori
   result.error.file = origin;
   try {
     const YAML::Node root = YAML::Load(text);
+    g_warnings = &result.warnings;
+    g_missing_winch = false;
     result.robot = parse_robot(root);
+    result.winch_given = !g_missing_winch;
+    plausibility(result.robot);
     if (root["sim"]) {
       result.sim = parse_sim(root["sim"]);
       result.has_sim = true;
     }
     result.ok = true;
+    g_warnings = nullptr;
   } catch (const KeyError& e) {
+    g_warnings = nullptr;
     result.error.key = e.key;
     result.error.reason = e.reason;
   } catch (const YAML::Exception& e) {
+    g_warnings = nullptr;
     result.error.reason = std::string("not valid YAML: ") + e.what();
   }
   return result;

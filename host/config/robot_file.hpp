@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "cdpr/model/robot.hpp"
 #include "sim/plant_settings.hpp"
@@ -24,6 +25,12 @@ struct RobotFileResult {
   // The optional `sim` section: the simulated plant's cables and damping (defaults when absent).
   bool has_sim = false;
   PlantSettings sim;
+  // Loaded, but a person should hear: a name shortened to the firmware's record, implausible scales
+  // (a file in millimetres, a mass in grams). "key: what".
+  std::vector<std::string> warnings;
+  // Whether every cable has its `winch` entry. Without one a cable gets WinchParams' defaults with
+  // node id = its index + 1: enough for the model and simulated drives, not for real ones.
+  bool winch_given = true;
 };
 
 RobotFileResult load_robot_file(const std::string& path);

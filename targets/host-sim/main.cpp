@@ -123,6 +123,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", loaded.error.message().c_str());
     return 2;
   }
+  for (const std::string& w : loaded.warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
+  if (!loaded.winch_given)
+    std::fprintf(stderr, "warning: %s: a cable has no winch entry: the simulated drives use the defaults (node id = "
+                         "cable index + 1, drum radius 0.02 m, 4096 counts per turn)\n", robot_file.c_str());
   const cdpr::Robot& robot = loaded.robot;
   const int n = robot.n;
   cdpr::host::PlantSettings sim = loaded.sim;

@@ -90,6 +90,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", loaded.error.message().c_str());
     return 2;
   }
+  for (const std::string& w : loaded.warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
+  if (!loaded.winch_given) {
+    if (!can_interface.empty()) {
+      std::fprintf(stderr, "error: %s: a cable has no winch entry (node_id, drum_radius, gear_ratio, counts_per_rev, sign, "
+                           "length_offset): real drives need them\n", robot_file.c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "warning: %s: a cable has no winch entry: the simulated drives use the defaults (node id = "
+                         "cable index + 1, drum radius 0.02 m, 4096 counts per turn)\n", robot_file.c_str());
+  }
   const cdpr::Robot& robot = loaded.robot;
   const int n = robot.n;
   std::vector<cdpr::Vec6<double>> goals;

@@ -163,6 +163,47 @@ TEST(Cli, PlanRecommendsTheLawTheSimulationFavours) {
   EXPECT_EQ(section6["recommended"], "is");
 }
 
+// What a new user met (issue 12): a pose whose tension is 2e-11 N is reported with a warning (and
+// --tension-margin sets it); a move to where one is gives nothing to do; --T with --vmax is refused;
+// --help shows the defaults and the real count of values; a file without winch entries works.
+TEST(Cli, ClearInputsDefaultsAndOutputs) {
+  const std::string user_a = test::source_path("tests/data/user_robots/user-3cable-a.yaml");
+  const auto edge = nlohmann::json::parse(cdpr("freq --robot " + user_a + " --pose 0 0 1 0 0 0 --json").out);
+  ASSERT_EQ(edge["warnings"].size(), 1u) << edge.dump();
+  EXPECT_NE(edge["warnings"][0].get<std::string>().find("cable 2's tension is 1.96e-11 N"), std::string::npos);
+  const auto no_margin =
+      nlohmann::json::parse(cdpr("freq --robot " + user_a + " --pose 0 0 1 0 0 0 --tension-margin 0 --json").out);
+  EXPECT_TRUE(no_margin["warnings"].empty());
+  const auto safe = nlohmann::json::parse(
+      cdpr("freq --robot " + robot("unibo-4cable") + " --pose 0.36 -0.82 -0.37 0 0 0.12 --json").out);
+  EXPECT_TRUE(safe["warnings"].empty());
+
+  const std::string here = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 0.36 -0.82 -0.37 -0.35 0.51 0.12";
+  const CliRun same = cdpr("plan --robot " + robot("unibo-4cable") + here);
+  EXPECT_EQ(same.exit_code, 0);
+  EXPECT_NE(same.out.find("nothing to do"), std::string::npos) << same.out;
+  EXPECT_TRUE(nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + here + " --json").out)["laws"].empty());
+
+  const CliRun both = test::run_program(CDPR_CLI,
+                                       "plan --robot " + robot("unibo-4cable") +
+                                           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 "
+                                           "--T 3 --vmax 1 1 1 1 --amax 2 2 2 2",
+                                       0.0, test::Output::kBoth);
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.out.find("--T excludes --vmax"), std::string::npos) << both.out;
+
+  const CliRun help = cdpr("plan --help");
+  for (const char* shown : {"--T FLOAT=1.5", "--alpha FLOAT=0.2", "=1000", "--min-tension FLOAT=1", "=multi"})
+    EXPECT_NE(help.out.find(shown), std::string::npos) << shown;
+  const CliRun freq_help = cdpr("freq --help");
+  EXPECT_NE(freq_help.out.find("--lengths L1 .. Ln"), std::string::npos) << freq_help.out;
+  EXPECT_EQ(freq_help.out.find("L1 .. Ln x 2"), std::string::npos) << freq_help.out;
+
+  const CliRun no_winch =
+      cdpr("freq --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml") + " --pose 0.36 -0.82 -0.37 0 0 0.12");
+  EXPECT_EQ(no_winch.exit_code, 0) << no_winch.out;
+}
+
 // The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim
 // section) refuse STD_{T+dT}; --rigid-cables accepts it (the paper's model, 3.85 N on cable 4);
 // --ea changes the prediction; --jerk-time lengthens every law by its value.

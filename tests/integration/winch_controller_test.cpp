@@ -76,6 +76,17 @@ TEST(WinchController, RigidCablesActs) {
   EXPECT_NE(rigid.out.find(" N (cable 2, rigid cables)"), std::string::npos) << rigid.out;
 }
 
+// A robot file without winch entries: simulated drives run on the defaults (said), real ones are refused.
+TEST(WinchController, WithoutWinchEntriesOnlySimulatedDrives) {
+  const std::string file = "--lcm-url memq:// --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml");
+  const Result sim = run(file + " --duration 0.2 --no-realtime");
+  EXPECT_EQ(sim.exit_code, 0) << sim.out;
+  EXPECT_NE(sim.out.find("the simulated drives use the defaults"), std::string::npos) << sim.out;
+  const Result real = run(file + " --can vcan0 --no-realtime");
+  EXPECT_EQ(real.exit_code, 2) << real.out;
+  EXPECT_NE(real.out.find("real drives need them"), std::string::npos) << real.out;
+}
+
 TEST(WinchController, RunsAListOfGoalsInSequence) {
   const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 7.5 --rate 500 --no-realtime");
   EXPECT_EQ(r.exit_code, 0) << r.out;

@@ -1,6 +1,9 @@
 // Robot files: the shipped ones load; every defective one is refused naming the file, the key and
 // the reason; writing and reading back is exact.
 #include <gtest/gtest.h>
+#include <sstream>
+#include <regex>
+#include <fstream>
 
 #include <cmath>
 #include <dirent.h>
@@ -39,7 +42,7 @@ const BadFile kBadFiles[] = {
     {"17-zero-radius.yaml", "cables[3].pulley.radius", "must be positive"},
     {"18-duplicate-node-id.yaml", "cables[2].winch.node_id", "used by an earlier cable"},
     {"19-bad-winch-sign.yaml", "cables[0].winch.sign", "+1 or -1"},
-    {"20-missing-winch.yaml", "cables[3].winch", "missing"},
+    {"20-winch-missing-key.yaml", "cables[0].winch.drum_radius", "missing"},
     {"21-bad-angles.yaml", "angles", "expected 'xyz' or 'zyx'"},
     {"22-not-yaml.yaml", "", "not valid YAML"},
     {"23-infinite-gravity.yaml", "gravity", "not finite"},
@@ -125,6 +128,48 @@ TEST(RobotFile, ShippedRobotsLoad) {
 }
 
 // The optional sim section sets the plant; absent, the defaults hold and has_sim says so.
+// Drive settings matter only to the bus: a cable without a winch entry loads with the defaults and a
+// distinct node id, and the result says so (winch-controller refuses real drives for it).
+TEST(RobotFile, AWinchEntryIsOptional) {
+  const host::RobotFileResult r = host::load_robot_file(test::source_path("tests/data/robot_without_winch_entry.yaml"));
+  ASSERT_TRUE(r.ok) << r.error.message();
+  EXPECT_FALSE(r.winch_given);
+  EXPECT_EQ(r.robot.cables[3].winch.node_id, 4);
+  EXPECT_EQ(r.robot.cables[3].winch.counts_per_rev, 4096);
+  const host::RobotFileResult full = host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
+  EXPECT_TRUE(full.winch_given);
+  EXPECT_TRUE(full.warnings.empty());
+}
+
+// A name longer than the firmware's record is the user's: kept, shortened there, with a warning.
+// Unit slips (a file in millimetres, a mass in grams) load, with warnings that name the key.
+TEST(RobotFile, LongNamesAndUnitSlipsWarn) {
+  std::ifstream in(test::source_path("targets/robots/unibo-4cable.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::string long_name = "name: \"the cable robot of our laboratory, second floor\"";
+  std::string renamed = std::regex_replace(yaml, std::regex("name: unibo-4cable"), long_name);
+  host::RobotFileResult r = host::parse_robot_yaml(renamed, "<string>");
+  ASSERT_TRUE(r.ok) << r.error.message();
+  EXPECT_STREQ(r.robot.name, "the cable robot of our laborato");
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("name: longer than 31 characters"), std::string::npos) << r.warnings[0];
+
+  // Millimetres: every pulley point and attachment a thousand times too far.
+  std::string mm = yaml;
+  const std::regex d("d: \\[([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\\]");
+  mm = std::regex_replace(mm, d, "d: [$1e3, $2e3, $3e3]");
+  mm = std::regex_replace(mm, std::regex("mass: ([0-9.]+)"), "mass: $1e3");
+  r = host::parse_robot_yaml(mm, "<string>");
+  ASSERT_TRUE(r.ok) << r.error.message();
+  std::string all;
+  for (const auto& w : r.warnings) all += w + "\n";
+  EXPECT_NE(all.find("cables[0].pulley.d:"), std::string::npos) << all;
+  EXPECT_NE(all.find("millimetres"), std::string::npos) << all;
+  EXPECT_NE(all.find("platform.mass:"), std::string::npos) << all;
+}
+
 TEST(RobotFile, SimSectionSetsThePlant) {
   const host::RobotFileResult plain = host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
   ASSERT_TRUE(plain.ok);

@@ -41,6 +41,7 @@ bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, 
   }
   robot = r.robot;
   cables = host::cable_elasticity(r.sim);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), w.c_str());
   return true;
 }
 

@@ -13,6 +13,7 @@ namespace cdpr::cli {
 namespace {
 
 struct FreqOptions {
+  double margin = 1.0;  // N: a tension below this is at the edge of the workspace
   std::string robot;
   std::vector<double> pose, lengths, guess;
   std::vector<std::string> controlled;
@@ -50,10 +51,21 @@ int run(const FreqOptions& o) {
   if (st == Status::kSlackCable && a.slack_cable >= 0)
     return fail(o.out, st, fmt::format("equilibrium (cable {} first)", robot.cables[a.slack_cable].name));
   if (st != Status::kOk) return fail(o.out, st, "equilibrium");
+  // An equilibrium that exists only just (a cable at a few newtons or at 1e-11 N) is no place to work:
+  // the smallest disturbance slackens that cable. Say so beside the numbers.
+  std::vector<std::string> warnings;
+  for (int i = 0; i < robot.n; ++i)
+    if (a.tensions[i] < o.margin)
+      warnings.push_back(fmt::format("cable {}'s tension is {:.3g} N, below the {:.3g} N margin (--tension-margin): the pose "
+                                     "is at the edge of the workspace, the smallest disturbance slackens that cable",
+                                     robot.cables[i].name, a.tensions[i], o.margin));
   if (o.out.json) {
-    std::printf("%s\n", analysis_json(robot, a).dump(2).c_str());
+    nlohmann::json j = analysis_json(robot, a);
+    j["warnings"] = warnings;
+    std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s", analysis_text(robot, a).c_str());
+    for (const std::string& w : warnings) std::printf("warning: %s\n", w.c_str());
   }
   return 0;
 }
@@ -66,12 +78,14 @@ void add_freq_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   auto* pose = cmd->add_option("--pose", o->pose, "x y z e1 e2 e3: the controlled coordinates are held, the rest solved")
                    ->expected(6);
-  auto* lengths = cmd->add_option("--lengths", o->lengths, "cable lengths l1 .. ln (m)")->expected(2, 5);
+  auto* lengths = cmd->add_option("--lengths", o->lengths, "cable lengths l1 .. ln (m), one per cable")->expected(1, 5)->type_name("L1 .. Ln");
   pose->excludes(lengths);
   cmd->add_option("--guess", o->guess, "initial pose for --lengths")->expected(6)->needs(lengths);
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates for --pose (default: x z | x y z | x y z e3 | x y z e2 e3)")
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates for --pose (default: x z | x y z | x y z e3 | x y z e2 e3)")->type_name("C1 .. Cn")
       ->expected(2, 5)
       ->needs(pose);
+  cmd->add_option("--tension-margin", o->margin, "warn when a cable's tension is below this (N)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, cmd, &exit_code] {
     if (o->pose.empty() && o->lengths.empty()) {

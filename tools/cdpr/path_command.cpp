@@ -127,9 +127,9 @@ void add_path_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (its controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
   cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n, e.g. x y z e3 for 4 cables)")
-      ->expected(2, 5);
-  cmd->add_option("--samples", o->samples, "samples along the path")->check(CLI::Range(2, 100000));
-  cmd->add_option("--angle-law", o->angle_law, "controlled angles: 'mean' (held, as the paper's Fig. 6) or 'linear'")
+      ->expected(1, 5)->type_name("C1 .. Cn");
+  cmd->add_option("--samples", o->samples, "samples along the path")->check(CLI::Range(2, 100000))->capture_default_str();
+  cmd->add_option("--angle-law", o->angle_law, "controlled angles: 'mean' (held, as the paper's Fig. 6) or 'linear'")->capture_default_str()
       ->check(CLI::IsMember({"mean", "linear"}));
   cmd->add_option("--csv", o->csv, "write the samples as CSV");
   cmd->add_option("--plot", o->plot, "write a PNG plot of the frequencies along the path");

@@ -163,6 +163,24 @@ int run(const PlanOptions& o) {
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
 
+  // A goal whose controlled coordinates are the start's is no move: say so rather than plan one.
+  bool moves = false;
+  for (int k = 0; k < robot.n; ++k) {
+    const int i = req.controlled.dependent_at(k);
+    moves = moves || std::fabs(req.to[i] - req.from[i]) > 1e-9;
+  }
+  if (!moves) {
+    const std::string what = "nothing to do: the goal's controlled coordinates are the start's";
+    if (o.out.json) {
+      std::printf("%s\n", nlohmann::json{{"status", "ok"}, {"robot", robot.name}, {"laws", nlohmann::json::array()},
+                                          {"recommended", nullptr}, {"recommendation", what},
+                                          {"warnings", nlohmann::json::array()}}.dump(2).c_str());
+    } else {
+      std::printf("%s\n", what.c_str());
+    }
+    return 0;
+  }
+
   // The expensive part (both equilibria, the frequencies along the path) once; then each law.
   MoveAnalysis analysis;
   PlanReport analysed;
@@ -338,26 +356,29 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(2, 5);
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(1, 5)->type_name("C1 .. Cn");
   cmd->add_option("--law", o->laws, "std, is, std-long (default: all three)")
       ->check(CLI::IsMember({"std", "is", "std-long"}))
       ->expected(1, 3);
-  cmd->add_option("--T", o->T, "trapezoid duration T (s)");
-  cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]");
+  auto* T_opt = cmd->add_option("--T", o->T, "trapezoid duration T (s)")->capture_default_str();
+  auto* alpha_opt = cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]")->capture_default_str();
   cmd->add_option("--jerk-time", o->jerk_time,
                   "jerk-limited base law for every law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
       ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T)")->expected(2, 5);
-  cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates")->expected(2, 5);
-  cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
+  // The law is either given (--T, --alpha) or timed from limits (--vmax, --amax): not both.
+  cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T, --alpha)")
+      ->expected(1, 5)->type_name("V1 .. Vn")->excludes(T_opt)->excludes(alpha_opt);
+  cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates (with --vmax)")
+      ->expected(1, 5)->type_name("A1 .. An")->excludes(T_opt)->excludes(alpha_opt);
+  cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")->capture_default_str()
       ->check(CLI::IsMember(shaper_kind_names()));
-  cmd->add_option("--damping", o->zeta, "damping ratio for the shaper design");
-  cmd->add_option("--tolerance", o->v_tol, "residual tolerance of band and EI shapers");
-  cmd->add_option("--freq-angle-law", o->freq_angle_law, "controlled angles while sampling frequencies: mean (as the paper) or linear")
+  cmd->add_option("--damping", o->zeta, "damping ratio for the shaper design")->capture_default_str();
+  cmd->add_option("--tolerance", o->v_tol, "residual tolerance of band and EI shapers")->capture_default_str();
+  cmd->add_option("--freq-angle-law", o->freq_angle_law, "controlled angles while sampling frequencies: mean (as the paper) or linear")->capture_default_str()
       ->check(CLI::IsMember({"mean", "linear"}));
-  cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0));
-  cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")->check(CLI::Range(0.0, 60.0));
-  cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)");
+  cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
+  cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)")->capture_default_str();
   cmd->add_option("--ea", o->ea, "the cables' axial stiffness E*A for the tension prediction (N; default: the robot file's sim section, else 1e5)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--rigid-cables", o->rigid_cables, "predict tensions with rigid cables (the paper's model)");

@@ -74,13 +74,13 @@ int run(const ShaperOptions& o) {
 void add_shaper_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ShaperOptions>();
   CLI::App* cmd = app.add_subcommand("shaper", "design an input shaper");
-  auto* freqs = cmd->add_option("--freqs", o->freqs, "mode frequencies (Hz)")->expected(1, 16);
+  auto* freqs = cmd->add_option("--freqs", o->freqs, "mode frequencies (Hz)")->expected(1, 16)->type_name("F1 .. Fk");
   auto* band = cmd->add_option("--band", o->band, "f_min f_max (Hz)")->expected(2);
   freqs->excludes(band);
-  cmd->add_option("--damping", o->zeta, "damping ratio")->check(CLI::Range(0.0, 0.99));
-  cmd->add_option("--tolerance", o->v_tol, "residual tolerance (band, EI)")->check(CLI::Range(1e-6, 0.99));
+  cmd->add_option("--damping", o->zeta, "damping ratio")->check(CLI::Range(0.0, 0.99))->capture_default_str();
+  cmd->add_option("--tolerance", o->v_tol, "residual tolerance (band, EI)")->check(CLI::Range(1e-6, 0.99))->capture_default_str();
   cmd->add_option("--type", o->type, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
-      ->check(CLI::IsMember(shaper_kind_names()));
+      ->check(CLI::IsMember(shaper_kind_names()))->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -1,4 +1,4 @@
-# Invalid on purpose: a cable without winch settings.
+# Invalid on purpose: a winch entry without its drum radius.
 name: unibo-4cable
 gravity: [0, 0, -9.81]
 angles: xyz
@@ -10,7 +10,7 @@ cables:
   - name: "1"
     pulley: {d: [0.219, -1.316, 0.527], radius: 0.025, x: [0, 1, 0], y: [0, 0, -1], z: [-1, 0, 0]}
     attachment: [-0.144, -0.219, 0.264]
-    winch: {node_id: 1, drum_radius: 0.02, gear_ratio: 1.0, counts_per_rev: 4096, sign: 1, length_offset: 0.0}
+    winch: {node_id: 1, gear_ratio: 1.0, counts_per_rev: 4096, sign: 1, length_offset: 0.0}
   - name: "2"
     pulley: {d: [2.295, -1.158, 0.521], radius: 0.025, x: [-1, 0, 0], y: [0, 0, -1], z: [0, -1, 0]}
     attachment: [0.115, -0.233, 0.270]
