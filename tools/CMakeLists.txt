@@ -10,6 +10,7 @@ add_executable(cdpr
   cdpr/gnuplot_plot.cpp
   cdpr/plan_command.cpp
   cdpr/shaper_command.cpp
+  cdpr/workspace_command.cpp
 )
 target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)

@@ -2,6 +2,8 @@
 // and failures that exit non-zero with "status" and "error".
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <fstream>
 #include <string>
 
@@ -202,6 +204,61 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
   const CliRun no_winch =
       cdpr("freq --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml") + " --pose 0.36 -0.82 -0.37 0 0 0.12");
   EXPECT_EQ(no_winch.exit_code, 0) << no_winch.out;
+}
+
+// The workspace map contains Section VI's start and goal (grid points placed on them) and agrees with
+// `freq` at its points: where the map says slack, freq says slack; where it says feasible, freq finds
+// a stable equilibrium with every cable above the margin. A higher margin leaves fewer points.
+TEST(Cli, WorkspaceMapContainsSectionSixAndAgreesWithFreq) {
+  const std::string r4 = robot("unibo-4cable");
+  const std::string corners = " --x 0.36 1.82 --y -0.82 0.55 --z -0.37 --grid 2 --json";
+  const auto start = nlohmann::json::parse(cdpr("workspace --robot " + r4 + corners + " --angles 0.12").out);
+  ASSERT_EQ(start["status"], "ok") << start.dump();
+  EXPECT_TRUE(start["slices"][0]["points"][0]["feasible"].get<bool>());  // ζs = (0.36, -0.82, -0.37, e3 0.12)
+  EXPECT_NEAR(start["slices"][0]["points"][0]["pose"][3].get<double>(), -0.3469, 1e-4);  // its e1, as freq gives
+  const auto goal = nlohmann::json::parse(cdpr("workspace --robot " + r4 + corners + " --angles 0").out);
+  EXPECT_TRUE(goal["slices"][0]["points"][3]["feasible"].get<bool>());  // ζe = (1.82, 0.55, -0.37, e3 0)
+
+  const CliRun map = cdpr("workspace --robot " + r4 + " --grid 9 --json");
+  ASSERT_EQ(map.exit_code, 0) << map.out;
+  const auto j = nlohmann::json::parse(map.out);
+  int slack_checked = 0, feasible_checked = 0;
+  for (const auto& slice : j["slices"])
+    for (const auto& p : slice["points"]) {
+      const bool slack = p["status"] == "kSlackCable", feasible = p["feasible"].get<bool>();
+      if (!(slack && slack_checked < 4) && !(feasible && feasible_checked < 4)) continue;
+      std::string pose;
+      for (int k = 0; k < 6; ++k) {
+        char b[32];
+        std::snprintf(b, sizeof b, " %.12g", p["pose"][k].get<double>());
+        pose += b;
+      }
+      const auto f = nlohmann::json::parse(cdpr("freq --robot " + r4 + " --pose" + pose + " --json").out);
+      if (slack) {
+        EXPECT_EQ(f["status"], "kSlackCable") << pose;
+        ++slack_checked;
+      } else {
+        EXPECT_EQ(f["status"], "ok") << pose;
+        EXPECT_TRUE(f["stable"].get<bool>()) << pose;
+        double lowest = 1e300;
+        for (const auto& t : f["tensions"]) lowest = std::min(lowest, t.get<double>());
+        EXPECT_GE(lowest, 1.0) << pose;
+        ++feasible_checked;
+      }
+    }
+  EXPECT_EQ(slack_checked, 4);
+  EXPECT_EQ(feasible_checked, 4);
+  const auto strict = nlohmann::json::parse(cdpr("workspace --robot " + r4 + " --grid 9 --tension-margin 10 --json").out);
+  EXPECT_LT(strict["feasible"].get<int>(), j["feasible"].get<int>());
+  EXPECT_GT(strict["feasible"].get<int>(), 0);
+  // Text and PNG.
+  const std::string png = testing::TempDir() + "cdpr_workspace_test.png";
+  std::remove(png.c_str());
+  const CliRun text = cdpr("workspace --robot " + robot("unibo-3cable") + " --grid 7 --plot " + png);
+  EXPECT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("points feasible"), std::string::npos) << text.out;
+  EXPECT_TRUE(std::ifstream(png, std::ios::binary).good());
+  EXPECT_NE(cdpr("workspace --robot " + r4 + " --angles 0 0 --json").exit_code, 0);  // 4 cables hold one angle
 }
 
 // The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim

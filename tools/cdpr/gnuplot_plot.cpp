@@ -16,13 +16,66 @@ std::string quoted(const std::string& s) {
   }
   return q + "\"";
 }
-}  // namespace
 
-bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    error = "gnuplot is not installed (apt-get install gnuplot-nox)";
+// Runs a gnuplot script (written beside the PNG, removed afterwards).
+bool run_gnuplot(const std::string& png, const std::string& script, std::string& error) {
+  const std::string script_path = png + ".gp";
+  {
+    std::ofstream f(script_path);
+    f << script;
+    if (!f) {
+      error = "cannot write " + script_path;
+      return false;
+    }
+  }
+  const int rc = std::system(("gnuplot " + quoted(script_path) + " 2>&1").c_str());
+  std::remove(script_path.c_str());
+  if (rc != 0) {
+    error = fmt::format("gnuplot failed writing {} (exit {})", png, rc);
     return false;
   }
+  return true;
+}
+
+bool have_gnuplot(std::string& error) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return true;
+  error = "gnuplot is not installed (apt-get install gnuplot-nox)";
+  return false;
+}
+}  // namespace
+
+bool write_png_map(const std::string& png, const MapSpec& spec, std::string& error) {
+  if (!have_gnuplot(error)) return false;
+  const size_t n = spec.panels.size();
+  std::string script = fmt::format("set terminal pngcairo size {},560 enhanced font 'DejaVu Sans,10'\n", 80 + 480 * n);
+  script += "set output " + quoted(png) + "\n";
+  script += "set palette defined (0 '#b2182b', 0.5 '#fddbc7', 1 '#2166ac')\nset size ratio -1\nset grid\n";
+  script += "set cblabel 'lowest tension [N]'\nset key below\n";
+  script += fmt::format("set multiplot layout 1,{} title {}\n", n, quoted(spec.title));
+  for (size_t k = 0; k < n; ++k) {
+    const MapPanel& p = spec.panels[k];
+    script += fmt::format("$in{} << EOD\n", k);
+    for (const MapPoint& m : p.inside) script += fmt::format("{:.9g} {:.9g} {:.9g}\n", m.a, m.b, m.value);
+    script += fmt::format("EOD\n$out{} << EOD\n", k);
+    for (const MapPoint& m : p.outside) script += fmt::format("{:.9g} {:.9g}\n", m.a, m.b);
+    script += "EOD\n";
+    script += "set title " + quoted(p.title) + "\nset xlabel " + quoted(spec.x_label) + "\nset ylabel " +
+              quoted(spec.y_label) + "\n";
+    // gnuplot refuses to plot an empty data block: plot what there is.
+    std::string plot;
+    if (!p.inside.empty()) plot += fmt::format("$in{} using 1:2:3 with points pt 5 ps 1.2 palette title 'feasible'", k);
+    if (!p.outside.empty())
+      plot += fmt::format("{}$out{} using 1:2 with points pt 1 ps 0.6 lc rgb 'gray60' title 'not feasible'",
+                          plot.empty() ? "" : ", ", k);
+    if (plot.empty()) plot = "NaN notitle";
+    script += "plot " + plot + "\n";
+  }
+  script += "unset multiplot\n";
+  return run_gnuplot(png, script, error);
+}
+
+bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
+  if (!have_gnuplot(error)) return false;
   std::string script = "set terminal pngcairo size 1000,600 enhanced font 'DejaVu Sans,11'\n";
   script += "set output " + quoted(png) + "\n";
   script += "set title " + quoted(spec.title) + "\n";
@@ -40,22 +93,7 @@ bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& e
     script += fmt::format("$d{} with lines lw {} {} title {}{}", k, s.dashed ? 1 : 2, s.dashed ? "dt 2 lc rgb 'gray40'" : "",
                           quoted(s.title), k + 1 < spec.series.size() ? ", " : "\n");
   }
-  const std::string script_path = png + ".gp";
-  {
-    std::ofstream f(script_path);
-    f << script;
-    if (!f) {
-      error = "cannot write " + script_path;
-      return false;
-    }
-  }
-  const int rc = std::system(("gnuplot " + quoted(script_path) + " 2>&1").c_str());
-  std::remove(script_path.c_str());
-  if (rc != 0) {
-    error = fmt::format("gnuplot failed writing {} (exit {})", png, rc);
-    return false;
-  }
-  return true;
+  return run_gnuplot(png, script, error);
 }
 
 }  // namespace cdpr::cli
