@@ -1,6 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_executable(cdpr
   cdpr/main.cpp
@@ -11,8 +12,9 @@ add_executable(cdpr
   cdpr/plan_command.cpp
   cdpr/shaper_command.cpp
   cdpr/workspace_command.cpp
+  cdpr/tune_command.cpp
 )
-target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)
 
 if(CDPR_BUILD_HOST)

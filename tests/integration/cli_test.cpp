@@ -2,6 +2,7 @@
 // and failures that exit non-zero with "status" and "error".
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include <fstream>
@@ -259,6 +260,84 @@ TEST(Cli, WorkspaceMapContainsSectionSixAndAgreesWithFreq) {
   EXPECT_NE(text.out.find("points feasible"), std::string::npos) << text.out;
   EXPECT_TRUE(std::ifstream(png, std::ios::binary).good());
   EXPECT_NE(cdpr("workspace --robot " + r4 + " --angles 0 0 --json").exit_code, 0);  // 4 cables hold one angle
+}
+
+// The plan search on the user's robot: its best plan meets both bounds when planned again by
+// `cdpr plan` (the same dry run), and it is not longer than the best of the coarse grid over the same
+// laws, each grid point planned independently; the Pareto front is ordered and non-dominated.
+TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
+  const std::string user = test::source_path("tests/data/user_robots/user-3cable-b.yaml");
+  const std::string move = " --from 0.2 -0.5 0.8 0 0 0 --to 0.5 -0.2 1.2 0 0 0 --hold 1";
+  const std::string png = testing::TempDir() + "cdpr_tune_test.png";
+  std::remove(png.c_str());
+  const CliRun r = cdpr("tune --robot " + user + move +
+                        " --max-residual 0.03 --alpha 0.5 --shapers ei --tolerances 0.05 --T-min 0.8 --T-max 2.4 --T-steps 5 "
+                        "--plot " + png + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["status"], "ok") << j.dump();
+  const auto& best = j["best"];
+  EXPECT_LE(best["residual"].get<double>(), 0.03);
+  EXPECT_TRUE(std::ifstream(png, std::ios::binary).good());
+
+  auto plan = [&](const std::string& law, double T) {
+    char t[48];
+    std::snprintf(t, sizeof t, " --T %.17g", T);
+    return nlohmann::json::parse(
+        cdpr("plan --robot " + user + move + " --law " + law + " --shaper ei --tolerance 0.05 --alpha 0.5 --json" + t).out)["laws"][0];
+  };
+  const auto again = plan(best["law"].get<std::string>(), best["T"].get<double>());
+  EXPECT_EQ(again["status"], "ok");
+  double worst = 0.0;
+  for (const auto& v : again["residual_amplitude"]) worst = std::max(worst, v.get<double>());
+  EXPECT_LE(worst, 0.03);
+  EXPECT_NEAR(again["duration"].get<double>(), best["duration"].get<double>(), 1e-9);
+
+  double grid_best = 1e300;
+  for (int k = 0; k < 5; ++k) {
+    const double T = 0.8 * std::pow(2.4 / 0.8, k / 4.0);
+    for (const char* law : {"std", "is"}) {
+      const auto l = plan(law, T);
+      double res = 0.0;
+      for (const auto& v : l["residual_amplitude"]) res = std::max(res, v.get<double>());
+      if (l["status"] == "ok" && res <= 0.03) grid_best = std::min(grid_best, l["duration"].get<double>());
+    }
+  }
+  EXPECT_LE(best["duration"].get<double>(), grid_best + 1e-9);
+  double previous_duration = 0.0, previous_residual = 1e300;
+  for (const auto& p : j["pareto_front"]) {
+    EXPECT_GE(p["duration"].get<double>(), previous_duration);
+    EXPECT_LT(p["residual"].get<double>(), previous_residual);
+    previous_duration = p["duration"].get<double>();
+    previous_residual = p["residual"].get<double>();
+  }
+  // The search space options act: without the unshaped law no front entry is unshaped; a jerk time
+  // searched is the one every candidate carries.
+  const auto shaped_only = nlohmann::json::parse(
+      cdpr("tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 4 --no-unshaped "
+           "--jerk-time 0.1 --json").out);
+  ASSERT_FALSE(shaped_only["pareto_front"].empty());
+  for (const auto& p : shaped_only["pareto_front"]) {
+    EXPECT_EQ(p["law"], "is");
+    EXPECT_EQ(p["jerk_time"].get<double>(), 0.1);
+  }
+  // Each remaining option changes what is judged or how: the refinement, the tension minimum, the
+  // tension model, the control rate, the tolerances searched.
+  const std::string small = "tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 5 --json";
+  const auto plain = nlohmann::json::parse(cdpr(small).out);
+  const auto unrefined = nlohmann::json::parse(cdpr(small + " --refine 0").out);
+  EXPECT_LT(unrefined["candidates"].get<int>(), plain["candidates"].get<int>());
+  EXPECT_GT(unrefined["best"]["duration"].get<double>(), plain["best"]["duration"].get<double>());
+  EXPECT_EQ(nlohmann::json::parse(cdpr(small + " --min-tension 6").out)["accepted"], 0);
+  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rigid-cables").out)["best"]["min_tension"],
+            plain["best"]["min_tension"]);
+  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 500").out)["best"]["min_tension"], plain["best"]["min_tension"]);
+  EXPECT_LT(nlohmann::json::parse(cdpr(small + " --tolerances 0.1").out)["candidates"].get<int>(),
+            plain["candidates"].get<int>());
+  // An impossible bound: no plan, said so, non-zero.
+  const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --json");
+  EXPECT_NE(none.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kNotFound");
 }
 
 // The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim

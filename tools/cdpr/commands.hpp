@@ -10,5 +10,6 @@ void add_path_command(CLI::App& app, int& exit_code);
 void add_plan_command(CLI::App& app, int& exit_code);
 void add_shaper_command(CLI::App& app, int& exit_code);
 void add_workspace_command(CLI::App& app, int& exit_code);
+void add_tune_command(CLI::App& app, int& exit_code);
 
 }  // namespace cdpr::cli

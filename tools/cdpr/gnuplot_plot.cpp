@@ -81,6 +81,7 @@ bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& e
   script += "set title " + quoted(spec.title) + "\n";
   script += "set xlabel " + quoted(spec.x_label) + "\nset ylabel " + quoted(spec.y_label) + "\n";
   script += "set grid\nset key outside right\n";
+  if (spec.log_y) script += "set logscale y\n";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     script += fmt::format("$d{} << EOD\n", k);
     const PlotSeries& s = spec.series[k];
@@ -90,8 +91,12 @@ bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& e
   script += "plot ";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const PlotSeries& s = spec.series[k];
-    script += fmt::format("$d{} with lines lw {} {} title {}{}", k, s.dashed ? 1 : 2, s.dashed ? "dt 2 lc rgb 'gray40'" : "",
-                          quoted(s.title), k + 1 < spec.series.size() ? ", " : "\n");
+    if (s.points)
+      script += fmt::format("$d{} with points pt 7 ps 0.6 lc rgb 'gray50' title {}{}", k, quoted(s.title),
+                            k + 1 < spec.series.size() ? ", " : "\n");
+    else
+      script += fmt::format("$d{} with lines lw {} {} title {}{}", k, s.dashed ? 1 : 2, s.dashed ? "dt 2 lc rgb 'gray40'" : "",
+                            quoted(s.title), k + 1 < spec.series.size() ? ", " : "\n");
   }
   return run_gnuplot(png, script, error);
 }

@@ -10,11 +10,13 @@ struct PlotSeries {
   std::string title;
   std::vector<double> x, y;
   bool dashed = false;
+  bool points = false;  // markers instead of a line
 };
 
 struct PlotSpec {
   std::string title, x_label, y_label;
   std::vector<PlotSeries> series;
+  bool log_y = false;
 };
 
 // Writes `png`; on failure (no gnuplot, gnuplot error) returns false with `error` set.

@@ -1,0 +1,297 @@
+// `cdpr tune`: the shortest move that keeps every tension above the minimum and the residual swing
+// below a bound, every candidate judged by the simulated internal dynamics (the planner's dry run,
+// with the elastic tension prediction), not by the linear bound. The search: the move is analysed
+// once; then for each law family (unshaped, or shaped by each shaper kind and tolerance), each
+// acceleration fraction and jerk time, the trapezoid duration T over a geometric grid, and every
+// boundary on that grid (a T that fails followed by one that holds) refined by bisection.
+// The output: the best plan, and the Pareto front of duration against residual over every accepted
+// candidate (a table, a PNG, JSON).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cdpr/motion/planner.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "gnuplot_plot.hpp"
+
+namespace cdpr::cli {
+namespace {
+
+struct TuneOptions {
+  std::string robot, plot;
+  std::vector<double> from, to, alphas{0.15, 0.25, 0.35, 0.5}, jerk_times{0.0};
+  std::vector<std::string> shapers{"multi", "band", "zvd", "ei"};
+  std::vector<double> tolerances{0.02, 0.05, 0.1};
+  double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
+  int t_steps = 12, refine = 6;
+  bool rigid_cables = false, unshaped = true;
+  Output out;
+};
+
+struct Family {
+  LawKind kind = LawKind::kStandard;
+  ShaperKind shaper = ShaperKind::kMulti;
+  double tolerance = 0.05, alpha = 0.2, jerk_time = 0.0;
+  std::string label() const {
+    std::string s = kind == LawKind::kStandard ? "unshaped" : fmt::format("{}", shaper_kind_name(shaper));
+    if (kind != LawKind::kStandard && (shaper == ShaperKind::kBand || shaper == ShaperKind::kEi)) s += fmt::format(" tol {:g}", tolerance);
+    s += fmt::format(", alpha {:g}", alpha);
+    if (jerk_time > 0) s += fmt::format(", jerk {:g} s", jerk_time);
+    return s;
+  }
+};
+
+struct Candidate {
+  Family family;
+  double T = 0.0, duration = 0.0, residual = 0.0, lowest = 0.0;
+  Status status = Status::kOk;  // kOk: every tension clears the minimum (plus margin when elastic)
+  bool meets() const { return status == Status::kOk; }
+};
+
+// One candidate: the law from the analysed move, its dry run.
+Candidate judge(const Robot& robot, const MoveRequest& base, const MoveAnalysis& analysis, const Family& f, double T) {
+  Candidate c;
+  c.family = f;
+  c.T = T;
+  MoveRequest r = base;
+  r.kind = f.kind;
+  r.shaper = f.shaper;
+  r.v_tol = f.tolerance;
+  r.alpha = f.alpha;
+  r.jerk_time = f.jerk_time;
+  r.T = T;
+  Plan plan;
+  PlanReport report;
+  c.status = plan_law(r, analysis, plan, report);
+  if (c.status != Status::kOk) return c;
+  c.duration = plan.motion.duration();
+  auto gen = std::make_unique<SetpointGenerator>();
+  TensionPrediction p;
+  c.status = gen->start(robot, plan, &p);
+  if (p.residual_amplitude.size() > 0) c.residual = p.residual_amplitude.maxCoeff();
+  if (p.min_tension.size() > 0) c.lowest = p.min_tension.minCoeff();
+  return c;
+}
+
+// Judges `jobs` on every core; results in the jobs' order.
+template <class Job>
+std::vector<Candidate> judge_all(const std::vector<Job>& jobs, const std::function<Candidate(const Job&)>& run) {
+  std::vector<Candidate> out(jobs.size());
+  std::atomic<size_t> next{0};
+  const unsigned workers = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> threads;
+  for (unsigned w = 0; w < workers; ++w)
+    threads.emplace_back([&] {
+      for (size_t k; (k = next.fetch_add(1)) < jobs.size();) out[k] = run(jobs[k]);
+    });
+  for (auto& t : threads) t.join();
+  return out;
+}
+
+int run(const TuneOptions& o) {
+  Robot robot;
+  std::string error;
+  MoveRequest req;
+  if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
+  if (o.rigid_cables) req.elasticity.ea = 0.0;
+  if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
+  if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
+  if (!controlled_split(robot, {}, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  if (!(o.t_max > o.t_min)) return fail(o.out, "kInvalidArgument", "--T-min must be below --T-max");
+  for (double a : o.alphas)
+    if (!(a > 0.0 && a <= 0.5)) return fail(o.out, "kInvalidArgument", fmt::format("--alpha: {} is outside (0, 0.5]", a));
+  req.frequency_angle_law = AngleLaw::kHoldMean;
+  req.control_period = 1.0 / o.rate;
+  req.hold_time = o.hold;
+  req.min_tension = o.min_tension;
+  MoveAnalysis analysis;
+  PlanReport analysed;
+  if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
+    return fail(o.out, st, "planning (an end or the path)");
+
+  // The families: unshaped, and each shaper kind (band and EI at each tolerance).
+  std::vector<Family> families;
+  for (double alpha : o.alphas)
+    for (double jt : o.jerk_times) {
+      if (o.unshaped) families.push_back(Family{LawKind::kStandard, ShaperKind::kMulti, 0.05, alpha, jt});
+      for (const std::string& name : o.shapers) {
+        ShaperKind k;
+        if (!parse_shaper_kind(name.c_str(), k))
+          return fail(o.out, "kInvalidArgument", "--shapers: unknown kind '" + name + "' (" + shaper_kind_list() + ")");
+        const bool tolerant = k == ShaperKind::kBand || k == ShaperKind::kEi;
+        for (double tol : tolerant ? o.tolerances : std::vector<double>{0.05})
+          families.push_back(Family{LawKind::kShaped, k, tol, alpha, jt});
+      }
+    }
+  // The coarse grid of T, geometric.
+  std::vector<double> Ts;
+  for (int k = 0; k < o.t_steps; ++k) Ts.push_back(o.t_min * std::pow(o.t_max / o.t_min, k / (o.t_steps - 1.0)));
+  struct Job {
+    size_t family;
+    double T;
+  };
+  std::vector<Job> jobs;
+  for (size_t f = 0; f < families.size(); ++f)
+    for (double T : Ts) jobs.push_back({f, T});
+  const std::function<Candidate(const Job&)> run_job = [&](const Job& j) {
+    return judge(robot, req, analysis, families[j.family], j.T);
+  };
+  std::vector<Candidate> all = judge_all(jobs, run_job);
+
+  // Refinement: the residual is not monotone in T (a trapezoid's zeros sweep over the modes), so every
+  // place on a family's grid where a T that fails is followed by one that meets the bounds is a
+  // boundary; each is bisected (where a tension or the residual crosses its bound).
+  auto meets = [&](const Candidate& c) { return c.meets() && c.residual <= o.max_residual; };
+  struct Bracket {
+    size_t family;
+    double fails, holds;
+  };
+  std::vector<Bracket> brackets;
+  for (size_t f = 0; f < families.size(); ++f)
+    for (size_t k = 1; k < Ts.size(); ++k)
+      if (meets(all[f * Ts.size() + k]) && !meets(all[f * Ts.size() + k - 1])) brackets.push_back({f, Ts[k - 1], Ts[k]});
+  for (int round = 0; round < o.refine && !brackets.empty(); ++round) {
+    std::vector<Job> mids;
+    for (const Bracket& b : brackets) mids.push_back({b.family, 0.5 * (b.fails + b.holds)});
+    const std::vector<Candidate> judged = judge_all(mids, run_job);
+    for (size_t m = 0; m < mids.size(); ++m) {
+      if (meets(judged[m])) brackets[m].holds = mids[m].T;
+      else brackets[m].fails = mids[m].T;
+      all.push_back(judged[m]);
+    }
+  }
+
+  // The best: the shortest candidate that meets both constraints. The Pareto front: accepted
+  // candidates that no other beats in both duration and residual.
+  int best = -1;
+  for (size_t k = 0; k < all.size(); ++k)
+    if (meets(all[k]) && (best < 0 || all[k].duration < all[best].duration)) best = static_cast<int>(k);
+  std::vector<int> accepted;
+  for (size_t k = 0; k < all.size(); ++k)
+    if (all[k].meets()) accepted.push_back(static_cast<int>(k));
+  std::sort(accepted.begin(), accepted.end(), [&](int a, int b) {
+    return all[a].duration < all[b].duration || (all[a].duration == all[b].duration && all[a].residual < all[b].residual);
+  });
+  std::vector<int> front;
+  double lowest_residual = 1e300;
+  for (int k : accepted)
+    if (all[k].residual < lowest_residual) {
+      front.push_back(k);
+      lowest_residual = all[k].residual;
+    }
+
+  if (!o.plot.empty()) {
+    PlotSpec spec;
+    spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name, all.size());
+    spec.x_label = "duration T + dT [s]";
+    spec.y_label = "largest residual of a free coordinate [rad or m]";
+    spec.log_y = true;
+    PlotSeries cloud{"accepted candidates", {}, {}, false};
+    cloud.points = true;
+    for (int k : accepted) {
+      cloud.x.push_back(all[k].duration);
+      cloud.y.push_back(all[k].residual);
+    }
+    PlotSeries pareto{"Pareto front", {}, {}, false};
+    for (int k : front) {
+      pareto.x.push_back(all[k].duration);
+      pareto.y.push_back(all[k].residual);
+    }
+    PlotSeries bound{fmt::format("--max-residual {:g}", o.max_residual), {}, {}, true};
+    const double x0 = accepted.empty() ? 0.0 : all[accepted.front()].duration, x1 = accepted.empty() ? 1.0 : all[accepted.back()].duration;
+    bound.x = {x0, x1};
+    bound.y = {o.max_residual, o.max_residual};
+    spec.series = {cloud, pareto, bound};
+    if (!write_png_plot(o.plot, spec, error)) return fail(o.out, "kPlotFailed", error);
+  }
+
+  auto candidate_json = [&](const Candidate& c) {
+    return nlohmann::json{{"law", c.family.kind == LawKind::kStandard ? "std" : "is"},
+                          {"shaper", c.family.kind == LawKind::kStandard ? nlohmann::json() : nlohmann::json(shaper_kind_name(c.family.shaper))},
+                          {"tolerance", c.family.tolerance},
+                          {"T", c.T},
+                          {"alpha", c.family.alpha},
+                          {"jerk_time", c.family.jerk_time},
+                          {"duration", c.duration},
+                          {"residual", c.residual},
+                          {"min_tension", c.lowest}};
+  };
+  if (o.out.json) {
+    nlohmann::json j;
+    j["status"] = best >= 0 ? "ok" : "kNotFound";
+    if (best < 0) j["error"] = "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
+    j["robot"] = robot.name;
+    j["candidates"] = all.size();
+    j["accepted"] = accepted.size();
+    j["max_residual"] = o.max_residual;
+    j["best"] = best >= 0 ? candidate_json(all[best]) : nlohmann::json();
+    nlohmann::json jf = nlohmann::json::array();
+    for (int k : front) jf.push_back(candidate_json(all[k]));
+    j["pareto_front"] = jf;
+    if (!o.plot.empty()) j["plot"] = o.plot;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz; %zu candidates judged by the simulated internal "
+                "dynamics (%s cables), %zu keep every tension above the minimum\n",
+                robot.name, analysis.f_min, analysis.f_max, all.size(), req.elasticity.rigid() ? "rigid" : "elastic",
+                accepted.size());
+    if (best >= 0) {
+      const Candidate& b = all[best];
+      std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f, lowest tension %.2f N\n",
+                  o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
+      std::printf("  as a plan: cdpr plan --robot %s --from ... --to ... --law %s%s --T %.4f --alpha %g%s\n", o.robot.c_str(),
+                  b.family.kind == LawKind::kStandard ? "std" : "is",
+                  b.family.kind == LawKind::kStandard ? "" : fmt::format(" --shaper {} --tolerance {:g}", shaper_kind_name(b.family.shaper), b.family.tolerance).c_str(),
+                  b.T, b.family.alpha, b.family.jerk_time > 0 ? fmt::format(" --jerk-time {:g}", b.family.jerk_time).c_str() : "");
+    } else {
+      std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
+    }
+    std::printf("\nPareto front (no other accepted candidate is both shorter and calmer):\n");
+    std::printf("  %9s  %9s  %-34s %8s  %8s\n", "duration", "residual", "law", "T", "min tens");
+    for (int k : front)
+      std::printf("  %8.3f s  %9.4f  %-34s %6.3f s  %6.2f N\n", all[k].duration, all[k].residual, all[k].family.label().c_str(),
+                  all[k].T, all[k].lowest);
+    if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
+  }
+  return best >= 0 ? 0 : 3;
+}
+
+}  // namespace
+
+void add_tune_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<TuneOptions>();
+  CLI::App* cmd = app.add_subcommand("tune", "search the shortest move within a residual bound and the tension minimum");
+  cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
+  cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
+  cmd->add_option("--max-residual", o->max_residual, "largest residual swing of any free coordinate after arrival (rad or m)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--min-tension", o->min_tension, "every predicted tension above this (N; plus the elastic model's margin)")
+      ->capture_default_str();
+  cmd->add_option("--T-min", o->t_min, "shortest trapezoid duration searched (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--T-max", o->t_max, "longest trapezoid duration searched (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--T-steps", o->t_steps, "coarse grid points of T")->check(CLI::Range(2, 200))->capture_default_str();
+  cmd->add_option("--refine", o->refine, "bisection rounds of the shortest feasible T per family")->check(CLI::Range(0, 30))->capture_default_str();
+  cmd->add_option("--alpha", o->alphas, "acceleration fractions searched")->expected(1, 16)->type_name("A1 .. Ak");
+  cmd->add_option("--jerk-time", o->jerk_times, "jerk times searched (s)")->expected(1, 8)->type_name("J1 .. Jk");
+  cmd->add_option("--shapers", o->shapers, "shaper kinds searched (" + shaper_kind_list() + ")")->expected(0, 9)->type_name("K1 .. Kk");
+  cmd->add_option("--tolerances", o->tolerances, "tolerances searched for the band and EI shapers")->expected(1, 8)->type_name("V1 .. Vk");
+  cmd->add_flag("!--no-unshaped", o->unshaped, "leave the unshaped trapezoid out of the search");
+  cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
+  cmd->add_option("--hold", o->hold, "seconds simulated after arrival (the residual window)")->check(CLI::Range(0.1, 60.0))->capture_default_str();
+  cmd->add_flag("--rigid-cables", o->rigid_cables, "judge tensions with rigid cables (the paper's model)");
+  cmd->add_option("--plot", o->plot, "PNG: duration against residual, the Pareto front");
+  cmd->add_flag("--json", o->out.json, "machine-readable output");
+  cmd->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace cdpr::cli
