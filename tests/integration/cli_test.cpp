@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <iterator>
 
 #include <fstream>
 #include <string>
@@ -338,6 +340,35 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --json");
   EXPECT_NE(none.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kNotFound");
+}
+
+// freq says how each cable runs over its pulley (swivel angle, wrapped arc, exit point, the world
+// direction it enters along), so a flipped pulley axis shows: on the user's robot (axes up, the cable
+// arriving up the column) the wraps are 90-180 deg; with the axes flipped down they shrink below 60.
+TEST(Cli, FreqShowsHowEachCableWraps) {
+  const std::string user = test::source_path("tests/data/user_robots/user-3cable-b.yaml");
+  const auto j = nlohmann::json::parse(cdpr("freq --robot " + user + " --pose 0.2 -0.5 0.8 0 0 0 --json").out);
+  ASSERT_EQ(j["pulleys"].size(), 3u);
+  for (const auto& p : j["pulleys"]) {
+    EXPECT_EQ(p["enters_along"][2].get<double>(), 1.0);
+    EXPECT_GT(p["wrap_deg"].get<double>(), 90.0);
+    EXPECT_LT(p["wrap_deg"].get<double>(), 180.0);
+    EXPECT_EQ(p["exit_point"].size(), 3u);
+  }
+  std::ifstream in(user);
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"y: [0, 1, 0], z: [0, 0, 1]", "y: [0, -1, 0], z: [0, 0, -1]"}})
+    for (size_t at; (at = yaml.find(from)) != std::string::npos;) yaml.replace(at, from.size(), to);
+  const std::string flipped = testing::TempDir() + "cdpr_flipped_pulleys.yaml";
+  std::ofstream(flipped) << yaml;
+  const auto f = nlohmann::json::parse(cdpr("freq --robot " + flipped + " --pose 0.2 -0.5 0.8 0 0 0 --json").out);
+  ASSERT_EQ(f["pulleys"].size(), 3u);
+  for (const auto& p : f["pulleys"]) {
+    EXPECT_EQ(p["enters_along"][2].get<double>(), -1.0);
+    EXPECT_LT(p["wrap_deg"].get<double>(), 60.0);
+  }
+  EXPECT_NE(cdpr("freq --robot " + user + " --pose 0.2 -0.5 0.8 0 0 0").out.find("enters along (+0.00, +0.00, +1.00)"),
+            std::string::npos);
 }
 
 // The tension model's options act: by default the robot file's elastic cables (EA 1e5 N, no sim

@@ -1,5 +1,6 @@
 #include "cli_common.hpp"
 
+#include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/motion/input_shaper.hpp"
 
 #include <cmath>
@@ -99,6 +100,34 @@ std::string shaper_kind_list() {
 
 nlohmann::json to_json(const Vec6<double>& v) { return to_json_vector(v); }
 
+namespace {
+// How each cable runs over its pulley at the equilibrium, so a user can check the file against the
+// real robot: the swivel angle σ (eq. 1), the wrapped arc π − ψ, the exit point B, and the world
+// direction the cable enters the pulley along (the pulley frame's z). A wrap beyond half the pulley
+// is what a flipped z gives.
+struct Wrap {
+  double swivel_deg = 0.0, wrap_deg = 0.0;
+  Vec3<double> exit = Vec3<double>::Zero(), enters = Vec3<double>::Zero();
+};
+
+std::vector<Wrap> wraps(const Robot& robot, const EquilibriumAnalysis& a) {
+  std::vector<Wrap> out;
+  PoseKinematics<double> kin;
+  if (compute_pose_kinematics(robot, a.pose, kin) != Status::kOk) return out;
+  for (int i = 0; i < robot.n; ++i) {
+    const Cable& c = robot.cables[i];
+    const CableGeometry<double>& g = kin.cables[i];
+    Wrap w;
+    w.swivel_deg = std::atan2(g.u.dot(c.y), g.u.dot(c.x)) * 180.0 / kPi;
+    w.wrap_deg = (kPi - g.psi) * 180.0 / kPi;
+    w.exit = g.b;
+    w.enters = c.z;
+    out.push_back(w);
+  }
+  return out;
+}
+}  // namespace
+
 nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
   nlohmann::json j;
   j["status"] = "ok";
@@ -116,6 +145,15 @@ nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
   j["modes"] = modes;
   j["iterations"] = a.report.iterations;
   j["equilibrium_residual"] = a.report.residual;
+  nlohmann::json pulleys = nlohmann::json::array();
+  const std::vector<Wrap> w = wraps(robot, a);
+  for (size_t i = 0; i < w.size(); ++i)
+    pulleys.push_back({{"cable", robot.cables[i].name},
+                       {"swivel_deg", w[i].swivel_deg},
+                       {"wrap_deg", w[i].wrap_deg},
+                       {"exit_point", {w[i].exit.x(), w[i].exit.y(), w[i].exit.z()}},
+                       {"enters_along", {w[i].enters.x(), w[i].enters.y(), w[i].enters.z()}}});
+  j["pulleys"] = pulleys;
   return j;
 }
 
@@ -133,6 +171,18 @@ std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
   t += " Hz\nfree coordinates  ";
   for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
   t += "\n";
+  const std::vector<Wrap> w = wraps(robot, a);
+  t += "pulleys            (the cable enters along the pulley's z, swivels by sigma, wraps, leaves at B)\n";
+  for (size_t i = 0; i < w.size(); ++i) {
+    t += fmt::format("  {}: enters along ({:+.2f}, {:+.2f}, {:+.2f}), sigma {:7.2f} deg, wrapped {:6.2f} deg, leaves at "
+                     "B ({:.4f}, {:.4f}, {:.4f}) m\n",
+                     robot.cables[i].name, w[i].enters.x(), w[i].enters.y(), w[i].enters.z(), w[i].swivel_deg, w[i].wrap_deg,
+                     w[i].exit.x(), w[i].exit.y(), w[i].exit.z());
+    if (w[i].wrap_deg > 180.0)
+      t += fmt::format("  warning: cable {} wraps {:.0f} deg, more than half its pulley: is the pulley's z (the direction the "
+                       "cable arrives from the winch) the right way round?\n",
+                       robot.cables[i].name, w[i].wrap_deg);
+  }
   return t;
 }
 

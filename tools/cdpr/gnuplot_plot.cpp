@@ -74,16 +74,21 @@ bool write_png_map(const std::string& png, const MapSpec& spec, std::string& err
   return run_gnuplot(png, script, error);
 }
 
-bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
-  if (!have_gnuplot(error)) return false;
-  std::string script = "set terminal pngcairo size 1000,600 enhanced font 'DejaVu Sans,11'\n";
-  script += "set output " + quoted(png) + "\n";
-  script += "set title " + quoted(spec.title) + "\n";
+namespace {
+// One panel's data blocks and plot command (blocks named by `tag`).
+std::string panel_script(const PlotSpec& spec, const std::string& tag) {
+  std::string script = "set title " + quoted(spec.title) + "\n";
   script += "set xlabel " + quoted(spec.x_label) + "\nset ylabel " + quoted(spec.y_label) + "\n";
-  script += "set grid\nset key outside right\n";
-  if (spec.log_y) script += "set logscale y\n";
+  script += spec.log_y ? "set logscale y\n" : "unset logscale y\n";
+  script += "unset arrow\nunset label\n";
+  for (size_t k = 0; k < spec.marks.size(); ++k) {
+    const VerticalMark& m = spec.marks[k];
+    script += fmt::format("set arrow from {:.9g}, graph 0 to {:.9g}, graph 1 nohead dt 3 lc {}\n", m.x, m.x, m.color);
+    if (!m.label.empty())
+      script += fmt::format("set label {} at {:.9g}, graph 0.95 offset 0.3,0 font ',8' tc {}\n", quoted(m.label), m.x, m.color);
+  }
   for (size_t k = 0; k < spec.series.size(); ++k) {
-    script += fmt::format("$d{} << EOD\n", k);
+    script += fmt::format("${}{} << EOD\n", tag, k);
     const PlotSeries& s = spec.series[k];
     for (size_t i = 0; i < s.x.size(); ++i) script += fmt::format("{:.9g} {:.9g}\n", s.x[i], s.y[i]);
     script += "EOD\n";
@@ -91,13 +96,34 @@ bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& e
   script += "plot ";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const PlotSeries& s = spec.series[k];
+    const std::string color = s.color.empty() ? "" : " lc " + s.color;
     if (s.points)
-      script += fmt::format("$d{} with points pt 7 ps 0.6 lc rgb 'gray50' title {}{}", k, quoted(s.title),
-                            k + 1 < spec.series.size() ? ", " : "\n");
+      script += fmt::format("${}{} with points pt 7 ps 0.6 lc rgb 'gray50' title {}", tag, k, quoted(s.title));
     else
-      script += fmt::format("$d{} with lines lw {} {} title {}{}", k, s.dashed ? 1 : 2, s.dashed ? "dt 2 lc rgb 'gray40'" : "",
-                            quoted(s.title), k + 1 < spec.series.size() ? ", " : "\n");
+      script += fmt::format("${}{} with lines lw {} {}{} title {}", tag, k, s.dashed ? 1 : 2, s.dashed ? "dt 2" : "",
+                            s.color.empty() && s.dashed ? " lc rgb 'gray40'" : color, quoted(s.title));
+    script += k + 1 < spec.series.size() ? ", " : "\n";
   }
+  return script;
+}
+}  // namespace
+
+bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
+  if (!have_gnuplot(error)) return false;
+  std::string script = "set terminal pngcairo size 1000,600 enhanced font 'DejaVu Sans,11'\n";
+  script += "set output " + quoted(png) + "\nset grid\nset key outside right\n";
+  script += panel_script(spec, "d");
+  return run_gnuplot(png, script, error);
+}
+
+bool write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels,
+                      std::string& error) {
+  if (!have_gnuplot(error)) return false;
+  std::string script = fmt::format("set terminal pngcairo size 1100,{} enhanced font 'DejaVu Sans,10'\n", 60 + 260 * panels.size());
+  script += "set output " + quoted(png) + "\nset grid\nset key outside right\n";
+  script += fmt::format("set multiplot layout {},1 title {}\n", panels.size(), quoted(title));
+  for (size_t k = 0; k < panels.size(); ++k) script += panel_script(panels[k], fmt::format("p{}_", k));
+  script += "unset multiplot\n";
   return run_gnuplot(png, script, error);
 }
 

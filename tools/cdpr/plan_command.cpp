@@ -226,23 +226,59 @@ int run(const PlanOptions& o) {
       }
   }
   if (!o.plot.empty()) {
-    PlotSpec spec;
-    spec.title = fmt::format("{}: free coordinates along the move (T = {:.3g} s, alpha = {:.2g})", robot.name,
-                             runs.front().plan.motion.law.T, o.alpha);
-    spec.x_label = "t [s]";
-    spec.y_label = "free coordinate [rad or m]";
-    for (const LawRun& r : runs)
-      for (int j = 0; j < lambda; ++j) {
-        PlotSeries series{fmt::format("{} {}{}", law_title(r.name), coordinate_name(r.plan.controlled.free_at(j)),
-                                      r.status == Status::kOk ? "" : " (refused: slack)"),
-                          {}, {}};
-        for (const Setpoint& s : r.trace) {
-          series.x.push_back(s.t);
-          series.y.push_back(s.pose[r.plan.controlled.free_at(j)]);
+    // One panel per free coordinate (every law, its arrival marked), then one of the tensions per law
+    // (every cable, the minimum as a line): what a person checks before running a move.
+    const char* colors[] = {"rgb '#1b9e77'", "rgb '#d95f02'", "rgb '#7570b3'", "rgb '#e7298a'", "rgb '#66a61e'"};
+    std::vector<PlotSpec> panels;
+    for (int j = 0; j < lambda; ++j) {
+      const int c = runs.front().plan.controlled.free_at(j);
+      PlotSpec p;
+      p.title = fmt::format("free coordinate {}", coordinate_name(c));
+      p.x_label = "t [s]";
+      p.y_label = fmt::format("{} [{}]", coordinate_name(c), unit_of(c));
+      for (size_t k = 0; k < runs.size(); ++k) {
+        const LawRun& r = runs[k];
+        PlotSeries series(fmt::format("{}{}", law_title(r.name), r.status == Status::kOk ? "" : " (refused)"), {}, {},
+                          r.status != Status::kOk);
+        series.color = colors[k % 5];
+        for (const Setpoint& sp : r.trace) {
+          series.x.push_back(sp.t);
+          series.y.push_back(sp.pose[c]);
         }
-        spec.series.push_back(series);
+        p.series.push_back(series);
+        p.marks.push_back(VerticalMark{r.plan.motion.duration(), fmt::format("{} arrives", law_title(r.name)), colors[k % 5]});
       }
-    if (!write_png_plot(o.plot, spec, error)) return fail(o.out, "kPlotFailed", error);
+      panels.push_back(p);
+    }
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const LawRun& r = runs[k];
+      PlotSpec p;
+      p.title = fmt::format("{}: cable tensions ({} cables){}", law_title(r.name), r.prediction.elastic ? "elastic" : "rigid",
+                            r.status == Status::kOk ? "" : ", refused");
+      p.x_label = "t [s]";
+      p.y_label = "tension [N]";
+      for (int i = 0; i < robot.n; ++i) {
+        PlotSeries series(fmt::format("cable {}", robot.cables[i].name), {}, {});
+        series.color = colors[i % 5];
+        for (const Setpoint& sp : r.trace) {
+          const VecN<double>& judged = sp.elastic_tensions.size() == robot.n ? sp.elastic_tensions : sp.tensions;
+          series.x.push_back(sp.t);
+          series.y.push_back(judged[i]);
+        }
+        p.series.push_back(series);
+      }
+      if (!r.trace.empty()) {
+        PlotSeries floor(fmt::format("required {:.2f} N", r.prediction.required), {r.trace.front().t, r.trace.back().t},
+                         {r.prediction.required, r.prediction.required}, true);
+        floor.color = "rgb 'red'";
+        p.series.push_back(floor);
+      }
+      p.marks.push_back(VerticalMark{r.plan.motion.duration(), "arrival", "rgb 'gray30'"});
+      panels.push_back(p);
+    }
+    const std::string title = fmt::format("{}: the move with T = {:.3g} s, alpha = {:.2g} (simulated internal dynamics)",
+                                          robot.name, runs.front().plan.motion.law.T, o.alpha);
+    if (!write_png_panels(o.plot, title, panels, error)) return fail(o.out, "kPlotFailed", error);
   }
 
   // A refused law is a result of the comparison; the command fails only when nothing is executable.
