@@ -29,7 +29,10 @@ bool parse_law(const std::string& name, LawKind& law) {
 }
 
 Telemetry::Telemetry() = default;
-Telemetry::~Telemetry() { stop(); }
+Telemetry::~Telemetry() {
+  stop();
+  if (csv_) std::fclose(csv_);
+}
 
 bool Telemetry::start(const TelemetryConfig& config, const Robot& robot, std::string& error) {
   config_ = config;
@@ -57,6 +60,20 @@ bool Telemetry::start(const TelemetryConfig& config, const Robot& robot, std::st
       return false;
     }
   }
+  if (!config.csv_path.empty()) {
+    csv_ = std::fopen(config.csv_path.c_str(), "w");
+    if (!csv_) {
+      error = "cannot write the CSV " + config.csv_path;
+      return false;
+    }
+    std::fprintf(csv_, "t_s,state,phase");
+    for (int i = 0; i < robot.n; ++i) {
+      const char* c = robot.cables[i].name;
+      std::fprintf(csv_, ",length_cmd_%s,target_counts_%s,actual_counts_%s,following_error_counts_%s,actual_length_%s", c, c,
+                   c, c, c);
+    }
+    std::fprintf(csv_, "\n");
+  }
   ring_ = std::make_unique<SpscRing<Record, kRing>>();
   buffer_.assign(1 << 16, 0);
   next_modal_us_ = 0;
@@ -70,6 +87,10 @@ void Telemetry::stop() {
   running_ = false;
   thread_.join();
   log_.reset();  // closes the file
+  if (csv_) {
+    std::fclose(csv_);
+    csv_ = nullptr;
+  }
 }
 
 // ---- the control thread ----------------------------------------------------------------------------
@@ -223,8 +244,10 @@ void Telemetry::handle(const Record& r) {
   if (const auto* s = std::get_if<cdpr::setpoint_t>(&r)) {
     emit("SETPOINT", s->utime, *s);
     modal_at(*s);
+    last_setpoint_ = *s;
   } else if (const auto* d = std::get_if<cdpr::drives_t>(&r)) {
     emit("DRIVES", d->utime, *d);
+    if (csv_) csv_row(*d);
   } else if (const auto* p = std::get_if<cdpr::plant_t>(&r)) {
     emit("PLANT", p->utime, *p);
   } else if (const auto* b = std::get_if<cdpr::bus_t>(&r)) {
@@ -246,6 +269,15 @@ void Telemetry::handle(const Record& r) {
     }
     emit("EVENTS", m.utime, m);
   }
+}
+
+void Telemetry::csv_row(const cdpr::drives_t& d) {
+  const cdpr::setpoint_t& s = last_setpoint_;
+  std::fprintf(csv_, "%.6f,%d,%d", d.utime * 1e-6, s.state, s.phase);
+  for (int i = 0; i < d.n; ++i)
+    std::fprintf(csv_, ",%.9f,%d,%d,%d,%.9f", s.utime == d.utime && i < s.n ? s.lengths[i] : 0.0, d.target_counts[i],
+                 d.actual_counts[i], d.following_error[i], d.actual_lengths[i]);
+  std::fprintf(csv_, "\n");
 }
 
 void Telemetry::publish_side() {

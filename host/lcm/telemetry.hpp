@@ -16,6 +16,8 @@
 // drives a real robot by mistake.
 #pragma once
 
+#include <cstdio>
+
 #include <atomic>
 #include <cstdint>
 #include <deque>
@@ -49,6 +51,10 @@ struct TelemetryConfig {
   std::string url = kDefaultLcmUrl;  // "" = no LCM
   std::string prefix = kSimulationPrefix;
   std::string log_path;              // "" = no log
+  // "" = none: one row per DRIVES record (the telemetry rate; --telemetry-rate = the control rate
+  // gives every cycle): time, controller state, per cable the commanded length, target and actual
+  // counts, following error, actual length. Written by the publisher thread, never by the cycle.
+  std::string csv_path;
   bool block_when_full = false;      // wait for room instead of dropping (simulation, not real time)
   bool print_events = false;         // events also to stdout, one line each
   double telemetry_rate_hz = 100.0;  // SETPOINT, DRIVES, PLANT
@@ -120,6 +126,9 @@ class Telemetry {
   const Robot* robot_ = nullptr;
   std::unique_ptr<lcm::LCM> lcm_;
   std::unique_ptr<lcm::LogFile> log_;
+  std::FILE* csv_ = nullptr;
+  cdpr::setpoint_t last_setpoint_{};  // the SETPOINT pushed with each DRIVES, for the CSV row
+  void csv_row(const cdpr::drives_t& d);
   std::int64_t log_events_ = 0;
   std::unique_ptr<SpscRing<Record, kRing>> ring_;
   std::vector<std::uint8_t> buffer_;

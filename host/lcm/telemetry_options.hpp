@@ -1,5 +1,5 @@
 // The LCM options of every program that publishes telemetry (cdpr-sim, winch-controller), declared
-// once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate.
+// once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate, --csv.
 #pragma once
 
 #include <string>
@@ -14,6 +14,7 @@ struct TelemetryOptions {
   std::string url = kDefaultLcmUrl;
   std::string prefix;
   std::string log_path;
+  std::string csv_path;
   bool no_lcm = false;
   double rate_hz = 100.0;
 
@@ -22,6 +23,7 @@ struct TelemetryOptions {
     tc.url = no_lcm ? "" : url;
     tc.prefix = prefix;
     tc.log_path = log_path;
+    tc.csv_path = csv_path;
     tc.telemetry_rate_hz = rate_hz;
   }
 };
@@ -33,6 +35,9 @@ inline void add_telemetry_options(CLI::App& app, TelemetryOptions& o, const char
   app.add_option("--prefix", o.prefix, "LCM channel prefix")->capture_default_str();
   app.add_option("--log", o.log_path, log_help);
   app.add_option("--telemetry-rate", o.rate_hz, rate_help)->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  app.add_option("--csv", o.csv_path,
+                 "write the drives as CSV at the telemetry rate (commanded length, target and actual counts, following "
+                 "error, per cable; --telemetry-rate equal to --rate: every cycle)");
 }
 
 }  // namespace cdpr::host

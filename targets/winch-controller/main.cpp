@@ -9,7 +9,9 @@
 // SIGINT/SIGTERM, a SHUTDOWN command or at the end of --duration a move in progress is stopped along
 // its path (shaped), then the drives are disabled.
 // Exit status: 0 clean; 1 a fault or a refusal at run time; 2 refused before any motion.
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -288,6 +290,7 @@ int main(int argc, char** argv) {
   const std::uint64_t t0 = monotonic_us();
   cdpr::bus::FrameBuffer rx, tx;
   std::uint64_t late = 0, cycles = 0;
+  std::int64_t peak_following[cdpr::kMaxCables] = {};
   for (;;) {
     // The control clock starts at 1 ms (as the simulation's): event times read as time since start.
     const std::uint64_t now = monotonic_us() - t0 + 1000;
@@ -312,6 +315,11 @@ int main(int argc, char** argv) {
       telemetry.push_event(e);
     }
     telemetry.after_step(now, *controller, cycles, late);
+    for (int i = 0; i < n; ++i) {  // the per-drive summary's peak following error (counts)
+      const cdpr::bus::DriveStatus& ds = controller->master().drive(i);
+      const std::int64_t fe = static_cast<std::int64_t>(ds.target_counts) - ds.actual_counts;
+      peak_following[i] = std::max(peak_following[i], fe < 0 ? -fe : fe);
+    }
     if (!lcm.no_lcm) listener.observe(now, *controller);
     ++cycles;
 
@@ -360,6 +368,16 @@ int main(int argc, char** argv) {
       log(0, "warning: a simulated drive is still enabled");
       return 1;
     }
+  // Per drive: where it ended, and how closely it followed.
+  for (int i = 0; i < n; ++i) {
+    const cdpr::bus::DriveStatus& ds = controller->master().drive(i);
+    const double per_count = 1.0 / std::fabs(robot.cables[i].winch.counts_per_metre());
+    std::printf("drive %d (cable %s, node %d): final length %.4f m (%d counts), peak following error %.3f mm (%lld counts); "
+                "last move peak %.3f m/s, %.3f m/s^2\n",
+                i + 1, robot.cables[i].name, robot.cables[i].winch.node_id, controller->master().actual_length(i),
+                ds.actual_counts, peak_following[i] * per_count * 1e3, static_cast<long long>(peak_following[i]),
+                controller->peaks().rate[i], controller->peaks().accel[i]);
+  }
   std::printf("stopped %s after %llu cycles (%llu late); %u moves completed (%zu given, %llu by command); drives disabled; "
               "%llu messages published, %llu dropped\n",
               trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(cycles),

@@ -160,6 +160,17 @@ TEST(CdprSim, OptionsAct) {
   const json zv = sim_json(kBase + " --shaper zv --force");  // its cable 2 dips below 1 N on elastic cables
   EXPECT_LT(zv["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>());
 
+  // --csv: the drives at the telemetry rate (100 Hz over 4.4 s simulated).
+  const std::string csv = temp_path("sim_drives.csv");
+  ASSERT_EQ(sim(kBase + " --csv " + csv).exit_code, 0);
+  {
+    std::ifstream in(csv);
+    std::string line;
+    int rows = -1;
+    while (std::getline(in, line)) ++rows;
+    EXPECT_GT(rows, 400);
+  }
+
   // Telemetry at 50 Hz halves SETPOINT, DRIVES and PLANT.
   const json sparse = sim_json(kBase + " --telemetry-rate 50");
   const double all = base["telemetry"]["published"].get<double>(), fewer = sparse["telemetry"]["published"].get<double>();

@@ -2,6 +2,10 @@
 // SIGINT, a refused move, an interface that cannot be opened.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
+#include <fstream>
+
 #include <string>
 
 #include "program_runner.hpp"
@@ -85,6 +89,26 @@ TEST(WinchController, WithoutWinchEntriesOnlySimulatedDrives) {
   const Result real = run(file + " --can vcan0 --no-realtime");
   EXPECT_EQ(real.exit_code, 2) << real.out;
   EXPECT_NE(real.out.find("real drives need them"), std::string::npos) << real.out;
+}
+
+// At the end, a line per drive (final length and counts, peak following error); --csv writes the
+// drives at the telemetry rate (here every cycle), from the publisher thread.
+TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
+  const std::string csv = testing::TempDir() + "winch_controller_cycle.csv";
+  std::remove(csv.c_str());
+  const Result r = run(kRobot + kMove + " --duration 3 --rate 500 --telemetry-rate 500 --no-realtime --csv " + csv);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  for (const char* line : {"drive 1 (cable 1, node 1): final length", "drive 4 (cable 4, node 4): final length",
+                           "peak following error"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  std::ifstream in(csv);
+  std::string header, row;
+  ASSERT_TRUE(std::getline(in, header));
+  EXPECT_EQ(header.rfind("t_s,state,phase,length_cmd_1,target_counts_1,actual_counts_1,following_error_counts_1", 0), 0u)
+      << header;
+  int rows = 0;
+  while (std::getline(in, row)) ++rows;
+  EXPECT_GT(rows, 1400);  // 3 s at 500 Hz, and the stop after it
 }
 
 TEST(WinchController, RunsAListOfGoalsInSequence) {
