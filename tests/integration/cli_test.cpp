@@ -274,7 +274,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   std::remove(png.c_str());
   const CliRun r = cdpr("tune --robot " + user + move +
                         " --max-residual 0.03 --alpha 0.5 --shapers ei --tolerances 0.05 --T-min 0.8 --T-max 2.4 --T-steps 5 "
-                        "--plot " + png + " --json");
+                        "--jobs 1 --plot " + png + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["status"], "ok") << j.dump();
@@ -317,7 +317,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   // searched is the one every candidate carries.
   const auto shaped_only = nlohmann::json::parse(
       cdpr("tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 4 --no-unshaped "
-           "--jerk-time 0.1 --json").out);
+           "--jerk-time 0.1 --jobs 1 --json").out);
   ASSERT_FALSE(shaped_only["pareto_front"].empty());
   for (const auto& p : shaped_only["pareto_front"]) {
     EXPECT_EQ(p["law"], "is");
@@ -325,7 +325,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   }
   // Each remaining option changes what is judged or how: the refinement, the tension minimum, the
   // tension model, the control rate, the tolerances searched.
-  const std::string small = "tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 5 --json";
+  const std::string small = "tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 5 --jobs 1 --json";
   const auto plain = nlohmann::json::parse(cdpr(small).out);
   const auto unrefined = nlohmann::json::parse(cdpr(small + " --refine 0").out);
   EXPECT_LT(unrefined["candidates"].get<int>(), plain["candidates"].get<int>());
@@ -337,7 +337,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   EXPECT_LT(nlohmann::json::parse(cdpr(small + " --tolerances 0.1").out)["candidates"].get<int>(),
             plain["candidates"].get<int>());
   // An impossible bound: no plan, said so, non-zero.
-  const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --json");
+  const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --jobs 1 --json");
   EXPECT_NE(none.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kNotFound");
 }

@@ -112,7 +112,9 @@ TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
 }
 
 TEST(WinchController, RunsAListOfGoalsInSequence) {
-  const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 7.5 --rate 500 --no-realtime");
+  // Two moves of 2.4 s and their 1 s holds take about 7 s of control cycles; 10 s leaves room for late
+  // cycles on a loaded machine (the move clock is the step count: a late cycle slows the move).
+  const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 10 --rate 500 --no-realtime");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("move 2 planned"), std::string::npos) << r.out;
   size_t completed = 0;

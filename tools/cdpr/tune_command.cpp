@@ -32,7 +32,7 @@ struct TuneOptions {
   std::vector<std::string> shapers{"multi", "band", "zvd", "ei"};
   std::vector<double> tolerances{0.02, 0.05, 0.1};
   double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
-  int t_steps = 12, refine = 6;
+  int t_steps = 12, refine = 6, jobs = 0;  // jobs 0: every core
   bool rigid_cables = false, unshaped = true;
   Output out;
 };
@@ -84,10 +84,12 @@ Candidate judge(const Robot& robot, const MoveRequest& base, const MoveAnalysis&
 
 // Judges `jobs` on every core; results in the jobs' order.
 template <class Job>
-std::vector<Candidate> judge_all(const std::vector<Job>& jobs, const std::function<Candidate(const Job&)>& run) {
+std::vector<Candidate> judge_all(const std::vector<Job>& jobs, const std::function<Candidate(const Job&)>& run,
+                                 int threads_wanted) {
   std::vector<Candidate> out(jobs.size());
   std::atomic<size_t> next{0};
-  const unsigned workers = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  const unsigned workers = threads_wanted > 0 ? static_cast<unsigned>(threads_wanted)
+                                              : std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   std::vector<std::thread> threads;
   for (unsigned w = 0; w < workers; ++w)
     threads.emplace_back([&] {
@@ -145,7 +147,7 @@ int run(const TuneOptions& o) {
   const std::function<Candidate(const Job&)> run_job = [&](const Job& j) {
     return judge(robot, req, analysis, families[j.family], j.T);
   };
-  std::vector<Candidate> all = judge_all(jobs, run_job);
+  std::vector<Candidate> all = judge_all(jobs, run_job, o.jobs);
 
   // Refinement: the residual is not monotone in T (a trapezoid's zeros sweep over the modes), so every
   // place on a family's grid where a T that fails is followed by one that meets the bounds is a
@@ -162,7 +164,7 @@ int run(const TuneOptions& o) {
   for (int round = 0; round < o.refine && !brackets.empty(); ++round) {
     std::vector<Job> mids;
     for (const Bracket& b : brackets) mids.push_back({b.family, 0.5 * (b.fails + b.holds)});
-    const std::vector<Candidate> judged = judge_all(mids, run_job);
+    const std::vector<Candidate> judged = judge_all(mids, run_job, o.jobs);
     for (size_t m = 0; m < mids.size(); ++m) {
       if (meets(judged[m])) brackets[m].holds = mids[m].T;
       else brackets[m].fails = mids[m].T;
@@ -289,6 +291,7 @@ void add_tune_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
   cmd->add_option("--hold", o->hold, "seconds simulated after arrival (the residual window)")->check(CLI::Range(0.1, 60.0))->capture_default_str();
   cmd->add_flag("--rigid-cables", o->rigid_cables, "judge tensions with rigid cables (the paper's model)");
+  cmd->add_option("--jobs", o->jobs, "threads judging candidates (0: every core)")->check(CLI::Range(0, 64))->capture_default_str();
   cmd->add_option("--plot", o->plot, "PNG: duration against residual, the Pareto front");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
