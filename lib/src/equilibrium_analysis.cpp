@@ -35,6 +35,7 @@ Status search(const Robot& robot, const Vec6<double>& guess, const int* free_ang
       Eigen::Index lowest = 0;
       eq.tensions.minCoeff(&lowest);
       out.slack_cable = static_cast<int>(lowest);
+      out.tensions = eq.tensions;  // what the cables would have to pull (the slack one ≤ 0)
     }
     if (st == Status::kOk) {
       candidate.pose = eq.pose;

@@ -204,6 +204,40 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
   EXPECT_NE(freq_help.out.find("--lengths L1 .. Ln"), std::string::npos) << freq_help.out;
   EXPECT_EQ(freq_help.out.find("L1 .. Ln x 2"), std::string::npos) << freq_help.out;
 
+  // The plan CSV at a slow rate: one row per control period, no duplicates.
+  const std::string csv = testing::TempDir() + "cdpr_plan_50hz.csv";
+  ASSERT_EQ(cdpr("plan --robot " + robot("unibo-4cable") +
+                 " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law is --rate 50 --csv " + csv)
+                .exit_code,
+            0);
+  {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header
+    double previous = -1.0;
+    int rows = 0;
+    while (std::getline(in, line)) {
+      const double t = std::stod(line.substr(line.find(',') + 1));
+      if (rows > 0) EXPECT_NEAR(t - previous, 0.02, 1e-6) << line;
+      previous = t;
+      ++rows;
+    }
+    EXPECT_GT(rows, 100);
+  }
+
+  // Errors that say what to change.
+  auto error_of = [&](const std::string& args) { return nlohmann::json::parse(cdpr(args + " --json").out)["error"].get<std::string>(); };
+  const std::string r4 = robot("unibo-4cable");
+  EXPECT_NE(error_of("freq --robot " + r4 + " --lengths 0.1 0.1 0.1 0.1").find("cables 1 and 2 cannot both reach the platform"),
+            std::string::npos);
+  EXPECT_NE(error_of("freq --robot " + r4 + " --pose 4 3 -0.5 0 0 0").find("the nearest pose with every cable taut"),
+            std::string::npos);
+  EXPECT_NE(error_of("freq --robot " + r4 + " --pose 1 -0.2 0.6 0 0 0").find("not below the lowest pulley (0.521 m)"),
+            std::string::npos);
+  EXPECT_NE(error_of("plan --robot " + r4 + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --alpha 0.9")
+                .find("--alpha 0.9 is outside (0, 0.5]"),
+            std::string::npos);
+
   const CliRun no_winch =
       cdpr("freq --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml") + " --pose 0.36 -0.82 -0.37 0 0 0.12");
   EXPECT_EQ(no_winch.exit_code, 0) << no_winch.out;

@@ -3,6 +3,7 @@
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/motion/input_shaper.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -127,6 +128,41 @@ std::vector<Wrap> wraps(const Robot& robot, const EquilibriumAnalysis& a) {
   return out;
 }
 }  // namespace
+
+std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& pose,
+                       const EquilibriumAnalysis& failed) {
+  (void)failed;
+  std::string hint;
+  double lowest_pulley = robot.cables[0].d.z();
+  for (int i = 1; i < robot.n; ++i) lowest_pulley = std::min(lowest_pulley, robot.cables[i].d.z());
+  if (pose[2] >= lowest_pulley)
+    hint = fmt::format("z {:.3f} m is not below the lowest pulley ({:.3f} m), where a hanging platform must be", pose[2],
+                       lowest_pulley);
+  Vec3<double> centre = Vec3<double>::Zero();
+  for (int i = 0; i < robot.n; ++i) centre += robot.cables[i].d / robot.n;
+  Vec6<double> target = pose;
+  target[0] = centre.x();
+  target[1] = centre.y();
+  auto taut = [&](double s, EquilibriumAnalysis& eq) {
+    const Vec6<double> p = pose + s * (target - pose);
+    return analyse_at_controlled(robot, split, p, AnalysisOptions{}, eq) == Status::kOk;
+  };
+  EquilibriumAnalysis eq;
+  if (!taut(1.0, eq))
+    return (hint.empty() ? "" : hint + "; ") + "no pose toward the middle of the pulleys at this height has every cable taut";
+  double lo = 0.0, hi = 1.0;  // lo fails, hi holds
+  for (int k = 0; k < 30; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    EquilibriumAnalysis probe;
+    if (taut(mid, probe)) hi = mid;
+    else lo = mid;
+  }
+  const Vec6<double> nearest = pose + hi * (target - pose);
+  const double distance = (nearest.head<2>() - pose.head<2>()).norm();
+  return (hint.empty() ? "" : hint + "; ") +
+         fmt::format("the nearest pose with every cable taut toward the middle of the pulleys is {:.3f} m away, at x {:.3f} y {:.3f} z {:.3f}",
+                     distance, nearest[0], nearest[1], nearest[2]);
+}
 
 nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
   nlohmann::json j;

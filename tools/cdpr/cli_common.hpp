@@ -34,6 +34,11 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
                       std::string& error);
 
 
+// On kSlackCable at `pose`: the nearest pose with every cable taut along the straight line to the
+// middle of the pulleys (same height, angles as given), and whether the pose is above the pulleys.
+std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& pose,
+                       const EquilibriumAnalysis& failed);
+
 // The names of lib's shaper kinds (for option checks and help), in lib's order.
 std::vector<std::string> shaper_kind_names();
 std::string shaper_kind_list();  // "multi, band, zv, ..."

@@ -33,6 +33,20 @@ int run(const FreqOptions& o) {
     VecN<double> l(robot.n);
     for (int i = 0; i < robot.n; ++i) l[i] = o.lengths[i];
     if (!l.allFinite()) return fail(o.out, "kNotFinite", "a cable length is not finite");
+    // Lengths no pose can have: two cables whose pulleys are farther apart than the cables, the
+    // pulleys' rims and the attachments' spread on the platform can span.
+    for (int i = 0; i < robot.n; ++i)
+      for (int k = i + 1; k < robot.n; ++k) {
+        const Cable& a = robot.cables[i];
+        const Cable& b = robot.cables[k];
+        const double apart = (a.d - b.d).norm();
+        const double reach = l[i] + l[k] + (a.attachment - b.attachment).norm() + 2.0 * (a.radius + b.radius);
+        if (apart > reach)
+          return fail(o.out, "kInvalidArgument",
+                      fmt::format("--lengths: cables {} and {} cannot both reach the platform: their pulleys are {:.3f} m "
+                                  "apart, but {:.3f} + {:.3f} m of cable and the platform span at most {:.3f} m",
+                                  a.name, b.name, apart, l[i], l[k], reach));
+      }
     Vec6<double> guess;
     if (!o.guess.empty()) {
       if (!to_pose(o.guess, guess, error)) return fail(o.out, "kInvalidArgument", "--guess: " + error);
@@ -48,8 +62,21 @@ int run(const FreqOptions& o) {
     if (!controlled_split(robot, o.controlled, controlled, error)) return fail(o.out, "kInvalidArgument", error);
     st = analyse_at_controlled(robot, controlled, pose, AnalysisOptions{}, a);
   }
-  if (st == Status::kSlackCable && a.slack_cable >= 0)
-    return fail(o.out, st, fmt::format("equilibrium (cable {} first)", robot.cables[a.slack_cable].name));
+  if (st == Status::kSlackCable && a.slack_cable >= 0) {
+    std::string where = fmt::format("equilibrium (cable {} first)", robot.cables[a.slack_cable].name);
+    if (o.lengths.empty()) {  // a pose: how far it is from one where the cables are taut
+      Vec6<double> pose;
+      CoordinateSplit controlled;
+      if (to_pose(o.pose, pose, error) && controlled_split(robot, o.controlled, controlled, error))
+        where += ": " + slack_hint(robot, controlled, pose, a);
+    } else {
+      where += ": with these lengths no pose keeps every cable taut (one is too long for the others)";
+    }
+    return fail(o.out, st, where);
+  }
+  if (st == Status::kNoConvergence)
+    return fail(o.out, st, fmt::format("equilibrium (Newton stopped after {} iterations with the residual at {:.3g})",
+                                       a.report.iterations, a.report.residual));
   if (st != Status::kOk) return fail(o.out, st, "equilibrium");
   // An equilibrium that exists only just (a cable at a few newtons or at 1e-11 N) is no place to work:
   // the smallest disturbance slackens that cable. Say so beside the numbers.

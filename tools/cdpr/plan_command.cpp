@@ -47,7 +47,7 @@ class Trace final : public SetpointObserver {
   Status observe(const Setpoint& s) override {
     if (s.t + 1e-9 >= next_) {
       out_.push_back(s);
-      next_ += every_;
+      while (next_ <= s.t + 1e-9) next_ += every_;  // one row per setpoint, even when the period is longer
     }
     return Status::kOk;
   }
@@ -142,6 +142,10 @@ int run(const PlanOptions& o) {
   if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
   if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
   if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  if (!(o.alpha > 0.0 && o.alpha <= 0.5))
+    return fail(o.out, "kInvalidArgument", fmt::format("--alpha {:g} is outside (0, 0.5]: the acceleration and deceleration "
+                                                       "phases each take alpha T", o.alpha));
+  if (!(o.T > 0.0)) return fail(o.out, "kInvalidArgument", fmt::format("--T {:g}: the duration must be positive", o.T));
   req.T = o.T;
   req.alpha = o.alpha;
   req.jerk_time = o.jerk_time;
@@ -421,7 +425,7 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--disagreement", o->disagreement,
                   "warn when the linear bound and the simulated dynamics compare two laws differently by more than this factor")
       ->check(CLI::Range(1.0, 1e6))->capture_default_str();
-  cmd->add_option("--csv", o->csv, "write the simulated setpoints");
+  cmd->add_option("--csv", o->csv, "write the simulated setpoints, every 10 ms (every control period when that is longer)");
   cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
