@@ -70,6 +70,9 @@ add_test(NAME lcm_processes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/processes_te
 add_test(NAME lcm_spy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/spy_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME lcm_log_tool COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/log_tool_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(lcm_processes lcm_spy lcm_log_tool PROPERTIES LABELS lcm TIMEOUT 300)
+# The README's walkthrough, run as written (docs label).
+add_test(NAME readme_walkthrough COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_walkthrough_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(readme_walkthrough PROPERTIES LABELS integration TIMEOUT 300)
 
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)

@@ -29,6 +29,7 @@ struct MoveDefaults {
   ShaperKind shaper = ShaperKind::kMulti;
   double T = 1.5, alpha = 0.2;
   double jerk_time = 0.0;  // s: a jerk-limited base law (0: the trapezoid)
+  double tolerance = 0.05; // residual tolerance of the band and EI shapers
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
@@ -44,6 +45,7 @@ struct MoveDefaults {
     req.T = T;
     req.alpha = alpha;
     req.jerk_time = jerk_time;
+    req.v_tol = tolerance;
     req.min_tension = min_tension;
     req.hold_time = hold_time;
     req.control_period = control_period;

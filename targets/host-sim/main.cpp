@@ -33,6 +33,7 @@
 #include "control/event_text.hpp"
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
+#include "lcm/move_options.hpp"
 #include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 #include "sim/plant.hpp"
@@ -71,12 +72,13 @@ int main(int argc, char** argv) {
   CLI::App app{"cdpr-sim: the host simulation: the controller, simulated CiA 402 drives and an elastic 6-DoF plant, "
                "in lock-step; telemetry and commands over LCM"};
   std::string robot_file, can_interface;
-  std::string json_path, law_name = "is", shaper = "multi";
+  std::string json_path;
+  cdpr::host::MoveOptions move;
   cdpr::host::TelemetryOptions lcm;
   lcm.prefix = cdpr::host::kSimulationPrefix;
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
-  double rate = 1000.0, duration = 0.0, T = 1.5, alpha = 0.2, jerk_time = 0.0, hold = 2.0, min_tension = 1.0;
+  double rate = 1000.0, duration = 0.0, hold = 2.0, min_tension = 1.0;
   double max_speed = 1.5, max_accel = 10.0;
   double ea = 0.0, cable_damping = 0.0;
   cdpr::host::SimulatedDriveSettings drive_settings;
@@ -85,14 +87,7 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot_file, "robot file (YAML); its optional sim section sets the plant")->required()->check(CLI::ExistingFile);
   app.add_option("--from", from, "the pose the platform starts at (x y z e1 e2 e3; its controlled coordinates)")->expected(6)->required();
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to)")->expected(6, 600);
-  app.add_option("--law", law_name, "std (STD_T), is (STD_T-IS), std-long (STD_{T+dT})")->check(CLI::IsMember({"std", "is", "std-long"}))->capture_default_str();
-  std::vector<std::string> kinds;
-  for (cdpr::ShaperKind k : cdpr::kShaperKinds) kinds.push_back(cdpr::shaper_kind_name(k));
-  app.add_option("--shaper", shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();
-  app.add_option("--T", T, "trapezoid duration (s)")->capture_default_str();
-  app.add_option("--alpha", alpha, "trapezoid acceleration fraction")->capture_default_str();
-  app.add_option("--jerk-time", jerk_time, "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  cdpr::host::add_move_options(app, move);
   app.add_option("--hold", hold, "seconds after each arrival before the next goal (the residual window)")->capture_default_str();
   app.add_option("--min-tension", min_tension, "refuse a move whose predicted tension falls below this (N)")->capture_default_str();
   app.add_flag("--force", force, "run a move the planner refuses for its tensions (the plant shows why)");
@@ -141,10 +136,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: plant: %s\n", problem.c_str());
     return 2;
   }
-  cdpr::LawKind law;
-  cdpr::host::parse_law(law_name, law);
-  cdpr::ShaperKind kind;
-  cdpr::parse_shaper_kind(shaper.c_str(), kind);
   std::vector<cdpr::Vec6<double>> goals;
   {
     std::vector<double> flat;
@@ -183,16 +174,12 @@ int main(int argc, char** argv) {
 
   // How every goal is planned, from the options or over LCM.
   cdpr::host::MoveDefaults defaults;
-  defaults.law = law;
-  defaults.shaper = kind;
-  defaults.T = T;
-  defaults.alpha = alpha;
-  defaults.jerk_time = jerk_time;
+  move.apply(defaults);
   defaults.min_tension = min_tension;
   defaults.hold_time = hold;
   defaults.control_period = period;
   // The planner assumes the cables the plant has (unless told to judge them rigid).
-  if (!rigid_prediction) defaults.elasticity = cdpr::CableElasticity{sim.ea, sim.cable_damping};
+  if (!rigid_prediction) defaults.elasticity = cdpr::host::cable_elasticity(sim);
 
   // Every goal planned and checked before anything moves (each from where the last leaves the winches).
   std::vector<std::unique_ptr<MoveRun>> runs;
@@ -202,10 +189,10 @@ int main(int argc, char** argv) {
   for (size_t k = 0; k < goals.size(); ++k) {
     const cdpr::MoveRequest req = defaults.request(at, goals[k], controlled);
     auto run = std::make_unique<MoveRun>();
-    run->law = law_name;
+    run->law = move.law;
     cdpr::host::PlanRecord record;
-    record.law = law;
-    record.shaper = kind;
+    record.law = defaults.law;
+    record.shaper = defaults.shaper;
     Status st = cdpr::plan_move(robot, req, record.plan, record.report);
     if (st == Status::kOk) st = cdpr::control::check_move(robot, controller->limits(), record.plan, run->move);
     record.check = run->move.report();
@@ -221,7 +208,7 @@ int main(int argc, char** argv) {
       const std::string why = run->move.report().status == st
                                   ? cdpr::host::refusal_text(robot, run->move.report(), "--max-cable-speed", "--max-cable-accel")
                                   : cdpr::status_message(st);
-      std::fprintf(stderr, "error: move %zu (%s) is refused before any motion: %s%s\n", k + 1, law_name.c_str(),
+      std::fprintf(stderr, "error: move %zu (%s) is refused before any motion: %s%s\n", k + 1, move.law.c_str(),
                    why.c_str(), st == Status::kSlackCable ? " (--force runs it anyway)" : "");
       return 2;
     }

@@ -34,6 +34,7 @@
 #include "control/event_text.hpp"
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
+#include "lcm/move_options.hpp"
 #include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
   double rate = 500.0, duration = 0.0;
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
-  double T = 1.5, alpha = 0.2;
+  cdpr::host::MoveOptions move;
   double max_speed = 1.5, max_accel = 10.0;
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
@@ -74,8 +75,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT)")->capture_default_str();
   app.add_option("--from", from, "pose the platform is at (x y z e1 e2 e3; simulated drives start there)")->expected(6);
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")->expected(6, 600);
-  app.add_option("--T", T, "trapezoid duration of each move (s)")->capture_default_str();
-  app.add_option("--alpha", alpha, "trapezoid acceleration fraction")->capture_default_str();
+  cdpr::host::add_move_options(app, move);
   app.add_option("--max-cable-speed", max_speed, "winch limit: cable speed (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-cable-accel", max_accel, "winch limit: cable acceleration (m/s^2)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO / mlockall");
@@ -171,8 +171,7 @@ int main(int argc, char** argv) {
   }
   // How every goal is planned, from the options or over LCM (cdpr-command).
   cdpr::host::MoveDefaults defaults;
-  defaults.T = T;
-  defaults.alpha = alpha;
+  move.apply(defaults);
   defaults.hold_time = 1.0;
   defaults.control_period = config.master.sync_period_us * 1e-6;
   // Tensions judged on elastic cables (the robot file's sim section: EA, damping), as the plant has them.
@@ -315,8 +314,9 @@ int main(int argc, char** argv) {
       telemetry.push_event(e);
     }
     telemetry.after_step(now, *controller, cycles, late);
-    for (int i = 0; i < n; ++i) {  // the per-drive summary's peak following error (counts)
+    for (int i = 0; i < n; ++i) {  // the per-drive summary's peak following error (counts), while enabled
       const cdpr::bus::DriveStatus& ds = controller->master().drive(i);
+      if (ds.state != cdpr::bus::DriveState::kOperationEnabled) continue;
       const std::int64_t fe = static_cast<std::int64_t>(ds.target_counts) - ds.actual_counts;
       peak_following[i] = std::max(peak_following[i], fe < 0 ? -fe : fe);
     }

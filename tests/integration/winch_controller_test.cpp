@@ -111,6 +111,20 @@ TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
   EXPECT_GT(rows, 1400);  // 3 s at 500 Hz, and the stop after it
 }
 
+// The user's 20-bit robot (1 048 576 counts per turn, gear 10) faulted on following error 0.14 s into
+// a gentle move when the window was 20 000 counts (0.3 mm there); in metres it runs, and the summary
+// reports a peak following error of about a millimetre while enabled.
+TEST(WinchController, AHighResolutionEncoderRunsAGentleMove) {
+  const std::string file = "--lcm-url memq:// --robot " + test::source_path("tests/data/user_robots/user-3cable-b-20bit.yaml");
+  const Result r = run(file + " --from 0.2 -0.5 0.8 0 0 0 --to 0.3 -0.4 0.9 0 0 0 --duration 4 --no-realtime");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.out.find("following error,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 moves completed"), std::string::npos) << r.out;
+  for (size_t at = r.out.find("peak following error "); at != std::string::npos;
+       at = r.out.find("peak following error ", at + 1))
+    EXPECT_LT(std::stod(r.out.substr(at + 21)), 5.0) << r.out.substr(at, 60);  // mm
+}
+
 TEST(WinchController, RunsAListOfGoalsInSequence) {
   // Two moves of 2.4 s and their 1 s holds take about 7 s of control cycles; 10 s leaves room for late
   // cycles on a loaded machine (the move clock is the step count: a late cycle slows the move).

@@ -250,10 +250,12 @@ int run(const TuneOptions& o) {
       const Candidate& b = all[best];
       std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f, lowest tension %.2f N\n",
                   o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
+      // T rounded up to 0.1 ms: the bisection ends on the feasible side of a boundary, and a longer
+      // T stays there (a rounded-down one might not).
       std::printf("  as a plan: cdpr plan --robot %s --from ... --to ... --law %s%s --T %.4f --alpha %g%s\n", o.robot.c_str(),
                   b.family.kind == LawKind::kStandard ? "std" : "is",
                   b.family.kind == LawKind::kStandard ? "" : fmt::format(" --shaper {} --tolerance {:g}", shaper_kind_name(b.family.shaper), b.family.tolerance).c_str(),
-                  b.T, b.family.alpha, b.family.jerk_time > 0 ? fmt::format(" --jerk-time {:g}", b.family.jerk_time).c_str() : "");
+                  std::ceil(b.T * 1e4) / 1e4, b.family.alpha, b.family.jerk_time > 0 ? fmt::format(" --jerk-time {:g}", b.family.jerk_time).c_str() : "");
     } else {
       std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
     }
