@@ -225,6 +225,22 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
     EXPECT_GT(rows, 100);
   }
 
+  // A unit slip (the user's attachments in millimetres): the loader warns on the scale, freq on the
+  // tensions (about 1000 N on a 2 kg plate).
+  {
+    std::ifstream in(test::source_path("tests/data/user_robots/user-3cable-b.yaml"));
+    std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"attachment: [-0.1449, -0.0388, 0]", "attachment: [-144.9, -38.8, 0]"},
+                                   {"attachment: [0.1061, -0.1061, 0]", "attachment: [106.1, -106.1, 0]"},
+                                   {"attachment: [0.0388, 0.1449, 0]", "attachment: [38.8, 144.9, 0]"}})
+      yaml.replace(yaml.find(from), from.size(), to);
+    const std::string mm = testing::TempDir() + "cdpr_user_robot_mm.yaml";
+    std::ofstream(mm) << yaml;
+    const CliRun slip = test::run_program(CDPR_CLI, "freq --robot " + mm + " --pose 0 0 1 0 0 0", 0.0, test::Output::kBoth);
+    EXPECT_NE(slip.out.find("cables[0].attachment: 150 m from P: is the file in millimetres?"), std::string::npos) << slip.out;
+    EXPECT_NE(slip.out.find("holds a platform of 19.62 N weight"), std::string::npos) << slip.out;
+  }
+
   // Errors that say what to change.
   auto error_of = [&](const std::string& args) { return nlohmann::json::parse(cdpr(args + " --json").out)["error"].get<std::string>(); };
   const std::string r4 = robot("unibo-4cable");

@@ -1,11 +1,14 @@
 // cdpr freq: static equilibrium (from a pose's controlled coordinates, or from cable lengths), then
 // tensions, stability and natural frequencies there.
 #include <cstdio>
+#include <cmath>
+#include <algorithm>
 #include <memory>
 
 #include <fmt/format.h>
 
 #include "cdpr/statics/hanging_guess.hpp"
+#include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 
@@ -86,6 +89,22 @@ int run(const FreqOptions& o) {
       warnings.push_back(fmt::format("cable {}'s tension is {:.3g} N, below the {:.3g} N margin (--tension-margin): the pose "
                                      "is at the edge of the workspace, the smallest disturbance slackens that cable",
                                      robot.cables[i].name, a.tensions[i], o.margin));
+  // Numbers no cable robot of this kind shows point at a unit slip in the file (attachments in
+  // millimetres gave 991 N on a 2 kg plate; a mass in grams, 10 kN) or at a pose hanging on edge.
+  const double weight = robot.mass * robot.gravity.norm();
+  if (a.tensions.maxCoeff() > 20.0 * weight)
+    warnings.push_back(fmt::format("a tension of {:.4g} N holds a platform of {:.4g} N weight ({:.0f}x): check the file's units "
+                                   "(attachments, pulley points, mass)",
+                                   a.tensions.maxCoeff(), weight, a.tensions.maxCoeff() / weight));
+  {
+    PoseKinematics<double> kin;
+    if (compute_pose_kinematics(robot, a.pose, kin) == Status::kOk) {
+      const double tilt = std::acos(std::clamp(kin.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
+      if (tilt > 60.0)
+        warnings.push_back(fmt::format("the platform hangs tilted {:.0f} deg from level: check the attachment points and "
+                                       "the centre of mass", tilt));
+    }
+  }
   if (o.out.json) {
     nlohmann::json j = analysis_json(robot, a);
     j["warnings"] = warnings;
