@@ -386,6 +386,12 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 500").out)["best"]["min_tension"], plain["best"]["min_tension"]);
   EXPECT_LT(nlohmann::json::parse(cdpr(small + " --tolerances 0.1").out)["candidates"].get<int>(),
             plain["candidates"].get<int>());
+  const auto damped = nlohmann::json::parse(cdpr(small + " --dampings 0 0.05").out);
+  EXPECT_GT(damped["candidates"].get<int>(), plain["candidates"].get<int>());
+  int with_damping = 0;
+  for (const auto& p : damped["pareto_front"]) with_damping += p["damping"].get<double>() == 0.05;
+  for (const auto& p : plain["pareto_front"]) EXPECT_EQ(p["damping"].get<double>(), 0.0);
+  std::printf("tune: %d of %zu front entries designed for damping 0.05\n", with_damping, damped["pareto_front"].size());
   // An impossible bound: no plan, said so, non-zero.
   const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --jobs 1 --json");
   EXPECT_NE(none.exit_code, 0);

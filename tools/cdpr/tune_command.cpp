@@ -31,6 +31,7 @@ struct TuneOptions {
   std::vector<double> from, to, alphas{0.15, 0.25, 0.35, 0.5}, jerk_times{0.0};
   std::vector<std::string> shapers{"multi", "band", "zvd", "ei"};
   std::vector<double> tolerances{0.02, 0.05, 0.1};
+  std::vector<double> dampings{0.0};  // damping ratios the shapers are designed for
   double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
   int t_steps = 12, refine = 6, jobs = 0;  // jobs 0: every core
   bool rigid_cables = false, unshaped = true;
@@ -40,10 +41,11 @@ struct TuneOptions {
 struct Family {
   LawKind kind = LawKind::kStandard;
   ShaperKind shaper = ShaperKind::kMulti;
-  double tolerance = 0.05, alpha = 0.2, jerk_time = 0.0;
+  double tolerance = 0.05, alpha = 0.2, jerk_time = 0.0, zeta = 0.0;
   std::string label() const {
     std::string s = kind == LawKind::kStandard ? "unshaped" : fmt::format("{}", shaper_kind_name(shaper));
     if (kind != LawKind::kStandard && (shaper == ShaperKind::kBand || shaper == ShaperKind::kEi)) s += fmt::format(" tol {:g}", tolerance);
+    if (kind != LawKind::kStandard && zeta > 0) s += fmt::format(" zeta {:g}", zeta);
     s += fmt::format(", alpha {:g}", alpha);
     if (jerk_time > 0) s += fmt::format(", jerk {:g} s", jerk_time);
     return s;
@@ -66,6 +68,7 @@ Candidate judge(const Robot& robot, const MoveRequest& base, const MoveAnalysis&
   r.kind = f.kind;
   r.shaper = f.shaper;
   r.v_tol = f.tolerance;
+  r.zeta = f.zeta;
   r.alpha = f.alpha;
   r.jerk_time = f.jerk_time;
   r.T = T;
@@ -131,7 +134,7 @@ int run(const TuneOptions& o) {
           return fail(o.out, "kInvalidArgument", "--shapers: unknown kind '" + name + "' (" + shaper_kind_list() + ")");
         const bool tolerant = k == ShaperKind::kBand || k == ShaperKind::kEi;
         for (double tol : tolerant ? o.tolerances : std::vector<double>{0.05})
-          families.push_back(Family{LawKind::kShaped, k, tol, alpha, jt});
+          for (double zeta : o.dampings) families.push_back(Family{LawKind::kShaped, k, tol, alpha, jt, zeta});
       }
     }
   // The coarse grid of T, geometric.
@@ -220,6 +223,7 @@ int run(const TuneOptions& o) {
     return nlohmann::json{{"law", c.family.kind == LawKind::kStandard ? "std" : "is"},
                           {"shaper", c.family.kind == LawKind::kStandard ? nlohmann::json() : nlohmann::json(shaper_kind_name(c.family.shaper))},
                           {"tolerance", c.family.tolerance},
+                          {"damping", c.family.zeta},
                           {"T", c.T},
                           {"alpha", c.family.alpha},
                           {"jerk_time", c.family.jerk_time},
@@ -254,7 +258,11 @@ int run(const TuneOptions& o) {
       // T stays there (a rounded-down one might not).
       std::printf("  as a plan: cdpr plan --robot %s --from ... --to ... --law %s%s --T %.4f --alpha %g%s\n", o.robot.c_str(),
                   b.family.kind == LawKind::kStandard ? "std" : "is",
-                  b.family.kind == LawKind::kStandard ? "" : fmt::format(" --shaper {} --tolerance {:g}", shaper_kind_name(b.family.shaper), b.family.tolerance).c_str(),
+                  b.family.kind == LawKind::kStandard
+                      ? ""
+                      : fmt::format(" --shaper {} --tolerance {:g}{}", shaper_kind_name(b.family.shaper), b.family.tolerance,
+                                    b.family.zeta > 0 ? fmt::format(" --damping {:g}", b.family.zeta) : "")
+                            .c_str(),
                   std::ceil(b.T * 1e4) / 1e4, b.family.alpha, b.family.jerk_time > 0 ? fmt::format(" --jerk-time {:g}", b.family.jerk_time).c_str() : "");
     } else {
       std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
@@ -289,6 +297,8 @@ void add_tune_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--jerk-time", o->jerk_times, "jerk times searched (s)")->expected(1, 8)->type_name("J1 .. Jk");
   cmd->add_option("--shapers", o->shapers, "shaper kinds searched (" + shaper_kind_list() + ")")->expected(0, 9)->type_name("K1 .. Kk");
   cmd->add_option("--tolerances", o->tolerances, "tolerances searched for the band and EI shapers")->expected(1, 8)->type_name("V1 .. Vk");
+  cmd->add_option("--dampings", o->dampings, "damping ratios the shapers are designed for")
+      ->expected(1, 8)->type_name("Z1 .. Zk")->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("!--no-unshaped", o->unshaped, "leave the unshaped trapezoid out of the search");
   cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
   cmd->add_option("--hold", o->hold, "seconds simulated after arrival (the residual window)")->check(CLI::Range(0.1, 60.0))->capture_default_str();
