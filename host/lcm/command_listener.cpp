@@ -159,6 +159,10 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     return;
   }
   req.from = here.pose;
+  if (null_move(req.from, req.to, controlled)) {
+    refuse(now.utime, "nothing to do: the goal's controlled coordinates are where the platform is", Status::kInvalidArgument);
+    return;
+  }
   PlanRecord record;
   record.utime = now.utime;
   record.law = req.kind;

@@ -9,6 +9,8 @@
 // allocates.
 #pragma once
 
+#include <cmath>
+
 #include <atomic>
 #include <cstdint>
 #include <string>

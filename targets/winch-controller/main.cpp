@@ -180,6 +180,10 @@ int main(int argc, char** argv) {
   std::vector<cdpr::host::PlanRecord> plans;  // for the PLAN channel
   cdpr::Vec6<double> at = start_pose;
   for (size_t k = 0; k < goals.size(); ++k) {
+    if (cdpr::null_move(at, goals[k], controlled)) {
+      std::printf("goal %zu: nothing to do: its controlled coordinates are where the platform is then (skipped)\n", k + 1);
+      continue;
+    }
     const cdpr::MoveRequest req = defaults.request(at, goals[k], controlled);
     cdpr::host::PlanRecord record;
     cdpr::Plan& plan = record.plan;

@@ -271,18 +271,19 @@ TEST(LcmMemq, BadCommandsAreRefusedWithAnEventAndNothingMoves) {
   c = move_to(kGoal);
   c.law = "fast";
   rig.send(c);
+  rig.send(move_to(kStart));  // where it is: nothing to do
   const std::uint8_t garbage[5] = {1, 2, 3, 4, 5};
   rig.telemetry.lcm()->publish("CDPR_SIM_COMMAND", garbage, sizeof garbage);  // a malformed message
   ASSERT_TRUE(rig.wait_for([&] {
     rig.run(0.01);
-    return rig.commands.refused() >= 5;
+    return rig.commands.refused() >= 6;
   })) << rig.commands.refused() << " refused of " << rig.commands.received();
   rig.run(0.5);
   rig.telemetry.flush();
   ASSERT_TRUE(rig.wait_for([&] {
     return rig.heard.refused_with("not finite") && rig.heard.refused_with("not a stable equilibrium") &&
            rig.heard.refused_with("unknown shaper 'zvx'") && rig.heard.refused_with("unknown law 'fast'") &&
-           rig.heard.refused_with("malformed");
+           rig.heard.refused_with("malformed") && rig.heard.refused_with("nothing to do");
   }));
   EXPECT_EQ(rig.sim.controller().state(), control::ControllerState::kHolding);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.sim.controller().commanded_lengths()[i], before[i]);  // nothing moved
@@ -295,7 +296,7 @@ TEST(LcmMemq, BadCommandsAreRefusedWithAnEventAndNothingMoves) {
   rig.send(move_to(kStart));
   ASSERT_TRUE(rig.wait_for([&] {
     rig.run(0.01);
-    return rig.commands.refused() >= 6;
+    return rig.commands.refused() >= 7;
   }));
   rig.telemetry.flush();
   ASSERT_TRUE(rig.wait_for([&] { return rig.heard.refused_with("a goal is taken only when holding"); }));

@@ -108,6 +108,15 @@ TEST(CdprSim, SectionSixThroughThePlant) {
   EXPECT_TRUE(forced["moves"][0]["forced"].get<bool>());
 }
 
+// A goal where the platform already is: nothing to do, skipped and said (not a 2.4 s move).
+TEST(CdprSim, AGoalWhereThePlatformIsIsNothingToDo) {
+  const test::ProgramResult r = sim(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 0.36 -0.82 -0.37 -0.35 0.51 0.12"
+                                               " --no-lcm --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("goal 1: nothing to do"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("move 1 ("), std::string::npos) << r.out;
+}
+
 // The simulation is deterministic: the same options give the same log, byte for byte (the log is
 // stamped with simulated time, and the publisher never drops when it is not paced).
 TEST(CdprSim, LogIsRepeatable) {

@@ -168,12 +168,7 @@ int run(const PlanOptions& o) {
   req.min_tension = o.min_tension;
 
   // A goal whose controlled coordinates are the start's is no move: say so rather than plan one.
-  bool moves = false;
-  for (int k = 0; k < robot.n; ++k) {
-    const int i = req.controlled.dependent_at(k);
-    moves = moves || std::fabs(req.to[i] - req.from[i]) > 1e-9;
-  }
-  if (!moves) {
+  if (null_move(req.from, req.to, req.controlled)) {
     const std::string what = "nothing to do: the goal's controlled coordinates are the start's";
     if (o.out.json) {
       std::printf("%s\n", nlohmann::json{{"status", "ok"}, {"robot", robot.name}, {"laws", nlohmann::json::array()},

@@ -45,6 +45,17 @@ struct MoveAnalysis {
   double f_min = 0.0, f_max = 0.0;            // natural frequencies along the path
 };
 
+// Whether a goal's controlled coordinates are the start's, to 0.1 mm or 0.1 mrad (a few encoder
+// counts: a start found from the winches' lengths is only that close to a pose given by hand): no move.
+inline bool null_move(const Vec6<double>& from, const Vec6<double>& to, const CoordinateSplit& controlled) {
+  for (int k = 0; k < controlled.n; ++k) {
+    const int i = controlled.dependent_at(k);
+    const double d = to[i] - from[i];
+    if (d > 1e-4 || d < -1e-4) return false;
+  }
+  return true;
+}
+
 // The residual amplitude of one undamped mode after a (shaped) trapezoid, relative to a step:
 // |sinc(π f α T) · sinc(π f (1 − α) T)| × V(f)   (sinc x = sin x / x).
 double trapezoid_residual_ratio(const ShapedLaw& law, double f_hz);
