@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
   clock_gettime(CLOCK_MONOTONIC, &next);
   const std::uint64_t t0 = monotonic_us();
   cdpr::bus::FrameBuffer rx, tx;
-  std::uint64_t late = 0, cycles = 0;
+  std::uint64_t late = 0, cycles = 0, skipped = 0;
   std::int64_t peak_following[cdpr::kMaxCables] = {};
   for (;;) {
     // The control clock starts at 1 ms (as the simulation's): event times read as time since start.
@@ -362,7 +362,19 @@ int main(int argc, char** argv) {
     }
     timespec now_ts;
     clock_gettime(CLOCK_MONOTONIC, &now_ts);
-    if (now_ts.tv_sec > next.tv_sec || (now_ts.tv_sec == next.tv_sec && now_ts.tv_nsec > next.tv_nsec)) ++late;
+    const std::int64_t behind_ns = (static_cast<std::int64_t>(now_ts.tv_sec) - next.tv_sec) * 1000000000LL +
+                                   (now_ts.tv_nsec - next.tv_nsec);
+    if (behind_ns > 0) {
+      ++late;
+      // More than a period behind (a stall): start again from now rather than catch up in a burst of
+      // back-to-back cycles, whose SYNCs would come faster than the drives interpolate (each CSP
+      // drive moves to a target over one period): the missed periods are dropped, the move runs
+      // that much later (its clock is the step count).
+      if (behind_ns > static_cast<std::int64_t>(period_ns)) {
+        skipped += static_cast<std::uint64_t>(behind_ns / static_cast<std::int64_t>(period_ns));
+        next = now_ts;
+      }
+    }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   if (!lcm.no_lcm) listener.stop();
@@ -382,10 +394,11 @@ int main(int argc, char** argv) {
                 ds.actual_counts, peak_following[i] * per_count * 1e3, static_cast<long long>(peak_following[i]),
                 controller->peaks().rate[i], controller->peaks().accel[i]);
   }
-  std::printf("stopped %s after %llu cycles (%llu late); %u moves completed (%zu given, %llu by command); drives disabled; "
+  std::printf("stopped %s after %llu cycles (%llu late, %llu periods dropped after stalls); %u moves completed (%zu given, %llu by command); drives disabled; "
               "%llu messages published, %llu dropped\n",
               trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(cycles),
-              static_cast<unsigned long long>(late), controller->moves_completed(), moves.size(),
+              static_cast<unsigned long long>(late), static_cast<unsigned long long>(skipped), controller->moves_completed(),
+              moves.size(),
               static_cast<unsigned long long>(lcm.no_lcm ? 0 : listener.submitted()),
               static_cast<unsigned long long>(telemetry.published()), static_cast<unsigned long long>(telemetry.dropped()));
   return trouble ? 1 : 0;

@@ -2,6 +2,12 @@
 // SIGINT, a refused move, an interface that cannot be opened.
 #include <gtest/gtest.h>
 
+#include <thread>
+
+#include <csignal>
+
+#include <chrono>
+
 #include <cstdio>
 
 #include <fstream>
@@ -123,6 +129,27 @@ TEST(WinchController, AHighResolutionEncoderRunsAGentleMove) {
   for (size_t at = r.out.find("peak following error "); at != std::string::npos;
        at = r.out.find("peak following error ", at + 1))
     EXPECT_LT(std::stod(r.out.substr(at + 21)), 5.0) << r.out.substr(at, 60);  // mm
+}
+
+// A stall of the whole program mid-move (SIGSTOP for 0.12 s, as a machine that stops scheduling it;
+// shorter than the 0.2 s heartbeat supervision, which rightly faults on a longer one):
+// afterwards the loop starts again from now instead of running the missed periods back to back,
+// whose SYNCs would come faster than the drives interpolate and run the following error past its
+// window; the move completes later, and the summary counts the dropped periods.
+TEST(WinchController, AStallDropsPeriodsInsteadOfBursting) {
+  const Result r = test::run_program_with(CDPR_WINCH_CONTROLLER, kRobot + kMove + " --duration 4.5 --no-realtime",
+                                          [](pid_t pid) {
+                                            std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+                                            kill(pid, SIGSTOP);
+                                            std::this_thread::sleep_for(std::chrono::milliseconds(120));
+                                            kill(pid, SIGCONT);
+                                          });
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.out.find("following error,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 moves completed"), std::string::npos) << r.out;
+  const size_t at = r.out.find(" late, ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GE(std::stoi(r.out.substr(at + 7)), 40) << r.out;  // 0.12 s at 500 Hz: about 60 periods dropped
 }
 
 TEST(WinchController, RunsAListOfGoalsInSequence) {

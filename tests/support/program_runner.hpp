@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <string>
 #include <sys/wait.h>
 #include <thread>
@@ -21,8 +22,9 @@ struct ProgramResult {
 
 enum class Output { kBoth, kStdout };
 
-inline ProgramResult run_program(const std::string& program, const std::string& args, double interrupt_after_s = 0.0,
-                                 Output output = Output::kBoth) {
+// The same with `during(pid)` run while the program runs (signals, stalls), before its output is read.
+inline ProgramResult run_program_with(const std::string& program, const std::string& args,
+                                      const std::function<void(pid_t)>& during, Output output = Output::kBoth) {
   int pipefd[2];
   EXPECT_EQ(pipe(pipefd), 0);
   const pid_t pid = fork();
@@ -36,10 +38,7 @@ inline ProgramResult run_program(const std::string& program, const std::string& 
     _exit(127);
   }
   close(pipefd[1]);
-  if (interrupt_after_s > 0) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
-    kill(pid, SIGINT);
-  }
+  if (during) during(pid);
   ProgramResult r;
   char buf[4096];
   ssize_t n;
@@ -49,6 +48,17 @@ inline ProgramResult run_program(const std::string& program, const std::string& 
   waitpid(pid, &status, 0);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline ProgramResult run_program(const std::string& program, const std::string& args, double interrupt_after_s = 0.0,
+                                 Output output = Output::kBoth) {
+  std::function<void(pid_t)> interrupt;
+  if (interrupt_after_s > 0)
+    interrupt = [interrupt_after_s](pid_t pid) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
+      kill(pid, SIGINT);
+    };
+  return run_program_with(program, args, interrupt, output);
 }
 
 }  // namespace cdpr::test
