@@ -34,6 +34,7 @@
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
 #include "lcm/move_options.hpp"
+#include "sim/drive_options.hpp"
 #include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 #include "sim/plant.hpp"
@@ -100,11 +101,7 @@ int main(int argc, char** argv) {
   app.add_option("--ea", ea, "cables' axial stiffness E*A (N); default: the robot file's sim section, else 1e5");
   app.add_option("--cable-damping", cable_damping, "damping ratio of each cable's axial mode; default 0.05");
   app.add_option("--platform-damping", platform_damping, "structural damping: linear (N s/m) angular (N m s/rad)")->expected(2);
-  app.add_option("--drive-time-constant", drive_settings.time_constant_s,
-                 "simulated drives: the position loop's first-order lag behind the interpolated CSP command (s)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--drive-max-speed", drive_settings.max_speed, "simulated drives: their own speed limit (m/s of cable)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+  cdpr::host::add_simulated_drive_options(app, drive_settings);
   app.add_option("--can", can_interface, "SocketCAN interface for the controller and the simulated drives (default: loopback)");
   cdpr::host::add_telemetry_options(app, lcm, "write the program's own LCM log (simulated time stamps)",
                                     "SETPOINT, DRIVES, PLANT rate (Hz)");

@@ -35,6 +35,7 @@
 #include "lcm/command_listener.hpp"
 #include "lcm/telemetry.hpp"
 #include "lcm/move_options.hpp"
+#include "sim/drive_options.hpp"
 #include "lcm/telemetry_options.hpp"
 #include "sim/drive_simulator.hpp"
 
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
   cdpr::host::MoveOptions move;
+  cdpr::host::SimulatedDriveSettings drive_settings;
   double max_speed = 1.5, max_accel = 10.0;
   bool no_realtime = false, packed = false;
   double bitrate = 1e6, budget = 0.70;
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
   app.add_option("--from", from, "pose the platform is at (x y z e1 e2 e3; simulated drives start there)")->expected(6);
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")->expected(6, 600);
   cdpr::host::add_move_options(app, move);
+  cdpr::host::add_simulated_drive_options(app, drive_settings);
   app.add_option("--max-cable-speed", max_speed, "winch limit: cable speed (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-cable-accel", max_accel, "winch limit: cable acceleration (m/s^2)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO / mlockall");
@@ -228,7 +231,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < n; ++i) lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
     if (!from.empty()) cdpr::inverse_kinematics(robot, start_pose, lengths);
     std::string error;
-    if (!drives.init(robot, lengths, [&] { return loopback.attach(); }, error)) {
+    if (!drives.init(robot, lengths, [&] { return loopback.attach(); }, error, drive_settings)) {
       std::fprintf(stderr, "error: %s\n", error.c_str());
       return 2;
     }

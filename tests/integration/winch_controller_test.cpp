@@ -152,6 +152,14 @@ TEST(WinchController, AStallDropsPeriodsInsteadOfBursting) {
   EXPECT_GE(std::stoi(r.out.substr(at + 7)), 40) << r.out;  // 0.12 s at 500 Hz: about 60 periods dropped
 }
 
+// The simulated drives' own limits are settings: a drive that can do only 0.3 m/s falls behind a
+// 1.4 m/s move and the master faults on the following error, naming the cable.
+TEST(WinchController, SimulatedDriveSpeedLimitActs) {
+  const Result r = run(kRobot + kMove + " --duration 3 --no-realtime --drive-max-speed 0.3");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("fault: following error (cable"), std::string::npos) << r.out;
+}
+
 TEST(WinchController, RunsAListOfGoalsInSequence) {
   // Two moves of 2.4 s and their 1 s holds take about 7 s of control cycles; 10 s leaves room for late
   // cycles on a loaded machine (the move clock is the step count: a late cycle slows the move).
