@@ -22,3 +22,15 @@ target_compile_options(cdpr_host_bus PRIVATE -Wall -Wextra -Werror)
 
 find_package(Threads REQUIRED)
 add_subdirectory(lcm)
+
+# Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
+# and free-oscillation experiments on the plant. Never in the cycle.
+find_package(Ceres 2.1 REQUIRED)
+find_package(fmt REQUIRED)
+add_library(cdpr_host_estimation STATIC estimation/oscillation_record.cpp estimation/fft_estimator.cpp
+            estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
+            estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp)
+add_library(cdpr::host_estimation ALIAS cdpr_host_estimation)
+target_include_directories(cdpr_host_estimation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdpr_host_estimation PUBLIC cdpr::core cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
+target_compile_options(cdpr_host_estimation PRIVATE -Wall -Wextra -Werror)

@@ -94,3 +94,9 @@ set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIA
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
          ${CMAKE_BINARY_DIR}/fuzz 60)
 set_tests_properties(fuzz_bus_decoders PROPERTIES LABELS fuzz TIMEOUT 600)
+
+# Frequency estimation (synthetic records) and free-oscillation experiments on the plant (Section V).
+cdpr_test(test_estimation unit unit/estimation_test.cpp)
+target_link_libraries(test_estimation PRIVATE cdpr::host_estimation)
+cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cpp)
+target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)

@@ -13,8 +13,9 @@ add_executable(cdpr
   cdpr/shaper_command.cpp
   cdpr/workspace_command.cpp
   cdpr/tune_command.cpp
+  cdpr/estimate_command.cpp
 )
-target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config cdpr::host_estimation CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)
 
 if(CDPR_BUILD_HOST)

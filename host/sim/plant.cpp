@@ -1,6 +1,7 @@
 #include "sim/plant.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -155,11 +156,15 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
   Status st = residual(x, r);
   const double scale = (robot.mass * robot.gravity).norm();
   bool converged = false;
+  double previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it < 60 && st == Status::kOk; ++it) {
-    if (r.norm() < 1e-10 * scale) {
+    // Converged: at the tolerance, or no longer falling at a residual whose position error (r/k) is
+    // picometres (with EA ≥ 1e8 N the force's round-off and the difference Jacobian stall it there).
+    if (r.norm() < 1e-10 * scale || (r.norm() > 0.9 * previous && r.norm() < 1e-5 * scale)) {
       converged = true;
       break;
     }
+    previous = r.norm();
     Eigen::Matrix<double, 6, 6> J;
     for (int j = 0; j < 6; ++j) {
       Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();

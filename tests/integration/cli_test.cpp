@@ -483,5 +483,78 @@ TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
   EXPECT_NE(cdpr("freq --robot " + bad + " --pose 1 0 0 0 0 0").exit_code, 0);
 }
 
+
+// Section V: a simulated free oscillation written as a motion-capture CSV, then estimated from the file.
+TEST(Cli, ExperimentThenEstimateRecoversTheModelsFrequencies) {
+  const std::string csv = testing::TempDir() + "cdpr_experiment.csv";
+  std::remove(csv.c_str());
+  const CliRun x = cdpr("experiment --robot " + robot("unibo-3cable") + " --pose 1.5 -0.4 -0.5 0 0 0 --ea 1e8 --csv " + csv + " --json");
+  ASSERT_EQ(x.exit_code, 0) << x.out;
+  const auto jx = nlohmann::json::parse(x.out);
+  ASSERT_EQ(jx["frequencies_hz"].size(), 3u);
+  EXPECT_EQ(jx["slack_events"], 0);
+  for (const char* method : {"pencil", "fft"}) {
+    const CliRun e = cdpr("estimate --csv " + csv + " --method " + method + " --max-modes 3 --json");
+    ASSERT_EQ(e.exit_code, 0) << e.out;
+    const auto j = nlohmann::json::parse(e.out);
+    EXPECT_EQ(j["status"], "ok");
+    EXPECT_EQ(j["method"], method);
+    ASSERT_EQ(j["frequencies_hz"].size(), 3u) << method;
+    for (const char* key : {"damping", "amplitudes", "mode_shapes", "uncertainty_hz"}) EXPECT_EQ(j[key].size(), 3u) << key;
+    EXPECT_EQ(j["mode_shapes"][0].size(), 15u);  // 5 markers x 3
+    for (int k = 0; k < 3; ++k) {
+      const double model = jx["frequencies_hz"][k].get<double>(), est = j["frequencies_hz"][k].get<double>();
+      EXPECT_NEAR(est / model, 1.0, std::string(method) == "pencil" ? 2e-3 : 3e-2) << method << " mode " << k + 1;
+      if (k > 0) EXPECT_GT(est, j["frequencies_hz"][k - 1].get<double>());
+    }
+    if (std::string(method) == "fft") EXPECT_TRUE(j["damping"][0].is_null());
+  }
+  // --max-modes acts.
+  const CliRun one = cdpr("estimate --csv " + csv + " --max-modes 1 --json");
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  EXPECT_EQ(nlohmann::json::parse(one.out)["frequencies_hz"].size(), 1u);
+  // Text.
+  const CliRun t = cdpr("estimate --csv " + csv);
+  ASSERT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("damping ratio"), std::string::npos) << t.out;
+}
+
+TEST(Cli, EstimateRefusesABadRecordNamingTheRow) {
+  const std::string csv = testing::TempDir() + "cdpr_bad_record.csv";
+  {
+    std::FILE* f = std::fopen(csv.c_str(), "w");
+    std::fprintf(f, "time,x\n");
+    for (int k = 0; k < 200; ++k) std::fprintf(f, k == 120 ? "%.2f,1.0,2.0\n" : "%.2f,%.6f\n", 0.01 * k, std::sin(0.2 * k));
+    std::fclose(f);
+  }
+  const CliRun e = cdpr("estimate --csv " + csv + " --json");
+  EXPECT_NE(e.exit_code, 0);
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["status"], "kInvalidArgument");
+  EXPECT_NE(j["error"].get<std::string>().find("row 121"), std::string::npos) << j["error"];
+}
+
+TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
+  const std::string png = testing::TempDir() + "cdpr_campaign.png";
+  std::remove(png.c_str());
+  const CliRun r = cdpr("campaign --robot " + robot("unibo-4cable") + " --equilibria 3 --ea 1e8 --json --plot " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["robots"].size(), 1u);
+  const auto& rb = j["robots"][0];
+  EXPECT_EQ(rb["cases"].size(), 3u);
+  ASSERT_EQ(rb["modes"].size(), 2u);
+  for (const auto& m : rb["modes"]) {
+    EXPECT_EQ(m["pencil"]["found"], 3);
+    EXPECT_LT(m["pencil"]["max_error_pct"].get<double>(), 0.25);
+  }
+  std::FILE* f = std::fopen(png.c_str(), "rb");
+  ASSERT_NE(f, nullptr) << "no PNG";
+  unsigned char sig[4] = {};
+  EXPECT_EQ(std::fread(sig, 1, 4, f), 4u);
+  std::fclose(f);
+  EXPECT_EQ(sig[1], 'P');
+}
+
 }  // namespace
 }  // namespace cdpr

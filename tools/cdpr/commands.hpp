@@ -11,5 +11,7 @@ void add_plan_command(CLI::App& app, int& exit_code);
 void add_shaper_command(CLI::App& app, int& exit_code);
 void add_workspace_command(CLI::App& app, int& exit_code);
 void add_tune_command(CLI::App& app, int& exit_code);
+// estimate, experiment and campaign (Section V).
+void add_estimate_command(CLI::App& app, int& exit_code);
 
 }  // namespace cdpr::cli

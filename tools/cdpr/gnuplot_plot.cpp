@@ -98,7 +98,8 @@ std::string panel_script(const PlotSpec& spec, const std::string& tag) {
     const PlotSeries& s = spec.series[k];
     const std::string color = s.color.empty() ? "" : " lc " + s.color;
     if (s.points)
-      script += fmt::format("${}{} with points pt 7 ps 0.6 lc rgb 'gray50' title {}", tag, k, quoted(s.title));
+      script += fmt::format("${}{} with points pt 7 ps 0.6 lc {} title {}", tag, k, s.color.empty() ? "rgb 'gray50'" : s.color,
+                            quoted(s.title));
     else
       script += fmt::format("${}{} with lines lw {} {}{} title {}", tag, k, s.dashed ? 1 : 2, s.dashed ? "dt 2" : "",
                             s.color.empty() && s.dashed ? " lc rgb 'gray40'" : color, quoted(s.title));

@@ -1,0 +1,362 @@
+// `cdpr estimate`: natural frequencies, damping, amplitudes and mode shapes from an oscillation record
+// (a motion-capture export: header row, time in s, then channels), by the matrix pencil refined with
+// Ceres (default) or the paper's FFT pipeline (eq. 56-59).
+// `cdpr experiment`: a free-oscillation experiment on the simulated robot at cable lengths or at a
+// pose, written as such a record.
+// `cdpr campaign`: the paper's Section V on the simulated robot, per architecture: equilibria over
+// the workspace, an experiment at each, both estimators, modes paired with the model's by MAC; the
+// analogue of Tables 3-4 and of Fig. 5 (--plot).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cdpr/statics/hanging_guess.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "config/robot_file.hpp"
+#include "estimation/fft_estimator.hpp"
+#include "estimation/free_oscillation.hpp"
+#include "estimation/oscillation_campaign.hpp"
+#include "estimation/pencil_estimator.hpp"
+#include "gnuplot_plot.hpp"
+
+namespace cdpr::cli {
+namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// ---------------------------------------------------------------------------------------------- estimate
+struct EstimateOptions {
+  std::string csv, method = "pencil";
+  int max_modes = 6;
+  Output out;
+};
+
+nlohmann::json estimate_json(const host::FrequencyEstimate& e, const std::vector<std::string>& channels) {
+  nlohmann::json j;
+  j["status"] = e.ok() ? "ok" : status_name(e.status);
+  j["error"] = e.error;
+  j["method"] = e.method;
+  j["channels"] = channels;
+  nlohmann::json f = nlohmann::json::array(), d = nlohmann::json::array(), a = nlohmann::json::array(),
+                 s = nlohmann::json::array(), u = nlohmann::json::array(), ds = nlohmann::json::array();
+  for (const host::EstimatedMode& m : e.modes) {
+    f.push_back(m.frequency_hz);
+    d.push_back(number_or_null(m.damping));
+    ds.push_back(number_or_null(m.damping_sigma));
+    a.push_back(m.amplitude);
+    s.push_back(m.shape);
+    u.push_back(number_or_null(m.uncertainty_hz));
+  }
+  j["frequencies_hz"] = f;
+  j["damping"] = d;
+  j["damping_sigma"] = ds;
+  j["amplitudes"] = a;
+  j["mode_shapes"] = s;
+  j["uncertainty_hz"] = u;
+  if (e.method == "pencil") {
+    j["noise_rms"] = e.noise_rms;
+    j["iterations"] = e.iterations;
+    j["termination"] = e.termination;
+  }
+  return j;
+}
+
+int run_estimate(const EstimateOptions& o) {
+  host::OscillationRecord record;
+  std::string error;
+  if (!host::read_record_csv(o.csv, record, error)) return fail(o.out, "kInvalidArgument", error);
+  host::FrequencyEstimate e;
+  if (o.method == "fft") {
+    host::FftOptions fo;
+    fo.max_modes = o.max_modes;
+    e = host::estimate_fft(record, fo);
+  } else {
+    host::PencilOptions po;
+    po.max_modes = o.max_modes;
+    e = host::estimate_pencil(record, po);
+  }
+  if (!e.ok()) return fail(o.out, status_name(e.status), o.csv + ": " + e.error);
+  if (o.out.json) {
+    std::printf("%s\n", estimate_json(e, record.names).dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s: %d samples at %.6g Hz over %.4g s, %d channel(s); method %s\n", o.csv.c_str(), record.samples(),
+              1.0 / record.step(), (record.samples() - 1) * record.step(), record.channels(), e.method.c_str());
+  std::printf("  mode  frequency (Hz)   +-1 sigma (Hz)   damping ratio   amplitude   largest in\n");
+  for (std::size_t k = 0; k < e.modes.size(); ++k) {
+    const host::EstimatedMode& m = e.modes[k];
+    std::size_t big = 0;
+    for (std::size_t c = 0; c < m.shape.size(); ++c)
+      if (std::fabs(m.shape[c]) > std::fabs(m.shape[big])) big = c;
+    std::printf("  %4zu  %14.6f   %14.2e   %13s   %9.4g   %s\n", k + 1, m.frequency_hz, m.uncertainty_hz,
+                std::isfinite(m.damping) ? fmt::format("{:.5f}", m.damping).c_str() : "-", m.amplitude,
+                record.names[big].c_str());
+  }
+  if (e.method == "pencil")
+    std::printf("fit residual %.3g (rms over channels), %d Ceres iterations (%s)\n", e.noise_rms, e.iterations,
+                e.termination.c_str());
+  else
+    std::printf("uncertainty: the amplitude-weighted spread of the channels' peaks (eq. 59)\n");
+  return 0;
+}
+
+// -------------------------------------------------------------------------------------------- experiment
+struct ExperimentOptions {
+  std::string robot, csv;
+  std::vector<double> pose, lengths, guess;
+  double duration = 10.0, rate = 100.0, noise_mm = 0.1, displacement_mm = 1.0, ea = 0.0;
+  std::uint64_t seed = 1;
+  Output out;
+};
+
+bool experiment_settings(const std::string& robot_path, double ea, double duration, double rate, double noise_mm,
+                         double displacement_mm, std::uint64_t seed, Robot& robot, host::FreeOscillationSettings& s,
+                         std::string& error) {
+  const host::RobotFileResult r = host::load_robot_file(robot_path);
+  if (!r.ok) {
+    error = r.error.message();
+    return false;
+  }
+  robot = r.robot;
+  s.plant = r.sim;
+  if (ea > 0.0) s.plant.ea = ea;
+  s.duration = duration;
+  s.rate = rate;
+  s.noise = 1e-3 * noise_mm;
+  s.displacement = 1e-3 * displacement_mm;
+  s.seed = seed;
+  return true;
+}
+
+int run_experiment(const ExperimentOptions& o) {
+  Robot robot;
+  host::FreeOscillationSettings s;
+  std::string error;
+  if (!experiment_settings(o.robot, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s, error))
+    return fail(o.out, "kInvalidRobot", error);
+  VecN<double> lengths(robot.n);
+  Vec6<double> guess;
+  if (!o.lengths.empty()) {
+    if (static_cast<int>(o.lengths.size()) != robot.n)
+      return fail(o.out, "kInvalidArgument", fmt::format("--lengths needs {} lengths, got {}", robot.n, o.lengths.size()));
+    for (int i = 0; i < robot.n; ++i) lengths[i] = o.lengths[i];
+    if (!lengths.allFinite()) return fail(o.out, "kNotFinite", "a cable length is not finite");
+    if (!o.guess.empty()) {
+      if (!to_pose(o.guess, guess, error)) return fail(o.out, "kInvalidArgument", "--guess: " + error);
+    } else if (hanging_pose_guess(robot, lengths, guess) != Status::kOk) {
+      return fail(o.out, "kInvalidArgument", "no initial guess from these lengths");
+    }
+  } else {
+    Vec6<double> pose;
+    if (!to_pose(o.pose, pose, error)) return fail(o.out, "kInvalidArgument", "--pose: " + error);
+    CoordinateSplit split;
+    default_controlled_split(robot.n, split);
+    EquilibriumAnalysis a;
+    const Status st = analyse_at_controlled(robot, split, pose, AnalysisOptions{}, a);
+    if (st != Status::kOk) return fail(o.out, st, "equilibrium at --pose");
+    lengths = a.lengths;
+    guess = a.pose;
+  }
+  host::FreeOscillationExperiment x;
+  const Status st = host::run_free_oscillation(robot, lengths, guess, s, x, error);
+  if (st != Status::kOk) return fail(o.out, st, error);
+  if (!host::write_record_csv(o.csv, x.record, error)) return fail(o.out, "kInvalidArgument", error);
+  const int lambda = x.model.modal.lambda;
+  if (o.out.json) {
+    nlohmann::json j = analysis_json(robot, x.model);
+    j["csv"] = o.csv;
+    j["samples"] = x.record.samples();
+    j["channels"] = x.record.names;
+    j["released"] = to_json(x.released);
+    j["plant_rest"] = to_json(x.rest);
+    j["min_tension"] = x.min_tension;
+    j["slack_events"] = x.slack_events;
+    j["ea"] = s.plant.ea;
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("free oscillation of %s at lengths", robot.name);
+  for (int i = 0; i < robot.n; ++i) std::printf(" %.4f", lengths[i]);
+  std::printf(" m (EA %.3g N): released %.2f mm from rest, %d markers, %.4g s at %.4g Hz, noise %.3g mm\n", s.plant.ea,
+              o.displacement_mm, x.record.channels() / 3, s.duration, s.rate, o.noise_mm);
+  std::printf("model frequencies (Hz):");
+  for (int j = 0; j < lambda; ++j) std::printf(" %.5f", x.model.modal.frequencies_hz[j]);
+  std::printf("\nlowest tension %.3g N%s; wrote %s\n", x.min_tension,
+              x.slack_events ? fmt::format(", {} slack event(s): not a free oscillation", x.slack_events).c_str() : "",
+              o.csv.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------- campaign
+struct CampaignOptions {
+  std::vector<std::string> robots;
+  int equilibria = 30;
+  std::uint64_t seed = 1;
+  double duration = 10.0, rate = 100.0, noise_mm = 0.1, displacement_mm = 1.0, ea = 0.0;
+  std::string plot;
+  Output out;
+};
+
+int run_campaign_command(const CampaignOptions& o) {
+  nlohmann::json all = nlohmann::json::array();
+  PlotSpec fig;
+  fig.title = "Modelled and estimated natural frequencies, simulated Section V (cf. the paper's Fig. 5)";
+  fig.x_label = "experiment";
+  fig.y_label = "frequency (Hz)";
+  PlotSeries model("model", {}, {}), pencil("pencil + Ceres", {}, {}), fft("paper's FFT (eq. 56-59)", {}, {});
+  model.points = pencil.points = fft.points = true;
+  model.color = "rgb 'black'";
+  pencil.color = "rgb '#d62728'";
+  fft.color = "rgb '#1f77b4'";
+  int index = 0;
+  for (const std::string& path : o.robots) {
+    Robot robot;
+    host::CampaignSettings s;
+    std::string error;
+    if (!experiment_settings(path, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s.experiment,
+                             error))
+      return fail(o.out, "kInvalidRobot", error);
+    s.equilibria = o.equilibria;
+    s.seed = o.seed;
+    host::CampaignResult r;
+    const Status st = host::run_campaign(robot, s, r, error);
+    if (st != Status::kOk) return fail(o.out, st, path + ": " + error);
+    nlohmann::json jr;
+    jr["robot"] = robot.name;
+    jr["equilibria"] = static_cast<int>(r.cases.size());
+    jr["ea"] = s.experiment.plant.ea;
+    nlohmann::json modes = nlohmann::json::array();
+    for (const host::ModeStatistics& m : r.modes)
+      modes.push_back({{"mode", m.mode},
+                       {"pencil", {{"found", m.found_pencil}, {"mean_error_pct", m.mean_pencil}, {"max_error_pct", m.max_pencil},
+                                   {"max_case", m.max_pencil_case}, {"mean_sigma_pct", m.mean_sigma_pencil}}},
+                       {"fft", {{"found", m.found_fft}, {"mean_error_pct", m.mean_fft}, {"max_error_pct", m.max_fft},
+                                {"max_case", m.max_fft_case}, {"mean_sigma_pct", m.mean_sigma_fft}}}});
+    jr["modes"] = modes;
+    nlohmann::json cases = nlohmann::json::array();
+    for (const host::CampaignCase& c : r.cases) {
+      ++index;
+      const int lambda = c.experiment.model.modal.lambda;
+      nlohmann::json f_model = nlohmann::json::array(), f_p = nlohmann::json::array(), f_f = nlohmann::json::array();
+      for (int j = 0; j < lambda; ++j) {
+        const double f = c.experiment.model.modal.frequencies_hz[j];
+        f_model.push_back(f);
+        model.x.push_back(index);
+        model.y.push_back(f);
+        const double ep = host::relative_error_pct(c, j, true), ef = host::relative_error_pct(c, j, false);
+        f_p.push_back(number_or_null(std::isfinite(ep) ? f * (1 + ep / 100) : NAN));
+        f_f.push_back(number_or_null(std::isfinite(ef) ? f * (1 + ef / 100) : NAN));
+        if (std::isfinite(ep)) {
+          pencil.x.push_back(index + 0.15);
+          pencil.y.push_back(f * (1 + ep / 100));
+        }
+        if (std::isfinite(ef)) {
+          fft.x.push_back(index + 0.3);
+          fft.y.push_back(f * (1 + ef / 100));
+        }
+      }
+      cases.push_back({{"lengths", to_json_vector(c.lengths)}, {"pose", to_json(c.experiment.model.pose)},
+                       {"f_model", f_model}, {"f_pencil", f_p}, {"f_fft", f_f}, {"min_gap_hz", c.min_gap_hz},
+                       {"close_pair", c.close_pair}});
+    }
+    jr["cases"] = cases;
+    all.push_back(jr);
+    if (!o.out.json) {
+      std::printf("%s: %d equilibria (%d tried), EA %.3g N, released %.2f mm, noise %.3g mm, %.4g s at %.4g Hz\n",
+                  robot.name, static_cast<int>(r.cases.size()), r.attempts, s.experiment.plant.ea, o.displacement_mm,
+                  o.noise_mm, o.duration, o.rate);
+      std::printf("  mode | pencil + Ceres: found  mean|df|%%  max|df|%% (case)  mean sigma%% | paper's FFT: found  mean|df|%%  "
+                  "max|df|%% (case)  mean sigma%% (59)\n");
+      for (const host::ModeStatistics& m : r.modes)
+        std::printf("  %4d |              %2d/%-2d  %8.4f  %8.4f (%2d)   %9.4f |           %2d/%-2d  %8.3f  %8.3f (%2d)   %9.3f\n",
+                    m.mode, m.found_pencil, s.equilibria, m.mean_pencil, m.max_pencil, m.max_pencil_case,
+                    m.mean_sigma_pencil, m.found_fft, s.equilibria, m.mean_fft, m.max_fft, m.max_fft_case,
+                    m.mean_sigma_fft);
+      for (std::size_t k = 0; k < r.cases.size(); ++k)
+        if (r.cases[k].close_pair) {
+          const host::CampaignCase& c = r.cases[k];
+          std::printf("  two modes %.3f Hz apart (case %zu): model", c.min_gap_hz, k + 1);
+          for (int j = 0; j < c.experiment.model.modal.lambda; ++j) std::printf(" %.4f", c.experiment.model.modal.frequencies_hz[j]);
+          std::printf(", pencil");
+          for (const host::EstimatedMode& m : c.pencil.modes) std::printf(" %.4f", m.frequency_hz);
+          std::printf(", fft");
+          for (const host::EstimatedMode& m : c.fft.modes) std::printf(" %.4f", m.frequency_hz);
+          std::printf(" Hz\n");
+        }
+    }
+  }
+  if (!o.plot.empty()) {
+    fig.series = {model, pencil, fft};
+    std::string error;
+    if (!write_png_plot(o.plot, fig, error)) return fail(o.out, "kInvalidArgument", "--plot: " + error);
+    if (!o.out.json) std::printf("wrote %s\n", o.plot.c_str());
+  }
+  if (o.out.json) {
+    nlohmann::json j;
+    j["status"] = "ok";
+    j["error"] = "";
+    j["robots"] = all;
+    std::printf("%s\n", j.dump(2).c_str());
+  }
+  return 0;
+}
+
+void add_record_options(CLI::App* cmd, double& duration, double& rate, double& noise_mm, double& displacement_mm,
+                        double& ea, std::uint64_t& seed) {
+  cmd->add_option("--duration", duration, "record length (s)")->check(CLI::Range(0.1, 3600.0))->capture_default_str();
+  cmd->add_option("--rate", rate, "sampling rate (Hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  cmd->add_option("--noise-mm", noise_mm, "sigma of each marker coordinate (mm)")->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--displacement-mm", displacement_mm, "largest marker displacement at the release (mm)")
+      ->check(CLI::Range(0.001, 100.0))->capture_default_str();
+  cmd->add_option("--ea", ea, "the cables' axial stiffness E*A (N; default: the robot file's sim section)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", seed, "the release's mix of modes and the noise")->capture_default_str();
+}
+
+}  // namespace
+
+void add_estimate_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EstimateOptions>();
+  CLI::App* cmd = app.add_subcommand("estimate", "natural frequencies, damping and mode shapes from an oscillation record (CSV)");
+  cmd->add_option("--csv", o->csv, "the record: header row, time (s) in the first column, channels after")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("--method", o->method, "pencil (matrix pencil + Ceres fit) or fft (the paper's eq. 56-59)")
+      ->check(CLI::IsMember({"pencil", "fft"}))->capture_default_str();
+  cmd->add_option("--max-modes", o->max_modes, "at most this many modes")->check(CLI::Range(1, 20))->capture_default_str();
+  cmd->add_flag("--json", o->out.json, "machine-readable output");
+  cmd->callback([o, &exit_code] { exit_code = run_estimate(*o); });
+
+  auto x = std::make_shared<ExperimentOptions>();
+  CLI::App* ex = app.add_subcommand("experiment", "a free-oscillation experiment on the simulated robot, written as a CSV record");
+  ex->add_option("--robot", x->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
+  auto* pose = ex->add_option("--pose", x->pose, "x y z e1 e2 e3: the equilibrium with the controlled coordinates held")->expected(6);
+  auto* lengths = ex->add_option("--lengths", x->lengths, "cable lengths l1 .. ln (m) held by the winches")->expected(1, 5);
+  pose->excludes(lengths);
+  ex->add_option("--guess", x->guess, "initial pose for --lengths")->expected(6)->needs(lengths);
+  ex->add_option("--csv", x->csv, "the record to write")->required();
+  add_record_options(ex, x->duration, x->rate, x->noise_mm, x->displacement_mm, x->ea, x->seed);
+  ex->add_flag("--json", x->out.json, "machine-readable output");
+  ex->callback([x, &exit_code] {
+    if (x->pose.empty() && x->lengths.empty()) {
+      exit_code = fail(x->out, "kInvalidArgument", "give --pose or --lengths");
+      return;
+    }
+    exit_code = run_experiment(*x);
+  });
+
+  auto c = std::make_shared<CampaignOptions>();
+  CLI::App* ca = app.add_subcommand("campaign", "the paper's Section V on the simulated robot: experiments at many equilibria, "
+                                                "both estimators against the model (Tables 3-4, Fig. 5)");
+  ca->add_option("--robot", c->robots, "robot file(s) (YAML), one campaign each")->required()->check(CLI::ExistingFile)->expected(1, 5);
+  ca->add_option("--equilibria", c->equilibria, "equilibria per robot")->check(CLI::Range(1, 1000))->capture_default_str();
+  add_record_options(ca, c->duration, c->rate, c->noise_mm, c->displacement_mm, c->ea, c->seed);
+  ca->add_option("--plot", c->plot, "PNG: model and estimated frequencies per experiment (Fig. 5)");
+  ca->add_flag("--json", c->out.json, "machine-readable output");
+  ca->callback([c, &exit_code] { exit_code = run_campaign_command(*c); });
+}
+
+}  // namespace cdpr::cli
