@@ -34,3 +34,12 @@ add_library(cdpr::host_estimation ALIAS cdpr_host_estimation)
 target_include_directories(cdpr_host_estimation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdpr_host_estimation PUBLIC cdpr::core cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
 target_compile_options(cdpr_host_estimation PRIVATE -Wall -Wextra -Werror)
+
+# Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).
+find_package(nlohmann_json 3 REQUIRED)
+add_library(cdpr_host_identification STATIC identification/experiment_rows.cpp identification/parameters.cpp
+            identification/row_model.cpp identification/identification.cpp)
+add_library(cdpr::host_identification ALIAS cdpr_host_identification)
+target_include_directories(cdpr_host_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdpr_host_identification PUBLIC cdpr::core Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(cdpr_host_identification PRIVATE -Wall -Wextra -Werror)

@@ -14,8 +14,9 @@ add_executable(cdpr
   cdpr/workspace_command.cpp
   cdpr/tune_command.cpp
   cdpr/estimate_command.cpp
+  cdpr/ident_command.cpp
 )
-target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config cdpr::host_estimation CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config cdpr::host_estimation cdpr::host_identification CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)
 
 if(CDPR_BUILD_HOST)

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -554,6 +555,91 @@ TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
   EXPECT_EQ(std::fread(sig, 1, 4, f), 4u);
   std::fclose(f);
   EXPECT_EQ(sig[1], 'P');
+}
+
+
+// --cables: the 4-cable file with cables 1 and 3 is the 2-cable robot.
+TEST(Cli, CablesSelectsTheAttachedSubset) {
+  const CliRun a = cdpr("freq --robot " + robot("unibo-4cable") + " --cables 1 3 --pose 0.83 -0.54 -0.67 0 0 0 --json");
+  const CliRun b = cdpr("freq --robot " + robot("unibo-2cable") + " --pose 0.83 -0.54 -0.67 0 0 0 --json");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  ASSERT_EQ(ja["frequencies_hz"].size(), 4u);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR(ja["frequencies_hz"][k].get<double>(), jb["frequencies_hz"][k].get<double>(), 1e-9);
+  const CliRun p = cdpr("path --robot " + robot("unibo-4cable") + " --cables 1 2 3 --from 1.0 -0.4 -0.5 0 0 0 --to 1.4 -0.3 -0.5 0 0 0 --samples 5 --json");
+  ASSERT_EQ(p.exit_code, 0) << p.out;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["samples"][0]["frequencies_hz"].size(), 3u);
+  const CliRun bad = cdpr("freq --robot " + robot("unibo-4cable") + " --cables 1 7 --pose 0.83 -0.54 -0.67 0 0 0 --json");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(nlohmann::json::parse(bad.out)["error"].get<std::string>().find("no cable '7'"), std::string::npos) << bad.out;
+}
+
+// cdpr ident on experiments made with a known robot (its centre of mass 1 cm off the file's), then
+// cdpr freq on the identified file predicts what ident fitted.
+TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
+  const std::string dir = testing::TempDir();
+  // Experiments from the file's robot with its centre of mass moved: cdpr freq gives the truth.
+  const std::string truth = dir + "cdpr_ident_truth.yaml";
+  {
+    std::ifstream in(robot("unibo-4cable"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string from = "com: [0.002, -0.002, 0.200]";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), "com: [0.012, -0.002, 0.215]");
+    std::ofstream(truth) << text;
+  }
+  const std::vector<std::pair<std::string, std::string>> poses = {
+      {"1 2 3 4", "1.0 -0.2 -0.4 0 0 0.05"}, {"1 2 3 4", "1.4 -0.5 -0.5 0 0 -0.05"}, {"1 2 3 4", "0.8 0.1 -0.3 0 0 0"},
+      {"1 2 3", "1.2 -0.4 -0.5 0 0 0"}, {"1 2 3", "1.6 -0.6 -0.4 0 0 0"}, {"1 2 3", "1.3 -0.5 -0.6 0 0 0"},
+      {"1 3", "0.9 -0.3 -0.6 0 0 0"}, {"1 3", "1.3 -0.1 -0.5 0 0 0"}, {"1 3", "1.1 -0.2 -0.7 0 0 0"}};
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& [cables, pose] : poses) {
+    const CliRun f = cdpr("freq --robot " + truth + " --cables " + cables + " --pose " + pose + " --json");
+    ASSERT_EQ(f.exit_code, 0) << f.out;
+    const auto j = nlohmann::json::parse(f.out);
+    nlohmann::json names = nlohmann::json::array();
+    std::istringstream ss(cables);
+    std::string c;
+    while (ss >> c) names.push_back(c);
+    rows.push_back({{"cables", names}, {"l", j["lengths"]}, {"f_exp", j["frequencies_hz"]}});
+  }
+  const std::string experiments = dir + "cdpr_ident_experiments.json", out = dir + "cdpr_ident_out.yaml";
+  std::ofstream(experiments) << nlohmann::json{{"rows", rows}}.dump();
+  std::remove(out.c_str());
+  const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                        " --params com --sigma-f 0.001 --prior-scale 100 --out " + out + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["termination"], "CONVERGENCE");
+  ASSERT_EQ(j["parameters"].size(), 3u);
+  EXPECT_NEAR(j["parameters"][0]["value"].get<double>(), 0.012, 1e-4);
+  EXPECT_NEAR(j["parameters"][2]["value"].get<double>(), 0.215, 1e-4);
+  EXPECT_TRUE(j["parameters"][0]["sigma"].is_number());
+  for (const char* key : {"correlation", "singular_values", "weakest_direction", "final_cost", "chi2_reduced"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  // The identified file predicts the truth's frequencies at a row's lengths.
+  std::string lengths;
+  for (const auto& l : rows[3]["l"]) lengths += " " + std::to_string(l.get<double>());
+  const CliRun f = cdpr("freq --robot " + out + " --cables 1 2 3 --lengths" + lengths + " --json");
+  ASSERT_EQ(f.exit_code, 0) << f.out;
+  const auto jf = nlohmann::json::parse(f.out);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(jf["frequencies_hz"][k].get<double>(), rows[3]["f_exp"][k].get<double>(), 2e-4);
+  // A run that does not converge says so, exits non-zero and writes nothing.
+  const std::string none = dir + "cdpr_ident_none.yaml";
+  std::remove(none.c_str());
+  const CliRun n = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                        " --params com,inertia --max-iterations 1 --out " + none + " --json");
+  EXPECT_NE(n.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(n.out)["status"], "kNoConvergence") << n.out;
+  EXPECT_FALSE(std::ifstream(none).good());
+  // Bad experiments name the row.
+  std::ofstream(dir + "cdpr_ident_bad.json") << R"({"rows": [{"cables": [1, 2], "l": [1.0], "f_exp": [1.0]}]})";
+  const CliRun b = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + dir + "cdpr_ident_bad.json --json");
+  EXPECT_NE(b.exit_code, 0);
+  EXPECT_NE(nlohmann::json::parse(b.out)["error"].get<std::string>().find("row 1"), std::string::npos) << b.out;
 }
 
 }  // namespace

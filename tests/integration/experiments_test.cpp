@@ -14,6 +14,7 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
+#include "calibrated_robot.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
@@ -28,37 +29,7 @@ json read_json(const std::string& path) {
   return json::parse(in);
 }
 
-Vec3<double> v3(const json& j) { return Vec3<double>(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
-
-// The calibrated robot with the given cables (1-based ids), written as a robot file and read back,
-// so the file format carries the parameters at full precision.
-Robot calibrated_robot(const json& cal, const std::vector<int>& ids) {
-  Robot r;
-  std::snprintf(r.name, kNameCapacity, "calibrated-%zucable", ids.size());
-  r.n = static_cast<int>(ids.size());
-  r.mass = cal["mass"].get<double>();
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) r.inertia_com(i, k) = cal["inertia_G_local"][i][k].get<double>();
-  r.com = v3(cal["com_local"]);
-  r.gravity = cal["g"].get<double>() * v3(cal["gravity_dir"]);
-  for (int i = 0; i < r.n; ++i) {
-    const json* c = nullptr;
-    for (const auto& cj : cal["cables"])
-      if (cj["id"].get<int>() == ids[i]) c = &cj;
-    Cable& cable = r.cables[i];
-    std::snprintf(cable.name, kNameCapacity, "%d", ids[i]);
-    cable.d = v3((*c)["d"]);
-    cable.radius = (*c)["r"].get<double>();
-    cable.x = v3((*c)["x"]);
-    cable.y = v3((*c)["y"]);
-    cable.z = v3((*c)["z"]);
-    cable.attachment = v3((*c)["a_local"]);
-    cable.winch.node_id = ids[i];
-  }
-  const auto parsed = host::parse_robot_yaml(host::robot_to_yaml(r), "<calibrated>");
-  EXPECT_TRUE(parsed.ok) << parsed.error.message();
-  return parsed.robot;
-}
+using test::calibrated_robot;
 
 TEST(AuthorsExperiments, ReproduceModelledFrequenciesOfAll98) {
   std::ifstream probe(kDataDir + "experiments.json");

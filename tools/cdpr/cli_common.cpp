@@ -47,6 +47,44 @@ bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, 
   return true;
 }
 
+bool apply_cables(Robot& robot, const std::vector<std::string>& names, std::string& error) {
+  if (names.empty()) return true;
+  std::string have;
+  for (int i = 0; i < robot.n; ++i) have += std::string(i ? ", " : "") + robot.cables[i].name;
+  int idx[kMaxCables];
+  if (names.size() < 2 || static_cast<int>(names.size()) > robot.n) {
+    error = fmt::format("--cables: give 2 to {} of the robot's cables ({}), got {}", robot.n, have, names.size());
+    return false;
+  }
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    idx[k] = -1;
+    for (int i = 0; i < robot.n; ++i)
+      if (names[k] == robot.cables[i].name) idx[k] = i;
+    if (idx[k] < 0) {
+      error = fmt::format("--cables: the robot has no cable '{}' (it has {})", names[k], have);
+      return false;
+    }
+  }
+  Robot sub;
+  if (select_cables(robot, idx, static_cast<int>(names.size()), sub) != Status::kOk) {
+    error = "--cables: a cable is named twice";
+    return false;
+  }
+  std::snprintf(sub.name, kNameCapacity, "%.*s-%zuc", kNameCapacity - 5, robot.name, names.size());
+  const RobotError e = validate_robot(sub);
+  if (!e.ok()) {
+    error = fmt::format("--cables: the robot with these cables is not valid: {}: {}", e.key, e.reason);
+    return false;
+  }
+  robot = sub;
+  return true;
+}
+
+void add_cables_option(CLI::App* cmd, std::vector<std::string>& names) {
+  cmd->add_option("--cables", names, "use only these cables of the robot file (names, in this order)")
+      ->expected(2, kMaxCables)->type_name("NAME ..");
+}
+
 bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error) {
   if (v.size() != 6) {
     error = fmt::format("a pose has 6 numbers (x y z e1 e2 e3), got {}", v.size());

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cdpr/dynamics/cable_elasticity.hpp"
@@ -25,6 +26,12 @@ int fail(const Output& out, Status status, const std::string& context);
 bool load_robot(const std::string& path, Robot& robot, std::string& error);
 // The same, with the cables' elasticity from the file's `sim` section (the plant's defaults without one).
 bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error);
+
+// `--cables NAME ...`: keeps the robot file's cables with these names, in this order (empty: all).
+// On failure `error` names the cable the robot lacks (and lists the ones it has).
+bool apply_cables(Robot& robot, const std::vector<std::string>& names, std::string& error);
+// The option itself, for freq, path, plan.
+void add_cables_option(CLI::App* cmd, std::vector<std::string>& names);
 
 // Six numbers → pose; NaN/Inf refused.
 bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error);

@@ -16,6 +16,7 @@ namespace cdpr::cli {
 namespace {
 
 struct FreqOptions {
+  std::vector<std::string> cables;  // --cables: the attached subset
   double margin = 1.0;  // N: a tension below this is at the edge of the workspace
   std::string robot;
   std::vector<double> pose, lengths, guess;
@@ -27,6 +28,7 @@ int run(const FreqOptions& o) {
   Robot robot;
   std::string error;
   if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
+  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
   EquilibriumAnalysis a;
   Status st;
   if (!o.lengths.empty()) {
@@ -121,6 +123,7 @@ int run(const FreqOptions& o) {
 void add_freq_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<FreqOptions>();
   CLI::App* cmd = app.add_subcommand("freq", "equilibrium, tensions, stability and natural frequencies");
+  add_cables_option(cmd, o->cables);
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   auto* pose = cmd->add_option("--pose", o->pose, "x y z e1 e2 e3: the controlled coordinates are held, the rest solved")
                    ->expected(6);

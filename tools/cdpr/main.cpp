@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   cdpr::cli::add_workspace_command(app, exit_code);
   cdpr::cli::add_tune_command(app, exit_code);
   cdpr::cli::add_estimate_command(app, exit_code);
+  cdpr::cli::add_ident_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

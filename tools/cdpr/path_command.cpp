@@ -15,6 +15,7 @@ namespace cdpr::cli {
 namespace {
 
 struct PathOptions {
+  std::vector<std::string> cables;  // --cables: the attached subset
   std::string robot;
   std::vector<double> from, to;
   std::vector<std::string> controlled;
@@ -28,6 +29,7 @@ int run(const PathOptions& o) {
   Robot robot;
   std::string error;
   if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
+  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
   Vec6<double> from, to;
   if (!to_pose(o.from, from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
   if (!to_pose(o.to, to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
@@ -123,6 +125,7 @@ int run(const PathOptions& o) {
 void add_path_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PathOptions>();
   CLI::App* cmd = app.add_subcommand("path", "natural frequencies along the straight path between two poses");
+  add_cables_option(cmd, o->cables);
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (its controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();

@@ -18,6 +18,7 @@ namespace cdpr::cli {
 namespace {
 
 struct PlanOptions {
+  std::vector<std::string> cables;  // --cables: the attached subset
   std::string robot;
   std::vector<double> from, to;
   std::vector<std::string> controlled, laws{"std", "is", "std-long"};
@@ -135,6 +136,7 @@ int run(const PlanOptions& o) {
   std::string error;
   MoveRequest req;
   if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
+  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
   if (o.ea >= 0.0) req.elasticity.ea = o.ea;
   if (o.rigid_cables) req.elasticity.ea = 0.0;
   if (validate_elasticity(req.elasticity) != Status::kOk)
@@ -388,6 +390,7 @@ int run(const PlanOptions& o) {
 void add_plan_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand("plan", "plan and simulate a move with the laws of Section VI");
+  add_cables_option(cmd, o->cables);
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();

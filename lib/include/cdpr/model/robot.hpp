@@ -95,6 +95,25 @@ struct RobotT {
   }
 };
 
+// The robot with only the cables at `indices` (in that order; 0-based into `full`), the platform,
+// gravity and wrench unchanged: the real experiments attach 4, 3 or 2 of one robot's cables.
+// kInvalidArgument for a count outside 2..5, an index out of range or a repeated one.
+template <class S>
+Status select_cables(const RobotT<S>& full, const int* indices, int count, RobotT<S>& out) {
+  if (count < 2 || count > kMaxCables) return Status::kInvalidArgument;
+  for (int k = 0; k < count; ++k) {
+    if (indices[k] < 0 || indices[k] >= full.n) return Status::kInvalidArgument;
+    for (int m = 0; m < k; ++m)
+      if (indices[m] == indices[k]) return Status::kInvalidArgument;
+  }
+  RobotT<S> r = full;
+  r.n = count;
+  for (int k = 0; k < count; ++k) r.cables[k] = full.cables[indices[k]];
+  for (int k = count; k < kMaxCables; ++k) r.cables[k] = CableT<S>{};
+  out = r;
+  return Status::kOk;
+}
+
 using Cable = CableT<double>;
 using Robot = RobotT<double>;
 

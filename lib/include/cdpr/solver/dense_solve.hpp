@@ -60,7 +60,7 @@ bool solve_fixed(const MatA& a, const MatB& b, MatX& x) {
     }
   } else {
     Eigen::FullPivLU<Square> lu(fixed);
-    lu.setThreshold(kSingularThreshold);
+    lu.setThreshold(typename Eigen::NumTraits<S>::Real(kSingularThreshold));  // Jets: Real is the Jet
     if (!lu.isInvertible() || !(abs(lu.determinant()) > S(kSingularThreshold) * scale)) return false;
     x.resize(N, b.cols());
     for (Eigen::Index j = 0; j < b.cols(); ++j) {

@@ -1,0 +1,227 @@
+// Identification (Ceres) through the model's own templated equations: the Jacobian of every row's
+// frequencies (Jets, the implicit-function theorem, the eigenvalue sensitivity) against finite
+// differences of the whole double pipeline; recovery of a known perturbed robot within the reported
+// σ (χ²); unobservable parameter sets named; bad experiment files refused naming the row; the real
+// experiments (../shared/data, skipped when absent): identification on training folds lowers the
+// held-out error below the calibrated robot's.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <Eigen/Dense>
+
+#include "cdpr/kinematics/coordinate_split.hpp"
+#include "config/robot_file.hpp"
+#include "identification/identification.hpp"
+#include "identification/row_model.hpp"
+#include "calibrated_robot.hpp"
+#include "test_support.hpp"
+
+namespace cdpr::host {
+namespace {
+
+using json = nlohmann::json;
+
+const std::vector<std::vector<int>> kSubsets = {{0, 1, 2, 3}, {0, 1, 2}, {0, 2}};
+
+// Rows at random equilibria of `truth` (its subsets of cables), f_exp = the truth's frequencies + noise.
+std::string synthetic_experiments(const Robot& truth, int per_subset, double sigma_f, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  json rows = json::array();
+  for (const auto& ids : kSubsets) {
+    Robot sub;
+    EXPECT_EQ(select_cables(truth, ids.data(), static_cast<int>(ids.size()), sub), Status::kOk);
+    CoordinateSplit split;
+    default_controlled_split(sub.n, split);
+    int made = 0;
+    for (int tries = 0; made < per_subset && tries < 50 * per_subset; ++tries) {
+      Vec6<double> target;
+      target << 0.6 + 1.2 * u(rng), -0.8 + 1.2 * u(rng), -0.8 + 0.6 * u(rng), 0, 0, 0.15 * (u(rng) - 0.5);
+      EquilibriumAnalysis a;
+      if (analyse_at_controlled(sub, split, target, AnalysisOptions{}, a) != Status::kOk || !a.modal.stable) continue;
+      if (a.tensions.minCoeff() < 8.0) continue;  // taut for the nominal robot too
+      json row;
+      row["exp"] = static_cast<int>(rows.size()) + 1;
+      json cables = json::array(), l = json::array(), f = json::array(), pose = json::array();
+      for (int id : ids) cables.push_back(truth.cables[id].name);
+      for (int i = 0; i < sub.n; ++i) l.push_back(a.lengths[i]);
+      for (int j = 0; j < a.modal.lambda; ++j) f.push_back(a.modal.frequencies_hz[j] + sigma_f * g(rng));
+      row["cables"] = cables;
+      row["l"] = l;
+      row["f_exp"] = f;
+      rows.push_back(row);
+      ++made;
+    }
+  }
+  return json{{"rows", rows}}.dump();
+}
+
+Robot perturbed(const Robot& r) {
+  Robot t = r;
+  t.com += Vec3<double>(0.006, -0.004, 0.012);
+  t.inertia_com(0, 0) *= 1.08;
+  t.inertia_com(2, 2) *= 0.95;
+  t.inertia_com(0, 1) += 0.004;
+  t.inertia_com(1, 0) += 0.004;
+  const double tilt = 0.5 * kPi / 180.0;
+  t.gravity = t.gravity.norm() * Vec3<double>(std::sin(tilt), 0.0, -std::cos(tilt));
+  return t;
+}
+
+TEST(Identification, JacobianMatchesFiniteDifferencesOfTheWholePipeline) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  std::vector<ExperimentRow> rows;
+  std::string error;
+  ASSERT_TRUE(parse_experiments(synthetic_experiments(robot, 2, 0.0, 3), robot, rows, error)) << error;
+  const ParameterLayout L = make_layout(robot, {Tier::kCom, Tier::kInertia, Tier::kGravity, Tier::kMass, Tier::kOffsets,
+                                                Tier::kAttachments, Tier::kPulleys, Tier::kRadii});
+  const std::vector<double> p0 = initial_parameters(robot, L);
+  double worst = 0.0;
+  for (const ExperimentRow& row : rows) {
+    RowModel m;
+    ASSERT_EQ(solve_row(robot, L, p0.data(), row, row_initial_guess(robot, row), m), Status::kOk);
+    ASSERT_EQ(row_jacobian(robot, L, p0.data(), row, m), Status::kOk);
+    const Vec6<double> at = m.analysis.pose;
+    for (int k = 0; k < L.total; ++k) {
+      const double h = 1e-6 * std::max(1.0, std::fabs(p0[k]));
+      std::vector<double> hi = p0, lo = p0;
+      hi[k] += h;
+      lo[k] -= h;
+      RowModel mh, ml;
+      ASSERT_EQ(solve_row(robot, L, hi.data(), row, at, mh), Status::kOk);
+      ASSERT_EQ(solve_row(robot, L, lo.data(), row, at, ml), Status::kOk);
+      for (int j = 0; j < m.f.size(); ++j) {
+        const double fd = (mh.f[j] - ml.f[j]) / (2 * h);
+        const double scale = m.df.row(j).cwiseAbs().maxCoeff();
+        worst = std::max(worst, std::fabs(fd - m.df(j, k)) / scale);
+      }
+    }
+  }
+  std::printf("identification Jacobian: %d parameters, %zu rows, worst |analytic - FD| / row scale %.2e\n", L.total,
+              rows.size(), worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(Identification, RecoversAPerturbedRobotWithinItsSigma) {
+  const Robot nominal = test::load_robot("unibo-4cable");
+  const Robot truth = perturbed(nominal);
+  double chi2_sum = 0.0;
+  const int seeds = 12, dof = 9;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::vector<ExperimentRow> rows;
+    std::string error;
+    ASSERT_TRUE(parse_experiments(synthetic_experiments(truth, 12, 0.005, 100 + seed), nominal, rows, error)) << error;
+    IdentSettings s;
+    s.tiers = {Tier::kCom, Tier::kInertia, Tier::kGravity};
+    s.sigma_f = 0.005;
+    s.prior_scale = 100.0;  // nearly free: the recovery is the data's
+    IdentResult r;
+    ASSERT_EQ(identify(nominal, rows, s, r), Status::kOk) << r.error;
+    const std::vector<double> t = initial_parameters(truth, r.layout);
+    // χ² of com and inertia (9 parameters) with the reported covariance.
+    Eigen::MatrixXd cov(dof, dof);
+    Eigen::VectorXd d(dof);
+    for (int i = 0; i < dof; ++i) {
+      d[i] = r.flat[i] - t[i];
+      for (int k = 0; k < dof; ++k) cov(i, k) = r.correlation(i, k) * r.parameters[i].sigma * r.parameters[k].sigma;
+    }
+    const double chi2 = d.dot(cov.ldlt().solve(d));
+    chi2_sum += chi2;
+    const Vec3<double> g = r.robot.gravity.normalized(), gt = truth.gravity.normalized();
+    std::printf("seed %d: %d rows, %s in %d iterations, chi2 %.2f (%d dof), reduced data chi2 %.2f; com %.4f %.4f %.4f "
+                "(truth %.4f %.4f %.4f); gravity off by %.3f deg\n",
+                seed, static_cast<int>(rows.size()), r.termination.c_str(), r.iterations, chi2, dof, r.chi2_reduced,
+                r.robot.com.x(), r.robot.com.y(), r.robot.com.z(), truth.com.x(), truth.com.y(), truth.com.z(),
+                std::acos(std::min(1.0, g.dot(gt))) * 180 / kPi);
+    EXPECT_LT(chi2, 33.7) << "seed " << seed;  // the 99.99 % point of χ²(9)
+  }
+  const double mean = chi2_sum / seeds;
+  std::printf("mean chi2 %.2f over %d seeds (expected %d)\n", mean, seeds, dof);
+  EXPECT_GT(mean, 0.25 * dof);
+  EXPECT_LT(mean, 2.5 * dof);
+}
+
+TEST(Identification, UnobservableSetsAreNamed) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  std::vector<ExperimentRow> rows;
+  std::string error;
+  ASSERT_TRUE(parse_experiments(synthetic_experiments(robot, 4, 0.0, 9), robot, rows, error)) << error;
+  {  // mass with frequencies and lengths only: it scales with the inertia
+    IdentSettings s;
+    s.tiers = {Tier::kMass, Tier::kInertia};
+    IdentResult r;
+    identify(robot, rows, s, r);
+    ASSERT_FALSE(r.unobservable.empty()) << "weakest: " << r.weakest_direction;
+    std::printf("mass + inertia: %s\n", r.unobservable[0].c_str());
+    EXPECT_NE(r.unobservable[0].find("mass"), std::string::npos) << r.unobservable[0];
+  }
+  {  // pulley points and gravity: nothing fixes the frame (moving every pulley together changes nothing)
+    IdentSettings s;
+    s.tiers = {Tier::kPulleys, Tier::kGravity};
+    IdentResult r;
+    identify(robot, rows, s, r);
+    std::printf("pulleys + gravity: %zu unobservable directions; weakest %s\n", r.unobservable.size(), r.weakest_direction.c_str());
+    EXPECT_GE(r.unobservable.size(), 3u);
+    EXPECT_NE(r.weakest_direction.find("pulley"), std::string::npos);
+  }
+}
+
+TEST(Identification, BadExperimentFilesAreRefusedNamingTheRow) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  std::vector<ExperimentRow> rows;
+  std::string error;
+  const std::string good = R"({"cables": [1, 2, 3], "l": [1.2, 1.3, 1.4], "f_exp": [1.1, 1.5, 2.0]})";
+  struct Case {
+    std::string bad, expect;
+  };
+  const std::vector<Case> cases = {
+      {R"({"exp": 7, "cables": [1, 2, 3], "l": [1.2, 1.3], "f_exp": [1.1, 1.5, 2.0]})", "row 2 (exp 7): 2 lengths for 3 cables"},
+      {R"({"cables": [1, 2, 9], "l": [1.2, 1.3, 1.4], "f_exp": [1.1]})", "row 2 (exp 2): cable '9' is not in the robot"},
+      {R"({"cables": [1, 2, 3], "l": [1.2, "nan", 1.4], "f_exp": [1.1]})", "row 2 (exp 2): \"l\" must be an array of finite"},
+      {R"({"cables": [1, 2, 3], "l": [1.2, 1.3, 1.4], "f_exp": [null, 1.0, 2.0]})", "row 2 (exp 2): \"f_exp\""},
+      {R"({"cables": [1, 2, 3], "l": [1.2, 1.3, 1.4], "f_exp": [0, 0, 0]})", "row 2 (exp 2): no identified frequency"},
+  };
+  for (const Case& c : cases) {
+    EXPECT_FALSE(parse_experiments("{\"rows\": [" + good + ", " + c.bad + "]}", robot, rows, error));
+    EXPECT_NE(error.find(c.expect), std::string::npos) << error;
+  }
+  EXPECT_FALSE(parse_experiments("{\"rows\": [" + good + ",]", robot, rows, error));
+  EXPECT_NE(error.find("not JSON"), std::string::npos) << error;
+  EXPECT_TRUE(parse_experiments("{\"rows\": [" + good + "]}", robot, rows, error)) << error;
+}
+
+// The authors' 98 experiments, with their calibrated robot: identified on training folds, the
+// held-out error falls below the calibrated robot's on the same rows.
+TEST(Identification, OnTheRealExperimentsHeldOutErrorFallsBelowTheCalibratedRobots) {
+  const std::string dir = std::string(CDPR_SHARED_DIR) + "/data/unibo-experiments/";
+  std::ifstream cf(dir + "robot-calibrated.json"), ef(dir + "experiments.json");
+  if (!cf || !ef) GTEST_SKIP() << "no ../shared/data/unibo-experiments here";
+  const json cal = json::parse(cf);
+  std::stringstream es;
+  es << ef.rdbuf();
+  const Robot robot = test::calibrated_robot(cal);
+  std::vector<ExperimentRow> rows;
+  std::string error;
+  ASSERT_TRUE(parse_experiments(es.str(), robot, rows, error)) << error;
+  IdentSettings s;
+  CrossValidation cv;
+  ASSERT_EQ(cross_validate(robot, rows, s, 5, 1, cv, error), Status::kOk) << error;
+  for (const std::string& n : cv.notes) std::printf("  %s\n", n.c_str());
+  for (const ArchitectureError& a : cv.architectures)
+    std::printf("real data, %d cables (%d frequencies), 5-fold held-out |df|/f: calibrated mean %.2f %% max %.2f %%; "
+                "identified mean %.2f %% max %.2f %%\n",
+                a.cables, a.measured, a.mean_initial, a.max_initial, a.mean_identified, a.max_identified);
+  std::printf("real data, all: calibrated %.2f %%, identified %.2f %% (held out)\n", cv.mean_initial, cv.mean_identified);
+  EXPECT_LT(cv.mean_identified, cv.mean_initial);
+}
+
+}  // namespace
+}  // namespace cdpr::host

@@ -1,0 +1,157 @@
+// `cdpr ident`: the robot's parameters from measured cable lengths and natural frequencies (Ceres),
+// the identified robot as a robot file (--out), and with --folds K the K-fold cross-validation of
+// the held-out frequencies beside the initial robot's.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "config/robot_file.hpp"
+#include "identification/identification.hpp"
+
+namespace cdpr::cli {
+namespace {
+
+struct IdentOptions {
+  std::string robot, experiments, out, params = "com,inertia,gravity,offsets";
+  double sigma_f = 0.03, prior_scale = 1.0;
+  int folds = 0, max_iterations = 50;
+  unsigned seed = 1;
+  Output output;
+};
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+int run(const IdentOptions& o) {
+  const Output& out = o.output;
+  Robot robot;
+  std::string error;
+  if (!load_robot(o.robot, robot, error)) return fail(out, "kInvalidRobot", error);
+  std::vector<host::ExperimentRow> rows;
+  if (!host::read_experiments(o.experiments, robot, rows, error)) return fail(out, "kInvalidArgument", error);
+  host::IdentSettings s;
+  if (!host::parse_tiers(o.params, s.tiers, error)) return fail(out, "kInvalidArgument", error);
+  s.sigma_f = o.sigma_f;
+  s.prior_scale = o.prior_scale;
+  s.max_iterations = o.max_iterations;
+  s.progress = [](int it, double cost) { std::fprintf(stderr, "ident: iteration %d, cost %.6g\n", it, cost); };
+  host::IdentResult r;
+  const Status st = host::identify(robot, rows, s, r);
+  if (st != Status::kOk) return fail(out, st, r.error);
+  host::CrossValidation cv;
+  if (o.folds > 0) {
+    host::IdentSettings quiet = s;
+    quiet.progress = nullptr;
+    const Status cst = host::cross_validate(robot, rows, quiet, o.folds, o.seed, cv, error);
+    if (cst != Status::kOk) return fail(out, cst, "cross-validation: " + error);
+  }
+  if (!o.out.empty()) {
+    std::ofstream f(o.out);
+    f << "# identified by cdpr ident from " << o.experiments << " (" << rows.size() << " rows, params " << o.params
+      << "); length offsets added to each winch's length_offset\n"
+      << host::robot_to_yaml(r.robot);
+    if (!f) return fail(out, "kInvalidArgument", "--out: cannot write " + o.out);
+  }
+  if (out.json) {
+    nlohmann::json j;
+    j["status"] = "ok";
+    j["error"] = "";
+    j["termination"] = r.termination;
+    j["iterations"] = r.iterations;
+    j["initial_cost"] = r.initial_cost;
+    j["final_cost"] = r.final_cost;
+    j["residuals"] = r.residuals;
+    j["dropped"] = r.dropped;
+    j["chi2_reduced"] = r.chi2_reduced;
+    nlohmann::json p = nlohmann::json::array();
+    for (const host::ParameterEstimate& e : r.parameters)
+      p.push_back({{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", number_or_null(e.sigma)}});
+    j["parameters"] = p;
+    nlohmann::json c = nlohmann::json::array();
+    for (int i = 0; i < r.correlation.rows(); ++i) {
+      nlohmann::json row = nlohmann::json::array();
+      for (int k = 0; k < r.correlation.cols(); ++k) row.push_back(number_or_null(r.correlation(i, k)));
+      c.push_back(row);
+    }
+    j["correlation"] = c;
+    j["singular_values"] = to_json_vector(r.singular_values);
+    j["weakest_direction"] = r.weakest_direction;
+    j["unobservable"] = r.unobservable;
+    j["length_offsets"] = r.offsets;
+    if (!o.out.empty()) j["out"] = o.out;
+    if (o.folds > 0) {
+      nlohmann::json a = nlohmann::json::array();
+      for (const host::ArchitectureError& e : cv.architectures)
+        a.push_back({{"cables", e.cables}, {"measured", e.measured}, {"mean_initial_pct", e.mean_initial},
+                     {"max_initial_pct", e.max_initial}, {"mean_identified_pct", e.mean_identified},
+                     {"max_identified_pct", e.max_identified}});
+      nlohmann::json held = nlohmann::json::array();
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        nlohmann::json fi = nlohmann::json::array(), fp = nlohmann::json::array();
+        for (double v : cv.initial[k]) fi.push_back(number_or_null(v));
+        for (double v : cv.predicted[k]) fp.push_back(number_or_null(v));
+        held.push_back({{"row", rows[k].row}, {"exp", rows[k].exp}, {"cables", rows[k].n_cables}, {"fold", cv.fold_of[k] + 1},
+                        {"mode", rows[k].mode}, {"f_exp", rows[k].f_exp}, {"f_initial", fi}, {"f_identified", fp}});
+      }
+      j["cross_validation"] = {{"rows", held}, {"folds", cv.folds}, {"seed", cv.seed}, {"fold_of", cv.fold_of}, {"architectures", a},
+                               {"mean_initial_pct", cv.mean_initial}, {"mean_identified_pct", cv.mean_identified},
+                               {"notes", cv.notes}};
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("identified %s from %zu rows (%d frequency residuals, %d dropped as ambiguous), params %s\n", robot.name,
+              rows.size(), r.residuals, r.dropped, o.params.c_str());
+  std::printf("Ceres: %s after %d iterations, cost %.6g -> %.6g; reduced chi2 of the data %.3f (sigma_f %.3g Hz)\n",
+              r.termination.c_str(), r.iterations, r.initial_cost, r.final_cost, r.chi2_reduced, s.sigma_f);
+  std::printf("  %-22s %14s %14s %12s\n", "parameter", "initial", "identified", "+-1 sigma");
+  for (const host::ParameterEstimate& e : r.parameters)
+    std::printf("  %-22s %14.6g %14.6g %12.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
+  std::printf("sigma: from ceres::Covariance (DENSE_SVD) of the whitened residuals and priors, scaled by sqrt(reduced chi2)\n");
+  std::printf("singular values of the data Jacobian (columns scaled by the priors' sigma):");
+  for (int i = 0; i < r.singular_values.size(); ++i) std::printf(" %.3g", r.singular_values[i]);
+  std::printf("\nweakest direction: %s\n", r.weakest_direction.c_str());
+  for (const std::string& u : r.unobservable) std::printf("unobservable: %s\n", u.c_str());
+  bool strong = false;
+  for (int i = 0; i < r.correlation.rows(); ++i)
+    for (int k = i + 1; k < r.correlation.cols(); ++k)
+      if (std::fabs(r.correlation(i, k)) > 0.9) {
+        if (!strong) std::printf("strongly correlated (|r| > 0.9):\n");
+        strong = true;
+        std::printf("  %s ~ %s: %+.3f\n", r.parameters[i].name.c_str(), r.parameters[k].name.c_str(), r.correlation(i, k));
+      }
+  if (o.folds > 0) {
+    std::printf("%d-fold cross-validation (seed %u), held-out |f_model - f_exp| / f_exp:\n", cv.folds, cv.seed);
+    for (const host::ArchitectureError& e : cv.architectures)
+      std::printf("  %d cables (%3d frequencies): initial mean %.2f %% max %.2f %% | identified mean %.2f %% max %.2f %%\n",
+                  e.cables, e.measured, e.mean_initial, e.max_initial, e.mean_identified, e.max_identified);
+    std::printf("  all: initial %.2f %%, identified %.2f %%\n", cv.mean_initial, cv.mean_identified);
+  }
+  if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_ident_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<IdentOptions>();
+  CLI::App* cmd = app.add_subcommand("ident", "identify the robot's parameters from measured lengths and frequencies (Ceres)");
+  cmd->add_option("--robot", o->robot, "robot file (YAML) with every cable the experiments use")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--experiments", o->experiments, "experiments (JSON: rows with cables, l, f_exp)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--params", o->params, "tiers: com,inertia,gravity,mass,offsets,attachments,pulleys,radii")->capture_default_str();
+  cmd->add_option("--sigma-f", o->sigma_f, "sigma of a measured frequency (Hz)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--prior-scale", o->prior_scale, "every prior's sigma x this (large: nearly free)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--folds", o->folds, "K-fold cross-validation of the held-out rows")->check(CLI::Range(2, 1000));
+  cmd->add_option("--seed", o->seed, "the folds' shuffle")->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--out", o->out, "the identified robot file to write");
+  cmd->add_flag("--json", o->output.json, "machine-readable output");
+  cmd->callback([o, &exit_code] { exit_code = run(*o); });
+}
+
+}  // namespace cdpr::cli
