@@ -538,7 +538,9 @@ TEST(Cli, EstimateRefusesABadRecordNamingTheRow) {
 TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
   const std::string png = testing::TempDir() + "cdpr_campaign.png";
   std::remove(png.c_str());
-  const CliRun r = cdpr("campaign --robot " + robot("unibo-4cable") + " --equilibria 3 --ea 1e8 --json --plot " + png);
+  const std::string rows = testing::TempDir() + "cdpr_campaign_rows.json";
+  const CliRun r = cdpr("campaign --robot " + robot("unibo-4cable") + " --equilibria 3 --ea 1e8 --json --plot " + png +
+                        " --experiments-out " + rows);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["robots"].size(), 1u);
@@ -555,6 +557,14 @@ TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
   EXPECT_EQ(std::fread(sig, 1, 4, f), 4u);
   std::fclose(f);
   EXPECT_EQ(sig[1], 'P');
+  // The estimates as experiments: cdpr ident reads them.
+  std::ifstream in(rows);
+  const auto jr = nlohmann::json::parse(in);
+  ASSERT_EQ(jr["rows"].size(), 3u);
+  EXPECT_EQ(jr["rows"][0]["l"].size(), 4u);
+  EXPECT_EQ(jr["rows"][0]["f_exp"].size(), 2u);
+  const CliRun id = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + rows + " --params com --json");
+  EXPECT_EQ(id.exit_code, 0) << id.out;
 }
 
 

@@ -18,6 +18,7 @@
 
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "config/robot_file.hpp"
+#include "estimation/oscillation_campaign.hpp"
 #include "identification/identification.hpp"
 #include "identification/row_model.hpp"
 #include "calibrated_robot.hpp"
@@ -221,6 +222,58 @@ TEST(Identification, OnTheRealExperimentsHeldOutErrorFallsBelowTheCalibratedRobo
                 a.cables, a.measured, a.mean_initial, a.max_initial, a.mean_identified, a.max_identified);
   std::printf("real data, all: calibrated %.2f %%, identified %.2f %% (held out)\n", cv.mean_initial, cv.mean_identified);
   EXPECT_LT(cv.mean_identified, cv.mean_initial);
+}
+
+
+// End to end: free oscillations of a robot whose centre of mass is 1-1.5 cm off the file's, on the plant
+// (stiff cables, 0.1 mm marker noise), estimated by the pencil, paired by MAC: identification from the
+// nominal file recovers the centre of mass within its σ (24 experiments, ~20 s).
+TEST(Identification, FromPlantExperimentsThroughTheEstimatorRecoversTheCentreOfMass) {
+  const Robot nominal = test::load_robot("unibo-4cable");
+  Robot truth = nominal;
+  truth.com += Vec3<double>(0.010, -0.005, 0.015);
+  json rows = json::array();
+  for (const auto& ids : kSubsets) {
+    Robot sub;
+    ASSERT_EQ(select_cables(truth, ids.data(), static_cast<int>(ids.size()), sub), Status::kOk);
+    CampaignSettings cs;
+    cs.equilibria = 8;
+    cs.seed = 21;
+    cs.close_pair_hz = 0.0;
+    cs.min_tension = 8.0;
+    cs.experiment.plant.ea = 1e8;
+    CampaignResult cr;
+    std::string error;
+    ASSERT_EQ(run_campaign(sub, cs, cr, error), Status::kOk) << error;
+    for (const CampaignCase& c : cr.cases) {
+      json names = json::array(), l = json::array(), f = json::array();
+      for (int id : ids) names.push_back(nominal.cables[id].name);
+      for (int i = 0; i < sub.n; ++i) l.push_back(c.lengths[i]);
+      for (int j = 0; j < c.experiment.model.modal.lambda; ++j) {
+        const double e = relative_error_pct(c, j, true);
+        f.push_back(std::isfinite(e) ? c.experiment.model.modal.frequencies_hz[j] * (1 + e / 100) : 0.0);
+      }
+      rows.push_back({{"cables", names}, {"l", l}, {"f_exp", f}});
+    }
+  }
+  std::vector<ExperimentRow> parsed;
+  std::string error;
+  ASSERT_TRUE(parse_experiments(json{{"rows", rows}}.dump(), nominal, parsed, error)) << error;
+  IdentSettings s;
+  s.tiers = {Tier::kCom};
+  s.sigma_f = 1e-3;
+  s.prior_scale = 100.0;
+  IdentResult r;
+  ASSERT_EQ(identify(nominal, parsed, s, r), Status::kOk) << r.error;
+  for (int a = 0; a < 3; ++a) {
+    std::printf("plant + pencil + ident: com[%d] %.5f +- %.5f m (truth %.5f, file %.5f)\n", a, r.flat[a],
+                r.parameters[a].sigma, truth.com[a], nominal.com[a]);
+    EXPECT_LT(std::fabs(r.flat[a] - truth.com[a]), std::max(4.0 * r.parameters[a].sigma, 5e-4)) << a;
+  }
+  // x and y are weakly observable (σ 2-3 mm); z, which the frequencies see most, within 2 mm; overall
+  // closer to the truth than the file is.
+  EXPECT_LT(std::fabs(r.flat[2] - truth.com[2]), 2e-3);
+  EXPECT_LT((Vec3<double>(r.flat[0], r.flat[1], r.flat[2]) - truth.com).norm(), 0.5 * (nominal.com - truth.com).norm());
 }
 
 }  // namespace

@@ -196,7 +196,7 @@ struct CampaignOptions {
   int equilibria = 30;
   std::uint64_t seed = 1;
   double duration = 10.0, rate = 100.0, noise_mm = 0.1, displacement_mm = 1.0, ea = 0.0;
-  std::string plot;
+  std::string plot, experiments_out;
   Output out;
 };
 
@@ -212,6 +212,7 @@ int run_campaign_command(const CampaignOptions& o) {
   pencil.color = "rgb '#d62728'";
   fft.color = "rgb '#1f77b4'";
   int index = 0;
+  nlohmann::json experiment_rows = nlohmann::json::array();
   for (const std::string& path : o.robots) {
     Robot robot;
     host::CampaignSettings s;
@@ -258,6 +259,12 @@ int run_campaign_command(const CampaignOptions& o) {
           fft.y.push_back(f * (1 + ef / 100));
         }
       }
+      // As `cdpr ident` reads experiments: the pencil's estimates in the model's order (0: not found).
+      nlohmann::json names = nlohmann::json::array(), f_exp = nlohmann::json::array();
+      for (int i = 0; i < robot.n; ++i) names.push_back(robot.cables[i].name);
+      for (const auto& v : f_p) f_exp.push_back(v.is_null() ? 0.0 : v.get<double>());
+      experiment_rows.push_back({{"exp", index}, {"robot", robot.name}, {"cables", names}, {"l", to_json_vector(c.lengths)},
+                                 {"f_exp", f_exp}, {"f_model", f_model}});
       cases.push_back({{"lengths", to_json_vector(c.lengths)}, {"pose", to_json(c.experiment.model.pose)},
                        {"f_model", f_model}, {"f_pencil", f_p}, {"f_fft", f_f}, {"min_gap_hz", c.min_gap_hz},
                        {"close_pair", c.close_pair}});
@@ -287,6 +294,13 @@ int run_campaign_command(const CampaignOptions& o) {
           std::printf(" Hz\n");
         }
     }
+  }
+  if (!o.experiments_out.empty()) {
+    std::FILE* f = std::fopen(o.experiments_out.c_str(), "w");
+    if (!f) return fail(o.out, "kInvalidArgument", "--experiments-out: cannot write " + o.experiments_out);
+    std::fprintf(f, "%s\n", nlohmann::json{{"rows", experiment_rows}}.dump(1).c_str());
+    std::fclose(f);
+    if (!o.out.json) std::printf("wrote %s (for cdpr ident)\n", o.experiments_out.c_str());
   }
   if (!o.plot.empty()) {
     fig.series = {model, pencil, fft};
@@ -355,6 +369,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   ca->add_option("--equilibria", c->equilibria, "equilibria per robot")->check(CLI::Range(1, 1000))->capture_default_str();
   add_record_options(ca, c->duration, c->rate, c->noise_mm, c->displacement_mm, c->ea, c->seed);
   ca->add_option("--plot", c->plot, "PNG: model and estimated frequencies per experiment (Fig. 5)");
+  ca->add_option("--experiments-out", c->experiments_out, "JSON: the pencil's estimates as experiments for cdpr ident");
   ca->add_flag("--json", c->out.json, "machine-readable output");
   ca->callback([c, &exit_code] { exit_code = run_campaign_command(*c); });
 }
