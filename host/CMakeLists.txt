@@ -1,45 +1,55 @@
-find_package(yaml-cpp REQUIRED)
-add_library(cdpr_host_config STATIC config/robot_file.cpp)
-add_library(cdpr::host_config ALIAS cdpr_host_config)
-target_include_directories(cdpr_host_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdpr_host_config PUBLIC cdpr::core PRIVATE yaml-cpp)
-target_compile_options(cdpr_host_config PRIVATE -Wall -Wextra -Werror)
-
-# The simulated robot: the 6-DoF plant on elastic cables.
-add_library(cdpr_host_sim STATIC sim/plant.cpp)
-add_library(cdpr::host_sim ALIAS cdpr_host_sim)
-target_include_directories(cdpr_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdpr_host_sim PUBLIC cdpr::core)
-target_compile_options(cdpr_host_sim PRIVATE -Wall -Wextra -Werror)
-
-# CAN ports (loopback; SocketCAN where the kernel has it) and the simulated drives.
-add_library(cdpr_host_bus STATIC can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp sim/drive_simulator.cpp
-            control/event_text.cpp)
-add_library(cdpr::host_bus ALIAS cdpr_host_bus)
-target_include_directories(cdpr_host_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdpr_host_bus PUBLIC cdpr::core)
-target_compile_options(cdpr_host_bus PRIVATE -Wall -Wextra -Werror)
-
+# host/: the Linux parts. Headers under host/include/cdpr/host/<module>/ ("cdpr/host/sim/plant.hpp"),
+# sources under host/<module>/. Every library is exported (cdpr::host_*), and cdpr::host is all of them.
 find_package(Threads REQUIRED)
-add_subdirectory(lcm)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
+set(CDPR_HOST_LIBRARIES "" CACHE INTERNAL "")
+function(cdpr_host_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(cdpr_host_${name} STATIC ${A_SOURCES})
+  add_library(cdpr::host_${name} ALIAS cdpr_host_${name})
+  target_include_directories(cdpr_host_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
+                                                       $<INSTALL_INTERFACE:include>)
+  target_link_libraries(cdpr_host_${name} PUBLIC cdpr::core ${A_PUBLIC} PRIVATE ${A_PRIVATE})
+  target_compile_options(cdpr_host_${name} PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)
+  set_target_properties(cdpr_host_${name} PROPERTIES EXPORT_NAME host_${name})
+  set(CDPR_HOST_LIBRARIES ${CDPR_HOST_LIBRARIES} cdpr_host_${name} CACHE INTERNAL "")
+endfunction()
+
+# Robot files (YAML).
+cdpr_host_library(config SOURCES config/robot_file.cpp PRIVATE yaml-cpp)
+# The simulated robot: the 6-DoF plant on elastic cables.
+cdpr_host_library(sim SOURCES sim/plant.cpp)
+# CAN ports (loopback; SocketCAN where the kernel has it) and the simulated drives.
+cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp sim/drive_simulator.cpp
+                  control/event_text.cpp)
+# LCM types, telemetry and commands; the host simulation's lock-step cycle.
+add_subdirectory(lcm)
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
 # and free-oscillation experiments on the plant. Never in the cycle.
-find_package(Ceres 2.1 REQUIRED)
-find_package(fmt REQUIRED)
-add_library(cdpr_host_estimation STATIC estimation/oscillation_record.cpp estimation/fft_estimator.cpp
-            estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
-            estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp)
-add_library(cdpr::host_estimation ALIAS cdpr_host_estimation)
-target_include_directories(cdpr_host_estimation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdpr_host_estimation PUBLIC cdpr::core cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
-target_compile_options(cdpr_host_estimation PRIVATE -Wall -Wextra -Werror)
-
+cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp
+                  estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
+                  estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
+                  PUBLIC cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
 # Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).
-find_package(nlohmann_json 3 REQUIRED)
-add_library(cdpr_host_identification STATIC identification/experiment_rows.cpp identification/parameters.cpp
-            identification/row_model.cpp identification/identification.cpp)
-add_library(cdpr::host_identification ALIAS cdpr_host_identification)
-target_include_directories(cdpr_host_identification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdpr_host_identification PUBLIC cdpr::core Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
-target_compile_options(cdpr_host_identification PRIVATE -Wall -Wextra -Werror)
+cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
+                  identification/row_model.cpp identification/identification.cpp
+                  PUBLIC Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+
+# cdpr::host: every host library.
+add_library(cdpr_host INTERFACE)
+add_library(cdpr::host ALIAS cdpr_host)
+target_link_libraries(cdpr_host INTERFACE ${CDPR_HOST_LIBRARIES})
+set_target_properties(cdpr_host PROPERTIES EXPORT_NAME host)
+
+# The host parts the no-heap test compiles with Eigen's allocation check (tests only).
+if(CDPR_BUILD_TESTS)
+  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp can/loopback_bus.cpp sim/virtual_drive.cpp
+              sim/drive_simulator.cpp)
+  target_include_directories(cdpr_host_nomalloc PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
+  target_link_libraries(cdpr_host_nomalloc PUBLIC cdpr_core_nomalloc PRIVATE yaml-cpp)
+  target_compile_options(cdpr_host_nomalloc PRIVATE -UNDEBUG -O2)
+endif()

@@ -5,37 +5,52 @@ if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
 
+# lib/src/<module>/ mirrors lib/include/cdpr/<module>/.
 set(CDPR_CORE_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/robot_validation.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/coordinate_split.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/modal_analysis.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/equilibrium_analysis.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/path_frequencies.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/hanging_guess.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/trapezoidal_law.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/input_shaper.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/band_shaper.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/shaped_law.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/internal_dynamics.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/cable_elasticity.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/setpoint_generator.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/canopen.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/cia402.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/winch_map.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/bus_load.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/drive_master.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/step_supervisor.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/move_check.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/control/winch_controller.cpp
-  CACHE INTERNAL "lib/ sources, also compiled by the no-heap test and the bare-metal check")
+  src/status.cpp
+  src/model/robot_validation.cpp
+  src/kinematics/coordinate_split.cpp
+  src/statics/hanging_guess.cpp
+  src/dynamics/modal_analysis.cpp
+  src/dynamics/equilibrium_analysis.cpp
+  src/dynamics/internal_dynamics.cpp
+  src/dynamics/cable_elasticity.cpp
+  src/motion/path_frequencies.cpp
+  src/motion/trapezoidal_law.cpp
+  src/motion/input_shaper.cpp
+  src/motion/band_shaper.cpp
+  src/motion/shaped_law.cpp
+  src/motion/setpoint_generator.cpp
+  src/motion/planner.cpp
+  src/bus/canopen.cpp
+  src/bus/cia402.cpp
+  src/bus/winch_map.cpp
+  src/bus/bus_load.cpp
+  src/bus/drive_master.cpp
+  src/control/step_supervisor.cpp
+  src/control/move_check.cpp
+  src/control/winch_controller.cpp)
+if(NOT DEFINED CDPR_WERROR)
+  set(CDPR_WERROR ON)
+endif()
 add_library(cdpr_core STATIC ${CDPR_CORE_SOURCES})
 add_library(cdpr::core ALIAS cdpr_core)
-target_include_directories(cdpr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(cdpr_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:include>)
+set_target_properties(cdpr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME cdpr_core)
 target_link_libraries(cdpr_core PUBLIC Eigen3::Eigen)
 target_compile_features(cdpr_core PUBLIC cxx_std_17)
 # Warnings are errors in the firmware; exceptions and RTTI are off as on the target.
 target_compile_options(cdpr_core PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-                                         -Werror -fno-exceptions -fno-rtti
+                                         $<$<BOOL:${CDPR_WERROR}>:-Werror> -fno-exceptions -fno-rtti
                                          -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen
+
+# The same sources with Eigen's run-time allocation check on and assertions kept: the no-heap test
+# links it, so Eigen aborts on any allocation inside the library (tests only; not installed).
+if(CDPR_BUILD_TESTS)
+  add_library(cdpr_core_nomalloc STATIC EXCLUDE_FROM_ALL ${CDPR_CORE_SOURCES})
+  target_include_directories(cdpr_core_nomalloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(cdpr_core_nomalloc PUBLIC Eigen3::Eigen)
+  target_compile_definitions(cdpr_core_nomalloc PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(cdpr_core_nomalloc PRIVATE -UNDEBUG -O2 -fno-exceptions -fno-rtti)
+endif()

@@ -27,17 +27,14 @@ cdpr_test(test_input_shaper unit unit/input_shaper_test.cpp)
 cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
 cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
-# The no-heap test compiles lib/ itself with EIGEN_RUNTIME_NO_MALLOC and assertions on, so Eigen
-# aborts on any allocation inside the library, and links the loader without the normal core.
-add_executable(test_no_heap unit/no_heap_test.cpp ${CDPR_CORE_SOURCES} ${PROJECT_SOURCE_DIR}/host/config/robot_file.cpp
-               ${PROJECT_SOURCE_DIR}/host/can/loopback_bus.cpp ${PROJECT_SOURCE_DIR}/host/sim/virtual_drive.cpp
-               ${PROJECT_SOURCE_DIR}/host/sim/drive_simulator.cpp)
-target_include_directories(test_no_heap PRIVATE ${PROJECT_SOURCE_DIR}/lib/include ${PROJECT_SOURCE_DIR}/host
-                           ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_definitions(test_no_heap PRIVATE EIGEN_RUNTIME_NO_MALLOC
-  CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# The no-heap test links lib/ (and the loader, loopback bus and simulated drives) built with
+# EIGEN_RUNTIME_NO_MALLOC and assertions on (lib's cdpr_core_nomalloc, host's cdpr_host_nomalloc), so
+# Eigen aborts on any allocation inside the library.
+add_executable(test_no_heap unit/no_heap_test.cpp)
+target_include_directories(test_no_heap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(test_no_heap PRIVATE CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_compile_options(test_no_heap PRIVATE -UNDEBUG -O2)
-target_link_libraries(test_no_heap PRIVATE Eigen3::Eigen yaml-cpp GTest::gtest GTest::gtest_main)
+target_link_libraries(test_no_heap PRIVATE cdpr_host_nomalloc GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)
 cdpr_test(test_experiments integration integration/experiments_test.cpp)
 cdpr_test(test_paper_section6 integration integration/paper_section6_test.cpp)
@@ -92,8 +89,13 @@ set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIA
 
 # Bounded-time fuzzing of the CANopen decoders and the master (libFuzzer, ASan, UBSan).
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
-         ${CMAKE_BINARY_DIR}/fuzz 60)
-set_tests_properties(fuzz_bus_decoders PROPERTIES LABELS fuzz TIMEOUT 600)
+         ${CMAKE_BINARY_DIR}/fuzz 60 bus_decoders)
+# The robot-file loader (seeded with the bad robot files) and the LCM COMMAND decoder.
+add_test(NAME fuzz_robot_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
+         ${CMAKE_BINARY_DIR}/fuzz-robot-file 30 robot_file)
+add_test(NAME fuzz_lcm_command COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
+         ${CMAKE_BINARY_DIR}/fuzz-lcm-command 30 lcm_command ${CMAKE_BINARY_DIR})
+set_tests_properties(fuzz_bus_decoders fuzz_robot_file fuzz_lcm_command PROPERTIES LABELS fuzz TIMEOUT 600)
 
 # Frequency estimation (synthetic records) and free-oscillation experiments on the plant (Section V).
 cdpr_test(test_estimation unit unit/estimation_test.cpp)
@@ -102,3 +104,10 @@ cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cp
 target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)
 cdpr_test(test_identification integration integration/identification_test.cpp)
 target_link_libraries(test_identification PRIVATE cdpr::host_identification cdpr::host_estimation)
+
+# The package as people install it: install tree, examples against it, the .deb, option combinations
+# (alone: it builds three more trees).
+add_test(NAME packaging COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(packaging PROPERTIES LABELS packaging TIMEOUT 2400 RUN_SERIAL TRUE)
+add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)
+set_tests_properties(format_check PROPERTIES LABELS format)

@@ -15,10 +15,9 @@ add_executable(cdpr
   cdpr/tune_command.cpp
   cdpr/estimate_command.cpp
   cdpr/ident_command.cpp
+  cdpr/check_command.cpp
 )
 target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config cdpr::host_estimation cdpr::host_identification CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_options(cdpr PRIVATE -Wall -Wextra -Werror)
+target_compile_options(cdpr PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)
 
-if(CDPR_BUILD_HOST)
-  add_subdirectory(lcm)
-endif()
+add_subdirectory(lcm)

@@ -1,4 +1,4 @@
-#include "can/can_port.hpp"
+#include "cdpr/host/can/can_port.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "can/socketcan_port.hpp"
+#include "cdpr/host/can/socketcan_port.hpp"
 
 #include <cerrno>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "config/robot_file.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 
 #include <cstdio>
 #include <cstring>
@@ -291,9 +291,29 @@ std::string fmt_vec(const Vec3<double>& v) {
 }
 }  // namespace
 
+// A YAML double-quoted scalar: '"' and '\\' escaped, control characters as
+// \xNN, so that any name the loader accepted reads back the same (the fuzzer found a name with '"').
+static std::string quoted(const char* text) {
+  std::string out = "\"";
+  for (const char* p = text; *p; ++p) {
+    const unsigned char ch = static_cast<unsigned char>(*p);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += static_cast<char>(ch);
+    } else if (ch < 0x20 || ch == 0x7f) {  // (bytes ≥ 0x80, UTF-8, pass as they are)
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", ch);
+      out += buf;
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  return out + "\"";
+}
+
 std::string robot_to_yaml(const Robot& robot) {
   std::ostringstream y;
-  y << "name: " << robot.name << "\n";
+  y << "name: " << quoted(robot.name) << "\n";
   y << "gravity: " << fmt_vec(robot.gravity) << "\n";
   y << "angles: " << (robot.angles == AngleConvention::kZyx ? "zyx" : "xyz") << "\n";
   y << "platform:\n";
@@ -307,7 +327,7 @@ std::string robot_to_yaml(const Robot& robot) {
   y << "cables:\n";
   for (int i = 0; i < robot.n; ++i) {
     const Cable& c = robot.cables[i];
-    y << "  - name: \"" << c.name << "\"\n";
+    y << "  - name: " << quoted(c.name) << "\n";
     y << "    pulley: {d: " << fmt_vec(c.d) << ", radius: " << fmt_number(c.radius) << ", x: " << fmt_vec(c.x)
       << ", y: " << fmt_vec(c.y) << ", z: " << fmt_vec(c.z) << "}\n";
     y << "    attachment: " << fmt_vec(c.attachment) << "\n";

@@ -1,4 +1,4 @@
-#include "control/event_text.hpp"
+#include "cdpr/host/control/event_text.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "estimation/damped_sinusoid_fit.hpp"
+#include "cdpr/host/estimation/damped_sinusoid_fit.hpp"
 
 #include <cmath>
 
@@ -37,7 +37,7 @@ bool DampedSinusoidCost::Evaluate(double const* const* parameters, double* resid
       const double osc = e * (A * c + B * s);
       v += osc;
       if (jt) {
-        jt[i * nt + 2 * k] = w_ * t * osc;                       // −∂/∂a of −model
+        jt[i * nt + 2 * k] = w_ * t * osc;                        // −∂/∂a of −model
         jt[i * nt + 2 * k + 1] = -w_ * t * e * (-A * s + B * c);  // −∂/∂ω
       }
       if (jb) {

@@ -1,4 +1,4 @@
-#include "estimation/fft_estimator.hpp"
+#include "cdpr/host/estimation/fft_estimator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,8 +37,8 @@ std::vector<double> real_shape(const std::vector<std::complex<double>>& c) {
 }
 
 Eigen::VectorXd zero_phase_lowpass(const Eigen::VectorXd& x, double rate, double stop_band_hz) {
-  if (!(stop_band_hz < 0.5 * rate)) return x;  // nothing above the stop band is representable
-  const double fc = 0.75 * stop_band_hz / rate;             // cut-off, cycles per sample
+  if (!(stop_band_hz < 0.5 * rate)) return x;    // nothing above the stop band is representable
+  const double fc = 0.75 * stop_band_hz / rate;  // cut-off, cycles per sample
   const double transition = 0.25 * stop_band_hz / rate;
   // Hamming: transition width ≈ 3.3 / taps.
   int half = static_cast<int>(std::ceil(3.3 / transition / 2.0));

@@ -1,4 +1,4 @@
-#include "estimation/free_oscillation.hpp"
+#include "cdpr/host/estimation/free_oscillation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "cdpr/kinematics/constraint_manifold.hpp"
 #include "cdpr/model/rotation.hpp"
-#include "sim/plant.hpp"
+#include "cdpr/host/sim/plant.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -23,8 +23,9 @@ Eigen::VectorXd marker_displacement(const Robot& robot, const Vec6<double>& pose
   const double h = 1e-6 / std::max(1e-12, d.norm());
   Eigen::VectorXd out(3 * markers.size());
   for (std::size_t k = 0; k < markers.size(); ++k)
-    out.segment<3>(3 * k) = (marker_position(robot, pose + h * d, markers[k]) -
-                             marker_position(robot, pose - h * d, markers[k])) / (2.0 * h);
+    out.segment<3>(3 * k) =
+        (marker_position(robot, pose + h * d, markers[k]) - marker_position(robot, pose - h * d, markers[k])) /
+        (2.0 * h);
   return out;
 }
 

@@ -1,4 +1,4 @@
-#include "estimation/mode_pairing.hpp"
+#include "cdpr/host/estimation/mode_pairing.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "estimation/oscillation_campaign.hpp"
+#include "cdpr/host/estimation/oscillation_campaign.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <fmt/format.h>
 
 #include "cdpr/kinematics/coordinate_split.hpp"
-#include "estimation/fft_estimator.hpp"
-#include "estimation/mode_pairing.hpp"
-#include "estimation/pencil_estimator.hpp"
+#include "cdpr/host/estimation/fft_estimator.hpp"
+#include "cdpr/host/estimation/mode_pairing.hpp"
+#include "cdpr/host/estimation/pencil_estimator.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -69,8 +69,7 @@ Status run_campaign(const Robot& robot, const CampaignSettings& s, CampaignResul
     for (int k = 3; k < 6; ++k) target[k] = (u(rng) - 0.5) * 0.2;  // only the controlled angles count
     AnalysisOptions options;
     if (analyse_at_controlled(robot, split, target, options, a) != Status::kOk) return false;
-    return a.modal.stable && a.tensions.head(robot.n).minCoeff() >= s.min_tension &&
-           a.modal.frequencies_hz[0] > 0.1;
+    return a.modal.stable && a.tensions.head(robot.n).minCoeff() >= s.min_tension && a.modal.frequencies_hz[0] > 0.1;
   };
   const int max_attempts = 50 * s.equilibria + 400;
   std::vector<std::pair<Vec6<double>, EquilibriumAnalysis>> chosen;
@@ -80,8 +79,8 @@ Status run_campaign(const Robot& robot, const CampaignSettings& s, CampaignResul
     if (candidate(target, a)) chosen.emplace_back(target, a);
   }
   if (static_cast<int>(chosen.size()) < s.equilibria) {
-    error = fmt::format("campaign: only {} stable equilibria with every cable above {:.3g} N in {} attempts", chosen.size(),
-                        s.min_tension, out.attempts);
+    error = fmt::format("campaign: only {} stable equilibria with every cable above {:.3g} N in {} attempts",
+                        chosen.size(), s.min_tension, out.attempts);
     return Status::kNoConvergence;
   }
   int close = -1;
@@ -122,7 +121,8 @@ Status run_campaign(const Robot& robot, const CampaignSettings& s, CampaignResul
     c.pencil_pair.assign(lambda, -1);
     c.fft_pair.assign(lambda, -1);
     if (c.pencil.ok())
-      c.pencil_pair = pair_by_mac(c.experiment.model_shapes, estimated_shapes(c.pencil, channels), s.min_mac, &c.pencil_mac);
+      c.pencil_pair =
+          pair_by_mac(c.experiment.model_shapes, estimated_shapes(c.pencil, channels), s.min_mac, &c.pencil_mac);
     if (c.fft.ok())
       c.fft_pair = pair_by_mac(c.experiment.model_shapes, estimated_shapes(c.fft, channels), s.min_mac, &c.fft_mac);
     out.cases.push_back(std::move(c));

@@ -1,4 +1,4 @@
-#include "estimation/oscillation_record.hpp"
+#include "cdpr/host/estimation/oscillation_record.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -57,8 +57,8 @@ bool parse_record_csv(const std::string& text, OscillationRecord& record, std::s
       }
       double dummy;
       if (to_number(cells[0], dummy)) {
-        error = fmt::format("line {}: the first row must be a header (names of time and channels), found numbers",
-                            line_no);
+        error =
+            fmt::format("line {}: the first row must be a header (names of time and channels), found numbers", line_no);
         return false;
       }
       for (std::size_t c = 1; c < cells.size(); ++c)
@@ -141,24 +141,28 @@ std::string check_record(const OscillationRecord& r) {
   for (int k = 0; k < n; ++k) {
     if (!std::isfinite(r.t[k])) return fmt::format("row {}: the time is not finite", k + 1);
     for (int c = 0; c < r.channels(); ++c)
-      if (!std::isfinite(r.y(k, c))) return fmt::format("row {}, channel {}: the sample is not finite", k + 1, r.names[c]);
+      if (!std::isfinite(r.y(k, c)))
+        return fmt::format("row {}, channel {}: the sample is not finite", k + 1, r.names[c]);
   }
   for (int k = 1; k < n; ++k)
     if (!(r.t[k] > r.t[k - 1]))
-      return fmt::format("row {}: the time {:.9g} s does not increase (row {}: {:.9g} s)", k + 1, r.t[k], k, r.t[k - 1]);
+      return fmt::format("row {}: the time {:.9g} s does not increase (row {}: {:.9g} s)", k + 1, r.t[k], k,
+                         r.t[k - 1]);
   // A uniform rate: motion-capture exports are; the estimators need it (resample otherwise).
   const double h = r.step();
   for (int k = 1; k < n; ++k)
     if (std::fabs((r.t[k] - r.t[k - 1]) - h) > 0.01 * h)
-      return fmt::format("row {}: the time step {:.6g} s differs from the mean {:.6g} s by more than 1 % (the estimators "
-                         "need a uniform sampling rate: resample the record)",
-                         k + 1, r.t[k] - r.t[k - 1], h);
+      return fmt::format(
+          "row {}: the time step {:.6g} s differs from the mean {:.6g} s by more than 1 % (the estimators "
+          "need a uniform sampling rate: resample the record)",
+          k + 1, r.t[k] - r.t[k - 1], h);
   for (int c = 0; c < r.channels(); ++c) {
     const Eigen::VectorXd col = r.y.col(c);
     const double mean = col.mean();
     const double spread = (col.array() - mean).abs().maxCoeff();
     if (!(spread > 1e-12 * std::fmax(1.0, std::fabs(mean))))
-      return fmt::format("channel {} is constant ({:.9g}): it carries no oscillation (drop the column)", r.names[c], mean);
+      return fmt::format("channel {} is constant ({:.9g}): it carries no oscillation (drop the column)", r.names[c],
+                         mean);
   }
   return "";
 }

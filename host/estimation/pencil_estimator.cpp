@@ -1,4 +1,4 @@
-#include "estimation/pencil_estimator.hpp"
+#include "cdpr/host/estimation/pencil_estimator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 #include <Eigen/Dense>
 
-#include "estimation/damped_sinusoid_fit.hpp"
+#include "cdpr/host/estimation/damped_sinusoid_fit.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -95,9 +95,10 @@ FrequencyEstimate estimate_pencil(const OscillationRecord& record, const PencilO
   while (order < cap && sv[order] > std::max(1e-10 * sv[0], o.order_threshold * floor)) ++order;
   if (order < 2) {
     e.status = Status::kNoConvergence;
-    e.error = fmt::format("no oscillation above the noise: the largest singular values are {:.3g}, {:.3g} against a "
-                          "noise floor of {:.3g}",
-                          sv[0], sv[1], floor);
+    e.error = fmt::format(
+        "no oscillation above the noise: the largest singular values are {:.3g}, {:.3g} against a "
+        "noise floor of {:.3g}",
+        sv[0], sv[1], floor);
     return e;
   }
   Eigen::MatrixXd V(L + 1, order);
@@ -217,7 +218,8 @@ FrequencyEstimate estimate_pencil(const OscillationRecord& record, const PencilO
             continue;
           }
           mode.uncertainty_hz = std::sqrt(cww) / (2.0 * kPi);
-          mode.damping_sigma = std::sqrt(std::max(0.0, dz_da * dz_da * caa + 2 * dz_da * dz_dw * caw + dz_dw * dz_dw * cww));
+          mode.damping_sigma =
+              std::sqrt(std::max(0.0, dz_da * dz_da * caa + 2 * dz_da * dz_dw * caw + dz_dw * dz_dw * cww));
         }
       }
     }

@@ -1,4 +1,4 @@
-#include "identification/experiment_rows.hpp"
+#include "cdpr/host/identification/experiment_rows.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +27,8 @@ bool numbers(const json& j, std::vector<double>& out) {
 
 }  // namespace
 
-bool parse_experiments(const std::string& text, const Robot& robot, std::vector<ExperimentRow>& out, std::string& error) {
+bool parse_experiments(const std::string& text, const Robot& robot, std::vector<ExperimentRow>& out,
+                       std::string& error) {
   json doc;
   try {
     doc = json::parse(text);
@@ -49,7 +50,8 @@ bool parse_experiments(const std::string& text, const Robot& robot, std::vector<
     row.row = k;
     row.exp = r.contains("exp") && r["exp"].is_number_integer() ? r["exp"].get<int>() : k;
     const std::string where = fmt::format("row {} (exp {})", k, row.exp);
-    if (!r.is_object() || !r.contains("cables") || !r["cables"].is_array() || !r.contains("l") || !r.contains("f_exp")) {
+    if (!r.is_object() || !r.contains("cables") || !r["cables"].is_array() || !r.contains("l") ||
+        !r.contains("f_exp")) {
       error = where + ": needs \"cables\", \"l\" and \"f_exp\"";
       return false;
     }
@@ -60,8 +62,9 @@ bool parse_experiments(const std::string& text, const Robot& robot, std::vector<
     }
     row.n_cables = static_cast<int>(cj.size());
     for (int c = 0; c < row.n_cables; ++c) {
-      const std::string name = cj[c].is_string() ? cj[c].get<std::string>()
-                               : cj[c].is_number_integer() ? std::to_string(cj[c].get<int>()) : std::string("?");
+      const std::string name = cj[c].is_string()           ? cj[c].get<std::string>()
+                               : cj[c].is_number_integer() ? std::to_string(cj[c].get<int>())
+                                                           : std::string("?");
       int idx = -1;
       for (int i = 0; i < robot.n; ++i)
         if (name == robot.cables[i].name) idx = i;
@@ -99,7 +102,8 @@ bool parse_experiments(const std::string& text, const Robot& robot, std::vector<
     }
     const int lambda = 6 - row.n_cables;
     if (static_cast<int>(f.size()) > lambda) {
-      error = fmt::format("{}: {} frequencies, but {} cables leave {} free coordinates", where, f.size(), row.n_cables, lambda);
+      error = fmt::format("{}: {} frequencies, but {} cables leave {} free coordinates", where, f.size(), row.n_cables,
+                          lambda);
       return false;
     }
     bool have_ref = r.contains("f_model");
@@ -110,8 +114,10 @@ bool parse_experiments(const std::string& text, const Robot& robot, std::vector<
     // The rank of each entry's model mode among the ascending model frequencies.
     std::vector<int> order(f.size());
     std::iota(order.begin(), order.end(), 0);
-    if (have_ref) std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fm[a] < fm[b]; });
-    else std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
+    if (have_ref)
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fm[a] < fm[b]; });
+    else
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
     std::vector<int> rank(f.size());
     for (std::size_t q = 0; q < order.size(); ++q) rank[order[q]] = static_cast<int>(q);
     for (std::size_t q = 0; q < f.size(); ++q) {
@@ -170,7 +176,8 @@ bool parse_experiments(const std::string& text, const Robot& robot, std::vector<
   return true;
 }
 
-bool read_experiments(const std::string& path, const Robot& robot, std::vector<ExperimentRow>& rows, std::string& error) {
+bool read_experiments(const std::string& path, const Robot& robot, std::vector<ExperimentRow>& rows,
+                      std::string& error) {
   std::ifstream f(path);
   if (!f) {
     error = path + ": cannot open";

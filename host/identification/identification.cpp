@@ -1,4 +1,4 @@
-#include "identification/identification.hpp"
+#include "cdpr/host/identification/identification.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "cdpr/statics/hanging_guess.hpp"
-#include "identification/row_model.hpp"
+#include "cdpr/host/identification/row_model.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -60,7 +60,8 @@ class RowCost : public ceres::CostFunction {
       }
     if (row_.has_tensions)
       for (int i = 0; i < row_.n_cables; ++i) {
-        const Eigen::RowVectorXd d = jac ? Eigen::RowVectorXd(m.dtensions.row(i) / s_.sigma_tension) : Eigen::RowVectorXd();
+        const Eigen::RowVectorXd d =
+            jac ? Eigen::RowVectorXd(m.dtensions.row(i) / s_.sigma_tension) : Eigen::RowVectorXd();
         put(r++, (m.analysis.tensions[i] - row_.tensions[i]) / s_.sigma_tension, &d);
       }
     return true;
@@ -107,24 +108,38 @@ class Progress : public ceres::IterationCallback {
   const std::function<void(int, double)>& f_;
 };
 
-std::vector<double> prior_sigma(const ParameterLayout& L, std::size_t b, const std::vector<double>& p0, const Robot& robot,
-                                const IdentSettings& s) {
+std::vector<double> prior_sigma(const ParameterLayout& L, std::size_t b, const std::vector<double>& p0,
+                                const Robot& robot, const IdentSettings& s) {
   std::vector<double> sig(L.size[b]);
   double v = 0.0;
   switch (L.tiers[b]) {
-    case Tier::kCom: v = s.prior_com; break;
+    case Tier::kCom:
+      v = s.prior_com;
+      break;
     case Tier::kInertia: {
       double big = 0.0;
       for (int k = 0; k < 6; ++k) big = std::max(big, std::fabs(p0[L.offset[b] + k]));
       v = s.prior_inertia * big;
       break;
     }
-    case Tier::kGravity: v = s.prior_gravity; break;
-    case Tier::kMass: v = s.prior_mass * robot.mass; break;
-    case Tier::kOffsets: v = s.prior_offset; break;
-    case Tier::kAttachments: v = s.prior_attachment; break;
-    case Tier::kPulleys: v = s.prior_pulley; break;
-    case Tier::kRadii: v = s.prior_radius; break;
+    case Tier::kGravity:
+      v = s.prior_gravity;
+      break;
+    case Tier::kMass:
+      v = s.prior_mass * robot.mass;
+      break;
+    case Tier::kOffsets:
+      v = s.prior_offset;
+      break;
+    case Tier::kAttachments:
+      v = s.prior_attachment;
+      break;
+    case Tier::kPulleys:
+      v = s.prior_pulley;
+      break;
+    case Tier::kRadii:
+      v = s.prior_radius;
+      break;
   }
   std::fill(sig.begin(), sig.end(), v * s.prior_scale);
   return sig;
@@ -140,7 +155,8 @@ std::vector<double> predict_row(const Robot& robot, const std::vector<double>& o
   VecN<double> l;
   if (row_robot<double>(robot, off.data(), row, sub, l) != Status::kOk) return out;
   EquilibriumAnalysis a;
-  if (analyse_at_lengths(sub, l, row_initial_guess(robot, row), AnalysisOptions{}, a) != Status::kOk || !a.modal.stable) return out;
+  if (analyse_at_lengths(sub, l, row_initial_guess(robot, row), AnalysisOptions{}, a) != Status::kOk || !a.modal.stable)
+    return out;
   for (std::size_t q = 0; q < row.f_exp.size(); ++q)
     if (row.mode[q] < a.modal.lambda) out[q] = a.modal.frequencies_hz[row.mode[q]];
   return out;
@@ -165,8 +181,8 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
     const Status st = solve_row(robot, L, p0.data(), row, row_initial_guess(robot, row), m);
     if (st != Status::kOk) {
       res.status = st;
-      res.error = fmt::format("row {} (exp {}): no stable equilibrium at its lengths with the initial robot ({})", row.row,
-                              row.exp, status_name(st));
+      res.error = fmt::format("row {} (exp {}): no stable equilibrium at its lengths with the initial robot ({})",
+                              row.row, row.exp, status_name(st));
       return st;
     }
     guesses[r] = m.analysis.pose;
@@ -183,8 +199,10 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
         if (k == j || std::find(row.mode.begin(), row.mode.end(), k) != row.mode.end()) continue;
         if (std::fabs(m.f[k] - m.f[j]) < s.degenerate_guard * m.f[j]) ambiguous = true;
       }
-      if (ambiguous) ++res.dropped;
-      else kept[r].push_back(static_cast<int>(q));
+      if (ambiguous)
+        ++res.dropped;
+      else
+        kept[r].push_back(static_cast<int>(q));
     }
   }
   std::vector<std::vector<double>> blocks(L.tiers.size());
@@ -290,7 +308,8 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
       std::sort(idx.begin(), idx.end(), [&](int a, int b) { return std::fabs(v[a]) > std::fabs(v[b]); });
       std::string d;
       for (int k = 0; k < std::min<int>(4, v.size()); ++k)
-        if (std::fabs(v[idx[k]]) > 0.15) d += fmt::format("{}{:+.2f} {}", d.empty() ? "" : " ", v[idx[k]], names[idx[k]]);
+        if (std::fabs(v[idx[k]]) > 0.15)
+          d += fmt::format("{}{:+.2f} {}", d.empty() ? "" : " ", v[idx[k]], names[idx[k]]);
       return d;
     };
     if (last >= 0) {

@@ -1,4 +1,4 @@
-#include "identification/parameters.hpp"
+#include "cdpr/host/identification/parameters.hpp"
 
 #include <sstream>
 
@@ -8,20 +8,28 @@ namespace cdpr::host {
 
 const char* tier_name(Tier t) {
   switch (t) {
-    case Tier::kCom: return "com";
-    case Tier::kInertia: return "inertia";
-    case Tier::kGravity: return "gravity";
-    case Tier::kMass: return "mass";
-    case Tier::kOffsets: return "offsets";
-    case Tier::kAttachments: return "attachments";
-    case Tier::kPulleys: return "pulleys";
-    case Tier::kRadii: return "radii";
+    case Tier::kCom:
+      return "com";
+    case Tier::kInertia:
+      return "inertia";
+    case Tier::kGravity:
+      return "gravity";
+    case Tier::kMass:
+      return "mass";
+    case Tier::kOffsets:
+      return "offsets";
+    case Tier::kAttachments:
+      return "attachments";
+    case Tier::kPulleys:
+      return "pulleys";
+    case Tier::kRadii:
+      return "radii";
   }
   return "?";
 }
 
 bool parse_tiers(const std::string& list, std::vector<Tier>& tiers, std::string& error) {
-  static const Tier all[] = {Tier::kCom, Tier::kInertia, Tier::kGravity, Tier::kMass,
+  static const Tier all[] = {Tier::kCom,     Tier::kInertia,     Tier::kGravity, Tier::kMass,
                              Tier::kOffsets, Tier::kAttachments, Tier::kPulleys, Tier::kRadii};
   tiers.clear();
   std::stringstream ss(list);
@@ -37,7 +45,8 @@ bool parse_tiers(const std::string& list, std::vector<Tier>& tiers, std::string&
         if (!dup) tiers.push_back(t);
       }
     if (!found) {
-      error = fmt::format("--params: unknown tier '{}' (com, inertia, gravity, mass, offsets, attachments, pulleys, radii)", item);
+      error = fmt::format(
+          "--params: unknown tier '{}' (com, inertia, gravity, mass, offsets, attachments, pulleys, radii)", item);
       return false;
     }
   }

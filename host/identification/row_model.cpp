@@ -1,4 +1,4 @@
-#include "identification/row_model.hpp"
+#include "cdpr/host/identification/row_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -114,7 +114,8 @@ Status row_jacobian(const Robot& base, const ParameterLayout& L, const double* f
       const double lam = a.modal.omega_squared[j];
       Jet s(0.0);
       for (int u = 0; u < lambda; ++u)
-        for (int v = 0; v < lambda; ++v) s += psi(u, j) * (fm.K_perp(u, v) - lam * fm.M_perp(u, v)) * a.modal.modes(v, j);
+        for (int v = 0; v < lambda; ++v)
+          s += psi(u, j) * (fm.K_perp(u, v) - lam * fm.M_perp(u, v)) * a.modal.modes(v, j);
       const double f = out.f[j];
       // f = √λ / 2π: df = dλ / (8π² f).
       for (int k = 0; k < width; ++k) out.df(j, c0 + k) = s.v[k] / (8.0 * kPi * kPi * f);

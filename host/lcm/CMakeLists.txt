@@ -31,9 +31,11 @@ add_custom_target(cdpr_lcm_generate DEPENDS ${cpp_headers} ${java_sources} ${pyt
 # C++: the generated headers and liblcm.
 add_library(cdpr_lcm_types INTERFACE)
 add_library(cdpr::lcm_types ALIAS cdpr_lcm_types)
-target_include_directories(cdpr_lcm_types INTERFACE $<BUILD_INTERFACE:${gen}/cpp>)
+target_include_directories(cdpr_lcm_types INTERFACE $<BUILD_INTERFACE:${gen}/cpp> $<INSTALL_INTERFACE:include>)
+set_target_properties(cdpr_lcm_types PROPERTIES EXPORT_NAME lcm_types)
 target_link_libraries(cdpr_lcm_types INTERFACE PkgConfig::LCM)
 add_dependencies(cdpr_lcm_types cdpr_lcm_generate)
+set(CDPR_LCM_HEADERS ${cpp_headers} CACHE INTERNAL "the generated C++ headers (installed)")
 set(CDPR_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "the generated Python types (log tools)")
 
 # Java: the types jar for lcm-spy, against Debian's lcm.jar.
@@ -46,14 +48,8 @@ set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
 
 # The telemetry bridge: records from the control thread through a lock-free ring to a publisher
 # thread (LCM and/or its own log), commands from LCM to the control thread.
-add_library(cdpr_host_lcm STATIC telemetry.cpp command_listener.cpp)
-add_library(cdpr::host_lcm ALIAS cdpr_host_lcm)
-target_include_directories(cdpr_host_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(cdpr_host_lcm PUBLIC cdpr::core cdpr::lcm_types cdpr::host_bus Threads::Threads)
-target_compile_options(cdpr_host_lcm PRIVATE -Wall -Wextra -Werror)
+cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp
+                  PUBLIC cdpr::lcm_types cdpr::host_bus Threads::Threads)
 
 # The host simulation's lock-step cycle (controller, bus, simulated drives, plant, telemetry).
-add_library(cdpr_host_simulation STATIC ../sim/simulation.cpp)
-add_library(cdpr::host_simulation ALIAS cdpr_host_simulation)
-target_link_libraries(cdpr_host_simulation PUBLIC cdpr::host_lcm cdpr::host_sim cdpr::host_bus)
-target_compile_options(cdpr_host_simulation PRIVATE -Wall -Wextra -Werror)
+cdpr_host_library(simulation SOURCES ../sim/simulation.cpp PUBLIC cdpr::host_lcm cdpr::host_sim cdpr::host_bus)

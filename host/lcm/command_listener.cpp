@@ -1,4 +1,6 @@
-#include "lcm/command_listener.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+
+#include <cstdint>
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +9,7 @@
 #include "cdpr/command_t.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
-#include "control/event_text.hpp"
+#include "cdpr/host/control/event_text.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -100,42 +102,85 @@ void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status
   telemetry_->publish_refusal(utime, "command refused: " + why, status);
 }
 
-void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-  received_.fetch_add(1);
-  const Snapshot now = read_snapshot();
-  cdpr::command_t cmd;
-  if (cmd.decode(rbuf->data, 0, rbuf->data_size) < 0) {
-    refuse(now.utime, "a malformed message (not a cdpr.command_t of this version)", Status::kInvalidArgument);
-    return;
+namespace {
+
+// lcm-gen 1.3.1 decodes a string of declared length L as assign(p, L − 1) after checking only
+// L ≤ what is left: L ≤ 0 throws std::length_error out of decode() (the fuzzer found it), which
+// would end the program from a single malformed datagram. The strings' lengths are checked here
+// first, walking command_t's wire layout: fingerprint (8), utime (8), command (1), goal (6 × 8),
+// then law and shaper (int32 length including the NUL, bytes), then T and alpha (8 each).
+bool strings_well_formed(const void* data, int size) {
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  int pos = 8 + 8 + 1 + 6 * 8;
+  for (int s = 0; s < 2; ++s) {
+    if (size - pos < 4) return false;
+    const std::int32_t len = static_cast<std::int32_t>((std::uint32_t(b[pos]) << 24) | (std::uint32_t(b[pos + 1]) << 16) |
+                                                       (std::uint32_t(b[pos + 2]) << 8) | std::uint32_t(b[pos + 3]));
+    pos += 4;
+    if (len < 1 || len > size - pos) return false;
+    pos += len;
+  }
+  return size - pos >= 16;
+}
+
+}  // namespace
+
+Status decode_command(const void* data, int size, int cables, const MoveDefaults& defaults, cdpr::command_t& cmd,
+                      MoveRequest& req, std::string& why) {
+  if (size < 0 || !data || !strings_well_formed(data, size) || cmd.decode(data, 0, size) < 0) {
+    why = "a malformed message (not a cdpr.command_t of this version)";
+    return Status::kInvalidArgument;
   }
   if (cmd.command != cdpr::command_t::MOVE) {
     if (cmd.command < cdpr::command_t::STOP || cmd.command > cdpr::command_t::SHUTDOWN) {
-      refuse(now.utime, "unknown command " + std::to_string(cmd.command), Status::kInvalidArgument);
-      return;
+      why = "unknown command " + std::to_string(cmd.command);
+      return Status::kInvalidArgument;
     }
-    command_.store(cmd.command, std::memory_order_release);
-    return;
+    return Status::kOk;
   }
-  // A goal: validated, planned from where the winches are, checked.
   Vec6<double> goal;
   for (int k = 0; k < 6; ++k) goal[k] = cmd.goal[k];
   if (!goal.allFinite() || !std::isfinite(cmd.T) || !std::isfinite(cmd.alpha)) {
-    refuse(now.utime, "the goal or the law's parameters are not finite numbers", Status::kNotFinite);
-    return;
+    why = "the goal or the law's parameters are not finite numbers";
+    return Status::kNotFinite;
   }
   CoordinateSplit controlled;
-  default_controlled_split(robot_->n, controlled);
-  MoveRequest req = defaults_.request(Vec6<double>::Zero(), goal, controlled);
+  if (default_controlled_split(cables, controlled) != Status::kOk) {
+    why = "no controlled coordinates for " + std::to_string(cables) + " cables";
+    return Status::kInvalidArgument;
+  }
+  req = defaults.request(Vec6<double>::Zero(), goal, controlled);
   if (!cmd.law.empty() && !parse_law(cmd.law, req.kind)) {
-    refuse(now.utime, "unknown law '" + cmd.law + "' (std, is, std-long)", Status::kInvalidArgument);
-    return;
+    why = "unknown law '" + cmd.law + "' (std, is, std-long)";
+    return Status::kInvalidArgument;
   }
   if (!cmd.shaper.empty() && !parse_shaper_kind(cmd.shaper.c_str(), req.shaper)) {
     std::string kinds;
     for (ShaperKind k : kShaperKinds) kinds += std::string(kinds.empty() ? "" : ", ") + shaper_kind_name(k);
-    refuse(now.utime, "unknown shaper '" + cmd.shaper + "' (" + kinds + ")", Status::kInvalidArgument);
+    why = "unknown shaper '" + cmd.shaper + "' (" + kinds + ")";
+    return Status::kInvalidArgument;
+  }
+  if (cmd.T > 0.0) req.T = cmd.T;
+  if (cmd.alpha > 0.0) req.alpha = cmd.alpha;
+  return Status::kOk;
+}
+
+void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  received_.fetch_add(1);
+  const Snapshot now = read_snapshot();
+  cdpr::command_t cmd;
+  MoveRequest req;
+  std::string why;
+  const Status decoded = decode_command(rbuf->data, static_cast<int>(rbuf->data_size), robot_->n, defaults_, cmd, req, why);
+  if (decoded != Status::kOk) {
+    refuse(now.utime, why, decoded);
     return;
   }
+  if (cmd.command != cdpr::command_t::MOVE) {
+    command_.store(cmd.command, std::memory_order_release);
+    return;
+  }
+  // A goal: validated (above), planned from where the winches are, checked.
   if (now.state != control::ControllerState::kHolding || now.pending || mailbox_.load() != 0) {
     refuse(now.utime,
            std::string("the controller is ") + control::controller_state_name(now.state) +
@@ -143,8 +188,6 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
            Status::kWrongState);
     return;
   }
-  if (cmd.T > 0.0) req.T = cmd.T;
-  if (cmd.alpha > 0.0) req.alpha = cmd.alpha;
   // From the equilibrium at the winches' lengths (the last streamed pose is the guess).
   VecN<double> lengths(now.n);
   for (int i = 0; i < now.n; ++i) lengths[i] = now.lengths[i];
@@ -159,7 +202,7 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     return;
   }
   req.from = here.pose;
-  if (null_move(req.from, req.to, controlled)) {
+  if (null_move(req.from, req.to, req.controlled)) {
     refuse(now.utime, "nothing to do: the goal's controlled coordinates are where the platform is", Status::kInvalidArgument);
     return;
   }

@@ -1,4 +1,4 @@
-#include "lcm/telemetry.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
-#include "control/event_text.hpp"
+#include "cdpr/host/control/event_text.hpp"
 
 namespace cdpr::host {
 

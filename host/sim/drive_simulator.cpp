@@ -1,4 +1,4 @@
-#include "sim/drive_simulator.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "sim/plant.hpp"
+#include "cdpr/host/sim/plant.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,12 +1,12 @@
-#include "sim/simulation.hpp"
+#include "cdpr/host/sim/simulation.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <thread>
 
-#include "can/socketcan_port.hpp"
-#include "lcm/command_listener.hpp"
-#include "lcm/telemetry.hpp"
+#include "cdpr/host/can/socketcan_port.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
 

@@ -1,4 +1,4 @@
-#include "sim/virtual_drive.hpp"
+#include "cdpr/host/sim/virtual_drive.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -24,21 +24,21 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "can/can_port.hpp"
-#include "can/socketcan_port.hpp"
+#include "cdpr/host/can/can_port.hpp"
+#include "cdpr/host/can/socketcan_port.hpp"
 #include "cdpr/bus/bus_load.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
-#include "config/robot_file.hpp"
-#include "control/event_text.hpp"
-#include "lcm/command_listener.hpp"
-#include "lcm/telemetry.hpp"
-#include "lcm/move_options.hpp"
-#include "sim/drive_options.hpp"
-#include "lcm/telemetry_options.hpp"
-#include "sim/drive_simulator.hpp"
-#include "sim/plant.hpp"
-#include "sim/simulation.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/control/event_text.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
+#include "cdpr/host/lcm/move_options.hpp"
+#include "cdpr/host/sim/drive_options.hpp"
+#include "cdpr/host/lcm/telemetry_options.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
+#include "cdpr/host/sim/plant.hpp"
+#include "cdpr/host/sim/simulation.hpp"
 
 namespace {
 

@@ -10,9 +10,9 @@
 #include <string>
 
 #include "cdpr/control/move_check.hpp"
-#include "lcm/command_listener.hpp"
-#include "lcm/telemetry.hpp"
-#include "sim/simulation.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
+#include "cdpr/host/sim/simulation.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {

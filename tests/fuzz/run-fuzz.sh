@@ -1,27 +1,55 @@
 #!/usr/bin/env bash
-# Builds the CANopen decoder fuzz target with clang's libFuzzer (+ASan/UBSan) and runs it for a
-# bounded time. Usage: run-fuzz.sh SOURCE_DIR BUILD_DIR [SECONDS]
+# Builds one libFuzzer target with clang (+ASan/UBSan) and runs it for a bounded, reproducible time.
+#   run-fuzz.sh SOURCE_DIR OUT_DIR SECONDS [TARGET] [BUILD_DIR]
+# TARGET: bus_decoders (default: the CANopen decoders and DriveMaster), robot_file (the robot-file
+# loader, seeded with every bad robot file and the shipped ones), lcm_command (the LCM COMMAND
+# decoder; BUILD_DIR gives the generated LCM headers and the libraries it links).
 set -euo pipefail
-src=$1; out=$2; seconds=${3:-60}
+src=$1; out=$2; seconds=${3:-60}; target=${4:-bus_decoders}; build=${5:-}
 command -v clang++ >/dev/null || { echo "FAIL: clang++ missing (apt-get install clang libfuzzer-14-dev libclang-rt-14-dev)"; exit 1; }
 mkdir -p "$out/corpus"
-clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -I"$src/lib/include" -I/usr/include/eigen3 \
-  "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$src/lib/src/canopen.cpp" "$src/lib/src/cia402.cpp" \
-  "$src/lib/src/drive_master.cpp" "$src/lib/src/winch_map.cpp" "$src/lib/src/status.cpp" -o "$out/bus_decoders_fuzz"
-# The committed seeds include every input that once found a bug (regressions run first).
-cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
+flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+       -I"$src/lib/include" -I"$src/host/include" -I/usr/include/eigen3)
+lib="$src/lib/src"
+case "$target" in
+  bus_decoders)
+    clang++ "${flags[@]}" "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$lib/bus/canopen.cpp" "$lib/bus/cia402.cpp" \
+      "$lib/bus/drive_master.cpp" "$lib/bus/winch_map.cpp" "$lib/status.cpp" -o "$out/fuzzer"
+    # The committed seeds include every input that once found a bug (regressions run first).
+    cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
+    max_len=256; what="the CANopen decoders and DriveMaster" ;;
+  robot_file)
+    clang++ "${flags[@]}" "$src/tests/fuzz/robot_file_fuzz.cpp" "$src/host/config/robot_file.cpp" \
+      "$lib/model/robot_validation.cpp" "$lib/bus/winch_map.cpp" "$lib/status.cpp" -lyaml-cpp -o "$out/fuzzer"
+    for f in "$src"/tests/fuzz/corpus-robot-file/* "$src"/tests/data/bad_robots/*.yaml "$src"/targets/robots/*.yaml \
+             "$src"/tests/data/user_robots/*.yaml; do
+      cp -n "$f" "$out/corpus/$(basename "$f")"
+    done
+    max_len=8192; what="the robot-file loader" ;;
+  lcm_command)
+    [ -n "$build" ] || { echo "FAIL: lcm_command needs BUILD_DIR"; exit 1; }
+    inc=(-I"$build/host/lcm/gen/cpp")
+    clang++ -std=c++17 -O1 "${inc[@]}" -I"$src/lib/include" -I"$src/host/include" -I/usr/include/eigen3 \
+      -DCDPR_WRITE_SEEDS "$src/tests/fuzz/lcm_command_fuzz.cpp" -o "$out/write-seeds" \
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" "$build/lib/libcdpr_core.a" -llcm -lpthread
+    "$out/write-seeds" "$out/corpus"
+    cp -n "$src"/tests/fuzz/corpus-lcm-command/* "$out/corpus/" 2>/dev/null || true  # found bugs first
+    clang++ "${flags[@]}" "${inc[@]}" "$src/tests/fuzz/lcm_command_fuzz.cpp" "$src/host/lcm/command_listener.cpp" \
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" "$build/lib/libcdpr_core.a" -llcm -lpthread \
+      -o "$out/fuzzer"
+    max_len=512; what="the LCM COMMAND decoder" ;;
+  *) echo "FAIL: unknown fuzz target $target"; exit 1 ;;
+esac
 set +e
 # A fixed seed and run count make the CI run reproducible (the time bound only caps a slow machine);
 # exploratory fuzzing: run the binary by hand without -seed/-runs.
-"$out/bus_decoders_fuzz" -seed=20261213 -runs=${CDPR_FUZZ_RUNS:-5000000} -max_total_time="$seconds" -max_len=256 \
-  -print_final_stats=1 -artifact_prefix="$out/" \
-  "$out/corpus" > "$out/fuzz.log" 2>&1
+"$out/fuzzer" -seed=20261213 -runs=${CDPR_FUZZ_RUNS:-5000000} -max_total_time="$seconds" -max_len=$max_len \
+  -print_final_stats=1 -artifact_prefix="$out/" "$out/corpus" > "$out/fuzz.log" 2>&1
 rc=$?
 set -e
 grep -E "runtime error|ERROR|SUMMARY|artifact|stat::" "$out/fuzz.log" | tail -n 12
 if [ $rc -ne 0 ]; then
-  echo "fuzz: FAIL (exit $rc; the crashing input is in $out/, add it to tests/fuzz/corpus/ once fixed)"
+  echo "fuzz: FAIL ($target, exit $rc; the crashing input is in $out/, add it to tests/fuzz/ once fixed)"
   exit $rc
 fi
-echo "fuzz: PASS (${seconds} s of libFuzzer on the CANopen decoders and DriveMaster, no crash)"
+echo "fuzz: PASS (${seconds} s of libFuzzer on $what, no crash)"

@@ -22,8 +22,8 @@
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/motion/planner.hpp"
-#include "sim/plant.hpp"
-#include "sim/simulation.hpp"
+#include "cdpr/host/sim/plant.hpp"
+#include "cdpr/host/sim/simulation.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {

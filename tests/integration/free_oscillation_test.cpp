@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimation/oscillation_campaign.hpp"
+#include "cdpr/host/estimation/oscillation_campaign.hpp"
 #include "test_support.hpp"
 
 namespace cdpr::host {

@@ -17,10 +17,10 @@
 #include <Eigen/Dense>
 
 #include "cdpr/kinematics/coordinate_split.hpp"
-#include "config/robot_file.hpp"
-#include "estimation/oscillation_campaign.hpp"
-#include "identification/identification.hpp"
-#include "identification/row_model.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/estimation/oscillation_campaign.hpp"
+#include "cdpr/host/identification/identification.hpp"
+#include "cdpr/host/identification/row_model.hpp"
 #include "calibrated_robot.hpp"
 #include "test_support.hpp"
 

@@ -22,9 +22,9 @@
 #include "cdpr/plan_t.hpp"
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
-#include "lcm/command_listener.hpp"
-#include "lcm/telemetry.hpp"
-#include "sim/simulation.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
+#include "cdpr/host/sim/simulation.hpp"
 #include "test_support.hpp"
 
 // Allocations counted on the thread that asks (the control thread), not on the publisher's.
@@ -345,4 +345,53 @@ TEST(LcmMemq, NoHeapInTheControlThreadWithLcmOn) {
 }
 
 }  // namespace
+
+// The COMMAND decoder on its own (what the listener runs on every datagram): a good goal becomes a
+// request; a string whose declared length is 0 (lcm-gen 1.3.1's decode would throw std::length_error
+// and end the program; the fuzzer found it), a truncated message, an unknown law, a NaN goal are
+// refused with the reason.
+TEST(CommandDecoder, RefusesMalformedDatagramsWithTheReason) {
+  host::MoveDefaults defaults;
+  cdpr::command_t good;
+  good.command = cdpr::command_t::MOVE;
+  const double goal[6] = {1.8, 0.5, -0.4, 0, 0, 0};
+  for (int k = 0; k < 6; ++k) good.goal[k] = goal[k];
+  good.law = "std";
+  good.T = 2.0;
+  auto encode = [](const cdpr::command_t& c) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(c.getEncodedSize()));
+    c.encode(b.data(), 0, static_cast<int>(b.size()));
+    return b;
+  };
+  cdpr::command_t out;
+  MoveRequest req;
+  std::string why;
+  std::vector<std::uint8_t> b = encode(good);
+  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kOk) << why;
+  EXPECT_EQ(req.kind, LawKind::kStandard);
+  EXPECT_DOUBLE_EQ(req.T, 2.0);
+  EXPECT_DOUBLE_EQ(req.to[0], 1.8);
+  // The law's length field (after fingerprint, utime, command, goal: byte 65) set to 0.
+  std::vector<std::uint8_t> zero = b;
+  zero[65] = zero[66] = zero[67] = zero[68] = 0;
+  EXPECT_EQ(host::decode_command(zero.data(), static_cast<int>(zero.size()), 4, defaults, out, req, why),
+            Status::kInvalidArgument);
+  EXPECT_NE(why.find("malformed"), std::string::npos) << why;
+  std::vector<std::uint8_t> negative = b;
+  negative[65] = 0xff;
+  EXPECT_EQ(host::decode_command(negative.data(), static_cast<int>(negative.size()), 4, defaults, out, req, why),
+            Status::kInvalidArgument);
+  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()) - 3, 4, defaults, out, req, why),
+            Status::kInvalidArgument);
+  cdpr::command_t bad_law = good;
+  bad_law.law = "fast";
+  b = encode(bad_law);
+  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kInvalidArgument);
+  EXPECT_NE(why.find("unknown law 'fast'"), std::string::npos) << why;
+  cdpr::command_t nan_goal = good;
+  nan_goal.goal[2] = std::nan("");
+  b = encode(nan_goal);
+  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kNotFinite);
+}
+
 }  // namespace cdpr

@@ -10,7 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
-#include "sim/plant.hpp"
+#include "cdpr/host/sim/plant.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {

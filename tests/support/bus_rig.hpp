@@ -8,9 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include "can/can_port.hpp"
+#include "cdpr/host/can/can_port.hpp"
 #include "cdpr/bus/drive_master.hpp"
-#include "sim/drive_simulator.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
 
 namespace cdpr::test {
 

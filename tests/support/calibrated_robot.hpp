@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cdpr/model/robot.hpp"
-#include "config/robot_file.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 
 namespace cdpr::test {
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "can/can_port.hpp"
+#include "cdpr/host/can/can_port.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
-#include "sim/drive_simulator.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
 #include "test_support.hpp"
 
 namespace cdpr::test {

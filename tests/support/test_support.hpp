@@ -7,7 +7,7 @@
 
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/model/robot.hpp"
-#include "config/robot_file.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 
 namespace cdpr::test {
 

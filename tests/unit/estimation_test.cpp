@@ -11,11 +11,11 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "estimation/damped_sinusoid_fit.hpp"
-#include "estimation/fft_estimator.hpp"
-#include "estimation/mode_pairing.hpp"
-#include "estimation/oscillation_record.hpp"
-#include "estimation/pencil_estimator.hpp"
+#include "cdpr/host/estimation/damped_sinusoid_fit.hpp"
+#include "cdpr/host/estimation/fft_estimator.hpp"
+#include "cdpr/host/estimation/mode_pairing.hpp"
+#include "cdpr/host/estimation/oscillation_record.hpp"
+#include "cdpr/host/estimation/pencil_estimator.hpp"
 
 namespace cdpr::host {
 namespace {

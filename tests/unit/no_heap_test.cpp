@@ -8,10 +8,10 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/constraint_manifold.hpp"
-#include "can/can_port.hpp"
+#include "cdpr/host/can/can_port.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
-#include "sim/drive_simulator.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
 #include "test_support.hpp"
 
 extern "C" void* __libc_malloc(size_t);

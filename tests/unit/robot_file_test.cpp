@@ -1,6 +1,8 @@
 // Robot files: the shipped ones load; every defective one is refused naming the file, the key and
 // the reason; writing and reading back is exact.
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <sstream>
 #include <regex>
 #include <fstream>
@@ -10,7 +12,7 @@
 #include <set>
 #include <string>
 
-#include "config/robot_file.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
@@ -228,4 +230,19 @@ TEST(RobotValidation, RefusesInCodeRobots) {
 }
 
 }  // namespace
+
+// Names with quotes, backslashes, colons and '#' read back as written (the robot-file fuzzer found a
+// cable name with '"' that robot_to_yaml wrote unescaped).
+TEST(RobotFile, NamesWithQuotesRoundTrip) {
+  Robot r = test::load_robot("unibo-4cable");
+  std::snprintf(r.name, kNameCapacity, "%s", "lab: \"east\" # 2");
+  std::snprintf(r.cables[0].name, kNameCapacity, "%s", "w\\1\"");
+  std::snprintf(r.cables[1].name, kNameCapacity, "%s", "2: left");
+  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
+  ASSERT_TRUE(back.ok) << back.error.message() << "\n" << host::robot_to_yaml(r);
+  EXPECT_STREQ(back.robot.name, r.name);
+  EXPECT_STREQ(back.robot.cables[0].name, r.cables[0].name);
+  EXPECT_STREQ(back.robot.cables[1].name, r.cables[1].name);
+}
+
 }  // namespace cdpr

@@ -11,7 +11,7 @@
 #include <unistd.h>
 
 #include "bus_rig.hpp"
-#include "can/socketcan_port.hpp"
+#include "cdpr/host/can/socketcan_port.hpp"
 
 namespace cdpr {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "config/robot_file.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 
 namespace cdpr::cli {
 

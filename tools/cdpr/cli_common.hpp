@@ -2,6 +2,7 @@
 // names, and reporting in JSON (design.md §4) or as text, with a non-zero exit on failure.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const V
 // The names of lib's shaper kinds (for option checks and help), in lib's order.
 std::vector<std::string> shaper_kind_names();
 std::string shaper_kind_list();  // "multi, band, zv, ..."
+
+// A number, or null for NaN/Inf (JSON has no NaN).
+inline nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json to_json(const Vec6<double>& v);
 template <class V>

@@ -13,6 +13,8 @@ void add_workspace_command(CLI::App& app, int& exit_code);
 void add_tune_command(CLI::App& app, int& exit_code);
 // estimate, experiment and campaign (Section V).
 void add_estimate_command(CLI::App& app, int& exit_code);
+// check (a robot file's validity, for the service).
+void add_check_command(CLI::App& app, int& exit_code);
 // ident (Ceres identification).
 void add_ident_command(CLI::App& app, int& exit_code);
 

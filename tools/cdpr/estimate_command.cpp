@@ -15,17 +15,15 @@
 #include "cdpr/statics/hanging_guess.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "config/robot_file.hpp"
-#include "estimation/fft_estimator.hpp"
-#include "estimation/free_oscillation.hpp"
-#include "estimation/oscillation_campaign.hpp"
-#include "estimation/pencil_estimator.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/estimation/fft_estimator.hpp"
+#include "cdpr/host/estimation/free_oscillation.hpp"
+#include "cdpr/host/estimation/oscillation_campaign.hpp"
+#include "cdpr/host/estimation/pencil_estimator.hpp"
 #include "gnuplot_plot.hpp"
 
 namespace cdpr::cli {
 namespace {
-
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // ---------------------------------------------------------------------------------------------- estimate
 struct EstimateOptions {
@@ -141,7 +139,8 @@ int run_experiment(const ExperimentOptions& o) {
   Vec6<double> guess;
   if (!o.lengths.empty()) {
     if (static_cast<int>(o.lengths.size()) != robot.n)
-      return fail(o.out, "kInvalidArgument", fmt::format("--lengths needs {} lengths, got {}", robot.n, o.lengths.size()));
+      return fail(o.out, "kInvalidArgument",
+                  fmt::format("--lengths needs {} lengths, got {}", robot.n, o.lengths.size()));
     for (int i = 0; i < robot.n; ++i) lengths[i] = o.lengths[i];
     if (!lengths.allFinite()) return fail(o.out, "kNotFinite", "a cable length is not finite");
     if (!o.guess.empty()) {
@@ -232,10 +231,18 @@ int run_campaign_command(const CampaignOptions& o) {
     nlohmann::json modes = nlohmann::json::array();
     for (const host::ModeStatistics& m : r.modes)
       modes.push_back({{"mode", m.mode},
-                       {"pencil", {{"found", m.found_pencil}, {"mean_error_pct", m.mean_pencil}, {"max_error_pct", m.max_pencil},
-                                   {"max_case", m.max_pencil_case}, {"mean_sigma_pct", m.mean_sigma_pencil}}},
-                       {"fft", {{"found", m.found_fft}, {"mean_error_pct", m.mean_fft}, {"max_error_pct", m.max_fft},
-                                {"max_case", m.max_fft_case}, {"mean_sigma_pct", m.mean_sigma_fft}}}});
+                       {"pencil",
+                        {{"found", m.found_pencil},
+                         {"mean_error_pct", m.mean_pencil},
+                         {"max_error_pct", m.max_pencil},
+                         {"max_case", m.max_pencil_case},
+                         {"mean_sigma_pct", m.mean_sigma_pencil}}},
+                       {"fft",
+                        {{"found", m.found_fft},
+                         {"mean_error_pct", m.mean_fft},
+                         {"max_error_pct", m.max_fft},
+                         {"max_case", m.max_fft_case},
+                         {"mean_sigma_pct", m.mean_sigma_fft}}}});
     jr["modes"] = modes;
     nlohmann::json cases = nlohmann::json::array();
     for (const host::CampaignCase& c : r.cases) {
@@ -263,10 +270,18 @@ int run_campaign_command(const CampaignOptions& o) {
       nlohmann::json names = nlohmann::json::array(), f_exp = nlohmann::json::array();
       for (int i = 0; i < robot.n; ++i) names.push_back(robot.cables[i].name);
       for (const auto& v : f_p) f_exp.push_back(v.is_null() ? 0.0 : v.get<double>());
-      experiment_rows.push_back({{"exp", index}, {"robot", robot.name}, {"cables", names}, {"l", to_json_vector(c.lengths)},
-                                 {"f_exp", f_exp}, {"f_model", f_model}});
-      cases.push_back({{"lengths", to_json_vector(c.lengths)}, {"pose", to_json(c.experiment.model.pose)},
-                       {"f_model", f_model}, {"f_pencil", f_p}, {"f_fft", f_f}, {"min_gap_hz", c.min_gap_hz},
+      experiment_rows.push_back({{"exp", index},
+                                 {"robot", robot.name},
+                                 {"cables", names},
+                                 {"l", to_json_vector(c.lengths)},
+                                 {"f_exp", f_exp},
+                                 {"f_model", f_model}});
+      cases.push_back({{"lengths", to_json_vector(c.lengths)},
+                       {"pose", to_json(c.experiment.model.pose)},
+                       {"f_model", f_model},
+                       {"f_pencil", f_p},
+                       {"f_fft", f_f},
+                       {"min_gap_hz", c.min_gap_hz},
                        {"close_pair", c.close_pair}});
     }
     jr["cases"] = cases;
@@ -275,18 +290,22 @@ int run_campaign_command(const CampaignOptions& o) {
       std::printf("%s: %d equilibria (%d tried), EA %.3g N, released %.2f mm, noise %.3g mm, %.4g s at %.4g Hz\n",
                   robot.name, static_cast<int>(r.cases.size()), r.attempts, s.experiment.plant.ea, o.displacement_mm,
                   o.noise_mm, o.duration, o.rate);
-      std::printf("  mode | pencil + Ceres: found  mean|df|%%  max|df|%% (case)  mean sigma%% | paper's FFT: found  mean|df|%%  "
-                  "max|df|%% (case)  mean sigma%% (59)\n");
+      std::printf(
+          "  mode | pencil + Ceres: found  mean|df|%%  max|df|%% (case)  mean sigma%% | paper's FFT: found  mean|df|%% "
+          " "
+          "max|df|%% (case)  mean sigma%% (59)\n");
       for (const host::ModeStatistics& m : r.modes)
-        std::printf("  %4d |              %2d/%-2d  %8.4f  %8.4f (%2d)   %9.4f |           %2d/%-2d  %8.3f  %8.3f (%2d)   %9.3f\n",
-                    m.mode, m.found_pencil, s.equilibria, m.mean_pencil, m.max_pencil, m.max_pencil_case,
-                    m.mean_sigma_pencil, m.found_fft, s.equilibria, m.mean_fft, m.max_fft, m.max_fft_case,
-                    m.mean_sigma_fft);
+        std::printf(
+            "  %4d |              %2d/%-2d  %8.4f  %8.4f (%2d)   %9.4f |           %2d/%-2d  %8.3f  %8.3f (%2d)   "
+            "%9.3f\n",
+            m.mode, m.found_pencil, s.equilibria, m.mean_pencil, m.max_pencil, m.max_pencil_case, m.mean_sigma_pencil,
+            m.found_fft, s.equilibria, m.mean_fft, m.max_fft, m.max_fft_case, m.mean_sigma_fft);
       for (std::size_t k = 0; k < r.cases.size(); ++k)
         if (r.cases[k].close_pair) {
           const host::CampaignCase& c = r.cases[k];
           std::printf("  two modes %.3f Hz apart (case %zu): model", c.min_gap_hz, k + 1);
-          for (int j = 0; j < c.experiment.model.modal.lambda; ++j) std::printf(" %.4f", c.experiment.model.modal.frequencies_hz[j]);
+          for (int j = 0; j < c.experiment.model.modal.lambda; ++j)
+            std::printf(" %.4f", c.experiment.model.modal.frequencies_hz[j]);
           std::printf(", pencil");
           for (const host::EstimatedMode& m : c.pencil.modes) std::printf(" %.4f", m.frequency_hz);
           std::printf(", fft");
@@ -322,10 +341,12 @@ void add_record_options(CLI::App* cmd, double& duration, double& rate, double& n
                         double& ea, std::uint64_t& seed) {
   cmd->add_option("--duration", duration, "record length (s)")->check(CLI::Range(0.1, 3600.0))->capture_default_str();
   cmd->add_option("--rate", rate, "sampling rate (Hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
-  cmd->add_option("--noise-mm", noise_mm, "sigma of each marker coordinate (mm)")->check(CLI::Range(0.0, 100.0))
+  cmd->add_option("--noise-mm", noise_mm, "sigma of each marker coordinate (mm)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--displacement-mm", displacement_mm, "largest marker displacement at the release (mm)")
-      ->check(CLI::Range(0.001, 100.0))->capture_default_str();
+      ->check(CLI::Range(0.001, 100.0))
+      ->capture_default_str();
   cmd->add_option("--ea", ea, "the cables' axial stiffness E*A (N; default: the robot file's sim section)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", seed, "the release's mix of modes and the noise")->capture_default_str();
@@ -335,20 +356,28 @@ void add_record_options(CLI::App* cmd, double& duration, double& rate, double& n
 
 void add_estimate_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<EstimateOptions>();
-  CLI::App* cmd = app.add_subcommand("estimate", "natural frequencies, damping and mode shapes from an oscillation record (CSV)");
+  CLI::App* cmd =
+      app.add_subcommand("estimate", "natural frequencies, damping and mode shapes from an oscillation record (CSV)");
   cmd->add_option("--csv", o->csv, "the record: header row, time (s) in the first column, channels after")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--method", o->method, "pencil (matrix pencil + Ceres fit) or fft (the paper's eq. 56-59)")
-      ->check(CLI::IsMember({"pencil", "fft"}))->capture_default_str();
-  cmd->add_option("--max-modes", o->max_modes, "at most this many modes")->check(CLI::Range(1, 20))->capture_default_str();
+      ->check(CLI::IsMember({"pencil", "fft"}))
+      ->capture_default_str();
+  cmd->add_option("--max-modes", o->max_modes, "at most this many modes")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run_estimate(*o); });
 
   auto x = std::make_shared<ExperimentOptions>();
-  CLI::App* ex = app.add_subcommand("experiment", "a free-oscillation experiment on the simulated robot, written as a CSV record");
+  CLI::App* ex =
+      app.add_subcommand("experiment", "a free-oscillation experiment on the simulated robot, written as a CSV record");
   ex->add_option("--robot", x->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
-  auto* pose = ex->add_option("--pose", x->pose, "x y z e1 e2 e3: the equilibrium with the controlled coordinates held")->expected(6);
-  auto* lengths = ex->add_option("--lengths", x->lengths, "cable lengths l1 .. ln (m) held by the winches")->expected(1, 5);
+  auto* pose = ex->add_option("--pose", x->pose, "x y z e1 e2 e3: the equilibrium with the controlled coordinates held")
+                   ->expected(6);
+  auto* lengths =
+      ex->add_option("--lengths", x->lengths, "cable lengths l1 .. ln (m) held by the winches")->expected(1, 5);
   pose->excludes(lengths);
   ex->add_option("--guess", x->guess, "initial pose for --lengths")->expected(6)->needs(lengths);
   ex->add_option("--csv", x->csv, "the record to write")->required();
@@ -363,10 +392,16 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   });
 
   auto c = std::make_shared<CampaignOptions>();
-  CLI::App* ca = app.add_subcommand("campaign", "the paper's Section V on the simulated robot: experiments at many equilibria, "
-                                                "both estimators against the model (Tables 3-4, Fig. 5)");
-  ca->add_option("--robot", c->robots, "robot file(s) (YAML), one campaign each")->required()->check(CLI::ExistingFile)->expected(1, 5);
-  ca->add_option("--equilibria", c->equilibria, "equilibria per robot")->check(CLI::Range(1, 1000))->capture_default_str();
+  CLI::App* ca = app.add_subcommand("campaign",
+                                    "the paper's Section V on the simulated robot: experiments at many equilibria, "
+                                    "both estimators against the model (Tables 3-4, Fig. 5)");
+  ca->add_option("--robot", c->robots, "robot file(s) (YAML), one campaign each")
+      ->required()
+      ->check(CLI::ExistingFile)
+      ->expected(1, 5);
+  ca->add_option("--equilibria", c->equilibria, "equilibria per robot")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   add_record_options(ca, c->duration, c->rate, c->noise_mm, c->displacement_mm, c->ea, c->seed);
   ca->add_option("--plot", c->plot, "PNG: model and estimated frequencies per experiment (Fig. 5)");
   ca->add_option("--experiments-out", c->experiments_out, "JSON: the pencil's estimates as experiments for cdpr ident");

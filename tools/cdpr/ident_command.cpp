@@ -10,8 +10,8 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "config/robot_file.hpp"
-#include "identification/identification.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/identification/identification.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -23,8 +23,6 @@ struct IdentOptions {
   unsigned seed = 1;
   Output output;
 };
-
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 int run(const IdentOptions& o) {
   const Output& out = o.output;
@@ -86,19 +84,33 @@ int run(const IdentOptions& o) {
     if (o.folds > 0) {
       nlohmann::json a = nlohmann::json::array();
       for (const host::ArchitectureError& e : cv.architectures)
-        a.push_back({{"cables", e.cables}, {"measured", e.measured}, {"mean_initial_pct", e.mean_initial},
-                     {"max_initial_pct", e.max_initial}, {"mean_identified_pct", e.mean_identified},
+        a.push_back({{"cables", e.cables},
+                     {"measured", e.measured},
+                     {"mean_initial_pct", e.mean_initial},
+                     {"max_initial_pct", e.max_initial},
+                     {"mean_identified_pct", e.mean_identified},
                      {"max_identified_pct", e.max_identified}});
       nlohmann::json held = nlohmann::json::array();
       for (std::size_t k = 0; k < rows.size(); ++k) {
         nlohmann::json fi = nlohmann::json::array(), fp = nlohmann::json::array();
         for (double v : cv.initial[k]) fi.push_back(number_or_null(v));
         for (double v : cv.predicted[k]) fp.push_back(number_or_null(v));
-        held.push_back({{"row", rows[k].row}, {"exp", rows[k].exp}, {"cables", rows[k].n_cables}, {"fold", cv.fold_of[k] + 1},
-                        {"mode", rows[k].mode}, {"f_exp", rows[k].f_exp}, {"f_initial", fi}, {"f_identified", fp}});
+        held.push_back({{"row", rows[k].row},
+                        {"exp", rows[k].exp},
+                        {"cables", rows[k].n_cables},
+                        {"fold", cv.fold_of[k] + 1},
+                        {"mode", rows[k].mode},
+                        {"f_exp", rows[k].f_exp},
+                        {"f_initial", fi},
+                        {"f_identified", fp}});
       }
-      j["cross_validation"] = {{"rows", held}, {"folds", cv.folds}, {"seed", cv.seed}, {"fold_of", cv.fold_of}, {"architectures", a},
-                               {"mean_initial_pct", cv.mean_initial}, {"mean_identified_pct", cv.mean_identified},
+      j["cross_validation"] = {{"rows", held},
+                               {"folds", cv.folds},
+                               {"seed", cv.seed},
+                               {"fold_of", cv.fold_of},
+                               {"architectures", a},
+                               {"mean_initial_pct", cv.mean_initial},
+                               {"mean_identified_pct", cv.mean_identified},
                                {"notes", cv.notes}};
     }
     std::printf("%s\n", j.dump(2).c_str());
@@ -111,7 +123,8 @@ int run(const IdentOptions& o) {
   std::printf("  %-22s %14s %14s %12s\n", "parameter", "initial", "identified", "+-1 sigma");
   for (const host::ParameterEstimate& e : r.parameters)
     std::printf("  %-22s %14.6g %14.6g %12.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
-  std::printf("sigma: from ceres::Covariance (DENSE_SVD) of the whitened residuals and priors, scaled by sqrt(reduced chi2)\n");
+  std::printf(
+      "sigma: from ceres::Covariance (DENSE_SVD) of the whitened residuals and priors, scaled by sqrt(reduced chi2)\n");
   std::printf("singular values of the data Jacobian (columns scaled by the priors' sigma):");
   for (int i = 0; i < r.singular_values.size(); ++i) std::printf(" %.3g", r.singular_values[i]);
   std::printf("\nweakest direction: %s\n", r.weakest_direction.c_str());
@@ -122,13 +135,15 @@ int run(const IdentOptions& o) {
       if (std::fabs(r.correlation(i, k)) > 0.9) {
         if (!strong) std::printf("strongly correlated (|r| > 0.9):\n");
         strong = true;
-        std::printf("  %s ~ %s: %+.3f\n", r.parameters[i].name.c_str(), r.parameters[k].name.c_str(), r.correlation(i, k));
+        std::printf("  %s ~ %s: %+.3f\n", r.parameters[i].name.c_str(), r.parameters[k].name.c_str(),
+                    r.correlation(i, k));
       }
   if (o.folds > 0) {
     std::printf("%d-fold cross-validation (seed %u), held-out |f_model - f_exp| / f_exp:\n", cv.folds, cv.seed);
     for (const host::ArchitectureError& e : cv.architectures)
-      std::printf("  %d cables (%3d frequencies): initial mean %.2f %% max %.2f %% | identified mean %.2f %% max %.2f %%\n",
-                  e.cables, e.measured, e.mean_initial, e.max_initial, e.mean_identified, e.max_identified);
+      std::printf(
+          "  %d cables (%3d frequencies): initial mean %.2f %% max %.2f %% | identified mean %.2f %% max %.2f %%\n",
+          e.cables, e.measured, e.mean_initial, e.max_initial, e.mean_identified, e.max_identified);
     std::printf("  all: initial %.2f %%, identified %.2f %%\n", cv.mean_initial, cv.mean_identified);
   }
   if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
@@ -139,16 +154,27 @@ int run(const IdentOptions& o) {
 
 void add_ident_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<IdentOptions>();
-  CLI::App* cmd = app.add_subcommand("ident", "identify the robot's parameters from measured lengths and frequencies (Ceres)");
-  cmd->add_option("--robot", o->robot, "robot file (YAML) with every cable the experiments use")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--experiments", o->experiments, "experiments (JSON: rows with cables, l, f_exp)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--params", o->params, "tiers: com,inertia,gravity,mass,offsets,attachments,pulleys,radii")->capture_default_str();
-  cmd->add_option("--sigma-f", o->sigma_f, "sigma of a measured frequency (Hz)")->check(CLI::PositiveNumber)->capture_default_str();
+  CLI::App* cmd =
+      app.add_subcommand("ident", "identify the robot's parameters from measured lengths and frequencies (Ceres)");
+  cmd->add_option("--robot", o->robot, "robot file (YAML) with every cable the experiments use")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--experiments", o->experiments, "experiments (JSON: rows with cables, l, f_exp)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--params", o->params, "tiers: com,inertia,gravity,mass,offsets,attachments,pulleys,radii")
+      ->capture_default_str();
+  cmd->add_option("--sigma-f", o->sigma_f, "sigma of a measured frequency (Hz)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--prior-scale", o->prior_scale, "every prior's sigma x this (large: nearly free)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--folds", o->folds, "K-fold cross-validation of the held-out rows")->check(CLI::Range(2, 1000));
   cmd->add_option("--seed", o->seed, "the folds' shuffle")->capture_default_str();
-  cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "the identified robot file to write");
   cmd->add_flag("--json", o->output.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });

@@ -3,4 +3,4 @@
 find_package(CLI11 REQUIRED)
 add_executable(cdpr-command cdpr_command.cpp)
 target_link_libraries(cdpr-command PRIVATE cdpr::lcm_types CLI11::CLI11)
-target_compile_options(cdpr-command PRIVATE -Wall -Wextra -Werror)
+target_compile_options(cdpr-command PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)

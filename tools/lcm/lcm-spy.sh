@@ -5,7 +5,10 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 url='udpm://239.255.76.67:7667?ttl=0'
-jar=${CDPR_LCM_JAR:-$here/../../build/host/lcm/cdpr-lcm-types.jar}
+# Installed (bin/cdpr-lcm-spy): the jar beside it in share/cdpr; in the source tree: the build's.
+if [ -n "${CDPR_LCM_JAR:-}" ]; then jar=$CDPR_LCM_JAR
+elif [ -f "$here/../share/cdpr/cdpr-lcm-types.jar" ]; then jar=$here/../share/cdpr/cdpr-lcm-types.jar
+else jar=$here/../../build/host/lcm/cdpr-lcm-types.jar; fi
 while [ $# -gt 0 ]; do
   case "$1" in
     --lcm-url) url=$2; shift 2 ;;

@@ -15,6 +15,6 @@ log=Testing/Temporary/LastTest.log
 if [ -f "$log" ]; then
   echo
   echo "== highlights =="
-  grep -hE "^vcan runner:|vcan tests: real kernel|capture check:|SocketCAN throughput|baremetal check:|^ +text|cdpr_baremetal.elf|fuzz: PASS|stat::number_of_executed_units|experiments compared|distance to the measured|^  [234] cables, mode|printed eps|eps3 held|band shaper \[|law [0-9]: duration|mode [0-9]: modal|bus load, 4 drives|master heartbeat lost|master silent|random moves|whole simulated cycle|sim over vcan0|lcm processes:|lcm-spy:|log tool:|axial modes [0-9]|counts/rev, EA|STD_T\+dT, cable 4|readme walkthrough:|: CRB [0-9]|equilibria \(|close pair: case|no noise: worst|^ +[0-9] [|] +[0-9]+ " "$log" | sed 's/^/  /' || true
+  grep -hE "^vcan runner:|vcan tests: real kernel|capture check:|SocketCAN throughput|baremetal check:|^ +text|cdpr_baremetal.elf|fuzz: PASS|stat::number_of_executed_units|experiments compared|distance to the measured|^  [234] cables, mode|printed eps|eps3 held|band shaper \[|law [0-9]: duration|mode [0-9]: modal|bus load, 4 drives|master heartbeat lost|master silent|random moves|whole simulated cycle|sim over vcan0|lcm processes:|lcm-spy:|log tool:|axial modes [0-9]|counts/rev, EA|STD_T\+dT, cable 4|readme walkthrough:|: CRB [0-9]|equilibria \(|close pair: case|no noise: worst|^ +[0-9] [|] +[0-9]+ |^packaging: |^example 0[1-5]|^deb: |^options: |^install tree|^find_package.cdpr|^service pre-check|format check:|identification Jacobian|real data, all|plant \+ pencil \+ ident" "$log" | sed 's/^/  /' || true
 fi
 exit $rc

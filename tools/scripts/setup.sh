@@ -11,7 +11,7 @@ packages=(
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi binutils-arm-none-eabi
   gnuplot-nox
   qemu-system-x86 busybox-static cpio can-utils xz-utils python3
-  clang libfuzzer-14-dev libclang-rt-14-dev iproute2
+  clang libfuzzer-14-dev libclang-rt-14-dev clang-format-14 iproute2
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
   python3-matplotlib python3-numpy xvfb
 )
@@ -26,5 +26,5 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
 cmake --build "$build" -j"$(nproc)"

@@ -1,0 +1,42 @@
+// Robot files (YAML, design.md §4) <-> cdpr::Robot. Strict: unknown keys, missing keys, wrong
+// shapes and everything validate_robot() refuses come back as an error naming the file, the key
+// and the reason.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cdpr/model/robot.hpp"
+#include "cdpr/host/sim/plant_settings.hpp"
+
+namespace cdpr::host {
+
+struct RobotFileError {
+  std::string file;
+  std::string key;     // e.g. "cables[2].pulley.z"; empty when the file as a whole is at fault
+  std::string reason;
+  std::string message() const;  // "file: key: reason"
+};
+
+struct RobotFileResult {
+  bool ok = false;
+  Robot robot;
+  RobotFileError error;
+  // The optional `sim` section: the simulated plant's cables and damping (defaults when absent).
+  bool has_sim = false;
+  PlantSettings sim;
+  // Loaded, but a person should hear: a name shortened to the firmware's record, implausible scales
+  // (a file in millimetres, a mass in grams). "key: what".
+  std::vector<std::string> warnings;
+  // Whether every cable has its `winch` entry. Without one a cable gets WinchParams' defaults with
+  // node id = its index + 1: enough for the model and simulated drives, not for real ones.
+  bool winch_given = true;
+};
+
+RobotFileResult load_robot_file(const std::string& path);
+// `origin` names the text in errors (a path, or "<string>").
+RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin);
+// The YAML that parse_robot_yaml() reads back into the same robot (full double precision).
+std::string robot_to_yaml(const Robot& robot);
+
+}  // namespace cdpr::host

@@ -1,0 +1,51 @@
+// The options that shape every move a program plans (cdpr-sim, winch-controller), declared once:
+// --law, --shaper, --tolerance, --T, --alpha, --jerk-time. They fill MoveDefaults, the one request
+// builder the programs and the LCM listener share.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
+
+namespace cdpr::host {
+
+struct MoveOptions {
+  std::string law = "is", shaper = "multi";
+  double T = 1.5, alpha = 0.2, tolerance = 0.05, jerk_time = 0.0;
+
+  // Into the programs' MoveDefaults (the options are checked by CLI11 already).
+  void apply(MoveDefaults& d) const {
+    parse_law(law, d.law);
+    parse_shaper_kind(shaper.c_str(), d.shaper);
+    d.T = T;
+    d.alpha = alpha;
+    d.tolerance = tolerance;
+    d.jerk_time = jerk_time;
+  }
+};
+
+inline void add_move_options(CLI::App& app, MoveOptions& o) {
+  app.add_option("--law", o.law, "std (STD_T), is (STD_T-IS), std-long (STD_{T+dT})")
+      ->check(CLI::IsMember({"std", "is", "std-long"}))
+      ->capture_default_str();
+  std::vector<std::string> kinds;
+  for (ShaperKind k : kShaperKinds) kinds.push_back(shaper_kind_name(k));
+  app.add_option("--shaper", o.shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();
+  app.add_option("--tolerance", o.tolerance, "residual tolerance of the band and EI shapers")
+      ->check(CLI::Range(1e-6, 0.99))
+      ->capture_default_str();
+  app.add_option("--T", o.T, "trapezoid duration of each move (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--alpha", o.alpha, "trapezoid acceleration fraction (0, 0.5]")
+      ->check(CLI::Range(1e-6, 0.5))
+      ->capture_default_str();
+  app.add_option("--jerk-time", o.jerk_time,
+                 "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,147 @@
+// Telemetry: what the control thread reports, published over LCM and/or written to the program's
+// own LCM log, from a thread of its own.
+//
+// The control thread only pushes plain records (the generated message structs with fixed arrays,
+// and control::Event) into a lock-free ring: no heap, no lock, no I/O in the cycle. The publisher
+// thread turns events into words, computes the model's natural frequencies at the current setpoint
+// (MODAL, 10 Hz of the records' own time), encodes every message into one buffer allocated at
+// start, and calls publish(channel, buffer, size) (LCM 1.3.1's publish(channel, const T*) allocates
+// at every call) and/or writes it to the log stamped with the record's time, so a simulation's log
+// is byte-for-byte repeatable. Records the publisher cannot keep up with are dropped and counted
+// (real time), or the control thread waits for room (block_when_full: a simulation run as fast as
+// possible, whose log must not depend on the machine's speed).
+//
+// Channels: prefix + SETPOINT, DRIVES, PLANT, MODAL, PLAN, EVENTS, BUS (and COMMAND, taken by the
+// CommandListener). The simulation's prefix is CDPR_SIM_, the controller's CDPR_: a simulation never
+// drives a real robot by mistake.
+#pragma once
+
+#include <cstdio>
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "cdpr/bus_t.hpp"
+#include "cdpr/control/winch_controller.hpp"
+#include "cdpr/drives_t.hpp"
+#include "cdpr/event_t.hpp"
+#include "cdpr/modal_t.hpp"
+#include "cdpr/motion/planner.hpp"
+#include "cdpr/plan_t.hpp"
+#include "cdpr/plant_t.hpp"
+#include "cdpr/setpoint_t.hpp"
+#include "cdpr/host/lcm/spsc_ring.hpp"
+
+namespace cdpr::host {
+
+inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
+inline constexpr const char* kSimulationPrefix = "CDPR_SIM_";
+inline constexpr const char* kControllerPrefix = "CDPR_";
+
+struct TelemetryConfig {
+  std::string url = kDefaultLcmUrl;  // "" = no LCM
+  std::string prefix = kSimulationPrefix;
+  std::string log_path;              // "" = no log
+  // "" = none: one row per DRIVES record (the telemetry rate; --telemetry-rate = the control rate
+  // gives every cycle): time, controller state, per cable the commanded length, target and actual
+  // counts, following error, actual length. Written by the publisher thread, never by the cycle.
+  std::string csv_path;
+  bool block_when_full = false;      // wait for room instead of dropping (simulation, not real time)
+  bool print_events = false;         // events also to stdout, one line each
+  double telemetry_rate_hz = 100.0;  // SETPOINT, DRIVES, PLANT
+  double modal_rate_hz = 10.0;       // MODAL
+  double control_period = 1e-3;      // s, to decimate to the telemetry rate
+  double bus_load = 0.0;             // the configured cyclic load, for BUS
+};
+
+// A checked move for the PLAN channel (what was asked, and the verdict).
+struct PlanRecord {
+  std::uint64_t utime = 0;
+  LawKind law = LawKind::kShaped;
+  ShaperKind shaper = ShaperKind::kMulti;
+  Plan plan;
+  PlanReport report;
+  control::MoveReport check;
+  std::string text;  // the verdict in words ("accepted", or why not)
+};
+
+const char* law_name(LawKind law);  // "std", "is", "std-long"
+bool parse_law(const std::string& name, LawKind& law);
+
+class Telemetry {
+ public:
+  Telemetry();
+  ~Telemetry();
+  Telemetry(const Telemetry&) = delete;
+  Telemetry& operator=(const Telemetry&) = delete;
+
+  // Set-up (allocates): opens LCM (unless the URL is empty) and the log, starts the publisher.
+  bool start(const TelemetryConfig& config, const Robot& robot, std::string& error);
+  // Publishes what is queued, then stops the publisher.
+  void stop();
+
+  // ---- the control thread (no heap, no lock) -----------------------------------------------------
+  // After each step: SETPOINT and DRIVES at the telemetry rate, BUS at 1 Hz. `cycle` counts steps.
+  void after_step(std::uint64_t utime, const control::WinchController& controller, std::uint64_t cycle,
+                  std::uint64_t late_cycles = 0);
+  // Whether this cycle is one of the telemetry rate's (for the simulation's PLANT record).
+  bool telemetry_cycle(std::uint64_t cycle) const { return cycle % decimation_ == 0; }
+  void push_plant(const cdpr::plant_t& plant);
+  void push_event(const control::Event& event);
+
+  // ---- other threads --------------------------------------------------------------------------------
+  void publish_plan(const PlanRecord& plan);
+  // A refusal by the program (not the controller): an EVENTS message with code 100.
+  void publish_refusal(std::uint64_t utime, const std::string& text, Status status);
+  // Blocks until everything queued so far is published (a deterministic order before a run starts).
+  void flush();
+
+  lcm::LCM* lcm() { return lcm_ ? lcm_.get() : nullptr; }
+  const std::string& prefix() const { return config_.prefix; }
+  std::uint64_t dropped() const { return dropped_.load(); }
+  std::uint64_t published() const { return published_.load(); }
+  std::uint64_t waits() const { return waits_; }  // times the control thread waited for room
+
+ private:
+  using Record = std::variant<cdpr::setpoint_t, cdpr::drives_t, cdpr::plant_t, cdpr::bus_t, control::Event>;
+  static constexpr std::size_t kRing = 8192;
+  void push(const Record& r);
+  void run();
+  template <class Msg>
+  void emit(const char* channel, std::int64_t utime, const Msg& msg);
+  void handle(const Record& r);
+  void modal_at(const cdpr::setpoint_t& s);
+  void publish_side();
+
+  TelemetryConfig config_;
+  const Robot* robot_ = nullptr;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<lcm::LogFile> log_;
+  std::FILE* csv_ = nullptr;
+  cdpr::setpoint_t last_setpoint_{};  // the SETPOINT pushed with each DRIVES, for the CSV row
+  void csv_row(const cdpr::drives_t& d);
+  std::int64_t log_events_ = 0;
+  std::unique_ptr<SpscRing<Record, kRing>> ring_;
+  std::vector<std::uint8_t> buffer_;
+  std::uint64_t decimation_ = 10;
+  std::int64_t next_modal_us_ = 0;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> dropped_{0}, published_{0};
+  std::uint64_t waits_ = 0;
+  // Plans and refusals from other threads (not the cycle): a plain locked queue.
+  std::mutex side_mutex_;
+  std::deque<std::variant<PlanRecord, cdpr::event_t>> side_;
+  std::atomic<std::uint64_t> side_pushed_{0}, side_done_{0};
+};
+
+}  // namespace cdpr::host

@@ -1,0 +1,43 @@
+// The LCM options of every program that publishes telemetry (cdpr-sim, winch-controller), declared
+// once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate, --csv.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cdpr/host/lcm/telemetry.hpp"
+
+namespace cdpr::host {
+
+struct TelemetryOptions {
+  std::string url = kDefaultLcmUrl;
+  std::string prefix;
+  std::string log_path;
+  std::string csv_path;
+  bool no_lcm = false;
+  double rate_hz = 100.0;
+
+  // The parts of a TelemetryConfig these options decide.
+  void apply(TelemetryConfig& tc) const {
+    tc.url = no_lcm ? "" : url;
+    tc.prefix = prefix;
+    tc.log_path = log_path;
+    tc.csv_path = csv_path;
+    tc.telemetry_rate_hz = rate_hz;
+  }
+};
+
+// `log_help`: what the log holds and how it is stamped; `rate_help`: which channels the rate sets.
+inline void add_telemetry_options(CLI::App& app, TelemetryOptions& o, const char* log_help, const char* rate_help) {
+  app.add_option("--lcm-url", o.url, "LCM URL for telemetry and commands")->capture_default_str();
+  app.add_flag("--no-lcm", o.no_lcm, "no LCM: no telemetry, no commands (the log, if any, is still written)");
+  app.add_option("--prefix", o.prefix, "LCM channel prefix")->capture_default_str();
+  app.add_option("--log", o.log_path, log_help);
+  app.add_option("--telemetry-rate", o.rate_hz, rate_help)->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  app.add_option("--csv", o.csv_path,
+                 "write the drives as CSV at the telemetry rate (commanded length, target and actual counts, following "
+                 "error, per cable; --telemetry-rate equal to --rate: every cycle)");
+}
+
+}  // namespace cdpr::host
