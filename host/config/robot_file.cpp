@@ -86,6 +86,10 @@ void warn(const std::string& key, const std::string& what) {
 // UTF-8 character boundary), with a warning.
 void copy_name(const std::string& name, char* out, const std::string& key) {
   if (name.empty()) throw KeyError{key, "must not be empty"};
+  // Control characters (a NUL would end the firmware's record early: the fuzzer found one) are refused.
+  for (const char ch : name)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+      throw KeyError{key, "must be printable text (it holds a control character)"};
   size_t length = name.size();
   if (length >= static_cast<size_t>(kNameCapacity)) {
     length = kNameCapacity - 1;
@@ -311,7 +315,7 @@ static std::string quoted(const char* text) {
   return out + "\"";
 }
 
-std::string robot_to_yaml(const Robot& robot) {
+std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
   std::ostringstream y;
   y << "name: " << quoted(robot.name) << "\n";
   y << "gravity: " << fmt_vec(robot.gravity) << "\n";
@@ -336,6 +340,10 @@ std::string robot_to_yaml(const Robot& robot) {
       << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)
       << ", following_error: " << fmt_number(c.winch.following_error) << "}\n";
   }
+  if (sim)
+    y << "sim: {ea: " << fmt_number(sim->ea) << ", cable_damping: " << fmt_number(sim->cable_damping)
+      << ", platform_damping: {linear: " << fmt_number(sim->linear_damping)
+      << ", angular: " << fmt_number(sim->angular_damping) << "}}\n";
   return y.str();
 }
 

@@ -50,8 +50,9 @@ class RowCost : public ceres::CostFunction {
     };
     for (int q : kept_) {
       const int j = row_.mode[q];
-      const Eigen::RowVectorXd d = jac ? Eigen::RowVectorXd(m.df.row(j) / s_.sigma_f) : Eigen::RowVectorXd();
-      put(r++, (m.f[j] - row_.f_exp[q]) / s_.sigma_f, &d);
+      const double sigma = s_.sigma_rel > 0.0 ? s_.sigma_rel * row_.f_exp[q] : s_.sigma_f;
+      const Eigen::RowVectorXd d = jac ? Eigen::RowVectorXd(m.df.row(j) / sigma) : Eigen::RowVectorXd();
+      put(r++, (m.f[j] - row_.f_exp[q]) / sigma, &d);
     }
     if (row_.has_pose)
       for (int k = 0; k < 6; ++k) {
@@ -167,7 +168,7 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
   res.layout = make_layout(robot, s.tiers);
   const ParameterLayout& L = res.layout;
   const std::vector<double> p0 = initial_parameters(robot, L);
-  if (!(s.sigma_f > 0.0) || !(s.prior_scale > 0.0) || rows.empty()) {
+  if (!(s.sigma_f > 0.0) || !(s.sigma_rel >= 0.0) || !(s.prior_scale > 0.0) || rows.empty()) {
     res.status = Status::kInvalidArgument;
     res.error = "identification: sigma_f and prior_scale must be positive, and there must be rows";
     return res.status;
@@ -220,7 +221,8 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
       continue;
     }
     res.residuals += cost->num_residuals();
-    data_blocks.push_back(problem.AddResidualBlock(cost, nullptr, ptr));
+    ceres::LossFunction* loss = s.huber > 0.0 ? new ceres::HuberLoss(s.huber) : nullptr;
+    data_blocks.push_back(problem.AddResidualBlock(cost, loss, ptr));
   }
   if (data_blocks.empty()) {
     res.status = Status::kInvalidArgument;
@@ -272,6 +274,7 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
   {
     ceres::Problem::EvaluateOptions eo;
     eo.residual_blocks = data_blocks;
+    eo.apply_loss_function = false;  // χ² and the Jacobian of the plain residuals
     double cost = 0.0;
     ceres::CRSMatrix crs;
     problem.Evaluate(eo, &cost, nullptr, nullptr, &crs);

@@ -276,5 +276,49 @@ TEST(Identification, FromPlantExperimentsThroughTheEstimatorRecoversTheCentreOfM
   EXPECT_LT((Vec3<double>(r.flat[0], r.flat[1], r.flat[2]) - truth.com).norm(), 0.5 * (nominal.com - truth.com).norm());
 }
 
+
+// --huber: two rows with a mispicked frequency (+15 %) pull the plain fit off; the Huber loss keeps the
+// centre of mass near the truth. --sigma-rel: noise proportional to f (0.5 %) weighted as such gives a
+// reduced χ² near 1.
+TEST(Identification, RobustLossAndRelativeSigmaAct) {
+  const Robot nominal = test::load_robot("unibo-4cable");
+  Robot truth = nominal;
+  truth.com += Vec3<double>(0.0, 0.0, 0.012);
+  json doc = json::parse(synthetic_experiments(truth, 10, 0.002, 77));
+  doc["rows"][0]["f_exp"][0] = doc["rows"][0]["f_exp"][0].get<double>() * 1.15;
+  doc["rows"][11]["f_exp"][1] = doc["rows"][11]["f_exp"][1].get<double>() * 1.15;
+  std::vector<ExperimentRow> rows;
+  std::string error;
+  ASSERT_TRUE(parse_experiments(doc.dump(), nominal, rows, error)) << error;
+  IdentSettings s;
+  s.tiers = {Tier::kCom};
+  s.sigma_f = 0.002;
+  s.prior_scale = 100.0;
+  IdentResult plain, robust;
+  ASSERT_EQ(identify(nominal, rows, s, plain), Status::kOk) << plain.error;
+  s.huber = 2.0;
+  ASSERT_EQ(identify(nominal, rows, s, robust), Status::kOk) << robust.error;
+  const double e_plain = std::fabs(plain.flat[2] - truth.com.z()), e_robust = std::fabs(robust.flat[2] - truth.com.z());
+  std::printf("com z with two outliers: plain %.5f m (off %.2e), Huber %.5f m (off %.2e), truth %.5f\n", plain.flat[2],
+              e_plain, robust.flat[2], e_robust, truth.com.z());
+  EXPECT_LT(e_robust, 0.5 * e_plain);
+  // Relative noise, relative weights.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 0.005);
+  json rel = json::parse(synthetic_experiments(truth, 10, 0.0, 78));
+  for (auto& row : rel["rows"])
+    for (auto& f : row["f_exp"]) f = f.get<double>() * (1.0 + g(rng));
+  ASSERT_TRUE(parse_experiments(rel.dump(), nominal, rows, error)) << error;
+  IdentSettings r;
+  r.tiers = {Tier::kCom};
+  r.sigma_rel = 0.005;
+  r.prior_scale = 100.0;
+  IdentResult fit;
+  ASSERT_EQ(identify(nominal, rows, r, fit), Status::kOk) << fit.error;
+  std::printf("relative noise 0.5 %%, --sigma-rel 0.005: reduced chi2 %.2f\n", fit.chi2_reduced);
+  EXPECT_GT(fit.chi2_reduced, 0.5);
+  EXPECT_LT(fit.chi2_reduced, 1.6);
+}
+
 }  // namespace
 }  // namespace cdpr::host

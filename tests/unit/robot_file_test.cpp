@@ -245,4 +245,35 @@ TEST(RobotFile, NamesWithQuotesRoundTrip) {
   EXPECT_STREQ(back.robot.cables[1].name, r.cables[1].name);
 }
 
+
+// robot_to_yaml with the sim section: a file that had one keeps it (cdpr ident's --out).
+TEST(RobotFile, SimSectionRoundTrips) {
+  const Robot r = test::load_robot("unibo-4cable");
+  host::PlantSettings sim;
+  sim.ea = 3.5e5;
+  sim.cable_damping = 0.07;
+  sim.linear_damping = 0.9;
+  sim.angular_damping = 0.002;
+  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r, &sim), "<round trip>");
+  ASSERT_TRUE(back.ok) << back.error.message();
+  ASSERT_TRUE(back.has_sim);
+  EXPECT_EQ(back.sim.ea, sim.ea);
+  EXPECT_EQ(back.sim.cable_damping, sim.cable_damping);
+  EXPECT_EQ(back.sim.linear_damping, sim.linear_damping);
+  EXPECT_EQ(back.sim.angular_damping, sim.angular_damping);
+  EXPECT_FALSE(host::parse_robot_yaml(host::robot_to_yaml(r), "<no sim>").has_sim);
+}
+
+// A name with a control character (a NUL ended the record early: the fuzzer found it) is refused by key.
+TEST(RobotFile, NamesWithControlCharactersAreRefused) {
+  std::string text = host::robot_to_yaml(test::load_robot("unibo-4cable"));
+  const std::string from = "name: \"2\"";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), std::string("name: \"2\\x00x\""));
+  const host::RobotFileResult r = host::parse_robot_yaml(text, "<nul>");
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.message().find("cables[1].name"), std::string::npos) << r.error.message();
+  EXPECT_NE(r.error.message().find("control character"), std::string::npos) << r.error.message();
+}
+
 }  // namespace cdpr

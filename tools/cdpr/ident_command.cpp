@@ -18,7 +18,7 @@ namespace {
 
 struct IdentOptions {
   std::string robot, experiments, out, params = "com,inertia,gravity,offsets";
-  double sigma_f = 0.03, prior_scale = 1.0;
+  double sigma_f = 0.03, sigma_rel = 0.0, prior_scale = 1.0, huber = 0.0;
   int folds = 0, max_iterations = 50;
   unsigned seed = 1;
   Output output;
@@ -26,15 +26,19 @@ struct IdentOptions {
 
 int run(const IdentOptions& o) {
   const Output& out = o.output;
-  Robot robot;
   std::string error;
-  if (!load_robot(o.robot, robot, error)) return fail(out, "kInvalidRobot", error);
+  const host::RobotFileResult file = host::load_robot_file(o.robot);  // (its sim section is kept in --out)
+  if (!file.ok) return fail(out, "kInvalidRobot", file.error.message());
+  const Robot& robot = file.robot;
+  for (const std::string& w : file.warnings) std::fprintf(stderr, "warning: %s: %s\n", o.robot.c_str(), w.c_str());
   std::vector<host::ExperimentRow> rows;
   if (!host::read_experiments(o.experiments, robot, rows, error)) return fail(out, "kInvalidArgument", error);
   host::IdentSettings s;
   if (!host::parse_tiers(o.params, s.tiers, error)) return fail(out, "kInvalidArgument", error);
   s.sigma_f = o.sigma_f;
   s.prior_scale = o.prior_scale;
+  s.huber = o.huber;
+  s.sigma_rel = o.sigma_rel;
   s.max_iterations = o.max_iterations;
   s.progress = [](int it, double cost) { std::fprintf(stderr, "ident: iteration %d, cost %.6g\n", it, cost); };
   host::IdentResult r;
@@ -51,7 +55,7 @@ int run(const IdentOptions& o) {
     std::ofstream f(o.out);
     f << "# identified by cdpr ident from " << o.experiments << " (" << rows.size() << " rows, params " << o.params
       << "); length offsets added to each winch's length_offset\n"
-      << host::robot_to_yaml(r.robot);
+      << host::robot_to_yaml(r.robot, file.has_sim ? &file.sim : nullptr);
     if (!f) return fail(out, "kInvalidArgument", "--out: cannot write " + o.out);
   }
   if (out.json) {
@@ -169,6 +173,12 @@ void add_ident_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--prior-scale", o->prior_scale, "every prior's sigma x this (large: nearly free)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--sigma-rel", o->sigma_rel, "relative sigma of a measured frequency (x f_exp; replaces --sigma-f)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--huber", o->huber, "robust loss: Huber at this many sigma_f (0: least squares)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--folds", o->folds, "K-fold cross-validation of the held-out rows")->check(CLI::Range(2, 1000));
   cmd->add_option("--seed", o->seed, "the folds' shuffle")->capture_default_str();

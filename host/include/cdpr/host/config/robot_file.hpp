@@ -37,6 +37,7 @@ RobotFileResult load_robot_file(const std::string& path);
 // `origin` names the text in errors (a path, or "<string>").
 RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin);
 // The YAML that parse_robot_yaml() reads back into the same robot (full double precision).
-std::string robot_to_yaml(const Robot& robot);
+// With `sim`, its `sim` section too (what a file that had one must keep, e.g. after identification).
+std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim = nullptr);
 
 }  // namespace cdpr::host

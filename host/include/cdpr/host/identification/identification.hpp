@@ -19,6 +19,7 @@ namespace cdpr::host {
 struct IdentSettings {
   std::vector<Tier> tiers{Tier::kCom, Tier::kInertia, Tier::kGravity, Tier::kOffsets};
   double sigma_f = 0.03;       // Hz, of a measured frequency
+  double sigma_rel = 0.0;      // > 0: the σ of a measured frequency is this × f_exp instead (relative errors)
   double sigma_pose = 1e-3;    // m and rad, of a measured pose coordinate
   double sigma_tension = 2.0;  // N, of a measured tension
   // Priors' σ: how far from the robot file a parameter may go before it costs as much as one σ_f.
@@ -27,6 +28,9 @@ struct IdentSettings {
          prior_radius = 0.005;
   double prior_scale = 1.0;        // all priors' σ × this (large: nearly free)
   double degenerate_guard = 0.02;  // measured modes whose model neighbour, unmeasured, is this close are dropped
+  // A robust loss on the frequency residuals (ceres::HuberLoss at this many σ_f; 0: plain least
+  // squares): a few rows far off (a mispicked FFT peak) then pull less.
+  double huber = 0.0;
   int max_iterations = 50;
   std::function<void(int iteration, double cost)> progress;  // each Ceres iteration
 };
