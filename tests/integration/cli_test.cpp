@@ -2,6 +2,7 @@
 // and failures that exit non-zero with "status" and "error".
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -586,17 +587,18 @@ TEST(Cli, CablesSelectsTheAttachedSubset) {
   EXPECT_NE(nlohmann::json::parse(bad.out)["error"].get<std::string>().find("no cable '7'"), std::string::npos) << bad.out;
 }
 
-// cdpr ident on experiments made with a known robot (its centre of mass 1 cm off the file's), then
-// cdpr freq on the identified file predicts what ident fitted.
-TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
-  const std::string dir = testing::TempDir();
+// Experiments made with a known robot (the file's with its centre of mass 1 cm off): cdpr freq gives
+// the truth's lengths and frequencies at nine poses over the three architectures. `tag` keeps the files
+// of tests that run at the same time apart.
+std::pair<std::string, nlohmann::json> ident_experiments(const std::string& tag) {
+  const std::string dir = testing::TempDir() + tag;
   // Experiments from the file's robot with its centre of mass moved: cdpr freq gives the truth.
   const std::string truth = dir + "cdpr_ident_truth.yaml";
   {
     std::ifstream in(robot("unibo-4cable"));
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::string from = "com: [0.002, -0.002, 0.200]";
-    ASSERT_NE(text.find(from), std::string::npos);
+    EXPECT_NE(text.find(from), std::string::npos);
     text.replace(text.find(from), from.size(), "com: [0.012, -0.002, 0.215]");
     std::ofstream(truth) << text;
   }
@@ -607,7 +609,7 @@ TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [cables, pose] : poses) {
     const CliRun f = cdpr("freq --robot " + truth + " --cables " + cables + " --pose " + pose + " --json");
-    ASSERT_EQ(f.exit_code, 0) << f.out;
+    EXPECT_EQ(f.exit_code, 0) << f.out;
     const auto j = nlohmann::json::parse(f.out);
     nlohmann::json names = nlohmann::json::array();
     std::istringstream ss(cables);
@@ -615,8 +617,16 @@ TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
     while (ss >> c) names.push_back(c);
     rows.push_back({{"cables", names}, {"l", j["lengths"]}, {"f_exp", j["frequencies_hz"]}});
   }
-  const std::string experiments = dir + "cdpr_ident_experiments.json", out = dir + "cdpr_ident_out.yaml";
+  const std::string experiments = dir + "cdpr_ident_experiments.json";
   std::ofstream(experiments) << nlohmann::json{{"rows", rows}}.dump();
+  return {experiments, rows};
+}
+
+// cdpr ident on those experiments, then cdpr freq on the identified file predicts what ident fitted.
+TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
+  const std::string dir = testing::TempDir();
+  const auto [experiments, rows] = ident_experiments("writes_");
+  const std::string out = dir + "cdpr_ident_out.yaml";
   std::remove(out.c_str());
   const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
                         " --params com --sigma-f 0.001 --prior-scale 100 --out " + out + " --json");
@@ -650,6 +660,78 @@ TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
   const CliRun b = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + dir + "cdpr_ident_bad.json --json");
   EXPECT_NE(b.exit_code, 0);
   EXPECT_NE(nlohmann::json::parse(b.out)["error"].get<std::string>().find("row 1"), std::string::npos) << b.out;
+}
+
+
+// Every option of `cdpr experiment` acts: the record's length and rate, the noise, the release size,
+// the seed, lengths instead of a pose.
+TEST(Cli, ExperimentOptionsAct) {
+  const std::string dir = testing::TempDir();
+  auto record = [&](const std::string& name, const std::string& opts) {
+    const std::string csv = dir + name;
+    const CliRun r = cdpr("experiment --robot " + robot("unibo-2cable") + " --csv " + csv + " " + opts);
+    EXPECT_EQ(r.exit_code, 0) << "experiment --robot " + robot("unibo-2cable") + " --csv " + csv + " " + opts << "\n" << r.out;
+    std::ifstream in(csv);
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    return lines;
+  };
+  const CliRun f = cdpr("freq --robot " + robot("unibo-2cable") + " --pose 0.9 -0.3 -0.6 0 0 0 --json");
+  ASSERT_EQ(f.exit_code, 0) << f.out;
+  std::string lengths;
+  const auto jf = nlohmann::json::parse(f.out);  // (not a temporary in the range-for: it would dangle)
+  for (const auto& l : jf["lengths"]) lengths += " " + std::to_string(l.get<double>());
+  const auto a = record("e_a.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3");
+  ASSERT_EQ(a.size(), 1u + 201u);  // header + 4 s at 50 Hz
+  EXPECT_EQ(a[2].substr(0, a[2].find(',')), "0.020000");
+  // Largest marker excursion from its first sample: the release size (no noise).
+  double largest = 0.0;
+  std::vector<double> first;
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    std::vector<double> v;
+    std::stringstream ss(a[k]);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    if (k == 1) first = v;
+    for (std::size_t c = 1; c < v.size(); ++c) largest = std::max(largest, std::fabs(v[c] - first[c]));
+  }
+  EXPECT_GT(largest, 0.5e-3);  // from +0.5 to about −0.5 mm
+  EXPECT_LT(largest, 1.2e-3);
+  EXPECT_EQ(record("e_b.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3"), a);
+  EXPECT_NE(record("e_c.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 4"), a);
+  EXPECT_NE(record("e_d.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0.2 --displacement-mm 0.5 --seed 3"), a);
+  const CliRun bad = cdpr("experiment --robot " + robot("unibo-2cable") + " --lengths" + lengths + " --guess 0 0 nan 0 0 0 --csv " + dir + "e_e.csv --json");
+  EXPECT_NE(bad.exit_code, 0);
+}
+
+// ident's --folds and --seed (the cross-validation), --huber and --sigma-rel change the fit; check --json.
+TEST(Cli, IdentCrossValidationAndWeightsAct) {
+  const std::string dir = testing::TempDir();
+  const std::string experiments = ident_experiments("cv_").first;
+  auto ident = [&](const std::string& opts) {
+    const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments + " --params com --json " + opts);
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto cv1 = ident("--folds 3 --seed 1"), cv2 = ident("--folds 3 --seed 2");
+  ASSERT_TRUE(cv1.contains("cross_validation"));
+  EXPECT_EQ(cv1["cross_validation"]["folds"], 3);
+  EXPECT_EQ(cv1["cross_validation"]["fold_of"].size(), 9u);
+  EXPECT_NE(cv1["cross_validation"]["fold_of"], cv2["cross_validation"]["fold_of"]);
+  EXPECT_FALSE(ident("").contains("cross_validation"));
+  const double plain = ident("")["final_cost"].get<double>();
+  EXPECT_NE(ident("--huber 0.5")["final_cost"].get<double>(), plain);
+  EXPECT_NE(ident("--sigma-rel 0.01")["final_cost"].get<double>(), plain);
+  const CliRun c = cdpr("check --robot " + robot("unibo-4cable") + " --json");
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  EXPECT_EQ(nlohmann::json::parse(c.out)["cables"], 4);
+}
+
+TEST(Cli, PlanTakesTheAttachedCables) {
+  const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") + " --cables 1 2 3 --from 1.2 -0.4 -0.5 0 0 0 --to 1.5 -0.2 -0.5 0 0 0 --json");
+  ASSERT_LT(r.exit_code, 3) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(j["laws"].empty()) << r.out;
+  EXPECT_EQ(j["laws"][0]["min_tension"].size(), 3u);
 }
 
 }  // namespace
