@@ -92,7 +92,7 @@ add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuz
          ${CMAKE_BINARY_DIR}/fuzz 60 bus_decoders)
 # The robot-file loader (seeded with the bad robot files) and the LCM COMMAND decoder.
 add_test(NAME fuzz_robot_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
-         ${CMAKE_BINARY_DIR}/fuzz-robot-file 30 robot_file)
+         ${CMAKE_BINARY_DIR}/fuzz-robot-file 180 robot_file)
 add_test(NAME fuzz_lcm_command COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
          ${CMAKE_BINARY_DIR}/fuzz-lcm-command 30 lcm_command ${CMAKE_BINARY_DIR})
 set_tests_properties(fuzz_bus_decoders fuzz_robot_file fuzz_lcm_command PROPERTIES LABELS fuzz TIMEOUT 600)

@@ -93,7 +93,10 @@ void copy_name(const std::string& name, char* out, const std::string& key) {
   size_t length = name.size();
   if (length >= static_cast<size_t>(kNameCapacity)) {
     length = kNameCapacity - 1;
-    while (length > 0 && (static_cast<unsigned char>(name[length]) & 0xC0) == 0x80) --length;
+    // Back to the start of a UTF-8 character: at most 3 continuation bytes (a run of stray ones, not
+    // UTF-8, is cut where it is: the fuzzer found a name that this walked back to nothing).
+    for (int back = 0; back < 3 && length > 1 && (static_cast<unsigned char>(name[length]) & 0xC0) == 0x80; ++back)
+      --length;
     warn(key, "longer than " + std::to_string(kNameCapacity - 1) + " characters: shortened to '" + name.substr(0, length) +
                   "' in the controller's records");
   }

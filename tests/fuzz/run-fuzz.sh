@@ -25,7 +25,8 @@ case "$target" in
              "$src"/tests/data/user_robots/*.yaml; do
       cp -n "$f" "$out/corpus/$(basename "$f")"
     done
-    max_len=8192; what="the robot-file loader" ;;
+    max_len=8192; what="the robot-file loader"
+    runs=${CDPR_FUZZ_RUNS:-40000} ;;  # a fixed count the time cap never cuts: the same inputs every run
   lcm_command)
     [ -n "$build" ] || { echo "FAIL: lcm_command needs BUILD_DIR"; exit 1; }
     inc=(-I"$build/host/lcm/gen/cpp")
@@ -43,7 +44,7 @@ esac
 set +e
 # A fixed seed and run count make the CI run reproducible (the time bound only caps a slow machine);
 # exploratory fuzzing: run the binary by hand without -seed/-runs.
-"$out/fuzzer" -seed=20261213 -runs=${CDPR_FUZZ_RUNS:-5000000} -max_total_time="$seconds" -max_len=$max_len \
+"$out/fuzzer" -seed=20261213 -runs=${runs:-${CDPR_FUZZ_RUNS:-5000000}} -max_total_time="$seconds" -max_len=$max_len \
   -print_final_stats=1 -artifact_prefix="$out/" "$out/corpus" > "$out/fuzz.log" 2>&1
 rc=$?
 set -e
@@ -52,4 +53,4 @@ if [ $rc -ne 0 ]; then
   echo "fuzz: FAIL ($target, exit $rc; the crashing input is in $out/, add it to tests/fuzz/ once fixed)"
   exit $rc
 fi
-echo "fuzz: PASS (${seconds} s of libFuzzer on $what, no crash)"
+echo "fuzz: PASS (libFuzzer on $what, $(sed -n 's/^stat::number_of_executed_units: *//p' "$out/fuzz.log") inputs within ${seconds} s, no crash)"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 #include <regex>
 #include <fstream>
@@ -262,6 +263,20 @@ TEST(RobotFile, SimSectionRoundTrips) {
   EXPECT_EQ(back.sim.linear_damping, sim.linear_damping);
   EXPECT_EQ(back.sim.angular_damping, sim.angular_damping);
   EXPECT_FALSE(host::parse_robot_yaml(host::robot_to_yaml(r), "<no sim>").has_sim);
+}
+
+// A long name of stray UTF-8 continuation bytes is shortened, not emptied (the fuzzer found one
+// that the boundary search walked back to nothing).
+TEST(RobotFile, ALongNameOfStrayBytesIsShortenedNotEmptied) {
+  std::string text = host::robot_to_yaml(test::load_robot("unibo-4cable"));
+  const std::string from = "name: \"2\"";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "name: \"2" + std::string(50, '\xae') + "\"");
+  const host::RobotFileResult r = host::parse_robot_yaml(text, "<stray>");
+  ASSERT_TRUE(r.ok) << r.error.message();
+  EXPECT_GT(std::strlen(r.robot.cables[1].name), 20u);
+  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r.robot), "<again>");
+  EXPECT_TRUE(back.ok) << back.error.message();
 }
 
 // A name with a control character (a NUL ended the record early: the fuzzer found it) is refused by key.
