@@ -109,5 +109,7 @@ target_link_libraries(test_identification PRIVATE cdpr::host_identification cdpr
 # (alone: it builds three more trees).
 add_test(NAME packaging COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(packaging PROPERTIES LABELS packaging TIMEOUT 2400 RUN_SERIAL TRUE)
+# The tree's rules (pipelines, function length, module includes): tests/rules.
+add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)
 set_tests_properties(format_check PROPERTIES LABELS format)

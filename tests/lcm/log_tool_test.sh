@@ -30,7 +30,8 @@ for f in "$work"/csv/*.csv; do
   rows=$((rows + n))
 done
 [ "$rows" = "$published" ] || fail "the CSV files hold $rows rows, the program published $published"
-head -1 "$work/csv/CDPR_SIM_PLANT.csv" | grep -q '^t,.*pose_5.*tensions_0' || fail "PLANT.csv header: $(head -1 "$work/csv/CDPR_SIM_PLANT.csv")"
+header=$(head -n 1 "$work/csv/CDPR_SIM_PLANT.csv")
+grep -q '^t,.*pose_5.*tensions_0' <<<"$header" || fail "PLANT.csv header: $header"
 # Time strictly increasing in the PLANT CSV.
 awk -F, 'NR > 2 && $1 <= last { bad = 1 } NR > 1 { last = $1 } END { exit bad }' "$work/csv/CDPR_SIM_PLANT.csv" || fail "PLANT times do not increase"
 tool "$work/run.lcm" --plot "$work/run.png" > /dev/null || fail "plot"
@@ -42,10 +43,10 @@ done
 size=$(stat -c %s "$work/run.lcm")
 head -c $((size - 10)) "$work/run.lcm" > "$work/cut.lcm"
 msg=$(tool "$work/cut.lcm" --csv "$work/cut" 2>&1) && fail "a truncated log was accepted"
-echo "$msg" | grep -q "truncated" || fail "truncated log: '$msg'"
+grep -q "truncated" <<<"$msg" || fail "truncated log: '$msg'"
 msg=$(tool "$top/targets/robots/unibo-4cable.yaml" --summary 2>&1) && fail "a robot file was read as a log"
-echo "$msg" | grep -q "no LCM sync word" || fail "not a log: '$msg'"
+grep -q "no LCM sync word" <<<"$msg" || fail "not a log: '$msg'"
 msg=$(tool --types "$work/none" "$work/run.lcm" 2>&1) && fail "missing types accepted"
-echo "$msg" | grep -q "no generated Python types" || fail "missing types: '$msg'"
+grep -q "no generated Python types" <<<"$msg" || fail "missing types: '$msg'"
 [ $rc = 0 ] && echo "log tool: PASS ($published messages: summary, CSV rows and the program's count agree; refusals named)"
 exit $rc

@@ -55,7 +55,7 @@ check_rate CDPR_SIM_PLANT 80 120
 check_rate CDPR_SIM_MODAL 8 12
 check_rate CDPR_SIM_BUS 0.8 1.2
 for c in CDPR_SIM_EVENTS CDPR_SIM_PLAN CDPR_SIM_COMMAND; do
-  echo "$summary" | grep -q "^$c " || { echo "FAIL: nothing on $c"; rc=1; }
+  grep -q "^$c " <<<"$summary" || { echo "FAIL: nothing on $c"; rc=1; }
 done
 status=$("$python" -c "import json, sys; print(json.load(open(sys.argv[1]))['status'])" "$work/sim.json")
 [ "$status" = ok ] || { echo "FAIL: the simulation ended with status '$status'"; rc=1; }

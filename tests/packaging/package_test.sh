@@ -16,7 +16,7 @@ gen=(-G Ninja -DCMAKE_BUILD_TYPE=Release)
 # 1. Install.
 DESTDIR="$work/stage" cmake --install "$build" > "$work/install.log"
 root="$work/stage$prefix"
-config=$(find "$root" -path '*/cmake/cdpr/cdprConfig.cmake' | head -n 1)
+config=$(find "$root" -path '*/cmake/cdpr/cdprConfig.cmake' -print -quit)
 [ -n "$config" ] || { echo "FAIL: no cmake/cdpr/cdprConfig.cmake under $root"; exit 1; }
 echo "find_package(cdpr) config: ${config#$work/stage}"
 (cd "$work/stage" && find . -type f -o -type l | sort) > "$work/install-tree.txt"

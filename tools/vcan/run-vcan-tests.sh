@@ -67,23 +67,29 @@ for tool in qemu-system-x86_64 cpio candump tc; do
   command -v "$tool" >/dev/null || { echo "FAIL: $tool is missing (apt-get install qemu-system-x86 cpio can-utils)"; exit 1; }
 done
 busybox=/bin/busybox
-[ -x "$busybox" ] && "$busybox" --list | grep -qx insmod || { echo "FAIL: busybox-static is missing"; exit 1; }
+# The applet list is read whole before grep looks at it: `busybox --list | grep -qx` under pipefail
+# failed when grep stopped at the match and busybox died of SIGPIPE writing the next name.
+[ -x "$busybox" ] && applets=$("$busybox" --list) && grep -qx insmod <<<"$applets" ||
+  { echo "FAIL: busybox-static is missing"; exit 1; }
 
 # Debian's current kernel package, unpacked once into the cache.
-image=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
-[ -n "$image" ] || { apt-get update -qq; image=$(apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/ {print $2; exit}'); }
+# (awk reads all of apt-cache's output: an early `exit` would let apt-cache die of SIGPIPE.)
+kernel_package() { apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/ && !p {p = $2} END {print p}'; }
+image=$(kernel_package 2>/dev/null || true)
+[ -n "$image" ] || { apt-get update -qq; image=$(kernel_package); }
 kernel_dir="$cache/$image"
 if [ ! -d "$kernel_dir/boot" ]; then
   rm -rf "$kernel_dir" && mkdir -p "$kernel_dir"
   (cd "$cache" && rm -f ./*.deb && apt-get download "$image" >/dev/null && dpkg -x ./"$image"_*.deb "$kernel_dir" && rm -f ./*.deb)
 fi
-vmlinuz=$(ls "$kernel_dir"/boot/vmlinuz-* | head -n 1)
+vmlinuz=$(find "$kernel_dir/boot" -name 'vmlinuz-*' -print -quit)
+[ -n "$vmlinuz" ] || { echo "FAIL: no kernel image in $image"; exit 1; }
 
 root="$cache/initramfs"
 rm -rf "$root" && mkdir -p "$root"/{bin,proc,sys,dev,m,lib/x86_64-linux-gnu,lib64}
 cp "$busybox" "$root/bin/busybox"
 for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do
-  src=$(find "$kernel_dir/lib/modules" -path "*/kernel/$m*" | head -n 1)
+  src=$(find "$kernel_dir/lib/modules" -path "*/kernel/$m*" -print -quit)
   [ -n "$src" ] || { echo "FAIL: module $m not in $image"; exit 1; }
   case "$src" in
     *.xz) xz -dc "$src" > "$root/m/$(basename "$m")" ;;
@@ -103,7 +109,7 @@ fi
 for lib in $(ldd "${dynamic[@]}" | awk '/=>/ {print $3} /ld-linux/ {print $1}' | sort -u); do
   mkdir -p "$root$(dirname "$lib")" && cp "$lib" "$root$lib"
 done
-tbf=$(find "$kernel_dir/lib/modules" -path "*/kernel/net/sched/sch_tbf.ko*" | head -n 1)
+tbf=$(find "$kernel_dir/lib/modules" -path "*/kernel/net/sched/sch_tbf.ko*" -print -quit)
 case "$tbf" in
   *.xz) xz -dc "$tbf" > "$root/m/sch_tbf.ko" ;;
   *.zst) zstd -dqc "$tbf" > "$root/m/sch_tbf.ko" ;;
