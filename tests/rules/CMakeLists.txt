@@ -6,3 +6,15 @@ set(rules ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME rules_pipefail COMMAND ${rules}/pipefail_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME rules_pipefail_self_test COMMAND ${rules}/pipefail_check.py --self-test ${rules})
 set_tests_properties(rules_pipefail rules_pipefail_self_test PROPERTIES LABELS unit)
+
+# No function over 100 lines in lib/, host/, targets/, tools/ but today's, listed with their lengths
+# in function_length_allowlist.txt (which may only shrink).
+add_test(NAME rules_function_length COMMAND ${rules}/function_length_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_function_length_self_test COMMAND ${rules}/function_length_check.py --self-test ${rules})
+set_tests_properties(rules_function_length rules_function_length_self_test PROPERTIES LABELS unit)
+
+# The modules point one way: bus -/-> model, host/sim -/-> host/lcm, lib -/-> host and tools, no
+# cycle between lib's modules (today's exceptions in include_allowlist.txt).
+add_test(NAME rules_includes COMMAND ${rules}/include_rules_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_includes_self_test COMMAND ${rules}/include_rules_check.py --self-test ${rules})
+set_tests_properties(rules_includes rules_includes_self_test PROPERTIES LABELS unit)
