@@ -18,3 +18,9 @@ set_tests_properties(rules_function_length rules_function_length_self_test PROPE
 add_test(NAME rules_includes COMMAND ${rules}/include_rules_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME rules_includes_self_test COMMAND ${rules}/include_rules_check.py --self-test ${rules})
 set_tests_properties(rules_includes rules_includes_self_test PROPERTIES LABELS unit)
+
+# The README and docs/ stay navigable: relative links and anchors resolve, every docs page is linked
+# from the README, the two commands come first.
+add_test(NAME rules_doc_links COMMAND ${rules}/doc_links_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_doc_links_self_test COMMAND ${rules}/doc_links_check.py --self-test)
+set_tests_properties(rules_doc_links rules_doc_links_self_test PROPERTIES LABELS unit)
