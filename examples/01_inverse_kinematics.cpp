@@ -7,12 +7,12 @@
 
 int main(int argc, char** argv) {
   const char* path = argc > 1 ? argv[1] : CDPR_ROBOTS_DIR "/unibo-4cable.yaml";
-  const cdpr::host::RobotFileResult file = cdpr::host::load_robot_file(path);
-  if (!file.ok) {
-    std::fprintf(stderr, "%s\n", file.error.message().c_str());
+  const cdpr::host::Result<cdpr::host::RobotFile> file = cdpr::host::load_robot_file(path);
+  if (!file) {
+    std::fprintf(stderr, "%s\n", file.error().message.c_str());
     return 2;
   }
-  const cdpr::Robot& robot = file.robot;
+  const cdpr::Robot& robot = file->robot;
   cdpr::Vec6<double> pose;
   pose << 1.0, -0.2, -0.3, 0.05, -0.05, 0.1;  // x y z (m), xyz Tait-Bryan angles (rad)
   cdpr::PoseKinematics<double> kin;

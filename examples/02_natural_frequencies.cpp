@@ -10,12 +10,12 @@
 
 int main(int argc, char** argv) {
   const char* path = argc > 1 ? argv[1] : CDPR_ROBOTS_DIR "/unibo-4cable.yaml";
-  const cdpr::host::RobotFileResult file = cdpr::host::load_robot_file(path);
-  if (!file.ok) {
-    std::fprintf(stderr, "%s\n", file.error.message().c_str());
+  const cdpr::host::Result<cdpr::host::RobotFile> file = cdpr::host::load_robot_file(path);
+  if (!file) {
+    std::fprintf(stderr, "%s\n", file.error().message.c_str());
     return 2;
   }
-  const cdpr::Robot& robot = file.robot;
+  const cdpr::Robot& robot = file->robot;
   cdpr::VecN<double> lengths(robot.n);
   const double example[4] = {1.2621, 1.3942, 1.4089, 1.2554};  // the prototype's experiment 1
   for (int i = 0; i < robot.n; ++i) lengths[i] = argc > 2 + i ? std::atof(argv[2 + i]) : example[i % 4];

@@ -9,12 +9,12 @@
 
 int main(int argc, char** argv) {
   const char* path = argc > 1 ? argv[1] : CDPR_ROBOTS_DIR "/unibo-4cable.yaml";
-  const cdpr::host::RobotFileResult file = cdpr::host::load_robot_file(path);
-  if (!file.ok) {
-    std::fprintf(stderr, "%s\n", file.error.message().c_str());
+  const cdpr::host::Result<cdpr::host::RobotFile> file = cdpr::host::load_robot_file(path);
+  if (!file) {
+    std::fprintf(stderr, "%s\n", file.error().message.c_str());
     return 2;
   }
-  const cdpr::Robot& robot = file.robot;
+  const cdpr::Robot& robot = file->robot;
   cdpr::MoveRequest request;
   request.from << 0.36, -0.82, -0.37, 0, 0, 0.12;  // the paper's ζs and ζe (controlled x y z e3)
   request.to << 1.82, 0.55, -0.37, 0, 0, 0.0;

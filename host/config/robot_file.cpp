@@ -11,7 +11,7 @@
 namespace cdpr::host {
 namespace {
 
-// Thrown inside this file only, turned into a RobotFileError at the API boundary.
+// Thrown inside this file only, turned into an Error at the API boundary.
 struct KeyError {
   std::string key;
   std::string reason;
@@ -97,8 +97,8 @@ void copy_name(const std::string& name, char* out, const std::string& key) {
     // UTF-8, is cut where it is: the fuzzer found a name that this walked back to nothing).
     for (int back = 0; back < 3 && length > 1 && (static_cast<unsigned char>(name[length]) & 0xC0) == 0x80; ++back)
       --length;
-    warn(key, "longer than " + std::to_string(kNameCapacity - 1) + " characters: shortened to '" + name.substr(0, length) +
-                  "' in the controller's records");
+    warn(key, "longer than " + std::to_string(kNameCapacity - 1) + " characters: shortened to '" +
+                  name.substr(0, length) + "' in the controller's records");
   }
   std::memset(out, 0, kNameCapacity);
   std::memcpy(out, name.data(), length);
@@ -164,7 +164,8 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
     return c;
   }
   require_map(winch, wp);
-  check_keys(winch, wp, {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error"});
+  check_keys(winch, wp,
+             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
   c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
   c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
@@ -204,9 +205,12 @@ Robot parse_robot(const YAML::Node& root) {
   robot.gravity = vec3(required(root, "", "gravity"), "gravity");
   if (const YAML::Node angles = root["angles"]) {
     const std::string a = scalar_string(angles, "angles");
-    if (a == "xyz") robot.angles = AngleConvention::kXyz;
-    else if (a == "zyx") robot.angles = AngleConvention::kZyx;
-    else throw KeyError{"angles", "expected 'xyz' or 'zyx', got '" + a + "'"};
+    if (a == "xyz")
+      robot.angles = AngleConvention::kXyz;
+    else if (a == "zyx")
+      robot.angles = AngleConvention::kZyx;
+    else
+      throw KeyError{"angles", "expected 'xyz' or 'zyx', got '" + a + "'"};
   }
   const YAML::Node platform = required(root, "", "platform");
   require_map(platform, "platform");
@@ -241,15 +245,15 @@ Robot parse_robot(const YAML::Node& root) {
 
 }  // namespace
 
-std::string RobotFileError::message() const {
-  std::string m = file + ": ";
-  if (!key.empty()) m += key + ": ";
-  return m + reason;
+namespace {
+// "file: key: reason" (no key when the file as a whole is at fault).
+Error file_error(const std::string& file, const std::string& key, const std::string& reason) {
+  return make_error(Status::kInvalidRobot, file + ": " + (key.empty() ? std::string() : key + ": ") + reason);
 }
+}  // namespace
 
-RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin) {
-  RobotFileResult result;
-  result.error.file = origin;
+Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& origin) {
+  RobotFile result;
   try {
     const YAML::Node root = YAML::Load(text);
     g_warnings = &result.warnings;
@@ -261,26 +265,20 @@ RobotFileResult parse_robot_yaml(const std::string& text, const std::string& ori
       result.sim = parse_sim(root["sim"]);
       result.has_sim = true;
     }
-    result.ok = true;
     g_warnings = nullptr;
   } catch (const KeyError& e) {
     g_warnings = nullptr;
-    result.error.key = e.key;
-    result.error.reason = e.reason;
+    return file_error(origin, e.key, e.reason);
   } catch (const YAML::Exception& e) {
     g_warnings = nullptr;
-    result.error.reason = std::string("not valid YAML: ") + e.what();
+    return file_error(origin, "", std::string("not valid YAML: ") + e.what());
   }
   return result;
 }
 
-RobotFileResult load_robot_file(const std::string& path) {
+Result<RobotFile> load_robot_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) {
-    RobotFileResult result;
-    result.error = RobotFileError{path, "", "cannot be opened"};
-    return result;
-  }
+  if (!in) return file_error(path, "", "cannot be opened");
   std::stringstream text;
   text << in.rdbuf();
   return parse_robot_yaml(text.str(), path);
@@ -326,8 +324,7 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
   y << "platform:\n";
   y << "  mass: " << fmt_number(robot.mass) << "\n";
   y << "  inertia_com: [" << fmt_vec(robot.inertia_com.row(0).transpose()) << ", "
-    << fmt_vec(robot.inertia_com.row(1).transpose()) << ", " << fmt_vec(robot.inertia_com.row(2).transpose())
-    << "]\n";
+    << fmt_vec(robot.inertia_com.row(1).transpose()) << ", " << fmt_vec(robot.inertia_com.row(2).transpose()) << "]\n";
   y << "  com: " << fmt_vec(robot.com) << "\n";
   y << "  wrench: {force: " << fmt_vec(robot.wrench.force) << ", point: " << fmt_vec(robot.wrench.point)
     << ", moment: " << fmt_vec(robot.wrench.moment) << "}\n";

@@ -111,17 +111,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
-  if (!loaded.ok) {
-    std::fprintf(stderr, "error: %s\n", loaded.error.message().c_str());
+  if (!loaded) {
+    std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
     return 2;
   }
-  for (const std::string& w : loaded.warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
-  if (!loaded.winch_given)
+  for (const std::string& w : loaded->warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
+  if (!loaded->winch_given)
     std::fprintf(stderr, "warning: %s: a cable has no winch entry: the simulated drives use the defaults (node id = "
                          "cable index + 1, drum radius 0.02 m, 4096 counts per turn)\n", robot_file.c_str());
-  const cdpr::Robot& robot = loaded.robot;
+  const cdpr::Robot& robot = loaded->robot;
   const int n = robot.n;
-  cdpr::host::PlantSettings sim = loaded.sim;
+  cdpr::host::PlantSettings sim = loaded->sim;
   // Given on the command line, they override the robot file (and are checked like it).
   if (app.count("--ea")) sim.ea = ea;
   if (app.count("--cable-damping")) sim.cable_damping = cable_damping;

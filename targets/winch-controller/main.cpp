@@ -91,12 +91,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
-  if (!loaded.ok) {
-    std::fprintf(stderr, "error: %s\n", loaded.error.message().c_str());
+  if (!loaded) {
+    std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
     return 2;
   }
-  for (const std::string& w : loaded.warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
-  if (!loaded.winch_given) {
+  for (const std::string& w : loaded->warnings) std::fprintf(stderr, "warning: %s: %s\n", robot_file.c_str(), w.c_str());
+  if (!loaded->winch_given) {
     if (!can_interface.empty()) {
       std::fprintf(stderr, "error: %s: a cable has no winch entry (node_id, drum_radius, gear_ratio, counts_per_rev, sign, "
                            "length_offset): real drives need them\n", robot_file.c_str());
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "warning: %s: a cable has no winch entry: the simulated drives use the defaults (node id = "
                          "cable index + 1, drum radius 0.02 m, 4096 counts per turn)\n", robot_file.c_str());
   }
-  const cdpr::Robot& robot = loaded.robot;
+  const cdpr::Robot& robot = loaded->robot;
   const int n = robot.n;
   std::vector<cdpr::Vec6<double>> goals;
   {
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
   defaults.hold_time = 1.0;
   defaults.control_period = config.master.sync_period_us * 1e-6;
   // Tensions judged on elastic cables (the robot file's sim section: EA, damping), as the plant has them.
-  if (!rigid_cables) defaults.elasticity = cdpr::host::cable_elasticity(loaded.sim);
+  if (!rigid_cables) defaults.elasticity = cdpr::host::cable_elasticity(loaded->sim);
   std::vector<std::unique_ptr<cdpr::control::CheckedMove>> moves;
   std::vector<cdpr::host::PlanRecord> plans;  // for the PLAN channel
   cdpr::Vec6<double> at = start_pose;

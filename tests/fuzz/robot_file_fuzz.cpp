@@ -9,14 +9,14 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const cdpr::host::RobotFileResult r = cdpr::host::parse_robot_yaml(text, "<fuzz>");
-  if (r.ok) {
-    if (!cdpr::validate_robot(r.robot).ok()) std::abort();  // the loader returned what validation refuses
+  const cdpr::host::Result<cdpr::host::RobotFile> r = cdpr::host::parse_robot_yaml(text, "<fuzz>");
+  if (r) {
+    if (!cdpr::validate_robot(r->robot).ok()) std::abort();  // the loader returned what validation refuses
     // What it accepted it can write and read back.
-    const cdpr::host::RobotFileResult again =
-        cdpr::host::parse_robot_yaml(cdpr::host::robot_to_yaml(r.robot), "<again>");
-    if (!again.ok || again.robot.n != r.robot.n) std::abort();
-  } else if (r.error.reason.empty()) {
+    const cdpr::host::Result<cdpr::host::RobotFile> again =
+        cdpr::host::parse_robot_yaml(cdpr::host::robot_to_yaml(r->robot), "<again>");
+    if (!again || again->robot.n != r->robot.n) std::abort();
+  } else if (r.error().message.empty()) {
     std::abort();  // a refusal must say why
   }
   return 0;

@@ -42,8 +42,8 @@ inline Robot calibrated_robot(const nlohmann::json& cal, const std::vector<int>&
     cable.winch.node_id = ids[i];
   }
   const auto parsed = host::parse_robot_yaml(host::robot_to_yaml(r), "<calibrated>");
-  EXPECT_TRUE(parsed.ok) << parsed.error.message();
-  return parsed.robot;
+  EXPECT_TRUE(parsed) << parsed.error().message;
+  return parsed ? parsed->robot : Robot{};
 }
 
 }  // namespace cdpr::test

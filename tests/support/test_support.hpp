@@ -16,8 +16,8 @@ inline std::string shared_path(const std::string& relative) { return std::string
 
 inline Robot load_robot(const std::string& name) {
   const auto result = host::load_robot_file(source_path("targets/robots/" + name + ".yaml"));
-  EXPECT_TRUE(result.ok) << result.error.message();
-  return result.robot;
+  EXPECT_TRUE(result) << result.error().message;
+  return result ? result->robot : Robot{};
 }
 
 inline Vec6<double> pose(double x, double y, double z, double e1, double e2, double e3) {

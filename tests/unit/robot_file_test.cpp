@@ -61,16 +61,14 @@ class BadRobotFile : public ::testing::TestWithParam<BadFile> {};
 
 TEST_P(BadRobotFile, IsRefusedNamingFileKeyAndReason) {
   const std::string path = test::source_path(std::string("tests/data/bad_robots/") + GetParam().file);
-  const host::RobotFileResult r = host::load_robot_file(path);
-  ASSERT_FALSE(r.ok) << path << " was accepted";
-  EXPECT_EQ(r.error.file, path);
-  EXPECT_EQ(r.error.key, GetParam().key);
-  EXPECT_NE(r.error.reason.find(GetParam().reason), std::string::npos) << r.error.message();
-  const std::string m = r.error.message();
-  EXPECT_EQ(m.find(path), 0u);
-  if (*GetParam().key) {
-    EXPECT_NE(m.find(std::string(": ") + GetParam().key + ": "), std::string::npos) << m;
-  }
+  const host::Result<host::RobotFile> r = host::load_robot_file(path);
+  ASSERT_FALSE(r) << path << " was accepted";
+  EXPECT_EQ(r.error().status, Status::kInvalidRobot);
+  // "file: key: reason" (no key when the file as a whole is at fault).
+  const std::string m = r.error().message;
+  const std::string head = path + ": " + (*GetParam().key ? std::string(GetParam().key) + ": " : std::string());
+  ASSERT_EQ(m.rfind(head, 0), 0u) << m;
+  EXPECT_NE(m.find(GetParam().reason, head.size()), std::string::npos) << m;
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, BadRobotFile, ::testing::ValuesIn(kBadFiles), [](const auto& info) {
@@ -100,9 +98,9 @@ TEST(BadRobotFiles, EveryFileIsInTheTable) {
 }
 
 TEST(RobotFile, MissingFileIsNamed) {
-  const host::RobotFileResult r = host::load_robot_file("/nonexistent/robot.yaml");
-  ASSERT_FALSE(r.ok);
-  EXPECT_EQ(r.error.message(), "/nonexistent/robot.yaml: cannot be opened");
+  const host::Result<host::RobotFile> r = host::load_robot_file("/nonexistent/robot.yaml");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message, "/nonexistent/robot.yaml: cannot be opened");
 }
 
 TEST(RobotFile, ShippedRobotsLoad) {
@@ -134,14 +132,17 @@ TEST(RobotFile, ShippedRobotsLoad) {
 // Drive settings matter only to the bus: a cable without a winch entry loads with the defaults and a
 // distinct node id, and the result says so (winch-controller refuses real drives for it).
 TEST(RobotFile, AWinchEntryIsOptional) {
-  const host::RobotFileResult r = host::load_robot_file(test::source_path("tests/data/robot_without_winch_entry.yaml"));
-  ASSERT_TRUE(r.ok) << r.error.message();
-  EXPECT_FALSE(r.winch_given);
-  EXPECT_EQ(r.robot.cables[3].winch.node_id, 4);
-  EXPECT_EQ(r.robot.cables[3].winch.counts_per_rev, 4096);
-  const host::RobotFileResult full = host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
-  EXPECT_TRUE(full.winch_given);
-  EXPECT_TRUE(full.warnings.empty());
+  const host::Result<host::RobotFile> r =
+      host::load_robot_file(test::source_path("tests/data/robot_without_winch_entry.yaml"));
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_FALSE(r->winch_given);
+  EXPECT_EQ(r->robot.cables[3].winch.node_id, 4);
+  EXPECT_EQ(r->robot.cables[3].winch.counts_per_rev, 4096);
+  const host::Result<host::RobotFile> full =
+      host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
+  ASSERT_TRUE(full) << full.error().message;
+  EXPECT_TRUE(full->winch_given);
+  EXPECT_TRUE(full->warnings.empty());
 }
 
 // A name longer than the firmware's record is the user's: kept, shortened there, with a warning.
@@ -153,11 +154,11 @@ TEST(RobotFile, LongNamesAndUnitSlipsWarn) {
   std::string yaml = text.str();
   const std::string long_name = "name: \"the cable robot of our laboratory, second floor\"";
   std::string renamed = std::regex_replace(yaml, std::regex("name: unibo-4cable"), long_name);
-  host::RobotFileResult r = host::parse_robot_yaml(renamed, "<string>");
-  ASSERT_TRUE(r.ok) << r.error.message();
-  EXPECT_STREQ(r.robot.name, "the cable robot of our laborato");
-  ASSERT_EQ(r.warnings.size(), 1u);
-  EXPECT_NE(r.warnings[0].find("name: longer than 31 characters"), std::string::npos) << r.warnings[0];
+  host::Result<host::RobotFile> r = host::parse_robot_yaml(renamed, "<string>");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_STREQ(r->robot.name, "the cable robot of our laborato");
+  ASSERT_EQ(r->warnings.size(), 1u);
+  EXPECT_NE(r->warnings[0].find("name: longer than 31 characters"), std::string::npos) << r->warnings[0];
 
   // Millimetres: every pulley point and attachment a thousand times too far.
   std::string mm = yaml;
@@ -165,28 +166,29 @@ TEST(RobotFile, LongNamesAndUnitSlipsWarn) {
   mm = std::regex_replace(mm, d, "d: [$1e3, $2e3, $3e3]");
   mm = std::regex_replace(mm, std::regex("mass: ([0-9.]+)"), "mass: $1e3");
   r = host::parse_robot_yaml(mm, "<string>");
-  ASSERT_TRUE(r.ok) << r.error.message();
+  ASSERT_TRUE(r) << r.error().message;
   std::string all;
-  for (const auto& w : r.warnings) all += w + "\n";
+  for (const auto& w : r->warnings) all += w + "\n";
   EXPECT_NE(all.find("cables[0].pulley.d:"), std::string::npos) << all;
   EXPECT_NE(all.find("millimetres"), std::string::npos) << all;
   EXPECT_NE(all.find("platform.mass:"), std::string::npos) << all;
 }
 
 TEST(RobotFile, SimSectionSetsThePlant) {
-  const host::RobotFileResult plain = host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
-  ASSERT_TRUE(plain.ok);
-  EXPECT_FALSE(plain.has_sim);
-  EXPECT_EQ(plain.sim.ea, host::PlantSettings{}.ea);
-  std::string text = host::robot_to_yaml(plain.robot);
+  const host::Result<host::RobotFile> plain =
+      host::load_robot_file(test::source_path("targets/robots/unibo-4cable.yaml"));
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(plain->has_sim);
+  EXPECT_EQ(plain->sim.ea, host::PlantSettings{}.ea);
+  std::string text = host::robot_to_yaml(plain->robot);
   text += "sim: {ea: 2.5e6, cable_damping: 0.1, platform_damping: {angular: 0.02}}\n";
-  const host::RobotFileResult r = host::parse_robot_yaml(text, "<with sim>");
-  ASSERT_TRUE(r.ok) << r.error.message();
-  EXPECT_TRUE(r.has_sim);
-  EXPECT_EQ(r.sim.ea, 2.5e6);
-  EXPECT_EQ(r.sim.cable_damping, 0.1);
-  EXPECT_EQ(r.sim.linear_damping, host::PlantSettings{}.linear_damping);  // absent: the default
-  EXPECT_EQ(r.sim.angular_damping, 0.02);
+  const host::Result<host::RobotFile> r = host::parse_robot_yaml(text, "<with sim>");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_TRUE(r->has_sim);
+  EXPECT_EQ(r->sim.ea, 2.5e6);
+  EXPECT_EQ(r->sim.cable_damping, 0.1);
+  EXPECT_EQ(r->sim.linear_damping, host::PlantSettings{}.linear_damping);  // absent: the default
+  EXPECT_EQ(r->sim.angular_damping, 0.02);
 }
 
 TEST(RobotFile, WriteReadRoundTripIsExact) {
@@ -197,9 +199,9 @@ TEST(RobotFile, WriteReadRoundTripIsExact) {
   r.angles = AngleConvention::kZyx;
   r.cables[1].winch.sign = -1;
   r.cables[1].winch.length_offset = 0.123456789012345;
-  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
-  ASSERT_TRUE(back.ok) << back.error.message();
-  const Robot& b = back.robot;
+  const host::Result<host::RobotFile> back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
+  ASSERT_TRUE(back) << back.error().message;
+  const Robot& b = back->robot;
   EXPECT_EQ(b.n, r.n);
   EXPECT_EQ(b.angles, r.angles);
   EXPECT_EQ(b.wrench.force, r.wrench.force);
@@ -239,13 +241,12 @@ TEST(RobotFile, NamesWithQuotesRoundTrip) {
   std::snprintf(r.name, kNameCapacity, "%s", "lab: \"east\" # 2");
   std::snprintf(r.cables[0].name, kNameCapacity, "%s", "w\\1\"");
   std::snprintf(r.cables[1].name, kNameCapacity, "%s", "2: left");
-  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
-  ASSERT_TRUE(back.ok) << back.error.message() << "\n" << host::robot_to_yaml(r);
-  EXPECT_STREQ(back.robot.name, r.name);
-  EXPECT_STREQ(back.robot.cables[0].name, r.cables[0].name);
-  EXPECT_STREQ(back.robot.cables[1].name, r.cables[1].name);
+  const host::Result<host::RobotFile> back = host::parse_robot_yaml(host::robot_to_yaml(r), "<round trip>");
+  ASSERT_TRUE(back) << back.error().message << "\n" << host::robot_to_yaml(r);
+  EXPECT_STREQ(back->robot.name, r.name);
+  EXPECT_STREQ(back->robot.cables[0].name, r.cables[0].name);
+  EXPECT_STREQ(back->robot.cables[1].name, r.cables[1].name);
 }
-
 
 // robot_to_yaml with the sim section: a file that had one keeps it (cdpr ident's --out).
 TEST(RobotFile, SimSectionRoundTrips) {
@@ -255,14 +256,16 @@ TEST(RobotFile, SimSectionRoundTrips) {
   sim.cable_damping = 0.07;
   sim.linear_damping = 0.9;
   sim.angular_damping = 0.002;
-  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r, &sim), "<round trip>");
-  ASSERT_TRUE(back.ok) << back.error.message();
-  ASSERT_TRUE(back.has_sim);
-  EXPECT_EQ(back.sim.ea, sim.ea);
-  EXPECT_EQ(back.sim.cable_damping, sim.cable_damping);
-  EXPECT_EQ(back.sim.linear_damping, sim.linear_damping);
-  EXPECT_EQ(back.sim.angular_damping, sim.angular_damping);
-  EXPECT_FALSE(host::parse_robot_yaml(host::robot_to_yaml(r), "<no sim>").has_sim);
+  const host::Result<host::RobotFile> back = host::parse_robot_yaml(host::robot_to_yaml(r, &sim), "<round trip>");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_TRUE(back->has_sim);
+  EXPECT_EQ(back->sim.ea, sim.ea);
+  EXPECT_EQ(back->sim.cable_damping, sim.cable_damping);
+  EXPECT_EQ(back->sim.linear_damping, sim.linear_damping);
+  EXPECT_EQ(back->sim.angular_damping, sim.angular_damping);
+  const host::Result<host::RobotFile> no_sim = host::parse_robot_yaml(host::robot_to_yaml(r), "<no sim>");
+  ASSERT_TRUE(no_sim) << no_sim.error().message;
+  EXPECT_FALSE(no_sim->has_sim);
 }
 
 // A long name of stray UTF-8 continuation bytes is shortened, not emptied (the fuzzer found one
@@ -272,11 +275,11 @@ TEST(RobotFile, ALongNameOfStrayBytesIsShortenedNotEmptied) {
   const std::string from = "name: \"2\"";
   ASSERT_NE(text.find(from), std::string::npos);
   text.replace(text.find(from), from.size(), "name: \"2" + std::string(50, '\xae') + "\"");
-  const host::RobotFileResult r = host::parse_robot_yaml(text, "<stray>");
-  ASSERT_TRUE(r.ok) << r.error.message();
-  EXPECT_GT(std::strlen(r.robot.cables[1].name), 20u);
-  const host::RobotFileResult back = host::parse_robot_yaml(host::robot_to_yaml(r.robot), "<again>");
-  EXPECT_TRUE(back.ok) << back.error.message();
+  const host::Result<host::RobotFile> r = host::parse_robot_yaml(text, "<stray>");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_GT(std::strlen(r->robot.cables[1].name), 20u);
+  const host::Result<host::RobotFile> back = host::parse_robot_yaml(host::robot_to_yaml(r->robot), "<again>");
+  EXPECT_TRUE(back) << back.error().message;
 }
 
 // A name with a control character (a NUL ended the record early: the fuzzer found it) is refused by key.
@@ -285,10 +288,10 @@ TEST(RobotFile, NamesWithControlCharactersAreRefused) {
   const std::string from = "name: \"2\"";
   ASSERT_NE(text.find(from), std::string::npos);
   text.replace(text.find(from), from.size(), std::string("name: \"2\\x00x\""));
-  const host::RobotFileResult r = host::parse_robot_yaml(text, "<nul>");
-  ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.error.message().find("cables[1].name"), std::string::npos) << r.error.message();
-  EXPECT_NE(r.error.message().find("control character"), std::string::npos) << r.error.message();
+  const host::Result<host::RobotFile> r = host::parse_robot_yaml(text, "<nul>");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cables[1].name"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("control character"), std::string::npos) << r.error().message;
 }
 
 }  // namespace cdpr

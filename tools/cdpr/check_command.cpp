@@ -17,21 +17,21 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", *path, "robot file (YAML)")->required();
   cmd->add_flag("--json", out->json, "machine-readable output");
   cmd->callback([path, out, &exit_code] {
-    const host::RobotFileResult r = host::load_robot_file(*path);
-    if (!r.ok) {
-      std::fprintf(stderr, "%s: invalid robot file: %s\n", path->c_str(), r.error.message().c_str());
-      exit_code = fail(*out, "kInvalidRobot", r.error.message());
+    const host::Result<host::RobotFile> r = host::load_robot_file(*path);
+    if (!r) {
+      std::fprintf(stderr, "%s: invalid robot file: %s\n", path->c_str(), r.error().message.c_str());
+      exit_code = fail(*out, "kInvalidRobot", r.error().message);
       return;
     }
-    for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s: %s\n", path->c_str(), w.c_str());
+    for (const std::string& w : r->warnings) std::fprintf(stderr, "warning: %s: %s\n", path->c_str(), w.c_str());
     if (out->json) {
-      nlohmann::json j{{"status", "ok"},         {"error", ""},
-                       {"name", r.robot.name},   {"cables", r.robot.n},
-                       {"warnings", r.warnings}, {"winch_given", r.winch_given}};
+      nlohmann::json j{{"status", "ok"},          {"error", ""},
+                       {"name", r->robot.name},   {"cables", r->robot.n},
+                       {"warnings", r->warnings}, {"winch_given", r->winch_given}};
       std::printf("%s\n", j.dump(2).c_str());
     } else {
-      std::printf("%s: ok (%s, %d cables%s)\n", path->c_str(), r.robot.name, r.robot.n,
-                  r.winch_given ? "" : "; some cables have no winch entry: defaults, not for real drives");
+      std::printf("%s: ok (%s, %d cables%s)\n", path->c_str(), r->robot.name, r->robot.n,
+                  r->winch_given ? "" : "; some cables have no winch entry: defaults, not for real drives");
     }
     exit_code = 0;
   });

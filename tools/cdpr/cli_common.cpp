@@ -36,14 +36,14 @@ bool load_robot(const std::string& path, Robot& robot, std::string& error) {
 }
 
 bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error) {
-  const host::RobotFileResult r = host::load_robot_file(path);
-  if (!r.ok) {
-    error = r.error.message();
+  const host::Result<host::RobotFile> r = host::load_robot_file(path);
+  if (!r) {
+    error = r.error().message;
     return false;
   }
-  robot = r.robot;
-  cables = host::cable_elasticity(r.sim);
-  for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), w.c_str());
+  robot = r->robot;
+  cables = host::cable_elasticity(r->sim);
+  for (const std::string& w : r->warnings) std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), w.c_str());
   return true;
 }
 

@@ -113,13 +113,13 @@ struct ExperimentOptions {
 bool experiment_settings(const std::string& robot_path, double ea, double duration, double rate, double noise_mm,
                          double displacement_mm, std::uint64_t seed, Robot& robot, host::FreeOscillationSettings& s,
                          std::string& error) {
-  const host::RobotFileResult r = host::load_robot_file(robot_path);
-  if (!r.ok) {
-    error = r.error.message();
+  const host::Result<host::RobotFile> r = host::load_robot_file(robot_path);
+  if (!r) {
+    error = r.error().message;
     return false;
   }
-  robot = r.robot;
-  s.plant = r.sim;
+  robot = r->robot;
+  s.plant = r->sim;
   if (ea > 0.0) s.plant.ea = ea;
   s.duration = duration;
   s.rate = rate;

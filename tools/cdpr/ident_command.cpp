@@ -27,10 +27,10 @@ struct IdentOptions {
 int run(const IdentOptions& o) {
   const Output& out = o.output;
   std::string error;
-  const host::RobotFileResult file = host::load_robot_file(o.robot);  // (its sim section is kept in --out)
-  if (!file.ok) return fail(out, "kInvalidRobot", file.error.message());
-  const Robot& robot = file.robot;
-  for (const std::string& w : file.warnings) std::fprintf(stderr, "warning: %s: %s\n", o.robot.c_str(), w.c_str());
+  const host::Result<host::RobotFile> file = host::load_robot_file(o.robot);  // (its sim section is kept in --out)
+  if (!file) return fail(out, "kInvalidRobot", file.error().message);
+  const Robot& robot = file->robot;
+  for (const std::string& w : file->warnings) std::fprintf(stderr, "warning: %s: %s\n", o.robot.c_str(), w.c_str());
   std::vector<host::ExperimentRow> rows;
   if (!host::read_experiments(o.experiments, robot, rows, error)) return fail(out, "kInvalidArgument", error);
   host::IdentSettings s;
@@ -55,7 +55,7 @@ int run(const IdentOptions& o) {
     std::ofstream f(o.out);
     f << "# identified by cdpr ident from " << o.experiments << " (" << rows.size() << " rows, params " << o.params
       << "); length offsets added to each winch's length_offset\n"
-      << host::robot_to_yaml(r.robot, file.has_sim ? &file.sim : nullptr);
+      << host::robot_to_yaml(r.robot, file->has_sim ? &file->sim : nullptr);
     if (!f) return fail(out, "kInvalidArgument", "--out: cannot write " + o.out);
   }
   if (out.json) {

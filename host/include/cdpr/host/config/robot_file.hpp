@@ -6,22 +6,15 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/host/sim/plant_settings.hpp"
 
 namespace cdpr::host {
 
-struct RobotFileError {
-  std::string file;
-  std::string key;     // e.g. "cables[2].pulley.z"; empty when the file as a whole is at fault
-  std::string reason;
-  std::string message() const;  // "file: key: reason"
-};
-
-struct RobotFileResult {
-  bool ok = false;
+// What a robot file holds besides the robot.
+struct RobotFile {
   Robot robot;
-  RobotFileError error;
   // The optional `sim` section: the simulated plant's cables and damping (defaults when absent).
   bool has_sim = false;
   PlantSettings sim;
@@ -33,9 +26,11 @@ struct RobotFileResult {
   bool winch_given = true;
 };
 
-RobotFileResult load_robot_file(const std::string& path);
+// A refusal is kInvalidRobot with the message "file: key: reason" (no key when the file as a whole
+// is at fault: "file: cannot be opened", "file: not valid YAML: ...").
+Result<RobotFile> load_robot_file(const std::string& path);
 // `origin` names the text in errors (a path, or "<string>").
-RobotFileResult parse_robot_yaml(const std::string& text, const std::string& origin);
+Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& origin);
 // The YAML that parse_robot_yaml() reads back into the same robot (full double precision).
 // With `sim`, its `sim` section too (what a file that had one must keep, e.g. after identification).
 std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim = nullptr);
