@@ -40,7 +40,12 @@ if native_can; then
   fi
   capture="$cache/capture.log"
   candump -L vcan0 > "$capture" & dump=$!
-  sleep 0.2
+  # Wait (bounded) until candump's socket is registered on vcan0, so that the capture sees the
+  # bring-up's first frame however loaded the machine is (a fixed sleep did not guarantee it).
+  for _ in $(seq 200); do
+    grep -q '^ *vcan0 ' /proc/net/can/rcvlist_all 2>/dev/null && break
+    sleep 0.05
+  done
   rc=0
   "$bin" --gtest_filter="$bringup_filter" || rc=$?
   kill "$dump" 2>/dev/null || true
@@ -127,11 +132,15 @@ ip link add dev vcan0 type vcan && ip link set up vcan0
 export CDPR_IN_VM=1
 /candump -L vcan0 > /capture.log &
 dump=\$!
-sleep 1
+# The capture must see the bring-up's first frame: wait (bounded) until candump's socket is
+# registered on vcan0 (a row for vcan0 in the kernel's receive lists), not a fixed sleep.
+n=0
+while [ \$n -lt 200 ] && ! grep -q '^ *vcan0 ' /proc/net/can/rcvlist_all 2>/dev/null; do sleep 0.05; n=\$((n + 1)); done
+[ \$n -lt 200 ] || echo "candump is not registered on vcan0 after 10 s (the capture may miss the start)"
 rc=0
 /test_vcan --gtest_color=no --gtest_filter='$bringup_filter' || rc=\$?
 kill \$dump
-sleep 1
+wait \$dump  # candump has written and closed its capture
 /test_vcan --gtest_color=no --gtest_filter='-$bringup_filter:VcanThrottled.*' || rc=\$?
 insmod /m/sch_tbf.ko
 /tc qdisc replace dev vcan0 root tbf rate 200kbit burst 1600 limit 4000 || echo "tc failed"
