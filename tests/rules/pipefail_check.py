@@ -639,7 +639,9 @@ def check_file(path):
     return found
 
 
-SKIP_DIRS = {".git", "out", "__pycache__", "node_modules", "fixtures"}
+SKIP_DIRS = {".git", "out", "__pycache__", "node_modules"}
+SKIP_PATHS = {"tests/rules/fixtures",  # the checker's own bad examples
+              "tests/rules/pipefail_check.py"}  # its docstring and self-test show the pattern
 
 
 def tree_files(top):
@@ -648,7 +650,7 @@ def tree_files(top):
         keep = []
         for x in sorted(dirs):
             p = os.path.join(d, x)
-            if x in SKIP_DIRS or (rel == "." and x.startswith("build")):
+            if x in SKIP_DIRS or (rel == "." and x.startswith("build")) or os.path.normpath(os.path.join(rel, x)) in SKIP_PATHS:
                 continue
             if os.path.exists(os.path.join(p, "CMakeCache.txt")) or os.path.exists(os.path.join(p, "pyvenv.cfg")):
                 continue
@@ -656,7 +658,7 @@ def tree_files(top):
         dirs[:] = keep
         for f in sorted(files):
             p = os.path.join(d, f)
-            if os.path.isfile(p) and not os.path.islink(p):
+            if os.path.isfile(p) and not os.path.islink(p) and os.path.relpath(p, top) not in SKIP_PATHS:
                 yield p
 
 
@@ -664,8 +666,6 @@ def report(paths, top):
     total = 0
     checked = 0
     for p in paths:
-        if os.path.abspath(p) == os.path.abspath(__file__):
-            continue  # its own docstring shows the pattern
         found = check_file(p)
         checked += kind_of(p) is not None
         for line, shown, why in found:
@@ -721,7 +721,7 @@ def main(argv):
         print(f"pipefail check: FAIL ({total} pipelines whose reader can exit before its writer, which then dies of "
               "SIGPIPE under pipefail: use a here-string, a temporary file, or a reader that reads everything)")
         return 1
-    print(f"pipefail check: PASS ({checked} files with shell in them, no pipeline whose reader can exit first)")
+    print(f"pipefail check: PASS ({checked} files looked at (scripts, markdown, C++, Python, CMake): no pipeline whose reader can exit first)")
     return 0
 
 
