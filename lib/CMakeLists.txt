@@ -26,6 +26,11 @@ set(CDPR_CORE_SOURCES
   src/bus/cia402.cpp
   src/bus/winch_map.cpp
   src/bus/bus_load.cpp
+  src/bus/master_context.cpp
+  src/bus/master_config.cpp
+  src/bus/sdo_configurator.cpp
+  src/bus/heartbeat.cpp
+  src/bus/cia402_drive.cpp
   src/bus/drive_master.cpp
   src/control/step_supervisor.cpp
   src/control/move_check.cpp

@@ -14,7 +14,9 @@ lib="$src/lib/src"
 case "$target" in
   bus_decoders)
     clang++ "${flags[@]}" "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$lib/bus/canopen.cpp" "$lib/bus/cia402.cpp" \
-      "$lib/bus/drive_master.cpp" "$lib/bus/winch_map.cpp" "$lib/status.cpp" -o "$out/fuzzer"
+      "$lib/bus/drive_master.cpp" "$lib/bus/master_context.cpp" "$lib/bus/master_config.cpp" \
+      "$lib/bus/sdo_configurator.cpp" "$lib/bus/heartbeat.cpp" "$lib/bus/cia402_drive.cpp" "$lib/bus/winch_map.cpp" \
+      "$lib/status.cpp" -o "$out/fuzzer"
     # The committed seeds include every input that once found a bug (regressions run first).
     cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
     max_len=256; what="the CANopen decoders and DriveMaster" ;;

@@ -1,97 +1,32 @@
 #include "cdpr/bus/drive_master.hpp"
 
-#include <cmath>
-#include <initializer_list>
-
 namespace cdpr::bus {
 
-namespace {
-PdoMapping mapping(std::initializer_list<PdoEntry> entries) {
-  PdoMapping m;
-  for (const PdoEntry& e : entries) m.entries[m.count++] = e;
-  return m;
-}
-constexpr PdoEntry kTarget{object::kTargetPosition, 0, 32}, kDummy{kDummyUnsigned32, 0, 32};
-constexpr PdoEntry kStatuswordEntry{object::kStatusword, 0, 16}, kPosition{object::kPositionActual, 0, 32};
-constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
-constexpr std::uint16_t kAbortConnectionOption = 0x6007;  // CiA 402: reaction to a lost master
-constexpr std::uint32_t kAbortWithFault = 1;
-}  // namespace
-
-const char* master_state_name(MasterState s) {
-  switch (s) {
-    case MasterState::kIdle: return "idle";
-    case MasterState::kBooting: return "booting";
-    case MasterState::kConfiguring: return "configuring";
-    case MasterState::kEnabling: return "enabling";
-    case MasterState::kOperational: return "operational";
-    case MasterState::kFault: return "fault";
-    case MasterState::kStopped: return "stopped";
-  }
-  return "?";
-}
-
-const char* fault_cause_name(FaultCause c) {
-  switch (c) {
-    case FaultCause::kNone: return "none";
-    case FaultCause::kEmergency: return "emergency message";
-    case FaultCause::kStatuswordFault: return "statusword reports a fault";
-    case FaultCause::kHeartbeatTimeout: return "heartbeat timeout";
-    case FaultCause::kUnexpectedBootUp: return "unexpected boot-up";
-    case FaultCause::kFollowingError: return "following error";
-    case FaultCause::kMissedTpdo: return "missed TPDOs";
-    case FaultCause::kSdoAbort: return "SDO abort";
-    case FaultCause::kSdoTimeout: return "SDO timeout";
-    case FaultCause::kBootTimeout: return "no boot-up";
-    case FaultCause::kEnableTimeout: return "enable timeout";
-    case FaultCause::kTxOverflow: return "transmit buffer overflow";
-    case FaultCause::kBusOff: return "bus off";
-    case FaultCause::kControllerStop: return "stopped by the controller";
-  }
-  return "?";
-}
-
 Status DriveMaster::init(const MasterConfig& config) {
-  if (config.drives < 1 || config.drives > kMaxDrives || config.sync_period_us < 100 || config.max_missed_tpdos < 1)
-    return Status::kInvalidArgument;
-  if (config.master_node_id < 1 || config.master_node_id > 127 || config.master_heartbeat_ms == 0 ||
-      (config.drive_consumer_ms != 0 && config.drive_consumer_ms <= config.master_heartbeat_ms))
-    return Status::kInvalidArgument;
-  for (int i = 0; i < config.drives; ++i) {
-    const int id = config.drive[i].winch.params.node_id;
-    if (id < 1 || id > 127 || id == config.master_node_id) return Status::kInvalidArgument;
-    const double window = config.drive[i].winch.params.following_error * std::fabs(config.drive[i].winch.counts_per_metre());
-    if (!(window >= 1.0) || !(window < 2147483647.0)) return Status::kInvalidArgument;  // at least a count
-    for (int j = 0; j < i; ++j)
-      if (config.drive[j].winch.params.node_id == id) return Status::kInvalidArgument;
+  const Status st = check_master_config(config);
+  if (st != Status::kOk) return st;
+  for (int i = 0; i < config.drives; ++i) {  // the bring-up writes fit (checked before anything changes)
+    SdoConfigurator trial;
+    const Status built = build_drive_configuration(config, i, trial);
+    if (built != Status::kOk) return built;
   }
   config_ = config;
-  for (int i = 0; i < config.drives; ++i)
-    following_window_[i] = static_cast<std::int64_t>(
-        std::llround(config.drive[i].winch.params.following_error * std::fabs(config.drive[i].winch.counts_per_metre())));
-  state_ = MasterState::kIdle;
-  fault_ = Fault{};
-  counters_ = MasterCounters{};
+  master_.reset();
+  heartbeat_.configure(config.master_node_id, config.master_heartbeat_ms);
+  sync_.configure(config.sync_period_us);
   for (int i = 0; i < kMaxDrives; ++i) {
-    drives_[i] = DriveStatus{};
-    sdo_count_[i] = sdo_next_[i] = 0;
-    sdo_waiting_[i] = false;
-    controlword_dirty_[i] = false;
+    drives_[i].configure(i < config.drives ? config.drive[i] : DriveConfig{}, config.packed);
+    consumers_[i].reset();
+    if (i < config.drives) {
+      (void)build_drive_configuration(config, i, sdo_[i]);
+    } else {
+      sdo_[i].clear(0);
+    }
   }
-  started_ = pending_reset_ = pending_shutdown_ = quick_stop_pending_ = false;
-  tpdo1_ = config.packed ? mapping({kPosition}) : mapping({kStatuswordEntry, kPosition});
-  tpdo2_ = mapping({kStatuswordEntry});
+  started_ = pending_reset_ = pending_shutdown_ = false;
+  tpdo1_ = tpdo1_mapping(config);
+  tpdo2_ = tpdo2_mapping();
   return Status::kOk;
-}
-
-PdoMapping DriveMaster::rpdo1_mapping(int i) const {
-  if (!config_.packed) return mapping({kTarget});
-  return i % 2 == 0 ? mapping({kTarget, kDummy}) : mapping({kDummy, kTarget});
-}
-
-PdoMapping DriveMaster::target_frame_mapping(int i) const {
-  if (!config_.packed) return mapping({kTarget});
-  return i + 1 < config_.drives ? mapping({kTarget, kTarget}) : mapping({kTarget, kDummy});
 }
 
 Status DriveMaster::start() {
@@ -100,105 +35,34 @@ Status DriveMaster::start() {
   return Status::kOk;
 }
 
-void DriveMaster::enter(MasterState s) {
-  if (s != state_) ++counters_.transitions;
-  state_ = s;
-  state_since_us_ = now_us_;
-}
-
 int DriveMaster::drive_of(std::uint8_t node) const {
   for (int i = 0; i < config_.drives; ++i)
-    if (config_.drive[i].winch.params.node_id == node) return i;
+    if (drives_[i].node() == node) return i;
   return -1;
 }
 
-void DriveMaster::build_configuration(int i) {
-  const std::uint8_t node = static_cast<std::uint8_t>(config_.drive[i].winch.params.node_id);
-  int n = 0;
-  auto add = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
-    if (n < kMaxConfigSdos) sdo_queue_[i][n++] = Sdo{index, sub, value, size};
-  };
-  add(object::kModesOfOperation, 0, static_cast<std::uint8_t>(kModeCyclicSynchronousPosition), 1);
-  // Interpolation period = SYNC period, as value × 10^index s (index −4: 100 µs units).
-  add(object::kInterpolationPeriod, 1, config_.sync_period_us / 100, 1);
-  add(object::kInterpolationPeriod, 2, static_cast<std::uint8_t>(-4), 1);
-  // Every PDO is configured the CiA 301 way: COB-ID disabled (bit 31), mapping cleared, entries
-  // written, count set, transmission type, COB-ID enabled.
-  auto add_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const PdoMapping& m, std::uint8_t type) {
-    add(comm, 1, 0x80000000u | cob, 4);
-    add(map, 0, 0, 1);
-    for (int k = 0; k < m.count; ++k) add(map, static_cast<std::uint8_t>(k + 1), m.mapping_word(k), 4);
-    add(map, 0, static_cast<std::uint32_t>(m.count), 1);
-    add(comm, 2, type, 1);
-    add(comm, 1, cob, 4);
-  };
-  // RPDO1: target position, taken at SYNC. Packed: drives 2k and 2k+1 share the COB-ID of drive 2k,
-  // the first maps the low half, the second the high half, each with a dummy for the other.
-  const bool packed = config_.packed;
-  const std::uint32_t rpdo1 =
-      kRpdo1Base + static_cast<std::uint32_t>(config_.drive[packed ? i - (i % 2) : i].winch.params.node_id);
-  add_pdo(object::kRpdo1Communication, object::kRpdo1Mapping, rpdo1, rpdo1_mapping(i), 1);
-  // RPDO2: controlword, acted on at once.
-  add_pdo(object::kRpdo1Communication + 1, object::kRpdo1Mapping + 1, kRpdo2Base + node,
-          mapping({{object::kControlword, 0, 16}}), 255);
-  // TPDO1 on every SYNC: statusword + position actual, or (lean) position only.
-  add_pdo(object::kTpdo1Communication, object::kTpdo1Mapping, kTpdo1Base + node, tpdo1_, 1);
-  // TPDO2 (lean layout): statusword, sent by the drive when it changes.
-  if (packed) add_pdo(object::kTpdo1Communication + 1, object::kTpdo1Mapping + 1, kTpdo2Base + node, tpdo2_, 255);
-  // The master's heartbeat watched by the drive; its loss is a fault (the drive's fault reaction
-  // stops the winch): the drives stop when the controller dies.
-  if (config_.drive_consumer_ms > 0) {
-    add(kHeartbeatConsumer, 1,
-        (static_cast<std::uint32_t>(config_.master_node_id) << 16) | config_.drive_consumer_ms, 4);
-    add(kAbortConnectionOption, 0, kAbortWithFault, 2);
-  }
-  add(object::kHeartbeatProducer, 0, config_.heartbeat_period_ms, 2);
-  sdo_count_[i] = n;
-  sdo_next_[i] = 0;
-  sdo_waiting_[i] = false;
-}
-
-void DriveMaster::raise(FaultCause cause, int drive, std::uint32_t detail, std::uint64_t now) {
-  if (state_ == MasterState::kFault) return;  // the first cause is the one latched
-  fault_ = Fault{cause, drive, detail, now};
-  quick_stop_pending_ = true;
-  enter(MasterState::kFault);
-}
-
-bool DriveMaster::send(FrameBuffer& tx, const CanFrame& f) {
-  if (tx.push(f)) return true;
-  raise(FaultCause::kTxOverflow, -1, static_cast<std::uint32_t>(tx.count), now_us_);
-  return false;
-}
-
-void DriveMaster::send_controlword(FrameBuffer& tx, int i, std::uint16_t cw) {
-  std::uint8_t b[2];
-  put_u16(b, cw);
-  controlword_[i] = cw;
-  send(tx, make_frame(kRpdo2Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), b, 2));
-}
-
-void DriveMaster::send_targets(FrameBuffer& tx) {
+void DriveMaster::send_targets() {
   const int step = config_.packed ? 2 : 1;
   for (int i = 0; i < config_.drives; i += step) {
-    const std::uint32_t values[2] = {static_cast<std::uint32_t>(drives_[i].target_counts),
-                                     i + 1 < config_.drives ? static_cast<std::uint32_t>(drives_[i + 1].target_counts) : 0u};
+    const std::uint32_t values[2] = {
+        static_cast<std::uint32_t>(drives_[i].status().target_counts),
+        i + 1 < config_.drives ? static_cast<std::uint32_t>(drives_[i + 1].status().target_counts) : 0u};
     CanFrame f;
-    encode_pdo(kRpdo1Base + static_cast<std::uint32_t>(config_.drive[i].winch.params.node_id), target_frame_mapping(i),
-               values, f);
-    send(tx, f);
+    encode_pdo(kRpdo1Base + drives_[i].node(), target_frame_mapping(config_, i), values, f);
+    master_.send(f);
   }
 }
 
 void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
+  MasterCounters& counters = master_.counters();
   if (f.is_error()) {
-    ++counters_.error_frames;
-    if ((f.can_id & kCanErrBusOff) && state_ != MasterState::kIdle && state_ != MasterState::kStopped)
-      raise(FaultCause::kBusOff, -1, f.can_id, now);
+    ++counters.error_frames;
+    if ((f.can_id & kCanErrBusOff) && !master_.in(MasterState::kIdle, MasterState::kStopped))
+      master_.raise(FaultCause::kBusOff, -1, f.can_id);
     return;
   }
   if (f.is_remote() || f.is_extended()) {
-    ++counters_.ignored_frames;
+    ++counters.ignored_frames;
     return;
   }
   const std::uint32_t id = f.id();
@@ -208,85 +72,82 @@ void DriveMaster::handle(const CanFrame& f, std::uint64_t now) {
   SdoResponse sdo;
   if (decode_heartbeat(f, node, nmt)) {
     const int i = drive_of(node);
-    if (i < 0) { ++counters_.ignored_frames; return; }
-    drives_[i].last_heartbeat_us = now;
-    if (nmt == NmtState::kBootUp) {
-      if (state_ == MasterState::kBooting) {
-        drives_[i].booted = true;
-      } else if (state_ == MasterState::kConfiguring || state_ == MasterState::kEnabling ||
-                 state_ == MasterState::kOperational) {
-        raise(FaultCause::kUnexpectedBootUp, i, 0, now);
-      }
-    }
+    if (i < 0)
+      ++counters.ignored_frames;
+    else
+      handle_heartbeat(i, nmt, now);
     return;
   }
   if (id > kEmcyBase && id <= kEmcyBase + 127 && f.len == 8 && decode_emcy(f, node, emcy)) {
     const int i = drive_of(node);
-    if (i < 0) { ++counters_.ignored_frames; return; }
-    if (emcy.error_code != 0 && state_ != MasterState::kIdle) raise(FaultCause::kEmergency, i, emcy.error_code, now);
+    if (i < 0)
+      ++counters.ignored_frames;
+    else if (emcy.error_code != 0 && master_.state() != MasterState::kIdle)
+      master_.raise(FaultCause::kEmergency, i, emcy.error_code);
     return;
   }
   const bool tpdo1 = id > kTpdo1Base && id <= kTpdo1Base + 127;
   const bool tpdo2 = config_.packed && id > kTpdo2Base && id <= kTpdo2Base + 127;
   if (tpdo1 || tpdo2) {
-    const int i = drive_of(static_cast<std::uint8_t>(id - (tpdo1 ? kTpdo1Base : kTpdo2Base)));
-    const PdoMapping& m = tpdo2 ? tpdo2_ : tpdo1_;
-    std::uint32_t values[8];
-    if (i < 0 || !decode_pdo(f, m, values)) { ++counters_.ignored_frames; return; }
-    DriveStatus& d = drives_[i];
-    for (int k = 0; k < m.count; ++k) {
-      if (m.entries[k].index == object::kStatusword) d.statusword = static_cast<std::uint16_t>(values[k]);
-      if (m.entries[k].index == object::kPositionActual) d.actual_counts = static_cast<std::int32_t>(values[k]);
-    }
-    if (tpdo1) {
-      // Packed: the position counts once a statusword (TPDO2) has been seen since the enable began.
-      d.position_known = config_.packed ? d.statusword_known : true;
-      d.missed_tpdos = 0;
-    } else {
-      d.statusword_known = true;
-    }
-    d.state = decode_statusword(d.statusword);
-    if ((d.state == DriveState::kFault || d.state == DriveState::kFaultReactionActive) &&
-        (state_ == MasterState::kEnabling || state_ == MasterState::kOperational))
-      raise(FaultCause::kStatuswordFault, i, d.statusword, now);
+    handle_tpdo(f, tpdo1);
     return;
   }
   if (id > kSdoTxBase && id <= kSdoTxBase + 127 && decode_sdo_response(f, node, sdo)) {
-    const int i = drive_of(node);
-    if (i < 0 || !sdo_waiting_[i] || state_ != MasterState::kConfiguring) { ++counters_.unexpected_sdo; return; }
-    const Sdo& want = sdo_queue_[i][sdo_next_[i]];
-    if (sdo.index != want.index || sdo.subindex != want.subindex) { ++counters_.unexpected_sdo; return; }
-    if (sdo.abort) {
-      raise(FaultCause::kSdoAbort, i, sdo.value, now);
-      return;
-    }
-    sdo_waiting_[i] = false;
-    ++sdo_next_[i];
+    handle_sdo(node, sdo);
     return;
   }
-  ++counters_.ignored_frames;
+  ++counters.ignored_frames;
+}
+
+void DriveMaster::handle_heartbeat(int i, NmtState nmt, std::uint64_t now) {
+  if (!consumers_[i].on_heartbeat(nmt, now)) return;  // (only a boot-up needs more)
+  if (master_.state() == MasterState::kBooting) {
+    consumers_[i].set_booted();
+  } else if (master_.state() == MasterState::kConfiguring ||
+             master_.in(MasterState::kEnabling, MasterState::kOperational)) {
+    master_.raise(FaultCause::kUnexpectedBootUp, i, 0);
+  }
+}
+
+void DriveMaster::handle_tpdo(const CanFrame& f, bool on_sync) {
+  const int i = drive_of(static_cast<std::uint8_t>(f.id() - (on_sync ? kTpdo1Base : kTpdo2Base)));
+  const PdoMapping& m = on_sync ? tpdo1_ : tpdo2_;
+  std::uint32_t values[8];
+  if (i < 0 || !decode_pdo(f, m, values)) {
+    ++master_.counters().ignored_frames;
+    return;
+  }
+  const bool faulted = drives_[i].on_tpdo(m, values, on_sync);
+  if (faulted && master_.in(MasterState::kEnabling, MasterState::kOperational))
+    master_.raise(FaultCause::kStatuswordFault, i, drives_[i].status().statusword);
+}
+
+void DriveMaster::handle_sdo(std::uint8_t node, const SdoResponse& r) {
+  const int i = drive_of(node);
+  if (i < 0 || master_.state() != MasterState::kConfiguring || !sdo_[i].on_response(r, i, master_))
+    ++master_.counters().unexpected_sdo;
 }
 
 Status DriveMaster::set_target_lengths(const double* lengths, int count) {
   if (count != config_.drives) return Status::kInvalidArgument;
-  if (state_ != MasterState::kOperational) return Status::kWrongState;
+  if (master_.state() != MasterState::kOperational) return Status::kWrongState;
   std::int32_t next[kMaxDrives];
   for (int i = 0; i < count; ++i) {
-    const Status st = config_.drive[i].winch.to_counts(lengths[i], next[i]);
+    const Status st = drives_[i].winch().to_counts(lengths[i], next[i]);
     if (st != Status::kOk) return st;
   }
-  for (int i = 0; i < count; ++i) drives_[i].target_counts = next[i];
+  for (int i = 0; i < count; ++i) drives_[i].set_target(next[i]);
   return Status::kOk;
 }
 
 Status DriveMaster::quick_stop(std::uint32_t detail) {
-  if (state_ == MasterState::kIdle || state_ == MasterState::kStopped) return Status::kWrongState;
-  raise(FaultCause::kControllerStop, -1, detail, now_us_);
+  if (master_.in(MasterState::kIdle, MasterState::kStopped)) return Status::kWrongState;
+  master_.raise(FaultCause::kControllerStop, -1, detail);
   return Status::kOk;
 }
 
 Status DriveMaster::reset_fault() {
-  if (state_ != MasterState::kFault) return Status::kWrongState;
+  if (master_.state() != MasterState::kFault) return Status::kWrongState;
   pending_reset_ = true;
   return Status::kOk;
 }
@@ -297,168 +158,133 @@ Status DriveMaster::shutdown() {
 }
 
 Status DriveMaster::process(std::uint64_t now, const CanFrame* rx, int rx_count, FrameBuffer& tx) {
-  now_us_ = now;
+  master_.begin_cycle(now, &tx);
   for (int k = 0; k < rx_count; ++k) handle(rx[k], now);
   const int n = config_.drives;
-
   if (pending_shutdown_) {
     pending_shutdown_ = false;
-    for (int i = 0; i < n; ++i) send_controlword(tx, i, controlword::kDisableVoltage);
-    send(tx, nmt_frame(NmtCommand::kStop, 0));
-    enter(MasterState::kStopped);
-    return Status::kOk;
+    for (int i = 0; i < n; ++i) drives_[i].send_controlword(master_, controlword::kDisableVoltage);
+    master_.send(nmt_frame(NmtCommand::kStop, 0));
+    master_.enter(MasterState::kStopped);
+  } else if (started_ && master_.state() == MasterState::kIdle) {
+    begin_bring_up(now);
+  } else {
+    // The master's own heartbeat, from the bring-up on: pre-operational until NMT start.
+    if (!master_.in(MasterState::kIdle, MasterState::kStopped))
+      heartbeat_.process(now,
+                         master_.in(MasterState::kBooting, MasterState::kConfiguring) ? NmtState::kPreOperational
+                                                                                      : NmtState::kOperational,
+                         master_);
+    // The drives' heartbeats are watched once they produce them (configured, started).
+    if (master_.in(MasterState::kEnabling, MasterState::kOperational))
+      for (int i = 0; i < n; ++i) consumers_[i].process(now, config_.heartbeat_timeout_us, i, master_);
+    if (master_.state() == MasterState::kBooting)
+      process_booting(now);
+    else if (master_.state() == MasterState::kConfiguring)
+      process_configuring(now);
+    // The cyclic part: at each SYNC period, targets (RPDO1), controlwords (RPDO2) and SYNC.
+    if ((master_.in(MasterState::kEnabling, MasterState::kOperational) || master_.state() == MasterState::kFault) &&
+        sync_.process(now))
+      process_sync(now);
+    // A fault quick-stops every drive in the cycle it is seen, SYNC or not.
+    if (master_.take_quick_stop())
+      for (int i = 0; i < n; ++i) drives_[i].send_controlword(master_, controlword::kQuickStop);
   }
-  if (started_ && state_ == MasterState::kIdle) {
-    started_ = false;
-    for (int i = 0; i < n; ++i) drives_[i] = DriveStatus{};
-    send(tx, nmt_frame(NmtCommand::kResetCommunication, 0));
-    enter(MasterState::kBooting);
-    next_heartbeat_us_ = now;
-    return Status::kOk;
-  }
-  // The master's own heartbeat, from the bring-up on: pre-operational until NMT start.
-  if (state_ != MasterState::kIdle && state_ != MasterState::kStopped && now >= next_heartbeat_us_) {
-    const bool before_start = state_ == MasterState::kBooting || state_ == MasterState::kConfiguring;
-    send(tx, heartbeat_frame(config_.master_node_id, before_start ? NmtState::kPreOperational : NmtState::kOperational));
-    next_heartbeat_us_ += config_.master_heartbeat_ms * 1000ull;
-    if (next_heartbeat_us_ <= now) next_heartbeat_us_ = now + config_.master_heartbeat_ms * 1000ull;
-  }
-
-  // Supervision of heartbeats once the drives produce them, and of TPDOs once SYNC runs.
-  if (state_ == MasterState::kEnabling || state_ == MasterState::kOperational) {
-    for (int i = 0; i < n; ++i) {
-      if (now - drives_[i].last_heartbeat_us > config_.heartbeat_timeout_us)
-        raise(FaultCause::kHeartbeatTimeout, i, static_cast<std::uint32_t>(now - drives_[i].last_heartbeat_us), now);
-    }
-  }
-
-  switch (state_) {
-    case MasterState::kIdle:
-    case MasterState::kStopped:
-      break;
-    case MasterState::kBooting: {
-      bool all = true;
-      for (int i = 0; i < n; ++i) all = all && drives_[i].booted;
-      if (all) {
-        for (int i = 0; i < n; ++i) build_configuration(i);
-        enter(MasterState::kConfiguring);
-      } else if (now - state_since_us_ > config_.boot_timeout_us) {
-        int missing = 0;
-        while (missing < n && drives_[missing].booted) ++missing;
-        raise(FaultCause::kBootTimeout, missing, 0, now);
-      }
-      break;
-    }
-    case MasterState::kConfiguring: {
-      bool done = true;
-      for (int i = 0; i < n; ++i) {
-        if (sdo_next_[i] >= sdo_count_[i]) continue;
-        done = false;
-        if (sdo_waiting_[i]) {
-          if (now - sdo_sent_us_[i] > config_.sdo_timeout_us) {
-            raise(FaultCause::kSdoTimeout, i, sdo_queue_[i][sdo_next_[i]].index, now);
-            break;
-          }
-          continue;
-        }
-        const Sdo& s = sdo_queue_[i][sdo_next_[i]];
-        SdoRequest r;
-        r.write = true;
-        r.index = s.index;
-        r.subindex = s.subindex;
-        r.value = s.value;
-        r.size = s.size;
-        send(tx, sdo_request_frame(static_cast<std::uint8_t>(config_.drive[i].winch.params.node_id), r));
-        sdo_waiting_[i] = true;
-        sdo_sent_us_[i] = now;
-      }
-      if (done && state_ == MasterState::kConfiguring) {
-        send(tx, nmt_frame(NmtCommand::kStart, 0));
-        for (int i = 0; i < n; ++i) {
-          drives_[i].last_heartbeat_us = now;
-          drives_[i].position_known = false;
-          drives_[i].missed_tpdos = 0;
-        }
-        next_sync_us_ = now;
-        enter(MasterState::kEnabling);
-      }
-      break;
-    }
-    case MasterState::kEnabling:
-    case MasterState::kOperational:
-    case MasterState::kFault:
-      break;
-  }
-
-  // The cyclic part: at each SYNC period, targets (RPDO1), controlwords (RPDO2) and SYNC.
-  if ((state_ == MasterState::kEnabling || state_ == MasterState::kOperational || state_ == MasterState::kFault) &&
-      now >= next_sync_us_) {
-    next_sync_us_ += config_.sync_period_us;
-    if (next_sync_us_ <= now) next_sync_us_ = now + config_.sync_period_us;  // missed cycles are skipped
-    // A drive that sent nothing since the last SYNC missed a TPDO.
-    if (state_ != MasterState::kFault && counters_.syncs > 1) {
-      for (int i = 0; i < n; ++i) {
-        if (++drives_[i].missed_tpdos > config_.max_missed_tpdos)
-          raise(FaultCause::kMissedTpdo, i, static_cast<std::uint32_t>(drives_[i].missed_tpdos), now);
-      }
-    }
-    if (state_ == MasterState::kEnabling) {
-      bool all_enabled = true, all_known = true;
-      for (int i = 0; i < n; ++i) all_known = all_known && drives_[i].position_known;
-      if (all_known) {
-        for (int i = 0; i < n; ++i) {
-          DriveStatus& d = drives_[i];
-          if (d.state != DriveState::kOperationEnabled) {
-            d.target_counts = d.actual_counts;  // no jump on enable
-            all_enabled = false;
-            const std::uint16_t cw = controlword_towards_enabled(d.state);
-            if (cw != controlword_[i] || d.state != DriveState::kOperationEnabled) send_controlword(tx, i, cw);
-          }
-        }
-        send_targets(tx);
-        if (all_enabled) enter(MasterState::kOperational);
-      } else {
-        all_enabled = false;
-      }
-      if (!all_enabled && now - state_since_us_ > config_.enable_timeout_us) {
-        int slow = 0;
-        while (slow < n && drives_[slow].state == DriveState::kOperationEnabled) ++slow;
-        raise(FaultCause::kEnableTimeout, slow < n ? slow : -1, 0, now);
-      }
-    } else if (state_ == MasterState::kOperational) {
-      for (int i = 0; i < n; ++i) {
-        const DriveStatus& d = drives_[i];
-        // In 64 bits: a drive may report any int32 position (found by the fuzzer).
-        const std::int64_t err = static_cast<std::int64_t>(d.target_counts) - d.actual_counts;
-        const std::int64_t magnitude = err < 0 ? -err : err;
-        if (magnitude > following_window_[i])
-          raise(FaultCause::kFollowingError, i,
-                static_cast<std::uint32_t>(magnitude > 0xFFFFFFFFll ? 0xFFFFFFFFll : magnitude), now);
-      }
-      if (state_ == MasterState::kOperational) send_targets(tx);
-    }
-    if (state_ == MasterState::kFault && pending_reset_) {
-      pending_reset_ = false;
-      quick_stop_pending_ = false;
-      for (int i = 0; i < n; ++i) {
-        const bool faulted = drives_[i].state == DriveState::kFault;
-        send_controlword(tx, i, faulted ? controlword::kFaultReset : controlword::kDisableVoltage);
-        drives_[i].position_known = false;
-        drives_[i].missed_tpdos = 0;
-        drives_[i].last_heartbeat_us = now;
-      }
-      fault_ = Fault{};
-      enter(MasterState::kEnabling);
-    }
-    send(tx, sync_frame());
-    ++counters_.syncs;
-  }
-  // A fault quick-stops every drive in the cycle it is seen, SYNC or not.
-  if (quick_stop_pending_) {
-    quick_stop_pending_ = false;
-    for (int i = 0; i < n; ++i) send_controlword(tx, i, controlword::kQuickStop);
-  }
+  master_.begin_cycle(now, nullptr);  // nothing is sent between cycles
   return Status::kOk;
+}
+
+void DriveMaster::begin_bring_up(std::uint64_t now) {
+  started_ = false;
+  for (int i = 0; i < config_.drives; ++i) {
+    drives_[i].reset();
+    consumers_[i].reset();
+  }
+  master_.send(nmt_frame(NmtCommand::kResetCommunication, 0));
+  master_.enter(MasterState::kBooting);
+  heartbeat_.start(now);
+}
+
+void DriveMaster::process_booting(std::uint64_t now) {
+  const int n = config_.drives;
+  bool all = true;
+  for (int i = 0; i < n; ++i) all = all && consumers_[i].booted();
+  if (all) {
+    for (int i = 0; i < n; ++i) (void)build_drive_configuration(config_, i, sdo_[i]);  // (fits: checked by init)
+    master_.enter(MasterState::kConfiguring);
+  } else if (now - master_.state_since() > config_.boot_timeout_us) {
+    int missing = 0;
+    while (missing < n && consumers_[missing].booted()) ++missing;
+    master_.raise(FaultCause::kBootTimeout, missing, 0);
+  }
+}
+
+void DriveMaster::process_configuring(std::uint64_t now) {
+  const int n = config_.drives;
+  bool done = true;
+  for (int i = 0; i < n; ++i) {
+    const SdoConfigurator::Step step = sdo_[i].process(now, config_.sdo_timeout_us, i, master_);
+    if (step == SdoConfigurator::Step::kDone) continue;
+    done = false;
+    if (step == SdoConfigurator::Step::kTimedOut) break;
+  }
+  if (!done || master_.state() != MasterState::kConfiguring) return;
+  master_.send(nmt_frame(NmtCommand::kStart, 0));
+  for (int i = 0; i < n; ++i) {
+    consumers_[i].restart(now);
+    drives_[i].begin_enable();
+  }
+  sync_.start(now);
+  master_.enter(MasterState::kEnabling);
+}
+
+void DriveMaster::process_sync(std::uint64_t now) {
+  // A drive that sent nothing since the last SYNC missed a TPDO.
+  if (master_.state() != MasterState::kFault && master_.counters().syncs > 1) {
+    for (int i = 0; i < config_.drives; ++i) {
+      if (drives_[i].miss_tpdo(config_.max_missed_tpdos))
+        master_.raise(FaultCause::kMissedTpdo, i, static_cast<std::uint32_t>(drives_[i].status().missed_tpdos));
+    }
+  }
+  if (master_.state() == MasterState::kEnabling)
+    process_enabling(now);
+  else if (master_.state() == MasterState::kOperational)
+    process_operational();
+  if (master_.state() == MasterState::kFault && pending_reset_) process_reset(now);
+  sync_.send(master_);
+}
+
+void DriveMaster::process_enabling(std::uint64_t now) {
+  const int n = config_.drives;
+  bool all_known = true;
+  for (int i = 0; i < n; ++i) all_known = all_known && drives_[i].status().position_known;
+  bool all_enabled = all_known;
+  if (all_known) {
+    for (int i = 0; i < n; ++i) all_enabled = drives_[i].enable_step(master_) && all_enabled;
+    send_targets();
+    if (all_enabled) master_.enter(MasterState::kOperational);
+  }
+  if (!all_enabled && now - master_.state_since() > config_.enable_timeout_us) {
+    int slow = 0;
+    while (slow < n && drives_[slow].status().state == DriveState::kOperationEnabled) ++slow;
+    master_.raise(FaultCause::kEnableTimeout, slow < n ? slow : -1, 0);
+  }
+}
+
+void DriveMaster::process_operational() {
+  for (int i = 0; i < config_.drives; ++i) drives_[i].check_following(i, master_);
+  if (master_.state() == MasterState::kOperational) send_targets();
+}
+
+void DriveMaster::process_reset(std::uint64_t now) {
+  pending_reset_ = false;
+  (void)master_.take_quick_stop();  // the reset replaces the stop asked for by the fault
+  for (int i = 0; i < config_.drives; ++i) {
+    drives_[i].reset_fault(master_);
+    consumers_[i].restart(now);
+  }
+  master_.clear_fault();
+  master_.enter(MasterState::kEnabling);
 }
 
 }  // namespace cdpr::bus

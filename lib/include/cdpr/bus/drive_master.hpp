@@ -1,6 +1,10 @@
 // The cyclic CANopen master of the winch drives (CiA 402, cyclic synchronous position mode).
 // CANopenNode style: init(config), then process(now, received frames) → frames to send, every
-// cycle; time comes in, nothing reads a clock, no heap, bounded work per call.
+// cycle; time comes in, nothing reads a clock, no heap, bounded work per call. The master composes
+// parts that each have their own process(now): the drives' configuration by SDO
+// (sdo_configurator.hpp, the list in master_config.hpp), its heartbeat producer and one consumer per
+// drive, the SYNC producer (heartbeat.hpp) and one CiA 402 drive each (cia402_drive.hpp), over the
+// state, fault and frames they share (master_context.hpp).
 //
 // Bring-up: NMT reset communication, wait for every boot-up; per drive by expedited SDO: mode 8
 // (CSP), interpolation period 0x60C2 = the SYNC period, RPDO1 = target position (0x607A, on SYNC),
@@ -22,101 +26,15 @@
 #include "cdpr/bus/can_frame.hpp"
 #include "cdpr/bus/canopen.hpp"
 #include "cdpr/bus/cia402.hpp"
+#include "cdpr/bus/cia402_drive.hpp"
+#include "cdpr/bus/heartbeat.hpp"
+#include "cdpr/bus/master_config.hpp"
+#include "cdpr/bus/master_context.hpp"
+#include "cdpr/bus/sdo_configurator.hpp"
 #include "cdpr/bus/winch_map.hpp"
 #include "cdpr/status.hpp"
 
 namespace cdpr::bus {
-
-inline constexpr int kMaxDrives = 8;
-inline constexpr int kMaxFramesPerCycle = 64;
-inline constexpr int kMaxConfigSdos = 32;
-
-struct FrameBuffer {
-  CanFrame frames[kMaxFramesPerCycle];
-  int count = 0;
-  bool push(const CanFrame& f) {
-    if (count >= kMaxFramesPerCycle) return false;
-    frames[count++] = f;
-    return true;
-  }
-  void clear() { count = 0; }
-};
-
-struct DriveConfig {
-  WinchMap winch;  // its params.following_error (m) is the window, in counts through the map
-};
-
-struct MasterConfig {
-  int drives = 0;
-  DriveConfig drive[kMaxDrives];
-  std::uint32_t sync_period_us = 1000;
-  std::uint16_t heartbeat_period_ms = 50;    // drive producer period
-  std::uint8_t master_node_id = 0x7F;        // the master's heartbeat COB-ID is 0x700 + this
-  std::uint16_t master_heartbeat_ms = 50;    // the master's own heartbeat period
-  // Each drive's consumer time for the master's heartbeat (0x1016): silent this long, the drive
-  // faults (0x6007 = 1, its fault reaction stops the motor). 0: not configured (not recommended).
-  std::uint16_t drive_consumer_ms = 200;
-  std::uint32_t heartbeat_timeout_us = 200000;
-  std::uint32_t boot_timeout_us = 2000000;
-  std::uint32_t sdo_timeout_us = 100000;
-  std::uint32_t enable_timeout_us = 1000000;
-  int max_missed_tpdos = 3;                  // consecutive SYNCs without a TPDO from a drive
-  // The bus-load remedy (bus_load.hpp "packed"): two drives' 4-byte targets share one 8-byte RPDO
-  // (each maps its half, the other half as dummy 0x0007), and lean TPDOs: position only on SYNC
-  // (TPDO1, 4 bytes), statusword on change (TPDO2).
-  bool packed = false;
-};
-
-inline constexpr std::uint16_t kDummyUnsigned32 = 0x0007;  // CiA 301 dummy mapping entry
-
-enum class MasterState { kIdle, kBooting, kConfiguring, kEnabling, kOperational, kFault, kStopped };
-
-enum class FaultCause {
-  kNone,
-  kEmergency,
-  kStatuswordFault,
-  kHeartbeatTimeout,
-  kUnexpectedBootUp,
-  kFollowingError,
-  kMissedTpdo,
-  kSdoAbort,
-  kSdoTimeout,
-  kBootTimeout,
-  kEnableTimeout,
-  kTxOverflow,
-  kBusOff,                   // an error frame reporting bus-off (SocketCAN error class 0x40)
-  kControllerStop,           // quick_stop(): the controller stopped the drives (its detail says why)
-};
-
-struct Fault {
-  FaultCause cause = FaultCause::kNone;
-  int drive = -1;             // index into MasterConfig::drive
-  std::uint32_t detail = 0;   // EMCY error code, SDO abort code, following error, ...
-  std::uint64_t time_us = 0;
-};
-
-const char* master_state_name(MasterState s);
-const char* fault_cause_name(FaultCause c);
-
-struct DriveStatus {
-  DriveState state = DriveState::kUnknown;
-  std::uint16_t statusword = 0;
-  std::int32_t actual_counts = 0;
-  std::int32_t target_counts = 0;
-  bool position_known = false;
-  bool statusword_known = false;  // (packed) a TPDO2 has arrived since the enable sequence began
-  std::uint64_t last_heartbeat_us = 0;
-  int missed_tpdos = 0;
-  bool booted = false;
-};
-
-struct MasterCounters {
-  std::uint32_t ignored_frames = 0;   // malformed, unknown COB-ID, foreign node, wrong length
-  std::uint32_t error_frames = 0;     // controller/bus error frames
-  std::uint32_t unexpected_sdo = 0;   // out-of-sequence or unsolicited SDO responses
-  std::uint32_t syncs = 0;
-  std::uint32_t transitions = 0;      // state changes of the master (for logging)
-};
 
 class DriveMaster {
  public:
@@ -136,52 +54,42 @@ class DriveMaster {
   // Disables every drive (controlword 0) and stops the nodes.
   Status shutdown();
 
-  MasterState state() const { return state_; }
-  const Fault& fault() const { return fault_; }
-  const DriveStatus& drive(int i) const { return drives_[i]; }
-  double actual_length(int i) const { return config_.drive[i].winch.to_length(drives_[i].actual_counts); }
-  const MasterCounters& counters() const { return counters_; }
+  MasterState state() const { return master_.state(); }
+  const Fault& fault() const { return master_.fault(); }
+  const DriveStatus& drive(int i) const { return drives_[i].status(); }
+  // The last heartbeat heard from drive i (µs), and whether it booted in this bring-up.
+  const HeartbeatConsumer& heartbeat(int i) const { return consumers_[i]; }
+  // Drive i's bring-up writes (valid once the master has left kBooting).
+  const SdoConfigurator& configuration(int i) const { return sdo_[i]; }
+  double actual_length(int i) const { return drives_[i].winch().to_length(drives_[i].status().actual_counts); }
+  const MasterCounters& counters() const { return master_.counters(); }
 
  private:
-  struct Sdo {
-    std::uint16_t index;
-    std::uint8_t subindex;
-    std::uint32_t value;
-    std::uint8_t size;
-  };
-  void build_configuration(int i);
-  PdoMapping rpdo1_mapping(int i) const;  // as the drive maps its RPDO1
-  PdoMapping target_frame_mapping(int i) const;  // the target frame led by drive i, as the master packs it
   void handle(const CanFrame& f, std::uint64_t now);
-  void raise(FaultCause cause, int drive, std::uint32_t detail, std::uint64_t now);
-  void enter(MasterState s);
+  void handle_heartbeat(int i, NmtState nmt, std::uint64_t now);
+  void handle_tpdo(const CanFrame& f, bool on_sync);
+  void handle_sdo(std::uint8_t node, const SdoResponse& r);
   int drive_of(std::uint8_t node) const;
-  bool send(FrameBuffer& tx, const CanFrame& f);
-  void send_controlword(FrameBuffer& tx, int i, std::uint16_t cw);
-  void send_targets(FrameBuffer& tx);
+  void begin_bring_up(std::uint64_t now);
+  void process_booting(std::uint64_t now);
+  void process_configuring(std::uint64_t now);
+  void process_sync(std::uint64_t now);
+  void process_enabling(std::uint64_t now);
+  void process_operational();
+  void process_reset(std::uint64_t now);
+  void send_targets();
 
   MasterConfig config_;
-  MasterState state_ = MasterState::kIdle;
-  Fault fault_;
-  MasterCounters counters_;
-  DriveStatus drives_[kMaxDrives];
-  Sdo sdo_queue_[kMaxDrives][kMaxConfigSdos];
-  int sdo_count_[kMaxDrives] = {};
-  int sdo_next_[kMaxDrives] = {};
-  bool sdo_waiting_[kMaxDrives] = {};
-  std::uint64_t sdo_sent_us_[kMaxDrives] = {};
-  std::uint16_t controlword_[kMaxDrives] = {};
-  std::int64_t following_window_[kMaxDrives] = {};  // counts, from each winch's following_error (m)
-  bool controlword_dirty_[kMaxDrives] = {};
-  std::uint64_t state_since_us_ = 0;
-  std::uint64_t next_sync_us_ = 0;
-  std::uint64_t next_heartbeat_us_ = 0;
+  MasterContext master_;
+  HeartbeatProducer heartbeat_;
+  SyncProducer sync_;
+  HeartbeatConsumer consumers_[kMaxDrives];
+  SdoConfigurator sdo_[kMaxDrives];
+  Cia402Drive drives_[kMaxDrives];
   PdoMapping tpdo1_, tpdo2_;  // the drives' TPDOs as configured (decoded with decode_pdo)
-  std::uint64_t now_us_ = 0;
   bool started_ = false;
   bool pending_reset_ = false;
   bool pending_shutdown_ = false;
-  bool quick_stop_pending_ = false;
 };
 
 }  // namespace cdpr::bus
