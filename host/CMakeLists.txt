@@ -28,6 +28,10 @@ cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp sim/vi
                   control/event_text.cpp)
 # LCM types, telemetry and commands; the host simulation's lock-step cycle.
 add_subdirectory(lcm)
+# Authenticated commands: key files, the MAC, nonces and counters (libsodium).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+cdpr_host_library(auth SOURCES auth/command_auth.cpp PUBLIC cdpr::lcm_types PRIVATE PkgConfig::SODIUM)
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
 # and free-oscillation experiments on the plant. Never in the cycle.
 cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp

@@ -113,3 +113,9 @@ set_tests_properties(packaging PROPERTIES LABELS packaging TIMEOUT 2400 RUN_SERI
 add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)
 set_tests_properties(format_check PROPERTIES LABELS format)
+
+# Authenticated commands: key files and every check of the verifier (host/auth).
+cdpr_test(test_command_auth unit unit/command_auth_test.cpp)
+target_link_libraries(test_command_auth PRIVATE cdpr::host_auth)
+cdpr_test(test_command_bounds unit integration/command_bounds_test.cpp)
+target_link_libraries(test_command_bounds PRIVATE cdpr::host_lcm)

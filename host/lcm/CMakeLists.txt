@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(CDPR_LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 
-set(CDPR_LCM_TYPES setpoint_t drives_t plant_t modal_t plan_t event_t bus_t command_t)
+set(CDPR_LCM_TYPES setpoint_t drives_t plant_t modal_t plan_t event_t bus_t command_t nonce_t)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(lcm_files "")
 set(cpp_headers "")
@@ -49,7 +49,7 @@ set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
 # The telemetry bridge: records from the control thread through a lock-free ring to a publisher
 # thread (LCM and/or its own log), commands from LCM to the control thread.
 cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp
-                  PUBLIC cdpr::lcm_types cdpr::host_bus Threads::Threads)
+                  PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth Threads::Threads)
 
 # The host simulation's lock-step cycle (controller, bus, simulated drives, plant, telemetry).
 cdpr_host_library(simulation SOURCES ../sim/simulation.cpp PUBLIC cdpr::host_lcm cdpr::host_sim cdpr::host_bus)

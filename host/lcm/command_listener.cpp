@@ -9,7 +9,9 @@
 #include "cdpr/command_t.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
+#include "cdpr/host/auth/command_auth.hpp"
 #include "cdpr/host/control/event_text.hpp"
+#include "cdpr/host/lcm/move_bounds.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -106,28 +108,46 @@ namespace {
 
 // lcm-gen 1.3.1 decodes a string of declared length L as assign(p, L − 1) after checking only
 // L ≤ what is left: L ≤ 0 throws std::length_error out of decode() (the fuzzer found it), which
-// would end the program from a single malformed datagram. The strings' lengths are checked here
-// first, walking command_t's wire layout: fingerprint (8), utime (8), command (1), goal (6 × 8),
-// then law and shaper (int32 length including the NUL, bytes), then T and alpha (8 each).
-bool strings_well_formed(const void* data, int size) {
-  const auto* b = static_cast<const std::uint8_t*>(data);
-  int pos = 8 + 8 + 1 + 6 * 8;
-  for (int s = 0; s < 2; ++s) {
-    if (size - pos < 4) return false;
-    const std::int32_t len = static_cast<std::int32_t>((std::uint32_t(b[pos]) << 24) | (std::uint32_t(b[pos + 1]) << 16) |
-                                                       (std::uint32_t(b[pos + 2]) << 8) | std::uint32_t(b[pos + 3]));
-    pos += 4;
-    if (len < 1 || len > size - pos) return false;
-    pos += len;
+// would end the program from a single malformed datagram. The layout (the strings' lengths) is
+// walked first, on the raw bytes (auth::command_layout), and must end exactly with the MAC.
+bool well_formed(const void* data, int size) {
+  if (size > auth::kMaxCommandBytes) return false;
+  const auth::Layout l = auth::command_layout(static_cast<const std::uint8_t*>(data), size);
+  return l.ok && l.end == size;
+}
+
+// Text from the wire, echoed into events and the journal: at most 24 bytes, anything but printable
+// ASCII as \xNN (no escape sequences, no line breaks), and "..." when cut.
+std::string echo(const std::string& s) {
+  std::string out;
+  const std::size_t n = s.size() < 24 ? s.size() : 24;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\' && c != '\'') {
+      out += static_cast<char>(c);
+    } else {
+      char b[5];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      out += b;
+    }
   }
-  return size - pos >= 16;
+  if (s.size() > n) out += "... (" + std::to_string(s.size()) + " bytes)";
+  return out;
+}
+
+// A number of a goal against its bound, named: "" when inside.
+std::string out_of_bounds(const char* name, double v, double lo, double hi, const char* unit) {
+  if (v >= lo && v <= hi) return "";
+  char b[160];
+  std::snprintf(b, sizeof b, "%s = %g%s is outside its bound [%g, %g]%s", name, v, unit, lo, hi, unit);
+  return b;
 }
 
 }  // namespace
 
 Status decode_command(const void* data, int size, int cables, const MoveDefaults& defaults, cdpr::command_t& cmd,
                       MoveRequest& req, std::string& why) {
-  if (size < 0 || !data || !strings_well_formed(data, size) || cmd.decode(data, 0, size) < 0) {
+  if (size < 0 || !data || !well_formed(data, size) || cmd.decode(data, 0, size) < 0) {
     why = "a malformed message (not a cdpr.command_t of this version)";
     return Status::kInvalidArgument;
   }
@@ -151,18 +171,29 @@ Status decode_command(const void* data, int size, int cables, const MoveDefaults
   }
   req = defaults.request(Vec6<double>::Zero(), goal, controlled);
   if (!cmd.law.empty() && !parse_law(cmd.law, req.kind)) {
-    why = "unknown law '" + cmd.law + "' (std, is, std-long)";
+    why = "unknown law '" + echo(cmd.law) + "' (std, is, std-long)";
     return Status::kInvalidArgument;
   }
   if (!cmd.shaper.empty() && !parse_shaper_kind(cmd.shaper.c_str(), req.shaper)) {
     std::string kinds;
     for (ShaperKind k : kShaperKinds) kinds += std::string(kinds.empty() ? "" : ", ") + shaper_kind_name(k);
-    why = "unknown shaper '" + cmd.shaper + "' (" + kinds + ")";
+    why = "unknown shaper '" + echo(cmd.shaper) + "' (" + kinds + ")";
     return Status::kInvalidArgument;
   }
-  if (cmd.T > 0.0) req.T = cmd.T;
-  if (cmd.alpha > 0.0) req.alpha = cmd.alpha;
-  return Status::kOk;
+  // 0 = the program's default; anything else within the bounds (each named when not).
+  namespace b = bounds;
+  if (cmd.T != 0.0) req.T = cmd.T;
+  if (cmd.alpha != 0.0) req.alpha = cmd.alpha;
+  for (int k = 0; k < 6; ++k) {
+    const char* names[6] = {"goal x", "goal y", "goal z", "goal e1", "goal e2", "goal e3"};
+    why = out_of_bounds(names[k], goal[k], -b::kMaxCoordinate, b::kMaxCoordinate, "");
+    if (!why.empty()) return Status::kOutOfRange;
+  }
+  why = out_of_bounds("T", req.T, b::kMinT, b::kMaxT, " s");
+  if (why.empty()) why = out_of_bounds("alpha", req.alpha, b::kMinAlpha, b::kMaxAlpha, "");
+  if (why.empty()) why = out_of_bounds("jerk time", req.jerk_time, 0.0, std::fmin(b::kMaxJerkTime, req.T), " s");
+  if (why.empty()) why = out_of_bounds("tolerance", req.v_tol, b::kMinTolerance, b::kMaxTolerance, "");
+  return why.empty() ? Status::kOk : Status::kOutOfRange;
 }
 
 void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {

@@ -1,7 +1,9 @@
-// libFuzzer target: the LCM COMMAND decoder (cdpr::command_t bytes → a command, and for a goal a
-// validated MoveRequest), as the listener runs it on every message. Malformed bytes are refused with a
-// reason; an accepted goal is finite. Built with -DCDPR_WRITE_SEEDS it is a program that writes the
-// seed corpus (valid encoded commands) instead.
+// libFuzzer target: what the listener runs on every COMMAND datagram: the verifier (host/auth: size,
+// layout, sender, MAC, nonce, counter) and the decoder (cdpr::command_t bytes → a command, and for a
+// goal a validated MoveRequest). Malformed bytes are refused with a reason; an accepted goal is
+// finite and within the bounds; a datagram accepted once is a replay the second time. The seeds are
+// signed with the fuzzer's own key and nonce (valid MACs), so mutations start past the MAC check.
+// Built with -DCDPR_WRITE_SEEDS it is a program that writes the seed corpus instead.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -11,10 +13,36 @@
 #include <vector>
 
 #include "cdpr/command_t.hpp"
+#include "cdpr/host/auth/command_auth.hpp"
 #include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/move_bounds.hpp"
+
+namespace {
+
+constexpr std::int64_t kNonce = 0x5eed5eed5eed5eedLL;
+const char* const kChannel = "CDPR_COMMAND";
+
+cdpr::host::auth::Key fuzz_key() {
+  cdpr::host::auth::Key k;
+  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(0xa0 + i);
+  k.id = cdpr::host::auth::key_id(k.bytes);
+  return k;
+}
+
+}  // namespace
 
 #ifndef CDPR_WRITE_SEEDS
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using cdpr::host::auth::Check;
+  static const cdpr::host::auth::Key key = fuzz_key();
+  cdpr::host::auth::Verifier verifier(kChannel, kNonce);
+  if (verifier.add_key(key)) std::abort();
+  const Check first = verifier.verify(data, static_cast<int>(size));
+  if (first == Check::kOk) {
+    if (verifier.verify(data, static_cast<int>(size)) != Check::kReplayedCounter) std::abort();  // no replay
+    if (size > static_cast<std::size_t>(cdpr::host::auth::kMaxCommandBytes)) std::abort();
+  }
+  if (first != Check::kOversized && size > static_cast<std::size_t>(cdpr::host::auth::kMaxCommandBytes)) std::abort();
   cdpr::host::MoveDefaults defaults;
   for (int cables = 2; cables <= 5; cables += 3) {
     cdpr::command_t cmd;
@@ -25,16 +53,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (why.empty()) std::abort();  // a refusal names its reason
       continue;
     }
+    namespace b = cdpr::host::bounds;
     if (cmd.command == cdpr::command_t::MOVE &&
-        (!req.to.allFinite() || !std::isfinite(req.T) || !std::isfinite(req.alpha) || !(req.T > 0.0)))
-      std::abort();  // an accepted goal is finite
+        (!req.to.allFinite() || !std::isfinite(req.T) || !std::isfinite(req.alpha) || !(req.T >= b::kMinT) ||
+         !(req.T <= b::kMaxT) || !(req.alpha <= b::kMaxAlpha)))
+      std::abort();  // an accepted goal is finite and bounded
   }
   return 0;
 }
 #else
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
-  std::vector<cdpr::command_t> seeds(4);
+  std::vector<cdpr::command_t> seeds(6);
   seeds[0].command = cdpr::command_t::MOVE;
   const double goal[6] = {1.82, 0.55, -0.37, 0, 0, 0};
   for (int k = 0; k < 6; ++k) seeds[0].goal[k] = goal[k];
@@ -47,14 +77,28 @@ int main(int argc, char** argv) {
   seeds[1].shaper = "band";
   seeds[2].command = cdpr::command_t::STOP;
   seeds[3].command = cdpr::command_t::SHUTDOWN;
+  seeds[4].command = cdpr::command_t::QUICK_STOP;
+  seeds[5].command = cdpr::command_t::RESET;
+  const cdpr::host::auth::Key key = fuzz_key();
   for (std::size_t i = 0; i < seeds.size(); ++i) {
-    std::vector<std::uint8_t> buf(static_cast<std::size_t>(seeds[i].getEncodedSize()));
-    seeds[i].encode(buf.data(), 0, static_cast<int>(buf.size()));
-    const std::string path = std::string(argv[1]) + "/seed-" + std::to_string(i);
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) return 1;
-    std::fwrite(buf.data(), 1, buf.size(), f);
-    std::fclose(f);
+    // Signed with the fuzzer's key and nonce (the verifier accepts them), and one unsigned.
+    for (int s = 0; s < 2; ++s) {
+      std::vector<std::uint8_t> buf;
+      if (s == 0) {
+        buf = cdpr::host::auth::sign(key, kChannel, static_cast<std::int64_t>(i + 1), kNonce, seeds[i]);
+      } else {
+        cdpr::command_t plain = seeds[i];
+        plain.sender = plain.counter = plain.nonce = 0;
+        plain.mac_length = 0;
+        buf.resize(static_cast<std::size_t>(plain.getEncodedSize()));
+        plain.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      }
+      const std::string path = std::string(argv[1]) + "/seed-" + std::to_string(i) + (s == 0 ? "-signed" : "-plain");
+      std::FILE* f = std::fopen(path.c_str(), "wb");
+      if (!f || buf.empty()) return 1;
+      std::fwrite(buf.data(), 1, buf.size(), f);
+      std::fclose(f);
+    }
   }
   return 0;
 }

@@ -3,7 +3,7 @@
 #   run-fuzz.sh SOURCE_DIR OUT_DIR SECONDS [TARGET] [BUILD_DIR]
 # TARGET: bus_decoders (default: the CANopen decoders and DriveMaster), robot_file (the robot-file
 # loader, seeded with every bad robot file and the shipped ones), lcm_command (the LCM COMMAND
-# decoder; BUILD_DIR gives the generated LCM headers and the libraries it links).
+# verifier and decoder; BUILD_DIR gives the generated LCM headers and the libraries it links).
 set -euo pipefail
 src=$1; out=$2; seconds=${3:-60}; target=${4:-bus_decoders}; build=${5:-}
 command -v clang++ >/dev/null || { echo "FAIL: clang++ missing (apt-get install clang libfuzzer-14-dev libclang-rt-14-dev)"; exit 1; }
@@ -34,11 +34,13 @@ case "$target" in
     inc=(-I"$build/host/lcm/gen/cpp")
     clang++ -std=c++17 -O1 "${inc[@]}" -I"$src/lib/include" -I"$src/host/include" -I/usr/include/eigen3 \
       -DCDPR_WRITE_SEEDS "$src/tests/fuzz/lcm_command_fuzz.cpp" -o "$out/write-seeds" \
-      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" "$build/lib/libcdpr_core.a" -llcm -lpthread
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_auth.a" "$build/host/libcdpr_host_bus.a" \
+      "$build/lib/libcdpr_core.a" -llcm -lsodium -lpthread
     "$out/write-seeds" "$out/corpus"
     cp -n "$src"/tests/fuzz/corpus-lcm-command/* "$out/corpus/" 2>/dev/null || true  # found bugs first
     clang++ "${flags[@]}" "${inc[@]}" "$src/tests/fuzz/lcm_command_fuzz.cpp" "$src/host/lcm/command_listener.cpp" \
-      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" "$build/lib/libcdpr_core.a" -llcm -lpthread \
+      "$src/host/auth/command_auth.cpp" "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" \
+      "$build/lib/libcdpr_core.a" -llcm -lsodium -lpthread \
       -o "$out/fuzzer"
     max_len=512; what="the LCM COMMAND decoder" ;;
   *) echo "FAIL: unknown fuzz target $target"; exit 1 ;;

@@ -19,6 +19,7 @@
 #include "cdpr/drives_t.hpp"
 #include "cdpr/event_t.hpp"
 #include "cdpr/modal_t.hpp"
+#include "cdpr/nonce_t.hpp"
 #include "cdpr/plan_t.hpp"
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
@@ -193,6 +194,7 @@ TEST(LcmTypes, FingerprintsArePinned) {
       {"event_t", cdpr::event_t::getHash(), cdpr::event_t::VERSION},
       {"bus_t", cdpr::bus_t::getHash(), cdpr::bus_t::VERSION},
       {"command_t", cdpr::command_t::getHash(), cdpr::command_t::VERSION},
+      {"nonce_t", cdpr::nonce_t::getHash(), cdpr::nonce_t::VERSION},
   };
   const std::map<std::string, std::pair<std::int64_t, int>> pinned = {
 #include "lcm_fingerprints.inc"
@@ -352,7 +354,7 @@ TEST(LcmMemq, NoHeapInTheControlThreadWithLcmOn) {
 // refused with the reason.
 TEST(CommandDecoder, RefusesMalformedDatagramsWithTheReason) {
   host::MoveDefaults defaults;
-  cdpr::command_t good;
+  cdpr::command_t good{};
   good.command = cdpr::command_t::MOVE;
   const double goal[6] = {1.8, 0.5, -0.4, 0, 0, 0};
   for (int k = 0; k < 6; ++k) good.goal[k] = goal[k];

@@ -17,5 +17,7 @@ void add_estimate_command(CLI::App& app, int& exit_code);
 void add_check_command(CLI::App& app, int& exit_code);
 // ident (Ceres identification).
 void add_ident_command(CLI::App& app, int& exit_code);
+// keygen (a command key file).
+void add_keygen_command(CLI::App& app, int& exit_code);
 
 }  // namespace cdpr::cli

@@ -14,6 +14,7 @@ packages=(
   clang libfuzzer-14-dev libclang-rt-14-dev clang-format-14 iproute2
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
   python3-matplotlib python3-numpy xvfb
+  libsodium-dev
 )
 missing=()
 for p in "${packages[@]}"; do

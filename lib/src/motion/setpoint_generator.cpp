@@ -1,6 +1,7 @@
 #include "cdpr/motion/setpoint_generator.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "cdpr/kinematics/constraint_manifold.hpp"
 #include "cdpr/solver/dense_solve.hpp"
@@ -291,7 +292,12 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     }
   }
   const double end = plan.motion.duration() + plan.hold_time;
-  const long periods = st == Status::kOk ? static_cast<long>(std::ceil(end / plan.control_period - 1e-9)) : -1;
+  // The period count converted only when it fits the step counter (a duration of 1e17 s or NaN
+  // would overflow the conversion, undefined behaviour, and could run no step at all).
+  const double count = std::ceil(end / plan.control_period - 1e-9);
+  if (st == Status::kOk && !(count >= 0.0 && count < static_cast<double>(std::numeric_limits<int>::max())))
+    st = Status::kOutOfRange;
+  const long periods = st == Status::kOk ? static_cast<long>(count) : -1;
   for (long k = 0; k <= periods && st == Status::kOk; ++k) {
     Setpoint s;
     st = update(static_cast<double>(k) * plan.control_period, s);

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/move_bounds.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
@@ -36,15 +37,15 @@ inline void add_move_options(CLI::App& app, MoveOptions& o) {
   for (ShaperKind k : kShaperKinds) kinds.push_back(shaper_kind_name(k));
   app.add_option("--shaper", o.shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();
   app.add_option("--tolerance", o.tolerance, "residual tolerance of the band and EI shapers")
-      ->check(CLI::Range(1e-6, 0.99))
+      ->check(finite_range(bounds::kMinTolerance, bounds::kMaxTolerance))
       ->capture_default_str();
-  app.add_option("--T", o.T, "trapezoid duration of each move (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--T", o.T, "trapezoid duration of each move (s)")->check(finite_range(bounds::kMinT, bounds::kMaxT))->capture_default_str();
   app.add_option("--alpha", o.alpha, "trapezoid acceleration fraction (0, 0.5]")
-      ->check(CLI::Range(1e-6, 0.5))
+      ->check(finite_range(bounds::kMinAlpha, bounds::kMaxAlpha))
       ->capture_default_str();
   app.add_option("--jerk-time", o.jerk_time,
                  "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(finite_range(0.0, bounds::kMaxJerkTime))
       ->capture_default_str();
 }
 
