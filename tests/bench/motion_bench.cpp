@@ -4,23 +4,38 @@
 
 #include <algorithm>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "cdpr/motion/band_shaper.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "bench_robots.hpp"
 
 namespace cdpr {
 namespace {
 
-double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
-
+double worst(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
 
 // A short move inside each robot's static workspace.
 void move_for(int n, Vec6<double>& from, Vec6<double>& to) {
-  if (n == 2) { from = test::pose(0.83, -0.54, -0.67, 0, 0, 0); to = test::pose(0.93, -0.54, -0.62, 0, 0, 0); }
-  if (n == 3) { from = test::pose(1.07, -0.85, -0.40, 0, 0, 0); to = test::pose(1.17, -0.75, -0.40, 0, 0, 0); }
-  if (n == 4) { from = test::pose(0.36, -0.82, -0.37, 0, 0, 0.12); to = test::pose(1.82, 0.55, -0.37, 0, 0, 0); }
-  if (n == 5) { from = test::pose(1.1, -0.2, -0.3, 0, 0, 0); to = test::pose(1.1, -0.2, -0.25, 0, 0, 0); }
+  if (n == 2) {
+    from = test::pose(0.83, -0.54, -0.67, 0, 0, 0);
+    to = test::pose(0.93, -0.54, -0.62, 0, 0, 0);
+  }
+  if (n == 3) {
+    from = test::pose(1.07, -0.85, -0.40, 0, 0, 0);
+    to = test::pose(1.17, -0.75, -0.40, 0, 0, 0);
+  }
+  if (n == 4) {
+    from = test::pose(0.36, -0.82, -0.37, 0, 0, 0.12);
+    to = test::pose(1.82, 0.55, -0.37, 0, 0, 0);
+  }
+  if (n == 5) {
+    from = test::pose(1.1, -0.2, -0.3, 0, 0, 0);
+    to = test::pose(1.1, -0.2, -0.25, 0, 0, 0);
+  }
 }
 
 void BM_SetpointUpdate(benchmark::State& state) {
@@ -56,11 +71,21 @@ void BM_SetpointUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_SetpointUpdate)->DenseRange(2, 5)->ComputeStatistics("max", worst);
 
+// The band shaper's design, as a controller would redesign it when a goal arrives: Section VI's
+// band (ratio 1.9, ζ 0.02), the user's 3-cable band (2.8), a ratio-3 band at 2 %, 1-4 Hz (4) and
+// 0.5-5 Hz (10), at 5 % unless said. Targets: ≤ 1 ms for ratios ≤ 3, ≤ 10 ms for ratio 10.
 void BM_BandShaperDesign(benchmark::State& state) {
+  static constexpr double kBands[][4] = {{1.19, 2.21, 0.02, 0.05},
+                                         {0.69, 1.94, 0.0, 0.05},
+                                         {1.0, 3.0, 0.0, 0.02},
+                                         {1.0, 4.0, 0.0, 0.05},
+                                         {0.5, 5.0, 0.0, 0.05}};
+  const double* b = kBands[state.range(0)];
+  state.SetLabel(std::to_string(b[0]).substr(0, 4) + "-" + std::to_string(b[1]).substr(0, 4) + " Hz");
   InputShaper s;
-  for (auto _ : state) benchmark::DoNotOptimize(band_shaper(1.19, 2.21, 0.02, 0.05, s));
+  for (auto _ : state) benchmark::DoNotOptimize(band_shaper(b[0], b[1], b[2], b[3], s));
 }
-BENCHMARK(BM_BandShaperDesign)->ComputeStatistics("max", worst);
+BENCHMARK(BM_BandShaperDesign)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
 
 // Section VI's shaped law (eq. 70's shaper), sampled every millisecond over its duration, repeatedly.
 void sample_along(benchmark::State& state, double jerk_time) {
@@ -75,11 +100,15 @@ void sample_along(benchmark::State& state, double jerk_time) {
   }
 }
 
-void BM_ShapedLawSample(benchmark::State& state) { sample_along(state, 0.0); }
+void BM_ShapedLawSample(benchmark::State& state) {
+  sample_along(state, 0.0);
+}
 BENCHMARK(BM_ShapedLawSample)->ComputeStatistics("max", worst);
 
 // The same with a jerk-limited base law (two law samples and two integrals per impulse).
-void BM_JerkLimitedLawSample(benchmark::State& state) { sample_along(state, 0.1); }
+void BM_JerkLimitedLawSample(benchmark::State& state) {
+  sample_along(state, 0.1);
+}
 BENCHMARK(BM_JerkLimitedLawSample)->ComputeStatistics("max", worst);
 
 // The dry run of Section VI's shaped move (2.39 s and a 2 s hold at 1 kHz) with rigid cables

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cdpr/capacity.hpp"
+#include "cdpr/motion/band_shaper.hpp"
 #include "cdpr/motion/input_shaper.hpp"
 
 namespace cdpr {
@@ -80,7 +81,9 @@ TEST(InputShaper, InsensitivityWidthsAtFivePercent) {
   const struct {
     ShaperKind type;
     double width, tol;
-  } expected[] = {{ShaperKind::kZv, 0.064, 0.003}, {ShaperKind::kZvd, 0.287, 0.01}, {ShaperKind::kEi, 0.40, 0.02},
+  } expected[] = {{ShaperKind::kZv, 0.064, 0.003},
+                  {ShaperKind::kZvd, 0.287, 0.01},
+                  {ShaperKind::kEi, 0.40, 0.02},
                   {ShaperKind::kEi2, 0.72, 0.03}};
   for (const auto& e : expected) {
     InputShaper s;
@@ -113,28 +116,39 @@ TEST(InputShaper, BandShaperMeetsTheToleranceOnADenseGrid) {
     double worst = 0.0;
     for (int j = 0; j <= 2000; ++j) worst = std::fmax(worst, residual_vibration(s, 1.19 + 1.02 * j / 2000, z));
     EXPECT_LE(worst, 0.05 + 1e-6);
-    std::printf("band shaper [1.19, 2.21] Hz, zeta %.2f, 5%%: %d impulses, %.4f s (paper's eq. 70: 0.882 s), "
-                "worst residual %.4f\n", z, s.count, s.duration(), worst);
+    std::printf(
+        "band shaper [1.19, 2.21] Hz, zeta %.2f, 5%%: %d impulses, %.4f s (paper's eq. 70: 0.882 s), "
+        "worst residual %.4f\n",
+        z, s.count, s.duration(), worst);
     EXPECT_LT(s.duration(), 0.882);
     EXPECT_NEAR(s.duration(), 0.80, 0.06);
   }
 }
 
-// A user's band (0.69-1.94 Hz, ratio 2.8) is too wide for one uniform family at 5 %: sub-band
-// shapers convolved meet the tolerance over the whole band (it used to end in "did not converge").
-TEST(InputShaper, AWideBandIsCoveredByConvolvedSubBandShapers) {
-  for (const auto& band : {std::pair<double, double>{0.69, 1.94}, std::pair<double, double>{0.5, 2.5}}) {
+// The bands of issue 23 at 5 %, undamped, against the shortest positive shaper there (the LP over
+// positive impulses on a fine time grid: tests/unit/band_shaper_test.cpp recomputes such figures
+// with GLPK over a grid of bands): 1.0-4.0 Hz used to take 1.437 s, the user's 0.69-1.94 Hz band
+// 2.217 s, and 0.5-5.0 Hz had no shaper at all.
+TEST(InputShaper, WideBandsGetTheShortestPositiveShaper) {
+  const struct {
+    double f_min, f_max, shortest;
+  } bands[] = {{1.19, 2.21, 0.806}, {1.0, 4.0, 1.108}, {0.69, 1.94, 1.505}, {0.5, 5.0, 2.321}};
+  for (const auto& band : bands) {
     InputShaper s;
     BandShaperReport report;
-    ASSERT_EQ(band_shaper(band.first, band.second, 0.0, 0.05, s, &report), Status::kOk) << band.first;
+    ASSERT_EQ(band_shaper(band.f_min, band.f_max, 0.0, 0.05, s, &report), Status::kOk) << band.f_min;
     EXPECT_EQ(validate_shaper(s), Status::kOk);
-    EXPECT_GE(report.sub_bands, 2);
     double worst = 0.0;
-    for (int j = 0; j <= 4000; ++j)
-      worst = std::fmax(worst, residual_vibration(s, band.first + (band.second - band.first) * j / 4000, 0.0));
-    EXPECT_LE(worst, 0.05 + 1e-6);
-    std::printf("band shaper [%.2f, %.2f] Hz (ratio %.1f), 5%%: %d sub-bands, %d impulses, %.3f s, worst %.4f\n",
-                band.first, band.second, band.second / band.first, report.sub_bands, s.count, s.duration(), worst);
+    for (int j = 0; j <= 8000; ++j)
+      worst = std::fmax(worst, residual_vibration(s, band.f_min + (band.f_max - band.f_min) * j / 8000, 0.0));
+    EXPECT_LE(worst, 0.05);
+    EXPECT_NEAR(s.duration() / band.shortest, 1.0, 0.03) << band.f_min << "-" << band.f_max;
+    EXPECT_LE(report.lower_bound, s.duration());
+    std::printf(
+        "band shaper [%.2f, %.2f] Hz (ratio %.1f), 5%%: %d impulses, %.4f s (shortest %.3f s, none "
+        "below %.4f s), worst %.4f, %d durations, %d rounds\n",
+        band.f_min, band.f_max, band.f_max / band.f_min, s.count, s.duration(), band.shortest, report.lower_bound,
+        worst, report.durations, report.iterations);
   }
 }
 

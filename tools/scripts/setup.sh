@@ -15,6 +15,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
   python3-matplotlib python3-numpy xvfb
   libsodium-dev
+  libglpk-dev glpk-utils
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,281 +1,594 @@
-// The band shaper: the shortest positive shaper, among symmetric uniformly spaced families of 3, 4
-// and 5 impulses (damping-weighted), whose residual vibration (eq. 69 with damping) stays ≤ V_tol over
-// a whole frequency band; for a band too wide for one family, sub-band shapers convolved.
+// The band shaper at the limit of positive impulses: a double oracle over a small LP (see
+// cdpr/motion/band_shaper.hpp for the method and why).
 //
-// Cost (it runs once per plan, and should be cheap enough to re-plan on the device):
-//  - the residual of impulses at t_i = iΔ is |G(ω) Σ A_i w(ω)^i| with w = e^{(ζ + i√(1−ζ²))ωΔ} and
-//    G = e^{−ζω(k−1)Δ}: both exponents are linear in ω, so over a uniform frequency grid each is the
-//    previous one times a constant: no trigonometric call per frequency (phasors());
-//  - the residual is quasi-convex in a family's amplitude parameter (a norm of an affine function
-//    over a positive affine normalisation): golden section, warm-started between nearby durations;
-//  - the shortest feasible duration by a scan for a bracket, then a safeguarded secant (Illinois).
+// For a duration T the residual of impulses A_j ≥ 0 at t_j ∈ [0, T] (eq. 69 with damping, referred
+// to T) is V(ω) = Σ A_j e^{−ζω(T − t_j)} e^{iω_d t_j}, linear in A. Its projection on a direction θ,
+// c(t; ω, θ) = e^{−ζω(T − t)} cos(ω_d t − θ), is the payoff of the game: the shaper (a mixture of
+// times) minimises, the cuts (a mixture of (ω, θ)) maximise; the game value is the least worst
+// residual at T. Over the finite times and cuts found so far the game is the LP
+//   max Σx  s.t.  (c + K) x ≤ 1,  x ≥ 0     (K = 2: every entry in [1, 3]; value = 1/Σx − K)
+// whose origin is feasible (no phase 1): A = x/Σx, and the duals y (the slack columns' reduced
+// costs) give the cut mixture. A new cut is a new row (the basis stays dual feasible: dual
+// simplex), a new time a new column (primal feasible: primal simplex).
+#include "cdpr/motion/band_shaper.hpp"
+
 #include <cmath>
+#include <complex>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "cdpr/capacity.hpp"
-#include "cdpr/motion/input_shaper.hpp"
 
 namespace cdpr {
 namespace {
 
+using Complex = std::complex<double>;
+
 constexpr double kTwoPi = 2.0 * kPi;
-constexpr int kGrid = 16;          // design grid over the band (the dense check guards it)
-constexpr int kCheckGrid = 256;    // verification grid
-constexpr int kScanSteps = 24;     // duration scan for the first feasible bracket (a family's
-                                   // feasible durations can be a narrow window: keep it fine)
-constexpr int kRootSteps = 30;     // Illinois iterations (stops at 1e-4 relative: 0.1 ms on 1 s)
-constexpr int kGoldenWide = 18;    // golden-section evaluations over the whole amplitude range
-constexpr int kGoldenNarrow = 12;  // ... in a warm-started bracket
-constexpr double kNarrow = 0.04;   // half-width of that bracket (root finding: nearby durations)
-constexpr double kFollow = 0.1;    // half-width while scanning (the next duration on the scan)
-constexpr int kMaxFamily = 5;
-constexpr int kMaxSubBands = 3;
+constexpr int kMaxCuts = 40;                // LP rows: the cuts (ω, θ) held at once
+constexpr int kMaxTimes = 48;               // LP columns: the impulse times held at once
+constexpr int kSlack = kMaxTimes;           // first slack column of the tableau
+constexpr int kRhs = kMaxTimes + kMaxCuts;  // right-hand side column
+constexpr int kWidth = kRhs + 1;
+constexpr double kShift = 2.0;       // K: payoff entries c + K in [1, 3]
+constexpr double kScanPhase = 0.25;  // rad of phase change per scan step (Newton refines the peaks)
+constexpr int kMaxScan = 640;        // scan points (ratio 10, T = 12 / f_min fits)
+constexpr int kMaxReplies = 4;       // cuts, or times, added per oracle round
+constexpr int kMaxRounds = 80;       // oracle rounds per duration
+constexpr int kMaxDurations = 40;    // durations per design
+constexpr int kMaxPivots = 400;      // per simplex call
+constexpr double kEps = 1e-9;        // pivot and reduced-cost threshold
+constexpr double kBracket = 4e-3;    // relative width at which the duration search stops
+constexpr double kMinGain = 1e-9;    // a cut or time that moves the LP less is not added (degenerate)
+constexpr double kMargin = 2e-4;     // design tolerance V_tol (1 − kMargin): the dense check's room
 
-struct Phasors {
-  int impulses = 0, count = 0;
-  double re[kCheckGrid][kMaxFamily];
-  double im[kCheckGrid][kMaxFamily];
+struct Problem {
+  double w_min = 0, w_max = 0, zeta = 0, root = 1;  // ω band (rad/s), ζ, √(1 − ζ²)
+  double tol = 0;                                   // design tolerance
 };
 
-// The terms A_i-free of the residual at `count` frequencies uniformly over [f_min, f_max]:
-// p[j][i] = G(ω_j) w(ω_j)^i, by recurrence in j and in i.
-void phasors(double f_min, double f_max, double zeta, double spacing, int k, int count, Phasors& p) {
-  p.impulses = k;
-  p.count = count;
-  const double s = std::sqrt(1.0 - zeta * zeta);
-  const double w0 = kTwoPi * f_min, dw = count > 1 ? kTwoPi * (f_max - f_min) / (count - 1) : 0.0;
-  // w(ω_0), and the ratio q = w(ω_{j+1}) / w(ω_j); the same for G.
-  const double m0 = std::exp(zeta * w0 * spacing), mq = std::exp(zeta * dw * spacing);
-  double wr = m0 * std::cos(s * w0 * spacing), wi = m0 * std::sin(s * w0 * spacing);
-  const double qr = mq * std::cos(s * dw * spacing), qi = mq * std::sin(s * dw * spacing);
-  double g = std::exp(-zeta * w0 * spacing * (k - 1));
-  const double gq = std::exp(-zeta * dw * spacing * (k - 1));
-  for (int j = 0; j < count; ++j) {
-    double pr = g, pi = 0.0;
-    for (int i = 0; i < k; ++i) {
-      p.re[j][i] = pr;
-      p.im[j][i] = pi;
-      const double nr = pr * wr - pi * wi;
-      pi = pr * wi + pi * wr;
-      pr = nr;
+struct Cut {
+  double w = 0, theta = 0;  // ω (rad/s) and the direction of the projection
+};
+
+// The payoff c(t; ω, θ) at duration T.
+double payoff(const Problem& p, const Cut& c, double t, double T) {
+  return std::exp(-p.zeta * c.w * (T - t)) * std::cos(p.root * c.w * t - c.theta);
+}
+
+// A peak of a scan: where (ω or t), the value there, and (for frequencies) the phase of V.
+struct Peak {
+  double at = 0, value = 0, theta = 0;
+};
+
+// Keeps the `kMaxReplies` most extreme peaks (largest when `largest`), sorted.
+struct PeakList {
+  Peak p[kMaxReplies];
+  int count = 0;
+  void offer(const Peak& q, bool largest) {
+    int k = count < kMaxReplies ? count++ : kMaxReplies;
+    if (k == kMaxReplies) {
+      const bool better = largest ? q.value > p[k - 1].value : q.value < p[k - 1].value;
+      if (!better) return;
+      --k;
     }
-    const double nr = wr * qr - wi * qi;
-    wi = wr * qi + wi * qr;
-    wr = nr;
-    g *= gq;
-  }
-}
-
-// Symmetric amplitudes of the family (k = 3: [a, 1−2a, a]; 4: [a, ½−a, ½−a, a];
-// 5: [a, b, 1−2a−2b, b, a]) weighted by e^(−ζ ω_c t_i) (`step` = e^(−ζ ω_c Δ)) and normalised; 0 when
-// one is not positive.
-int family_amplitudes(int k, double a, double b, double step, double* A) {
-  if (k == 3) { A[0] = a; A[1] = 1 - 2 * a; A[2] = a; }
-  if (k == 4) { A[0] = a; A[1] = 0.5 - a; A[2] = 0.5 - a; A[3] = a; }
-  if (k == 5) { A[0] = a; A[1] = b; A[2] = 1 - 2 * a - 2 * b; A[3] = b; A[4] = a; }
-  double sum = 0.0;
-  double weight = 1.0;
-  for (int i = 0; i < k; ++i) {
-    if (!(A[i] > 0.0)) return 0;
-    A[i] *= weight;
-    weight *= step;
-    sum += A[i];
-  }
-  for (int i = 0; i < k; ++i) A[i] /= sum;
-  return k;
-}
-
-double worst_on(const Phasors& p, const double* A) {
-  double worst = 0.0;
-  for (int j = 0; j < p.count; ++j) {
-    double re = 0.0, im = 0.0;
-    for (int i = 0; i < p.impulses; ++i) {
-      re += A[i] * p.re[j][i];
-      im += A[i] * p.im[j][i];
+    while (k > 0 && (largest ? q.value > p[k - 1].value : q.value < p[k - 1].value)) {
+      p[k] = p[k - 1];
+      --k;
     }
-    const double r2 = re * re + im * im;
-    worst = r2 > worst ? r2 : worst;
+    p[k] = q;
   }
-  return std::sqrt(worst);
-}
+};
 
-// One family's search at fixed spacing: the amplitudes that minimise the worst residual on the
-// design grid, by golden section on a (and on b for five impulses, alternating), starting from
-// (a, b) within ±kNarrow when `warm`, else over the whole range.
-struct Family {
-  int k = 4;
-  double f_min = 0, f_max = 0, zeta = 0, wc = 0;
-  double a = 0.25, b = 0.25;  // the last optimum
-  double step = 1.0;          // e^(−ζ ω_c Δ) at the current spacing
-  Phasors grid;
+// The LP of the game as a dense simplex tableau over fixed capacity: rows are tableau rows (one
+// basic variable each), columns [0, n) the times, [kSlack, kSlack + m) the cuts' slacks.
+struct Lp {
+  Eigen::Matrix<double, kMaxCuts, kWidth, Eigen::RowMajor> tab;
+  Eigen::Matrix<double, 1, kWidth> z;  // reduced costs; z at the slacks: the duals y
+  int basis[kMaxCuts] = {};
+  int m = 0, n = 0;
+  Cut cuts[kMaxCuts];
+  double times[kMaxTimes] = {};
+  double T = 1.0;
+  const Problem* pb = nullptr;
 
-  double cost(double, double a_, double b_) const {
-    double A[kMaxFamily];
-    return family_amplitudes(k, a_, b_, step, A) ? worst_on(grid, A) : 1e9;
+  int column(int k) const { return k < n ? k : kSlack + (k - n); }  // k ∈ [0, n + m)
+  // dst −= f · src over the columns in use (dst, src: rows of the tableau or z).
+  void combine(double* dst, const double* src, double f) const {
+    for (int j = 0; j < n; ++j) dst[j] -= f * src[j];
+    for (int j = kSlack; j < kSlack + m; ++j) dst[j] -= f * src[j];
+    dst[kRhs] -= f * src[kRhs];
   }
-  double golden(double spacing, bool on_a, double lo, double hi, int steps) {
-    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double c1 = on_a ? cost(spacing, x1, b) : cost(spacing, a, x1);
-    double c2 = on_a ? cost(spacing, x2, b) : cost(spacing, a, x2);
-    for (int it = 0; it < steps; ++it) {
-      if (c1 < c2) {
-        hi = x2; x2 = x1; c2 = c1; x1 = hi - g * (hi - lo);
-        c1 = on_a ? cost(spacing, x1, b) : cost(spacing, a, x1);
-      } else {
-        lo = x1; x1 = x2; c1 = c2; x2 = lo + g * (hi - lo);
-        c2 = on_a ? cost(spacing, x2, b) : cost(spacing, a, x2);
+  // A Gauss-Jordan pivot as rank-1 updates of the used blocks (Eigen, vectorised).
+  void pivot(int r, int c) {
+    const double inv = 1.0 / tab(r, c);
+    tab.row(r).head(n) *= inv;
+    tab.row(r).segment(kSlack, m) *= inv;
+    tab(r, kRhs) *= inv;
+    Eigen::Matrix<double, kMaxCuts, 1> f = tab.col(c);
+    f(r) = 0.0;
+    const Eigen::Matrix<double, 1, kWidth> row = tab.row(r);
+    tab.topLeftCorner(m, n).noalias() -= f.head(m) * row.head(n);
+    tab.block(0, kSlack, m, m).noalias() -= f.head(m) * row.segment(kSlack, m);
+    tab.col(kRhs).head(m).noalias() -= f.head(m) * row(kRhs);
+    const double zc = z(c);
+    z.head(n) -= zc * row.head(n);
+    z.segment(kSlack, m) -= zc * row.segment(kSlack, m);
+    z(kRhs) -= zc * row(kRhs);
+    basis[r] = c;
+  }
+  bool is_basic(int c) const {
+    for (int i = 0; i < m; ++i)
+      if (basis[i] == c) return true;
+    return false;
+  }
+  // Primal simplex (Dantzig's rule, smallest ratio); false if the pivot bound is reached.
+  bool primal() {
+    for (int it = 0; it < kMaxPivots; ++it) {
+      int c = -1;
+      double best = -kEps;
+      for (int k = 0; k < n + m; ++k)
+        if (z(column(k)) < best) best = z(column(k)), c = column(k);
+      if (c < 0) return true;
+      int r = -1;
+      double ratio = 0.0;
+      for (int i = 0; i < m; ++i)
+        if (tab(i, c) > kEps && (r < 0 || tab(i, kRhs) / tab(i, c) < ratio)) r = i, ratio = tab(i, kRhs) / tab(i, c);
+      if (r < 0) return false;  // unbounded: cannot happen, every entry is ≥ 1
+      pivot(r, c);
+    }
+    return false;
+  }
+  // Dual simplex: the most negative right-hand side leaves; false if the pivot bound is reached.
+  bool dual() {
+    for (int it = 0; it < kMaxPivots; ++it) {
+      int r = -1;
+      for (int i = 0; i < m; ++i)
+        if (tab(i, kRhs) < -kEps && (r < 0 || tab(i, kRhs) < tab(r, kRhs))) r = i;
+      if (r < 0) return true;
+      int c = -1;
+      double ratio = 0.0;
+      for (int k = 0; k < n + m; ++k) {
+        const int j = column(k);
+        const double a = tab(r, j);
+        if (a < -kEps && (c < 0 || z(j) / -a < ratio)) c = j, ratio = z(j) / -a;
       }
+      if (c < 0) return false;  // primal infeasible: cannot happen, x = 0 is feasible
+      pivot(r, c);
     }
-    const double x = c1 < c2 ? x1 : x2;
-    (on_a ? a : b) = x;
-    return c1 < c2 ? c1 : c2;
+    return false;
   }
-  // The best worst-case residual at this duration; `width` > 0: within ±width of the last optimum.
-  double best(double duration, double width) {
-    const bool warm = width > 0.0;
-    const double spacing = duration / (k - 1);
-    phasors(f_min, f_max, zeta, spacing, k, kGrid, grid);
-    step = std::exp(-zeta * wc * spacing);
-    const int steps = warm ? kGoldenNarrow : kGoldenWide;
-    auto range = [&](double centre, double top, double& lo, double& hi) {
-      lo = warm ? centre - width : 0.0;
-      hi = warm ? centre + width : top;
-      if (lo < 0.0) lo = 0.0;
-      if (hi > top) hi = top;
-    };
-    double lo, hi, c;
-    if (k != 5) {
-      range(a, 0.5, lo, hi);
-      return golden(spacing, true, lo, hi, steps);
-    }
-    if (!warm) { a = 0.1; b = 0.25; }
-    c = 1e9;
-    for (int sweep = 0; sweep < 2; ++sweep) {
-      range(a, 0.5 - b, lo, hi);
-      golden(spacing, true, lo, hi, steps);
-      range(b, 0.5 - a, lo, hi);
-      c = golden(spacing, false, lo, hi, steps);
-    }
-    return c;
-  }
-  bool build(double duration, InputShaper& s) const {
-    const double spacing = duration / (k - 1);
-    double A[kMaxFamily];
-    if (!family_amplitudes(k, a, b, std::exp(-zeta * wc * spacing), A)) return false;
-    s.count = k;
-    for (int i = 0; i < k; ++i) s.impulses[i] = Impulse{i * spacing, A[i]};
-    return validate_shaper(s) == Status::kOk;
+  void add_cut(const Cut& cut);
+  void add_time(double t);
+  bool evict_cut();
+  bool evict_time();
+  void rebuild(double T_new, bool keep_all = false);
+  bool has_cut(const Cut& c) const {
+    for (int p = 0; p < m; ++p)
+      if (std::fabs(cuts[p].w - c.w) <= 1e-9 * c.w &&
+          std::fabs(std::remainder(cuts[p].theta - c.theta, kTwoPi)) <= 1e-9)
+        return true;
+    return false;
   }
 };
 
-// The worst residual of any shaper on the dense grid (impulses not necessarily uniform: one sincos
-// and one exp per impulse, then the same recurrence in frequency for each).
-double dense_worst(const InputShaper& s, double f_min, double f_max, double zeta) {
-  const double root = std::sqrt(1.0 - zeta * zeta);
-  const double w0 = kTwoPi * f_min, dw = kTwoPi * (f_max - f_min) / (kCheckGrid - 1);
-  const double tk = s.duration();
-  double re[kMaxImpulses], im[kMaxImpulses], qr[kMaxImpulses], qi[kMaxImpulses];
-  for (int i = 0; i < s.count; ++i) {
-    // term_i(ω) = A_i e^{−ζω(t_k − t_i)} e^{iω_d t_i}: magnitude and phase linear in ω.
-    const double t = s.impulses[i].t, decay = -zeta * (tk - t);
-    const double m0 = s.impulses[i].a * std::exp(decay * w0), mq = std::exp(decay * dw);
-    re[i] = m0 * std::cos(root * w0 * t);
-    im[i] = m0 * std::sin(root * w0 * t);
-    qr[i] = mq * std::cos(root * dw * t);
-    qi[i] = mq * std::sin(root * dw * t);
-  }
-  double worst = 0.0;
-  for (int j = 0; j < kCheckGrid; ++j) {
-    double sr = 0.0, si = 0.0;
-    for (int i = 0; i < s.count; ++i) {
-      sr += re[i];
-      si += im[i];
-      const double nr = re[i] * qr[i] - im[i] * qi[i];
-      im[i] = re[i] * qi[i] + im[i] * qr[i];
-      re[i] = nr;
-    }
-    const double r2 = sr * sr + si * si;
-    worst = r2 > worst ? r2 : worst;
-  }
-  return std::sqrt(worst);
+// A new row (cut) with its slack basic, expressed in the current basis.
+void Lp::add_cut(const Cut& cut) {
+  const int r = m, p = m;
+  cuts[p] = cut;
+  for (int i = 0; i < m; ++i) tab(i, kSlack + p) = 0.0;
+  z(kSlack + p) = 0.0;
+  ++m;
+  double* row = &tab(r, 0);
+  for (int j = 0; j < n; ++j) row[j] = kShift + payoff(*pb, cut, times[j], T);
+  for (int j = kSlack; j < kSlack + m; ++j) row[j] = 0.0;
+  row[kSlack + p] = 1.0;
+  row[kRhs] = 1.0;
+  for (int i = 0; i < r; ++i)
+    if (basis[i] < kSlack && row[basis[i]] != 0.0) combine(row, &tab(i, 0), row[basis[i]]);
+  basis[r] = kSlack + p;
 }
 
-// The shortest member of family k under v_tol over [f_min, f_max], shorter than `shorter_than`
-// (0: any), up to 3/f_min long. False when none.
-bool shortest_of_family(int k, double f_min, double f_max, double zeta, double v_tol, double shorter_than,
-                        InputShaper& out) {
-  Family fam;
-  fam.k = k;
-  fam.f_min = f_min;
-  fam.f_max = f_max;
-  fam.zeta = zeta;
-  fam.wc = kPi * (f_min + f_max);  // band centre, rad/s
-  const double longest = shorter_than > 0.0 ? shorter_than : 3.0 / f_min;
-  // A bracket [lo, hi]: margin(lo) > 0 (infeasible), margin(hi) ≤ 0.
-  double lo = 0.0, hi = -1.0, m_lo = 1.0, m_hi = 0.0;
-  for (int s = 1; s <= kScanSteps; ++s) {
-    const double d = longest * s / kScanSteps;
-    const double m = fam.best(d, s == 1 ? 0.0 : kFollow) - v_tol;  // continuation along the scan
-    if (m <= 0.0) {
-      hi = d;
-      m_hi = m;
-      break;
-    }
-    lo = d;
-    m_lo = m;
+// A new column (time): B⁻¹ a from the slack block (which holds B⁻¹), its reduced cost y·a − 1.
+void Lp::add_time(double t) {
+  const int j = n;
+  double a[kMaxCuts];
+  for (int p = 0; p < m; ++p) a[p] = kShift + payoff(*pb, cuts[p], t, T);
+  double zc = -1.0;
+  for (int p = 0; p < m; ++p) zc += z(kSlack + p) * a[p];
+  for (int i = 0; i < m; ++i) {
+    double s = 0.0;
+    for (int p = 0; p < m; ++p) s += tab(i, kSlack + p) * a[p];
+    tab(i, j) = s;
   }
-  if (hi < 0.0) return false;
-  // Illinois: regula falsi that halves the weight of an end that stays.
-  double best_a = fam.a, best_b = fam.b;
-  int stuck = 0;
-  for (int it = 0; it < kRootSteps && hi - lo > 1e-4 * hi; ++it) {
-    double d = hi - m_hi * (hi - lo) / (m_hi - m_lo);
-    if (!(d > lo && d < hi)) d = 0.5 * (lo + hi);
-    const double m = fam.best(d, kNarrow) - v_tol;
-    if (m <= 0.0) {
-      hi = d;
-      m_hi = m;
-      best_a = fam.a;
-      best_b = fam.b;
-      if (stuck == -1) m_lo *= 0.5;
-      stuck = -1;
+  z(j) = zc;
+  times[j] = t;
+  ++n;
+}
+
+// Drops the cut whose slack is basic with the largest value (the least binding); false if none.
+bool Lp::evict_cut() {
+  int r = -1;
+  for (int i = 0; i < m; ++i)
+    if (basis[i] >= kSlack && (r < 0 || tab(i, kRhs) > tab(r, kRhs))) r = i;
+  if (r < 0) return false;
+  const int p = basis[r] - kSlack, last = m - 1;
+  // Remove the tableau row r (its basic slack appears in no other row) ...
+  if (r != last) {
+    for (int j = 0; j < n; ++j) tab(r, j) = tab(last, j);
+    for (int j = kSlack; j < kSlack + m; ++j) tab(r, j) = tab(last, j);
+    tab(r, kRhs) = tab(last, kRhs);
+    basis[r] = basis[last];
+  }
+  // ... and the slack column p: the last slack takes its place.
+  for (int i = 0; i < last; ++i) tab(i, kSlack + p) = tab(i, kSlack + last);
+  z(kSlack + p) = z(kSlack + last);
+  cuts[p] = cuts[last];
+  for (int i = 0; i < last; ++i)
+    if (basis[i] == kSlack + last) basis[i] = kSlack + p;
+  m = last;
+  return true;
+}
+
+// Drops the nonbasic time with the largest reduced cost; false if every time is basic.
+bool Lp::evict_time() {
+  int c = -1;
+  for (int j = 0; j < n; ++j)
+    if (!is_basic(j) && (c < 0 || z(j) > z(c))) c = j;
+  if (c < 0) return false;
+  const int last = n - 1;
+  for (int i = 0; i < m; ++i) tab(i, c) = tab(i, last);
+  z(c) = z(last);
+  times[c] = times[last];
+  for (int i = 0; i < m; ++i)
+    if (basis[i] == last) basis[i] = c;
+  n = last;
+  return true;
+}
+
+// The LP at a new duration from the times in the support (scaled with T) and the binding cuts
+// of the last solution (or all of them: a fresh tableau at the same T, when rounding has worn the
+// old one), from the slack basis (the payoffs all change with T).
+void Lp::rebuild(double T_new, bool keep_all) {
+  Cut keep_cuts[kMaxCuts];
+  double keep_times[kMaxTimes];
+  int kc = 0, kt = 0;
+  for (int p = 0; p < m; ++p)
+    if (keep_all || z(kSlack + p) > kEps) keep_cuts[kc++] = cuts[p];
+  for (int j = 0; j < n; ++j)
+    if (keep_all || is_basic(j)) keep_times[kt++] = times[j] * (T_new / T);
+  if (kt < 2) {  // a first duration: the ends and two inner times
+    kt = 0;
+    for (int k = 0; k < 4; ++k) keep_times[kt++] = T_new * k / 3.0;
+  }
+  T = T_new;
+  m = n = 0;
+  z.setZero();
+  for (int p = 0; p < kc; ++p) add_cut(keep_cuts[p]);
+  for (int j = 0; j < kt; ++j) add_time(keep_times[j]);
+  primal();
+}
+
+// The solution read back through an Eigen LU of the basis (the tableau picks the basis, the LU
+// gives clean values): the impulses A (times, amplitudes), the cut mixture q, the LP value.
+struct Solution {
+  int count = 0;
+  double t[kMaxCuts] = {}, a[kMaxCuts] = {};
+  double q[kMaxCuts] = {};  // per cut
+  double value = 1.0;
+  bool worn = false;  // the tableau no longer agrees with its basis
+};
+
+void read(const Lp& lp, Solution& s) {
+  s.count = 0;
+  if (lp.m == 0) {  // no cut yet: equal impulses at the times held
+    for (int j = 0; j < lp.n; ++j) s.t[s.count] = lp.times[j], s.a[s.count++] = 1.0 / lp.n;
+    s.value = -1.0;  // every cut is new
+    return;
+  }
+  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCuts, kMaxCuts>;
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCuts, 1>;
+  const int m = lp.m;
+  Mat B = Mat::Zero(m, m);
+  Vec cost = Vec::Zero(m);
+  for (int r = 0; r < m; ++r) {
+    const int c = lp.basis[r];
+    if (c >= kSlack) {
+      B(c - kSlack, r) = 1.0;
+      continue;
+    }
+    for (int p = 0; p < m; ++p) B(p, r) = kShift + payoff(*lp.pb, lp.cuts[p], lp.times[c], lp.T);
+    cost(r) = 1.0;
+  }
+  const Eigen::PartialPivLU<Mat> lu(B);
+  const Vec x = lu.solve(Vec::Ones(m));
+  const Vec y = lu.transpose().solve(cost);
+  double sx = 0.0, sy = 0.0;
+  for (int r = 0; r < m; ++r)
+    if (lp.basis[r] < kSlack && x(r) > 0.0) {
+      s.t[s.count] = lp.times[lp.basis[r]];
+      s.a[s.count++] = x(r);
+      sx += x(r);
+    }
+  for (int p = 0; p < m; ++p) {
+    s.q[p] = y(p) > 0.0 ? y(p) : 0.0;
+    sy += s.q[p];
+  }
+  for (int k = 0; k < s.count; ++k) s.a[k] /= sx;
+  for (int p = 0; p < m; ++p) s.q[p] = sy > 0.0 ? s.q[p] / sy : 0.0;
+  s.value = sx > 0.0 ? 1.0 / sx - kShift : 1.0;
+  // The tableau's objective is Σx too: a disagreement means its rounding has worn it.
+  s.worn = !(std::fabs(lp.z(kRhs) - sx) <= 1e-7 * sx) || !(sx > 0.0);
+}
+
+int scan_points(double phase_span, double phase_step) {
+  const int g = static_cast<int>(std::ceil(phase_span / phase_step)) + 1;
+  return g < 3 ? 3 : (g > kMaxScan ? kMaxScan : g);
+}
+
+// e^z (one exp and one sincos: std::exp of a complex goes through the slower cexp).
+Complex cexp(const Complex& z) {
+  const double m = std::exp(z.real());
+  return Complex(m * std::cos(z.imag()), m * std::sin(z.imag()));
+}
+
+// The vertex of the parabola through (−1, a), (0, b), (1, c), within [−1, 1].
+double vertex(double a, double b, double c) {
+  const double den = a - 2.0 * b + c;
+  const double x = den != 0.0 ? 0.5 * (a - c) / den : 0.0;
+  return x > 1.0 ? 1.0 : (x < -1.0 ? -1.0 : x);
+}
+
+// The grid's local extrema (largest when `largest`), the kMaxReplies most extreme first: only
+// those are refined.
+void grid_extrema(const double* v, int g, double step, bool largest, PeakList& out) {
+  out.count = 0;
+  for (int j = 0; j < g; ++j) {
+    const double s = largest ? 1.0 : -1.0;
+    if ((j > 0 && s * v[j] < s * v[j - 1]) || (j + 1 < g && s * v[j] < s * v[j + 1])) continue;
+    out.offer(Peak{j * step, v[j], 0.0}, largest);
+  }
+}
+
+// V(ω) and its first two derivatives, for impulses (t, a) referred to T: V = Σ a e^{ω s},
+// s = −ζ(T − t) + iω_d/ω t.
+void residual_at(const Problem& p, const double* t, const double* a, int k, double T, double w, Complex* d) {
+  d[0] = d[1] = d[2] = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const Complex s(-p.zeta * (T - t[i]), p.root * t[i]);
+    const Complex e = a[i] * cexp(w * s);
+    d[0] += e;
+    d[1] += s * e;
+    d[2] += s * s * e;
+  }
+}
+
+// The frequency reply: the largest residuals |V(ω)| over the band (a scan by recurrence, the
+// largest interior peaks refined by Newton steps on |V|²), as cuts with θ = arg V. `upper`: the
+// worst residual of the impulses as a shaper of their own duration (referred to the last impulse,
+// which scales |V| by e^{ζω(T − t_last)}), over the scan and the refined peaks.
+void frequency_reply(const Problem& p, const double* t, const double* a, int k, double T, double phase_step,
+                     PeakList& peaks, double& upper) {
+  double t_last = 0.0;
+  for (int i = 0; i < k; ++i) t_last = t[i] > t_last ? t[i] : t_last;
+  const double span = p.w_max - p.w_min;
+  const int g = span > 0.0 ? scan_points(span * T, phase_step) : 1;
+  const double dw = g > 1 ? span / (g - 1) : 0.0;
+  double tr[kMaxCuts], ti[kMaxCuts], rr[kMaxCuts], ri[kMaxCuts];  // terms and their ratios
+  for (int i = 0; i < k; ++i) {
+    const Complex s(-p.zeta * (T - t[i]), p.root * t[i]);
+    const Complex term = a[i] * cexp(p.w_min * s), ratio = cexp(dw * s);
+    tr[i] = term.real(), ti[i] = term.imag(), rr[i] = ratio.real(), ri[i] = ratio.imag();
+  }
+  double mag[kMaxScan];
+  const double drift = std::exp(p.zeta * dw * (T - t_last));
+  double factor = std::exp(p.zeta * p.w_min * (T - t_last));
+  for (int j = 0; j < g; ++j) {
+    double vr = 0.0, vi = 0.0;
+    for (int i = 0; i < k; ++i) {
+      vr += tr[i], vi += ti[i];
+      const double nr = tr[i] * rr[i] - ti[i] * ri[i];
+      ti[i] = tr[i] * ri[i] + ti[i] * rr[i];
+      tr[i] = nr;
+    }
+    mag[j] = std::sqrt(vr * vr + vi * vi) * factor;  // the shaper's own residual
+    factor *= drift;
+  }
+  PeakList grid;
+  grid_extrema(mag, g, dw, true, grid);
+  upper = grid.count > 0 ? grid.p[0].value : 0.0;
+  peaks.count = 0;
+  for (int r = 0; r < grid.count; ++r) {
+    const int j = static_cast<int>(std::lround(grid.p[r].at / (dw > 0.0 ? dw : 1.0)));
+    double w = p.w_min + grid.p[r].at;
+    Complex d[3];
+    if (j > 0 && j + 1 < g) {  // interior: the parabola's vertex, then one Newton step on |V|²
+      w += dw * vertex(mag[j - 1], mag[j], mag[j + 1]);
+      residual_at(p, t, a, k, T, w, d);
+      const double g1 = 2.0 * std::real(d[1] * std::conj(d[0]));
+      const double g2 = 2.0 * std::real(d[2] * std::conj(d[0])) + 2.0 * std::norm(d[1]);
+      const double step = g2 < 0.0 ? -g1 / g2 : 0.0;
+      w = std::fmin(p.w_max, std::fmax(p.w_min, w + std::fmax(-dw, std::fmin(dw, step))));
+    }
+    residual_at(p, t, a, k, T, w, d);
+    double value = std::abs(d[0]) * std::exp(p.zeta * w * (T - t_last));
+    if (value < grid.p[r].value) {  // Newton went astray: keep the grid point
+      w = p.w_min + grid.p[r].at;
+      residual_at(p, t, a, k, T, w, d);
+      value = grid.p[r].value;
+    }
+    upper = value > upper ? value : upper;
+    // The cut is in the LP's terms (referred to T): its value is |V| there, without the factor.
+    peaks.offer(Peak{w, std::abs(d[0]), std::arg(d[0])}, true);
+  }
+}
+
+// h(t) = Σ q_p c(t; ω_p, θ_p) and its derivatives: c = Re(z e^{σ t}), σ = ζω + iω_d.
+void mixture_at(const Lp& lp, const double* q, double t, double* h) {
+  h[0] = h[1] = h[2] = 0.0;
+  const Problem& p = *lp.pb;
+  for (int c = 0; c < lp.m; ++c) {
+    if (q[c] <= 0.0) continue;
+    const Cut& cut = lp.cuts[c];
+    const Complex sigma(p.zeta * cut.w, p.root * cut.w);
+    const Complex e = q[c] * cexp(Complex(-p.zeta * cut.w * lp.T, -cut.theta) + sigma * t);
+    h[0] += std::real(e);
+    h[1] += std::real(sigma * e);
+    h[2] += std::real(sigma * sigma * e);
+  }
+}
+
+// The time reply: the smallest values of the cut mixture's payoff over [0, T] (a scan by
+// recurrence over the cuts in the mixture, the smallest interior minima refined by Newton).
+// `lower`, the least, bounds the game value below.
+void time_reply(const Lp& lp, const double* q, PeakList& peaks, double& lower) {
+  const Problem& p = *lp.pb;
+  const int g = scan_points(p.w_max * p.root * lp.T, kScanPhase);
+  const double dt = lp.T / (g - 1);
+  double tr[kMaxCuts], ti[kMaxCuts], rr[kMaxCuts], ri[kMaxCuts];  // terms and their ratios
+  int active = 0;
+  for (int c = 0; c < lp.m; ++c) {
+    if (q[c] <= 0.0) continue;
+    const Cut& cut = lp.cuts[c];
+    const Complex sigma(p.zeta * cut.w, p.root * cut.w);
+    const Complex term = q[c] * cexp(Complex(-p.zeta * cut.w * lp.T, -cut.theta)), ratio = cexp(sigma * dt);
+    tr[active] = term.real(), ti[active] = term.imag(), rr[active] = ratio.real(), ri[active++] = ratio.imag();
+  }
+  double h[kMaxScan];
+  for (int j = 0; j < g; ++j) {
+    double sum = 0.0;
+    for (int c = 0; c < active; ++c) {
+      sum += tr[c];
+      const double nr = tr[c] * rr[c] - ti[c] * ri[c];
+      ti[c] = tr[c] * ri[c] + ti[c] * rr[c];
+      tr[c] = nr;
+    }
+    h[j] = sum;
+  }
+  PeakList grid;
+  grid_extrema(h, g, dt, false, grid);
+  lower = grid.count > 0 ? grid.p[0].value : 0.0;
+  peaks.count = 0;
+  for (int r = 0; r < grid.count; ++r) {
+    const int j = static_cast<int>(std::lround(grid.p[r].at / dt));
+    double t = grid.p[r].at, d[3];
+    if (j > 0 && j + 1 < g) {  // interior: the parabola's vertex, then one Newton step
+      t += dt * vertex(h[j - 1], h[j], h[j + 1]);
+      mixture_at(lp, q, t, d);
+      const double step = d[2] > 0.0 ? -d[1] / d[2] : 0.0;
+      t = std::fmin(lp.T, std::fmax(0.0, t + std::fmax(-dt, std::fmin(dt, step))));
+    }
+    mixture_at(lp, q, t, d);
+    Peak best{t, d[0], 0.0};
+    if (best.value > grid.p[r].value) best = grid.p[r];
+    lower = best.value < lower ? best.value : lower;
+    peaks.offer(best, false);
+  }
+}
+
+// Builds the shaper of a solution: impulses sorted, merged, shifted to t_1 = 0, ΣA = 1. False
+// when it holds more impulses than an InputShaper can.
+bool to_shaper(const Solution& sol, InputShaper& out) {
+  int order[kMaxCuts];
+  for (int k = 0; k < sol.count; ++k) order[k] = k;
+  for (int k = 1; k < sol.count; ++k)  // insertion sort by time (≤ kMaxCuts entries)
+    for (int i = k; i > 0 && sol.t[order[i]] < sol.t[order[i - 1]]; --i) {
+      const int tmp = order[i];
+      order[i] = order[i - 1];
+      order[i - 1] = tmp;
+    }
+  InputShaper s;
+  double sum = 0.0;
+  for (int k = 0; k < sol.count; ++k) {
+    const double t = sol.t[order[k]], a = sol.a[order[k]];
+    if (!(a > 1e-12)) continue;
+    if (s.count > 0 && t - s.impulses[s.count - 1].t <= 1e-9) {
+      s.impulses[s.count - 1].a += a;  // the same time twice
     } else {
-      lo = d;
-      m_lo = m;
-      if (stuck == 1) m_hi *= 0.5;
-      stuck = 1;
+      if (s.count == kMaxImpulses) return false;
+      s.impulses[s.count++] = Impulse{t, a};
     }
+    sum += a;
   }
-  // The design grid is coarse: confirm on the dense grid, lengthening slightly if needed.
-  fam.a = best_a;
-  fam.b = best_b;
-  for (int nudge = 0; nudge < 40; ++nudge) {
-    const double d = hi * (1.0 + 0.0025 * nudge);
-    if (nudge > 0) fam.best(d, kNarrow);
-    InputShaper s;
-    if (fam.build(d, s) && dense_worst(s, f_min, f_max, zeta) <= v_tol) {
-      out = s;
-      return true;
-    }
-  }
-  return false;
+  if (s.count == 0) return false;
+  const double t0 = s.impulses[0].t;
+  for (int k = 0; k < s.count; ++k) s.impulses[k].t -= t0, s.impulses[k].a /= sum;
+  s.impulses[0].t = 0.0;
+  out = s;
+  return true;
 }
 
-// The best single-family shaper (4 and 3 impulses; 5 when neither fits). False when none.
-bool single_band(double f_min, double f_max, double zeta, double v_tol, InputShaper& out, int& family) {
-  bool found = false;
-  static constexpr int kFamilies[3] = {4, 3, 5};  // the paper's 4-impulse family first: it prunes the rest
-  for (int k : kFamilies) {
-    if (k == 5 && found) break;
-    InputShaper s;
-    if (shortest_of_family(k, f_min, f_max, zeta, v_tol, found ? out.duration() : 0.0, s) &&
-        (!found || s.duration() < out.duration())) {
-      out = s;
-      family = k;
-      found = true;
+// The worst residual of a shaper over the band on a scan 8 times as fine as the design's, every
+// peak refined: what the design promises, checked independently of the LP.
+double checked_worst(const Problem& p, const InputShaper& s) {
+  double t[kMaxImpulses], a[kMaxImpulses];
+  for (int i = 0; i < s.count; ++i) t[i] = s.impulses[i].t, a[i] = s.impulses[i].a;
+  PeakList peaks;
+  double upper = 0.0;
+  frequency_reply(p, t, a, s.count, s.duration(), 0.125 * kScanPhase, peaks, upper);
+  return upper;
+}
+
+enum class Verdict { kFeasible, kInfeasible };
+
+struct Outcome {
+  Verdict verdict = Verdict::kInfeasible;
+  double lower = 0.0, upper = 1.0;  // bounds on the least worst residual at this duration
+  bool certified = false;           // infeasible by the dual bound (lower > tol)
+};
+
+// One duration: oracle rounds until the shaper meets the tolerance (feasible, `shaper` set) or
+// the cut mixture proves that none can (infeasible, certified), or the bounds meet or the rounds
+// run out (infeasible, not certified).
+Outcome evaluate(Lp& lp, double T, InputShaper& shaper, int& rounds) {
+  const Problem& p = *lp.pb;
+  lp.rebuild(T);
+  Outcome out;
+  Solution sol;
+  for (int round = 0; round < kMaxRounds; ++round, ++rounds) {
+    read(lp, sol);
+    if (sol.worn) {
+      lp.rebuild(lp.T, true);
+      read(lp, sol);
+      if (sol.worn) return out;  // the cuts held are degenerate: give up on this duration
     }
+    PeakList cuts, times;
+    double upper = 0.0, lower = -1.0;
+    frequency_reply(p, sol.t, sol.a, sol.count, lp.T, kScanPhase, cuts, upper);
+    if (lp.m > 0) time_reply(lp, sol.q, times, lower);
+    out.upper = upper;
+    out.lower = lower > out.lower ? lower : out.lower;
+    // Near the tolerance a coarse scan can miss a peak: look again, finer, before deciding.
+    if (upper <= p.tol) frequency_reply(p, sol.t, sol.a, sol.count, lp.T, 0.25 * kScanPhase, cuts, upper);
+    if (upper <= p.tol && to_shaper(sol, shaper)) {
+      out.verdict = Verdict::kFeasible;
+      return out;
+    }
+    if (lower > p.tol) {
+      out.certified = true;
+      return out;
+    }
+    if (upper - lower <= 1e-7 * p.tol) return out;  // converged above the tolerance
+    int added = 0;
+    for (int k = 0; k < cuts.count; ++k) {
+      const Cut cut{cuts.p[k].at, cuts.p[k].theta};
+      if (!(cuts.p[k].value > sol.value + kMinGain) || lp.has_cut(cut)) continue;
+      if (lp.m == kMaxCuts && !lp.evict_cut()) break;
+      lp.add_cut(cut);
+      ++added;
+    }
+    lp.dual();
+    for (int k = 0; k < times.count; ++k) {
+      if (!(times.p[k].value < sol.value - kMinGain)) continue;
+      if (lp.n == kMaxTimes && !lp.evict_time()) break;
+      lp.add_time(times.p[k].at);
+      ++added;
+    }
+    lp.primal();
+    if (added == 0) return out;  // nothing to add: the LP has converged on what the scans see
   }
-  return found;
+  return out;
 }
 
 }  // namespace
@@ -285,39 +598,61 @@ Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputS
     return Status::kNotFinite;
   if (!(f_min > 0.0) || !(f_max >= f_min) || !(zeta >= 0.0 && zeta < 1.0) || !(v_tol > 0.0 && v_tol < 1.0))
     return Status::kInvalidArgument;
-  InputShaper best;
-  int family = 0, bands = 1;
-  bool found = single_band(f_min, f_max, zeta, v_tol, best, family);
-  // A band too wide for one family: sub-bands of equal frequency ratio, one shaper each, convolved.
-  // On each sub-band its own shaper keeps the residual ≤ V_tol and every other one ≤ 1 (positive
-  // impulses summing to 1), so the product stays ≤ V_tol over the whole band.
-  for (int m = 2; m <= kMaxSubBands && !found; ++m) {
-    const double ratio = std::pow(f_max / f_min, 1.0 / m);
-    InputShaper total;
-    bool ok = true;
-    double lo = f_min;
-    for (int k = 0; k < m && ok; ++k) {
-      const double hi = k + 1 == m ? f_max : lo * ratio;
-      InputShaper part;
-      int fam = 0;
-      ok = single_band(lo, hi, zeta, v_tol, part, fam);
-      if (ok) ok = k == 0 ? (total = part, true) : convolve_shapers(InputShaper(total), part, total) == Status::kOk;
-      lo = hi;
+  Problem p;
+  p.w_min = kTwoPi * f_min;
+  p.w_max = kTwoPi * f_max;
+  p.zeta = zeta;
+  p.root = std::sqrt(1.0 - zeta * zeta);
+  p.tol = v_tol * (1.0 - kMargin);
+  Lp lp;
+  lp.pb = &p;
+  BandShaperReport rep;
+  // The shortest duration: a bracket by geometric steps, then regula falsi (Illinois) on the
+  // bounds minus the tolerance, each end kept by its verdict.
+  // The start: about the shortest at 5 % (T f_min grows from 0.96 at ratio 1.9 to 1.16 at 10).
+  double lo = 0.0, hi = 0.0, g_lo = 1.0 - p.tol, g_hi = 0.0, T = (0.9 + 0.12 * std::log(f_max / f_min)) / f_min;
+  int side = 0;
+  InputShaper best, trial;
+  for (int e = 0; e < kMaxDurations; ++e) {
+    const Outcome o = evaluate(lp, T, trial, rep.iterations);
+    ++rep.durations;
+    // The root function's estimate at T: the certified bound on the decided side (the upper bound
+    // where feasible, the lower bound where proven infeasible), else the middle of the bounds.
+    const double g = (o.verdict == Verdict::kFeasible ? o.upper
+                      : o.certified                   ? o.lower
+                                                      : 0.5 * (o.lower + o.upper)) -
+                     p.tol;
+    if (o.verdict == Verdict::kFeasible) {
+      hi = T, g_hi = g < 0.0 ? g : -1e-12, best = trial;
+      if (side == 1) g_lo *= 0.5;
+      side = 1;
+    } else {
+      lo = T, g_lo = g > 0.0 ? g : 1e-12;
+      if (o.certified) rep.lower_bound = T;
+      if (side == -1) g_hi *= 0.5;
+      side = -1;
     }
-    if (ok && dense_worst(total, f_min, f_max, zeta) <= v_tol) {
-      best = total;
-      family = 0;
-      bands = m;
-      found = true;
+    if (hi == 0.0) {
+      if (T > 12.0 / f_min) break;
+      T *= 1.12;
+      continue;
     }
+    if (lo == 0.0) {
+      T *= 0.9;
+      continue;
+    }
+    if (hi / lo - 1.0 <= kBracket) break;
+    T = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+    const double guard = 0.05 * (hi - lo);
+    T = T < lo + guard ? lo + guard : (T > hi - guard ? hi - guard : T);
   }
-  if (!found) return Status::kNoConvergence;
+  if (hi == 0.0) return Status::kNoConvergence;
+  const Status st = validate_shaper(best);
+  if (st != Status::kOk) return st;
+  rep.max_residual = checked_worst(p, best);
+  if (!(rep.max_residual <= v_tol)) return Status::kNoConvergence;  // cannot happen: the design kept a margin
   out = best;
-  if (report) {
-    report->max_residual = dense_worst(best, f_min, f_max, zeta);
-    report->family_impulses = family;
-    report->sub_bands = bands;
-  }
+  if (report) *report = rep;
   return Status::kOk;
 }
 

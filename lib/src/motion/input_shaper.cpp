@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cdpr/capacity.hpp"
+#include "cdpr/motion/band_shaper.hpp"
 
 namespace cdpr {
 namespace {

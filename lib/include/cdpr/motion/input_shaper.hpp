@@ -2,8 +2,9 @@
 // Single-mode designs (f, ζ): ZV, ZVD, ZVDD, MZV, EI, 2-hump EI, 3-hump EI, from their undamped
 // impulse patterns at multiples of the damped half period, weighted by e^(−ζω t_i) for damping
 // (which reproduces the classic damped ZV/ZVD forms exactly and keeps every zero of the pattern at
-// the design frequency). Multi-mode: the paper's shaper of eq. (69-70), and a band shaper: the
-// shortest positive shaper found whose residual stays ≤ V_tol over a whole frequency band.
+// the design frequency). Multi-mode: the paper's shaper of eq. (69-70), and the band shaper
+// (cdpr/motion/band_shaper.hpp): the shortest positive shaper whose residual stays ≤ V_tol over a
+// whole frequency band.
 #pragma once
 
 #include "cdpr/status.hpp"
@@ -48,20 +49,8 @@ Status design_band_shaper(ShaperKind kind, double f_min, double f_max, double ze
 // A = [a, ½ − a, ½ − a, a] at 0, Δt, 2Δt, 3Δt.
 Status multi_mode_shaper(double f_min, double f_max, InputShaper& out);
 
-struct BandShaperReport {
-  double max_residual = 0.0;  // over a dense grid of the band
-  int family_impulses = 0;    // which family won (3, 4 or 5 uniformly spaced impulses; 0: convolved)
-  int sub_bands = 1;          // > 1: that many sub-band shapers convolved (a band too wide for one)
-};
-
-// The shortest positive shaper (within symmetric 3- and 4-impulse families with uniform spacing,
-// damping-weighted; a 5-impulse family when neither suffices) whose residual vibration (eq. 69 with
-// damping) stays ≤ v_tol at every frequency of [f_min, f_max]. A band too wide for any of them gets
-// 2 or 3 sub-bands of equal frequency ratio, one shaper each, convolved (more impulses: the product
-// of residuals stays ≤ v_tol). Bounded search (lib/src/band_shaper.cpp); kNoConvergence if even
-// that fails.
-Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputShaper& out,
-                   BandShaperReport* report = nullptr);
+// The band shaper (the shortest positive shaper under v_tol over a band) is in
+// cdpr/motion/band_shaper.hpp.
 
 // S1 * S2: every pair of impulses, times added, amplitudes multiplied, equal times merged.
 Status convolve_shapers(const InputShaper& a, const InputShaper& b, InputShaper& out);
