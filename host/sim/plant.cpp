@@ -10,39 +10,68 @@
 
 namespace cdpr::host {
 
-Status Plant::forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
-                     double* lengths) const {
+Status Plant::geometry(const State& x, Geometry& g) const {
   const Robot& robot = *robot_;
-  const Mat3<double> R = x.q.toRotationMatrix();
-  const Vec3<double> s = R * robot.com;  // P→G
-  const Vec3<double> p = x.r - s;
-  const double m = robot.mass;
-  Vec3<double> F = m * robot.gravity + robot.wrench.force - settings_.linear_damping * x.v;
-  const Vec3<double> q_point = p + R * robot.wrench.point;
-  Vec3<double> M = (q_point - x.r).cross(robot.wrench.force) + robot.wrench.moment - settings_.angular_damping * x.w;
+  g.R = x.q.toRotationMatrix();
+  const Vec3<double> p = x.r - g.R * robot.com;  // P = G − R s
   for (int i = 0; i < robot.n; ++i) {
-    const Vec3<double> a_prime = R * robot.cables[i].attachment;
+    const Vec3<double> a_prime = g.R * robot.cables[i].attachment;
     const Vec3<double> a = p + a_prime;
-    CableGeometry<double> g;
-    const Status st = swivel_pulley_kinematics(robot.cables[i], a, a_prime, g);
+    CableGeometry<double> c;
+    const Status st = swivel_pulley_kinematics(robot.cables[i], a, a_prime, c);
     if (st != Status::kOk) return st;
-    const Vec3<double> v_a = x.v + x.w.cross(Vec3<double>(a - x.r));
-    const double rate = g.t.dot(v_a) - (l0_rate ? l0_rate[i] : 0.0);  // d(l − l₀)/dt, l̇ by eq. 4-5
+    g.t[i] = c.t;
+    g.lever[i] = a - x.r;
+    g.length[i] = c.length;
+  }
+  return Status::kOk;
+}
+
+void Plant::cable_tensions(const State& x, const Geometry& g, const double* l0, const double* l0_rate,
+                           double* tau) const {
+  const double m = robot_->mass;
+  for (int i = 0; i < robot_->n; ++i) {
+    const Vec3<double> v_a = x.v + x.w.cross(g.lever[i]);
+    const double rate = g.t[i].dot(v_a) - (l0_rate ? l0_rate[i] : 0.0);  // d(l − l₀)/dt, l̇ by eq. 4-5
     const double k = settings_.ea / l0[i];
     const double c = 2.0 * settings_.cable_damping * std::sqrt(k * m);
-    const double tau = std::fmax(0.0, k * (g.length - l0[i]) + c * rate);  // cables only pull
-    const Vec3<double> pull = -tau * g.t;                                   // towards the pulley
-    F += pull;
-    M += Vec3<double>(a - x.r).cross(pull);
-    if (tensions) tensions[i] = tau;
-    if (lengths) lengths[i] = g.length;
+    tau[i] = std::fmax(0.0, k * (g.length[i] - l0[i]) + c * rate);  // cables only pull
   }
-  const Mat3<double> I = R * robot.inertia_com * R.transpose();
+}
+
+void Plant::rates(const State& x, const Geometry& g, const double* tau, Rate& dx) const {
+  const Robot& robot = *robot_;
+  const double m = robot.mass;
+  Vec3<double> F = m * robot.gravity + robot.wrench.force - settings_.linear_damping * x.v;
+  const Vec3<double> q_point = x.r - g.R * robot.com + g.R * robot.wrench.point;
+  Vec3<double> M = (q_point - x.r).cross(robot.wrench.force) + robot.wrench.moment - settings_.angular_damping * x.w;
+  for (int i = 0; i < robot.n; ++i) {
+    const Vec3<double> pull = -tau[i] * g.t[i];  // towards the pulley
+    F += pull;
+    M += g.lever[i].cross(pull);
+  }
   dx.r = x.v;
   dx.v = F / m;
-  dx.w = I.ldlt().solve(Vec3<double>(M - x.w.cross(Vec3<double>(I * x.w))));  // Euler's equations, world frame
+  // Euler's equations in the world frame, I = R I_G Rᵀ: ω̇ = R I_G⁻¹ Rᵀ (M − ω × R I_G Rᵀ ω)
+  // (the inverse of I_G once, at init, instead of a factorisation per evaluation).
+  const Vec3<double> L = g.R * (robot.inertia_com * (g.R.transpose() * x.w));
+  dx.w = g.R * (inertia_inverse_ * (g.R.transpose() * Vec3<double>(M - x.w.cross(L))));
   const Eigen::Quaterniond omega(0.0, x.w.x(), x.w.y(), x.w.z());
   dx.q.coeffs() = 0.5 * (omega * x.q).coeffs();  // q̇ = ½ ω ⊗ q (ω in the world frame)
+}
+
+Status Plant::forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
+                     double* lengths) const {
+  Geometry g;
+  const Status st = geometry(x, g);
+  if (st != Status::kOk) return st;
+  double tau[kMaxCables];
+  cable_tensions(x, g, l0, l0_rate, tau);
+  rates(x, g, tau, dx);
+  for (int i = 0; i < robot_->n; ++i) {
+    if (tensions) tensions[i] = tau[i];
+    if (lengths) lengths[i] = g.length[i];
+  }
   return Status::kOk;
 }
 
@@ -65,7 +94,9 @@ Vec6<double> Plant::pose_of(const State& x) const {
   return z;
 }
 
-Vec6<double> Plant::pose() const { return pose_of(x_); }
+Vec6<double> Plant::pose() const {
+  return pose_of(x_);
+}
 
 void Plant::set_state(const Vec6<double>& pose, const Vec6<double>& twist) {
   const Mat3<double> R = rotation_matrix(robot_->angles, Vec3<double>(pose.tail<3>()));
@@ -74,6 +105,7 @@ void Plant::set_state(const Vec6<double>& pose, const Vec6<double>& twist) {
   x_.r = pose.head<3>() + s;
   x_.w = twist.tail<3>();
   x_.v = twist.head<3>() + x_.w.cross(s);  // v_G = v_P + ω × s′
+  at_x_valid_ = false;
 }
 
 Vec6<double> Plant::twist() const {
@@ -116,6 +148,13 @@ Eigen::MatrixXd Plant::linearised(const double* l0) const {
   return A;
 }
 
+void Plant::bind(const Robot& robot, const PlantSettings& settings) {
+  robot_ = &robot;
+  settings_ = settings;
+  at_x_valid_ = false;
+  inertia_inverse_ = robot.inertia_com.inverse();
+}
+
 Status Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
                    const VecN<double>& unstretched, const Vec6<double>& guess, std::string& error) {
   error = check_plant_settings(settings);
@@ -129,8 +168,7 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
       error = std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive";
       return Status::kInvalidArgument;
     }
-  robot_ = &robot;
-  settings_ = settings;
+  bind(robot, settings);
   const double* l0 = unstretched.data();
 
   // The rest of the elastic cables: Newton on the net wrench at rest over the 6 pose coordinates
@@ -241,9 +279,15 @@ Status Plant::advance(const double* from, const double* to, double h) {
     mid[i] = 0.5 * (from[i] + to[i]);
     rate[i] = h > 0.0 ? (to[i] - from[i]) / h : 0.0;
   }
+  // Four stages; the first at x_ reuses the geometry the last step ended with (the state has not
+  // moved since), the end state's geometry gives the outputs and the next step's first stage.
   Rate k1, k2, k3, k4;
-  Status st = forces(x_, from, rate, k1, nullptr, nullptr);
-  if (st == Status::kOk) st = forces(add(x_, k1, 0.5 * h), mid, rate, k2, nullptr, nullptr);
+  double tau[kMaxCables];
+  Status st = at_x_valid_ ? Status::kOk : geometry(x_, at_x_);
+  if (st != Status::kOk) return st;
+  cable_tensions(x_, at_x_, from, rate, tau);
+  rates(x_, at_x_, tau, k1);
+  st = forces(add(x_, k1, 0.5 * h), mid, rate, k2, nullptr, nullptr);
   if (st == Status::kOk) st = forces(add(x_, k2, 0.5 * h), mid, rate, k3, nullptr, nullptr);
   if (st == Status::kOk) st = forces(add(x_, k3, h), to, rate, k4, nullptr, nullptr);
   if (st != Status::kOk) return st;
@@ -253,9 +297,12 @@ Status Plant::advance(const double* from, const double* to, double h) {
   x_.q.coeffs() += (h / 6.0) * (k1.q.coeffs() + 2.0 * k2.q.coeffs() + 2.0 * k3.q.coeffs() + k4.q.coeffs());
   x_.q.normalize();
   time_ += h;
-  Rate d;
-  st = forces(x_, to, rate, d, tensions_.data(), lengths_.data());
+  at_x_valid_ = false;
+  st = geometry(x_, at_x_);
   if (st != Status::kOk) return st;
+  at_x_valid_ = true;
+  cable_tensions(x_, at_x_, to, rate, tensions_.data());
+  for (int i = 0; i < robot_->n; ++i) lengths_[i] = at_x_.length[i];
   for (int i = 0; i < robot_->n; ++i) {
     const bool now_slack = !(tensions_[i] > 0.0);
     if (now_slack && !slack_[i]) {

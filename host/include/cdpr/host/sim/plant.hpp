@@ -78,24 +78,40 @@ class Plant {
 
  private:
   struct State {
-    Vec3<double> r;            // G, world
-    Eigen::Quaterniond q;      // platform → world
-    Vec3<double> v;            // v_G
-    Vec3<double> w;            // ω, world
+    Vec3<double> r;        // G, world
+    Eigen::Quaterniond q;  // platform → world
+    Vec3<double> v;        // v_G
+    Vec3<double> w;        // ω, world
   };
   struct Rate {
     Vec3<double> r, v, w;
-    Eigen::Quaterniond q;      // q̇ (not unit)
+    Eigen::Quaterniond q;  // q̇ (not unit)
   };
+  // What the rates need of the cables at a state: each one's unit vector t (eq. 1-2), lever arm
+  // a − r_G and length; with R. It depends on the state only, not on the lengths paid out.
+  struct Geometry {
+    Mat3<double> R;
+    Vec3<double> t[kMaxCables], lever[kMaxCables];
+    double length[kMaxCables];
+  };
+  Status geometry(const State& x, Geometry& g) const;
+  // The tensions (cables only pull) from the geometry, the unstretched lengths l0 and their rates.
+  void cable_tensions(const State& x, const Geometry& g, const double* l0, const double* l0_rate, double* tau) const;
+  void rates(const State& x, const Geometry& g, const double* tau, Rate& dx) const;
   // `l0` the unstretched lengths, `l0_rate` their rates (nullptr: held).
   Status forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
                 double* lengths) const;
   State displaced(const State& x, const Eigen::Matrix<double, 12, 1>& d) const;
+  void bind(const Robot& robot, const PlantSettings& settings);  // the robot, settings and what follows from them
   Vec6<double> pose_of(const State& x) const;
 
   const Robot* robot_ = nullptr;
   PlantSettings settings_;
   State x_;
+  // The geometry at x_ from the end of the last step: the next step's first stage reuses it.
+  Geometry at_x_;
+  bool at_x_valid_ = false;
+  Mat3<double> inertia_inverse_ = Mat3<double>::Identity();  // about G, platform frame
   double h_ = 1e-4, omega_max_ = 0.0, time_ = 0.0;
   int substeps_ = 1;
   VecN<double> tensions_, lengths_;
