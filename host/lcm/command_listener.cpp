@@ -2,11 +2,13 @@
 
 #include <cstdint>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
 #include "cdpr/command_t.hpp"
+#include "cdpr/nonce_t.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
@@ -17,92 +19,6 @@ namespace cdpr::host {
 namespace {
 
 }  // namespace
-
-CommandListener::~CommandListener() { stop(); }
-
-bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
-                            const MoveDefaults& defaults, std::string& error) {
-  if (!telemetry.lcm()) {
-    error = "commands need LCM (no --lcm-url)";
-    return false;
-  }
-  telemetry_ = &telemetry;
-  robot_ = &robot;
-  limits_ = limits;
-  defaults_ = defaults;
-  subscription_ = telemetry.lcm()->subscribe(telemetry.prefix() + "COMMAND", &CommandListener::on_message, this);
-  if (!subscription_) {
-    error = "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND";
-    return false;
-  }
-  subscription_->setQueueCapacity(16);  // commands are rare: a full queue means a flood, refuse it
-  running_ = true;
-  thread_ = std::thread([this] { run(); });
-  return true;
-}
-
-void CommandListener::stop() {
-  if (!thread_.joinable()) return;
-  running_ = false;
-  thread_.join();
-  if (telemetry_ && telemetry_->lcm() && subscription_) telemetry_->lcm()->unsubscribe(subscription_);
-  subscription_ = nullptr;
-}
-
-void CommandListener::run() {
-  while (running_.load()) telemetry_->lcm()->handleTimeout(20);
-}
-
-// ---- the control thread ----------------------------------------------------------------------------
-
-void CommandListener::observe(std::uint64_t utime, const control::WinchController& c) {
-  if (c.state() == control::ControllerState::kMoving || c.state() == control::ControllerState::kStopping)
-    last_pose_ = c.setpoint().pose;
-  const std::uint32_t s = sequence_.load(std::memory_order_relaxed);
-  sequence_.store(s + 1, std::memory_order_relaxed);  // odd: writing
-  std::atomic_thread_fence(std::memory_order_release);
-  snapshot_.utime = utime;
-  snapshot_.state = c.state();
-  snapshot_.pending = c.move_pending() || mailbox_.load(std::memory_order_relaxed) != 0;
-  snapshot_.n = static_cast<int>(c.commanded_lengths().size());
-  for (int i = 0; i < snapshot_.n; ++i) snapshot_.lengths[i] = c.commanded_lengths()[i];
-  for (int k = 0; k < 6; ++k) snapshot_.pose[k] = last_pose_[k];
-  std::atomic_thread_fence(std::memory_order_release);
-  sequence_.store(s + 2, std::memory_order_release);  // even: done
-}
-
-CommandListener::Snapshot CommandListener::read_snapshot() const {
-  for (;;) {
-    const std::uint32_t before = sequence_.load(std::memory_order_acquire);
-    if (before & 1u) continue;
-    Snapshot copy;
-    std::memcpy(static_cast<void*>(&copy), &snapshot_, sizeof(Snapshot));
-    std::atomic_thread_fence(std::memory_order_acquire);
-    if (sequence_.load(std::memory_order_relaxed) == before) return copy;
-  }
-}
-
-void CommandListener::deliver(control::WinchController& c) {
-  if (mailbox_.load(std::memory_order_acquire) == 1) {
-    if (c.submit(move_) == Status::kOk) submitted_.fetch_add(1, std::memory_order_relaxed);  // else the controller's own event
-    mailbox_.store(0, std::memory_order_release);
-  }
-  const int command = command_.exchange(0, std::memory_order_acq_rel);
-  switch (command) {
-    case cdpr::command_t::STOP: c.stop_move(); break;
-    case cdpr::command_t::QUICK_STOP: c.quick_stop(); break;
-    case cdpr::command_t::RESET: c.reset_fault(); break;
-    case cdpr::command_t::SHUTDOWN: c.shutdown(); break;
-    default: break;
-  }
-}
-
-// ---- the listener's thread -------------------------------------------------------------------------
-
-void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status status) {
-  refused_.fetch_add(1);
-  telemetry_->publish_refusal(utime, "command refused: " + why, status);
-}
 
 namespace {
 
@@ -196,26 +112,316 @@ Status decode_command(const void* data, int size, int cables, const MoveDefaults
   return why.empty() ? Status::kOk : Status::kOutOfRange;
 }
 
+std::string CommandSecurity::describe() const {
+  if (insecure)
+    return "commands: INSECURE (--insecure-commands: anyone who reaches the LCM port can command the robot)";
+  if (keys.empty()) return "commands over LCM: none taken (no --command-key; --insecure-commands to take any)";
+  return "commands: authenticated (" + std::to_string(keys.size()) + (keys.size() == 1 ? " key" : " keys") + ")";
+}
+
+std::string outside_reach(const Robot& robot, const Vec6<double>& goal) {
+  Vec3<double> lo = robot.cables[0].d, hi = robot.cables[0].d;
+  for (int i = 1; i < robot.n; ++i) {
+    lo = lo.cwiseMin(robot.cables[i].d);
+    hi = hi.cwiseMax(robot.cables[i].d);
+  }
+  const Vec3<double> span = hi - lo;
+  const double size = span.maxCoeff();
+  const double low[3] = {lo.x() - 0.5 * span.x(), lo.y() - 0.5 * span.y(), lo.z() - 2.0 * size};
+  const double high[3] = {hi.x() + 0.5 * span.x(), hi.y() + 0.5 * span.y(), hi.z() + 0.5 * span.z()};
+  char b[200];
+  for (int k = 0; k < 3; ++k)
+    if (!(goal[k] >= low[k] && goal[k] <= high[k])) {
+      std::snprintf(b, sizeof b, "goal %s = %g m is outside the robot's reach [%.3f, %.3f] m (its pulleys' box)",
+                    coordinate_name(k), goal[k], low[k], high[k]);
+      return b;
+    }
+  for (int k = 3; k < 6; ++k)
+    if (!(std::fabs(goal[k]) <= 0.5 * kPi)) {
+      std::snprintf(b, sizeof b, "goal %s = %g rad is outside the robot's reach [-pi/2, pi/2]", coordinate_name(k), goal[k]);
+      return b;
+    }
+  return "";
+}
+
+namespace {
+std::uint64_t steady_us() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+constexpr int kRefusalEventsPerSecond = 10;
+}  // namespace
+
+CommandListener::~CommandListener() { stop(); }
+
+bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+                            const MoveDefaults& defaults, std::string& error) {
+  if (!telemetry.lcm()) {
+    error = "commands need LCM (no --lcm-url)";
+    return false;
+  }
+  telemetry_ = &telemetry;
+  robot_ = &robot;
+  limits_ = limits;
+  defaults_ = defaults;
+  if (!security_set_) {  // from the program's options
+    security_ = CommandSecurity{};
+    for (const std::string& f : telemetry.config().command_keys) {
+      auto key = auth::load_key(f);
+      if (!key.ok()) {
+        error = "--command-key: " + key.error().message;
+        return false;
+      }
+      security_.keys.push_back(*key);
+    }
+    security_.insecure =
+        telemetry.config().insecure_commands || (telemetry.config().insecure_without_key && security_.keys.empty());
+  }
+  std::printf("%s\n", security_.describe().c_str());
+  std::fflush(stdout);
+  verifier_ = std::make_unique<auth::Verifier>(telemetry.prefix() + "COMMAND");
+  for (const auth::Key& k : security_.keys) {
+    const Error e = verifier_->add_key(k);
+    if (e) {
+      error = "--command-key: " + e.message;
+      return false;
+    }
+  }
+  subscription_ = telemetry.lcm()->subscribe(telemetry.prefix() + "COMMAND", &CommandListener::on_message, this);
+  if (!subscription_) {
+    error = "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND";
+    return false;
+  }
+  // Room for a burst: the handler takes microseconds a datagram (it never plans), so a flood does
+  // not fill it unless the thread is starved; a full queue drops the newest.
+  subscription_->setQueueCapacity(256);
+  running_ = true;
+  next_tick_us_ = 0;  // the first nonce at once
+  planner_ = std::thread([this] { plan_loop(); });
+  thread_ = std::thread([this] { run(); });
+  return true;
+}
+
+void CommandListener::stop() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(plan_mutex_);
+    running_ = false;
+  }
+  plan_cv_.notify_all();
+  thread_.join();
+  planner_.join();  // at most the one bounded plan in progress
+  if (telemetry_ && telemetry_->lcm() && subscription_) telemetry_->lcm()->unsubscribe(subscription_);
+  subscription_ = nullptr;
+  // Said in every summary: how commands were taken, and what was refused.
+  std::printf("%s; commands received %llu, refused %llu (%s), %llu refusals not shown one by one\n",
+              security_.describe().c_str(), static_cast<unsigned long long>(received()),
+              static_cast<unsigned long long>(refused()), refusal_counts().c_str(),
+              static_cast<unsigned long long>(suppressed()));
+  std::fflush(stdout);
+}
+
+void CommandListener::run() {
+  while (running_.load()) {
+    telemetry_->lcm()->handleTimeout(20);  // one datagram at most, then the clock
+    const std::uint64_t now = steady_us();
+    if (now >= next_tick_us_) {
+      next_tick_us_ = now + 1000000;
+      tick(read_snapshot().utime);
+    }
+  }
+}
+
+void CommandListener::tick(std::uint64_t utime) {
+  verifier_->rotate();
+  cdpr::nonce_t n{};
+  n.utime = static_cast<std::int64_t>(utime);
+  n.nonce = verifier_->nonce();
+  n.previous = verifier_->previous_nonce();
+  n.authenticated = !security_.insecure;
+  nonce_buffer_.resize(static_cast<std::size_t>(n.getEncodedSize()));
+  n.encode(nonce_buffer_.data(), 0, static_cast<int>(nonce_buffer_.size()));
+  telemetry_->lcm()->publish(telemetry_->prefix() + "NONCE", nonce_buffer_.data(),
+                             static_cast<unsigned>(nonce_buffer_.size()));
+  std::uint64_t suppressed = 0;
+  {
+    std::lock_guard<std::mutex> lock(refuse_mutex_);
+    suppressed = window_suppressed_;
+    window_suppressed_ = 0;
+  }
+  if (suppressed > 0)
+    telemetry_->publish_refusal(utime,
+                                "command refused: " + std::to_string(suppressed) +
+                                    " more commands refused within the last second, not shown one by one (" +
+                                    refusal_counts() + ")",
+                                Status::kRefused);
+}
+
+std::string CommandListener::refusal_counts() const {
+  std::string out;
+  for (int k = 1; k < auth::kChecks; ++k) {
+    const std::uint64_t n = refused_by(static_cast<auth::Check>(k));
+    if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + auth::check_name(static_cast<auth::Check>(k));
+  }
+  if (busy_.load() > 0) out += (out.empty() ? "" : ", ") + std::to_string(busy_.load()) + " busy";
+  if (bounded_.load() > 0) out += (out.empty() ? "" : ", ") + std::to_string(bounded_.load()) + " beyond a bound";
+  if (not_in_fault_.load() > 0)
+    out += (out.empty() ? "" : ", ") + std::to_string(not_in_fault_.load()) + " reset outside a fault";
+  return out.empty() ? "none" : "so far: " + out;
+}
+
+// ---- the control thread ----------------------------------------------------------------------------
+
+void CommandListener::observe(std::uint64_t utime, const control::WinchController& c) {
+  if (c.state() == control::ControllerState::kMoving || c.state() == control::ControllerState::kStopping)
+    last_pose_ = c.setpoint().pose;
+  const std::uint32_t s = sequence_.load(std::memory_order_relaxed);
+  sequence_.store(s + 1, std::memory_order_relaxed);  // odd: writing
+  std::atomic_thread_fence(std::memory_order_release);
+  snapshot_.utime = utime;
+  snapshot_.state = c.state();
+  snapshot_.pending = c.move_pending() || mailbox_.load(std::memory_order_relaxed) != 0;
+  snapshot_.n = static_cast<int>(c.commanded_lengths().size());
+  for (int i = 0; i < snapshot_.n; ++i) snapshot_.lengths[i] = c.commanded_lengths()[i];
+  for (int k = 0; k < 6; ++k) snapshot_.pose[k] = last_pose_[k];
+  std::atomic_thread_fence(std::memory_order_release);
+  sequence_.store(s + 2, std::memory_order_release);  // even: done
+}
+
+CommandListener::Snapshot CommandListener::read_snapshot() const {
+  for (;;) {
+    const std::uint32_t before = sequence_.load(std::memory_order_acquire);
+    if (before & 1u) continue;
+    Snapshot copy;
+    std::memcpy(static_cast<void*>(&copy), &snapshot_, sizeof(Snapshot));
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (sequence_.load(std::memory_order_relaxed) == before) return copy;
+  }
+}
+
+void CommandListener::deliver(control::WinchController& c) {
+  // The latched commands first, every step: a stop is never behind a move or another command.
+  const unsigned f = latched_.exchange(0, std::memory_order_acq_rel);
+  const bool stopping = (f & (kLatchStop | kLatchQuickStop | kLatchShutdown)) != 0;
+  if (f & kLatchQuickStop) c.quick_stop();
+  if (f & kLatchShutdown) c.shutdown();
+  if ((f & kLatchStop) && !(f & (kLatchQuickStop | kLatchShutdown))) c.stop_move();
+  if ((f & kLatchReset) && !stopping && c.state() == control::ControllerState::kFault) c.reset_fault();
+  if (mailbox_.load(std::memory_order_acquire) == 1) {
+    // A move planned before a stop is stale (the planner checked stops_ when it finished; this is
+    // the stop latched since).
+    if (!stopping && c.submit(move_) == Status::kOk) submitted_.fetch_add(1, std::memory_order_relaxed);
+    mailbox_.store(0, std::memory_order_release);
+  }
+}
+
+// ---- the listener's thread -------------------------------------------------------------------------
+
+void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status status) {
+  refused_.fetch_add(1);
+  {
+    std::lock_guard<std::mutex> lock(refuse_mutex_);
+    const std::uint64_t now = steady_us();
+    if (now - window_start_us_ >= 1000000) {
+      window_start_us_ = now;
+      window_events_ = 0;
+    }
+    if (window_events_ >= kRefusalEventsPerSecond) {
+      ++window_suppressed_;
+      suppressed_total_.fetch_add(1);
+      return;
+    }
+    ++window_events_;
+  }
+  telemetry_->publish_refusal(utime, "command refused: " + why, status);
+}
+
 void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   received_.fetch_add(1);
   const Snapshot now = read_snapshot();
+  const int size = rbuf->data_size > 1u << 30 ? 1 << 30 : static_cast<int>(rbuf->data_size);
+  if (size > auth::kMaxCommandBytes) {  // unread: a command is a few hundred bytes
+    if (!security_.insecure) verifier_->verify(rbuf->data, size);  // counted as oversized
+    refuse(now.utime, "oversized datagram (" + std::to_string(size) + " bytes; a command is at most " +
+                          std::to_string(auth::kMaxCommandBytes) + ")",
+           Status::kRefused);
+    return;
+  }
+  if (!security_.insecure) {
+    const auth::Check check = verifier_->verify(rbuf->data, size);
+    if (check != auth::Check::kOk) {
+      refuse(now.utime, std::string("not authenticated: ") + auth::check_name(check) + "; nothing moves", Status::kRefused);
+      return;
+    }
+  }
   cdpr::command_t cmd;
   MoveRequest req;
   std::string why;
-  const Status decoded = decode_command(rbuf->data, static_cast<int>(rbuf->data_size), robot_->n, defaults_, cmd, req, why);
+  const Status decoded = decode_command(rbuf->data, size, robot_->n, defaults_, cmd, req, why);
   if (decoded != Status::kOk) {
+    if (decoded == Status::kOutOfRange) bounded_.fetch_add(1);
     refuse(now.utime, why, decoded);
     return;
   }
   if (cmd.command != cdpr::command_t::MOVE) {
-    command_.store(cmd.command, std::memory_order_release);
+    const unsigned bit = cmd.command == cdpr::command_t::STOP         ? kLatchStop
+                         : cmd.command == cdpr::command_t::QUICK_STOP ? kLatchQuickStop
+                         : cmd.command == cdpr::command_t::SHUTDOWN   ? kLatchShutdown
+                                                                      : kLatchReset;
+    if (bit == kLatchReset && now.state != control::ControllerState::kFault) {
+      not_in_fault_.fetch_add(1);
+      refuse(now.utime, "reset: the controller is not in a fault", Status::kWrongState);
+      return;
+    }
+    if (bit != kLatchReset) stops_.fetch_add(1, std::memory_order_acq_rel);
+    latched_.fetch_or(bit, std::memory_order_acq_rel);
     return;
   }
-  // A goal: validated (above), planned from where the winches are, checked.
-  if (now.state != control::ControllerState::kHolding || now.pending || mailbox_.load() != 0) {
+  const std::string reach = outside_reach(*robot_, req.to);
+  if (!reach.empty()) {
+    bounded_.fetch_add(1);
+    refuse(now.utime, reach, Status::kOutOfRange);
+    return;
+  }
+  {  // to the planner, never planned here
+    std::lock_guard<std::mutex> lock(plan_mutex_);
+    if (!(goal_waiting_ || planning_ || mailbox_.load() != 0)) {
+      goal_ = req;
+      goal_stops_ = stops_.load(std::memory_order_acquire);
+      goal_waiting_ = true;
+      plan_cv_.notify_one();
+      return;
+    }
+  }
+  busy_.fetch_add(1);
+  refuse(now.utime, "busy: another goal is being planned or waits to start", Status::kWrongState);
+}
+
+// ---- the planner's thread --------------------------------------------------------------------------
+
+void CommandListener::plan_loop() {
+  std::unique_lock<std::mutex> lock(plan_mutex_);
+  for (;;) {
+    plan_cv_.wait(lock, [this] { return goal_waiting_ || !running_.load(); });
+    if (!running_.load()) return;
+    const MoveRequest req = goal_;
+    const std::uint32_t stops = goal_stops_;
+    goal_waiting_ = false;
+    planning_ = true;
+    lock.unlock();
+    plan_goal(req, stops);
+    lock.lock();
+    planning_ = false;
+  }
+}
+
+void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_before) {
+  MoveRequest req = request;
+  const Snapshot now = read_snapshot();
+  if (now.state != control::ControllerState::kHolding || now.pending) {
     refuse(now.utime,
            std::string("the controller is ") + control::controller_state_name(now.state) +
-               (now.pending || mailbox_.load() != 0 ? " with a move pending" : "") + ": a goal is taken only when holding",
+               (now.pending ? " with a move pending" : "") + ": a goal is taken only when holding",
            Status::kWrongState);
     return;
   }
@@ -250,6 +456,16 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
            st);
     return;
   }
+  // The dry run's cost is its period count: bounded before it runs.
+  const double periods = (record.plan.motion.duration() + record.plan.hold_time) / record.plan.control_period;
+  if (!(periods <= bounds::kMaxDryRunSteps)) {
+    bounded_.fetch_add(1);
+    char b[160];
+    std::snprintf(b, sizeof b, "the dry run's period count %.0f is beyond its bound %.0f (a shorter T or shaper)", periods,
+                  bounds::kMaxDryRunSteps);
+    refuse(now.utime, b, Status::kOutOfRange);
+    return;
+  }
   control::CheckedMove move;
   control::check_move(*robot_, limits_, record.plan, move);
   record.check = move.report();
@@ -257,6 +473,10 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
   telemetry_->publish_plan(record);
   if (!move.accepted()) {
     refuse(now.utime, "the move is " + record.text, move.report().status);
+    return;
+  }
+  if (stops_.load(std::memory_order_acquire) != stops_before) {
+    refuse(now.utime, "a stop arrived while the goal was planned: the plan is dropped", Status::kWrongState);
     return;
   }
   move_ = move;

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   std::string robot_file, can_interface;
   std::string json_path;
   cdpr::host::MoveOptions move;
-  cdpr::host::TelemetryOptions lcm;
+  cdpr::host::TelemetryOptions lcm = cdpr::host::TelemetryOptions::for_simulation();
   lcm.prefix = cdpr::host::kSimulationPrefix;
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
   app.add_flag("--force", force, "run a move the planner refuses for its tensions (the plant shows why)");
   app.add_flag("--rigid-prediction", rigid_prediction,
                "judge tensions with rigid cables (the paper's model) instead of the plant's elastic ones");
-  app.add_option("--rate", rate, "control rate (Hz)")->check(CLI::Range(50.0, 4000.0))->capture_default_str();
-  app.add_option("--duration", duration, "simulated seconds (0: until the goals are done); a move still running then stops along its path first")->capture_default_str();
+  app.add_option("--rate", rate, "control rate (Hz)")->check(cdpr::host::finite_range(50.0, 4000.0))->capture_default_str();
+  app.add_option("--duration", duration, "simulated seconds (0: until the goals are done); a move still running then stops along its path first")->check(cdpr::host::finite_range(0.0, cdpr::host::bounds::kMaxDuration))->capture_default_str();
   app.add_option("--max-cable-speed", max_speed, "winch limit (m/s)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-cable-accel", max_accel, "winch limit (m/s^2)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--ea", ea, "cables' axial stiffness E*A (N); default: the robot file's sim section, else 1e5");

@@ -73,8 +73,8 @@ int main(int argc, char** argv) {
   bool quiet = false, rigid_cables = false;
   app.add_option("--robot", robot_file, "robot file (YAML): geometry and winch/drive settings")->required()->check(CLI::ExistingFile);
   app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0); default: loopback bus with simulated drives");
-  app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(CLI::Range(10.0, 4000.0))->capture_default_str();
-  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT)")->capture_default_str();
+  app.add_option("--rate", rate, "SYNC / control rate (Hz)")->check(cdpr::host::finite_range(10.0, 4000.0))->capture_default_str();
+  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT)")->check(cdpr::host::finite_range(0.0, cdpr::host::bounds::kMaxDuration))->capture_default_str();
   app.add_option("--from", from, "pose the platform is at (x y z e1 e2 e3; simulated drives start there)")->expected(6);
   app.add_option("--to", to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")->expected(6, 600);
   cdpr::host::add_move_options(app, move);
@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
     sp.sched_priority = 80;
     if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) log(0, "real time: SCHED_FIFO priority 80");
     else log(0, std::string("real time: SCHED_FIFO not permitted (") + std::strerror(errno) + "), running best effort");
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) log(0, "real time: memory locked");
+    if (cdpr::host::lock_current_memory() == 0) log(0, "real time: memory locked (what exists now: not LCM's later buffers)");
     else log(0, std::string("real time: mlockall not permitted (") + std::strerror(errno) + ")");
   }
   // Telemetry and commands: threads of their own, fed from the cycle without locks or heap.

@@ -138,6 +138,9 @@ struct MemqRig {
     ASSERT_TRUE(telemetry.start(tc, robot, error)) << error;
     if (with_commands) {
       host::MoveDefaults defaults;
+      host::CommandSecurity insecure;
+      insecure.insecure = true;  // the simulation's default: these tests send unsigned commands
+      commands.set_security(insecure);
       ASSERT_TRUE(commands.start(telemetry, robot, sim.controller().limits(), defaults, error)) << error;
     }
     sim.attach(&telemetry, with_commands ? &commands : nullptr);
@@ -265,7 +268,7 @@ TEST(LcmMemq, BadCommandsAreRefusedWithAnEventAndNothingMoves) {
   cdpr::command_t c = move_to(kGoal);
   c.goal[1] = std::nan("");
   rig.send(c);
-  c = move_to(test::pose(4.0, 3.0, -0.5, 0, 0, 0));  // far outside the workspace
+  c = move_to(test::pose(4.0, 3.0, -0.5, 0, 0, 0));  // far outside the workspace: beyond the reach bound
   rig.send(c);
   c = move_to(kGoal);
   c.shaper = "zvx";
@@ -283,7 +286,7 @@ TEST(LcmMemq, BadCommandsAreRefusedWithAnEventAndNothingMoves) {
   rig.run(0.5);
   rig.telemetry.flush();
   ASSERT_TRUE(rig.wait_for([&] {
-    return rig.heard.refused_with("not finite") && rig.heard.refused_with("not a stable equilibrium") &&
+    return rig.heard.refused_with("not finite") && rig.heard.refused_with("outside the robot's reach") &&
            rig.heard.refused_with("unknown shaper 'zvx'") && rig.heard.refused_with("unknown law 'fast'") &&
            rig.heard.refused_with("malformed") && rig.heard.refused_with("nothing to do");
   }));

@@ -1,8 +1,22 @@
 // Commands over LCM (the COMMAND channel): a goal with its law and shaper options, stop, quick stop,
-// reset, shutdown. A goal is validated, planned from where the winches are and checked
-// (check_move) in this listener's own thread, never in the cycle; the verdict is published (PLAN,
-// and an EVENTS message when refused, naming the reason) and an accepted move goes to the control
-// thread through a one-slot mailbox. A malformed message is refused with an event; nothing moves.
+// reset, shutdown.
+//
+// Trust: every datagram is checked before anything else by the auth::Verifier (size first: more
+// than kMaxCommandBytes is dropped unread; then sender, MAC over the channel and the encoding,
+// nonce, counter), unless the program runs insecure (--insecure-commands; cdpr-sim without a key).
+// A listener with no key and not insecure takes nothing (each datagram refused as an unknown
+// sender). The nonce is fresh every second and at start, published on NONCE by this listener.
+//
+// The stop path: STOP, QUICK_STOP, SHUTDOWN (and RESET) are latched bits, never overwritten by
+// another command and never behind planning; the control thread reads them before every step
+// (deliver), a stop before anything else (a move waiting is dropped then). The LCM thread never
+// plans: a goal goes to a planning worker (bounded: T, alpha, jerk time, tolerance, the goal within
+// the robot's reach, the dry run's period count; each bound named in the refusal); a goal arriving
+// while another is planned or waits for the cycle is refused as busy. A stop that arrives during
+// planning makes its result stale (dropped, said so).
+//
+// Refusals are events (EVENTS, code 100) naming the check, rate-limited (10 a second; the rest
+// counted and reported once a second); text from the wire is echoed truncated and escaped.
 //
 // The control thread calls observe() after each step (a seqlock snapshot of what the planner needs:
 // state, commanded lengths, the last pose) and deliver() before each step; neither locks or
@@ -11,16 +25,23 @@
 
 #include <cmath>
 
+#include <array>
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
+#include <sys/mman.h>
 
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cdpr/command_t.hpp"
+#include "cdpr/host/auth/command_auth.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
@@ -65,6 +86,34 @@ struct MoveDefaults {
 Status decode_command(const void* data, int size, int cables, const MoveDefaults& defaults, cdpr::command_t& cmd,
                       MoveRequest& req, std::string& why);
 
+// mlockall for a real-time program that also listens to LCM: locks what is mapped now (the cycle's
+// memory, allocated before, and a prefaulted stack), not what is allocated later. MCL_FUTURE would
+// fault in and lock every reassembly buffer LCM 1.3.1 mallocs for a first fragment on a subscribed
+// channel, of the size the datagram claims (up to 256 MiB, ~0.1 s of the LCM thread each): twenty
+// such datagrams took 246 MB of locked memory and delayed a SHUTDOWN 2.2 s. Without MCL_FUTURE the
+// claimed buffer is an untouched mapping: only the bytes that arrive become resident.
+inline int lock_current_memory() {
+  volatile unsigned char stack[512 * 1024];
+  for (std::size_t i = 0; i < sizeof stack; i += 4096) stack[i] = 0;
+  return mlockall(MCL_CURRENT);
+}
+
+// How commands are authenticated (before CommandListener::start).
+struct CommandSecurity {
+  bool insecure = false;         // unauthenticated commands are taken (--insecure-commands)
+  std::vector<auth::Key> keys;   // --command-key: the senders whose commands are taken
+  bool takes_commands() const { return insecure || !keys.empty(); }
+  // One line for the start and every summary: "commands: authenticated (1 key)", "commands:
+  // INSECURE (--insecure-commands: anyone who reaches the LCM port moves the robot)", or "commands
+  // over LCM: none (no --command-key)".
+  std::string describe() const;
+};
+
+// Whether a goal's position is within the robot's reach: inside the box of the pulleys' exit points,
+// widened by half its size and down to twice its height below the lowest (a platform hangs below
+// its pulleys), and its angles within +-pi/2. "" when inside, else the bound it breaks.
+std::string outside_reach(const Robot& robot, const Vec6<double>& goal);
+
 class CommandListener {
  public:
   CommandListener() = default;
@@ -72,9 +121,19 @@ class CommandListener {
   CommandListener(const CommandListener&) = delete;
   CommandListener& operator=(const CommandListener&) = delete;
 
-  // Subscribes to prefix + COMMAND on the telemetry's LCM and starts handling (its own thread).
+  // Before start(): how commands are authenticated (default: none is taken).
+  // Without it, start() takes the telemetry's configuration (--command-key, --insecure-commands).
+  void set_security(const CommandSecurity& security) {
+    security_ = security;
+    security_set_ = true;
+  }
+  const CommandSecurity& security() const { return security_; }
+
+  // Subscribes to prefix + COMMAND on the telemetry's LCM and starts handling (its own thread) and
+  // planning (a worker).
   bool start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits, const MoveDefaults& defaults,
              std::string& error);
+  // Ends both threads (planning is bounded: at most one dry run of kMaxDryRunSteps).
   void stop();
 
   // ---- the control thread ----------------------------------------------------------------------------
@@ -84,11 +143,20 @@ class CommandListener {
   std::uint64_t received() const { return received_.load(); }
   std::uint64_t refused() const { return refused_.load(); }
   std::uint64_t submitted() const { return submitted_.load(); }
+  // Refusals not published as events (the rate limit), so far.
+  std::uint64_t suppressed() const { return suppressed_total_.load(); }
+  // Refused per check (auth::Check), and refused as busy or by a bound.
+  std::uint64_t refused_by(auth::Check c) const { return verifier_ ? verifier_->count(c) : 0; }
+  // "refused: 3 unknown sender, 1 bad MAC, ..." ("" when none): for the summary.
+  std::string refusal_counts() const;
 
  private:
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void refuse(std::uint64_t utime, const std::string& why, Status status);
   void run();
+  void tick(std::uint64_t utime);  // once a second: a new nonce, NONCE, the suppressed refusals
+  void plan_loop();
+  void plan_goal(const MoveRequest& request, std::uint32_t stops_before);
 
   // What the planner needs from the cycle, written by observe() under a sequence counter.
   struct Snapshot {
@@ -101,23 +169,44 @@ class CommandListener {
   };
   Snapshot read_snapshot() const;
 
+  CommandSecurity security_;
+  bool security_set_ = false;
+  std::unique_ptr<auth::Verifier> verifier_;
   Telemetry* telemetry_ = nullptr;
   const Robot* robot_ = nullptr;
   control::StepLimits limits_;
   MoveDefaults defaults_;
   lcm::Subscription* subscription_ = nullptr;
-  std::thread thread_;
+  std::thread thread_, planner_;
   std::atomic<bool> running_{false};
-  std::atomic<std::uint64_t> received_{0}, refused_{0}, submitted_{0};
+  std::atomic<std::uint64_t> received_{0}, refused_{0}, submitted_{0}, suppressed_total_{0}, busy_{0}, bounded_{0},
+      not_in_fault_{0};
 
   alignas(64) std::atomic<std::uint32_t> sequence_{0};
   Snapshot snapshot_;
   Vec6<double> last_pose_ = Vec6<double>::Zero();  // (control thread) the last streamed pose
 
-  // The mailbox: 0 empty, 1 a move waiting; the command slot: 0 none, else command_t's code.
+  // The latched commands (bits kLatch*), set by the LCM thread, taken by the control thread.
+  static constexpr unsigned kLatchStop = 1u, kLatchQuickStop = 2u, kLatchShutdown = 4u, kLatchReset = 8u;
+  std::atomic<unsigned> latched_{0};
+  std::atomic<std::uint32_t> stops_{0};  // stop-like commands latched so far (a plan begun before one is stale)
+
+  // The planner's one slot (under plan_mutex_): a goal to plan; then the mailbox to the cycle.
+  std::mutex plan_mutex_;
+  std::condition_variable plan_cv_;
+  bool goal_waiting_ = false, planning_ = false;
+  MoveRequest goal_;
+  std::uint32_t goal_stops_ = 0;
+  // The mailbox: 0 empty, 1 a move waiting for the cycle.
   std::atomic<int> mailbox_{0};
   control::CheckedMove move_;
-  std::atomic<int> command_{0};
+
+  // The rate limit of refusal events (LCM thread): a window of one second.
+  std::uint64_t window_start_us_ = 0, next_tick_us_ = 0;
+  int window_events_ = 0;
+  std::uint64_t window_suppressed_ = 0;
+  std::mutex refuse_mutex_;  // refusals come from the LCM thread and the planner
+  std::vector<std::uint8_t> nonce_buffer_;
 };
 
 }  // namespace cdpr::host

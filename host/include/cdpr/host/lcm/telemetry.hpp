@@ -61,6 +61,11 @@ struct TelemetryConfig {
   double modal_rate_hz = 10.0;       // MODAL
   double control_period = 1e-3;      // s, to decimate to the telemetry rate
   double bus_load = 0.0;             // the configured cyclic load, for BUS
+  // Commands (the CommandListener on this LCM): the key files of the senders whose commands are
+  // taken (--command-key), whether unauthenticated ones are (--insecure-commands), and whether no
+  // key means insecure (a simulation).
+  std::vector<std::string> command_keys;
+  bool insecure_commands = false, insecure_without_key = false;
 };
 
 // A checked move for the PLAN channel (what was asked, and the verdict).
@@ -107,6 +112,7 @@ class Telemetry {
 
   lcm::LCM* lcm() { return lcm_ ? lcm_.get() : nullptr; }
   const std::string& prefix() const { return config_.prefix; }
+  const TelemetryConfig& config() const { return config_; }
   std::uint64_t dropped() const { return dropped_.load(); }
   std::uint64_t published() const { return published_.load(); }
   std::uint64_t waits() const { return waits_; }  // times the control thread waited for room

@@ -1,11 +1,15 @@
 // The LCM options of every program that publishes telemetry (cdpr-sim, winch-controller), declared
-// once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate, --csv.
+// once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate, --csv, and how commands over LCM are
+// authenticated: --command-key FILE (repeatable), --insecure-commands (winch-controller takes no
+// command without one of them; a simulation without a key defaults to insecure).
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/lcm/move_bounds.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
@@ -17,6 +21,15 @@ struct TelemetryOptions {
   std::string csv_path;
   bool no_lcm = false;
   double rate_hz = 100.0;
+  std::vector<std::string> command_keys;
+  bool insecure_commands = false;
+  bool simulation = false;  // no key: insecure (cdpr-sim)
+
+  static TelemetryOptions for_simulation() {
+    TelemetryOptions o;
+    o.simulation = true;
+    return o;
+  }
 
   // The parts of a TelemetryConfig these options decide.
   void apply(TelemetryConfig& tc) const {
@@ -25,6 +38,9 @@ struct TelemetryOptions {
     tc.log_path = log_path;
     tc.csv_path = csv_path;
     tc.telemetry_rate_hz = rate_hz;
+    tc.command_keys = command_keys;
+    tc.insecure_commands = insecure_commands;
+    tc.insecure_without_key = simulation;
   }
 };
 
@@ -34,10 +50,16 @@ inline void add_telemetry_options(CLI::App& app, TelemetryOptions& o, const char
   app.add_flag("--no-lcm", o.no_lcm, "no LCM: no telemetry, no commands (the log, if any, is still written)");
   app.add_option("--prefix", o.prefix, "LCM channel prefix")->capture_default_str();
   app.add_option("--log", o.log_path, log_help);
-  app.add_option("--telemetry-rate", o.rate_hz, rate_help)->check(CLI::Range(1.0, 4000.0))->capture_default_str();
+  app.add_option("--telemetry-rate", o.rate_hz, rate_help)->check(finite_range(1.0, 4000.0))->capture_default_str();
   app.add_option("--csv", o.csv_path,
                  "write the drives as CSV at the telemetry rate (commanded length, target and actual counts, following "
                  "error, per cable; --telemetry-rate equal to --rate: every cycle)");
+  auto* key = app.add_option("--command-key", o.command_keys,
+                             "take LCM commands signed with this key (cdpr keygen --out FILE; repeat for more senders)");
+  auto* insecure = app.add_flag("--insecure-commands", o.insecure_commands,
+                                o.simulation ? "take unauthenticated LCM commands (the default without --command-key)"
+                                             : "take unauthenticated LCM commands: anyone who reaches the LCM port moves the robot");
+  key->excludes(insecure);
 }
 
 }  // namespace cdpr::host
