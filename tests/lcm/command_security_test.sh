@@ -69,6 +69,14 @@ start_wc() {  # OUT [extra options]
 refusals() { grep -c "command refused: not authenticated: $1" "$2" || true; }
 moves_started() { grep -c "move started" "$1" || true; }
 
+# ---- every number from a command line checked, the option named -------------------------------------
+for bad in "--duration nan" "--duration inf" "--duration -1" "--duration 1e30" "--T 1e9" "--rate nan"; do
+  if out=$("$build/targets/winch-controller/winch-controller" --robot "$robot" $bad --no-realtime --no-lcm 2>&1); then
+    fail "winch-controller $bad was taken"
+  fi
+  [[ "$out" == *"${bad%% *}"* ]] || fail "winch-controller $bad: the refusal does not name ${bad%% *}: $out"
+done
+
 # ---- forged and replayed, from the LAN and from a local user ---------------------------------------
 start_wc "$work/wc1.out" --no-realtime
 "$probe" --lcm-url "$url" --key "$work/operator.key" --send move --expect "move started" --capture "$work/move.bin" \
