@@ -80,9 +80,9 @@ Eigen::VectorXd zero_phase_lowpass(const Eigen::VectorXd& x, double rate, double
 FrequencyEstimate estimate_fft(const OscillationRecord& record, const FftOptions& o) {
   FrequencyEstimate e;
   e.method = "fft";
-  e.error = check_record(record);
-  if (!e.error.empty()) {
-    e.status = Status::kInvalidArgument;
+  if (const Error bad = check_record(record)) {
+    e.status = bad.status;
+    e.error = bad.message;
     return e;
   }
   if (o.max_modes < 1 || !(o.padding >= 1.0) || !(o.peak_threshold > 0.0 && o.peak_threshold < 1.0) ||

@@ -36,9 +36,13 @@ bool to_number(const std::string& cell, double& v) {
   return end == cell.c_str() + cell.size() && errno != ERANGE;
 }
 
+Error bad(std::string message) {
+  return make_error(Status::kInvalidArgument, std::move(message));
+}
+
 }  // namespace
 
-bool parse_record_csv(const std::string& text, OscillationRecord& record, std::string& error) {
+Result<OscillationRecord> parse_record_csv(const std::string& text) {
   OscillationRecord r;
   std::istringstream in(text);
   std::string line;
@@ -52,14 +56,12 @@ bool parse_record_csv(const std::string& text, OscillationRecord& record, std::s
     const std::vector<std::string> cells = split(t);
     if (!header) {
       if (cells.size() < 2) {
-        error = fmt::format("line {}: the header needs a time column and at least one channel", line_no);
-        return false;
+        return bad(fmt::format("line {}: the header needs a time column and at least one channel", line_no));
       }
       double dummy;
       if (to_number(cells[0], dummy)) {
-        error =
-            fmt::format("line {}: the first row must be a header (names of time and channels), found numbers", line_no);
-        return false;
+        return bad(fmt::format("line {}: the first row must be a header (names of time and channels), found numbers",
+                               line_no));
       }
       for (std::size_t c = 1; c < cells.size(); ++c)
         r.names.push_back(cells[c].empty() ? fmt::format("channel {}", c) : cells[c]);
@@ -67,22 +69,19 @@ bool parse_record_csv(const std::string& text, OscillationRecord& record, std::s
       continue;
     }
     if (cells.size() != r.names.size() + 1) {
-      error = fmt::format("line {} (row {}): {} cells, the header has {}", line_no, rows.size() + 1, cells.size(),
-                          r.names.size() + 1);
-      return false;
+      return bad(fmt::format("line {} (row {}): {} cells, the header has {}", line_no, rows.size() + 1, cells.size(),
+                             r.names.size() + 1));
     }
     std::vector<double> row(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c)
       if (!to_number(cells[c], row[c])) {
-        error = fmt::format("line {} (row {}), {}: '{}' is not a number", line_no, rows.size() + 1,
-                            c == 0 ? std::string("time") : "channel " + r.names[c - 1], cells[c]);
-        return false;
+        return bad(fmt::format("line {} (row {}), {}: '{}' is not a number", line_no, rows.size() + 1,
+                               c == 0 ? std::string("time") : "channel " + r.names[c - 1], cells[c]));
       }
     rows.push_back(std::move(row));
   }
   if (!header) {
-    error = "no header row: the file is empty";
-    return false;
+    return bad("no header row: the file is empty");
   }
   const int n = static_cast<int>(rows.size());
   r.t.resize(n);
@@ -91,30 +90,25 @@ bool parse_record_csv(const std::string& text, OscillationRecord& record, std::s
     r.t[k] = rows[k][0];
     for (std::size_t c = 0; c < r.names.size(); ++c) r.y(k, c) = rows[k][c + 1];
   }
-  record = std::move(r);
-  return true;
+  return r;
 }
 
-bool read_record_csv(const std::string& path, OscillationRecord& record, std::string& error) {
+Result<OscillationRecord> read_record_csv(const std::string& path) {
   std::ifstream f(path);
   if (!f) {
-    error = path + ": cannot open";
-    return false;
+    return bad(path + ": cannot open");
   }
   std::stringstream ss;
   ss << f.rdbuf();
-  if (!parse_record_csv(ss.str(), record, error)) {
-    error = path + ": " + error;
-    return false;
-  }
-  return true;
+  Result<OscillationRecord> record = parse_record_csv(ss.str());
+  if (!record) return bad(path + ": " + record.error().message);
+  return record;
 }
 
-bool write_record_csv(const std::string& path, const OscillationRecord& record, std::string& error) {
+Error write_record_csv(const std::string& path, const OscillationRecord& record) {
   std::ofstream f(path);
   if (!f) {
-    error = path + ": cannot write";
-    return false;
+    return bad(path + ": cannot write");
   }
   f << "t";
   for (const std::string& n : record.names) f << "," << n;
@@ -125,46 +119,45 @@ bool write_record_csv(const std::string& path, const OscillationRecord& record, 
     f << "\n";
   }
   if (!f) {
-    error = path + ": write failed";
-    return false;
+    return bad(path + ": write failed");
   }
-  return true;
+  return Error::ok();
 }
 
-std::string check_record(const OscillationRecord& r) {
+Error check_record(const OscillationRecord& r) {
   const int n = r.samples();
-  if (r.channels() < 1) return "the record has no channel besides time";
+  if (r.channels() < 1) return bad("the record has no channel besides time");
   if (static_cast<int>(r.y.rows()) != n || static_cast<int>(r.names.size()) != r.channels())
-    return "the record's time, channels and names differ in size";
+    return bad("the record's time, channels and names differ in size");
   if (n < kMinRecordSamples)
-    return fmt::format("the record is too short: {} samples, at least {} are needed", n, kMinRecordSamples);
+    return bad(fmt::format("the record is too short: {} samples, at least {} are needed", n, kMinRecordSamples));
   for (int k = 0; k < n; ++k) {
-    if (!std::isfinite(r.t[k])) return fmt::format("row {}: the time is not finite", k + 1);
+    if (!std::isfinite(r.t[k])) return bad(fmt::format("row {}: the time is not finite", k + 1));
     for (int c = 0; c < r.channels(); ++c)
       if (!std::isfinite(r.y(k, c)))
-        return fmt::format("row {}, channel {}: the sample is not finite", k + 1, r.names[c]);
+        return bad(fmt::format("row {}, channel {}: the sample is not finite", k + 1, r.names[c]));
   }
   for (int k = 1; k < n; ++k)
     if (!(r.t[k] > r.t[k - 1]))
-      return fmt::format("row {}: the time {:.9g} s does not increase (row {}: {:.9g} s)", k + 1, r.t[k], k,
-                         r.t[k - 1]);
+      return bad(
+          fmt::format("row {}: the time {:.9g} s does not increase (row {}: {:.9g} s)", k + 1, r.t[k], k, r.t[k - 1]));
   // A uniform rate: motion-capture exports are; the estimators need it (resample otherwise).
   const double h = r.step();
   for (int k = 1; k < n; ++k)
     if (std::fabs((r.t[k] - r.t[k - 1]) - h) > 0.01 * h)
-      return fmt::format(
-          "row {}: the time step {:.6g} s differs from the mean {:.6g} s by more than 1 % (the estimators "
-          "need a uniform sampling rate: resample the record)",
-          k + 1, r.t[k] - r.t[k - 1], h);
+      return bad(
+          fmt::format("row {}: the time step {:.6g} s differs from the mean {:.6g} s by more than 1 % (the estimators "
+                      "need a uniform sampling rate: resample the record)",
+                      k + 1, r.t[k] - r.t[k - 1], h));
   for (int c = 0; c < r.channels(); ++c) {
     const Eigen::VectorXd col = r.y.col(c);
     const double mean = col.mean();
     const double spread = (col.array() - mean).abs().maxCoeff();
     if (!(spread > 1e-12 * std::fmax(1.0, std::fabs(mean))))
-      return fmt::format("channel {} is constant ({:.9g}): it carries no oscillation (drop the column)", r.names[c],
-                         mean);
+      return bad(fmt::format("channel {} is constant ({:.9g}): it carries no oscillation (drop the column)", r.names[c],
+                             mean));
   }
-  return "";
+  return Error::ok();
 }
 
 }  // namespace cdpr::host

@@ -25,171 +25,154 @@ bool numbers(const json& j, std::vector<double>& out) {
   return true;
 }
 
+Error bad(std::string message) {
+  return make_error(Status::kInvalidArgument, std::move(message));
+}
+
+// The row's cables by name (or number) among the robot file's `have`.
+Error row_cables(const json& r, const Robot& robot, const std::string& where, const std::string& have,
+                 ExperimentRow& row) {
+  const json& cj = r["cables"];
+  if (cj.size() < 2 || cj.size() > static_cast<std::size_t>(robot.n))
+    return bad(fmt::format("{}: {} cables; the robot file has {} ({})", where, cj.size(), robot.n, have));
+  row.n_cables = static_cast<int>(cj.size());
+  for (int c = 0; c < row.n_cables; ++c) {
+    const std::string name = cj[c].is_string()           ? cj[c].get<std::string>()
+                             : cj[c].is_number_integer() ? std::to_string(cj[c].get<int>())
+                                                         : std::string("?");
+    int idx = -1;
+    for (int i = 0; i < robot.n; ++i)
+      if (name == robot.cables[i].name) idx = i;
+    if (idx < 0) return bad(fmt::format("{}: cable '{}' is not in the robot file (it has {})", where, name, have));
+    for (int m = 0; m < c; ++m)
+      if (row.cables[m] == idx) return bad(fmt::format("{}: cable '{}' is listed twice", where, name));
+    row.cables[c] = idx;
+  }
+  return Error::ok();
+}
+
+Error row_lengths(const json& r, const std::string& where, ExperimentRow& row) {
+  std::vector<double> l;
+  if (!numbers(r["l"], l)) return bad(where + ": \"l\" must be an array of finite numbers (m)");
+  if (static_cast<int>(l.size()) != row.n_cables)
+    return bad(fmt::format("{}: {} lengths for {} cables", where, l.size(), row.n_cables));
+  row.lengths.resize(row.n_cables);
+  for (int c = 0; c < row.n_cables; ++c) {
+    if (!(l[c] > 0.0)) return bad(fmt::format("{}: length {} is {} (must be positive)", where, c + 1, l[c]));
+    row.lengths[c] = l[c];
+  }
+  return Error::ok();
+}
+
+// The identified frequencies (f_exp > 0), each with the rank of its model mode among the ascending
+// model frequencies (f_model's order, or f_exp's without one), sorted by that rank.
+Error row_frequencies(const json& r, const std::string& where, ExperimentRow& row) {
+  std::vector<double> f, fm;
+  if (!numbers(r["f_exp"], f))
+    return bad(where + ": \"f_exp\" must be an array of finite numbers (Hz; 0 = not identified)");
+  const int lambda = 6 - row.n_cables;
+  if (static_cast<int>(f.size()) > lambda)
+    return bad(fmt::format("{}: {} frequencies, but {} cables leave {} free coordinates", where, f.size(), row.n_cables,
+                           lambda));
+  const bool have_ref = r.contains("f_model");
+  if (have_ref && (!numbers(r["f_model"], fm) || fm.size() != f.size()))
+    return bad(where + ": \"f_model\" must hold one finite number per \"f_exp\"");
+  std::vector<int> order(f.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (have_ref)
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fm[a] < fm[b]; });
+  else
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
+  std::vector<int> rank(f.size());
+  for (std::size_t q = 0; q < order.size(); ++q) rank[order[q]] = static_cast<int>(q);
+  for (std::size_t q = 0; q < f.size(); ++q) {
+    if (f[q] < 0.0) return bad(fmt::format("{}: f_exp[{}] = {} is negative", where, q + 1, f[q]));
+    if (f[q] > 0.0) {
+      row.f_exp.push_back(f[q]);
+      row.mode.push_back(rank[q]);
+    }
+  }
+  if (row.f_exp.empty()) return bad(where + ": no identified frequency (every f_exp is 0)");
+  std::vector<int> by(row.f_exp.size());  // ascending by mode rank
+  std::iota(by.begin(), by.end(), 0);
+  std::sort(by.begin(), by.end(), [&](int a, int b) { return row.mode[a] < row.mode[b]; });
+  std::vector<double> fs;
+  std::vector<int> ms;
+  for (int q : by) {
+    fs.push_back(row.f_exp[q]);
+    ms.push_back(row.mode[q]);
+  }
+  row.f_exp = fs;
+  row.mode = ms;
+  return Error::ok();
+}
+
+// The optional measured (or guessed) pose and measured tensions.
+Error row_measurements(const json& r, const std::string& where, ExperimentRow& row) {
+  if (r.contains("pose")) {
+    std::vector<double> p;
+    if (!numbers(r["pose"], p) || p.size() != 6) return bad(where + ": \"pose\" must hold 6 finite numbers");
+    for (int q = 0; q < 6; ++q) row.pose[q] = p[q];
+    row.has_guess = true;
+    row.has_pose = r.contains("pose_measured") && r["pose_measured"].is_boolean() && r["pose_measured"].get<bool>();
+  }
+  if (r.contains("tensions")) {
+    std::vector<double> t;
+    if (!numbers(r["tensions"], t) || static_cast<int>(t.size()) != row.n_cables)
+      return bad(fmt::format("{}: \"tensions\" must hold {} finite numbers (N)", where, row.n_cables));
+    row.tensions.resize(row.n_cables);
+    for (int c = 0; c < row.n_cables; ++c) row.tensions[c] = t[c];
+    row.has_tensions = true;
+  }
+  return Error::ok();
+}
+
+Result<ExperimentRow> parse_row(const json& r, int k, const Robot& robot, const std::string& have) {
+  ExperimentRow row;
+  row.row = k;
+  row.exp = r.contains("exp") && r["exp"].is_number_integer() ? r["exp"].get<int>() : k;
+  const std::string where = fmt::format("row {} (exp {})", k, row.exp);
+  if (!r.is_object() || !r.contains("cables") || !r["cables"].is_array() || !r.contains("l") || !r.contains("f_exp"))
+    return bad(where + ": needs \"cables\", \"l\" and \"f_exp\"");
+  if (Error e = row_cables(r, robot, where, have, row)) return e;
+  if (Error e = row_lengths(r, where, row)) return e;
+  if (Error e = row_frequencies(r, where, row)) return e;
+  if (Error e = row_measurements(r, where, row)) return e;
+  return row;
+}
+
 }  // namespace
 
-bool parse_experiments(const std::string& text, const Robot& robot, std::vector<ExperimentRow>& out,
-                       std::string& error) {
+Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, const Robot& robot) {
   json doc;
   try {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    error = fmt::format("not JSON: {}", e.what());
-    return false;
+    return bad(fmt::format("not JSON: {}", e.what()));
   }
-  if (!doc.is_object() || !doc.contains("rows") || !doc["rows"].is_array()) {
-    error = "the file needs an object with a \"rows\" array";
-    return false;
-  }
+  if (!doc.is_object() || !doc.contains("rows") || !doc["rows"].is_array())
+    return bad("the file needs an object with a \"rows\" array");
   std::string have;
   for (int i = 0; i < robot.n; ++i) have += std::string(i ? ", " : "") + robot.cables[i].name;
   std::vector<ExperimentRow> rows;
   int k = 0;
   for (const json& r : doc["rows"]) {
-    ++k;
-    ExperimentRow row;
-    row.row = k;
-    row.exp = r.contains("exp") && r["exp"].is_number_integer() ? r["exp"].get<int>() : k;
-    const std::string where = fmt::format("row {} (exp {})", k, row.exp);
-    if (!r.is_object() || !r.contains("cables") || !r["cables"].is_array() || !r.contains("l") ||
-        !r.contains("f_exp")) {
-      error = where + ": needs \"cables\", \"l\" and \"f_exp\"";
-      return false;
-    }
-    const json& cj = r["cables"];
-    if (cj.size() < 2 || cj.size() > static_cast<std::size_t>(robot.n)) {
-      error = fmt::format("{}: {} cables; the robot file has {} ({})", where, cj.size(), robot.n, have);
-      return false;
-    }
-    row.n_cables = static_cast<int>(cj.size());
-    for (int c = 0; c < row.n_cables; ++c) {
-      const std::string name = cj[c].is_string()           ? cj[c].get<std::string>()
-                               : cj[c].is_number_integer() ? std::to_string(cj[c].get<int>())
-                                                           : std::string("?");
-      int idx = -1;
-      for (int i = 0; i < robot.n; ++i)
-        if (name == robot.cables[i].name) idx = i;
-      if (idx < 0) {
-        error = fmt::format("{}: cable '{}' is not in the robot file (it has {})", where, name, have);
-        return false;
-      }
-      for (int m = 0; m < c; ++m)
-        if (row.cables[m] == idx) {
-          error = fmt::format("{}: cable '{}' is listed twice", where, name);
-          return false;
-        }
-      row.cables[c] = idx;
-    }
-    std::vector<double> l, f, fm;
-    if (!numbers(r["l"], l)) {
-      error = where + ": \"l\" must be an array of finite numbers (m)";
-      return false;
-    }
-    if (static_cast<int>(l.size()) != row.n_cables) {
-      error = fmt::format("{}: {} lengths for {} cables", where, l.size(), row.n_cables);
-      return false;
-    }
-    row.lengths.resize(row.n_cables);
-    for (int c = 0; c < row.n_cables; ++c) {
-      if (!(l[c] > 0.0)) {
-        error = fmt::format("{}: length {} is {} (must be positive)", where, c + 1, l[c]);
-        return false;
-      }
-      row.lengths[c] = l[c];
-    }
-    if (!numbers(r["f_exp"], f)) {
-      error = where + ": \"f_exp\" must be an array of finite numbers (Hz; 0 = not identified)";
-      return false;
-    }
-    const int lambda = 6 - row.n_cables;
-    if (static_cast<int>(f.size()) > lambda) {
-      error = fmt::format("{}: {} frequencies, but {} cables leave {} free coordinates", where, f.size(), row.n_cables,
-                          lambda);
-      return false;
-    }
-    bool have_ref = r.contains("f_model");
-    if (have_ref && (!numbers(r["f_model"], fm) || fm.size() != f.size())) {
-      error = where + ": \"f_model\" must hold one finite number per \"f_exp\"";
-      return false;
-    }
-    // The rank of each entry's model mode among the ascending model frequencies.
-    std::vector<int> order(f.size());
-    std::iota(order.begin(), order.end(), 0);
-    if (have_ref)
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fm[a] < fm[b]; });
-    else
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
-    std::vector<int> rank(f.size());
-    for (std::size_t q = 0; q < order.size(); ++q) rank[order[q]] = static_cast<int>(q);
-    for (std::size_t q = 0; q < f.size(); ++q) {
-      if (f[q] < 0.0) {
-        error = fmt::format("{}: f_exp[{}] = {} is negative", where, q + 1, f[q]);
-        return false;
-      }
-      if (f[q] > 0.0) {
-        row.f_exp.push_back(f[q]);
-        row.mode.push_back(rank[q]);
-      }
-    }
-    if (row.f_exp.empty()) {
-      error = where + ": no identified frequency (every f_exp is 0)";
-      return false;
-    }
-    // Ascending by mode rank.
-    std::vector<int> by(row.f_exp.size());
-    std::iota(by.begin(), by.end(), 0);
-    std::sort(by.begin(), by.end(), [&](int a, int b) { return row.mode[a] < row.mode[b]; });
-    std::vector<double> fs;
-    std::vector<int> ms;
-    for (int q : by) {
-      fs.push_back(row.f_exp[q]);
-      ms.push_back(row.mode[q]);
-    }
-    row.f_exp = fs;
-    row.mode = ms;
-    if (r.contains("pose")) {
-      std::vector<double> p;
-      if (!numbers(r["pose"], p) || p.size() != 6) {
-        error = where + ": \"pose\" must hold 6 finite numbers";
-        return false;
-      }
-      for (int q = 0; q < 6; ++q) row.pose[q] = p[q];
-      row.has_guess = true;
-      row.has_pose = r.contains("pose_measured") && r["pose_measured"].is_boolean() && r["pose_measured"].get<bool>();
-    }
-    if (r.contains("tensions")) {
-      std::vector<double> t;
-      if (!numbers(r["tensions"], t) || static_cast<int>(t.size()) != row.n_cables) {
-        error = fmt::format("{}: \"tensions\" must hold {} finite numbers (N)", where, row.n_cables);
-        return false;
-      }
-      row.tensions.resize(row.n_cables);
-      for (int c = 0; c < row.n_cables; ++c) row.tensions[c] = t[c];
-      row.has_tensions = true;
-    }
-    rows.push_back(std::move(row));
+    Result<ExperimentRow> row = parse_row(r, ++k, robot, have);
+    if (!row) return row.error();
+    rows.push_back(std::move(row).value());
   }
-  if (rows.empty()) {
-    error = "no rows";
-    return false;
-  }
-  out = std::move(rows);
-  return true;
+  if (rows.empty()) return bad("no rows");
+  return rows;
 }
 
-bool read_experiments(const std::string& path, const Robot& robot, std::vector<ExperimentRow>& rows,
-                      std::string& error) {
+Result<std::vector<ExperimentRow>> read_experiments(const std::string& path, const Robot& robot) {
   std::ifstream f(path);
-  if (!f) {
-    error = path + ": cannot open";
-    return false;
-  }
+  if (!f) return bad(path + ": cannot open");
   std::stringstream ss;
   ss << f.rdbuf();
-  if (!parse_experiments(ss.str(), robot, rows, error)) {
-    error = path + ": " + error;
-    return false;
-  }
-  return true;
+  Result<std::vector<ExperimentRow>> rows = parse_experiments(ss.str(), robot);
+  if (!rows) return bad(path + ": " + rows.error().message);
+  return rows;
 }
 
 }  // namespace cdpr::host

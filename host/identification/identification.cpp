@@ -163,38 +163,30 @@ std::vector<double> predict_row(const Robot& robot, const std::vector<double>& o
   return out;
 }
 
-Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& s, IdentResult& res) {
-  res = IdentResult{};
-  res.layout = make_layout(robot, s.tiers);
-  const ParameterLayout& L = res.layout;
-  const std::vector<double> p0 = initial_parameters(robot, L);
-  if (!(s.sigma_f > 0.0) || !(s.sigma_rel >= 0.0) || !(s.prior_scale > 0.0) || rows.empty()) {
-    res.status = Status::kInvalidArgument;
-    res.error = "identification: sigma_f and prior_scale must be positive, and there must be rows";
-    return res.status;
-  }
-  // Every row at the initial parameters: its equilibrium, and which measured modes are unambiguous.
-  std::vector<std::vector<int>> kept(rows.size());
-  std::vector<Vec6<double>> guesses(rows.size());
+namespace {
+
+// Every row at the initial parameters: its equilibrium (the rows' first guesses from here), and which
+// measured modes are unambiguous (`kept`; the others are counted in res.dropped).
+Error initial_rows(const Robot& robot, const std::vector<ExperimentRow>& rows, const ParameterLayout& L,
+                   const std::vector<double>& p0, const IdentSettings& s, std::vector<std::vector<int>>& kept,
+                   std::vector<Vec6<double>>& guesses, IdentResult& res) {
+  kept.assign(rows.size(), {});
+  guesses.assign(rows.size(), Vec6<double>::Zero());
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const ExperimentRow& row = rows[r];
     RowModel m;
     const Status st = solve_row(robot, L, p0.data(), row, row_initial_guess(robot, row), m);
-    if (st != Status::kOk) {
-      res.status = st;
-      res.error = fmt::format("row {} (exp {}): no stable equilibrium at its lengths with the initial robot ({})",
-                              row.row, row.exp, status_name(st));
-      return st;
-    }
+    if (st != Status::kOk)
+      return make_error(
+          st, fmt::format("row {} (exp {}): no stable equilibrium at its lengths with the initial robot ({})", row.row,
+                          row.exp, status_name(st)));
     guesses[r] = m.analysis.pose;
     for (std::size_t q = 0; q < row.f_exp.size(); ++q) {
       const int j = row.mode[q];
-      if (j >= m.analysis.modal.lambda) {
-        res.status = Status::kInvalidArgument;
-        res.error = fmt::format("row {} (exp {}): measured mode {} but the model has {}", row.row, row.exp, j + 1,
-                                m.analysis.modal.lambda);
-        return res.status;
-      }
+      if (j >= m.analysis.modal.lambda)
+        return make_error(Status::kInvalidArgument,
+                          fmt::format("row {} (exp {}): measured mode {} but the model has {}", row.row, row.exp, j + 1,
+                                      m.analysis.modal.lambda));
       bool ambiguous = false;
       for (int k = 0; k < m.analysis.modal.lambda; ++k) {
         if (k == j || std::find(row.mode.begin(), row.mode.end(), k) != row.mode.end()) continue;
@@ -206,29 +198,12 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
         kept[r].push_back(static_cast<int>(q));
     }
   }
-  std::vector<std::vector<double>> blocks(L.tiers.size());
-  std::vector<double*> ptr(L.tiers.size());
-  for (std::size_t b = 0; b < L.tiers.size(); ++b) {
-    blocks[b].assign(p0.begin() + L.offset[b], p0.begin() + L.offset[b] + L.size[b]);
-    ptr[b] = blocks[b].data();
-  }
-  ceres::Problem problem;
-  std::vector<ceres::ResidualBlockId> data_blocks;
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    auto* cost = new RowCost(robot, L, rows[r], kept[r], s, guesses[r]);
-    if (cost->num_residuals() == 0) {
-      delete cost;
-      continue;
-    }
-    res.residuals += cost->num_residuals();
-    ceres::LossFunction* loss = s.huber > 0.0 ? new ceres::HuberLoss(s.huber) : nullptr;
-    data_blocks.push_back(problem.AddResidualBlock(cost, loss, ptr));
-  }
-  if (data_blocks.empty()) {
-    res.status = Status::kInvalidArgument;
-    res.error = "identification: no usable measurement";
-    return res.status;
-  }
+  return Error::ok();
+}
+
+// Each block's prior, and the bounds and manifolds that keep the parameters physical.
+void add_priors(ceres::Problem& problem, const Robot& robot, const ParameterLayout& L, const std::vector<double>& p0,
+                const IdentSettings& s, std::vector<std::vector<double>>& blocks, const std::vector<double*>& ptr) {
   for (std::size_t b = 0; b < L.tiers.size(); ++b) {
     problem.AddResidualBlock(new PriorCost(blocks[b], prior_sigma(L, b, p0, robot, s)), nullptr, ptr[b]);
     switch (L.tiers[b]) {
@@ -248,6 +223,9 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
         break;
     }
   }
+}
+
+void solve(ceres::Problem& problem, const IdentSettings& s, ceres::Solver::Summary& summary) {
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = s.max_iterations;
@@ -258,8 +236,131 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
   options.num_threads = 1;
   Progress progress(s.progress);
   if (s.progress) options.callbacks.push_back(&progress);
-  ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+}
+
+// The data cost alone (the reduced χ²), and the data Jacobian (tangent space, columns scaled by the
+// priors' σ) for observability: its singular values, the weakest direction, the unobservable ones.
+void observability(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& data_blocks, const Robot& robot,
+                   const std::vector<double>& p0, const IdentSettings& s, IdentResult& res) {
+  const ParameterLayout& L = res.layout;
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = data_blocks;
+  eo.apply_loss_function = false;  // χ² and the Jacobian of the plain residuals
+  double cost = 0.0;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, &cost, nullptr, nullptr, &crs);
+  const int P = L.total;
+  res.chi2_reduced = 2.0 * cost / std::max(1, res.residuals - P);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int i = 0; i < crs.num_rows; ++i)
+    for (int k = crs.rows[i]; k < crs.rows[i + 1]; ++k) J(i, crs.cols[k]) = crs.values[k];
+  // Columns in tangent order; their names and the priors' σ (a column per tangent direction).
+  std::vector<std::string> names;
+  std::vector<double> scale;
+  for (std::size_t b = 0; b < L.tiers.size(); ++b) {
+    const std::vector<double> sig = prior_sigma(L, b, p0, robot, s);
+    if (L.tiers[b] == Tier::kGravity) {
+      names.push_back("gravity.tilt1");
+      names.push_back("gravity.tilt2");
+      scale.push_back(sig[0]);
+      scale.push_back(sig[0]);
+    } else {
+      for (int k = 0; k < L.size[b]; ++k) {
+        names.push_back(L.names[L.offset[b] + k]);
+        scale.push_back(sig[k]);
+      }
+    }
+  }
+  for (int c = 0; c < J.cols() && c < static_cast<int>(scale.size()); ++c) J.col(c) *= scale[c];
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinV);
+  res.singular_values = svd.singularValues();
+  const int last = static_cast<int>(res.singular_values.size()) - 1;
+  auto describe = [&](int i) {
+    const Eigen::VectorXd v = svd.matrixV().col(i);
+    std::vector<int> idx(v.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return std::fabs(v[a]) > std::fabs(v[b]); });
+    std::string d;
+    for (int k = 0; k < std::min<int>(4, v.size()); ++k)
+      if (std::fabs(v[idx[k]]) > 0.15) d += fmt::format("{}{:+.2f} {}", d.empty() ? "" : " ", v[idx[k]], names[idx[k]]);
+    return d;
+  };
+  if (last < 0) return;
+  res.weakest_direction = describe(last);
+  for (int i = 0; i <= last; ++i)
+    if (res.singular_values[i] < 1e-6 * res.singular_values[0])
+      res.unobservable.push_back(fmt::format("{} (singular value {:.2e} of {:.2e}: held by its prior)", describe(i),
+                                             res.singular_values[i], res.singular_values[0]));
+}
+
+// σ and correlations: the covariance of the whitened problem (data and priors), scaled by the
+// reduced χ² of the data.
+void parameter_sigmas(ceres::Problem& problem, const std::vector<double*>& ptr, const std::vector<double>& p0,
+                      IdentResult& res) {
+  const ParameterLayout& L = res.layout;
+  res.parameters.resize(L.total);
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(L.total, L.total, std::numeric_limits<double>::quiet_NaN());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t a = 0; a < ptr.size(); ++a)
+    for (std::size_t b = a; b < ptr.size(); ++b) pairs.emplace_back(ptr[a], ptr[b]);
+  if (covariance.Compute(pairs, &problem)) {
+    for (std::size_t a = 0; a < ptr.size(); ++a)
+      for (std::size_t b = a; b < ptr.size(); ++b) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> blk(L.size[a], L.size[b]);
+        covariance.GetCovarianceBlock(ptr[a], ptr[b], blk.data());
+        cov.block(L.offset[a], L.offset[b], L.size[a], L.size[b]) = blk;
+        cov.block(L.offset[b], L.offset[a], L.size[b], L.size[a]) = blk.transpose();
+      }
+  }
+  const double scale = std::sqrt(std::max(res.chi2_reduced, 1e-12));
+  res.correlation.resize(L.total, L.total);
+  for (int i = 0; i < L.total; ++i) {
+    res.parameters[i] = {L.names[i], p0[i], res.flat[i], std::sqrt(std::max(0.0, cov(i, i))) * scale};
+    for (int k = 0; k < L.total; ++k) res.correlation(i, k) = cov(i, k) / std::sqrt(cov(i, i) * cov(k, k));
+  }
+}
+
+}  // namespace
+
+Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& s, IdentResult& res) {
+  res = IdentResult{};
+  res.layout = make_layout(robot, s.tiers);
+  const ParameterLayout& L = res.layout;
+  const std::vector<double> p0 = initial_parameters(robot, L);
+  if (!(s.sigma_f > 0.0) || !(s.sigma_rel >= 0.0) || !(s.prior_scale > 0.0) || rows.empty())
+    return make_error(Status::kInvalidArgument,
+                      "identification: sigma_f and prior_scale must be positive, and there must be rows");
+  std::vector<std::vector<int>> kept;
+  std::vector<Vec6<double>> guesses;
+  if (Error e = initial_rows(robot, rows, L, p0, s, kept, guesses, res)) return e;
+  std::vector<std::vector<double>> blocks(L.tiers.size());
+  std::vector<double*> ptr(L.tiers.size());
+  for (std::size_t b = 0; b < L.tiers.size(); ++b) {
+    blocks[b].assign(p0.begin() + L.offset[b], p0.begin() + L.offset[b] + L.size[b]);
+    ptr[b] = blocks[b].data();
+  }
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> data_blocks;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    auto* cost = new RowCost(robot, L, rows[r], kept[r], s, guesses[r]);
+    if (cost->num_residuals() == 0) {
+      delete cost;
+      continue;
+    }
+    res.residuals += cost->num_residuals();
+    ceres::LossFunction* loss = s.huber > 0.0 ? new ceres::HuberLoss(s.huber) : nullptr;
+    data_blocks.push_back(problem.AddResidualBlock(cost, loss, ptr));
+  }
+  if (data_blocks.empty()) return make_error(Status::kInvalidArgument, "identification: no usable measurement");
+  add_priors(problem, robot, L, p0, s, blocks, ptr);
+  ceres::Solver::Summary summary;
+  solve(problem, s, summary);
   res.termination = ceres::TerminationTypeToString(summary.termination_type);
   res.iterations = static_cast<int>(summary.iterations.size());
   res.initial_cost = summary.initial_cost;
@@ -269,111 +370,23 @@ Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, cons
   for (std::size_t b = 0; b < L.tiers.size(); ++b)
     for (int k = 0; k < L.size[b]; ++k) res.flat[L.offset[b] + k] = blocks[b][k];
   res.robot = identified_robot(robot, L, res.flat, res.offsets);
-
-  // The data cost alone, and the data Jacobian (tangent space) for observability.
-  {
-    ceres::Problem::EvaluateOptions eo;
-    eo.residual_blocks = data_blocks;
-    eo.apply_loss_function = false;  // χ² and the Jacobian of the plain residuals
-    double cost = 0.0;
-    ceres::CRSMatrix crs;
-    problem.Evaluate(eo, &cost, nullptr, nullptr, &crs);
-    const int P = L.total;
-    res.chi2_reduced = 2.0 * cost / std::max(1, res.residuals - P);
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-    for (int i = 0; i < crs.num_rows; ++i)
-      for (int k = crs.rows[i]; k < crs.rows[i + 1]; ++k) J(i, crs.cols[k]) = crs.values[k];
-    // Columns in tangent order; their names and the priors' σ (a column per tangent direction).
-    std::vector<std::string> names;
-    std::vector<double> scale;
-    for (std::size_t b = 0; b < L.tiers.size(); ++b) {
-      const std::vector<double> sig = prior_sigma(L, b, p0, robot, s);
-      if (L.tiers[b] == Tier::kGravity) {
-        names.push_back("gravity.tilt1");
-        names.push_back("gravity.tilt2");
-        scale.push_back(sig[0]);
-        scale.push_back(sig[0]);
-      } else {
-        for (int k = 0; k < L.size[b]; ++k) {
-          names.push_back(L.names[L.offset[b] + k]);
-          scale.push_back(sig[k]);
-        }
-      }
-    }
-    for (int c = 0; c < J.cols() && c < static_cast<int>(scale.size()); ++c) J.col(c) *= scale[c];
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinV);
-    res.singular_values = svd.singularValues();
-    const int last = static_cast<int>(res.singular_values.size()) - 1;
-    auto describe = [&](int i) {
-      const Eigen::VectorXd v = svd.matrixV().col(i);
-      std::vector<int> idx(v.size());
-      std::iota(idx.begin(), idx.end(), 0);
-      std::sort(idx.begin(), idx.end(), [&](int a, int b) { return std::fabs(v[a]) > std::fabs(v[b]); });
-      std::string d;
-      for (int k = 0; k < std::min<int>(4, v.size()); ++k)
-        if (std::fabs(v[idx[k]]) > 0.15)
-          d += fmt::format("{}{:+.2f} {}", d.empty() ? "" : " ", v[idx[k]], names[idx[k]]);
-      return d;
-    };
-    if (last >= 0) {
-      res.weakest_direction = describe(last);
-      for (int i = 0; i <= last; ++i)
-        if (res.singular_values[i] < 1e-6 * res.singular_values[0])
-          res.unobservable.push_back(fmt::format("{} (singular value {:.2e} of {:.2e}: held by its prior)", describe(i),
-                                                 res.singular_values[i], res.singular_values[0]));
-    }
-  }
-  // σ: the covariance of the whitened problem (data and priors), scaled by the reduced χ² of the data.
-  res.parameters.resize(L.total);
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(L.total, L.total, std::numeric_limits<double>::quiet_NaN());
-  {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
-    co.null_space_rank = -1;
-    co.min_reciprocal_condition_number = 1e-14;
-    ceres::Covariance covariance(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (std::size_t a = 0; a < ptr.size(); ++a)
-      for (std::size_t b = a; b < ptr.size(); ++b) pairs.emplace_back(ptr[a], ptr[b]);
-    if (covariance.Compute(pairs, &problem)) {
-      for (std::size_t a = 0; a < ptr.size(); ++a)
-        for (std::size_t b = a; b < ptr.size(); ++b) {
-          Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> blk(L.size[a], L.size[b]);
-          covariance.GetCovarianceBlock(ptr[a], ptr[b], blk.data());
-          cov.block(L.offset[a], L.offset[b], L.size[a], L.size[b]) = blk;
-          cov.block(L.offset[b], L.offset[a], L.size[b], L.size[a]) = blk.transpose();
-        }
-    }
-  }
-  const double scale = std::sqrt(std::max(res.chi2_reduced, 1e-12));
-  res.correlation.resize(L.total, L.total);
-  for (int i = 0; i < L.total; ++i) {
-    res.parameters[i] = {L.names[i], p0[i], res.flat[i], std::sqrt(std::max(0.0, cov(i, i))) * scale};
-    for (int k = 0; k < L.total; ++k) res.correlation(i, k) = cov(i, k) / std::sqrt(cov(i, i) * cov(k, k));
-  }
+  observability(problem, data_blocks, robot, p0, s, res);
+  parameter_sigmas(problem, ptr, p0, res);
   const RobotError e = validate_robot(res.robot);
-  if (!e.ok()) {
-    res.status = Status::kInvalidRobot;
-    res.error = fmt::format("the identified robot is not valid: {}: {}", e.key, e.reason);
-    return res.status;
-  }
-  if (!res.converged) {
-    res.status = Status::kNoConvergence;
-    res.error = fmt::format("Ceres stopped without converging ({}, {} iterations): {}", res.termination, res.iterations,
-                            summary.message);
-    return res.status;
-  }
-  return Status::kOk;
+  if (!e.ok())
+    return make_error(Status::kInvalidRobot, fmt::format("the identified robot is not valid: {}: {}", e.key, e.reason));
+  if (!res.converged)
+    return make_error(Status::kNoConvergence, fmt::format("Ceres stopped without converging ({}, {} iterations): {}",
+                                                          res.termination, res.iterations, summary.message));
+  return Error::ok();
 }
 
-Status cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& s, int folds,
-                      unsigned seed, CrossValidation& out, std::string& error) {
-  out = CrossValidation{};
+Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows,
+                                       const IdentSettings& s, int folds, unsigned seed) {
+  CrossValidation out;
   const int n = static_cast<int>(rows.size());
-  if (folds < 2 || folds > n) {
-    error = fmt::format("--folds: between 2 and the number of rows ({})", n);
-    return Status::kInvalidArgument;
-  }
+  if (folds < 2 || folds > n)
+    return make_error(Status::kInvalidArgument, fmt::format("--folds: between 2 and the number of rows ({})", n));
   out.folds = folds;
   out.seed = seed;
   std::vector<int> order(n);
@@ -390,11 +403,9 @@ Status cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows
     for (int r = 0; r < n; ++r)
       if (out.fold_of[r] != f) train.push_back(rows[r]);
     IdentResult res;
-    const Status st = identify(robot, train, s, res);
-    if (st != Status::kOk && st != Status::kNoConvergence) {
-      error = fmt::format("fold {}: {}", f + 1, res.error);
-      return st;
-    }
+    const Error e = identify(robot, train, s, res);
+    if (e && e.status != Status::kNoConvergence)
+      return make_error(e.status, fmt::format("fold {}: {}", f + 1, e.message));
     out.notes.push_back(fmt::format("fold {}: {} training rows, {} ({} iterations), cost {:.4g} -> {:.4g}", f + 1,
                                     train.size(), res.termination, res.iterations, res.initial_cost, res.final_cost));
     for (int r = 0; r < n; ++r)
@@ -438,7 +449,7 @@ Status cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows
     out.mean_initial = sum_i / count;
     out.mean_identified = sum_p / count;
   }
-  return Status::kOk;
+  return out;
 }
 
 }  // namespace cdpr::host

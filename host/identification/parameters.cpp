@@ -28,10 +28,10 @@ const char* tier_name(Tier t) {
   return "?";
 }
 
-bool parse_tiers(const std::string& list, std::vector<Tier>& tiers, std::string& error) {
+Result<std::vector<Tier>> parse_tiers(const std::string& list) {
   static const Tier all[] = {Tier::kCom,     Tier::kInertia,     Tier::kGravity, Tier::kMass,
                              Tier::kOffsets, Tier::kAttachments, Tier::kPulleys, Tier::kRadii};
-  tiers.clear();
+  std::vector<Tier> tiers;
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -44,17 +44,14 @@ bool parse_tiers(const std::string& list, std::vector<Tier>& tiers, std::string&
         for (Tier u : tiers) dup = dup || u == t;
         if (!dup) tiers.push_back(t);
       }
-    if (!found) {
-      error = fmt::format(
-          "--params: unknown tier '{}' (com, inertia, gravity, mass, offsets, attachments, pulleys, radii)", item);
-      return false;
-    }
+    if (!found)
+      return make_error(Status::kInvalidArgument,
+                        fmt::format("--params: unknown tier '{}' (com, inertia, gravity, mass, offsets, attachments, "
+                                    "pulleys, radii)",
+                                    item));
   }
-  if (tiers.empty()) {
-    error = "--params: no tier";
-    return false;
-  }
-  return true;
+  if (tiers.empty()) return make_error(Status::kInvalidArgument, "--params: no tier");
+  return tiers;
 }
 
 int ParameterLayout::block(Tier t) const {

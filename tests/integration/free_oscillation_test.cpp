@@ -1,8 +1,8 @@
 // Section V on the simulated robot: free-oscillation experiments on the plant (stiff cables, 10 s at
-// 100 Hz, 5 markers with 0.1 mm noise, released 1 mm from rest) at 30 equilibria per architecture, both estimators, modes
-// paired with the model's by MAC. The pencil + Ceres estimates match the model within 0.1 %; the
-// paper's FFT pipeline is reported beside them (the analogue of Tables 3-4), and one equilibrium per
-// architecture has two modes closer than 0.1 Hz.
+// 100 Hz, 5 markers with 0.1 mm noise, released 1 mm from rest) at 30 equilibria per architecture, both estimators,
+// modes paired with the model's by MAC. The pencil + Ceres estimates match the model within 0.1 %; the paper's FFT
+// pipeline is reported beside them (the analogue of Tables 3-4), and one equilibrium per architecture has two modes
+// closer than 0.1 Hz.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -21,17 +21,19 @@ TEST(FreeOscillation, CampaignsMatchTheModelWithinAThousandthAndTheFftIsReported
     const Robot robot = test::load_robot(name);
     CampaignSettings s;
     s.experiment.plant.ea = 1e8;  // stiff: the elastic shift of the frequencies below 0.02 %
-    CampaignResult r;
-    std::string error;
-    ASSERT_EQ(run_campaign(robot, s, r, error), Status::kOk) << name << ": " << error;
+    Result<CampaignResult> ran = run_campaign(robot, s);
+    ASSERT_TRUE(ran) << name << ": " << ran.error().message;
+    const CampaignResult& r = *ran;
     ASSERT_EQ(static_cast<int>(r.cases.size()), s.equilibria);
-    std::printf("%s: %d equilibria (%d tried), EA %.0e N, noise %.2f mm\n", name, s.equilibria, r.attempts, s.experiment.plant.ea,
-                1e3 * s.experiment.noise);
-    std::printf("  mode | pencil found  mean |df|%%   max |df|%% (case)  mean sigma%% | fft found  mean |df|%%  max |df|%% (case)  mean sigma%% (eq. 59)\n");
+    std::printf("%s: %d equilibria (%d tried), EA %.0e N, noise %.2f mm\n", name, s.equilibria, r.attempts,
+                s.experiment.plant.ea, 1e3 * s.experiment.noise);
+    std::printf(
+        "  mode | pencil found  mean |df|%%   max |df|%% (case)  mean sigma%% | fft found  mean |df|%%  max |df|%% "
+        "(case)  mean sigma%% (eq. 59)\n");
     for (const ModeStatistics& m : r.modes)
-      std::printf("  %4d | %6d      %9.4f   %9.4f (%2d)   %9.4f  | %6d    %9.3f  %9.3f (%2d)   %9.3f\n", m.mode, m.found_pencil,
-                  m.mean_pencil, m.max_pencil, m.max_pencil_case, m.mean_sigma_pencil, m.found_fft, m.mean_fft, m.max_fft,
-                  m.max_fft_case, m.mean_sigma_fft);
+      std::printf("  %4d | %6d      %9.4f   %9.4f (%2d)   %9.4f  | %6d    %9.3f  %9.3f (%2d)   %9.3f\n", m.mode,
+                  m.found_pencil, m.mean_pencil, m.max_pencil, m.max_pencil_case, m.mean_sigma_pencil, m.found_fft,
+                  m.mean_fft, m.max_fft, m.max_fft_case, m.mean_sigma_fft);
     for (std::size_t k = 0; k < r.cases.size(); ++k) {
       const CampaignCase& c = r.cases[k];
       EXPECT_EQ(c.experiment.slack_events, 0) << name << " case " << k + 1;
@@ -41,7 +43,8 @@ TEST(FreeOscillation, CampaignsMatchTheModelWithinAThousandthAndTheFftIsReported
         ASSERT_TRUE(std::isfinite(e)) << name << " case " << k + 1 << " mode " << j + 1 << " not found";
         // Within 0.1 %, or within 4σ where the noise allows no better (the 2-cable robot's 0.5 Hz
         // mode rings 5 times in 10 s: σ 0.05 %).
-        const double sigma = 100.0 * c.pencil.modes[c.pencil_pair[j]].uncertainty_hz / c.experiment.model.modal.frequencies_hz[j];
+        const double sigma =
+            100.0 * c.pencil.modes[c.pencil_pair[j]].uncertainty_hz / c.experiment.model.modal.frequencies_hz[j];
         EXPECT_LT(std::fabs(e), std::max(0.1, 4.0 * sigma)) << name << " case " << k + 1 << " mode " << j + 1;
         EXPECT_LT(std::fabs(e), 0.25) << name << " case " << k + 1 << " mode " << j + 1;
       }
@@ -80,9 +83,9 @@ TEST(FreeOscillation, WithoutNoiseThePlantRingsAtTheModelsFrequencies) {
     s.close_pair_hz = 0.0;
     s.experiment.plant.ea = 1e8;
     s.experiment.noise = 0.0;
-    CampaignResult r;
-    std::string error;
-    ASSERT_EQ(run_campaign(robot, s, r, error), Status::kOk) << name << ": " << error;
+    Result<CampaignResult> ran = run_campaign(robot, s);
+    ASSERT_TRUE(ran) << name << ": " << ran.error().message;
+    const CampaignResult& r = *ran;
     double worst = 0.0;
     for (const CampaignCase& c : r.cases)
       for (int j = 0; j < c.experiment.model.modal.lambda; ++j) {

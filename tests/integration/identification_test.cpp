@@ -29,6 +29,23 @@ namespace {
 
 using json = nlohmann::json;
 
+// The rows of an experiments text, or false with the error's message in `error`.
+bool parse_rows(const std::string& text, const Robot& robot, std::vector<ExperimentRow>& rows, std::string& error) {
+  Result<std::vector<ExperimentRow>> parsed = parse_experiments(text, robot);
+  if (!parsed) {
+    error = parsed.error().message;
+    return false;
+  }
+  rows = std::move(parsed).value();
+  return true;
+}
+
+#define ASSERT_OK(call)                                             \
+  do {                                                              \
+    const Error assert_ok_error = (call);                           \
+    ASSERT_TRUE(assert_ok_error.is_ok()) << assert_ok_error.what(); \
+  } while (0)
+
 const std::vector<std::vector<int>> kSubsets = {{0, 1, 2, 3}, {0, 1, 2}, {0, 2}};
 
 // Rows at random equilibria of `truth` (its subsets of cables), f_exp = the truth's frequencies + noise.
@@ -81,7 +98,7 @@ TEST(Identification, JacobianMatchesFiniteDifferencesOfTheWholePipeline) {
   const Robot robot = test::load_robot("unibo-4cable");
   std::vector<ExperimentRow> rows;
   std::string error;
-  ASSERT_TRUE(parse_experiments(synthetic_experiments(robot, 2, 0.0, 3), robot, rows, error)) << error;
+  ASSERT_TRUE(parse_rows(synthetic_experiments(robot, 2, 0.0, 3), robot, rows, error)) << error;
   const ParameterLayout L = make_layout(robot, {Tier::kCom, Tier::kInertia, Tier::kGravity, Tier::kMass, Tier::kOffsets,
                                                 Tier::kAttachments, Tier::kPulleys, Tier::kRadii});
   const std::vector<double> p0 = initial_parameters(robot, L);
@@ -119,13 +136,13 @@ TEST(Identification, RecoversAPerturbedRobotWithinItsSigma) {
   for (int seed = 1; seed <= seeds; ++seed) {
     std::vector<ExperimentRow> rows;
     std::string error;
-    ASSERT_TRUE(parse_experiments(synthetic_experiments(truth, 12, 0.005, 100 + seed), nominal, rows, error)) << error;
+    ASSERT_TRUE(parse_rows(synthetic_experiments(truth, 12, 0.005, 100 + seed), nominal, rows, error)) << error;
     IdentSettings s;
     s.tiers = {Tier::kCom, Tier::kInertia, Tier::kGravity};
     s.sigma_f = 0.005;
     s.prior_scale = 100.0;  // nearly free: the recovery is the data's
     IdentResult r;
-    ASSERT_EQ(identify(nominal, rows, s, r), Status::kOk) << r.error;
+    ASSERT_OK(identify(nominal, rows, s, r));
     const std::vector<double> t = initial_parameters(truth, r.layout);
     // χ² of com and inertia (9 parameters) with the reported covariance.
     Eigen::MatrixXd cov(dof, dof);
@@ -137,11 +154,12 @@ TEST(Identification, RecoversAPerturbedRobotWithinItsSigma) {
     const double chi2 = d.dot(cov.ldlt().solve(d));
     chi2_sum += chi2;
     const Vec3<double> g = r.robot.gravity.normalized(), gt = truth.gravity.normalized();
-    std::printf("seed %d: %d rows, %s in %d iterations, chi2 %.2f (%d dof), reduced data chi2 %.2f; com %.4f %.4f %.4f "
-                "(truth %.4f %.4f %.4f); gravity off by %.3f deg\n",
-                seed, static_cast<int>(rows.size()), r.termination.c_str(), r.iterations, chi2, dof, r.chi2_reduced,
-                r.robot.com.x(), r.robot.com.y(), r.robot.com.z(), truth.com.x(), truth.com.y(), truth.com.z(),
-                std::acos(std::min(1.0, g.dot(gt))) * 180 / kPi);
+    std::printf(
+        "seed %d: %d rows, %s in %d iterations, chi2 %.2f (%d dof), reduced data chi2 %.2f; com %.4f %.4f %.4f "
+        "(truth %.4f %.4f %.4f); gravity off by %.3f deg\n",
+        seed, static_cast<int>(rows.size()), r.termination.c_str(), r.iterations, chi2, dof, r.chi2_reduced,
+        r.robot.com.x(), r.robot.com.y(), r.robot.com.z(), truth.com.x(), truth.com.y(), truth.com.z(),
+        std::acos(std::min(1.0, g.dot(gt))) * 180 / kPi);
     EXPECT_LT(chi2, 33.7) << "seed " << seed;  // the 99.99 % point of χ²(9)
   }
   const double mean = chi2_sum / seeds;
@@ -154,12 +172,12 @@ TEST(Identification, UnobservableSetsAreNamed) {
   const Robot robot = test::load_robot("unibo-4cable");
   std::vector<ExperimentRow> rows;
   std::string error;
-  ASSERT_TRUE(parse_experiments(synthetic_experiments(robot, 4, 0.0, 9), robot, rows, error)) << error;
+  ASSERT_TRUE(parse_rows(synthetic_experiments(robot, 4, 0.0, 9), robot, rows, error)) << error;
   {  // mass with frequencies and lengths only: it scales with the inertia
     IdentSettings s;
     s.tiers = {Tier::kMass, Tier::kInertia};
     IdentResult r;
-    identify(robot, rows, s, r);
+    (void)identify(robot, rows, s, r);
     ASSERT_FALSE(r.unobservable.empty()) << "weakest: " << r.weakest_direction;
     std::printf("mass + inertia: %s\n", r.unobservable[0].c_str());
     EXPECT_NE(r.unobservable[0].find("mass"), std::string::npos) << r.unobservable[0];
@@ -168,8 +186,9 @@ TEST(Identification, UnobservableSetsAreNamed) {
     IdentSettings s;
     s.tiers = {Tier::kPulleys, Tier::kGravity};
     IdentResult r;
-    identify(robot, rows, s, r);
-    std::printf("pulleys + gravity: %zu unobservable directions; weakest %s\n", r.unobservable.size(), r.weakest_direction.c_str());
+    (void)identify(robot, rows, s, r);
+    std::printf("pulleys + gravity: %zu unobservable directions; weakest %s\n", r.unobservable.size(),
+                r.weakest_direction.c_str());
     EXPECT_GE(r.unobservable.size(), 3u);
     EXPECT_NE(r.weakest_direction.find("pulley"), std::string::npos);
   }
@@ -184,19 +203,22 @@ TEST(Identification, BadExperimentFilesAreRefusedNamingTheRow) {
     std::string bad, expect;
   };
   const std::vector<Case> cases = {
-      {R"({"exp": 7, "cables": [1, 2, 3], "l": [1.2, 1.3], "f_exp": [1.1, 1.5, 2.0]})", "row 2 (exp 7): 2 lengths for 3 cables"},
-      {R"({"cables": [1, 2, 9], "l": [1.2, 1.3, 1.4], "f_exp": [1.1]})", "row 2 (exp 2): cable '9' is not in the robot"},
-      {R"({"cables": [1, 2, 3], "l": [1.2, "nan", 1.4], "f_exp": [1.1]})", "row 2 (exp 2): \"l\" must be an array of finite"},
+      {R"({"exp": 7, "cables": [1, 2, 3], "l": [1.2, 1.3], "f_exp": [1.1, 1.5, 2.0]})",
+       "row 2 (exp 7): 2 lengths for 3 cables"},
+      {R"({"cables": [1, 2, 9], "l": [1.2, 1.3, 1.4], "f_exp": [1.1]})",
+       "row 2 (exp 2): cable '9' is not in the robot"},
+      {R"({"cables": [1, 2, 3], "l": [1.2, "nan", 1.4], "f_exp": [1.1]})",
+       "row 2 (exp 2): \"l\" must be an array of finite"},
       {R"({"cables": [1, 2, 3], "l": [1.2, 1.3, 1.4], "f_exp": [null, 1.0, 2.0]})", "row 2 (exp 2): \"f_exp\""},
       {R"({"cables": [1, 2, 3], "l": [1.2, 1.3, 1.4], "f_exp": [0, 0, 0]})", "row 2 (exp 2): no identified frequency"},
   };
   for (const Case& c : cases) {
-    EXPECT_FALSE(parse_experiments("{\"rows\": [" + good + ", " + c.bad + "]}", robot, rows, error));
+    EXPECT_FALSE(parse_rows("{\"rows\": [" + good + ", " + c.bad + "]}", robot, rows, error));
     EXPECT_NE(error.find(c.expect), std::string::npos) << error;
   }
-  EXPECT_FALSE(parse_experiments("{\"rows\": [" + good + ",]", robot, rows, error));
+  EXPECT_FALSE(parse_rows("{\"rows\": [" + good + ",]", robot, rows, error));
   EXPECT_NE(error.find("not JSON"), std::string::npos) << error;
-  EXPECT_TRUE(parse_experiments("{\"rows\": [" + good + "]}", robot, rows, error)) << error;
+  EXPECT_TRUE(parse_rows("{\"rows\": [" + good + "]}", robot, rows, error)) << error;
 }
 
 // The authors' 98 experiments, with their calibrated robot: identified on training folds, the
@@ -211,19 +233,22 @@ TEST(Identification, OnTheRealExperimentsHeldOutErrorFallsBelowTheCalibratedRobo
   const Robot robot = test::calibrated_robot(cal);
   std::vector<ExperimentRow> rows;
   std::string error;
-  ASSERT_TRUE(parse_experiments(es.str(), robot, rows, error)) << error;
+  ASSERT_TRUE(parse_rows(es.str(), robot, rows, error)) << error;
   IdentSettings s;
   CrossValidation cv;
-  ASSERT_EQ(cross_validate(robot, rows, s, 5, 1, cv, error), Status::kOk) << error;
+  Result<CrossValidation> validated = cross_validate(robot, rows, s, 5, 1);
+  ASSERT_TRUE(validated) << validated.error().message;
+  cv = *validated;
   for (const std::string& n : cv.notes) std::printf("  %s\n", n.c_str());
   for (const ArchitectureError& a : cv.architectures)
-    std::printf("real data, %d cables (%d frequencies), 5-fold held-out |df|/f: calibrated mean %.2f %% max %.2f %%; "
-                "identified mean %.2f %% max %.2f %%\n",
-                a.cables, a.measured, a.mean_initial, a.max_initial, a.mean_identified, a.max_identified);
-  std::printf("real data, all: calibrated %.2f %%, identified %.2f %% (held out)\n", cv.mean_initial, cv.mean_identified);
+    std::printf(
+        "real data, %d cables (%d frequencies), 5-fold held-out |df|/f: calibrated mean %.2f %% max %.2f %%; "
+        "identified mean %.2f %% max %.2f %%\n",
+        a.cables, a.measured, a.mean_initial, a.max_initial, a.mean_identified, a.max_identified);
+  std::printf("real data, all: calibrated %.2f %%, identified %.2f %% (held out)\n", cv.mean_initial,
+              cv.mean_identified);
   EXPECT_LT(cv.mean_identified, cv.mean_initial);
 }
-
 
 // End to end: free oscillations of a robot whose centre of mass is 1-1.5 cm off the file's, on the plant
 // (stiff cables, 0.1 mm marker noise), estimated by the pencil, paired by MAC: identification from the
@@ -242,9 +267,9 @@ TEST(Identification, FromPlantExperimentsThroughTheEstimatorRecoversTheCentreOfM
     cs.close_pair_hz = 0.0;
     cs.min_tension = 8.0;
     cs.experiment.plant.ea = 1e8;
-    CampaignResult cr;
-    std::string error;
-    ASSERT_EQ(run_campaign(sub, cs, cr, error), Status::kOk) << error;
+    Result<CampaignResult> ran = run_campaign(sub, cs);
+    ASSERT_TRUE(ran) << ran.error().message;
+    const CampaignResult& cr = *ran;
     for (const CampaignCase& c : cr.cases) {
       json names = json::array(), l = json::array(), f = json::array();
       for (int id : ids) names.push_back(nominal.cables[id].name);
@@ -258,13 +283,13 @@ TEST(Identification, FromPlantExperimentsThroughTheEstimatorRecoversTheCentreOfM
   }
   std::vector<ExperimentRow> parsed;
   std::string error;
-  ASSERT_TRUE(parse_experiments(json{{"rows", rows}}.dump(), nominal, parsed, error)) << error;
+  ASSERT_TRUE(parse_rows(json{{"rows", rows}}.dump(), nominal, parsed, error)) << error;
   IdentSettings s;
   s.tiers = {Tier::kCom};
   s.sigma_f = 1e-3;
   s.prior_scale = 100.0;
   IdentResult r;
-  ASSERT_EQ(identify(nominal, parsed, s, r), Status::kOk) << r.error;
+  ASSERT_OK(identify(nominal, parsed, s, r));
   for (int a = 0; a < 3; ++a) {
     std::printf("plant + pencil + ident: com[%d] %.5f +- %.5f m (truth %.5f, file %.5f)\n", a, r.flat[a],
                 r.parameters[a].sigma, truth.com[a], nominal.com[a]);
@@ -275,7 +300,6 @@ TEST(Identification, FromPlantExperimentsThroughTheEstimatorRecoversTheCentreOfM
   EXPECT_LT(std::fabs(r.flat[2] - truth.com[2]), 2e-3);
   EXPECT_LT((Vec3<double>(r.flat[0], r.flat[1], r.flat[2]) - truth.com).norm(), 0.5 * (nominal.com - truth.com).norm());
 }
-
 
 // --huber: two rows with a mispicked frequency (+15 %) pull the plain fit off; the Huber loss keeps the
 // centre of mass near the truth. --sigma-rel: noise proportional to f (0.5 %) weighted as such gives a
@@ -289,15 +313,15 @@ TEST(Identification, RobustLossAndRelativeSigmaAct) {
   doc["rows"][11]["f_exp"][1] = doc["rows"][11]["f_exp"][1].get<double>() * 1.15;
   std::vector<ExperimentRow> rows;
   std::string error;
-  ASSERT_TRUE(parse_experiments(doc.dump(), nominal, rows, error)) << error;
+  ASSERT_TRUE(parse_rows(doc.dump(), nominal, rows, error)) << error;
   IdentSettings s;
   s.tiers = {Tier::kCom};
   s.sigma_f = 0.002;
   s.prior_scale = 100.0;
   IdentResult plain, robust;
-  ASSERT_EQ(identify(nominal, rows, s, plain), Status::kOk) << plain.error;
+  ASSERT_OK(identify(nominal, rows, s, plain));
   s.huber = 2.0;
-  ASSERT_EQ(identify(nominal, rows, s, robust), Status::kOk) << robust.error;
+  ASSERT_OK(identify(nominal, rows, s, robust));
   const double e_plain = std::fabs(plain.flat[2] - truth.com.z()), e_robust = std::fabs(robust.flat[2] - truth.com.z());
   std::printf("com z with two outliers: plain %.5f m (off %.2e), Huber %.5f m (off %.2e), truth %.5f\n", plain.flat[2],
               e_plain, robust.flat[2], e_robust, truth.com.z());
@@ -308,13 +332,13 @@ TEST(Identification, RobustLossAndRelativeSigmaAct) {
   json rel = json::parse(synthetic_experiments(truth, 10, 0.0, 78));
   for (auto& row : rel["rows"])
     for (auto& f : row["f_exp"]) f = f.get<double>() * (1.0 + g(rng));
-  ASSERT_TRUE(parse_experiments(rel.dump(), nominal, rows, error)) << error;
+  ASSERT_TRUE(parse_rows(rel.dump(), nominal, rows, error)) << error;
   IdentSettings r;
   r.tiers = {Tier::kCom};
   r.sigma_rel = 0.005;
   r.prior_scale = 100.0;
   IdentResult fit;
-  ASSERT_EQ(identify(nominal, rows, r, fit), Status::kOk) << fit.error;
+  ASSERT_OK(identify(nominal, rows, r, fit));
   std::printf("relative noise 0.5 %%, --sigma-rel 0.005: reduced chi2 %.2f\n", fit.chi2_reduced);
   EXPECT_GT(fit.chi2_reduced, 0.5);
   EXPECT_LT(fit.chi2_reduced, 1.6);

@@ -53,7 +53,8 @@ OscillationRecord synthetic(const std::vector<Sine>& modes, int channels, double
 
 // The Cramér–Rao bound on the frequency (Hz) of one damped sinusoid b + e^{−at}(A cos ωt + B sin ωt) in
 // white noise σ, from the Fisher information JᵀJ/σ² with J by central differences.
-double frequency_crb(double f, double zeta, double amplitude, double phase, double rate, double duration, double sigma) {
+double frequency_crb(double f, double zeta, double amplitude, double phase, double rate, double duration,
+                     double sigma) {
   const double w = 2 * kPi * f;
   const double a = zeta * w / std::sqrt(1 - zeta * zeta);
   const double p0[5] = {0.3, a, w, amplitude * std::cos(phase), -amplitude * std::sin(phase)};
@@ -67,7 +68,9 @@ double frequency_crb(double f, double zeta, double amplitude, double phase, doub
     lo[j] -= h;
     for (int k = 0; k < n; ++k) {
       const double t = k / rate;
-      auto model = [&](const double* p) { return p[0] + std::exp(-p[1] * t) * (p[3] * std::cos(p[2] * t) + p[4] * std::sin(p[2] * t)); };
+      auto model = [&](const double* p) {
+        return p[0] + std::exp(-p[1] * t) * (p[3] * std::cos(p[2] * t) + p[4] * std::sin(p[2] * t));
+      };
       J(k, j) = (model(hi) - model(lo)) / (2 * h);
     }
   }
@@ -138,9 +141,10 @@ TEST(PencilEstimator, FrequencyScatterIsAtTheCramerRaoBound) {
       fft2 += std::pow(ef.modes[0].frequency_hz - f, 2);
     }
     const double rms = std::sqrt(sum2 / trials);
-    std::printf("noise %.2f: CRB %.3e Hz, pencil rms %.3e Hz (%.2f x CRB), bias %.1e Hz, reported sigma %.3e Hz; paper's "
-                "FFT rms %.3e Hz\n",
-                sigma, crb, rms, rms / crb, bias / trials, reported / trials, std::sqrt(fft2 / trials));
+    std::printf(
+        "noise %.2f: CRB %.3e Hz, pencil rms %.3e Hz (%.2f x CRB), bias %.1e Hz, reported sigma %.3e Hz; paper's "
+        "FFT rms %.3e Hz\n",
+        sigma, crb, rms, rms / crb, bias / trials, reported / trials, std::sqrt(fft2 / trials));
     EXPECT_LT(rms / crb, 1.25);
     EXPECT_GT(rms / crb, 0.75);
     EXPECT_NEAR(reported / trials / crb, 1.0, 0.15);
@@ -201,10 +205,11 @@ TEST(PencilEstimator, ModeShapesDampingAndWellSeparatedModesAgainstTheFft) {
       est[c] = m.complex_shape[c];
     }
     const double shape_mac = mac(truth, est);
-    std::printf("mode %d: truth %.2f Hz zeta %.3f; pencil %.5f Hz (sigma %.1e) zeta %.5f (sigma %.1e) MAC %.6f; FFT %.4f "
-                "Hz (spread %.1e, %d peaks)\n",
-                j + 1, modes[j].f, modes[j].zeta, m.frequency_hz, m.uncertainty_hz, m.damping, m.damping_sigma, shape_mac,
-                ef.modes[j].frequency_hz, ef.modes[j].uncertainty_hz, ef.modes[j].peaks);
+    std::printf(
+        "mode %d: truth %.2f Hz zeta %.3f; pencil %.5f Hz (sigma %.1e) zeta %.5f (sigma %.1e) MAC %.6f; FFT %.4f "
+        "Hz (spread %.1e, %d peaks)\n",
+        j + 1, modes[j].f, modes[j].zeta, m.frequency_hz, m.uncertainty_hz, m.damping, m.damping_sigma, shape_mac,
+        ef.modes[j].frequency_hz, ef.modes[j].uncertainty_hz, ef.modes[j].peaks);
     EXPECT_GT(shape_mac, 0.9999);
     EXPECT_NEAR(m.frequency_hz, modes[j].f, 5 * m.uncertainty_hz);
     EXPECT_NEAR(m.damping, modes[j].zeta, 5 * m.damping_sigma);
@@ -238,9 +243,9 @@ TEST(ModePairing, PairsByShapeNotByOrder) {
   Eigen::MatrixXcd model(3, 2), est(3, 3);
   model.col(0) << 1.0, 0.1, 0.0;
   model.col(1) << 0.0, 1.0, 0.5;
-  est.col(0) << 0.05, 1.0, 0.45;   // model mode 2 (estimated lower)
-  est.col(1) << 0.3, -0.2, 1.0;    // neither
-  est.col(2) << -1.0, -0.12, 0.02; // model mode 1, sign flipped
+  est.col(0) << 0.05, 1.0, 0.45;    // model mode 2 (estimated lower)
+  est.col(1) << 0.3, -0.2, 1.0;     // neither
+  est.col(2) << -1.0, -0.12, 0.02;  // model mode 1, sign flipped
   std::vector<double> macs;
   const std::vector<int> p = pair_by_mac(model, est, 0.5, &macs);
   ASSERT_EQ(p.size(), 2u);
@@ -256,18 +261,32 @@ TEST(OscillationRecord, BadRecordsAreRefusedNamingTheRowOrTheChannel) {
     for (int k = 0; k < rows; ++k) s += cell(k);
     return s;
   };
-  auto good_row = [](int k) { return std::to_string(0.01 * k) + "," + std::to_string(std::sin(0.1 * k)) + "," + std::to_string(std::cos(0.13 * k)) + "\n"; };
+  auto good_row = [](int k) {
+    return std::to_string(0.01 * k) + "," + std::to_string(std::sin(0.1 * k)) + "," +
+           std::to_string(std::cos(0.13 * k)) + "\n";
+  };
   OscillationRecord r;
   std::string error;
+  // The record of a CSV text, or false with the error's message in `error`.
+  auto parse_csv = [](const std::string& text, OscillationRecord& record, std::string& message) {
+    Result<OscillationRecord> parsed = parse_record_csv(text);
+    if (!parsed) {
+      message = parsed.error().message;
+      return false;
+    }
+    record = std::move(parsed).value();
+    return true;
+  };
   // Ragged row.
-  EXPECT_FALSE(parse_record_csv(csv(100, [&](int k) { return k == 41 ? std::string("0.41,1.0\n") : good_row(k); }), r, error));
+  EXPECT_FALSE(parse_csv(csv(100, [&](int k) { return k == 41 ? std::string("0.41,1.0\n") : good_row(k); }), r, error));
   EXPECT_NE(error.find("row 42"), std::string::npos) << error;
   // Not a number.
-  EXPECT_FALSE(parse_record_csv(csv(100, [&](int k) { return k == 9 ? std::string("0.09,abc,1\n") : good_row(k); }), r, error));
+  EXPECT_FALSE(
+      parse_csv(csv(100, [&](int k) { return k == 9 ? std::string("0.09,abc,1\n") : good_row(k); }), r, error));
   EXPECT_NE(error.find("row 10"), std::string::npos) << error;
   EXPECT_NE(error.find("channel x"), std::string::npos) << error;
   // No header.
-  EXPECT_FALSE(parse_record_csv("0,1,2\n0.01,1,2\n", r, error));
+  EXPECT_FALSE(parse_csv("0,1,2\n0.01,1,2\n", r, error));
   EXPECT_NE(error.find("header"), std::string::npos) << error;
   struct Case {
     std::string text, expect;
@@ -278,11 +297,14 @@ TEST(OscillationRecord, BadRecordsAreRefusedNamingTheRowOrTheChannel) {
       {csv(100, [&](int k) { return k == 30 ? std::string("0.2,0.5,1\n") : good_row(k); }), "row 31"},
       {csv(100, [&](int k) { return std::to_string(0.01 * k) + "," + std::to_string(std::sin(0.1 * k)) + ",2.5\n"; }),
        "channel y is constant"},
-      {csv(100, [&](int k) { return std::to_string(0.01 * k + (k == 50 ? 0.004 : 0.0)) + ",1," + std::to_string(k) + "\n"; }),
+      {csv(100,
+           [&](int k) {
+             return std::to_string(0.01 * k + (k == 50 ? 0.004 : 0.0)) + ",1," + std::to_string(k) + "\n";
+           }),
        "row 51"},
   };
   for (const Case& c : cases) {
-    ASSERT_TRUE(parse_record_csv(c.text, r, error)) << error;
+    ASSERT_TRUE(parse_csv(c.text, r, error)) << error;
     const FrequencyEstimate p = estimate_pencil(r), f = estimate_fft(r);
     EXPECT_EQ(p.status, Status::kInvalidArgument);
     EXPECT_EQ(f.status, Status::kInvalidArgument);

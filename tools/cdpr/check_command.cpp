@@ -20,7 +20,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
     const host::Result<host::RobotFile> r = host::load_robot_file(*path);
     if (!r) {
       std::fprintf(stderr, "%s: invalid robot file: %s\n", path->c_str(), r.error().message.c_str());
-      exit_code = fail(*out, "kInvalidRobot", r.error().message);
+      exit_code = fail(*out, r.error());
       return;
     }
     for (const std::string& w : r->warnings) std::fprintf(stderr, "warning: %s: %s\n", path->c_str(), w.c_str());

@@ -13,9 +13,17 @@
 
 namespace cdpr::cli {
 
-namespace {
-}
+namespace {}
 
+int fail(const Output& out, const host::Error& error) {
+  const char* status = status_name(error.status);
+  if (out.json) {
+    std::printf("%s\n", nlohmann::json{{"status", status}, {"error", error.message}}.dump(2).c_str());
+  } else {
+    std::fprintf(stderr, "error: %s (%s)\n", error.message.c_str(), status);
+  }
+  return 2;
+}
 
 int fail(const Output& out, const std::string& status, const std::string& error) {
   if (out.json) {
@@ -24,10 +32,6 @@ int fail(const Output& out, const std::string& status, const std::string& error)
     std::fprintf(stderr, "error: %s (%s)\n", error.c_str(), status.c_str());
   }
   return 2;
-}
-
-int fail(const Output& out, Status status, const std::string& context) {
-  return fail(out, status_name(status), context + ": " + status_message(status));
 }
 
 bool load_robot(const std::string& path, Robot& robot, std::string& error) {
@@ -82,7 +86,8 @@ bool apply_cables(Robot& robot, const std::vector<std::string>& names, std::stri
 
 void add_cables_option(CLI::App* cmd, std::vector<std::string>& names) {
   cmd->add_option("--cables", names, "use only these cables of the robot file (names, in this order)")
-      ->expected(2, kMaxCables)->type_name("NAME ..");
+      ->expected(2, kMaxCables)
+      ->type_name("NAME ..");
 }
 
 bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error) {
@@ -137,7 +142,9 @@ std::string shaper_kind_list() {
   return list;
 }
 
-nlohmann::json to_json(const Vec6<double>& v) { return to_json_vector(v); }
+nlohmann::json to_json(const Vec6<double>& v) {
+  return to_json_vector(v);
+}
 
 namespace {
 // How each cable runs over its pulley at the equilibrium, so a user can check the file against the
@@ -174,8 +181,8 @@ std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const V
   double lowest_pulley = robot.cables[0].d.z();
   for (int i = 1; i < robot.n; ++i) lowest_pulley = std::min(lowest_pulley, robot.cables[i].d.z());
   if (pose[2] >= lowest_pulley)
-    hint = fmt::format("z {:.3f} m is not below the lowest pulley ({:.3f} m), where a hanging platform must be", pose[2],
-                       lowest_pulley);
+    hint = fmt::format("z {:.3f} m is not below the lowest pulley ({:.3f} m), where a hanging platform must be",
+                       pose[2], lowest_pulley);
   Vec3<double> centre = Vec3<double>::Zero();
   for (int i = 0; i < robot.n; ++i) centre += robot.cables[i].d / robot.n;
   Vec6<double> target = pose;
@@ -187,19 +194,23 @@ std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const V
   };
   EquilibriumAnalysis eq;
   if (!taut(1.0, eq))
-    return (hint.empty() ? "" : hint + "; ") + "no pose toward the middle of the pulleys at this height has every cable taut";
+    return (hint.empty() ? "" : hint + "; ") +
+           "no pose toward the middle of the pulleys at this height has every cable taut";
   double lo = 0.0, hi = 1.0;  // lo fails, hi holds
   for (int k = 0; k < 30; ++k) {
     const double mid = 0.5 * (lo + hi);
     EquilibriumAnalysis probe;
-    if (taut(mid, probe)) hi = mid;
-    else lo = mid;
+    if (taut(mid, probe))
+      hi = mid;
+    else
+      lo = mid;
   }
   const Vec6<double> nearest = pose + hi * (target - pose);
   const double distance = (nearest.head<2>() - pose.head<2>()).norm();
-  return (hint.empty() ? "" : hint + "; ") +
-         fmt::format("the nearest pose with every cable taut toward the middle of the pulleys is {:.3f} m away, at x {:.3f} y {:.3f} z {:.3f}",
-                     distance, nearest[0], nearest[1], nearest[2]);
+  return (hint.empty() ? "" : hint + "; ") + fmt::format(
+                                                 "the nearest pose with every cable taut toward the middle of the "
+                                                 "pulleys is {:.3f} m away, at x {:.3f} y {:.3f} z {:.3f}",
+                                                 distance, nearest[0], nearest[1], nearest[2]);
 }
 
 nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
@@ -212,7 +223,8 @@ nlohmann::json analysis_json(const Robot& robot, const EquilibriumAnalysis& a) {
   j["stable"] = a.modal.stable;
   j["frequencies_hz"] = to_json_vector(a.modal.frequencies_hz);
   nlohmann::json free = nlohmann::json::array();
-  for (int k = 0; k < a.free_motion.split.free_count(); ++k) free.push_back(coordinate_name(a.free_motion.split.free_at(k)));
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k)
+    free.push_back(coordinate_name(a.free_motion.split.free_at(k)));
   j["free_coordinates"] = free;
   nlohmann::json modes = nlohmann::json::array();
   for (int m = 0; m < a.modal.lambda; ++m) modes.push_back(to_json_vector(a.modal.modes.col(m)));
@@ -243,19 +255,22 @@ std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
   t += "natural frequencies";
   for (int j = 0; j < a.modal.lambda; ++j) t += fmt::format("  {:.4f}", a.modal.frequencies_hz[j]);
   t += " Hz\nfree coordinates  ";
-  for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k)
+    t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
   t += "\n";
   const std::vector<Wrap> w = wraps(robot, a);
   t += "pulleys            (the cable enters along the pulley's z, swivels by sigma, wraps, leaves at B)\n";
   for (size_t i = 0; i < w.size(); ++i) {
-    t += fmt::format("  {}: enters along ({:+.2f}, {:+.2f}, {:+.2f}), sigma {:7.2f} deg, wrapped {:6.2f} deg, leaves at "
-                     "B ({:.4f}, {:.4f}, {:.4f}) m\n",
-                     robot.cables[i].name, w[i].enters.x(), w[i].enters.y(), w[i].enters.z(), w[i].swivel_deg, w[i].wrap_deg,
-                     w[i].exit.x(), w[i].exit.y(), w[i].exit.z());
+    t += fmt::format(
+        "  {}: enters along ({:+.2f}, {:+.2f}, {:+.2f}), sigma {:7.2f} deg, wrapped {:6.2f} deg, leaves at "
+        "B ({:.4f}, {:.4f}, {:.4f}) m\n",
+        robot.cables[i].name, w[i].enters.x(), w[i].enters.y(), w[i].enters.z(), w[i].swivel_deg, w[i].wrap_deg,
+        w[i].exit.x(), w[i].exit.y(), w[i].exit.z());
     if (w[i].wrap_deg > 180.0)
-      t += fmt::format("  warning: cable {} wraps {:.0f} deg, more than half its pulley: is the pulley's z (the direction the "
-                       "cable arrives from the winch) the right way round?\n",
-                       robot.cables[i].name, w[i].wrap_deg);
+      t += fmt::format(
+          "  warning: cable {} wraps {:.0f} deg, more than half its pulley: is the pulley's z (the direction the "
+          "cable arrives from the winch) the right way round?\n",
+          robot.cables[i].name, w[i].wrap_deg);
   }
   return t;
 }

@@ -11,6 +11,7 @@
 
 #include "cdpr/dynamics/cable_elasticity.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 
 namespace cdpr::cli {
@@ -19,9 +20,15 @@ struct Output {
   bool json = false;
 };
 
-// A failure: prints {"status", "error"} (JSON) or "error: ..." (text) and returns the exit code.
+// The one way a subcommand fails: prints {"status": the error's status name, "error": its message}
+// (JSON, on stdout) or "error: <message> (<status>)" (text, on stderr) and returns the exit code.
+int fail(const Output& out, const host::Error& error);
+// The same with the status as its name (kept until the last callers pass an Error).
 int fail(const Output& out, const std::string& status, const std::string& error);
-int fail(const Output& out, Status status, const std::string& context);
+// A lib Status met at `context`: fails with the message "<context>: <what the status means>".
+inline int fail(const Output& out, Status status, const std::string& context) {
+  return fail(out, host::Error{status, context + ": " + status_message(status)});
+}
 
 // Loads and validates; on failure fills `error` with "file: key: reason".
 bool load_robot(const std::string& path, Robot& robot, std::string& error);
@@ -41,7 +48,6 @@ bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& erro
 bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
                       std::string& error);
 
-
 // On kSlackCable at `pose`: the nearest pose with every cable taut along the straight line to the
 // middle of the pulleys (same height, angles as given), and whether the pose is above the pulleys.
 std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& pose,
@@ -52,7 +58,9 @@ std::vector<std::string> shaper_kind_names();
 std::string shaper_kind_list();  // "multi, band, zv, ..."
 
 // A number, or null for NaN/Inf (JSON has no NaN).
-inline nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+inline nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json to_json(const Vec6<double>& v);
 template <class V>

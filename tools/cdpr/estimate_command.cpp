@@ -63,9 +63,9 @@ nlohmann::json estimate_json(const host::FrequencyEstimate& e, const std::vector
 }
 
 int run_estimate(const EstimateOptions& o) {
-  host::OscillationRecord record;
-  std::string error;
-  if (!host::read_record_csv(o.csv, record, error)) return fail(o.out, "kInvalidArgument", error);
+  host::Result<host::OscillationRecord> read = host::read_record_csv(o.csv);
+  if (!read) return fail(o.out, read.error());
+  const host::OscillationRecord& record = *read;
   host::FrequencyEstimate e;
   if (o.method == "fft") {
     host::FftOptions fo;
@@ -76,7 +76,7 @@ int run_estimate(const EstimateOptions& o) {
     po.max_modes = o.max_modes;
     e = host::estimate_pencil(record, po);
   }
-  if (!e.ok()) return fail(o.out, status_name(e.status), o.csv + ": " + e.error);
+  if (!e.ok()) return fail(o.out, {e.status, o.csv + ": " + e.error});
   if (o.out.json) {
     std::printf("%s\n", estimate_json(e, record.names).dump(2).c_str());
     return 0;
@@ -134,23 +134,23 @@ int run_experiment(const ExperimentOptions& o) {
   host::FreeOscillationSettings s;
   std::string error;
   if (!experiment_settings(o.robot, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s, error))
-    return fail(o.out, "kInvalidRobot", error);
+    return fail(o.out, {Status::kInvalidRobot, error});
   VecN<double> lengths(robot.n);
   Vec6<double> guess;
   if (!o.lengths.empty()) {
     if (static_cast<int>(o.lengths.size()) != robot.n)
-      return fail(o.out, "kInvalidArgument",
-                  fmt::format("--lengths needs {} lengths, got {}", robot.n, o.lengths.size()));
+      return fail(o.out, {Status::kInvalidArgument,
+                          fmt::format("--lengths needs {} lengths, got {}", robot.n, o.lengths.size())});
     for (int i = 0; i < robot.n; ++i) lengths[i] = o.lengths[i];
-    if (!lengths.allFinite()) return fail(o.out, "kNotFinite", "a cable length is not finite");
+    if (!lengths.allFinite()) return fail(o.out, {Status::kNotFinite, "a cable length is not finite"});
     if (!o.guess.empty()) {
-      if (!to_pose(o.guess, guess, error)) return fail(o.out, "kInvalidArgument", "--guess: " + error);
+      if (!to_pose(o.guess, guess, error)) return fail(o.out, {Status::kInvalidArgument, "--guess: " + error});
     } else if (hanging_pose_guess(robot, lengths, guess) != Status::kOk) {
-      return fail(o.out, "kInvalidArgument", "no initial guess from these lengths");
+      return fail(o.out, {Status::kInvalidArgument, "no initial guess from these lengths"});
     }
   } else {
     Vec6<double> pose;
-    if (!to_pose(o.pose, pose, error)) return fail(o.out, "kInvalidArgument", "--pose: " + error);
+    if (!to_pose(o.pose, pose, error)) return fail(o.out, {Status::kInvalidArgument, "--pose: " + error});
     CoordinateSplit split;
     default_controlled_split(robot.n, split);
     EquilibriumAnalysis a;
@@ -162,7 +162,7 @@ int run_experiment(const ExperimentOptions& o) {
   host::FreeOscillationExperiment x;
   const Status st = host::run_free_oscillation(robot, lengths, guess, s, x, error);
   if (st != Status::kOk) return fail(o.out, st, error);
-  if (!host::write_record_csv(o.csv, x.record, error)) return fail(o.out, "kInvalidArgument", error);
+  if (const host::Error e = host::write_record_csv(o.csv, x.record)) return fail(o.out, e);
   const int lambda = x.model.modal.lambda;
   if (o.out.json) {
     nlohmann::json j = analysis_json(robot, x.model);
@@ -199,132 +199,154 @@ struct CampaignOptions {
   Output out;
 };
 
+nlohmann::json campaign_modes_json(const host::CampaignResult& r) {
+  nlohmann::json modes = nlohmann::json::array();
+  for (const host::ModeStatistics& m : r.modes)
+    modes.push_back({{"mode", m.mode},
+                     {"pencil",
+                      {{"found", m.found_pencil},
+                       {"mean_error_pct", m.mean_pencil},
+                       {"max_error_pct", m.max_pencil},
+                       {"max_case", m.max_pencil_case},
+                       {"mean_sigma_pct", m.mean_sigma_pencil}}},
+                     {"fft",
+                      {{"found", m.found_fft},
+                       {"mean_error_pct", m.mean_fft},
+                       {"max_error_pct", m.max_fft},
+                       {"max_case", m.max_fft_case},
+                       {"mean_sigma_pct", m.mean_sigma_fft}}}});
+  return modes;
+}
+
+// What the campaign's cases add up to over every robot: the figure's series and the experiment rows.
+struct CampaignFigure {
+  PlotSeries model{"model", {}, {}}, pencil{"pencil + Ceres", {}, {}}, fft{"paper's FFT (eq. 56-59)", {}, {}};
+  nlohmann::json experiment_rows = nlohmann::json::array();
+  int index = 0;  // experiments so far, from 1
+};
+
+// One case: its JSON, its points in the figure and its row for `cdpr ident`.
+nlohmann::json campaign_case_json(const Robot& robot, const host::CampaignCase& c, CampaignFigure& g) {
+  ++g.index;
+  const int lambda = c.experiment.model.modal.lambda;
+  nlohmann::json f_model = nlohmann::json::array(), f_p = nlohmann::json::array(), f_f = nlohmann::json::array();
+  for (int j = 0; j < lambda; ++j) {
+    const double f = c.experiment.model.modal.frequencies_hz[j];
+    f_model.push_back(f);
+    g.model.x.push_back(g.index);
+    g.model.y.push_back(f);
+    const double ep = host::relative_error_pct(c, j, true), ef = host::relative_error_pct(c, j, false);
+    f_p.push_back(number_or_null(std::isfinite(ep) ? f * (1 + ep / 100) : NAN));
+    f_f.push_back(number_or_null(std::isfinite(ef) ? f * (1 + ef / 100) : NAN));
+    if (std::isfinite(ep)) {
+      g.pencil.x.push_back(g.index + 0.15);
+      g.pencil.y.push_back(f * (1 + ep / 100));
+    }
+    if (std::isfinite(ef)) {
+      g.fft.x.push_back(g.index + 0.3);
+      g.fft.y.push_back(f * (1 + ef / 100));
+    }
+  }
+  // As `cdpr ident` reads experiments: the pencil's estimates in the model's order (0: not found).
+  nlohmann::json names = nlohmann::json::array(), f_exp = nlohmann::json::array();
+  for (int i = 0; i < robot.n; ++i) names.push_back(robot.cables[i].name);
+  for (const auto& v : f_p) f_exp.push_back(v.is_null() ? 0.0 : v.get<double>());
+  g.experiment_rows.push_back({{"exp", g.index},
+                               {"robot", robot.name},
+                               {"cables", names},
+                               {"l", to_json_vector(c.lengths)},
+                               {"f_exp", f_exp},
+                               {"f_model", f_model}});
+  return {{"lengths", to_json_vector(c.lengths)},
+          {"pose", to_json(c.experiment.model.pose)},
+          {"f_model", f_model},
+          {"f_pencil", f_p},
+          {"f_fft", f_f},
+          {"min_gap_hz", c.min_gap_hz},
+          {"close_pair", c.close_pair}};
+}
+
+void print_campaign_text(const CampaignOptions& o, const Robot& robot, const host::CampaignSettings& s,
+                         const host::CampaignResult& r) {
+  std::printf("%s: %d equilibria (%d tried), EA %.3g N, released %.2f mm, noise %.3g mm, %.4g s at %.4g Hz\n",
+              robot.name, static_cast<int>(r.cases.size()), r.attempts, s.experiment.plant.ea, o.displacement_mm,
+              o.noise_mm, o.duration, o.rate);
+  std::printf(
+      "  mode | pencil + Ceres: found  mean|df|%%  max|df|%% (case)  mean sigma%% | paper's FFT: found  mean|df|%% "
+      " "
+      "max|df|%% (case)  mean sigma%% (59)\n");
+  for (const host::ModeStatistics& m : r.modes)
+    std::printf(
+        "  %4d |              %2d/%-2d  %8.4f  %8.4f (%2d)   %9.4f |           %2d/%-2d  %8.3f  %8.3f (%2d)   "
+        "%9.3f\n",
+        m.mode, m.found_pencil, s.equilibria, m.mean_pencil, m.max_pencil, m.max_pencil_case, m.mean_sigma_pencil,
+        m.found_fft, s.equilibria, m.mean_fft, m.max_fft, m.max_fft_case, m.mean_sigma_fft);
+  for (std::size_t k = 0; k < r.cases.size(); ++k)
+    if (r.cases[k].close_pair) {
+      const host::CampaignCase& c = r.cases[k];
+      std::printf("  two modes %.3f Hz apart (case %zu): model", c.min_gap_hz, k + 1);
+      for (int j = 0; j < c.experiment.model.modal.lambda; ++j)
+        std::printf(" %.4f", c.experiment.model.modal.frequencies_hz[j]);
+      std::printf(", pencil");
+      for (const host::EstimatedMode& m : c.pencil.modes) std::printf(" %.4f", m.frequency_hz);
+      std::printf(", fft");
+      for (const host::EstimatedMode& m : c.fft.modes) std::printf(" %.4f", m.frequency_hz);
+      std::printf(" Hz\n");
+    }
+}
+
+// One robot's campaign: its JSON (and its text, unless --json).
+host::Error run_robot_campaign(const CampaignOptions& o, const std::string& path, CampaignFigure& g,
+                               nlohmann::json& jr) {
+  Robot robot;
+  host::CampaignSettings s;
+  std::string error;
+  if (!experiment_settings(path, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s.experiment,
+                           error))
+    return {Status::kInvalidRobot, error};
+  s.equilibria = o.equilibria;
+  s.seed = o.seed;
+  host::Result<host::CampaignResult> ran = host::run_campaign(robot, s);
+  if (!ran) return {ran.error().status, path + ": " + ran.error().message + ": " + status_message(ran.error().status)};
+  const host::CampaignResult& r = *ran;
+  jr["robot"] = robot.name;
+  jr["equilibria"] = static_cast<int>(r.cases.size());
+  jr["ea"] = s.experiment.plant.ea;
+  jr["modes"] = campaign_modes_json(r);
+  nlohmann::json cases = nlohmann::json::array();
+  for (const host::CampaignCase& c : r.cases) cases.push_back(campaign_case_json(robot, c, g));
+  jr["cases"] = cases;
+  if (!o.out.json) print_campaign_text(o, robot, s, r);
+  return host::Error::ok();
+}
+
 int run_campaign_command(const CampaignOptions& o) {
   nlohmann::json all = nlohmann::json::array();
-  PlotSpec fig;
-  fig.title = "Modelled and estimated natural frequencies, simulated Section V (cf. the paper's Fig. 5)";
-  fig.x_label = "experiment";
-  fig.y_label = "frequency (Hz)";
-  PlotSeries model("model", {}, {}), pencil("pencil + Ceres", {}, {}), fft("paper's FFT (eq. 56-59)", {}, {});
-  model.points = pencil.points = fft.points = true;
-  model.color = "rgb 'black'";
-  pencil.color = "rgb '#d62728'";
-  fft.color = "rgb '#1f77b4'";
-  int index = 0;
-  nlohmann::json experiment_rows = nlohmann::json::array();
+  CampaignFigure g;
   for (const std::string& path : o.robots) {
-    Robot robot;
-    host::CampaignSettings s;
-    std::string error;
-    if (!experiment_settings(path, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s.experiment,
-                             error))
-      return fail(o.out, "kInvalidRobot", error);
-    s.equilibria = o.equilibria;
-    s.seed = o.seed;
-    host::CampaignResult r;
-    const Status st = host::run_campaign(robot, s, r, error);
-    if (st != Status::kOk) return fail(o.out, st, path + ": " + error);
     nlohmann::json jr;
-    jr["robot"] = robot.name;
-    jr["equilibria"] = static_cast<int>(r.cases.size());
-    jr["ea"] = s.experiment.plant.ea;
-    nlohmann::json modes = nlohmann::json::array();
-    for (const host::ModeStatistics& m : r.modes)
-      modes.push_back({{"mode", m.mode},
-                       {"pencil",
-                        {{"found", m.found_pencil},
-                         {"mean_error_pct", m.mean_pencil},
-                         {"max_error_pct", m.max_pencil},
-                         {"max_case", m.max_pencil_case},
-                         {"mean_sigma_pct", m.mean_sigma_pencil}}},
-                       {"fft",
-                        {{"found", m.found_fft},
-                         {"mean_error_pct", m.mean_fft},
-                         {"max_error_pct", m.max_fft},
-                         {"max_case", m.max_fft_case},
-                         {"mean_sigma_pct", m.mean_sigma_fft}}}});
-    jr["modes"] = modes;
-    nlohmann::json cases = nlohmann::json::array();
-    for (const host::CampaignCase& c : r.cases) {
-      ++index;
-      const int lambda = c.experiment.model.modal.lambda;
-      nlohmann::json f_model = nlohmann::json::array(), f_p = nlohmann::json::array(), f_f = nlohmann::json::array();
-      for (int j = 0; j < lambda; ++j) {
-        const double f = c.experiment.model.modal.frequencies_hz[j];
-        f_model.push_back(f);
-        model.x.push_back(index);
-        model.y.push_back(f);
-        const double ep = host::relative_error_pct(c, j, true), ef = host::relative_error_pct(c, j, false);
-        f_p.push_back(number_or_null(std::isfinite(ep) ? f * (1 + ep / 100) : NAN));
-        f_f.push_back(number_or_null(std::isfinite(ef) ? f * (1 + ef / 100) : NAN));
-        if (std::isfinite(ep)) {
-          pencil.x.push_back(index + 0.15);
-          pencil.y.push_back(f * (1 + ep / 100));
-        }
-        if (std::isfinite(ef)) {
-          fft.x.push_back(index + 0.3);
-          fft.y.push_back(f * (1 + ef / 100));
-        }
-      }
-      // As `cdpr ident` reads experiments: the pencil's estimates in the model's order (0: not found).
-      nlohmann::json names = nlohmann::json::array(), f_exp = nlohmann::json::array();
-      for (int i = 0; i < robot.n; ++i) names.push_back(robot.cables[i].name);
-      for (const auto& v : f_p) f_exp.push_back(v.is_null() ? 0.0 : v.get<double>());
-      experiment_rows.push_back({{"exp", index},
-                                 {"robot", robot.name},
-                                 {"cables", names},
-                                 {"l", to_json_vector(c.lengths)},
-                                 {"f_exp", f_exp},
-                                 {"f_model", f_model}});
-      cases.push_back({{"lengths", to_json_vector(c.lengths)},
-                       {"pose", to_json(c.experiment.model.pose)},
-                       {"f_model", f_model},
-                       {"f_pencil", f_p},
-                       {"f_fft", f_f},
-                       {"min_gap_hz", c.min_gap_hz},
-                       {"close_pair", c.close_pair}});
-    }
-    jr["cases"] = cases;
+    if (const host::Error e = run_robot_campaign(o, path, g, jr)) return fail(o.out, e);
     all.push_back(jr);
-    if (!o.out.json) {
-      std::printf("%s: %d equilibria (%d tried), EA %.3g N, released %.2f mm, noise %.3g mm, %.4g s at %.4g Hz\n",
-                  robot.name, static_cast<int>(r.cases.size()), r.attempts, s.experiment.plant.ea, o.displacement_mm,
-                  o.noise_mm, o.duration, o.rate);
-      std::printf(
-          "  mode | pencil + Ceres: found  mean|df|%%  max|df|%% (case)  mean sigma%% | paper's FFT: found  mean|df|%% "
-          " "
-          "max|df|%% (case)  mean sigma%% (59)\n");
-      for (const host::ModeStatistics& m : r.modes)
-        std::printf(
-            "  %4d |              %2d/%-2d  %8.4f  %8.4f (%2d)   %9.4f |           %2d/%-2d  %8.3f  %8.3f (%2d)   "
-            "%9.3f\n",
-            m.mode, m.found_pencil, s.equilibria, m.mean_pencil, m.max_pencil, m.max_pencil_case, m.mean_sigma_pencil,
-            m.found_fft, s.equilibria, m.mean_fft, m.max_fft, m.max_fft_case, m.mean_sigma_fft);
-      for (std::size_t k = 0; k < r.cases.size(); ++k)
-        if (r.cases[k].close_pair) {
-          const host::CampaignCase& c = r.cases[k];
-          std::printf("  two modes %.3f Hz apart (case %zu): model", c.min_gap_hz, k + 1);
-          for (int j = 0; j < c.experiment.model.modal.lambda; ++j)
-            std::printf(" %.4f", c.experiment.model.modal.frequencies_hz[j]);
-          std::printf(", pencil");
-          for (const host::EstimatedMode& m : c.pencil.modes) std::printf(" %.4f", m.frequency_hz);
-          std::printf(", fft");
-          for (const host::EstimatedMode& m : c.fft.modes) std::printf(" %.4f", m.frequency_hz);
-          std::printf(" Hz\n");
-        }
-    }
   }
   if (!o.experiments_out.empty()) {
     std::FILE* f = std::fopen(o.experiments_out.c_str(), "w");
-    if (!f) return fail(o.out, "kInvalidArgument", "--experiments-out: cannot write " + o.experiments_out);
-    std::fprintf(f, "%s\n", nlohmann::json{{"rows", experiment_rows}}.dump(1).c_str());
+    if (!f) return fail(o.out, {Status::kInvalidArgument, "--experiments-out: cannot write " + o.experiments_out});
+    std::fprintf(f, "%s\n", nlohmann::json{{"rows", g.experiment_rows}}.dump(1).c_str());
     std::fclose(f);
     if (!o.out.json) std::printf("wrote %s (for cdpr ident)\n", o.experiments_out.c_str());
   }
   if (!o.plot.empty()) {
-    fig.series = {model, pencil, fft};
+    PlotSpec fig;
+    fig.title = "Modelled and estimated natural frequencies, simulated Section V (cf. the paper's Fig. 5)";
+    fig.x_label = "experiment";
+    fig.y_label = "frequency (Hz)";
+    g.model.points = g.pencil.points = g.fft.points = true;
+    g.model.color = "rgb 'black'";
+    g.pencil.color = "rgb '#d62728'";
+    g.fft.color = "rgb '#1f77b4'";
+    fig.series = {g.model, g.pencil, g.fft};
     std::string error;
-    if (!write_png_plot(o.plot, fig, error)) return fail(o.out, "kInvalidArgument", "--plot: " + error);
+    if (!write_png_plot(o.plot, fig, error)) return fail(o.out, {Status::kInvalidArgument, "--plot: " + error});
     if (!o.out.json) std::printf("wrote %s\n", o.plot.c_str());
   }
   if (o.out.json) {
@@ -385,7 +407,7 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   ex->add_flag("--json", x->out.json, "machine-readable output");
   ex->callback([x, &exit_code] {
     if (x->pose.empty() && x->lengths.empty()) {
-      exit_code = fail(x->out, "kInvalidArgument", "give --pose or --lengths");
+      exit_code = fail(x->out, {Status::kInvalidArgument, "give --pose or --lengths"});
       return;
     }
     exit_code = run_experiment(*x);

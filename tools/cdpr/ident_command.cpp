@@ -24,106 +24,129 @@ struct IdentOptions {
   Output output;
 };
 
-int run(const IdentOptions& o) {
-  const Output& out = o.output;
-  std::string error;
-  const host::Result<host::RobotFile> file = host::load_robot_file(o.robot);  // (its sim section is kept in --out)
-  if (!file) return fail(out, "kInvalidRobot", file.error().message);
-  const Robot& robot = file->robot;
-  for (const std::string& w : file->warnings) std::fprintf(stderr, "warning: %s: %s\n", o.robot.c_str(), w.c_str());
+// What a run computes, before any of it is written.
+struct IdentRun {
+  host::RobotFile file;  // (its sim section is kept in --out)
   std::vector<host::ExperimentRow> rows;
-  if (!host::read_experiments(o.experiments, robot, rows, error)) return fail(out, "kInvalidArgument", error);
-  host::IdentSettings s;
-  if (!host::parse_tiers(o.params, s.tiers, error)) return fail(out, "kInvalidArgument", error);
+  host::IdentSettings settings;
+  host::IdentResult result;
+  host::CrossValidation cv;
+};
+
+host::Error compute(const IdentOptions& o, IdentRun& x) {
+  host::Result<host::RobotFile> file = host::load_robot_file(o.robot);
+  if (!file) return file.error();
+  x.file = std::move(file).value();
+  const Robot& robot = x.file.robot;
+  for (const std::string& w : x.file.warnings) std::fprintf(stderr, "warning: %s: %s\n", o.robot.c_str(), w.c_str());
+  host::Result<std::vector<host::ExperimentRow>> rows = host::read_experiments(o.experiments, robot);
+  if (!rows) return rows.error();
+  x.rows = std::move(rows).value();
+  host::Result<std::vector<host::Tier>> tiers = host::parse_tiers(o.params);
+  if (!tiers) return tiers.error();
+  host::IdentSettings& s = x.settings;
+  s.tiers = *tiers;
   s.sigma_f = o.sigma_f;
   s.prior_scale = o.prior_scale;
   s.huber = o.huber;
   s.sigma_rel = o.sigma_rel;
   s.max_iterations = o.max_iterations;
   s.progress = [](int it, double cost) { std::fprintf(stderr, "ident: iteration %d, cost %.6g\n", it, cost); };
-  host::IdentResult r;
-  const Status st = host::identify(robot, rows, s, r);
-  if (st != Status::kOk) return fail(out, st, r.error);
-  host::CrossValidation cv;
+  if (const host::Error e = host::identify(robot, x.rows, s, x.result))
+    return {e.status, e.message + ": " + status_message(e.status)};
   if (o.folds > 0) {
     host::IdentSettings quiet = s;
     quiet.progress = nullptr;
-    const Status cst = host::cross_validate(robot, rows, quiet, o.folds, o.seed, cv, error);
-    if (cst != Status::kOk) return fail(out, cst, "cross-validation: " + error);
-  }
-  if (!o.out.empty()) {
-    std::ofstream f(o.out);
-    f << "# identified by cdpr ident from " << o.experiments << " (" << rows.size() << " rows, params " << o.params
-      << "); length offsets added to each winch's length_offset\n"
-      << host::robot_to_yaml(r.robot, file->has_sim ? &file->sim : nullptr);
-    if (!f) return fail(out, "kInvalidArgument", "--out: cannot write " + o.out);
-  }
-  if (out.json) {
-    nlohmann::json j;
-    j["status"] = "ok";
-    j["error"] = "";
-    j["termination"] = r.termination;
-    j["iterations"] = r.iterations;
-    j["initial_cost"] = r.initial_cost;
-    j["final_cost"] = r.final_cost;
-    j["residuals"] = r.residuals;
-    j["dropped"] = r.dropped;
-    j["chi2_reduced"] = r.chi2_reduced;
-    nlohmann::json p = nlohmann::json::array();
-    for (const host::ParameterEstimate& e : r.parameters)
-      p.push_back({{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", number_or_null(e.sigma)}});
-    j["parameters"] = p;
-    nlohmann::json c = nlohmann::json::array();
-    for (int i = 0; i < r.correlation.rows(); ++i) {
-      nlohmann::json row = nlohmann::json::array();
-      for (int k = 0; k < r.correlation.cols(); ++k) row.push_back(number_or_null(r.correlation(i, k)));
-      c.push_back(row);
+    host::Result<host::CrossValidation> cv = host::cross_validate(robot, x.rows, quiet, o.folds, o.seed);
+    if (!cv) {
+      const host::Error& e = cv.error();
+      return {e.status, "cross-validation: " + e.message + ": " + status_message(e.status)};
     }
-    j["correlation"] = c;
-    j["singular_values"] = to_json_vector(r.singular_values);
-    j["weakest_direction"] = r.weakest_direction;
-    j["unobservable"] = r.unobservable;
-    j["length_offsets"] = r.offsets;
-    if (!o.out.empty()) j["out"] = o.out;
-    if (o.folds > 0) {
-      nlohmann::json a = nlohmann::json::array();
-      for (const host::ArchitectureError& e : cv.architectures)
-        a.push_back({{"cables", e.cables},
-                     {"measured", e.measured},
-                     {"mean_initial_pct", e.mean_initial},
-                     {"max_initial_pct", e.max_initial},
-                     {"mean_identified_pct", e.mean_identified},
-                     {"max_identified_pct", e.max_identified}});
-      nlohmann::json held = nlohmann::json::array();
-      for (std::size_t k = 0; k < rows.size(); ++k) {
-        nlohmann::json fi = nlohmann::json::array(), fp = nlohmann::json::array();
-        for (double v : cv.initial[k]) fi.push_back(number_or_null(v));
-        for (double v : cv.predicted[k]) fp.push_back(number_or_null(v));
-        held.push_back({{"row", rows[k].row},
-                        {"exp", rows[k].exp},
-                        {"cables", rows[k].n_cables},
-                        {"fold", cv.fold_of[k] + 1},
-                        {"mode", rows[k].mode},
-                        {"f_exp", rows[k].f_exp},
-                        {"f_initial", fi},
-                        {"f_identified", fp}});
-      }
-      j["cross_validation"] = {{"rows", held},
-                               {"folds", cv.folds},
-                               {"seed", cv.seed},
-                               {"fold_of", cv.fold_of},
-                               {"architectures", a},
-                               {"mean_initial_pct", cv.mean_initial},
-                               {"mean_identified_pct", cv.mean_identified},
-                               {"notes", cv.notes}};
-    }
-    std::printf("%s\n", j.dump(2).c_str());
-    return 0;
+    x.cv = std::move(cv).value();
   }
-  std::printf("identified %s from %zu rows (%d frequency residuals, %d dropped as ambiguous), params %s\n", robot.name,
-              rows.size(), r.residuals, r.dropped, o.params.c_str());
+  return host::Error::ok();
+}
+
+host::Error write_robot(const IdentOptions& o, const IdentRun& x) {
+  std::ofstream f(o.out);
+  f << "# identified by cdpr ident from " << o.experiments << " (" << x.rows.size() << " rows, params " << o.params
+    << "); length offsets added to each winch's length_offset\n"
+    << host::robot_to_yaml(x.result.robot, x.file.has_sim ? &x.file.sim : nullptr);
+  if (!f) return {Status::kInvalidArgument, "--out: cannot write " + o.out};
+  return host::Error::ok();
+}
+
+nlohmann::json cross_validation_json(const std::vector<host::ExperimentRow>& rows, const host::CrossValidation& cv) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const host::ArchitectureError& e : cv.architectures)
+    a.push_back({{"cables", e.cables},
+                 {"measured", e.measured},
+                 {"mean_initial_pct", e.mean_initial},
+                 {"max_initial_pct", e.max_initial},
+                 {"mean_identified_pct", e.mean_identified},
+                 {"max_identified_pct", e.max_identified}});
+  nlohmann::json held = nlohmann::json::array();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    nlohmann::json fi = nlohmann::json::array(), fp = nlohmann::json::array();
+    for (double v : cv.initial[k]) fi.push_back(number_or_null(v));
+    for (double v : cv.predicted[k]) fp.push_back(number_or_null(v));
+    held.push_back({{"row", rows[k].row},
+                    {"exp", rows[k].exp},
+                    {"cables", rows[k].n_cables},
+                    {"fold", cv.fold_of[k] + 1},
+                    {"mode", rows[k].mode},
+                    {"f_exp", rows[k].f_exp},
+                    {"f_initial", fi},
+                    {"f_identified", fp}});
+  }
+  return {{"rows", held},
+          {"folds", cv.folds},
+          {"seed", cv.seed},
+          {"fold_of", cv.fold_of},
+          {"architectures", a},
+          {"mean_initial_pct", cv.mean_initial},
+          {"mean_identified_pct", cv.mean_identified},
+          {"notes", cv.notes}};
+}
+
+nlohmann::json ident_json(const IdentOptions& o, const IdentRun& x) {
+  const host::IdentResult& r = x.result;
+  nlohmann::json j;
+  j["status"] = "ok";
+  j["error"] = "";
+  j["termination"] = r.termination;
+  j["iterations"] = r.iterations;
+  j["initial_cost"] = r.initial_cost;
+  j["final_cost"] = r.final_cost;
+  j["residuals"] = r.residuals;
+  j["dropped"] = r.dropped;
+  j["chi2_reduced"] = r.chi2_reduced;
+  nlohmann::json p = nlohmann::json::array();
+  for (const host::ParameterEstimate& e : r.parameters)
+    p.push_back({{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", number_or_null(e.sigma)}});
+  j["parameters"] = p;
+  nlohmann::json c = nlohmann::json::array();
+  for (int i = 0; i < r.correlation.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int k = 0; k < r.correlation.cols(); ++k) row.push_back(number_or_null(r.correlation(i, k)));
+    c.push_back(row);
+  }
+  j["correlation"] = c;
+  j["singular_values"] = to_json_vector(r.singular_values);
+  j["weakest_direction"] = r.weakest_direction;
+  j["unobservable"] = r.unobservable;
+  j["length_offsets"] = r.offsets;
+  if (!o.out.empty()) j["out"] = o.out;
+  if (o.folds > 0) j["cross_validation"] = cross_validation_json(x.rows, x.cv);
+  return j;
+}
+
+void print_ident_text(const IdentOptions& o, const IdentRun& x) {
+  const host::IdentResult& r = x.result;
+  std::printf("identified %s from %zu rows (%d frequency residuals, %d dropped as ambiguous), params %s\n",
+              x.file.robot.name, x.rows.size(), r.residuals, r.dropped, o.params.c_str());
   std::printf("Ceres: %s after %d iterations, cost %.6g -> %.6g; reduced chi2 of the data %.3f (sigma_f %.3g Hz)\n",
-              r.termination.c_str(), r.iterations, r.initial_cost, r.final_cost, r.chi2_reduced, s.sigma_f);
+              r.termination.c_str(), r.iterations, r.initial_cost, r.final_cost, r.chi2_reduced, x.settings.sigma_f);
   std::printf("  %-22s %14s %14s %12s\n", "parameter", "initial", "identified", "+-1 sigma");
   for (const host::ParameterEstimate& e : r.parameters)
     std::printf("  %-22s %14.6g %14.6g %12.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
@@ -143,6 +166,7 @@ int run(const IdentOptions& o) {
                     r.correlation(i, k));
       }
   if (o.folds > 0) {
+    const host::CrossValidation& cv = x.cv;
     std::printf("%d-fold cross-validation (seed %u), held-out |f_model - f_exp| / f_exp:\n", cv.folds, cv.seed);
     for (const host::ArchitectureError& e : cv.architectures)
       std::printf(
@@ -151,6 +175,17 @@ int run(const IdentOptions& o) {
     std::printf("  all: initial %.2f %%, identified %.2f %%\n", cv.mean_initial, cv.mean_identified);
   }
   if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
+}
+
+int run(const IdentOptions& o) {
+  IdentRun x;
+  if (const host::Error e = compute(o, x)) return fail(o.output, e);
+  if (!o.out.empty())
+    if (const host::Error e = write_robot(o, x)) return fail(o.output, e);
+  if (o.output.json)
+    std::printf("%s\n", ident_json(o, x).dump(2).c_str());
+  else
+    print_ident_text(o, x);
   return 0;
 }
 

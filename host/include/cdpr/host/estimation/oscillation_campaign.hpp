@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/host/error.hpp"
 #include "cdpr/host/estimation/free_oscillation.hpp"
 #include "cdpr/host/estimation/frequency_estimate.hpp"
 
@@ -47,9 +48,9 @@ struct CampaignResult {
   int attempts = 0;  // equilibria tried
 };
 
-// kInvalidArgument with `error` for bad settings; kNoConvergence when the workspace does not hold
-// enough stable, taut equilibria within the bounded number of attempts.
-Status run_campaign(const Robot& robot, const CampaignSettings& settings, CampaignResult& out, std::string& error);
+// kInvalidArgument for bad settings; kNoConvergence when the workspace does not hold enough stable,
+// taut equilibria within the bounded number of attempts; a case's experiment's status otherwise.
+Result<CampaignResult> run_campaign(const Robot& robot, const CampaignSettings& settings);
 
 // Per-case relative error (%) of a paired estimate, NaN when the mode was not found.
 double relative_error_pct(const CampaignCase& c, int mode, bool pencil);

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "cdpr/host/error.hpp"
+
 namespace cdpr::host {
 
 struct OscillationRecord {
@@ -24,15 +26,15 @@ struct OscillationRecord {
 // The fewest samples an estimator accepts.
 constexpr int kMinRecordSamples = 64;
 
-// Parses CSV text (commas, optional spaces, '#' comment lines skipped). Fails with `error` naming the
-// line for ragged rows and cells that are not numbers.
-bool parse_record_csv(const std::string& text, OscillationRecord& record, std::string& error);
-bool read_record_csv(const std::string& path, OscillationRecord& record, std::string& error);
-bool write_record_csv(const std::string& path, const OscillationRecord& record, std::string& error);
+// Parses CSV text (commas, optional spaces, '#' comment lines skipped). Fails (kInvalidArgument)
+// naming the line for ragged rows and cells that are not numbers; read and write name the path.
+Result<OscillationRecord> parse_record_csv(const std::string& text);
+Result<OscillationRecord> read_record_csv(const std::string& path);
+Error write_record_csv(const std::string& path, const OscillationRecord& record);
 
-// What is wrong with a record for frequency estimation, or "" when nothing is: too few samples,
+// What is wrong with a record for frequency estimation (kInvalidArgument), or ok: too few samples,
 // NaN or Inf (row and channel), a time column that does not increase or is unevenly sampled (row),
 // a constant channel (its name). Rows are numbered as data rows from 1 (the header is line 1).
-std::string check_record(const OscillationRecord& record);
+Error check_record(const OscillationRecord& record);
 
 }  // namespace cdpr::host

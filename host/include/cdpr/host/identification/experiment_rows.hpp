@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cdpr/capacity.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 
 namespace cdpr::host {
@@ -32,12 +33,11 @@ struct ExperimentRow {
   VecN<double> tensions;
 };
 
-// Parses and checks the rows against the robot. Fails with `error` naming the row (and `exp`): a file
-// that is not JSON (with the byte position), rows with the wrong number of lengths, cables the robot
-// lacks, values that are not finite numbers, rows without any identified frequency.
-bool parse_experiments(const std::string& text, const Robot& robot, std::vector<ExperimentRow>& rows,
-                       std::string& error);
-bool read_experiments(const std::string& path, const Robot& robot, std::vector<ExperimentRow>& rows,
-                      std::string& error);
+// Parses and checks the rows against the robot. Fails (kInvalidArgument) with a message naming the
+// row (and `exp`): a file that is not JSON (with the byte position), rows with the wrong number of
+// lengths, cables the robot lacks, values that are not finite numbers, rows without any identified
+// frequency. read_experiments() prefixes the path.
+Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, const Robot& robot);
+Result<std::vector<ExperimentRow>> read_experiments(const std::string& path, const Robot& robot);
 
 }  // namespace cdpr::host

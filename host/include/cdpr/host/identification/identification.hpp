@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "cdpr/host/error.hpp"
 #include "cdpr/host/identification/experiment_rows.hpp"
 #include "cdpr/host/identification/parameters.hpp"
 
@@ -41,8 +42,6 @@ struct ParameterEstimate {
 };
 
 struct IdentResult {
-  Status status = Status::kOk;
-  std::string error;
   std::string termination;  // Ceres' termination type
   bool converged = false;
   int iterations = 0;
@@ -61,8 +60,11 @@ struct IdentResult {
   std::vector<double> offsets;            // δ per robot-file cable (m)
 };
 
-Status identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& settings,
-                IdentResult& result);
+// Fills `result` as far as the fit got: kInvalidArgument (settings, rows), a row's equilibrium
+// status, kInvalidRobot (the identified robot fails validation) or kNoConvergence (Ceres stopped
+// early: `result` is complete, the caller may still use it).
+Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& settings,
+               IdentResult& result);
 
 // A row's model frequencies paired with its measured ones (NaN where the model has no such mode or
 // the equilibrium fails), with `robot` and per-cable length `offsets` (empty: none).
@@ -85,7 +87,7 @@ struct CrossValidation {
   std::vector<std::vector<double>> initial;      // per row, the initial robot's
   std::vector<std::string> notes;                // per fold: termination, cost
 };
-Status cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& settings,
-                      int folds, unsigned seed, CrossValidation& out, std::string& error);
+Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows,
+                                       const IdentSettings& settings, int folds, unsigned seed);
 
 }  // namespace cdpr::host

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 
 namespace cdpr::host {
@@ -21,8 +22,8 @@ namespace cdpr::host {
 enum class Tier { kCom, kInertia, kGravity, kMass, kOffsets, kAttachments, kPulleys, kRadii };
 
 const char* tier_name(Tier t);
-// "com,inertia,gravity,offsets" → tiers; false with `error` naming an unknown tier.
-bool parse_tiers(const std::string& list, std::vector<Tier>& tiers, std::string& error);
+// "com,inertia,gravity,offsets" → tiers; kInvalidArgument naming an unknown tier.
+Result<std::vector<Tier>> parse_tiers(const std::string& list);
 
 struct ParameterLayout {
   std::vector<Tier> tiers;        // one Ceres parameter block each, in this order
