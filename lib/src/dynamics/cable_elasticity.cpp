@@ -2,15 +2,17 @@
 
 #include <cmath>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "cdpr/dynamics/mass_matrix.hpp"
+#include "cdpr/solver/dense_solve.hpp"
 
 namespace cdpr {
 namespace {
 
-using Mat6N = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxCables>;
+// Heap-free on the target (see solver/dense_solve.hpp): the two-sided Jacobi SVD of a square matrix.
+using Svd = Eigen::JacobiSVD<MatNN<double>, Eigen::NoQRPreconditioner>;
+using Mat6N = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxCables>;  // run-time sizes, as solve_small takes
 
 constexpr double kMaxModalDamping = 0.95;
 
@@ -26,22 +28,22 @@ Status decompose(const Robot& robot, const CableElasticity& e, const Mat3<double
     if (!(l0[i] > 0.0)) return Status::kInvalidArgument;
     sqrt_k[i] = std::sqrt(e.ea / l0[i]);
   }
-  // M is symmetric positive definite: Cholesky (cheaper than the general LU of solve_small).
-  const Eigen::LLT<Mat6<double>> llt(mass_matrix(robot, R));
-  if (llt.info() != Eigen::Success) return Status::kSingular;
-  const Mat6N X = llt.solve(Mat6N(Xi.transpose()));
+  // solve_small takes run-time sizes (it dispatches to a fixed-size route).
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M = mass_matrix(robot, R);
+  const Mat6N XiT = Xi.transpose();
+  Mat6N X;
+  if (!solve_small(M, XiT, X)) return Status::kSingular;
   MatNN<double> B = sqrt_k.asDiagonal() * (Xi * X) * sqrt_k.asDiagonal();
   B = (0.5 * (B + B.transpose())).eval();
-  // B is symmetric: its eigenvectors by the self-adjoint solver (ascending eigenvalues), a few
-  // times cheaper than the two-sided Jacobi SVD; the filter is blind to each vector's sign.
-  const Eigen::SelfAdjointEigenSolver<MatNN<double>> eig(B);
-  if (eig.info() != Eigen::Success) return Status::kSingular;
+  const Svd svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
   V.resize(n, n);
   const double sqrt_m = std::sqrt(robot.mass);
   for (int j = 0; j < n; ++j) {
-    const double w2 = eig.eigenvalues()[j];
-    if (!(w2 > 0.0)) return Status::kSingular;  // B = K^{1/2} Ξ M⁻¹ Ξᵀ K^{1/2} is positive definite
-    V.col(j) = eig.eigenvectors().col(j);
+    const int from = n - 1 - j;  // singular values come descending
+    const double w2 = svd.singularValues()[from];
+    // A symmetric matrix has U = V column by column iff it is positive definite.
+    if (!(w2 > 0.0) || svd.matrixU().col(from).dot(svd.matrixV().col(from)) < 0.5) return Status::kSingular;
+    V.col(j) = svd.matrixU().col(from);
     out.omega[j] = std::sqrt(w2);
     // 2 ζ_j ω_j = vⱼᵀ (2 ζ_c √m K^{1/2} A) vⱼ = 2 ζ_c √m ω_j² vⱼᵀ K^{-1/2} vⱼ (the projected damping).
     double q = 0.0;
