@@ -12,16 +12,25 @@ endif()
 # Independent options; those that need another are off without it (with a message).
 include(CMakeDependentOption)
 option(CDPR_BUILD_HOST "Build host/ (Linux: robot files, CAN, LCM, simulation, estimation, identification) and targets/" ON)
-cmake_dependent_option(CDPR_BUILD_TOOLS "Build tools/ (the cdpr CLI, cdpr-command)" ON "CDPR_BUILD_HOST" OFF)
+# winch-controller and cdpr-sim need neither Ceres nor a JDK: these three are their own options.
+cmake_dependent_option(CDPR_BUILD_ESTIMATION "Build host/estimation (frequencies from records; Ceres)" ON "CDPR_BUILD_HOST" OFF)
+cmake_dependent_option(CDPR_BUILD_IDENTIFICATION "Build host/identification (parameters from experiments; Ceres)" ON
+                       "CDPR_BUILD_HOST" OFF)
+cmake_dependent_option(CDPR_BUILD_JAVA "Build the LCM types jar for lcm-spy (a JDK)" ON "CDPR_BUILD_HOST" OFF)
+cmake_dependent_option(CDPR_BUILD_TOOLS "Build tools/ (the cdpr CLI, cdpr-command)" ON
+                       "CDPR_BUILD_HOST;CDPR_BUILD_ESTIMATION;CDPR_BUILD_IDENTIFICATION" OFF)
 cmake_dependent_option(CDPR_BUILD_TESTS "Build tests/ (GoogleTest, benchmarks; they drive the tools and programs)" ON
                        "CDPR_BUILD_HOST;CDPR_BUILD_TOOLS" OFF)
 option(CDPR_BUILD_EXAMPLES "Build examples/ in this tree (CI also builds them against the installed package)" OFF)
 option(CDPR_WERROR "Warnings are errors" ON)
-foreach(o TOOLS TESTS)
-  if(CDPR_BUILD_${o} STREQUAL "OFF" AND NOT CDPR_BUILD_HOST)
+foreach(o ESTIMATION IDENTIFICATION JAVA TOOLS TESTS)
+  if(NOT CDPR_BUILD_${o} AND NOT CDPR_BUILD_HOST)
     message(STATUS "cdpr: CDPR_BUILD_${o} is off (it needs CDPR_BUILD_HOST)")
   endif()
 endforeach()
+if(CDPR_BUILD_HOST AND NOT CDPR_BUILD_TOOLS)
+  message(STATUS "cdpr: CDPR_BUILD_TOOLS is off (it needs CDPR_BUILD_ESTIMATION and CDPR_BUILD_IDENTIFICATION)")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_subdirectory(lib)

@@ -1,10 +1,12 @@
 # host/: the Linux parts. Headers under host/include/cdpr/host/<module>/ ("cdpr/host/sim/plant.hpp"),
-# sources under host/<module>/. Every library is exported (cdpr::host_*), and cdpr::host is all of them.
+# sources under host/<module>/. One library per module, exported (cdpr::host_*), and cdpr::host is all
+# of them. Dependencies point one way: config, sim, bus (CAN, simulated drives, the one bus cycle) →
+# simulation (the lock-step loop; no telemetry) → lcm (telemetry and commands; adapts the loops'
+# samples) → app (the programs' runner). winch-controller and cdpr-sim need neither Ceres nor a JDK:
+# estimation, identification (Ceres) and the lcm-spy types jar (Java) are each behind an option.
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(fmt REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 REQUIRED)
 
 set(CDPR_HOST_LIBRARIES "" CACHE INTERNAL "")
 function(cdpr_host_library name)
@@ -23,27 +25,42 @@ endfunction()
 cdpr_host_library(config SOURCES config/robot_file.cpp PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
-# CAN ports (loopback; SocketCAN where the kernel has it) and the simulated drives.
-cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp sim/virtual_drive.cpp sim/drive_simulator.cpp
-                  control/event_text.cpp)
-# LCM types, telemetry and commands; the host simulation's lock-step cycle.
+# CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
+cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp can/bus_cycle.cpp sim/virtual_drive.cpp
+                  sim/drive_simulator.cpp control/event_text.cpp)
+# The host simulation's lock-step cycle (controller, bus, simulated drives, plant); no telemetry.
+cdpr_host_library(simulation SOURCES sim/simulation.cpp PUBLIC cdpr::host_sim cdpr::host_bus)
+# LCM types, telemetry and commands, and the observer that adapts the loops' samples.
 add_subdirectory(lcm)
 # Authenticated commands: key files, the MAC, nonces and counters (libsodium).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 cdpr_host_library(auth SOURCES auth/command_auth.cpp PUBLIC cdpr::lcm_types PRIVATE PkgConfig::SODIUM)
+# The programs' runner: shared options, prepare_run, the loop with its clocks (winch-controller, cdpr-sim).
+cdpr_host_library(app SOURCES app/program_options.cpp app/run_setup.cpp app/runner.cpp app/hardware_loop.cpp
+                  app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_lcm cdpr::host_bus cdpr::host_sim CLI11::CLI11)
+
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
 # and free-oscillation experiments on the plant. Never in the cycle.
-cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp
-                  estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
-                  estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
-                  PUBLIC cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
+if(CDPR_BUILD_ESTIMATION)
+  find_package(fmt REQUIRED)
+  find_package(Ceres 2.1 REQUIRED)
+  cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp
+                    estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
+                    estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
+                    PUBLIC cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
+endif()
 # Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).
-cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
-                  identification/row_model.cpp identification/identification.cpp
-                  PUBLIC Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+if(CDPR_BUILD_IDENTIFICATION)
+  find_package(fmt REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(Ceres 2.1 REQUIRED)
+  cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
+                    identification/row_model.cpp identification/identification.cpp
+                    PUBLIC Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+endif()
 
-# cdpr::host: every host library.
+# cdpr::host: every host library built.
 add_library(cdpr_host INTERFACE)
 add_library(cdpr::host ALIAS cdpr_host)
 target_link_libraries(cdpr_host INTERFACE ${CDPR_HOST_LIBRARIES})
@@ -51,8 +68,8 @@ set_target_properties(cdpr_host PROPERTIES EXPORT_NAME host)
 
 # The host parts the no-heap test compiles with Eigen's allocation check (tests only).
 if(CDPR_BUILD_TESTS)
-  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp can/loopback_bus.cpp sim/virtual_drive.cpp
-              sim/drive_simulator.cpp)
+  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
+              sim/virtual_drive.cpp sim/drive_simulator.cpp)
   target_include_directories(cdpr_host_nomalloc PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
   target_link_libraries(cdpr_host_nomalloc PUBLIC cdpr_core_nomalloc PRIVATE yaml-cpp)
   target_compile_options(cdpr_host_nomalloc PRIVATE -UNDEBUG -O2)

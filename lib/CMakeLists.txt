@@ -8,6 +8,7 @@ endif()
 # lib/src/<module>/ mirrors lib/include/cdpr/<module>/.
 set(CDPR_CORE_SOURCES
   src/status.cpp
+  src/winch/winch_params.cpp
   src/model/robot_validation.cpp
   src/kinematics/coordinate_split.cpp
   src/statics/hanging_guess.cpp
@@ -22,6 +23,7 @@ set(CDPR_CORE_SOURCES
   src/motion/shaped_law.cpp
   src/motion/setpoint_generator.cpp
   src/motion/planner.cpp
+  src/motion/law_kind.cpp
   src/bus/canopen.cpp
   src/bus/cia402.cpp
   src/bus/winch_map.cpp

@@ -38,18 +38,18 @@ add_dependencies(cdpr_lcm_types cdpr_lcm_generate)
 set(CDPR_LCM_HEADERS ${cpp_headers} CACHE INTERNAL "the generated C++ headers (installed)")
 set(CDPR_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "the generated Python types (log tools)")
 
-# Java: the types jar for lcm-spy, against Debian's lcm.jar.
-find_package(Java 11 REQUIRED COMPONENTS Development)
-include(UseJava)
-add_jar(cdpr_lcm_types_jar SOURCES ${java_sources} INCLUDE_JARS /usr/share/java/lcm.jar OUTPUT_NAME cdpr-lcm-types)
-add_dependencies(cdpr_lcm_types_jar cdpr_lcm_generate)
-get_target_property(CDPR_LCM_JAR cdpr_lcm_types_jar JAR_FILE)
-set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
+# Java: the types jar for lcm-spy, against Debian's lcm.jar (needs a JDK; CDPR_BUILD_JAVA).
+if(CDPR_BUILD_JAVA)
+  find_package(Java 11 REQUIRED COMPONENTS Development)
+  include(UseJava)
+  add_jar(cdpr_lcm_types_jar SOURCES ${java_sources} INCLUDE_JARS /usr/share/java/lcm.jar OUTPUT_NAME cdpr-lcm-types)
+  add_dependencies(cdpr_lcm_types_jar cdpr_lcm_generate)
+  get_target_property(CDPR_LCM_JAR cdpr_lcm_types_jar JAR_FILE)
+  set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
+endif()
 
 # The telemetry bridge: records from the control thread through a lock-free ring to a publisher
-# thread (LCM and/or its own log), commands from LCM to the control thread.
-cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp
+# thread (LCM and/or its own log), commands from LCM to the control thread, and the observer that
+# turns a control loop's plain samples into both.
+cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp lcm_observer.cpp
                   PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth Threads::Threads)
-
-# The host simulation's lock-step cycle (controller, bus, simulated drives, plant, telemetry).
-cdpr_host_library(simulation SOURCES ../sim/simulation.cpp PUBLIC cdpr::host_lcm cdpr::host_sim cdpr::host_bus)

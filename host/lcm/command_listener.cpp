@@ -86,7 +86,7 @@ Status decode_command(const void* data, int size, int cables, const MoveDefaults
     return Status::kInvalidArgument;
   }
   req = defaults.request(Vec6<double>::Zero(), goal, controlled);
-  if (!cmd.law.empty() && !parse_law(cmd.law, req.kind)) {
+  if (!cmd.law.empty() && !parse_law_kind(cmd.law.c_str(), req.kind)) {
     why = "unknown law '" + echo(cmd.law) + "' (std, is, std-long)";
     return Status::kInvalidArgument;
   }
@@ -154,11 +154,10 @@ constexpr int kRefusalEventsPerSecond = 10;
 
 CommandListener::~CommandListener() { stop(); }
 
-bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
-                            const MoveDefaults& defaults, std::string& error) {
+Error CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+                             const MoveDefaults& defaults) {
   if (!telemetry.lcm()) {
-    error = "commands need LCM (no --lcm-url)";
-    return false;
+    return make_error(Status::kInvalidArgument, "commands need LCM (no --lcm-url)");
   }
   telemetry_ = &telemetry;
   robot_ = &robot;
@@ -169,8 +168,7 @@ bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const cont
     for (const std::string& f : telemetry.config().command_keys) {
       auto key = auth::load_key(f);
       if (!key.ok()) {
-        error = "--command-key: " + key.error().message;
-        return false;
+        return make_error(key.error().status, "--command-key: " + key.error().message);
       }
       security_.keys.push_back(*key);
     }
@@ -183,14 +181,12 @@ bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const cont
   for (const auth::Key& k : security_.keys) {
     const Error e = verifier_->add_key(k);
     if (e) {
-      error = "--command-key: " + e.message;
-      return false;
+      return make_error(e.status, "--command-key: " + e.message);
     }
   }
   subscription_ = telemetry.lcm()->subscribe(telemetry.prefix() + "COMMAND", &CommandListener::on_message, this);
   if (!subscription_) {
-    error = "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND";
-    return false;
+    return make_error(Status::kInvalidArgument, "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND");
   }
   // Room for a burst: the handler takes microseconds a datagram (it never plans), so a flood does
   // not fill it unless the thread is starved; a full queue drops the newest.
@@ -199,7 +195,7 @@ bool CommandListener::start(Telemetry& telemetry, const Robot& robot, const cont
   next_tick_us_ = 0;  // the first nonce at once
   planner_ = std::thread([this] { plan_loop(); });
   thread_ = std::thread([this] { run(); });
-  return true;
+  return Error::ok();
 }
 
 void CommandListener::stop() {

@@ -10,61 +10,39 @@
 
 namespace cdpr::host {
 
-const char* law_name(LawKind law) {
-  switch (law) {
-    case LawKind::kStandard: return "std";
-    case LawKind::kShaped: return "is";
-    case LawKind::kStandardLong: return "std-long";
-  }
-  return "?";
-}
-
-bool parse_law(const std::string& name, LawKind& law) {
-  for (LawKind k : {LawKind::kStandard, LawKind::kShaped, LawKind::kStandardLong})
-    if (name == law_name(k)) {
-      law = k;
-      return true;
-    }
-  return false;
-}
-
 Telemetry::Telemetry() = default;
 Telemetry::~Telemetry() {
   stop();
   if (csv_) std::fclose(csv_);
 }
 
-bool Telemetry::start(const TelemetryConfig& config, const Robot& robot, std::string& error) {
+Error Telemetry::start(const TelemetryConfig& config, const Robot& robot) {
   config_ = config;
   robot_ = &robot;
   if (!(config.telemetry_rate_hz > 0.0) || !(config.control_period > 0.0) || !(config.modal_rate_hz > 0.0)) {
-    error = "telemetry: rates and the control period must be positive";
-    return false;
+    return make_error(Status::kInvalidArgument, "telemetry: rates and the control period must be positive");
   }
   const double every = 1.0 / (config.telemetry_rate_hz * config.control_period);
   decimation_ = every < 1.0 ? 1 : static_cast<std::uint64_t>(std::llround(every));
   if (!config.url.empty()) {
     lcm_ = std::make_unique<lcm::LCM>(config.url);
     if (!lcm_->good()) {
-      error = "LCM: cannot open " + config.url +
-              " (on a machine whose loopback has no multicast, run inside a network namespace, or use memq://)";
       lcm_.reset();
-      return false;
+      return make_error(Status::kInvalidArgument, "LCM: cannot open " + config.url +
+              " (on a machine whose loopback has no multicast, run inside a network namespace, or use memq://)");
     }
   }
   if (!config.log_path.empty()) {
     log_ = std::make_unique<lcm::LogFile>(config.log_path, "w");
     if (!log_->good()) {
-      error = "cannot write the LCM log " + config.log_path;
       log_.reset();
-      return false;
+      return make_error(Status::kInvalidArgument, "cannot write the LCM log " + config.log_path);
     }
   }
   if (!config.csv_path.empty()) {
     csv_ = std::fopen(config.csv_path.c_str(), "w");
     if (!csv_) {
-      error = "cannot write the CSV " + config.csv_path;
-      return false;
+      return make_error(Status::kInvalidArgument, "cannot write the CSV " + config.csv_path);
     }
     std::fprintf(csv_, "t_s,state,phase");
     for (int i = 0; i < robot.n; ++i) {
@@ -79,7 +57,7 @@ bool Telemetry::start(const TelemetryConfig& config, const Robot& robot, std::st
   next_modal_us_ = 0;
   running_ = true;
   thread_ = std::thread([this] { run(); });
-  return true;
+  return Error::ok();
 }
 
 void Telemetry::stop() {
@@ -296,7 +274,7 @@ void Telemetry::publish_side() {
       const PlanRecord& p = std::get<PlanRecord>(item);
       cdpr::plan_t m{};
       m.utime = static_cast<std::int64_t>(p.utime);
-      m.law = law_name(p.law);
+      m.law = law_kind_name(p.law);
       m.shaper = shaper_kind_name(p.shaper);
       m.status = static_cast<std::int8_t>(p.check.status);
       m.status_text = p.text;

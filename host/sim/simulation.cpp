@@ -4,25 +4,24 @@
 #include <cmath>
 #include <thread>
 
+#include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/socketcan_port.hpp"
-#include "cdpr/host/lcm/command_listener.hpp"
-#include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
 
 Simulation::Simulation() : controller_(std::make_unique<control::WinchController>()) {}
 Simulation::~Simulation() = default;
 
-bool Simulation::init(const Robot& robot, const SimulationConfig& config, const Vec6<double>& start,
-                      const VecN<double>& lengths, std::string& error) {
+Error Simulation::init(const Robot& robot, const SimulationConfig& config, const Vec6<double>& start,
+                       const VecN<double>& lengths) {
   robot_ = &robot;
   config_ = config;
   now_ = config.start_us;
   cycle_ = 0;
-  if (controller_->init(robot, config.controller) != Status::kOk) {
-    error = "invalid controller configuration (drive node ids 1..127, distinct; positive limits)";
-    return false;
-  }
+  if (const Status st = controller_->init(robot, config.controller); st != Status::kOk)
+    return make_error(st, std::string("controller configuration: ") + status_message(st) +
+                              " (drive node ids 1..127, distinct; positive limits; the robot's winches)");
+  std::string error;
   DriveSimulator::PortFactory open;
   if (config.can_interface.empty()) {
     open = [this] { return loopback_.attach(); };
@@ -35,16 +34,16 @@ bool Simulation::init(const Robot& robot, const SimulationConfig& config, const 
     };
   }
   port_ = open();
-  if (!port_) return false;
-  if (!drives_.init(robot, lengths, open, error, config.drives)) return false;
-  if (plant_.init(robot, config.plant, period(), lengths, start, error) != Status::kOk) {
-    error = "plant: " + error;
-    return false;
-  }
+  if (!port_) return make_error(Status::kInvalidArgument, error);
+  if (!drives_.init(robot, lengths, open, error, config.drives)) return make_error(Status::kInvalidArgument, error);
+  if (const Status st = plant_.init(robot, config.plant, period(), lengths, start, error); st != Status::kOk)
+    return make_error(st, "plant: " + error);
   for (int i = 0; i < robot.n; ++i) l0_[i] = drives_.length(i);
   seen_slack_ = 0;
   reset_stats();
-  return controller_->start() == Status::kOk;
+  if (const Status st = controller_->start(); st != Status::kOk)
+    return make_error(st, std::string("the controller did not start: ") + status_message(st));
+  return Error::ok();
 }
 
 void Simulation::reset_stats() {
@@ -52,19 +51,9 @@ void Simulation::reset_stats() {
   stats_.min_tension = VecN<double>::Constant(robot_->n, 1e300);
 }
 
-Status Simulation::cycle() {
+// The plant's substeps over one period, reading the drives at each; the statistics.
+Status Simulation::advance_plant() {
   const int n = robot_->n;
-  const bool socketcan = !config_.can_interface.empty();
-  if (commands_) commands_->deliver(*controller_);
-  rx_.clear();
-  port_->receive(rx_);
-  tx_.clear();
-  const control::ControllerState before = controller_->state();
-  controller_->step(now_, rx_.frames, rx_.count, tx_);
-  if (controller_->state() == control::ControllerState::kFault && before != control::ControllerState::kFault)
-    port_->discard_pending();  // frames still queued from earlier cycles are stale; the quick stop is not
-  for (int k = 0; k < tx_.count; ++k) port_->send(tx_.frames[k]);
-  if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));  // across the kernel
   const int substeps = plant_.substeps();
   const double h = plant_.step();
   Status st = Status::kOk;
@@ -80,7 +69,35 @@ Status Simulation::cycle() {
       if (plant_.slack(i)) stats_.slack_time[i] += h;
     }
   }
-  if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));
+  return st;
+}
+
+void Simulation::sample_plant() {
+  const int n = robot_->n;
+  PlantSample& p = plant_sample_;
+  p.n = n;
+  p.pose = plant_.pose();
+  p.twist = plant_.twist();
+  for (int i = 0; i < n; ++i) {
+    p.tensions[i] = plant_.tensions()[i];
+    p.stretch[i] = plant_.lengths()[i] - l0_[i];
+    p.slack[i] = plant_.slack(i);
+  }
+  p.slack_events = plant_.slack_count();
+  p.energy = plant_.energy(l0_);
+}
+
+Status Simulation::cycle(std::uint64_t now_us, std::uint64_t late_cycles) {
+  now_ = now_us;
+  const bool socketcan = !config_.can_interface.empty();
+  if (observer_) observer_->before_step(*controller_);
+  Status plant = Status::kOk;
+  // The step fails only on a controller never initialised; a fault is an event.
+  const Status step = run_bus_cycle(*controller_, *port_, now_, rx_, tx_, [&](std::uint64_t) {
+    if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));  // across the kernel
+    plant = advance_plant();
+    if (socketcan) std::this_thread::sleep_for(std::chrono::microseconds(300));
+  });
   const int kept = plant_.slack_count() < Plant::kMaxSlackEvents ? plant_.slack_count() : Plant::kMaxSlackEvents;
   stats_.slack_events += kept - seen_slack_;
   seen_slack_ = kept;
@@ -90,35 +107,24 @@ Status Simulation::cycle() {
 
   event_count_ = 0;
   control::Event e;
-  while (event_count_ < kEvents && controller_->pop_event(e)) {
-    events_[event_count_++] = e;
-    if (telemetry_) telemetry_->push_event(e);
-  }
-  if (telemetry_) {
-    if (telemetry_->telemetry_cycle(cycle_)) {
-      cdpr::plant_t pm{};
-      pm.utime = static_cast<std::int64_t>(now_);
-      const Vec6<double> twist = plant_.twist();
-      for (int k = 0; k < 6; ++k) {
-        pm.pose[k] = pose[k];
-        pm.twist[k] = twist[k];
-      }
-      pm.n = static_cast<std::int8_t>(n);
-      for (int i = 0; i < n; ++i) {
-        pm.tensions[i] = plant_.tensions()[i];
-        pm.stretch[i] = plant_.lengths()[i] - l0_[i];
-        pm.slack[i] = plant_.slack(i);
-      }
-      pm.slack_events = plant_.slack_count();
-      pm.energy = plant_.energy(l0_);
-      telemetry_->push_plant(pm);
+  while (event_count_ < kEvents && controller_->pop_event(e)) events_[event_count_++] = e;
+  if (observer_) {
+    CycleSample sample;
+    sample.now_us = now_;
+    sample.cycle = cycle_;
+    sample.late_cycles = late_cycles;
+    sample.controller = controller_.get();
+    sample.events = events_;
+    sample.event_count = event_count_;
+    if (observer_->wants_plant(cycle_)) {
+      sample_plant();
+      sample.plant = &plant_sample_;
     }
-    telemetry_->after_step(now_, *controller_, cycle_);
+    observer_->after_step(sample);
   }
-  if (commands_) commands_->observe(now_, *controller_);
   now_ += config_.controller.master.sync_period_us;
   ++cycle_;
-  return st;
+  return step != Status::kOk ? step : plant;
 }
 
 }  // namespace cdpr::host

@@ -24,6 +24,7 @@ const char* status_name(Status status) {
     case Status::kStartMismatch: return "kStartMismatch";
     case Status::kRefused: return "kRefused";
     case Status::kFault: return "kFault";
+    case Status::kWinchMismatch: return "kWinchMismatch";
   }
   return "kUnknown";
 }
@@ -50,6 +51,8 @@ const char* status_message(Status status) {
     case Status::kStartMismatch: return "the cables are not at the lengths the move starts from";
     case Status::kRefused: return "the move was refused before motion";
     case Status::kFault: return "a fault is latched: the drives are stopped until a reset";
+    case Status::kWinchMismatch:
+      return "the drive master's winch parameters differ from the robot's (the setpoints are quantised with the robot's)";
   }
   return "unknown status";
 }

@@ -60,9 +60,7 @@ int main() {
   if (st != cdpr::Status::kOk) return 3;
 
   // A move (Section VI), checked against the controller's limits, and the cycle.
-  cdpr::control::ControllerConfig config;
-  config.master.drives = 4;
-  for (int i = 0; i < 4; ++i) config.master.drive[i].winch.params = robot.cables[i].winch;
+  const cdpr::control::ControllerConfig config = cdpr::control::make_controller_config(robot, 1000.0, cdpr::bus::WinchLimits{});
   if (g_controller.init(robot, config) != cdpr::Status::kOk) return 4;
   cdpr::MoveRequest request;
   request.from << 0.36, -0.82, -0.37, -0.35, 0.51, 0.12;

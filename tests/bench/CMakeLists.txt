@@ -20,6 +20,6 @@ target_link_libraries(bench_control PRIVATE cdpr::host_bus cdpr_test_support ben
 add_test(NAME bench_control_smoke COMMAND bench_control --benchmark_min_time=0.001)
 set_tests_properties(bench_control_smoke PROPERTIES LABELS bench)
 add_executable(bench_sim sim_bench.cpp)
-target_link_libraries(bench_sim PRIVATE cdpr::host_simulation cdpr_test_support benchmark::benchmark)
+target_link_libraries(bench_sim PRIVATE cdpr::host_simulation cdpr::host_lcm cdpr_test_support benchmark::benchmark)
 add_test(NAME bench_sim_smoke COMMAND bench_sim --benchmark_min_time=0.001)
 set_tests_properties(bench_sim_smoke PROPERTIES LABELS bench)

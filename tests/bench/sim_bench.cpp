@@ -28,16 +28,11 @@ struct SimRig {
 
   bool build(double ea) {
     host::SimulationConfig sc;
-    sc.controller.master.drives = robot.n;
-    for (int i = 0; i < robot.n; ++i) {
-      sc.controller.master.drive[i].winch.params = robot.cables[i].winch;
-      sc.controller.master.drive[i].winch.limits = bus::WinchLimits{2.0, 10.0};
-    }
+    sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{2.0, 10.0});
     sc.plant.ea = ea;
     EquilibriumAnalysis start;
     if (analyse_at_controlled(robot, test::controlled(robot.n), a, AnalysisOptions{}, start) != Status::kOk) return false;
-    std::string error;
-    if (!sim.init(robot, sc, start.pose, start.lengths, error)) return false;
+    if (sim.init(robot, sc, start.pose, start.lengths)) return false;
     at = start.pose;
     for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
     return sim.controller().state() == control::ControllerState::kHolding;
@@ -91,9 +86,8 @@ void BM_TelemetryPush(benchmark::State& state) {
   host::TelemetryConfig tc;
   tc.url = "memq://";
   tc.telemetry_rate_hz = 1000.0;  // every cycle
-  std::string error;
-  if (!telemetry.start(tc, rig.robot, error)) {
-    state.SkipWithError(error.c_str());
+  if (const host::Error e = telemetry.start(tc, rig.robot)) {
+    state.SkipWithError(e.message.c_str());
     return;
   }
   cdpr::plant_t plant{};

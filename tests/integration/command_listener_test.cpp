@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -17,6 +18,8 @@
 #include "cdpr/event_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
 #include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/lcm_observer.hpp"
+#include "cdpr/control/winch_controller.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 #include "cdpr/host/sim/simulation.hpp"
 #include "cdpr/nonce_t.hpp"
@@ -71,29 +74,29 @@ struct Rig {
   host::Simulation sim;
   host::Telemetry telemetry;
   host::CommandListener commands;
+  std::unique_ptr<host::LcmObserver> observer;  // the simulation's samples to LCM
   Heard heard;
   host::auth::Key key = make_key(1);
   std::int64_t counter = 0;
 
   void build(const host::CommandSecurity& security, const std::string& prefix = "CDPR_") {
     host::SimulationConfig sc;
-    sc.controller.master.drives = 4;
-    for (int i = 0; i < 4; ++i) {
-      sc.controller.master.drive[i].winch.params = robot.cables[i].winch;
-      sc.controller.master.drive[i].winch.limits = bus::WinchLimits{2.0, 10.0};
-    }
+    sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{2.0, 10.0});
     EquilibriumAnalysis start;
     ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), kStart, AnalysisOptions{}, start), Status::kOk);
-    std::string error;
-    ASSERT_TRUE(sim.init(robot, sc, start.pose, start.lengths, error)) << error;
+    const host::Error init = sim.init(robot, sc, start.pose, start.lengths);
+    ASSERT_TRUE(init.is_ok()) << init.message;
     host::TelemetryConfig tc;
     tc.url = "memq://";
     tc.prefix = prefix;
     tc.block_when_full = true;
-    ASSERT_TRUE(telemetry.start(tc, robot, error)) << error;
+    const host::Error started = telemetry.start(tc, robot);
+    ASSERT_TRUE(started.is_ok()) << started.message;
     commands.set_security(security);
-    ASSERT_TRUE(commands.start(telemetry, robot, sim.controller().limits(), host::MoveDefaults{}, error)) << error;
-    sim.attach(&telemetry, &commands);
+    const host::Error listening = commands.start(telemetry, robot, sim.controller().limits(), host::MoveDefaults{});
+    ASSERT_TRUE(listening.is_ok()) << listening.message;
+    observer = std::make_unique<host::LcmObserver>(&telemetry, &commands);
+    sim.set_observer(observer.get());
     telemetry.lcm()->subscribe(prefix + "EVENTS", &Heard::on_event, &heard);
     telemetry.lcm()->subscribe(prefix + "NONCE", &Heard::on_nonce, &heard);
     run(0.3);  // bring-up

@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <random>
+#include <string>
 
 #include "controller_rig.hpp"
 
@@ -28,6 +31,49 @@ const Robot3 kRobots[] = {
     {"unibo-3cable", test::pose(1.07, -0.85, -0.40, 0, 0, 0), test::pose(1.22, -0.70, -0.32, 0, 0, 0)},
     {"unibo-2cable", test::pose(0.83, -0.54, -0.67, 0, 0, 0), test::pose(1.03, -0.54, -0.55, 0, 0, 0)},
 };
+
+// ---- one configuration, one period ---------------------------------------------------------------
+
+// Every program takes its period from control_period_us: 1e6 / rate rounded (cdpr-sim used to round,
+// winch-controller to truncate: 1667 us against 1666 us at 600 Hz).
+TEST(ControllerConfig, ThePeriodOfARateIsRoundedToTheNearestMicrosecond) {
+  EXPECT_EQ(control::control_period_us(600.0), 1667u);
+  EXPECT_EQ(control::control_period_us(700.0), 1429u);  // 1428.57
+  EXPECT_EQ(control::control_period_us(3000.0), 333u);  // 333.33
+  EXPECT_EQ(control::control_period_us(500.0), 2000u);
+  EXPECT_EQ(control::control_period_us(1000.0), 1000u);
+  EXPECT_EQ(control::control_period_us(4000.0), 250u);
+  const Robot robot = test::load_robot("unibo-4cable");
+  const control::ControllerConfig c = control::make_controller_config(robot, 600.0, bus::WinchLimits{1.5, 10.0});
+  EXPECT_EQ(c.master.sync_period_us, 1667u);
+  EXPECT_EQ(c.master.drives, 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(same_winch(c.master.drive[i].winch.params, robot.cables[i].winch)) << i;
+    EXPECT_EQ(c.master.drive[i].winch.limits.max_speed, 1.5);
+    EXPECT_EQ(c.master.drive[i].winch.limits.max_accel, 10.0);
+  }
+}
+
+// The generator quantises the setpoints with the robot's winches, the master sends them with its own:
+// a controller whose two disagree is refused, whichever field differs.
+TEST(ControllerConfig, InitRefusesDrivesWhoseWinchIsNotTheRobots) {
+  const Robot robot = test::load_robot("unibo-4cable");
+  auto controller = std::make_unique<control::WinchController>();
+  const control::ControllerConfig good = control::make_controller_config(robot, 1000.0, bus::WinchLimits{1.5, 10.0});
+  EXPECT_EQ(controller->init(robot, good), Status::kOk);
+  const std::function<void(WinchParams&)> changes[] = {
+      [](WinchParams& w) { w.counts_per_rev *= 2; },       [](WinchParams& w) { w.drum_radius *= 1.01; },
+      [](WinchParams& w) { w.gear_ratio = 2.0; },          [](WinchParams& w) { w.sign = -w.sign; },
+      [](WinchParams& w) { w.length_offset += 1e-3; },     [](WinchParams& w) { w.following_error *= 2; },
+      [](WinchParams& w) { w.node_id = 9; },
+  };
+  for (const auto& change : changes) {
+    control::ControllerConfig bad = good;
+    change(bad.master.drive[2].winch.params);
+    EXPECT_EQ(controller->init(robot, bad), Status::kWinchMismatch);
+    EXPECT_NE(std::string(status_message(Status::kWinchMismatch)).find("winch"), std::string::npos);
+  }
+}
 
 class EachRobot : public ::testing::TestWithParam<Robot3> {};
 
@@ -374,7 +420,7 @@ class RandomMoves : public ::testing::TestWithParam<Robot3> {};
 
 TEST_P(RandomMoves, NoCycleExceedsALimitAndNoAcceptedMoveGoesBelowTheMinimumTension) {
   test::ControllerRig rig;
-  rig.build(GetParam().name, GetParam().from, 1.0, 6.0, 2000);
+  rig.build(GetParam().name, GetParam().from, 1.0, 6.0, 500.0);
   ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 3000));
   std::mt19937 rng(20261216);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), duration(0.6, 2.5), alpha(0.1, 0.5);

@@ -130,17 +130,12 @@ struct PlantRun {
 bool run_in_plant(const Robot& robot, const Vec6<double>& from, const MoveRequest& request, double ea, PlantRun& out,
                   double speed = 2.0, double accel = 10.0) {
   host::SimulationConfig sc;
-  sc.controller.master.drives = robot.n;
-  for (int i = 0; i < robot.n; ++i) {
-    sc.controller.master.drive[i].winch.params = robot.cables[i].winch;
-    sc.controller.master.drive[i].winch.limits = bus::WinchLimits{speed, accel};
-  }
+  sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{speed, accel});
   sc.plant.ea = ea;
   EquilibriumAnalysis start;
   if (analyse_at_controlled(robot, request.controlled, from, {}, start) != Status::kOk) return false;
   host::Simulation sim;
-  std::string error;
-  if (!sim.init(robot, sc, start.pose, start.lengths, error)) return false;
+  if (sim.init(robot, sc, start.pose, start.lengths)) return false;
   for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
   if (sim.controller().state() != control::ControllerState::kHolding) return false;
   MoveRequest r = request;

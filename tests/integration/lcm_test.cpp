@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <string>
@@ -24,6 +25,7 @@
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
 #include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/lcm_observer.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 #include "cdpr/host/sim/simulation.hpp"
 #include "test_support.hpp"
@@ -117,33 +119,33 @@ struct MemqRig {
   host::Simulation sim;
   host::Telemetry telemetry;
   host::CommandListener commands;
+  std::unique_ptr<host::LcmObserver> observer;  // the simulation's samples to LCM
   Listener heard;
   std::thread handler;
   std::atomic<bool> running{true};
 
   void build(bool with_commands = true) {
     host::SimulationConfig sc;
-    sc.controller.master.drives = 4;
-    for (int i = 0; i < 4; ++i) {
-      sc.controller.master.drive[i].winch.params = robot.cables[i].winch;
-      sc.controller.master.drive[i].winch.limits = bus::WinchLimits{2.0, 10.0};
-    }
+    sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{2.0, 10.0});
     EquilibriumAnalysis start;
     ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), kStart, AnalysisOptions{}, start), Status::kOk);
-    std::string error;
-    ASSERT_TRUE(sim.init(robot, sc, start.pose, start.lengths, error)) << error;
+    const host::Error init = sim.init(robot, sc, start.pose, start.lengths);
+    ASSERT_TRUE(init.is_ok()) << init.message;
     host::TelemetryConfig tc;
     tc.url = "memq://";
     tc.block_when_full = true;
-    ASSERT_TRUE(telemetry.start(tc, robot, error)) << error;
+    const host::Error started = telemetry.start(tc, robot);
+    ASSERT_TRUE(started.is_ok()) << started.message;
     if (with_commands) {
       host::MoveDefaults defaults;
       host::CommandSecurity insecure;
       insecure.insecure = true;  // the simulation's default: these tests send unsigned commands
       commands.set_security(insecure);
-      ASSERT_TRUE(commands.start(telemetry, robot, sim.controller().limits(), defaults, error)) << error;
+      const host::Error listening = commands.start(telemetry, robot, sim.controller().limits(), defaults);
+      ASSERT_TRUE(listening.is_ok()) << listening.message;
     }
-    sim.attach(&telemetry, with_commands ? &commands : nullptr);
+    observer = std::make_unique<host::LcmObserver>(&telemetry, with_commands ? &commands : nullptr);
+    sim.set_observer(observer.get());
     // memq delivers on the instance's own handle(), which the command listener runs when there is
     // one; a listener alone needs a handler thread of its own.
     telemetry.lcm()->subscribe(".*", &Listener::on, &heard);

@@ -10,7 +10,9 @@
 
 #include <cstdio>
 
+#include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include <string>
 
@@ -199,6 +201,31 @@ TEST(WinchController, ReportsAnInterfaceItCannotOpen) {
   const Result r = run(kRobot + " --can cdpr-no-such-can0 --duration 1 --no-realtime");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("error:"), std::string::npos) << r.out;
+}
+
+// Both programs take their period from one function: at any --rate the same (cdpr-sim used to round
+// 1e6 / rate, winch-controller to truncate it: 1667 us against 1666 us at 600 Hz).
+TEST(WinchController, HasTheSimulationsPeriodAtAnyRate) {
+  const std::string robot = test::source_path("targets/robots/unibo-4cable.yaml");
+  for (const char* rate : {"600", "700", "1500", "3000"}) {
+    // A fast bus so that the load check accepts every rate.
+    const Result w = run("--robot " + robot + " --no-lcm --quiet --no-realtime --duration 0.02 --bitrate 8000000 --rate " + rate);
+    ASSERT_EQ(w.exit_code, 0) << w.out;
+    const size_t at = w.out.find("control period ");
+    ASSERT_NE(at, std::string::npos) << w.out;
+    const long winch_us = std::stol(w.out.substr(at + 15));
+    const std::string json = testing::TempDir() + "period.json";
+    const Result s = test::run_program(CDPR_SIM, "--robot " + robot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-lcm --quiet "
+                                       "--json " + json + " --rate " + rate);
+    ASSERT_EQ(s.exit_code, 0) << s.out;
+    std::ifstream in(json);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t p = text.find("\"period_us\": ");
+    ASSERT_NE(p, std::string::npos) << text;
+    const long sim_us = std::stol(text.substr(p + 13));
+    EXPECT_EQ(winch_us, sim_us) << rate << " Hz";
+    EXPECT_EQ(winch_us, std::lround(1e6 / std::stod(rate))) << rate << " Hz";
+  }
 }
 
 }  // namespace

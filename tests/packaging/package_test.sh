@@ -4,7 +4,8 @@
 #  2. examples/ configured against that root (find_package(cdpr), not the build tree), built and run;
 #  3. the Debian package (cpack -G DEB), unpacked into another scratch root: its control data, the
 #     systemd unit and /etc files, and example 02 built against the unpacked files;
-#  4. the option combinations: the core alone (-DCDPR_BUILD_HOST=OFF) and core + host without tests.
+#  4. the option combinations: the core alone (-DCDPR_BUILD_HOST=OFF), core + host without tests, and the two
+#     programs without Ceres and without a JDK (estimation, identification and the jar off).
 # Usage: package_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd); src=$(cd "$2" && pwd)
@@ -76,4 +77,10 @@ echo "options: core alone (CDPR_BUILD_HOST=OFF): configured and built"
 cmake -S "$src" -B "$work/no-tests" "${gen[@]}" -DCDPR_BUILD_TESTS=OFF -DCDPR_BUILD_EXAMPLES=ON > "$work/no-tests.log"
 cmake --build "$work/no-tests" -j"$(nproc)" > /dev/null
 echo "options: core + host + tools + examples, no tests: configured and built"
+# The programs alone: neither Ceres nor a JDK (CMake is not even allowed to look for them).
+cmake -S "$src" -B "$work/programs-only" "${gen[@]}" -DCDPR_BUILD_ESTIMATION=OFF -DCDPR_BUILD_IDENTIFICATION=OFF \
+  -DCDPR_BUILD_JAVA=OFF -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_Java=ON > "$work/programs-only.log"
+cmake --build "$work/programs-only" -j"$(nproc)" --target winch-controller cdpr-sim > /dev/null
+if grep -q "^Ceres_DIR" "$work/programs-only/CMakeCache.txt"; then echo "FAIL: the programs-only build looked for Ceres"; exit 1; fi
+echo "options: winch-controller and cdpr-sim without Ceres and without a JDK: configured and built"
 echo "packaging: PASS"

@@ -1,6 +1,7 @@
 // The whole simulated cycle under a fake clock: control::WinchController on the loopback bus with one
-// simulated CiA 402 drive per cable (host::DriveSimulator), 1 ms per cycle. Plans and checks moves as
-// a program would (outside the cycle), records the frames and events of every cycle.
+// simulated CiA 402 drive per cable (host::DriveSimulator), 1 ms per cycle. The cycle is the programs'
+// own (host::run_bus_cycle); the rig only records the frames and events of every cycle. Plans and
+// checks moves as a program would (outside the cycle).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/can_port.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
@@ -32,14 +34,9 @@ struct ControllerRig {
 
   // Drives at the lengths of `pose` (a static equilibrium of the controlled coordinates there).
   void build(const std::string& name, const Vec6<double>& pose, double max_speed = 1.5, double max_accel = 10.0,
-             std::uint32_t period_us = 1000) {
+             double rate_hz = 1000.0) {
     robot = load_robot(name);
-    config.master.drives = robot.n;
-    config.master.sync_period_us = period_us;
-    for (int i = 0; i < robot.n; ++i) {
-      config.master.drive[i].winch.params = robot.cables[i].winch;
-      config.master.drive[i].winch.limits = bus::WinchLimits{max_speed, max_accel};
-    }
+    config = control::make_controller_config(robot, rate_hz, bus::WinchLimits{max_speed, max_accel});
     ASSERT_EQ(controller->init(robot, config), Status::kOk);
     EquilibriumAnalysis eq;
     ASSERT_EQ(analyse_at_controlled(robot, controlled(robot.n), pose, AnalysisOptions{}, eq), Status::kOk);
@@ -49,13 +46,20 @@ struct ControllerRig {
     ASSERT_TRUE(drives.init(robot, eq.lengths, [this] { return loopback.attach(); }, error)) << error;
     ASSERT_EQ(controller->start(), Status::kOk);
   }
+  // One cycle as the programs run it; a dead controller (controller_alive false) neither steps nor sends,
+  // and dead drives do not process.
   void cycle() {
-    rx.clear();
-    port->receive(rx);
-    tx.clear();
-    if (controller_alive) controller->step(now, rx.frames, rx.count, tx);
-    for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
-    if (drives_alive) drives.process(now);
+    const auto behind = [this](std::uint64_t t) {
+      if (drives_alive) drives.process(t);
+    };
+    if (controller_alive) {
+      EXPECT_EQ(host::run_bus_cycle(*controller, *port, now, rx, tx, behind), Status::kOk);
+    } else {
+      rx.clear();
+      port->receive(rx);
+      tx.clear();
+      behind(now);
+    }
     control::Event e;
     while (controller->pop_event(e)) events.push_back(e);
     now += config.master.sync_period_us;

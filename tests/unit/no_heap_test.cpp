@@ -8,6 +8,7 @@
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/constraint_manifold.hpp"
+#include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/can_port.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
@@ -180,7 +181,7 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   EXPECT_EQ(allocations, 0);
 }
 
-// The whole simulated cycle, as winch-controller and the host simulation run it: the loopback port,
+// The whole simulated cycle, as winch-controller and the host simulation run it (host::run_bus_cycle): the loopback port,
 // WinchController::step (setpoints, supervision, the drive master), the simulated drives, the event
 // queue. Over more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one
 // allocation, and Eigen forbidden to allocate throughout. The planning between moves runs inside
@@ -188,12 +189,7 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
 TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   const Robot robot = test::load_robot("unibo-4cable");
   static control::ControllerConfig config;
-  config.master.drives = 4;
-  config.master.sync_period_us = 1000;
-  for (int i = 0; i < 4; ++i) {
-    config.master.drive[i].winch.params = robot.cables[i].winch;
-    config.master.drive[i].winch.limits = bus::WinchLimits{1.5, 10.0};
-  }
+  config = control::make_controller_config(robot, 1000.0, bus::WinchLimits{1.5, 10.0});
   static control::WinchController controller;
   ASSERT_EQ(controller.init(robot, config), Status::kOk);
   const Vec6<double> a = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
@@ -217,7 +213,7 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   request.hold_time = 0.5;
   std::uint64_t now = 1000;
   long cycles = 0, allocations = 0;
-  int faults = 0, resets = 0, completed_before_fault = 0, stops = 0, events = 0;
+  int faults = 0, resets = 0, completed_before_fault = 0, stops = 0, events = 0, step_failures = 0;
   bool planned_ok = true;
   Status last_plan = Status::kOk, last_check = Status::kOk, last_submit = Status::kOk, last_analysis = Status::kOk;
   // A move from wherever the platform hangs now to `goal`, planned and checked.
@@ -241,12 +237,9 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   {
     NoHeap guard;
     for (; cycles < 101000; ++cycles) {
-      rx.clear();
-      port->receive(rx);
-      tx.clear();
-      controller.step(now, rx.frames, rx.count, tx);
-      for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
-      drives.process(now);
+      // The programs' one cycle (receive, step, discard on a fault, send), the drives behind the port.
+      if (host::run_bus_cycle(controller, *port, now, rx, tx, [](std::uint64_t t) { drives.process(t); }) != Status::kOk)
+        ++step_failures;
       control::Event e;
       while (controller.pop_event(e)) {
         ++events;
@@ -286,6 +279,7 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   EXPECT_EQ(controller.moves_completed(), 2u);  // A→B, and the stopped one (it ends at rest, held)
   EXPECT_EQ(controller.state(), control::ControllerState::kHolding);
   EXPECT_GT(events, 10);
+  EXPECT_EQ(step_failures, 0);
   EXPECT_EQ(allocations, 0);
   std::printf("whole simulated cycle: %ld cycles (bring-up, 3 moves, a drive fault mid-move, a reset, a shaped stop), "
               "%d events, %ld allocations\n", cycles, events, allocations);

@@ -2,6 +2,7 @@
 
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/motion/input_shaper.hpp"
+#include "cdpr/motion/planner.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -133,6 +134,12 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
 std::vector<std::string> shaper_kind_names() {
   std::vector<std::string> names;
   for (ShaperKind k : kShaperKinds) names.push_back(shaper_kind_name(k));
+  return names;
+}
+
+std::vector<std::string> law_kind_names() {
+  std::vector<std::string> names;
+  for (LawKind k : kLawKinds) names.push_back(law_kind_name(k));
   return names;
 }
 

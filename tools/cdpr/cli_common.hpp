@@ -56,6 +56,8 @@ std::string slack_hint(const Robot& robot, const CoordinateSplit& split, const V
 // The names of lib's shaper kinds (for option checks and help), in lib's order.
 std::vector<std::string> shaper_kind_names();
 std::string shaper_kind_list();  // "multi, band, zv, ..."
+// The names of lib's laws (law_kind_name: "std", "is", "std-long"), in lib's order.
+std::vector<std::string> law_kind_names();
 
 // A number, or null for NaN/Inf (JSON has no NaN).
 inline nlohmann::json number_or_null(double v) {

@@ -12,8 +12,12 @@ listed=('examples/*.cpp' 'host/estimation/*.cpp' 'host/identification/*.cpp' 'ho
   tools/cdpr/estimate_command.cpp tools/cdpr/ident_command.cpp tools/cdpr/check_command.cpp
   tests/rules/fixtures/functions.cpp 'host/auth/*.cpp' 'host/include/cdpr/host/auth/*.hpp'
   host/include/cdpr/host/lcm/move_bounds.hpp tools/cdpr/keygen_command.cpp tools/lcm/cdpr_command.cpp
-  tests/unit/command_auth_test.cpp tests/integration/command_bounds_test.cpp
-  tests/integration/command_listener_test.cpp tests/lcm/command_probe.cpp)  # patterns, relative to the repository root
+  tests/unit/command_auth_test.cpp tests/integration/command_bounds_test.cpp 'host/app/*.cpp'
+  tests/integration/command_listener_test.cpp tests/lcm/command_probe.cpp
+  'host/include/cdpr/host/app/*.hpp' host/can/bus_cycle.cpp host/include/cdpr/host/can/bus_cycle.hpp
+  host/include/cdpr/host/control/control_loop.hpp host/lcm/lcm_observer.cpp host/include/cdpr/host/lcm/lcm_observer.hpp
+  host/sim/simulation.cpp host/include/cdpr/host/sim/simulation.hpp 'lib/include/cdpr/winch/*.hpp' 'lib/src/winch/*.cpp'
+  'targets/host-sim/*.?pp' 'targets/winch-controller/*.?pp')  # patterns, relative to the repository root
 #
 # Usage: tools/scripts/format-check.sh [--tree | --listed] [--fix]
 #   --tree / --listed   this scope instead of the default above; --fix formats the files instead

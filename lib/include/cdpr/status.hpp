@@ -24,6 +24,7 @@ enum class Status {
   kStartMismatch,           // the drives are not at the lengths a move starts from
   kRefused,                 // a move that its check refused before motion was submitted
   kFault,                   // a latched fault: the drives are quick-stopped until a reset
+  kWinchMismatch,           // the drive master's winch parameters are not the robot's (generator and bus disagree)
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

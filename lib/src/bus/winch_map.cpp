@@ -3,10 +3,6 @@
 #include <cmath>
 
 namespace cdpr {
-
-double WinchParams::counts(double length) const { return std::round((length - length_offset) * counts_per_metre()); }
-double WinchParams::quantized(double length) const { return length_offset + counts(length) / counts_per_metre(); }
-
 namespace bus {
 
 double WinchMap::counts_per_metre() const { return params.counts_per_metre(); }

@@ -48,11 +48,29 @@ const char* command_name(Command command) {
   return "?";
 }
 
+std::uint32_t control_period_us(double rate_hz) {
+  const double us = std::round(1e6 / rate_hz);
+  return us >= 1.0 && us <= 4294967295.0 ? static_cast<std::uint32_t>(us) : 1u;
+}
+
+ControllerConfig make_controller_config(const Robot& robot, double rate_hz, const bus::WinchLimits& limits) {
+  ControllerConfig config;
+  config.master.drives = robot.n;
+  config.master.sync_period_us = control_period_us(rate_hz);
+  for (int i = 0; i < robot.n && i < kMaxCables; ++i) {
+    config.master.drive[i].winch.params = robot.cables[i].winch;
+    config.master.drive[i].winch.limits = limits;
+  }
+  return config;
+}
+
 Status WinchController::init(const Robot& robot, const ControllerConfig& config) {
   state_ = ControllerState::kOff;
   if (robot.n < kMinCables || robot.n > kMaxCables || config.master.drives != robot.n ||
       !(config.start_tolerance >= 0.0))
     return Status::kInvalidArgument;
+  for (int i = 0; i < robot.n; ++i)
+    if (!same_winch(robot.cables[i].winch, config.master.drive[i].winch.params)) return Status::kWinchMismatch;
   Status st = master_.init(config.master);
   if (st != Status::kOk) return st;
   StepLimits limits;

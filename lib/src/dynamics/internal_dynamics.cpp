@@ -1,6 +1,6 @@
 #include "cdpr/dynamics/internal_dynamics.hpp"
 
-#include "cdpr/dynamics/geometric_stiffness.hpp"
+#include "cdpr/statics/geometric_stiffness.hpp"
 #include "cdpr/dynamics/mass_matrix.hpp"
 #include "cdpr/model/skew.hpp"
 #include "cdpr/solver/dense_solve.hpp"

@@ -4,8 +4,8 @@
 
 #include <cstdint>
 
-#include "cdpr/model/robot.hpp"
 #include "cdpr/status.hpp"
+#include "cdpr/winch/winch_params.hpp"
 
 namespace cdpr::bus {
 

@@ -39,10 +39,20 @@ struct ControllerConfig {
   double start_tolerance = 0.5e-3; // m, actual and commanded lengths vs a move's start lengths
 };
 
+// The control (SYNC) period of a rate: 1e6 / rate_hz rounded to the nearest microsecond (600 Hz:
+// 1667 us), at least 1. Every program and test takes its period from here.
+std::uint32_t control_period_us(double rate_hz);
+
+// The one configuration of the drives from the robot: one drive per cable with the cable's winch (the
+// map the setpoint generator quantises with) and `limits`, the SYNC period of `rate_hz`.
+ControllerConfig make_controller_config(const Robot& robot, double rate_hz, const bus::WinchLimits& limits);
+
 class WinchController {
  public:
   // `robot` must outlive the controller. kInvalidArgument when the master configuration is invalid,
-  // its drive count is not the robot's cable count, or the limits are not positive.
+  // its drive count is not the robot's cable count, or the limits are not positive; kWinchMismatch
+  // when a drive's winch parameters are not its cable's (the generator quantises the setpoints with
+  // the robot's, the master sends them with its own: they must be one).
   Status init(const Robot& robot, const ControllerConfig& config);
 
   // The limits and period a move is checked against (check_move(robot, limits(), plan, move)).

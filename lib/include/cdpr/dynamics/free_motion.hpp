@@ -5,7 +5,7 @@
 #pragma once
 
 #include "cdpr/capacity.hpp"
-#include "cdpr/dynamics/geometric_stiffness.hpp"
+#include "cdpr/statics/geometric_stiffness.hpp"
 #include "cdpr/dynamics/mass_matrix.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 

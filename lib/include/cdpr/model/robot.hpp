@@ -6,27 +6,11 @@
 #include "cdpr/capacity.hpp"
 #include "cdpr/model/rotation.hpp"
 #include "cdpr/status.hpp"
+#include "cdpr/winch/winch_params.hpp"  // each cable's winch
 
 namespace cdpr {
 
 inline constexpr int kNameCapacity = 32;
-
-// Cable length <-> drive counts; used by the bus layer, validated with the robot.
-struct WinchParams {
-  int node_id = 1;              // CANopen node id, 1..127
-  double drum_radius = 0.02;    // m
-  double gear_ratio = 1.0;      // motor turns per drum turn
-  int counts_per_rev = 4096;    // encoder counts per motor turn
-  int sign = 1;                 // +1: positive counts lengthen the cable
-  double length_offset = 0.0;   // m, cable length at zero counts
-  // m: |target − actual| beyond this is a fault (a blocked winch). A CSP drive trails its newest target
-  // by about 2 v T (it interpolates over one period, reported one period late): 5.6 mm at 1.4 m/s, 500 Hz.
-  double following_error = 0.02;
-  // counts = (l − length_offset) · counts_per_metre(), rounded: the one map of bus::WinchMap.
-  double counts_per_metre() const { return sign * gear_ratio * counts_per_rev / (2.0 * kPi * drum_radius); }
-  double counts(double length) const;     // rounded to whole counts (not range-checked)
-  double quantized(double length) const;  // the length the drive is really sent: whole counts back to metres
-};
 
 template <class S>
 struct CableT {

@@ -11,6 +11,12 @@ namespace cdpr {
 inline constexpr int kMaxPathSamples = 65;
 
 enum class LawKind { kStandard, kShaped, kStandardLong };
+// The one list of laws and their names, for every tool (as kShaperKinds and shaper_kind_name are).
+inline constexpr LawKind kLawKinds[] = {LawKind::kStandard, LawKind::kShaped, LawKind::kStandardLong};
+const char* law_kind_name(LawKind kind);   // "std", "is", "std-long": the options' spelling
+const char* law_kind_title(LawKind kind);  // "STD_T", "STD_T-IS", "STD_{T+dT}": the paper's
+// The kind named `name` (as law_kind_name spells it); false when there is none.
+bool parse_law_kind(const char* name, LawKind& kind);
 
 struct MoveRequest {
   Vec6<double> from = Vec6<double>::Zero();   // controlled coordinates of the start (others: a guess)

@@ -8,7 +8,7 @@
 #pragma once
 
 #include "cdpr/capacity.hpp"
-#include "cdpr/dynamics/geometric_stiffness.hpp"
+#include "cdpr/statics/geometric_stiffness.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/solver/bounded_newton.hpp"

@@ -131,8 +131,8 @@ class CommandListener {
 
   // Subscribes to prefix + COMMAND on the telemetry's LCM and starts handling (its own thread) and
   // planning (a worker).
-  bool start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits, const MoveDefaults& defaults,
-             std::string& error);
+  // An Error when there is no LCM, the key cannot be read or the subscription fails.
+  Error start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits, const MoveDefaults& defaults);
   // Ends both threads (planning is bounded: at most one dry run of kMaxDryRunSteps).
   void stop();
 

@@ -20,7 +20,7 @@ struct MoveOptions {
 
   // Into the programs' MoveDefaults (the options are checked by CLI11 already).
   void apply(MoveDefaults& d) const {
-    parse_law(law, d.law);
+    parse_law_kind(law.c_str(), d.law);
     parse_shaper_kind(shaper.c_str(), d.shaper);
     d.T = T;
     d.alpha = alpha;
@@ -30,9 +30,13 @@ struct MoveOptions {
 };
 
 inline void add_move_options(CLI::App& app, MoveOptions& o) {
-  app.add_option("--law", o.law, "std (STD_T), is (STD_T-IS), std-long (STD_{T+dT})")
-      ->check(CLI::IsMember({"std", "is", "std-long"}))
-      ->capture_default_str();
+  std::vector<std::string> laws;
+  std::string help;
+  for (LawKind k : kLawKinds) {
+    laws.push_back(law_kind_name(k));
+    help += std::string(help.empty() ? "" : ", ") + law_kind_name(k) + " (" + law_kind_title(k) + ")";
+  }
+  app.add_option("--law", o.law, help)->check(CLI::IsMember(laws))->capture_default_str();
   std::vector<std::string> kinds;
   for (ShaperKind k : kShaperKinds) kinds.push_back(shaper_kind_name(k));
   app.add_option("--shaper", o.shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();

@@ -39,6 +39,7 @@
 #include "cdpr/plan_t.hpp"
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/host/lcm/spsc_ring.hpp"
 
 namespace cdpr::host {
@@ -79,8 +80,6 @@ struct PlanRecord {
   std::string text;  // the verdict in words ("accepted", or why not)
 };
 
-const char* law_name(LawKind law);  // "std", "is", "std-long"
-bool parse_law(const std::string& name, LawKind& law);
 
 class Telemetry {
  public:
@@ -89,8 +88,9 @@ class Telemetry {
   Telemetry(const Telemetry&) = delete;
   Telemetry& operator=(const Telemetry&) = delete;
 
-  // Set-up (allocates): opens LCM (unless the URL is empty) and the log, starts the publisher.
-  bool start(const TelemetryConfig& config, const Robot& robot, std::string& error);
+  // Set-up (allocates): opens LCM (unless the URL is empty), the log and the CSV, starts the publisher.
+  // An Error naming what could not be opened.
+  Error start(const TelemetryConfig& config, const Robot& robot);
   // Publishes what is queued, then stops the publisher.
   void stop();
 

@@ -1,75 +1,82 @@
 // The host simulation's lock-step cycle, one implementation for cdpr-sim and the tests:
-//   commands (LCM) → controller step → bus → simulated drives → plant substeps → telemetry
+//   observer (commands) → the bus cycle (host/can/bus_cycle.hpp: receive, controller step, discard on
+//   a fault, send) → simulated drives → plant substeps → observer (a plain sample: telemetry)
 // The controller is the deployed one (control::WinchController); the bus is the loopback bus or a
 // SocketCAN interface (controller and drives then on separate sockets of, say, vcan0); the drives
 // interpolate their CSP targets and the plant reads their positions at every substep, linear within
 // each. Statistics since reset_stats(): per cable the minimum tension and the slack time, per pose
-// coordinate the range, and the slack events. Set-up allocates; cycle() does not.
+// coordinate the range, and the slack events. Set-up allocates; cycle() does not. It knows no
+// telemetry: whoever listens is a CycleObserver (host/lcm's LcmObserver for LCM).
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
-#include "cdpr/host/can/can_port.hpp"
 #include "cdpr/control/winch_controller.hpp"
+#include "cdpr/host/can/can_port.hpp"
+#include "cdpr/host/control/control_loop.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/host/sim/drive_simulator.hpp"
 #include "cdpr/host/sim/plant.hpp"
 
 namespace cdpr::host {
 
-class Telemetry;
-class CommandListener;
-
 struct SimulationConfig {
-  control::ControllerConfig controller;  // as winch-controller configures it
+  control::ControllerConfig controller;  // as winch-controller configures it (control::make_controller_config)
   PlantSettings plant;
   SimulatedDriveSettings drives;
-  std::string can_interface;             // "" = the in-process loopback bus
-  std::uint64_t start_us = 1000;         // the clock of the first cycle
+  std::string can_interface;      // "" = the in-process loopback bus
+  std::uint64_t start_us = 1000;  // the clock of the first cycle
 };
 
 struct SimulationStats {
-  VecN<double> min_tension;              // N, per cable
-  double slack_time[kMaxCables] = {};    // s, per cable
+  VecN<double> min_tension;            // N, per cable
+  double slack_time[kMaxCables] = {};  // s, per cable
   int slack_events = 0;
   Vec6<double> low = Vec6<double>::Constant(1e300), high = Vec6<double>::Constant(-1e300);  // the plant's pose
-  double half_range(int coordinate) const { return high[coordinate] >= low[coordinate] ? 0.5 * (high[coordinate] - low[coordinate]) : 0.0; }
+  double half_range(int coordinate) const {
+    return high[coordinate] >= low[coordinate] ? 0.5 * (high[coordinate] - low[coordinate]) : 0.0;
+  }
 };
 
-class Simulation {
+class Simulation final : public ControlLoop {
  public:
   Simulation();
-  ~Simulation();
+  ~Simulation() override;
   // The drives at the lengths of `start` (a static equilibrium of the rigid model) and the plant at
-  // rest on its elastic cables there. False with `error` set when a port, the drives or the plant
-  // cannot be set up.
-  bool init(const Robot& robot, const SimulationConfig& config, const Vec6<double>& start, const VecN<double>& lengths,
-            std::string& error);
-  // Optional: telemetry after each cycle, commands before each.
-  void attach(Telemetry* telemetry, CommandListener* commands) {
-    telemetry_ = telemetry;
-    commands_ = commands;
-  }
-  // One control period. kOk, or the plant's failure (it left the workspace).
-  Status cycle();
+  // rest on its elastic cables there; the controller started. An Error naming the part (the
+  // controller's configuration, a port, the drives, the plant) when one cannot be set up.
+  Error init(const Robot& robot, const SimulationConfig& config, const Vec6<double>& start,
+             const VecN<double>& lengths);
+  // Optional: who hears each cycle (commands before it, a sample after it).
+  void set_observer(CycleObserver* observer) override { observer_ = observer; }
+  // One control period at the simulation's own clock (now_us()); kOk, or the plant's failure (it left
+  // the workspace).
+  Status cycle() { return cycle(now_, 0); }
+  // The same at `now_us` (a runner's simulated clock; the next cycle's clock is now_us + the period).
+  Status cycle(std::uint64_t now_us, std::uint64_t late_cycles) override;
 
-  control::WinchController& controller() { return *controller_; }
+  control::WinchController& controller() override { return *controller_; }
   const control::WinchController& controller() const { return *controller_; }
   Plant& plant() { return plant_; }
+  const Plant& plant() const { return plant_; }
   DriveSimulator& drives() { return drives_; }
-  std::uint64_t now_us() const { return now_; }     // the next cycle's clock
+  std::uint64_t now_us() const { return now_; }                     // the next cycle's clock
   double time() const { return (now_ - config_.start_us) * 1e-6; }  // s simulated
   std::uint64_t cycles() const { return cycle_; }
   double period() const { return config_.controller.master.sync_period_us * 1e-6; }
-  // The events of the last cycle (popped from the controller; also handed to the telemetry).
-  int event_count() const { return event_count_; }
-  const control::Event& event(int k) const { return events_[k]; }
+  // The events of the last cycle (popped from the controller; also handed to the observer).
+  int event_count() const override { return event_count_; }
+  const control::Event& event(int k) const override { return events_[k]; }
 
   void reset_stats();
   const SimulationStats& stats() const { return stats_; }
 
  private:
+  Status advance_plant();
+  void sample_plant();
+
   const Robot* robot_ = nullptr;
   SimulationConfig config_;
   LoopbackBus loopback_;
@@ -77,8 +84,7 @@ class Simulation {
   DriveSimulator drives_;
   Plant plant_;
   std::unique_ptr<control::WinchController> controller_;
-  Telemetry* telemetry_ = nullptr;
-  CommandListener* commands_ = nullptr;
+  CycleObserver* observer_ = nullptr;
   bus::FrameBuffer rx_, tx_;
   double l0_[kMaxCables] = {}, l0_before_[kMaxCables] = {};
   std::uint64_t now_ = 1000, cycle_ = 0;
@@ -86,6 +92,7 @@ class Simulation {
   static constexpr int kEvents = control::kEventCapacity;
   control::Event events_[kEvents];
   int event_count_ = 0;
+  PlantSample plant_sample_;
   SimulationStats stats_;
 };
 

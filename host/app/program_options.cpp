@@ -1,0 +1,38 @@
+#include "cdpr/host/app/program_options.hpp"
+
+namespace cdpr::host {
+
+void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& t) {
+  o.rate = t.rate;
+  o.lcm.prefix = t.prefix;
+  o.lcm.simulation = t.simulation;
+  app.add_option("--robot", o.robot_file, t.robot_help)->required()->check(CLI::ExistingFile);
+  app.add_option("--can", o.can_interface, t.can_help);
+  app.add_option("--rate", o.rate, "SYNC / control rate (Hz)")
+      ->check(finite_range(t.min_rate, 4000.0))
+      ->capture_default_str();
+  app.add_option("--duration", o.duration, t.duration_help)
+      ->check(finite_range(0.0, bounds::kMaxDuration))
+      ->capture_default_str();
+  CLI::Option* from =
+      app.add_option("--from", o.from, "pose the platform is at (x y z e1 e2 e3; its controlled coordinates)")
+          ->expected(6);
+  if (t.from_required) from->required();
+  app.add_option("--to", o.to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")
+      ->expected(6, 600);
+  add_move_options(app, o.move);
+  add_simulated_drive_options(app, o.drives);
+  app.add_option("--max-cable-speed", o.max_speed, "winch limit: cable speed (m/s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-cable-accel", o.max_accel, "winch limit: cable acceleration (m/s^2)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("--rigid-cables,--rigid-prediction", o.rigid_cables,
+               "judge a move's tensions with rigid cables (the paper's model) instead of the elastic ones of the robot "
+               "file (or of the plant)");
+  add_telemetry_options(app, o.lcm, t.log_help, t.telemetry_rate_help);
+  app.add_flag("--quiet", o.quiet, "no event lines (the summary is still printed)");
+}
+
+}  // namespace cdpr::host

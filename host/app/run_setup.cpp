@@ -1,0 +1,183 @@
+#include "cdpr/host/app/run_setup.hpp"
+
+#include <cstdio>
+#include <utility>
+
+#include "cdpr/host/control/event_text.hpp"
+#include "cdpr/motion/planner.hpp"
+
+namespace cdpr::host {
+namespace {
+
+Error load_robot(const ProgramOptions& o, const RunRequest& request, RunSetup& s) {
+  auto loaded = load_robot_file(o.robot_file);
+  if (!loaded) return loaded.error();
+  s.file = std::move(*loaded);
+  for (const std::string& w : s.file.warnings)
+    std::fprintf(stderr, "warning: %s: %s\n", o.robot_file.c_str(), w.c_str());
+  if (!s.file.winch_given) {
+    if (request.real_drives)
+      return make_error(Status::kInvalidRobot,
+                        o.robot_file +
+                            ": a cable has no winch entry (node_id, drum_radius, gear_ratio, counts_per_rev, "
+                            "sign, length_offset): real drives need them");
+    std::fprintf(
+        stderr,
+        "warning: %s: a cable has no winch entry: the simulated drives use the defaults (node id = cable index "
+        "+ 1, drum radius 0.02 m, 4096 counts per turn)\n",
+        o.robot_file.c_str());
+  }
+  s.plant = s.file.sim;
+  if (request.plant) {
+    if (Error e = request.plant(s.plant)) return e;
+  }
+  return Error::ok();
+}
+
+Result<std::vector<Vec6<double>>> parse_goals(const ProgramOptions& o) {
+  std::vector<double> flat;
+  for (const auto& g : o.to_groups) flat.insert(flat.end(), g.begin(), g.end());
+  if (flat.size() % 6 != 0)
+    return make_error(Status::kInvalidArgument, "--to takes goals of 6 numbers each (x y z e1 e2 e3), got " +
+                                                    std::to_string(flat.size()) + " numbers");
+  std::vector<Vec6<double>> goals;
+  for (size_t k = 0; k < flat.size(); k += 6) goals.push_back(Vec6<double>(&flat[k]));
+  if (!goals.empty() && o.from.empty())
+    return make_error(Status::kInvalidArgument, "--to needs --from (the pose the platform is at)");
+  return goals;
+}
+
+// The controller's configuration and the limits every move is checked against.
+Error configure(const ProgramOptions& o, const RunRequest& request, RunSetup& s) {
+  const Robot& robot = s.robot();
+  s.config = control::make_controller_config(robot, o.rate, bus::WinchLimits{o.max_speed, o.max_accel});
+  if (request.configure) {
+    if (Error e = request.configure(robot, s.config)) return e;
+  }
+  auto checker = std::make_unique<control::WinchController>();
+  if (const Status st = checker->init(robot, s.config); st != Status::kOk)
+    return make_error(st, std::string("invalid drive configuration: ") + status_message(st) +
+                              " (node ids 1..127, distinct, not the master's 127; the winches as the robot's)");
+  s.limits = checker->limits();
+  return Error::ok();
+}
+
+Error start_pose(const ProgramOptions& o, RunSetup& s) {
+  const Robot& robot = s.robot();
+  if (const Status st = default_controlled_split(robot.n, s.controlled); st != Status::kOk)
+    return make_error(st, "no default split of the coordinates for this robot");
+  s.start_lengths = VecN<double>::Zero(robot.n);
+  for (int i = 0; i < robot.n; ++i) s.start_lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
+  s.from_given = !o.from.empty();
+  if (!s.from_given) return Error::ok();
+  EquilibriumAnalysis eq;
+  if (const Status st = analyse_at_controlled(robot, s.controlled, Vec6<double>(o.from.data()), {}, eq);
+      st != Status::kOk)
+    return make_error(st, std::string("--from is not a stable equilibrium with taut cables: ") + status_message(st));
+  s.start_pose = eq.pose;
+  s.start_lengths = eq.lengths;
+  return Error::ok();
+}
+
+void log_planned(size_t k, const PreparedMove& m, const Robot& robot) {
+  char b[320];
+  const TensionPrediction& tp = m.move.report().tensions;
+  const Plan& plan = m.record.plan;
+  std::snprintf(
+      b, sizeof b,
+      "move %zu planned: %.3f s, frequencies %.3f-%.3f Hz, shaper of %d impulses; lowest tension %.2f N (cable "
+      "%s, %s cables)",
+      k + 1, plan.motion.duration(), m.record.report.f_min, m.record.report.f_max, plan.motion.shaper.count,
+      tp.min_tension[tp.worst_cable], robot.cables[tp.worst_cable].name, tp.elastic ? "elastic" : "rigid");
+  log_line(0, b);
+}
+
+// One goal planned and checked from `at`; an Error when refused (the reason in the words of the options).
+Error plan_goal(const RunSetup& s, const RunRequest& request, const std::string& law, size_t k, const Vec6<double>& at,
+                const Vec6<double>& goal, PreparedMove& m) {
+  const Robot& robot = s.robot();
+  const MoveRequest req = s.defaults.request(at, goal, s.controlled);
+  m.law = law;
+  m.record.law = s.defaults.law;
+  m.record.shaper = s.defaults.shaper;
+  Status st = plan_move(robot, req, m.record.plan, m.record.report);
+  if (st == Status::kOk) st = control::check_move(robot, s.limits, m.record.plan, m.move);
+  m.record.check = m.move.report();
+  if (st == Status::kSlackCable && request.force) {
+    // Refused for its tensions; run anyway without that check (the winch limits still hold).
+    m.forced = true;
+    m.refusal = refusal_text(robot, m.move.report());
+    Plan unchecked = m.record.plan;
+    unchecked.min_tension = -1e300;
+    st = control::check_move(robot, s.limits, unchecked, m.move);
+  }
+  if (st != Status::kOk) {
+    const std::string why = m.move.report().status == st
+                                ? refusal_text(robot, m.move.report(), "--max-cable-speed", "--max-cable-accel")
+                                : status_message(st);
+    return make_error(st, "move " + std::to_string(k + 1) + " (" + law + ") is refused before any motion: " + why +
+                              (st == Status::kSlackCable && !request.force ? " (--force runs it anyway)" : ""));
+  }
+  m.record.text = m.forced ? "refused: " + m.refusal + "; run anyway (--force)" : "accepted";
+  return Error::ok();
+}
+
+Error plan_goals(const ProgramOptions& o, const RunRequest& request, const std::vector<Vec6<double>>& goals,
+                 RunSetup& s) {
+  const Robot& robot = s.robot();
+  s.defaults = MoveDefaults{};
+  o.move.apply(s.defaults);
+  s.defaults.min_tension = request.min_tension;
+  s.defaults.hold_time = request.hold_time;
+  s.defaults.control_period = s.period();
+  if (!o.rigid_cables) s.defaults.elasticity = cable_elasticity(s.plant);
+  Vec6<double> at = s.start_pose;
+  for (size_t k = 0; k < goals.size(); ++k) {
+    if (null_move(at, goals[k], s.controlled)) {
+      std::printf("goal %zu: nothing to do: its controlled coordinates are where the platform is then (skipped)\n",
+                  k + 1);
+      continue;
+    }
+    auto m = std::make_unique<PreparedMove>();
+    if (Error e = plan_goal(s, request, o.move.law, k, at, goals[k], *m)) return e;
+    if (request.log_plans) log_planned(k, *m, robot);
+    EquilibriumAnalysis next;
+    at = analyse_at_lengths(robot, m->move.report().tensions.held_lengths, m->record.plan.goal, {}, next) == Status::kOk
+             ? next.pose
+             : m->record.plan.goal;
+    s.moves.push_back(std::move(m));
+  }
+  return Error::ok();
+}
+
+}  // namespace
+
+void log_line(double t, const std::string& what) {
+  std::printf("[%9.3f s] %s\n", t, what.c_str());
+  std::fflush(stdout);
+}
+
+std::vector<const control::CheckedMove*> RunSetup::checked_moves() const {
+  std::vector<const control::CheckedMove*> out;
+  for (const auto& m : moves) out.push_back(&m->move);
+  return out;
+}
+
+std::vector<PlanRecord> RunSetup::plan_records() const {
+  std::vector<PlanRecord> out;
+  for (const auto& m : moves) out.push_back(m->record);
+  return out;
+}
+
+Result<std::unique_ptr<RunSetup>> prepare_run(const ProgramOptions& o, const RunRequest& request) {
+  auto s = std::make_unique<RunSetup>();
+  if (Error e = load_robot(o, request, *s)) return e;
+  auto goals = parse_goals(o);
+  if (!goals) return goals.error();
+  if (Error e = configure(o, request, *s)) return e;
+  if (Error e = start_pose(o, *s)) return e;
+  if (Error e = plan_goals(o, request, *goals, *s)) return e;
+  return s;
+}
+
+}  // namespace cdpr::host

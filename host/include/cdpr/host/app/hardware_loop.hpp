@@ -1,0 +1,49 @@
+// winch-controller's control loop: the controller on a CAN port (SocketCAN, or the in-process
+// loopback bus with one simulated CiA 402 drive per cable behind it). One cycle: the observer's
+// commands, the one bus cycle (host/can/bus_cycle.hpp), the simulated drives if any, the events, a
+// sample to the observer. Set-up allocates; cycle() does not.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "cdpr/control/winch_controller.hpp"
+#include "cdpr/host/can/can_port.hpp"
+#include "cdpr/host/control/control_loop.hpp"
+#include "cdpr/host/error.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
+
+namespace cdpr::host {
+
+class HardwareLoop final : public ControlLoop {
+ public:
+  HardwareLoop();
+  ~HardwareLoop() override;
+  // The controller configured (not started); the port: SocketCAN `can_interface`, or with "" the
+  // loopback bus and simulated drives at the counts of `lengths`.
+  Error init(const Robot& robot, const control::ControllerConfig& config, const std::string& can_interface,
+             const VecN<double>& lengths, const SimulatedDriveSettings& drives);
+  bool simulated() const { return simulated_; }
+  const DriveSimulator& drives() const { return drives_; }
+
+  Status cycle(std::uint64_t now_us, std::uint64_t late_cycles) override;
+  control::WinchController& controller() override { return *controller_; }
+  int event_count() const override { return event_count_; }
+  const control::Event& event(int k) const override { return events_[k]; }
+  void set_observer(CycleObserver* observer) override { observer_ = observer; }
+
+ private:
+  LoopbackBus loopback_;  // before the ports attached to it
+  std::unique_ptr<CanPort> port_;
+  DriveSimulator drives_;
+  bool simulated_ = false;
+  std::unique_ptr<control::WinchController> controller_;
+  CycleObserver* observer_ = nullptr;
+  bus::FrameBuffer rx_, tx_;
+  std::uint64_t cycle_ = 0;
+  static constexpr int kEvents = control::kEventCapacity;
+  control::Event events_[kEvents];
+  int event_count_ = 0;
+};
+
+}  // namespace cdpr::host

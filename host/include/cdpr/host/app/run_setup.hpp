@@ -1,0 +1,69 @@
+// Everything a program does before anything moves, one implementation for winch-controller and
+// cdpr-sim: the robot file (refused with file, key and reason; warnings printed), the controller
+// configuration (control::make_controller_config: the same period at any --rate in both programs),
+// the start pose (a stable equilibrium of --from), and every goal planned and checked (tensions and
+// winch limits over the whole dry run), each from where the last one leaves the winches, with its
+// record for the PLAN channel. A refusal here is a bad configuration: the programs exit 2.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdpr/control/winch_controller.hpp"
+#include "cdpr/host/app/program_options.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/error.hpp"
+#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/telemetry.hpp"
+
+namespace cdpr::host {
+
+// What a program adds to the shared options.
+struct RunRequest {
+  double hold_time = 1.0;    // s after each arrival (the planner's dry run, a command's plan)
+  double min_tension = 1.0;  // N: a move whose predicted tension falls below is refused
+  bool force = false;        // run a move refused for its tensions anyway (cdpr-sim --force)
+  bool real_drives = false;  // every cable needs its winch entry (winch-controller --can)
+  bool log_plans = false;    // a line per planned move ("[ t s] move 1 planned: ...")
+  // The plant's settings from the robot file's sim section, adjusted by the program's options (and
+  // checked); the tensions are judged on these cables unless --rigid-cables.
+  std::function<Error(PlantSettings&)> plant;
+  // After the controller configuration is made, before it is checked: the program's own part (packing,
+  // the bus-load check).
+  std::function<Error(const Robot&, control::ControllerConfig&)> configure;
+};
+
+struct PreparedMove {
+  control::CheckedMove move;
+  PlanRecord record;
+  std::string law;      // as given (--law)
+  bool forced = false;  // refused by its check, run anyway (--force)
+  std::string refusal;  // why the real check refused it
+};
+
+struct RunSetup {
+  RobotFile file;       // the robot (its address is stable: the controller keeps it), the sim section
+  PlantSettings plant;  // the sim section after the program's options
+  control::ControllerConfig config;
+  control::StepLimits limits;  // what every move (and a command's) is checked against
+  CoordinateSplit controlled;
+  bool from_given = false;
+  Vec6<double> start_pose = Vec6<double>::Zero();  // the equilibrium at --from (zero without it)
+  VecN<double> start_lengths;                      // its cable lengths (zero counts without --from)
+  MoveDefaults defaults;                           // how every goal is planned, from the options or over LCM
+  std::vector<std::unique_ptr<PreparedMove>> moves;
+
+  const Robot& robot() const { return file.robot; }
+  double period() const { return config.master.sync_period_us * 1e-6; }
+  std::vector<const control::CheckedMove*> checked_moves() const;
+  std::vector<PlanRecord> plan_records() const;
+};
+
+Result<std::unique_ptr<RunSetup>> prepare_run(const ProgramOptions& options, const RunRequest& request);
+
+// "[    1.234 s] what", flushed: the programs' own lines.
+void log_line(double t, const std::string& what);
+
+}  // namespace cdpr::host

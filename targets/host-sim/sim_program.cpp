@@ -1,0 +1,295 @@
+#include "sim_program.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "cdpr/bus/bus_load.hpp"
+#include "cdpr/host/app/lcm_session.hpp"
+#include "cdpr/host/app/run_setup.hpp"
+#include "cdpr/host/app/runner.hpp"
+#include "cdpr/host/sim/simulation.hpp"
+
+namespace cdpr::host {
+namespace {
+
+using control::EventCode;
+
+// What one move did on the plant (its prediction is its check).
+struct MoveRun {
+  const PreparedMove* prepared = nullptr;
+  double started = -1.0, completed = -1.0;  // s, simulated (completed: holding again, goal or not)
+  double stopped = -1.0;                    // s into the move when a shaped stop began (-1: none)
+  VecF<double> low, high;                   // the plant's free coordinates in the window after arrival
+  VecN<double> min_tension;
+  int slack_events = 0;
+  double slack_time[kMaxCables] = {};
+  std::vector<std::pair<int, double>> slacks;  // cable, when
+};
+
+double half_range(const VecF<double>& low, const VecF<double>& high, int j) {
+  return high[j] >= low[j] ? 0.5 * (high[j] - low[j]) : 0.0;
+}
+
+// The loop's hooks: each goal once the last one's window after arrival is over; per move its statistics.
+class MoveRecorder final : public RunHooks {
+ public:
+  MoveRecorder(Simulation& sim, const RunSetup& s, double hold) : sim_(sim), setup_(s), hold_(hold) {
+    for (const auto& m : s.moves) {
+      runs_.emplace_back();
+      runs_.back().prepared = m.get();
+    }
+  }
+  void on_event(double t, const control::Event& e) override {
+    if (!current_) return;
+    if (e.code == EventCode::kMoveStarted) current_->started = t;
+    if (e.code == EventCode::kStopStarted) current_->stopped = e.at;
+    if (e.code == EventCode::kMoveCompleted) {
+      current_->completed = t;
+      window_end_ = t + hold_;
+    }
+  }
+  void after_cycle(double t) override {
+    if (!current_) return;
+    const int n = setup_.robot().n;
+    if (current_->completed >= 0 && t <= window_end_) {
+      const Vec6<double> p = sim_.plant().pose();
+      for (int j = 0; j < 6 - n; ++j) {
+        const double v = p[setup_.controlled.free_at(j)];
+        current_->low[j] = std::fmin(current_->low[j], v);
+        current_->high[j] = std::fmax(current_->high[j], v);
+      }
+    }
+    if (current_->completed < 0 || t <= window_end_) {  // the move's statistics so far
+      const SimulationStats& s = sim_.stats();
+      current_->min_tension = s.min_tension;
+      for (int i = 0; i < n; ++i) current_->slack_time[i] = s.slack_time[i];
+      current_->slack_events = s.slack_events;
+    }
+    const Plant& plant = sim_.plant();
+    for (; slack_seen_ < plant.slack_count() && slack_seen_ < Plant::kMaxSlackEvents; ++slack_seen_)
+      current_->slacks.emplace_back(plant.slack_event(slack_seen_).cable, plant.slack_event(slack_seen_).time);
+  }
+  bool may_submit(double t) override { return !current_ || (current_->completed >= 0 && t > window_end_); }
+  void submitted(std::size_t k, double) override {
+    const int free = 6 - setup_.robot().n;
+    current_ = &runs_[k];
+    current_->low = VecF<double>::Constant(free, 1e300);
+    current_->high = VecF<double>::Constant(free, -1e300);
+    sim_.reset_stats();
+    slack_seen_ = sim_.plant().slack_count();
+  }
+  const std::vector<MoveRun>& runs() const { return runs_; }
+
+ private:
+  Simulation& sim_;
+  const RunSetup& setup_;
+  double hold_;
+  std::vector<MoveRun> runs_;
+  MoveRun* current_ = nullptr;
+  double window_end_ = -1.0;
+  int slack_seen_ = 0;
+};
+
+nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
+  const int n = s.robot().n;
+  const PreparedMove& pm = *r.prepared;
+  const TensionPrediction& p = pm.move.report().tensions;
+  nlohmann::json m;
+  m["law"] = pm.law;
+  m["forced"] = pm.forced;
+  if (pm.forced) m["refusal"] = pm.refusal;
+  m["duration"] = pm.move.plan().motion.duration();
+  m["completed"] = r.completed >= 0 && r.stopped < 0;  // it reached its goal
+  m["stopped_at"] = r.stopped >= 0 ? nlohmann::json(r.stopped) : nlohmann::json();
+  nlohmann::json free = nlohmann::json::array(), predicted = nlohmann::json::array(),
+                 measured = nlohmann::json::array();
+  for (int j = 0; j < 6 - n; ++j) {
+    free.push_back(coordinate_name(s.controlled.free_at(j)));
+    predicted.push_back(p.residual_range[j]);
+    measured.push_back(r.completed >= 0 && r.low.size() == 6 - n ? half_range(r.low, r.high, j) : 0.0);
+  }
+  m["free_coordinates"] = free;
+  m["residual_predicted"] = predicted;
+  m["residual_plant"] = measured;
+  nlohmann::json tp = nlohmann::json::array(), tm = nlohmann::json::array(), st = nlohmann::json::array();
+  nlohmann::json tr = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    tp.push_back(p.min_tension[i]);
+    tr.push_back(p.rigid_min_tension.size() == n ? p.rigid_min_tension[i] : 0.0);
+    tm.push_back(r.min_tension.size() == n ? r.min_tension[i] : 0.0);
+    st.push_back(r.slack_time[i]);
+  }
+  m["min_tension_predicted"] = tp;  // what the move was judged by: elastic unless --rigid-prediction
+  m["min_tension_rigid"] = tr;
+  m["prediction"] = p.elastic ? "elastic" : "rigid";
+  m["axial_hz"] = {p.axial_hz_min, p.axial_hz_max};
+  m["min_tension_plant"] = tm;
+  m["slack_time"] = st;
+  nlohmann::json sl = nlohmann::json::array();
+  for (const auto& [cable, when] : r.slacks) sl.push_back({{"cable", s.robot().cables[cable].name}, {"t", when}});
+  m["slack_events"] = sl;
+  return m;
+}
+
+void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::json& m, double hold) {
+  const int n = s.robot().n;
+  const PreparedMove& pm = *r.prepared;
+  const bool elastic = pm.move.report().tensions.elastic;
+  char how[96] = "";
+  if (r.stopped >= 0)
+    std::snprintf(how, sizeof how, ": stopped along its path %.3f s into it", r.stopped);
+  else if (r.completed < 0)
+    std::snprintf(how, sizeof how, ": not completed");
+  std::printf("\nmove %zu (%s%s, %.3f s)%s\n", k + 1, pm.law.c_str(), pm.forced ? ", forced" : "",
+              pm.move.plan().motion.duration(), how);
+  if (pm.forced) std::printf("  the planner refused it: %s\n", pm.refusal.c_str());
+  std::printf("  residual after arrival (half peak-to-peak over %.1f s): generator", hold);
+  const auto& free = m["free_coordinates"];
+  for (int j = 0; j < 6 - n; ++j)
+    std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_predicted"][j].get<double>());
+  std::printf("; plant");
+  for (int j = 0; j < 6 - n; ++j)
+    std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_plant"][j].get<double>());
+  std::printf("\n  minimum tension: predicted (%s)", elastic ? "elastic cables" : "rigid cables");
+  for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_predicted"][i].get<double>());
+  if (elastic) {
+    std::printf(" N; rigid");
+    for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_rigid"][i].get<double>());
+  }
+  std::printf(" N; plant");
+  for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_plant"][i].get<double>());
+  std::printf(" N\n  slack in the plant: ");
+  if (r.slacks.empty()) std::printf("none\n");
+  for (int i = 0; i < n; ++i) {
+    if (r.slack_time[i] <= 0) continue;
+    double first = 0.0;
+    for (const auto& sl : r.slacks)
+      if (sl.first == i) {
+        first = sl.second;
+        break;
+      }
+    std::printf("cable %s %.0f ms (first at %.3f s)  ", s.robot().cables[i].name, r.slack_time[i] * 1e3, first);
+  }
+  if (!r.slacks.empty()) std::printf("\n");
+}
+
+// The summary: the plant beside the prediction, per move; JSON to `json_path` if given.
+void summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& rec, const RunOutcome& r, LcmSession& lcm,
+               const SimOptions& o) {
+  const PlantSettings& ps = s.plant;
+  const Plant& plant = sim.plant();
+  const double simulated = sim.time();
+  nlohmann::json out;
+  out["robot"] = s.robot().name;
+  out["plant"] = {{"ea", ps.ea},
+                  {"cable_damping", ps.cable_damping},
+                  {"linear_damping", ps.linear_damping},
+                  {"angular_damping", ps.angular_damping},
+                  {"omega_max", plant.omega_max()},
+                  {"step", plant.step()},
+                  {"substeps", plant.substeps()}};
+  out["period_us"] = s.config.master.sync_period_us;
+  out["simulated_s"] = simulated;
+  out["wall_s"] = r.wall_s;
+  out["speed"] = simulated / r.wall_s;
+  Telemetry& t = lcm.telemetry();
+  out["telemetry"] = {{"published", t.published()}, {"dropped", t.dropped()}, {"waits", t.waits()}};
+  nlohmann::json moves = nlohmann::json::array();
+  int slack_total = 0;
+  for (size_t k = 0; k < rec.runs().size(); ++k) {
+    const nlohmann::json m = move_json(s, rec.runs()[k]);
+    print_move(s, k, rec.runs()[k], m, o.hold);
+    slack_total += rec.runs()[k].slack_events;
+    moves.push_back(m);
+  }
+  out["moves"] = moves;
+  out["slack_events"] = slack_total;
+  out["status"] = r.trouble ? "fault" : (slack_total > 0 ? "slack" : "ok");
+  std::printf("\nsimulated %.2f s in %.2f s of wall time (%.0fx real time); %llu messages published, %llu dropped\n",
+              simulated, r.wall_s, simulated / r.wall_s, static_cast<unsigned long long>(t.published()),
+              static_cast<unsigned long long>(t.dropped()));
+  if (!o.json_path.empty()) std::ofstream(o.json_path) << out.dump(2) << "\n";
+}
+
+int fail(const Error& e) {
+  std::fprintf(stderr, "error: %s\n", e.message.c_str());
+  return 2;
+}
+
+void print_setup(const ProgramOptions& o, const RunSetup& s, const Plant& plant) {
+  const PlantSettings& p = s.plant;
+  std::printf(
+      "plant: EA %.3g N, cable damping %.3f, platform damping %.3g N s/m, %.3g N m s/rad; stiffest mode %.1f Hz, "
+      "RK4 step %.1f us (%d per control period)\n",
+      p.ea, p.cable_damping, p.linear_damping, p.angular_damping, plant.omega_max() / (2 * kPi), plant.step() * 1e6,
+      plant.substeps());
+  std::printf("bus: %s; LCM: %s; log: %s\n", o.can_interface.empty() ? "in-process loopback" : o.can_interface.c_str(),
+              o.lcm.no_lcm ? "off" : (o.lcm.url + ", channels " + o.lcm.prefix + "*").c_str(),
+              o.lcm.log_path.empty() ? "none" : o.lcm.log_path.c_str());
+}
+
+}  // namespace
+
+int run_simulation(const ProgramOptions& o, const SimOptions& so) {
+  RunRequest request;
+  request.hold_time = so.hold;
+  request.min_tension = so.min_tension;
+  request.force = so.force;
+  request.plant = [&](PlantSettings& p) -> Error {  // given on the command line, they override the robot file
+    if (so.ea_given) p.ea = so.ea;
+    if (so.damping_given) p.cable_damping = so.cable_damping;
+    if (so.platform_damping.size() == 2) {
+      p.linear_damping = so.platform_damping[0];
+      p.angular_damping = so.platform_damping[1];
+    }
+    const std::string problem = check_plant_settings(p);
+    return problem.empty() ? Error::ok() : make_error(Status::kInvalidArgument, "plant: " + problem);
+  };
+  auto setup = prepare_run(o, request);
+  if (!setup) return fail(setup.error());
+  const RunSetup& s = **setup;
+  // The simulation: the bus, the drives at the start lengths, the plant at rest on its elastic cables.
+  SimulationConfig sc;
+  sc.controller = s.config;
+  sc.plant = s.plant;
+  sc.drives = o.drives;
+  sc.can_interface = o.can_interface;
+  auto sim = std::make_unique<Simulation>();
+  if (Error e = sim->init(s.robot(), sc, s.start_pose, s.start_lengths)) return fail(e);
+  LcmSession lcm;
+  TelemetryConfig tc;
+  tc.block_when_full = !so.realtime;
+  const control::ControllerConfig& c = s.config;
+  tc.bus_load = bus::bus_load(bus::BusConfig{s.robot().n, o.rate, 1e6, false, 1000.0 / c.master.heartbeat_period_ms,
+                                             1000.0 / c.master.master_heartbeat_ms},
+                              0.7)
+                    .load;
+  if (Error e = lcm.start(s, o.lcm, o.quiet, tc)) return fail(e);
+  sim->set_observer(lcm.observer());
+  if (!o.quiet) print_setup(o, s, sim->plant());
+  const std::atomic<bool>& stop = install_stop_signals();
+  SimulatedClock clock(c.master.sync_period_us, sc.start_us, so.realtime);
+  RunPolicy policy;
+  policy.duration = o.duration;
+  policy.end_when_done = true;
+  policy.end_without_goals = !lcm.commands();
+  policy.stop_on_fault = true;
+  policy.bring_up_timeout = 5.0;
+  policy.shutdown_cycles = 3;
+  MoveRecorder recorder(*sim, s, so.hold);
+  const RunOutcome r = run_loop(*sim, clock, s.checked_moves(), policy, recorder, stop);
+  if (r.cycle_status != Status::kOk)
+    std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", sim->plant().time());
+  if (r.bring_up_timed_out) std::fprintf(stderr, "error: the drives did not come up within 5 s\n");
+  lcm.stop();
+  summarise(s, *sim, recorder, r, lcm, so);
+  // A slack cable is a result of the simulation (in the summary), not a failure of the program.
+  return r.trouble ? 1 : 0;
+}
+
+}  // namespace cdpr::host
