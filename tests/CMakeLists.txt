@@ -127,7 +127,7 @@ target_link_libraries(test_command_auth PRIVATE cdpr::host_auth)
 cdpr_test(test_command_bounds unit integration/command_bounds_test.cpp)
 target_link_libraries(test_command_bounds PRIVATE cdpr::host_lcm)
 cdpr_test(test_command_listener integration integration/command_listener_test.cpp)
-target_link_libraries(test_command_listener PRIVATE cdpr::host_simulation)
+target_link_libraries(test_command_listener PRIVATE cdpr::host_lcm cdpr::host_simulation)
 # The attacks of issue 19 between processes: a private namespace and a LAN peer over a veth pair.
 find_package(CLI11 REQUIRED)
 add_executable(command_probe lcm/command_probe.cpp)

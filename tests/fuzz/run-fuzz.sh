@@ -15,14 +15,14 @@ case "$target" in
   bus_decoders)
     clang++ "${flags[@]}" "$src/tests/fuzz/bus_decoders_fuzz.cpp" "$lib/bus/canopen.cpp" "$lib/bus/cia402.cpp" \
       "$lib/bus/drive_master.cpp" "$lib/bus/master_context.cpp" "$lib/bus/master_config.cpp" \
-      "$lib/bus/sdo_configurator.cpp" "$lib/bus/heartbeat.cpp" "$lib/bus/cia402_drive.cpp" "$lib/bus/winch_map.cpp" \
+      "$lib/bus/sdo_configurator.cpp" "$lib/bus/heartbeat.cpp" "$lib/bus/cia402_drive.cpp" "$lib/bus/winch_map.cpp" "$lib/winch/winch_params.cpp" \
       "$lib/status.cpp" -o "$out/fuzzer"
     # The committed seeds include every input that once found a bug (regressions run first).
     cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
     max_len=256; what="the CANopen decoders and DriveMaster" ;;
   robot_file)
     clang++ "${flags[@]}" "$src/tests/fuzz/robot_file_fuzz.cpp" "$src/host/config/robot_file.cpp" \
-      "$lib/model/robot_validation.cpp" "$lib/bus/winch_map.cpp" "$lib/status.cpp" -lyaml-cpp -o "$out/fuzzer"
+      "$lib/model/robot_validation.cpp" "$lib/bus/winch_map.cpp" "$lib/winch/winch_params.cpp" "$lib/status.cpp" -lyaml-cpp -o "$out/fuzzer"
     for f in "$src"/tests/fuzz/corpus-robot-file/* "$src"/tests/data/bad_robots/*.yaml "$src"/targets/robots/*.yaml \
              "$src"/tests/data/user_robots/*.yaml; do
       cp -n "$f" "$out/corpus/$(basename "$f")"
