@@ -116,6 +116,10 @@ target_link_libraries(test_identification PRIVATE cdpr::host_identification cdpr
 # (alone: it builds three more trees).
 add_test(NAME packaging COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(packaging PROPERTIES LABELS packaging TIMEOUT 2400 RUN_SERIAL TRUE)
+# The service as installed: its systemd-analyze exposure (<= 3.0), the postinst (the cdpr user, the rights
+# on /etc/cdpr), winch-controller as that user without capabilities (77: skipped, said why).
+add_test(NAME service_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/service_unit_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(service_unit PROPERTIES LABELS packaging TIMEOUT 120 SKIP_RETURN_CODE 77)
 # The tree's rules (pipelines, function length, module includes): tests/rules.
 add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)

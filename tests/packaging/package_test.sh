@@ -59,7 +59,12 @@ for f in usr/bin/winch-controller usr/bin/cdpr usr/bin/cdpr-sim usr/bin/cdpr-lcm
 done
 [ -n "$(find "$work/debroot/usr" -path '*/cmake/cdpr/cdprConfig.cmake')" ] || { echo "FAIL: the .deb has no cdprConfig.cmake"; exit 1; }
 grep -q "^/etc/cdpr/robot.yaml" "$work/debroot/DEBIAN/conffiles" || { echo "FAIL: /etc files are not conffiles"; exit 1; }
-grep -q "LimitRTPRIO" "$work/debroot/lib/systemd/system/cdpr-winch-controller.service"
+# The unit the .deb installs is the one service_unit rates (exposure <= 3.0); its postinst makes the user.
+cmp "$work/debroot/lib/systemd/system/cdpr-winch-controller.service" "$build/packaging/cdpr-winch-controller.service" ||
+  { echo "FAIL: the .deb's unit is not the one built (and rated by service_unit)"; exit 1; }
+grep -q "^User=cdpr" "$work/debroot/lib/systemd/system/cdpr-winch-controller.service"
+grep -q "adduser --system" "$work/debroot/DEBIAN/postinst" || { echo "FAIL: the .deb's postinst makes no cdpr user"; exit 1; }
+grep -q "^Depends:.*adduser" "$work/debroot/DEBIAN/control" || { echo "FAIL: the .deb does not depend on adduser"; exit 1; }
 echo "deb: $(basename "$deb"), $(du -k "$deb" | cut -f1) KB; Depends: $(sed -n 's/^Depends: //p' "$work/debroot/DEBIAN/control" | cut -c1-120)..."
 # The unit refuses an invalid robot file: its ExecStartPre exits 2 with the reason.
 printf 'name: broken\ncables: []\n' > "$work/bad-robot.yaml"
