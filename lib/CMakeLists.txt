@@ -15,6 +15,7 @@ set(CDPR_CORE_SOURCES
   src/dynamics/modal_analysis.cpp
   src/dynamics/equilibrium_analysis.cpp
   src/dynamics/internal_dynamics.cpp
+  src/dynamics/internal_dynamics_stability.cpp
   src/dynamics/cable_elasticity.cpp
   src/motion/path_frequencies.cpp
   src/motion/trapezoidal_law.cpp

@@ -138,3 +138,12 @@ add_executable(command_probe lcm/command_probe.cpp)
 target_link_libraries(command_probe PRIVATE cdpr::host_auth cdpr::lcm_types CLI11::CLI11)
 add_test(NAME lcm_command_security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/command_security_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(lcm_command_security PROPERTIES LABELS lcm TIMEOUT 300)
+
+# The internal dynamics as zero dynamics of the controlled point (issue 24): the user's camera rig,
+# the point chosen instead of P, the static invariance under a move of P; and the property test of
+# the generator against the plant over seeded random robots.
+cdpr_test(test_zero_dynamics integration integration/zero_dynamics_test.cpp)
+target_compile_definitions(test_zero_dynamics PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
+add_dependencies(test_zero_dynamics cdpr)
+cdpr_test(test_internal_dynamics_property integration integration/internal_dynamics_property_test.cpp)
+target_link_libraries(test_internal_dynamics_property PRIVATE cdpr::host_sim)

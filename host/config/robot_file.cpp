@@ -1,5 +1,6 @@
 #include "cdpr/host/config/robot_file.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -25,12 +26,35 @@ void require_map(const YAML::Node& node, const std::string& key) {
   if (!node.IsMap()) throw KeyError{key, "expected a mapping"};
 }
 
+// Edit distance (insertions, deletions, substitutions), for the nearest known key of a misspelt one.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
 void check_keys(const YAML::Node& node, const std::string& prefix, std::initializer_list<const char*> allowed) {
   for (const auto& item : node) {
     const std::string k = item.first.as<std::string>();
     bool known = false;
-    for (const char* a : allowed) known = known || k == a;
-    if (!known) throw KeyError{join(prefix, k), "unknown key"};
+    const char* nearest = nullptr;
+    size_t best = 3;  // suggest only within two edits
+    for (const char* a : allowed) {
+      known = known || k == a;
+      const size_t d = edit_distance(k, a);
+      if (d < best) best = d, nearest = a;
+    }
+    if (!known)
+      throw KeyError{join(prefix, k), nearest ? "unknown key (did you mean '" + std::string(nearest) + "'?)" : "unknown key"};
   }
 }
 

@@ -25,6 +25,8 @@ const char* status_name(Status status) {
     case Status::kRefused: return "kRefused";
     case Status::kFault: return "kFault";
     case Status::kWinchMismatch: return "kWinchMismatch";
+    case Status::kDiverged: return "kDiverged";
+    case Status::kUnstableZeroDynamics: return "kUnstableZeroDynamics";
   }
   return "kUnknown";
 }
@@ -53,6 +55,9 @@ const char* status_message(Status status) {
     case Status::kFault: return "a fault is latched: the drives are stopped until a reset";
     case Status::kWinchMismatch:
       return "the drive master's winch parameters differ from the robot's (the setpoints are quantised with the robot's)";
+    case Status::kDiverged: return "the predicted motion of the free coordinates diverged: the move is refused";
+    case Status::kUnstableZeroDynamics:
+      return "with the controlled point's motion prescribed, the free coordinates' dynamics are unstable";
   }
   return "unknown status";
 }

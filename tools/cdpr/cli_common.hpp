@@ -13,6 +13,7 @@
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
+#include "cdpr/motion/planner.hpp"
 
 namespace cdpr::cli {
 
@@ -47,6 +48,15 @@ bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& erro
 // "x y z e1 e2 e3" names or indices 0..5 → the controlled split (defaults per n when empty).
 bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
                       std::string& error);
+
+// A pose's values for free coordinates are not held (only where the equilibrium search starts): a
+// warning for each non-zero one given with `option` ("--pose", "--from", ...).
+std::vector<std::string> free_value_warnings(const CoordinateSplit& split, const std::string& option,
+                                             const std::vector<double>& pose);
+
+// Which point a plan prescribes and why, in words (the linearised zero dynamics along the path).
+std::string controlled_point_text(const Robot& robot, const CoordinateSplit& split, const PlanReport& report,
+                                  PointChoice choice);
 
 // On kSlackCable at `pose`: the nearest pose with every cable taut along the straight line to the
 // middle of the pulleys (same height, angles as given), and whether the pose is above the pulleys.

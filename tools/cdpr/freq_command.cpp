@@ -65,6 +65,7 @@ int run(const FreqOptions& o) {
     if (!to_pose(o.pose, pose, error)) return fail(o.out, "kInvalidArgument", "--pose: " + error);
     CoordinateSplit controlled;
     if (!controlled_split(robot, o.controlled, controlled, error)) return fail(o.out, "kInvalidArgument", error);
+    for (const std::string& w : free_value_warnings(controlled, "--pose", o.pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
     st = analyse_at_controlled(robot, controlled, pose, AnalysisOptions{}, a);
   }
   if (st == Status::kSlackCable && a.slack_cable >= 0) {

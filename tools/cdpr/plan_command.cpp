@@ -29,6 +29,7 @@ struct PlanOptions {
   bool rigid_cables = false;
   std::vector<double> v_max, a_max;
   std::string shaper = "multi", freq_angle_law = "mean", csv, plot;
+  bool keep_point = false;  // --keep-point: refuse rather than prescribe another point than P
   Output out;
 };
 
@@ -131,10 +132,247 @@ const char* law_title(const std::string& law) {
   return law == "std" ? "STD_T" : law == "is" ? "STD_T-IS" : "STD_{T+dT}";
 }
 
-int run(const PlanOptions& o) {
-  Robot robot;
+// The residual the plan reports, as every output names it.
+constexpr const char* kResidualDefinition = "peak |free coordinate - its goal value| after arrival";
+
+// Why a law is refused, in words ("" when it is not): a diverged prediction names the coordinate and
+// the time instead of the numbers it left.
+std::string refusal_text(const Robot& robot, const LawRun& r) {
+  if (r.status == Status::kOk) return "";
+  if (r.status == Status::kDiverged && r.prediction.diverged_coordinate >= 0)
+    return fmt::format("the predicted motion diverged: free coordinate {} ran away at t = {:.3f} s (no tension or residual "
+                       "of it is a number to trust)",
+                       coordinate_name(r.prediction.diverged_coordinate), r.prediction.diverged_time);
+  if (r.status == Status::kSlackCable && r.prediction.worst_cable >= 0)
+    return fmt::format("predicted tension below the minimum: cable {} at t = {:.3f} s", robot.cables[r.prediction.worst_cable].name,
+                       r.prediction.worst_time);
+  return status_message(r.status);
+}
+
+nlohmann::json zero_dynamics_json(const ZeroDynamicsAlongPath& z) {
+  nlohmann::json eig = nlohmann::json::array();
+  for (int i = 0; i < z.worst.lambda; ++i) eig.push_back({z.worst.real[i], z.worst.imaginary[i]});
+  return {{"checked", z.checked}, {"stable", z.stable}, {"worst_s", z.worst_s}, {"eigenvalues", eig},
+          {"growth_rate", z.worst.growth_rate < 1e300 ? nlohmann::json(z.worst.growth_rate) : nlohmann::json("singular")}};
+}
+
+nlohmann::json controlled_point_json(const PlanReport& r, const std::string& text) {
+  const char* names[3] = {"origin", "centre_of_mass", "other"};
+  return {{"point", names[static_cast<int>(r.point)]},
+          {"offset", {r.controlled_point.x(), r.controlled_point.y(), r.controlled_point.z()}},
+          {"origin_zero_dynamics", zero_dynamics_json(r.origin_zero_dynamics)},
+          {"zero_dynamics", zero_dynamics_json(r.zero_dynamics)},
+          {"text", text}};
+}
+
+void write_csv(const std::string& path, const Robot& robot, const std::vector<LawRun>& runs) {
+  std::ofstream csv(path);
+  csv << "law,t,x,y,z,e1,e2,e3";
+  for (int i = 0; i < robot.n; ++i) csv << ",l_" << robot.cables[i].name;
+  for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
+  for (int i = 0; i < robot.n; ++i) csv << ",rigid_tension_" << robot.cables[i].name;
+  csv << "\n";
+  for (const LawRun& r : runs)
+    for (const Setpoint& s : r.trace) {
+      csv << r.name << fmt::format(",{:.3f}", s.t);
+      for (int k = 0; k < 6; ++k) csv << fmt::format(",{:.9g}", s.pose[k]);
+      for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.9g}", s.lengths[i]);
+      // The tensions the law is judged by (elastic unless --rigid-cables), then the rigid ones.
+      const VecN<double>& judged = s.elastic_tensions.size() == robot.n ? s.elastic_tensions : s.tensions;
+      for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", judged[i]);
+      for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", s.tensions[i]);
+      csv << "\n";
+    }
+}
+
+bool write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs, std::string& error) {
+  const int lambda = 6 - robot.n;
+  // One panel per free coordinate (every law, its arrival marked), then one of the tensions per law
+  // (every cable, the minimum as a line): what a person checks before running a move.
+  const char* colors[] = {"rgb '#1b9e77'", "rgb '#d95f02'", "rgb '#7570b3'", "rgb '#e7298a'", "rgb '#66a61e'"};
+  std::vector<PlotSpec> panels;
+  for (int j = 0; j < lambda; ++j) {
+    const int c = runs.front().plan.controlled.free_at(j);
+    PlotSpec p;
+    p.title = fmt::format("free coordinate {}", coordinate_name(c));
+    p.x_label = "t [s]";
+    p.y_label = fmt::format("{} [{}]", coordinate_name(c), unit_of(c));
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const LawRun& r = runs[k];
+      PlotSeries series(fmt::format("{}{}", law_title(r.name), r.status == Status::kOk ? "" : " (refused)"), {}, {},
+                        r.status != Status::kOk);
+      series.color = colors[k % 5];
+      for (const Setpoint& sp : r.trace) {
+        series.x.push_back(sp.t);
+        series.y.push_back(sp.pose[c]);
+      }
+      p.series.push_back(series);
+      p.marks.push_back(VerticalMark{r.plan.motion.duration(), fmt::format("{} arrives", law_title(r.name)), colors[k % 5]});
+    }
+    panels.push_back(p);
+  }
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const LawRun& r = runs[k];
+    PlotSpec p;
+    p.title = fmt::format("{}: cable tensions ({} cables){}", law_title(r.name), r.prediction.elastic ? "elastic" : "rigid",
+                          r.status == Status::kOk ? "" : ", refused");
+    p.x_label = "t [s]";
+    p.y_label = "tension [N]";
+    for (int i = 0; i < robot.n; ++i) {
+      PlotSeries series(fmt::format("cable {}", robot.cables[i].name), {}, {});
+      series.color = colors[i % 5];
+      for (const Setpoint& sp : r.trace) {
+        const VecN<double>& judged = sp.elastic_tensions.size() == robot.n ? sp.elastic_tensions : sp.tensions;
+        series.x.push_back(sp.t);
+        series.y.push_back(judged[i]);
+      }
+      p.series.push_back(series);
+    }
+    if (!r.trace.empty()) {
+      PlotSeries floor(fmt::format("required {:.2f} N", r.prediction.required), {r.trace.front().t, r.trace.back().t},
+                       {r.prediction.required, r.prediction.required}, true);
+      floor.color = "rgb 'red'";
+      p.series.push_back(floor);
+    }
+    p.marks.push_back(VerticalMark{r.plan.motion.duration(), "arrival", "rgb 'gray30'"});
+    panels.push_back(p);
+  }
+  const std::string title = fmt::format("{}: the move with T = {:.3g} s, alpha = {:.2g} (simulated internal dynamics)",
+                                        robot.name, runs.front().plan.motion.law.T, o.alpha);
+  return write_png_panels(o.plot, title, panels, error);
+}
+
+void print_json(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs, const Comparison& comparison,
+                const PlanReport& analysed, const std::string& point, bool refused) {
+  const int lambda = 6 - robot.n;
+  nlohmann::json j;
+  // Refused: the laws' common status (kSlackCable, kDiverged), or kRefused when they differ.
+  std::string overall = status_name(runs.front().status);
+  for (const LawRun& r : runs)
+    if (r.status != runs.front().status) overall = "kRefused";
+  j["status"] = refused ? overall : "ok";
+  if (refused) j["error"] = "every law is refused (see laws[].status and laws[].error)";
+  j["robot"] = robot.name;
+  j["f_min"] = runs.front().report.f_min;
+  j["f_max"] = runs.front().report.f_max;
+  j["recommended"] = comparison.recommended >= 0 ? nlohmann::json(runs[comparison.recommended].name) : nlohmann::json();
+  j["recommendation"] = comparison.why;
+  j["warnings"] = comparison.warnings;
+  nlohmann::json laws = nlohmann::json::array();
+  for (const LawRun& r : runs) {
+    nlohmann::json impulses = nlohmann::json::array();
+    for (int i = 0; i < r.plan.motion.shaper.count; ++i)
+      impulses.push_back({{"t", r.plan.motion.shaper.impulses[i].t}, {"a", r.plan.motion.shaper.impulses[i].a}});
+    nlohmann::json free = nlohmann::json::array(), units = nlohmann::json::array();
+    for (int k = 0; k < lambda; ++k) {
+      free.push_back(coordinate_name(r.plan.controlled.free_at(k)));
+      units.push_back(unit_of(r.plan.controlled.free_at(k)));
+    }
+    const bool numbers = r.status == Status::kOk || r.status == Status::kSlackCable;  // a diverged run has none
+    laws.push_back({{"law", r.name},
+                    {"status", status_name(r.status)},
+                    {"error", refusal_text(robot, r)},
+                    {"duration", r.plan.motion.duration()},
+                    {"T", r.plan.motion.law.T},
+                    {"alpha", r.plan.motion.law.alpha},
+                    {"jerk_time", r.plan.motion.jerk_time},
+                    {"impulses", impulses},
+                    {"free_coordinates", free},
+                    {"residual_units", units},
+                    {"shaper", r.name == "is" ? nlohmann::json(o.shaper) : nlohmann::json()},
+                    {"design_hz", {r.report.design_f_min, r.report.design_f_max}},
+                    {"residual_amplitude", numbers ? to_json_vector(r.prediction.residual_amplitude) : nlohmann::json()},
+                    {"residual_definition", kResidualDefinition},
+                    {"min_tension", numbers ? to_json_vector(r.prediction.min_tension) : nlohmann::json()},
+                    {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
+                    {"tension_model", r.prediction.elastic ? "elastic" : "rigid"},
+                    {"required_tension", r.prediction.required},
+                    {"min_tension_rigid", numbers ? to_json_vector(r.prediction.rigid_min_tension) : nlohmann::json()},
+                    {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
+                    {"predicted_residual_ratio", r.report.predicted_residual},
+                    {"linear_bound", r.report.predicted_residual},
+                    {"simulated_residual_size", comparison.size[&r - runs.data()]}});
+  }
+  j["laws"] = laws;
+  j["controlled_point"] = controlled_point_json(analysed, point);
+  if (!o.plot.empty()) j["plot"] = o.plot;
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+void print_text(const PlanOptions& o, const Robot& robot, const MoveRequest& req, const std::vector<LawRun>& runs,
+                const Comparison& comparison, const std::string& point) {
+  const int lambda = 6 - robot.n;
+  std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz\n", robot.name, runs.front().report.f_min,
+              runs.front().report.f_max);
+  std::printf("%s\n", point.c_str());
+  if (req.elasticity.rigid())
+    std::printf("tensions predicted with rigid cables (the paper's model; --rigid-cables)\n");
+  else
+    std::printf("tensions predicted with elastic cables: EA %.3g N, damping ratio %.3g; axial modes %.1f-%.1f Hz along the move;\n"
+                "a law is accepted when its minimum clears %.2f N (--min-tension) + %.2f N (the elastic model's margin)\n",
+                req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
+                runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
+  for (const LawRun& r : runs) {
+    const bool numbers = r.status == Status::kOk || r.status == Status::kSlackCable;  // a diverged run has none
+    std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s%s)%s\n", law_title(r.name),
+                r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
+                r.plan.motion.shaper.count == 1 ? "" : "s",
+                r.plan.motion.jerk_time > 0 ? fmt::format(", jerk time {:.3f} s", r.plan.motion.jerk_time).c_str() : "",
+                r.status == Status::kOk ? "" : ("  REFUSED: " + refusal_text(robot, r)).c_str());
+    if (r.plan.motion.shaper.count > 1) {
+      std::printf("  shaper %s designed for %.3f-%.3f Hz (the path's free-motion frequencies and the controlled point's "
+                  "internal dynamics); impulses (t s, A):", o.shaper.c_str(), r.report.design_f_min, r.report.design_f_max);
+      for (int i = 0; i < r.plan.motion.shaper.count; ++i)
+        std::printf(" (%.4f, %.4f)", r.plan.motion.shaper.impulses[i].t, r.plan.motion.shaper.impulses[i].a);
+      std::printf("\n");
+    }
+    if (!numbers) continue;
+    std::printf("  residual after arrival (simulated internal dynamics; %s):", kResidualDefinition);
+    for (int j = 0; j < lambda; ++j) {
+      const int c = r.plan.controlled.free_at(j);
+      std::printf("  %s %.4f %s", coordinate_name(c), r.prediction.residual_amplitude[j], unit_of(c));
+    }
+    std::printf("\n  linear single-mode bound on the residual, relative to a step: %.3f", r.report.predicted_residual);
+    std::printf("\n  minimum predicted tension%s:", r.prediction.elastic ? " (elastic cables)" : "");
+    for (int i = 0; i < robot.n; ++i)
+      std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
+    if (r.prediction.elastic) {
+      std::printf("\n  with rigid cables it would be:");
+      for (int i = 0; i < robot.n; ++i) std::printf("  %s %.2f N", robot.cables[i].name, r.prediction.rigid_min_tension[i]);
+    }
+    std::printf("\n");
+    if (r.status == Status::kSlackCable)
+      std::printf("  refused before any motion: cable %s would drop to %.2f N at t = %.3f s (required: %.2f N%s)\n",
+                  robot.cables[r.prediction.worst_cable].name, r.prediction.min_tension[r.prediction.worst_cable],
+                  r.prediction.worst_time, r.prediction.required,
+                  r.prediction.elastic ? ", the minimum plus the elastic model's margin" : "");
+  }
+  std::printf("\nrecommended: %s (%s)\n",
+              comparison.recommended >= 0 ? law_title(runs[comparison.recommended].name) : "none",
+              comparison.why.c_str());
+  for (const std::string& w : comparison.warnings) std::printf("warning: %s\n", w.c_str());
+  if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
+}
+
+// Why the analysis failed, in words: the zero dynamics, or at an end the cable that goes slack and
+// how far the nearest taut pose is (or that the goal is above the pulleys).
+std::string analysis_failure(const Robot& robot, const MoveRequest& req, const PlanReport& analysed, Status st) {
+  if (st == Status::kUnstableZeroDynamics) return controlled_point_text(robot, req.controlled, analysed, req.point_choice);
+  const char* where[3] = {"the start pose", "the goal pose", "the path"};
+  std::string text = fmt::format("planning ({})", analysed.failed_end >= 0 ? where[analysed.failed_end] : "the move");
+  if (st == Status::kSlackCable && (analysed.failed_end == 0 || analysed.failed_end == 1)) {
+    const Vec6<double>& pose = analysed.failed_end == 0 ? req.from : req.to;
+    EquilibriumAnalysis eq;
+    if (analyse_at_controlled(robot, req.controlled, pose, AnalysisOptions{}, eq) == Status::kSlackCable && eq.slack_cable >= 0)
+      text += fmt::format(": cable {} would go slack (its tension would have to be {:.2f} N there); {}", robot.cables[eq.slack_cable].name,
+                          eq.tensions[eq.slack_cable], slack_hint(robot, req.controlled, pose, eq));
+  }
+  return text;
+}
+
+// The request from the options: -1 when it is complete, else the exit code of the refusal.
+int prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
   std::string error;
-  MoveRequest req;
   if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
   if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
   if (o.ea >= 0.0) req.elasticity.ea = o.ea;
@@ -168,7 +406,35 @@ int run(const PlanOptions& o) {
   req.control_period = 1.0 / o.rate;
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
+  req.point_choice = o.keep_point ? PointChoice::kAsGiven : PointChoice::kStable;
+  return -1;
+}
 
+// One dry run per law: it predicts the tensions and the residual, and the trace is recorded as it
+// goes (also for a law it refuses: the curve a person wants to see).
+int run_laws(const PlanOptions& o, const Robot& robot, MoveRequest& req, const MoveAnalysis& analysis,
+             std::vector<LawRun>& runs) {
+  for (const std::string& law : o.laws) {
+    LawRun r;
+    r.name = law;
+    req.kind = law == "std" ? LawKind::kStandard : law == "is" ? LawKind::kShaped : LawKind::kStandardLong;
+    const Status st = plan_law(req, analysis, r.plan, r.report);
+    if (st != Status::kOk) return fail(o.out, st, fmt::format("planning {} (the law)", law));
+    r.plan.stream_tensions = true;
+    Trace trace(r.trace, 0.01);
+    auto gen = std::make_unique<SetpointGenerator>();
+    r.status = gen->start(robot, r.plan, &r.prediction, &trace);
+    runs.push_back(std::move(r));
+  }
+  return -1;
+}
+
+int run(const PlanOptions& o) {
+  Robot robot;
+  MoveRequest req;
+  if (const int code = prepare(o, robot, req); code >= 0) return code;
+  for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
+    for (const std::string& w : free_value_warnings(req.controlled, name, pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // A goal whose controlled coordinates are the start's is no move: say so rather than plan one.
   if (null_move(req.from, req.to, req.controlled)) {
     const std::string what = "nothing to do: the goal's controlled coordinates are the start's";
@@ -181,207 +447,23 @@ int run(const PlanOptions& o) {
     }
     return 0;
   }
-
-  // The expensive part (both equilibria, the frequencies along the path) once; then each law.
+  // The expensive part (both equilibria, the frequencies and zero dynamics along the path) once.
   MoveAnalysis analysis;
   PlanReport analysed;
-  Status st = analyse_move(robot, req, analysis, analysed);
-  if (st != Status::kOk) {
-    const char* where[3] = {"the start pose", "the goal pose", "the path"};
-    return fail(o.out, st, fmt::format("planning ({})", analysed.failed_end >= 0 ? where[analysed.failed_end] : "the move"));
-  }
+  const Status st = analyse_move(robot, req, analysis, analysed);
+  if (st != Status::kOk) return fail(o.out, st, analysis_failure(robot, req, analysed, st));
   std::vector<LawRun> runs;
-  for (const std::string& law : o.laws) {
-    LawRun r;
-    r.name = law;
-    req.kind = law == "std" ? LawKind::kStandard : law == "is" ? LawKind::kShaped : LawKind::kStandardLong;
-    st = plan_law(req, analysis, r.plan, r.report);
-    if (st != Status::kOk) return fail(o.out, st, fmt::format("planning {} (the law)", law));
-    r.plan.stream_tensions = true;
-    // One dry run per law: it predicts the tensions and the residual, and the trace is recorded as
-    // it goes (also for a law it refuses: the curve a person wants to see).
-    Trace trace(r.trace, 0.01);
-    auto gen = std::make_unique<SetpointGenerator>();
-    r.status = gen->start(robot, r.plan, &r.prediction, &trace);
-    runs.push_back(std::move(r));
-  }
-
-  const int lambda = 6 - robot.n;
-  if (!o.csv.empty()) {
-    std::ofstream csv(o.csv);
-    csv << "law,t,x,y,z,e1,e2,e3";
-    for (int i = 0; i < robot.n; ++i) csv << ",l_" << robot.cables[i].name;
-    for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
-    for (int i = 0; i < robot.n; ++i) csv << ",rigid_tension_" << robot.cables[i].name;
-    csv << "\n";
-    for (const LawRun& r : runs)
-      for (const Setpoint& s : r.trace) {
-        csv << r.name << fmt::format(",{:.3f}", s.t);
-        for (int k = 0; k < 6; ++k) csv << fmt::format(",{:.9g}", s.pose[k]);
-        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.9g}", s.lengths[i]);
-        // The tensions the law is judged by (elastic unless --rigid-cables), then the rigid ones.
-        const VecN<double>& judged = s.elastic_tensions.size() == robot.n ? s.elastic_tensions : s.tensions;
-        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", judged[i]);
-        for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", s.tensions[i]);
-        csv << "\n";
-      }
-  }
-  if (!o.plot.empty()) {
-    // One panel per free coordinate (every law, its arrival marked), then one of the tensions per law
-    // (every cable, the minimum as a line): what a person checks before running a move.
-    const char* colors[] = {"rgb '#1b9e77'", "rgb '#d95f02'", "rgb '#7570b3'", "rgb '#e7298a'", "rgb '#66a61e'"};
-    std::vector<PlotSpec> panels;
-    for (int j = 0; j < lambda; ++j) {
-      const int c = runs.front().plan.controlled.free_at(j);
-      PlotSpec p;
-      p.title = fmt::format("free coordinate {}", coordinate_name(c));
-      p.x_label = "t [s]";
-      p.y_label = fmt::format("{} [{}]", coordinate_name(c), unit_of(c));
-      for (size_t k = 0; k < runs.size(); ++k) {
-        const LawRun& r = runs[k];
-        PlotSeries series(fmt::format("{}{}", law_title(r.name), r.status == Status::kOk ? "" : " (refused)"), {}, {},
-                          r.status != Status::kOk);
-        series.color = colors[k % 5];
-        for (const Setpoint& sp : r.trace) {
-          series.x.push_back(sp.t);
-          series.y.push_back(sp.pose[c]);
-        }
-        p.series.push_back(series);
-        p.marks.push_back(VerticalMark{r.plan.motion.duration(), fmt::format("{} arrives", law_title(r.name)), colors[k % 5]});
-      }
-      panels.push_back(p);
-    }
-    for (size_t k = 0; k < runs.size(); ++k) {
-      const LawRun& r = runs[k];
-      PlotSpec p;
-      p.title = fmt::format("{}: cable tensions ({} cables){}", law_title(r.name), r.prediction.elastic ? "elastic" : "rigid",
-                            r.status == Status::kOk ? "" : ", refused");
-      p.x_label = "t [s]";
-      p.y_label = "tension [N]";
-      for (int i = 0; i < robot.n; ++i) {
-        PlotSeries series(fmt::format("cable {}", robot.cables[i].name), {}, {});
-        series.color = colors[i % 5];
-        for (const Setpoint& sp : r.trace) {
-          const VecN<double>& judged = sp.elastic_tensions.size() == robot.n ? sp.elastic_tensions : sp.tensions;
-          series.x.push_back(sp.t);
-          series.y.push_back(judged[i]);
-        }
-        p.series.push_back(series);
-      }
-      if (!r.trace.empty()) {
-        PlotSeries floor(fmt::format("required {:.2f} N", r.prediction.required), {r.trace.front().t, r.trace.back().t},
-                         {r.prediction.required, r.prediction.required}, true);
-        floor.color = "rgb 'red'";
-        p.series.push_back(floor);
-      }
-      p.marks.push_back(VerticalMark{r.plan.motion.duration(), "arrival", "rgb 'gray30'"});
-      panels.push_back(p);
-    }
-    const std::string title = fmt::format("{}: the move with T = {:.3g} s, alpha = {:.2g} (simulated internal dynamics)",
-                                          robot.name, runs.front().plan.motion.law.T, o.alpha);
-    if (!write_png_panels(o.plot, title, panels, error)) return fail(o.out, "kPlotFailed", error);
-  }
-
+  if (const int code = run_laws(o, robot, req, analysis, runs); code >= 0) return code;
+  if (!o.csv.empty()) write_csv(o.csv, robot, runs);
+  std::string error;
+  if (!o.plot.empty() && !write_plot(o, robot, runs, error)) return fail(o.out, "kPlotFailed", error);
   // A refused law is a result of the comparison; the command fails only when nothing is executable.
   bool refused = true;
   for (const LawRun& r : runs) refused = refused && r.status != Status::kOk;
   const Comparison comparison = compare_laws(runs, o.disagreement);
-  if (o.out.json) {
-    nlohmann::json j;
-    j["status"] = refused ? "kSlackCable" : "ok";
-    if (refused) j["error"] = "every law's predicted tension falls below the minimum (see laws[].status)";
-    j["robot"] = robot.name;
-    j["f_min"] = runs.front().report.f_min;
-    j["f_max"] = runs.front().report.f_max;
-    j["recommended"] = comparison.recommended >= 0 ? nlohmann::json(runs[comparison.recommended].name) : nlohmann::json();
-    j["recommendation"] = comparison.why;
-    j["warnings"] = comparison.warnings;
-    nlohmann::json laws = nlohmann::json::array();
-    for (const LawRun& r : runs) {
-      nlohmann::json impulses = nlohmann::json::array();
-      for (int i = 0; i < r.plan.motion.shaper.count; ++i)
-        impulses.push_back({{"t", r.plan.motion.shaper.impulses[i].t}, {"a", r.plan.motion.shaper.impulses[i].a}});
-      nlohmann::json free = nlohmann::json::array(), units = nlohmann::json::array();
-      for (int k = 0; k < lambda; ++k) {
-        free.push_back(coordinate_name(r.plan.controlled.free_at(k)));
-        units.push_back(unit_of(r.plan.controlled.free_at(k)));
-      }
-      laws.push_back({{"law", r.name},
-                      {"status", status_name(r.status)},
-                      {"duration", r.plan.motion.duration()},
-                      {"T", r.plan.motion.law.T},
-                      {"alpha", r.plan.motion.law.alpha},
-                      {"jerk_time", r.plan.motion.jerk_time},
-                      {"impulses", impulses},
-                      {"free_coordinates", free},
-                      {"residual_units", units},
-                      {"shaper", r.name == "is" ? nlohmann::json(o.shaper) : nlohmann::json()},
-                      {"design_hz", {r.report.f_min, r.report.f_max}},
-                      {"residual_amplitude", to_json_vector(r.prediction.residual_amplitude)},
-                      {"min_tension", to_json_vector(r.prediction.min_tension)},
-                      {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
-                      {"tension_model", r.prediction.elastic ? "elastic" : "rigid"},
-                      {"required_tension", r.prediction.required},
-                      {"min_tension_rigid", to_json_vector(r.prediction.rigid_min_tension)},
-                      {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
-                      {"predicted_residual_ratio", r.report.predicted_residual},
-                      {"linear_bound", r.report.predicted_residual},
-                      {"simulated_residual_size", comparison.size[&r - runs.data()]}});
-    }
-    j["laws"] = laws;
-    if (!o.plot.empty()) j["plot"] = o.plot;
-    std::printf("%s\n", j.dump(2).c_str());
-  } else {
-    std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz\n", robot.name, runs.front().report.f_min,
-                runs.front().report.f_max);
-    if (req.elasticity.rigid())
-      std::printf("tensions predicted with rigid cables (the paper's model; --rigid-cables)\n");
-    else
-      std::printf("tensions predicted with elastic cables: EA %.3g N, damping ratio %.3g; axial modes %.1f-%.1f Hz along the move;\n"
-                  "a law is accepted when its minimum clears %.2f N (--min-tension) + %.2f N (the elastic model's margin)\n",
-                  req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
-                  runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
-    for (const LawRun& r : runs) {
-      std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s%s)%s\n", law_title(r.name),
-                  r.plan.motion.duration(), r.plan.motion.law.T, r.plan.motion.law.alpha, r.plan.motion.shaper.count,
-                  r.plan.motion.shaper.count == 1 ? "" : "s",
-                  r.plan.motion.jerk_time > 0 ? fmt::format(", jerk time {:.3f} s", r.plan.motion.jerk_time).c_str() : "",
-                  r.status == Status::kOk ? ""
-                  : r.status == Status::kSlackCable ? "  REFUSED: predicted tension below the minimum"
-                                                    : status_message(r.status));
-      if (r.plan.motion.shaper.count > 1) {
-        std::printf("  shaper %s designed for %.3f-%.3f Hz; impulses (t s, A):", o.shaper.c_str(), r.report.f_min,
-                    r.report.f_max);
-        for (int i = 0; i < r.plan.motion.shaper.count; ++i)
-          std::printf(" (%.4f, %.4f)", r.plan.motion.shaper.impulses[i].t, r.plan.motion.shaper.impulses[i].a);
-        std::printf("\n");
-      }
-      std::printf("  residual oscillation after arrival (simulated internal dynamics, peak):");
-      for (int j = 0; j < lambda; ++j) {
-        const int c = r.plan.controlled.free_at(j);
-        std::printf("  %s %.4f %s", coordinate_name(c), r.prediction.residual_amplitude[j], unit_of(c));
-      }
-      std::printf("\n  linear single-mode bound on the residual, relative to a step: %.3f", r.report.predicted_residual);
-      std::printf("\n  minimum predicted tension%s:", r.prediction.elastic ? " (elastic cables)" : "");
-      for (int i = 0; i < robot.n; ++i)
-        std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
-      if (r.prediction.elastic) {
-        std::printf("\n  with rigid cables it would be:");
-        for (int i = 0; i < robot.n; ++i) std::printf("  %s %.2f N", robot.cables[i].name, r.prediction.rigid_min_tension[i]);
-      }
-      std::printf("\n");
-      if (r.status == Status::kSlackCable)
-        std::printf("  refused before any motion: cable %s would drop to %.2f N at t = %.3f s (required: %.2f N%s)\n",
-                    robot.cables[r.prediction.worst_cable].name, r.prediction.min_tension[r.prediction.worst_cable],
-                    r.prediction.worst_time, r.prediction.required,
-                    r.prediction.elastic ? ", the minimum plus the elastic model's margin" : "");
-    }
-    std::printf("\nrecommended: %s (%s)\n",
-                comparison.recommended >= 0 ? law_title(runs[comparison.recommended].name) : "none",
-                comparison.why.c_str());
-    for (const std::string& w : comparison.warnings) std::printf("warning: %s\n", w.c_str());
-    if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
-  }
+  const std::string point = controlled_point_text(robot, req.controlled, analysed, req.point_choice);
+  if (o.out.json) print_json(o, robot, runs, comparison, analysed, point, refused);
+  else print_text(o, robot, req, runs, comparison, point);
   return refused ? 3 : 0;
 }
 
@@ -425,6 +507,9 @@ void add_plan_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1.0, 1e6))->capture_default_str();
   cmd->add_option("--csv", o->csv, "write the simulated setpoints, every 10 ms (every control period when that is longer)");
   cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
+  cmd->add_flag("--keep-point", o->keep_point,
+                "prescribe P's motion even when its internal dynamics are unstable on the path (the move is then refused); "
+                "by default the centre of mass or the nearest stable point is prescribed instead");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/control/move_check.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -34,6 +35,8 @@ struct TuneOptions {
   std::vector<double> dampings{0.0};  // damping ratios the shapers are designed for
   double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
   int t_steps = 12, refine = 6, jobs = 0;  // jobs 0: every core
+  std::vector<std::string> controlled;
+  double max_speed = 1.5, max_accel = 10.0;  // the winch limits, as cdpr-sim and winch-controller take them
   bool rigid_cables = false, unshaped = true;
   Output out;
 };
@@ -55,12 +58,16 @@ struct Family {
 struct Candidate {
   Family family;
   double T = 0.0, duration = 0.0, residual = 0.0, lowest = 0.0;
-  Status status = Status::kOk;  // kOk: every tension clears the minimum (plus margin when elastic)
+  double peak_speed = 0.0, peak_accel = 0.0;  // over the move, any cable (m/s, m/s²)
+  // kOk: every tension clears the minimum (plus margin when elastic) and every setpoint step the
+  // winch limits (the programs' own check, control::check_move); else why not.
+  Status status = Status::kOk;
   bool meets() const { return status == Status::kOk; }
 };
 
 // One candidate: the law from the analysed move, its dry run.
-Candidate judge(const Robot& robot, const MoveRequest& base, const MoveAnalysis& analysis, const Family& f, double T) {
+Candidate judge(const Robot& robot, const control::StepLimits& limits, const MoveRequest& base, const MoveAnalysis& analysis,
+                const Family& f, double T) {
   Candidate c;
   c.family = f;
   c.T = T;
@@ -77,11 +84,17 @@ Candidate judge(const Robot& robot, const MoveRequest& base, const MoveAnalysis&
   c.status = plan_law(r, analysis, plan, report);
   if (c.status != Status::kOk) return c;
   c.duration = plan.motion.duration();
-  auto gen = std::make_unique<SetpointGenerator>();
-  TensionPrediction p;
-  c.status = gen->start(robot, plan, &p);
+  auto checked = std::make_unique<control::CheckedMove>();
+  c.status = control::check_move(robot, limits, plan, *checked);
+  const control::MoveReport& m = checked->report();
+  const TensionPrediction& p = m.tensions;
   if (p.residual_amplitude.size() > 0) c.residual = p.residual_amplitude.maxCoeff();
   if (p.min_tension.size() > 0) c.lowest = p.min_tension.minCoeff();
+  for (int i = 0; i < robot.n; ++i) {
+    c.peak_speed = std::max(c.peak_speed, m.peaks.rate[i]);
+    c.peak_accel = std::max(c.peak_accel, m.peaks.accel[i]);
+  }
+  if (!(std::isfinite(c.residual) && std::isfinite(c.lowest)) && c.status == Status::kOk) c.status = Status::kNotFinite;
   return c;
 }
 
@@ -102,15 +115,47 @@ std::vector<Candidate> judge_all(const std::vector<Job>& jobs, const std::functi
   return out;
 }
 
-int run(const TuneOptions& o) {
-  Robot robot;
+// The candidate as a command that runs as printed: `cdpr plan` (its analysis) or `cdpr-sim` (the
+// programs' options: the same move, the same winch limits). T rounded up to 0.1 ms: the bisection
+// ends on the feasible side of a boundary, and a longer T stays there (a rounded-down one might not).
+std::string command_line(const TuneOptions& o, const Candidate& b, const std::string& program) {
+  const bool sim = program == "cdpr-sim";
+  auto pose = [](const std::vector<double>& v) {
+    std::string s;
+    for (double x : v) s += fmt::format(" {:g}", x);
+    return s;
+  };
+  std::string c = fmt::format("{} --robot {} --from{} --to{}", program, o.robot, pose(o.from), pose(o.to));
+  if (!o.controlled.empty()) {
+    c += " --controlled";
+    for (const std::string& name : o.controlled) c += " " + name;
+  }
+  c += fmt::format(" --law {}", b.family.kind == LawKind::kStandard ? "std" : "is");
+  if (b.family.kind != LawKind::kStandard) {
+    c += fmt::format(" --shaper {} --tolerance {:g}", shaper_kind_name(b.family.shaper), b.family.tolerance);
+    if (b.family.zeta > 0) c += fmt::format(" --damping {:g}", b.family.zeta);
+  }
+  c += fmt::format(" --T {:.4f} --alpha {:g}", std::ceil(b.T * 1e4) / 1e4, b.family.alpha);
+  if (b.family.jerk_time > 0) c += fmt::format(" --jerk-time {:g}", b.family.jerk_time);
+  c += fmt::format(" --rate {:g} --min-tension {:g}", o.rate, o.min_tension);
+  if (o.rigid_cables) c += sim ? " --rigid-prediction" : " --rigid-cables";
+  if (sim) c += fmt::format(" --max-cable-speed {:g} --max-cable-accel {:g}", o.max_speed, o.max_accel);
+  return c;
+}
+
+// The request and the winch limits from the options: -1 when complete, else the refusal's exit code.
+int prepare(const TuneOptions& o, Robot& robot, MoveRequest& req, control::StepLimits& limits) {
   std::string error;
-  MoveRequest req;
   if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
   if (o.rigid_cables) req.elasticity.ea = 0.0;
   if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
   if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
-  if (!controlled_split(robot, {}, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
+    for (const std::string& w : free_value_warnings(req.controlled, name, pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  limits.n = robot.n;
+  limits.period = 1.0 / o.rate;
+  for (int i = 0; i < robot.n; ++i) limits.cable[i] = bus::WinchLimits{o.max_speed, o.max_accel};
   if (!(o.t_max > o.t_min)) return fail(o.out, "kInvalidArgument", "--T-min must be below --T-max");
   for (double a : o.alphas)
     if (!(a > 0.0 && a <= 0.5)) return fail(o.out, "kInvalidArgument", fmt::format("--alpha: {} is outside (0, 0.5]", a));
@@ -118,10 +163,22 @@ int run(const TuneOptions& o) {
   req.control_period = 1.0 / o.rate;
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
+  return -1;
+}
+
+int run(const TuneOptions& o) {
+  Robot robot;
+  std::string error;
+  MoveRequest req;
+  control::StepLimits limits;
+  if (const int code = prepare(o, robot, req, limits); code >= 0) return code;
   MoveAnalysis analysis;
   PlanReport analysed;
   if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
-    return fail(o.out, st, "planning (an end or the path)");
+    return fail(o.out, st, st == Status::kUnstableZeroDynamics ? controlled_point_text(robot, req.controlled, analysed, req.point_choice)
+                                                               : "planning (an end or the path)");
+  if (analysed.point != ControlledPoint::kOrigin && !o.out.json)
+    std::printf("%s\n", controlled_point_text(robot, req.controlled, analysed, req.point_choice).c_str());
 
   // The families: unshaped, and each shaper kind (band and EI at each tolerance).
   std::vector<Family> families;
@@ -148,7 +205,7 @@ int run(const TuneOptions& o) {
   for (size_t f = 0; f < families.size(); ++f)
     for (double T : Ts) jobs.push_back({f, T});
   const std::function<Candidate(const Job&)> run_job = [&](const Job& j) {
-    return judge(robot, req, analysis, families[j.family], j.T);
+    return judge(robot, limits, req, analysis, families[j.family], j.T);
   };
   std::vector<Candidate> all = judge_all(jobs, run_job, o.jobs);
 
@@ -229,7 +286,9 @@ int run(const TuneOptions& o) {
                           {"jerk_time", c.family.jerk_time},
                           {"duration", c.duration},
                           {"residual", c.residual},
-                          {"min_tension", c.lowest}};
+                          {"min_tension", c.lowest},
+                          {"peak_cable_speed", c.peak_speed},
+                          {"peak_cable_accel", c.peak_accel}};
   };
   if (o.out.json) {
     nlohmann::json j;
@@ -240,6 +299,12 @@ int run(const TuneOptions& o) {
     j["accepted"] = accepted.size();
     j["max_residual"] = o.max_residual;
     j["best"] = best >= 0 ? candidate_json(all[best]) : nlohmann::json();
+    if (best >= 0) {
+      j["best"]["plan_command"] = command_line(o, all[best], "cdpr plan");
+      j["best"]["sim_command"] = all[best].family.zeta == 0.0 && o.controlled.empty() ? nlohmann::json(command_line(o, all[best], "cdpr-sim")) : nlohmann::json();
+    }
+    j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
+    j["residual_definition"] = "peak |free coordinate - its goal value| after arrival";
     nlohmann::json jf = nlohmann::json::array();
     for (int k : front) jf.push_back(candidate_json(all[k]));
     j["pareto_front"] = jf;
@@ -252,18 +317,14 @@ int run(const TuneOptions& o) {
                 accepted.size());
     if (best >= 0) {
       const Candidate& b = all[best];
-      std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f, lowest tension %.2f N\n",
+      std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
+                  "value| after arrival), lowest tension %.2f N\n",
                   o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
-      // T rounded up to 0.1 ms: the bisection ends on the feasible side of a boundary, and a longer
-      // T stays there (a rounded-down one might not).
-      std::printf("  as a plan: cdpr plan --robot %s --from ... --to ... --law %s%s --T %.4f --alpha %g%s\n", o.robot.c_str(),
-                  b.family.kind == LawKind::kStandard ? "std" : "is",
-                  b.family.kind == LawKind::kStandard
-                      ? ""
-                      : fmt::format(" --shaper {} --tolerance {:g}{}", shaper_kind_name(b.family.shaper), b.family.tolerance,
-                                    b.family.zeta > 0 ? fmt::format(" --damping {:g}", b.family.zeta) : "")
-                            .c_str(),
-                  std::ceil(b.T * 1e4) / 1e4, b.family.alpha, b.family.jerk_time > 0 ? fmt::format(" --jerk-time {:g}", b.family.jerk_time).c_str() : "");
+      std::printf("  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
+                  "--max-cable-accel, the programs' check)\n",
+                  b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
+      std::printf("  as a plan:  %s\n", command_line(o, b, "cdpr plan").c_str());
+      if (b.family.zeta == 0.0 && o.controlled.empty()) std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
     } else {
       std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
     }
@@ -285,6 +346,11 @@ void add_tune_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(2, 5)->type_name("C1 .. Cn");
+  cmd->add_option("--max-cable-speed", o->max_speed, "winch limit (m/s), checked as the programs check it")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--max-cable-accel", o->max_accel, "winch limit (m/s^2), checked as the programs check it")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--max-residual", o->max_residual, "largest residual swing of any free coordinate after arrival (rad or m)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--min-tension", o->min_tension, "every predicted tension above this (N; plus the elastic model's margin)")

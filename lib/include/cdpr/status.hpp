@@ -25,6 +25,8 @@ enum class Status {
   kRefused,                 // a move that its check refused before motion was submitted
   kFault,                   // a latched fault: the drives are quick-stopped until a reset
   kWinchMismatch,           // the drive master's winch parameters are not the robot's (generator and bus disagree)
+  kDiverged,                // the predicted free motion ran away (the internal dynamics' integration diverged)
+  kUnstableZeroDynamics,    // prescribing the controlled point's motion makes the free coordinates' dynamics unstable
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

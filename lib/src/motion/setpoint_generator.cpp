@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "cdpr/kinematics/constraint_manifold.hpp"
+#include "cdpr/kinematics/platform_origin.hpp"
 #include "cdpr/solver/dense_solve.hpp"
 
 namespace cdpr {
@@ -23,8 +24,8 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
     const LawSample u = sample_shaped(plan_.motion, t, accel_t);
     for (int k = 0; k < n; ++k) {
       const int i = c.dependent_at(k);
-      const double span = plan_.goal[i] - plan_.start[i];
-      zeta[i] = plan_.start[i] + span * u.u;
+      const double span = goal_c_[i] - start_c_[i];
+      zeta[i] = start_c_[i] + span * u.u;
       zeta_dot[i] = span * u.du;
       zd_ddot[k] = span * u.ddu;
     }
@@ -34,7 +35,7 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
   // ζ̇_d = J_d⁻¹(l̇ − J_f ζ̇_f); `zd_ddot` returns l̈ for the dynamics.
   VecN<double> lengths, rates;
   arrival_at(t, accel_t, lengths, rates, zd_ddot);
-  Status st = solve_dependent_coordinates(*robot_, lengths, c, zeta, kin_);
+  Status st = solve_dependent_coordinates(robot_, lengths, c, zeta, kin_);
   if (st != Status::kOk) return st;
   Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin_, c, J_perp, Xi_perp);
@@ -72,7 +73,7 @@ Status SetpointGenerator::arrive() {
   Vec6<double> zeta, zeta_dot;
   VecN<double> zd_ddot;
   Status st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot);
-  if (st == Status::kOk) st = compute_pose_kinematics(*robot_, zeta, kin_);
+  if (st == Status::kOk) st = compute_pose_kinematics(robot_, zeta, kin_);
   if (st != Status::kOk) return st;
   arrival_t0_ = t_;
   arrival_lengths_ = kin_.lengths;
@@ -97,7 +98,7 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
   if (st != Status::kOk) return st;
   const bool tensions = output && (dry_run_ || plan_.stream_tensions);
   DynamicsOutput dyn;
-  st = internal_dynamics(*robot_, plan_.controlled,
+  st = internal_dynamics(robot_, plan_.controlled,
                          phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsPrescribed,
                          e.zeta, e.zeta_dot, zd_ddot, tensions, kin_, dyn,
                          output ? CableOutputs::kAll : CableOutputs::kDirections);
@@ -145,17 +146,42 @@ Status SetpointGenerator::piece(double b) {
   y.zf_dot = x_.zf_dot + 0.5 * h * k1.zf_dot;
   // Inside the piece ü is constant: the stages sample it where they are.
   Status st = evaluate(t + 0.5 * h, t + 0.5 * h, phase_, y, false, k2);
-  if (st != Status::kOk) return st;
+  if (st != Status::kOk) return diverged(y, t + 0.5 * h, st);
   y.zf = x_.zf + 0.75 * h * k2.dx.zf;
   y.zf_dot = x_.zf_dot + 0.75 * h * k2.dx.zf_dot;
-  if ((st = evaluate(t + 0.75 * h, t + 0.75 * h, phase_, y, false, k3)) != Status::kOk) return st;
+  if ((st = evaluate(t + 0.75 * h, t + 0.75 * h, phase_, y, false, k3)) != Status::kOk)
+    return diverged(y, t + 0.75 * h, st);
   x_.zf += h * ((2.0 / 9.0) * k1.zf + (1.0 / 3.0) * k2.dx.zf + (4.0 / 9.0) * k3.dx.zf);
   x_.zf_dot += h * ((2.0 / 9.0) * k1.zf_dot + (1.0 / 3.0) * k2.dx.zf_dot + (4.0 / 9.0) * k3.dx.zf_dot);
   t_ = b;
+  if (runaway(x_) >= 0) return diverged(x_, t_, Status::kDiverged);
   // At the end of the law the winches ramp to rest, then hold.
   if (phase_ == Phase::kMoving && t_ >= plan_.motion.duration() - 1e-12 && (st = arrive()) != Status::kOk) return st;
   if (phase_ == Phase::kArriving && t_ >= arrival_t0_ + arrival_duration_ - 1e-12) phase_ = Phase::kHolding;
   return output_at_now();
+}
+
+// A free coordinate has run away when it is not finite or has left the band of its start and goal
+// values widened by a metre or a radian (no move swings a platform that far: the integration of
+// unstable zero dynamics does, within tens of milliseconds).
+int SetpointGenerator::runaway(const State& x) const {
+  constexpr double kBand = 1.0;  // m or rad
+  for (int j = 0; j < x.zf.size(); ++j) {
+    const int c = plan_.controlled.free_at(j);
+    const double lo = std::fmin(start_c_[c], goal_c_[c]) - kBand, hi = std::fmax(start_c_[c], goal_c_[c]) + kBand;
+    if (!std::isfinite(x.zf[j]) || !std::isfinite(x.zf_dot[j]) || !(x.zf[j] >= lo && x.zf[j] <= hi)) return j;
+  }
+  return -1;
+}
+
+// A failure at a state that has run away is the divergence (kDiverged, naming the coordinate and
+// the time), not the NaN or the singular Jacobian it ends in.
+Status SetpointGenerator::diverged(const State& x, double t, Status otherwise) {
+  const int j = runaway(x);
+  if (j < 0) return otherwise;
+  diverged_coordinate_ = plan_.controlled.free_at(j);
+  diverged_time_ = t;
+  return Status::kDiverged;
 }
 
 // One step of the grid, cut at the law's corners inside it (at most kMaxPiecesPerStep pieces;
@@ -177,8 +203,8 @@ Status SetpointGenerator::step() {
 void SetpointGenerator::fill(Setpoint& out) const {
   out.t = t_;
   out.phase = phase_;
-  out.pose = now_.zeta;
-  out.pose_rate = now_.zeta_dot;
+  out.pose = pose_from_point(robot_.angles, now_.zeta, plan_.controlled_point);
+  out.pose_rate = pose_rate_from_point(robot_.angles, now_.zeta, now_.zeta_dot, plan_.controlled_point);
   out.lengths = now_.lengths;
   out.length_rates = now_.length_rates;
   out.tensions = now_.tensions;
@@ -186,7 +212,7 @@ void SetpointGenerator::fill(Setpoint& out) const {
 
 Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
   if (plan.controlled.n != robot.n) return Status::kInvalidArgument;
-  if (!plan.start.allFinite() || !plan.goal.allFinite()) return Status::kNotFinite;
+  if (!plan.start.allFinite() || !plan.goal.allFinite() || !plan.controlled_point.allFinite()) return Status::kNotFinite;
   if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) || !std::isfinite(plan.min_tension) ||
       !(plan.arrival_deceleration >= 0.0) || !std::isfinite(plan.arrival_deceleration))
     return Status::kInvalidArgument;
@@ -200,22 +226,26 @@ Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
 
 // At t = 0, at rest at the plan's start, with the evaluation there.
 void SetpointGenerator::reset() {
-  const int lambda = 6 - robot_->n;
+  const int lambda = 6 - robot_.n;
   t_ = 0.0;
   last_request_ = 0.0;
   phase_ = Phase::kMoving;
-  last_pose_ = plan_.start;
+  last_pose_ = start_c_;
+  diverged_coordinate_ = -1;
+  diverged_time_ = 0.0;
   x_.zf.resize(lambda);
   x_.zf_dot = VecF<double>::Zero(lambda);
-  for (int j = 0; j < lambda; ++j) x_.zf[j] = plan_.start[plan_.controlled.free_at(j)];
+  for (int j = 0; j < lambda; ++j) x_.zf[j] = start_c_[plan_.controlled.free_at(j)];
 }
 
 Status SetpointGenerator::arm(const Robot& robot, const Plan& plan) {
   phase_ = Phase::kIdle;
   const Status st0 = validate(robot, plan);
   if (st0 != Status::kOk) return st0;
-  robot_ = &robot;
+  robot_ = with_origin(robot, plan.controlled_point);
   plan_ = plan;
+  start_c_ = pose_of_point(robot.angles, plan.start, plan.controlled_point);
+  goal_c_ = pose_of_point(robot.angles, plan.goal, plan.controlled_point);
   plan_.motion.stop_at = kNoStop;
   h_ = plan.control_period / plan.substeps;
   corners_.init(plan_.motion);
@@ -287,7 +317,7 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
       at_rest.lengths = rest.lengths;
       at_rest.length_rates = VecN<double>::Zero(robot.n);
       elastic_sample(robot, plan.elasticity, rest.R, rest.Xi, rest.tensions, at_rest, sample);
-      st = filter.reset(robot, plan.elasticity, sample);
+      st = filter.reset(robot_, plan.elasticity, sample);  // Ξ and M about the controlled point
       if (st == Status::kOk) note_axial(filter.modes(), p);
     }
   }
@@ -329,6 +359,10 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
     if (observer) st = observer->observe(s);
   }
   dry_run_ = false;
+  if (st == Status::kDiverged) {
+    p.diverged_coordinate = diverged_coordinate_;
+    p.diverged_time = diverged_time_;
+  }
   // Where the winches come to rest (the next move starts there), whether or not the hold window
   // reached it.
   if (phase_ == Phase::kArriving || phase_ == Phase::kHolding) {

@@ -42,6 +42,10 @@ struct Plan {
   Vec6<double> start = Vec6<double>::Zero();  // static equilibrium at the start (all six coordinates)
   Vec6<double> goal = Vec6<double>::Zero();   // static equilibrium at the goal
   CoordinateSplit controlled;                 // controlled coordinates = its dependent ones
+  // The point whose controlled coordinates the law moves (P→C, platform frame; zero: P itself). The
+  // generator integrates the internal dynamics with C prescribed (the robot re-expressed about C,
+  // kinematics/platform_origin.hpp); start, goal and every setpoint's pose stay P's.
+  Vec3<double> controlled_point = Vec3<double>::Zero();
   ShapedLaw motion;                           // u_IS(t), duration = T + ΔT
   double control_period = 1e-3;               // s
   int substeps = 1;                           // RK4 steps per control period
@@ -86,6 +90,8 @@ struct TensionPrediction {
   VecN<double> start_lengths;           // the first setpoint (the plan's start)
   VecN<double> held_lengths;            // what the winches hold after the move (the next move starts here)
   int steps = 0;                        // control periods predicted
+  int diverged_coordinate = -1;         // on kDiverged: the free coordinate that ran away (0..5)
+  double diverged_time = 0.0;           //   and when (s)
 };
 
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
@@ -122,6 +128,9 @@ class SetpointGenerator {
   Status stop();
 
   Phase phase() const { return phase_; }
+  // After kDiverged: the free coordinate (0..5) that ran away and when; -1 otherwise.
+  int diverged_coordinate() const { return diverged_coordinate_; }
+  double diverged_time() const { return diverged_time_; }
   double time() const { return t_; }
   bool stopping() const { return plan_.motion.stop_at < kNoStop; }
   const Plan& plan() const { return plan_; }
@@ -147,14 +156,19 @@ class SetpointGenerator {
   double accel_time_after(double t);  // inside the piece that starts at t
   Status output_at_now();
   Status piece(double b);
+  int runaway(const State& x) const;  // the index j of a free coordinate that has run away, or -1
+  Status diverged(const State& x, double t, Status otherwise);
   Status step();
   void fill(Setpoint& out) const;
   Status arrive();  // at the end of the law: the ramp from the cable rates there to rest
   void arrival_at(double t, double accel_t, VecN<double>& lengths, VecN<double>& rates, VecN<double>& accel) const;
   double next_corner(double t);  // of the law (moving) or of the arrival ramp
 
-  const Robot* robot_ = nullptr;
-  Plan plan_;
+  Robot robot_;                // the caller's robot re-expressed about the plan's controlled point
+  Plan plan_;                  // as given (P's poses)
+  Vec6<double> start_c_ = Vec6<double>::Zero(), goal_c_ = Vec6<double>::Zero();  // C's poses
+  int diverged_coordinate_ = -1;
+  double diverged_time_ = 0.0;
   Phase phase_ = Phase::kIdle;
   double t_ = 0.0;             // integration time, on the step grid
   double last_request_ = 0.0;  // the t of the last update(t), which must not decrease
