@@ -56,7 +56,7 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # What find_package(cdpr) needs besides the run-time libraries dpkg-shlibdeps finds.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), libyaml-cpp-dev, libfmt-dev, nlohmann-json3-dev, libceres-dev (>= 2.1), liblcm-dev, libsodium-dev, libcli11-dev, pkg-config, adduser")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), libyaml-cpp-dev, libfmt-dev, nlohmann-json3-dev, libceres-dev (>= 2.1), liblcm-dev, libsodium-dev, libcli11-dev, libinih-dev, pkg-config, adduser")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "liblcm-java, libjchart2d-java, default-jre-headless, can-utils")
 configure_file(packaging/conffiles.in ${CMAKE_BINARY_DIR}/packaging/conffiles @ONLY)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_BINARY_DIR}/packaging/conffiles;${PROJECT_SOURCE_DIR}/packaging/postinst")

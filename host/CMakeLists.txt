@@ -26,10 +26,16 @@ cdpr_host_library(config SOURCES config/robot_file.cpp PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
 # CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
-cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp can/bus_cycle.cpp sim/virtual_drive.cpp
+cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp can/bus_cycle.cpp sim/virtual_drive.cpp sim/virtual_drive_objects.cpp
                   sim/drive_simulator.cpp control/event_text.cpp)
 # The host simulation's lock-step cycle (controller, bus, simulated drives, plant); no telemetry.
 cdpr_host_library(simulation SOURCES sim/simulation.cpp PUBLIC cdpr::host_sim cdpr::host_bus)
+# CANopen files (CiA 306): EDS/DCF read with inih, the DCF of what the master configures, the check
+# of a vendor EDS before bring-up.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+cdpr_host_library(canopen SOURCES canopen/device_description.cpp canopen/drive_configuration.cpp
+                  PUBLIC cdpr::host_bus cdpr::host_config PRIVATE fmt::fmt PkgConfig::INIH)
 # LCM types, telemetry and commands, and the observer that adapts the loops' samples.
 add_subdirectory(lcm)
 # Authenticated commands: key files, the MAC, nonces and counters (libsodium).
@@ -38,7 +44,7 @@ pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 cdpr_host_library(auth SOURCES auth/command_auth.cpp PUBLIC cdpr::lcm_types PRIVATE PkgConfig::SODIUM)
 # The programs' runner: shared options, prepare_run, the loop with its clocks (winch-controller, cdpr-sim).
 cdpr_host_library(app SOURCES app/program_options.cpp app/run_setup.cpp app/runner.cpp app/hardware_loop.cpp
-                  app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_lcm cdpr::host_bus cdpr::host_sim CLI11::CLI11)
+                  app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_canopen cdpr::host_lcm cdpr::host_bus cdpr::host_sim CLI11::CLI11)
 
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
 # and free-oscillation experiments on the plant. Never in the cycle.
@@ -69,7 +75,8 @@ set_target_properties(cdpr_host PROPERTIES EXPORT_NAME host)
 # The host parts the no-heap test compiles with Eigen's allocation check (tests only).
 if(CDPR_BUILD_TESTS)
   add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
-              sim/virtual_drive.cpp sim/drive_simulator.cpp)
+              sim/virtual_drive.cpp sim/virtual_drive_objects.cpp
+              sim/drive_simulator.cpp)
   target_include_directories(cdpr_host_nomalloc PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
   target_link_libraries(cdpr_host_nomalloc PUBLIC cdpr_core_nomalloc PRIVATE yaml-cpp)
   target_compile_options(cdpr_host_nomalloc PRIVATE -UNDEBUG -O2)

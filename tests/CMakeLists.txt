@@ -33,6 +33,8 @@ target_link_libraries(test_band_shaper PRIVATE ${GLPK_LIBRARY})
 cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
 cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
+cdpr_test(test_canopen_files unit unit/canopen_files_test.cpp)
+target_link_libraries(test_canopen_files PRIVATE cdpr::host_canopen)
 # The no-heap test links lib/ (and the loader, loopback bus and simulated drives) built with
 # EIGEN_RUNTIME_NO_MALLOC and assertions on (lib's cdpr_core_nomalloc, host's cdpr_host_nomalloc), so
 # Eigen aborts on any allocation inside the library.
@@ -81,6 +83,12 @@ set_tests_properties(readme_walkthrough PROPERTIES LABELS integration TIMEOUT 30
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)
 set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 900)
+
+# An independent CANopen stack (python-canopen 2.4.1, in the project's .venv) reads the project's
+# EDS and DCFs (natively), and talks to its programs on vcan0 (natively or in the VM).
+add_test(NAME interop_files COMMAND ${PROJECT_SOURCE_DIR}/tools/interop/files-test.sh $<TARGET_FILE:cdpr>
+         ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/interop-files)
+set_tests_properties(interop_files PROPERTIES LABELS interop TIMEOUT 120)
 
 # CAN on a real kernel vcan0: natively where PF_CAN exists, otherwise inside a VM (tools/vcan).
 # Linked statically so the VM's initramfs needs nothing but the binary.

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "cdpr/host/canopen/drive_configuration.hpp"
 #include "cdpr/host/control/event_text.hpp"
 #include "cdpr/motion/planner.hpp"
 
@@ -54,6 +55,9 @@ Error configure(const ProgramOptions& o, const RunRequest& request, RunSetup& s)
   if (request.configure) {
     if (Error e = request.configure(robot, s.config)) return e;
   }
+  // Each drive's EDS (its winch.eds, else the simulated drive's) must have what the master writes and maps.
+  if (Error e = canopen::check_drives_before_bring_up(s.file, s.config.master))
+    return make_error(e.status, "refused before bring-up: " + e.message);
   auto checker = std::make_unique<control::WinchController>();
   if (const Status st = checker->init(robot, s.config); st != Status::kOk)
     return make_error(st, std::string("invalid drive configuration: ") + status_message(st) +

@@ -189,7 +189,7 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   }
   require_map(winch, wp);
   check_keys(winch, wp,
-             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error"});
+             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error", "eds"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
   c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
   c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
@@ -198,6 +198,23 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   c.winch.length_offset = number(required(winch, wp, "length_offset"), join(wp, "length_offset"));
   if (winch["following_error"]) c.winch.following_error = number(winch["following_error"], join(wp, "following_error"));
   return c;
+}
+
+// Each winch's `eds` (the vendor's CiA 306 EDS of its drive, host/canopen checks it before bring-up),
+// relative to the robot file's directory; "" where none is named.
+std::vector<std::string> winch_eds(const YAML::Node& root, const std::string& origin) {
+  std::vector<std::string> out;
+  const std::size_t slash = origin.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : origin.substr(0, slash + 1);
+  for (std::size_t i = 0; i < root["cables"].size(); ++i) {
+    const YAML::Node winch = root["cables"][i]["winch"];
+    const bool given = winch && winch.IsMap() && winch["eds"];
+    const std::string key = "cables[" + std::to_string(i) + "].winch.eds";
+    const std::string path = given ? scalar_string(winch["eds"], key) : "";
+    if (given && path.empty()) throw KeyError{key, "expected the path of an EDS file"};
+    out.push_back(path.empty() || path[0] == '/' ? path : dir + path);
+  }
+  return out;
 }
 
 // `sim: {ea: N, cable_damping: ratio, platform_damping: {linear: N s/m, angular: N m s/rad}}`.
@@ -284,6 +301,7 @@ Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& o
     g_missing_winch = false;
     result.robot = parse_robot(root);
     result.winch_given = !g_missing_winch;
+    result.winch_eds = winch_eds(root, origin);
     plausibility(result.robot);
     if (root["sim"]) {
       result.sim = parse_sim(root["sim"]);

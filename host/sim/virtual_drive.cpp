@@ -1,5 +1,7 @@
 #include "cdpr/host/sim/virtual_drive.hpp"
 
+#include "cdpr/host/sim/virtual_drive_objects.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,17 +12,25 @@ using namespace cdpr::bus;
 namespace {
 constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
 constexpr std::uint16_t kAbortConnectionOption = 0x6007;
+constexpr std::uint16_t kSyncCobId = 0x1005;
+constexpr std::uint16_t kModesDisplay = 0x6061;
+// CiA 301 SDO abort codes the drive's server gives beyond lib's.
+constexpr std::uint32_t kAbortReadOnly = 0x06010002u;
+constexpr std::uint32_t kAbortNoSubindex = 0x06090011u;
+constexpr std::uint32_t kAbortLength = 0x06070010u;
+constexpr std::uint32_t kAbortNotMappable = 0x06040041u;
+constexpr std::uint32_t kAbortPdoLength = 0x06040042u;
 
-std::uint32_t key(std::uint16_t index, std::uint8_t sub) { return (static_cast<std::uint32_t>(index) << 8) | sub; }
-bool known_object(std::uint16_t index) {
-  return index == object::kModesOfOperation || index == object::kInterpolationPeriod ||
-         index == object::kHeartbeatProducer || index == object::kFollowingErrorWindow ||
-         index == object::kControlword || index == object::kTargetPosition || index == object::kStatusword ||
-         index == object::kPositionActual || index == kHeartbeatConsumer || index == kAbortConnectionOption ||
-         (index >= 0x1400 && index <= 0x1403) || (index >= 0x1600 && index <= 0x1603) ||
-         (index >= 0x1800 && index <= 0x1803) || (index >= 0x1A00 && index <= 0x1A03);
+std::uint32_t key(std::uint16_t index, std::uint8_t sub) {
+  return (static_cast<std::uint32_t>(index) << 8) | sub;
 }
-bool pdo_parameter(std::uint16_t index) { return index >= 0x1400 && index <= 0x1A03; }
+bool pdo_parameter(std::uint16_t index) {
+  return index >= 0x1400 && index <= 0x1A03;
+}
+bool pdo_mapping_object(std::uint16_t index) {
+  return (index >= 0x1600 && index < 0x1600 + kVirtualDrivePdos) ||
+         (index >= 0x1A00 && index < 0x1A00 + kVirtualDrivePdos);
+}
 
 PdoMapping mapping_from_words(const std::uint32_t* words, int count) {
   PdoMapping m;
@@ -51,14 +61,9 @@ std::uint32_t VirtualDrive::od(std::uint16_t index, std::uint8_t sub) const {
   const std::uint32_t k = key(index, sub);
   for (int i = 0; i < od_count_; ++i)
     if (od_[i].key == k) return od_[i].value;
-  return 0;
-}
-
-bool VirtualDrive::has(std::uint16_t index, std::uint8_t sub) const {
-  const std::uint32_t k = key(index, sub);
-  for (int i = 0; i < od_count_; ++i)
-    if (od_[i].key == k) return true;
-  return false;
+  const OdSubEntry* e = virtual_drive_entry(index, sub);
+  if (e == nullptr) return 0;
+  return e->node_relative ? e->default_value + config_.node : e->default_value;
 }
 
 bool VirtualDrive::write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value) {
@@ -77,28 +82,13 @@ bool VirtualDrive::write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t
 VirtualDrive::Pdo VirtualDrive::pdo_from_od(bool transmit, int k) const {
   const std::uint16_t comm = static_cast<std::uint16_t>((transmit ? 0x1800 : 0x1400) + k);
   const std::uint16_t map = static_cast<std::uint16_t>((transmit ? 0x1A00 : 0x1600) + k);
-  const std::uint8_t node = config_.node;
-  // Factory defaults (CiA 402 drive profile): RPDO1 target, RPDO2 controlword, TPDO1 status +
-  // position, TPDO2 status (disabled).
+  // What was written, or the factory defaults of the object table (virtual_drive_objects.cpp).
   std::uint32_t words[8] = {};
-  int count = 1;
   Pdo p;
-  if (transmit) {
-    p.cob = k == 0 ? kTpdo1Base + node : (0x80000000u | (kTpdo2Base + node));
-    p.type = k == 0 ? 1 : 255;
-    if (k == 0) { count = 2; words[0] = 0x60410010u; words[1] = 0x60640020u; }
-    else { words[0] = 0x60410010u; }
-  } else {
-    p.cob = (k == 0 ? kRpdo1Base : kRpdo2Base) + node;
-    p.type = k == 0 ? 1 : 255;
-    words[0] = k == 0 ? 0x607A0020u : 0x60400010u;
-  }
-  if (has(comm, 1)) p.cob = od(comm, 1);
-  if (has(comm, 2)) p.type = od(comm, 2);
-  if (has(map, 0)) {
-    count = static_cast<int>(std::min<std::uint32_t>(od(map, 0), 8));
-    for (int j = 0; j < count; ++j) words[j] = od(map, static_cast<std::uint8_t>(j + 1));
-  }
+  p.cob = od(comm, 1);
+  p.type = od(comm, 2);
+  const int count = static_cast<int>(std::min<std::uint32_t>(od(map, 0), 8));
+  for (int j = 0; j < count; ++j) words[j] = od(map, static_cast<std::uint8_t>(j + 1));
   p.mapping = mapping_from_words(words, count);
   p.enabled = (p.cob & 0x80000000u) == 0;
   p.cob &= 0x7FF;
@@ -128,6 +118,68 @@ void VirtualDrive::send_tpdo(const Pdo& p, FrameBuffer& tx) {
   }
   CanFrame f;
   if (encode_pdo(p.cob, p.mapping, values, f)) send(f, tx);
+}
+
+// The SDO server: the object table says what exists, who may write it and how many bytes it has
+// (CiA 301 abort codes otherwise).
+SdoResponse VirtualDrive::serve_sdo(const SdoRequest& req) {
+  SdoResponse resp;
+  resp.index = req.index;
+  resp.subindex = req.subindex;
+  auto abort = [&resp](std::uint32_t code) {
+    resp.abort = true;
+    resp.value = code;
+    return resp;
+  };
+  if (virtual_drive_object(req.index) == nullptr) return abort(kSdoAbortNoObject);
+  const OdSubEntry* e = virtual_drive_entry(req.index, req.subindex);
+  if (e == nullptr) return abort(kAbortNoSubindex);
+  if (!req.write) {
+    resp.write = false;
+    resp.size = static_cast<std::uint8_t>(od_type_bytes(e->type));
+    resp.value = req.index == object::kStatusword       ? statusword_of(state_)
+                 : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
+                 : req.index == kModesDisplay           ? od(object::kModesOfOperation, 0)
+                                                        : od(req.index, req.subindex);
+    return resp;
+  }
+  if (e->access != OdAccess::kRw) return abort(kAbortReadOnly);
+  if (req.size != od_type_bytes(e->type)) return abort(kAbortLength);
+  if ((req.index == object::kModesOfOperation && req.value != 8) ||
+      (req.index == kAbortConnectionOption && req.value > 3))
+    return abort(kSdoAbortValueRange);
+  if (pdo_mapping_object(req.index) && req.subindex == 0) {
+    const std::uint32_t code = check_mapping(req.index, req.value);
+    if (code != 0) return abort(code);
+  }
+  if (!write_od(req.index, req.subindex, req.value)) return abort(kSdoAbortNoObject);  // table full
+  resp.write = true;
+  if (pdo_parameter(req.index)) refresh_pdos();
+  if (req.index == kHeartbeatConsumer) consuming_ = false;
+  return resp;
+}
+
+// CiA 301: a mapping takes effect when its count is written; every entry must name a mappable
+// object of that size (an RPDO a writable one) or a dummy, within 64 bits. 0 when it is valid.
+std::uint32_t VirtualDrive::check_mapping(std::uint16_t map, std::uint32_t count) const {
+  if (count > static_cast<std::uint32_t>(kVirtualDriveMapEntries)) return kSdoAbortValueRange;
+  const bool receive = map < 0x1A00;
+  std::uint32_t bits = 0;
+  for (std::uint32_t j = 1; j <= count; ++j) {
+    const std::uint32_t word = od(map, static_cast<std::uint8_t>(j));
+    const std::uint16_t index = static_cast<std::uint16_t>(word >> 16);
+    const std::uint8_t sub = static_cast<std::uint8_t>(word >> 8), length = static_cast<std::uint8_t>(word);
+    if (receive && virtual_drive_dummy(index) && sub == 0) {
+      if (length != 8 * od_type_bytes(static_cast<OdType>(index))) return kAbortNotMappable;
+    } else {
+      const OdSubEntry* e = virtual_drive_entry(index, sub);
+      if (e == nullptr || !e->pdo_mappable || length != 8 * od_type_bytes(e->type) ||
+          (receive && e->access != OdAccess::kRw))
+        return kAbortNotMappable;
+    }
+    bits += length;
+  }
+  return bits > 64 ? kAbortPdoLength : 0;
 }
 
 void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx) {
@@ -168,37 +220,13 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
       resp.subindex = f.data[3];
       resp.value = kSdoAbortUnknownCommand;
     } else {
-      resp.index = req.index;
-      resp.subindex = req.subindex;
-      if (!known_object(req.index)) {
-        resp.abort = true;
-        resp.value = kSdoAbortNoObject;
-      } else if (req.write) {
-        if ((req.index == object::kModesOfOperation && req.value != 8) ||
-            (req.index == kAbortConnectionOption && req.value > 3)) {
-          resp.abort = true;
-          resp.value = kSdoAbortValueRange;
-        } else if (!write_od(req.index, req.subindex, req.value)) {
-          resp.abort = true;
-          resp.value = kSdoAbortNoObject;  // the table is full: refuse rather than forget
-        } else {
-          resp.write = true;
-          if (pdo_parameter(req.index)) refresh_pdos();
-          if (req.index == kHeartbeatConsumer) consuming_ = false;
-        }
-      } else {
-        resp.write = false;
-        resp.size = 4;
-        resp.value = req.index == object::kStatusword       ? statusword_of(state_)
-                     : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
-                                                            : od(req.index, req.subindex);
-      }
+      resp = serve_sdo(req);
     }
     send(sdo_response_frame(node, resp), tx);
     return;
   }
   if (nmt_ != NmtState::kOperational) return;
-  if (f.id() == kSyncId) {
+  if (f.id() == (od(kSyncCobId, 0) & 0x7FF)) {
     // CSP: the new target is reached by linear interpolation over the interpolation period
     // (0x60C2: value x 10^index s, set by the master to the SYNC period), from where the command is.
     from_ = command_counts(now);
@@ -207,7 +235,8 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
     const std::int8_t index = static_cast<std::int8_t>(od(object::kInterpolationPeriod, 2));
     double seconds = value;
     for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
-    period_us_ = value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : (sync_us_ > 0 ? now - sync_us_ : 0);
+    period_us_ =
+        value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : (sync_us_ > 0 ? now - sync_us_ : 0);
     sync_us_ = now;
     if (!tpdo_silent_) {
       for (const Pdo& p : tpdo_)
@@ -245,7 +274,7 @@ void VirtualDrive::supervise_master(std::uint64_t now, FrameBuffer& tx) {
   e.error_code = kEmcyHeartbeatLost;
   e.error_register = 0x11;  // generic + communication
   send(emcy_frame(config_.node, e), tx);
-  const std::uint32_t option = has(kAbortConnectionOption, 0) ? od(kAbortConnectionOption, 0) : 1;
+  const std::uint32_t option = od(kAbortConnectionOption, 0);
   if (option == 1) state_ = DriveState::kFault;
   if (option == 2) state_ = DriveState::kSwitchOnDisabled;
   if (option == 3 && state_ == DriveState::kOperationEnabled) state_ = DriveState::kQuickStopActive;

@@ -15,6 +15,8 @@ void add_tune_command(CLI::App& app, int& exit_code);
 void add_estimate_command(CLI::App& app, int& exit_code);
 // check (a robot file's validity, for the service).
 void add_check_command(CLI::App& app, int& exit_code);
+// dcf (the CiA 306 DCF of each drive, from the master's configuration).
+void add_dcf_command(CLI::App& app, int& exit_code);
 // ident (Ceres identification).
 void add_ident_command(CLI::App& app, int& exit_code);
 // keygen (a command key file).

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cdpr::cli::add_ident_command(app, exit_code);
   cdpr::cli::add_check_command(app, exit_code);
   cdpr::cli::add_keygen_command(app, exit_code);
+  cdpr::cli::add_dcf_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

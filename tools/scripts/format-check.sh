@@ -17,7 +17,10 @@ listed=('examples/*.cpp' 'host/estimation/*.cpp' 'host/identification/*.cpp' 'ho
   'host/include/cdpr/host/app/*.hpp' host/can/bus_cycle.cpp host/include/cdpr/host/can/bus_cycle.hpp
   host/include/cdpr/host/control/control_loop.hpp host/lcm/lcm_observer.cpp host/include/cdpr/host/lcm/lcm_observer.hpp
   host/sim/simulation.cpp host/include/cdpr/host/sim/simulation.hpp 'lib/include/cdpr/winch/*.hpp' 'lib/src/winch/*.cpp'
-  'targets/host-sim/*.?pp' 'targets/winch-controller/*.?pp')  # patterns, relative to the repository root
+  'targets/host-sim/*.?pp' 'targets/winch-controller/*.?pp'
+  'host/canopen/*.cpp' 'host/include/cdpr/host/canopen/*.hpp'
+  host/sim/virtual_drive_objects.cpp host/include/cdpr/host/sim/virtual_drive_objects.hpp tools/cdpr/dcf_command.cpp
+  tests/unit/canopen_files_test.cpp)  # patterns, relative to the repository root
 #
 # Usage: tools/scripts/format-check.sh [--tree | --listed] [--fix]
 #   --tree / --listed   this scope instead of the default above; --fix formats the files instead

@@ -13,6 +13,7 @@ packages=(
   qemu-system-x86 busybox-static cpio can-utils xz-utils python3
   clang libfuzzer-14-dev libclang-rt-14-dev clang-format-14 iproute2
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
+  libinih-dev python3-venv
   python3-matplotlib python3-numpy xvfb
   libsodium-dev
   libglpk-dev glpk-utils
@@ -27,6 +28,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# The interop tests' peer, an independent CANopen stack (python-canopen with python-can, from PyPI),
+# in a project-local virtual environment: nothing is installed system-wide.
+venv="$top/.venv"
+if ! "$venv/bin/python" -c 'import canopen, can, sys; sys.exit(canopen.__version__ != "2.4.1")' 2>/dev/null; then
+  echo "installing python-canopen 2.4.1 and python-can into $venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install -q --disable-pip-version-check canopen==2.4.1 python-can==4.6.1
 fi
 cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
 cmake --build "$build" -j"$(nproc)"

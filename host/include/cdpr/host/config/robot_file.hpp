@@ -24,6 +24,8 @@ struct RobotFile {
   // Whether every cable has its `winch` entry. Without one a cable gets WinchParams' defaults with
   // node id = its index + 1: enough for the model and simulated drives, not for real ones.
   bool winch_given = true;
+  // Per cable, the vendor EDS its winch names (`winch: {eds: FILE}`, relative to the robot file), or "".
+  std::vector<std::string> winch_eds;
 };
 
 // A refusal is kInvalidRobot with the message "file: key: reason" (no key when the file as a whole

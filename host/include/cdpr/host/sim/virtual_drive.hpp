@@ -1,12 +1,11 @@
 // A virtual CiA 402 servo drive that speaks CANopen on any port: NMT, an SDO server for the objects
-// the master configures, PDOs as mapped (encoded and decoded with lib's PDO codec), SYNC-triggered
-// TPDOs, heartbeat producer and consumer (0x1016: the master's heartbeat, its loss handled as 0x6007
-// says), the power state machine and cyclic synchronous position as drives do it: each SYNC's target
-// is reached by linear interpolation over the interpolation period (0x60C2, one period late), which a
-// position loop follows (a first-order lag, none by default) within a speed limit; with fault
-// injection. Fixed-size state: process() allocates nothing.
-// (Following the target staircase itself would step a stiff cable by v·T every period; a 4 ms
-// first-order follower instead lags by millimetres. Both showed in the elastic plant.)
+// of its table (virtual_drive_objects.hpp: the objects of its EDS, with their access and sizes), PDOs as mapped
+// (encoded and decoded with lib's PDO codec), SYNC-triggered TPDOs, heartbeat producer and consumer (0x1016: the
+// master's heartbeat, its loss handled as 0x6007 says), the power state machine and cyclic synchronous position as
+// drives do it: each SYNC's target is reached by linear interpolation over the interpolation period (0x60C2, one period
+// late), which a position loop follows (a first-order lag, none by default) within a speed limit; with fault injection.
+// Fixed-size state: process() allocates nothing. (Following the target staircase itself would step a stiff cable by v·T
+// every period; a 4 ms first-order follower instead lags by millimetres. Both showed in the elastic plant.)
 #pragma once
 
 #include <cstdint>
@@ -39,7 +38,7 @@ class VirtualDrive {
   void stop_heartbeat(bool stop) { heartbeat_stopped_ = stop; }
   void reboot() { reboot_pending_ = true; }
   void refuse_transitions(bool refuse) { refuse_ = refuse; }
-  void freeze_position(bool freeze) { frozen_ = freeze; }      // produces a following error
+  void freeze_position(bool freeze) { frozen_ = freeze; }  // produces a following error
   void silence_tpdo(bool silent) { tpdo_silent_ = silent; }
   void enter_fault() { state_ = bus::DriveState::kFault; }
 
@@ -51,9 +50,9 @@ class VirtualDrive {
   std::int32_t target() const { return target_; }
   std::uint16_t last_controlword() const { return controlword_; }
   int quick_stops_received() const { return quick_stops_; }
-  int master_heartbeats_lost() const { return master_lost_; }  // consumer timeouts seen
+  int master_heartbeats_lost() const { return master_lost_; }         // consumer timeouts seen
   std::uint32_t heartbeat_consumer() const { return od(0x1016, 1); }  // node << 16 | ms, 0 if none
-  int dropped_frames() const { return dropped_; }                      // tx buffer full
+  int dropped_frames() const { return dropped_; }                     // tx buffer full
 
  private:
   struct Pdo {
@@ -74,7 +73,8 @@ class VirtualDrive {
   void handle(const bus::CanFrame& f, std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_master(std::uint64_t now, bus::FrameBuffer& tx);
   std::uint32_t od(std::uint16_t index, std::uint8_t sub) const;
-  bool has(std::uint16_t index, std::uint8_t sub) const;
+  bus::SdoResponse serve_sdo(const bus::SdoRequest& req);
+  std::uint32_t check_mapping(std::uint16_t map, std::uint32_t count) const;
   bool write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
 
   VirtualDriveConfig config_;
@@ -85,7 +85,7 @@ class VirtualDrive {
   Pdo rpdo_[2], tpdo_[2];
   double position_ = 0.0;
   std::int32_t target_ = 0, pending_target_ = 0;
-  double from_ = 0.0;                      // where the interpolation towards target_ began
+  double from_ = 0.0;                          // where the interpolation towards target_ began
   std::uint64_t sync_us_ = 0, period_us_ = 0;  // the last SYNC, the interpolation period
   std::uint16_t controlword_ = 0;
   std::uint64_t last_us_ = 0, next_heartbeat_us_ = 0;
