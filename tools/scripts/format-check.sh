@@ -20,7 +20,7 @@ listed=('examples/*.cpp' 'host/estimation/*.cpp' 'host/identification/*.cpp' 'ho
   'targets/host-sim/*.?pp' 'targets/winch-controller/*.?pp'
   'host/canopen/*.cpp' 'host/include/cdpr/host/canopen/*.hpp'
   host/sim/virtual_drive_objects.cpp host/include/cdpr/host/sim/virtual_drive_objects.hpp tools/cdpr/dcf_command.cpp
-  tests/unit/canopen_files_test.cpp)  # patterns, relative to the repository root
+  tests/unit/canopen_files_test.cpp targets/cdpr-drives/main.cpp)  # patterns, relative to the repository root
 #
 # Usage: tools/scripts/format-check.sh [--tree | --listed] [--fix]
 #   --tree / --listed   this scope instead of the default above; --fix formats the files instead

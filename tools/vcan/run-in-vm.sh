@@ -112,7 +112,7 @@ chmod +x "$root/init"
 
 log="$cache/vm.log"
 rc=0
-timeout "${CDPR_VM_TIMEOUT:-600}" qemu-system-x86_64 -accel tcg -m 1024 -nographic -no-reboot -kernel "$vmlinuz" \
+timeout "${CDPR_VM_TIMEOUT:-600}" qemu-system-x86_64 -accel tcg -smp 2 -m 1024 -nographic -no-reboot -kernel "$vmlinuz" \
   -initrd "$cache/initrd.gz" -append "console=ttyS0 quiet panic=-1" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs local,path="$work",mount_tag=work,security_model=none,multidevs=remap > "$log" 2>&1 || rc=$?

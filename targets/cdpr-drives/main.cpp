@@ -1,0 +1,118 @@
+// cdpr-drives: the robot's CiA 402 drives, simulated, as a process of their own on a CAN interface
+// (what the real drives are to winch-controller, or to any other CANopen master: python-canopen in
+// the interop tests). One VirtualDrive per cable of the robot file (its node id and winch map),
+// each on its own SocketCAN socket, answering NMT, SDO (the objects of cdpr-virtual-drive.eds),
+// SYNC, PDOs and heartbeats; started at the counts of the cable lengths of --from's equilibrium (as
+// winch-controller takes --from; zero counts without).
+// Runs until SIGINT/SIGTERM or --duration. Exit status: 0 stopped; 2 bad options or file, or the
+// interface cannot be opened.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cdpr/host/can/socketcan_port.hpp"
+#include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/sim/drive_options.hpp"
+#include "cdpr/host/sim/drive_simulator.hpp"
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/kinematics/coordinate_split.hpp"
+#include "cdpr/kinematics/pose_kinematics.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop = true;
+}
+
+std::uint64_t monotonic_us() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000ull + static_cast<std::uint64_t>(ts.tv_nsec) / 1000;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cdpr-drives: the robot's CiA 402 drives, simulated, on a CAN interface"};
+  std::string robot_file, can_interface;
+  std::vector<double> from;
+  double duration = 0.0, tick_us = 250.0;
+  cdpr::host::SimulatedDriveSettings settings;
+  app.add_option("--robot", robot_file, "robot file (YAML): one drive per cable, its winch's node id and map")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--can", can_interface, "SocketCAN interface (vcan0, can0)")->required();
+  app.add_option("--from", from, "pose the platform is at (x y z e1 e2 e3): the drives start at its cable lengths")
+      ->expected(6);
+  app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+      ->capture_default_str();
+  app.add_option("--tick-us", tick_us, "how often the drives run (us)")
+      ->check(CLI::Range(50.0, 5000.0))
+      ->capture_default_str();
+  cdpr::host::add_simulated_drive_options(app, settings);
+  CLI11_PARSE(app, argc, argv);
+
+  const auto loaded = cdpr::host::load_robot_file(robot_file);
+  if (!loaded) {
+    std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
+    return 2;
+  }
+  const cdpr::Robot& robot = loaded->robot;
+  cdpr::VecN<double> lengths = cdpr::VecN<double>::Zero(robot.n);
+  for (int i = 0; i < robot.n; ++i) lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
+  if (!from.empty()) {
+    // As winch-controller takes --from: the equilibrium at its controlled coordinates, then its lengths.
+    cdpr::Vec6<double> pose;
+    for (int k = 0; k < 6; ++k) pose[k] = from[k];
+    cdpr::CoordinateSplit controlled;
+    cdpr::EquilibriumAnalysis eq;
+    cdpr::Status st = cdpr::default_controlled_split(robot.n, controlled);
+    if (st == cdpr::Status::kOk) st = cdpr::analyse_at_controlled(robot, controlled, pose, {}, eq);
+    if (st == cdpr::Status::kOk) st = cdpr::inverse_kinematics(robot, eq.pose, lengths);
+    if (st != cdpr::Status::kOk) {
+      std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s\n",
+                   cdpr::status_message(st));
+      return 2;
+    }
+  }
+  cdpr::host::DriveSimulator drives;
+  std::string error;
+  auto open = [&]() -> std::unique_ptr<cdpr::host::CanPort> {
+    std::string why;
+    auto port = cdpr::host::SocketCanPort::open(can_interface, why);
+    if (!port) error = why;
+    return port;
+  };
+  if (!drives.init(robot, lengths, open, error, settings)) {
+    std::fprintf(stderr, "error: %s\n", error.c_str());
+    return 2;
+  }
+  std::string nodes;
+  for (int i = 0; i < robot.n; ++i) nodes += (i ? "," : "") + std::to_string(robot.cables[i].winch.node_id);
+  std::printf("cdpr-drives: %d simulated CiA 402 drives (nodes %s) on %s\n", robot.n, nodes.c_str(),
+              can_interface.c_str());
+  std::fflush(stdout);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const std::uint64_t start = monotonic_us();
+  std::uint64_t next = start;
+  while (!g_stop && (duration <= 0.0 || monotonic_us() - start < duration * 1e6)) {
+    drives.process(monotonic_us());
+    next += static_cast<std::uint64_t>(tick_us);
+    const std::uint64_t now = monotonic_us();
+    if (next <= now) next = now;  // late: run again at once, never a burst of catch-up cycles
+    timespec ts{static_cast<time_t>(next / 1000000), static_cast<long>((next % 1000000) * 1000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+  for (int i = 0; i < drives.count(); ++i)
+    std::printf("cdpr-drives: node %d: %s, position %d counts\n", robot.cables[i].winch.node_id,
+                cdpr::bus::drive_state_name(drives.drive(i).state()), drives.drive(i).position());
+  return 0;
+}
