@@ -28,6 +28,7 @@ cdpr_test(test_input_shaper unit unit/input_shaper_test.cpp)
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 cdpr_test(test_band_shaper unit unit/band_shaper_test.cpp)
+cdpr_test(test_latency_histogram unit unit/latency_histogram_test.cpp)
 target_include_directories(test_band_shaper PRIVATE ${GLPK_INCLUDE_DIR})
 target_link_libraries(test_band_shaper PRIVATE ${GLPK_LIBRARY})
 cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
@@ -158,3 +159,10 @@ target_compile_definitions(test_zero_dynamics PRIVATE CDPR_CLI="$<TARGET_FILE:cd
 add_dependencies(test_zero_dynamics cdpr)
 cdpr_test(test_internal_dynamics_property integration integration/internal_dynamics_property_test.cpp)
 target_link_libraries(test_internal_dynamics_property PRIVATE cdpr::host_sim)
+# Restart semantics (issue 20): the drives wait for an authenticated ENABLE after every start; exit 0 on
+# a commanded shutdown, 1 after a fault, 2 bad configuration, 3 transient (the network not up).
+add_test(NAME lcm_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/restart_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_restart PROPERTIES LABELS lcm TIMEOUT 300)
+# Only the control thread is SCHED_FIFO; a stdout nobody reads never stalls the cycle (issue 20).
+add_test(NAME lcm_blocked_stdout COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/blocked_stdout_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_blocked_stdout PROPERTIES LABELS lcm TIMEOUT 120)

@@ -1,9 +1,45 @@
 #include "cdpr/host/app/hardware_loop.hpp"
 
+#include <cerrno>
+#include <cstring>
+
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/socketcan_port.hpp"
 
 namespace cdpr::host {
+namespace {
+
+// Whether `name` exists and is up: a missing or down interface may come up later (at boot, or a
+// USB adapter plugged in): kUnavailable, which the program retries; no SocketCAN in this kernel or
+// a name too long will not change: kInvalidArgument.
+Error interface_ready(const std::string& name) {
+  if (name.size() >= IFNAMSIZ) return make_error(Status::kInvalidArgument, "--can " + name + ": the name is too long");
+  if (!SocketCanPort::kernel_supports_can())
+    return make_error(Status::kInvalidArgument,
+                      "--can " + name + ": this kernel has no SocketCAN (socket(PF_CAN) fails: modprobe can can-raw)");
+  const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return make_error(Status::kInvalidArgument, std::string("socket: ") + std::strerror(errno));
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, name.c_str(), name.size() + 1);
+  const int rc = ioctl(fd, SIOCGIFFLAGS, &ifr);
+  const int err = errno;
+  close(fd);
+  if (rc != 0)
+    return make_error(err == ENODEV ? Status::kUnavailable : Status::kInvalidArgument,
+                      "CAN interface " + name + ": " + std::strerror(err) +
+                          (err == ENODEV ? " (not there yet: is the adapter plugged in, its driver loaded?)" : ""));
+  if (!(ifr.ifr_flags & IFF_UP))
+    return make_error(Status::kUnavailable, "CAN interface " + name + " is down (ip link set " + name +
+                                                " type can bitrate 1000000 && ip link set " + name + " up)");
+  return Error::ok();
+}
+
+}  // namespace
 
 HardwareLoop::HardwareLoop() : controller_(std::make_unique<control::WinchController>()) {}
 HardwareLoop::~HardwareLoop() = default;
@@ -21,6 +57,7 @@ Error HardwareLoop::init(const Robot& robot, const control::ControllerConfig& co
     simulated_ = true;
     return Error::ok();
   }
+  if (Error e = interface_ready(can_interface)) return e;
   port_ = SocketCanPort::open(can_interface, error);
   if (!port_) return make_error(Status::kInvalidArgument, error);
   return Error::ok();

@@ -4,8 +4,10 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 
@@ -34,14 +36,32 @@ bool is_trouble(control::EventCode c) {
   return c == EventCode::kFault || c == EventCode::kMoveRefused || c == EventCode::kCommandRefused;
 }
 
-// The per-drive peak following error (counts), while enabled.
-void track_following(const control::WinchController& c, int n, std::int64_t* peak) {
+// The per-drive peak following error (counts), while enabled; whether any drive is enabled.
+bool track_following(const control::WinchController& c, int n, std::int64_t* peak) {
+  bool enabled = false;
   for (int i = 0; i < n; ++i) {
     const bus::DriveStatus& ds = c.master().drive(i);
     if (ds.state != bus::DriveState::kOperationEnabled) continue;
+    enabled = true;
     const std::int64_t fe = static_cast<std::int64_t>(ds.target_counts) - ds.actual_counts;
     peak[i] = std::max(peak[i], fe < 0 ? -fe : fe);
   }
+  return enabled;
+}
+
+void say(const RunPolicy& policy, double t, const char* text) {
+  if (!policy.log) return;
+  if (policy.lines)
+    policy.lines->line(t, text);
+  else
+    log_line(t, text);
+}
+
+// "<cause>: <what>" into a fixed buffer (the control thread: no heap).
+void say2(const RunPolicy& policy, double t, const char* cause, const char* what) {
+  char b[160];
+  std::snprintf(b, sizeof b, "%s: %s", cause, what);
+  say(policy, t, b);
 }
 
 // The way out, decided after each cycle; true when the run is over.
@@ -53,9 +73,16 @@ struct WayOut {
   bool decide(control::WinchController& ctl, double t, bool stop, bool done, RunOutcome& out) {
     using control::ControllerState;
     if (!shut && ctl.state() == ControllerState::kShutdown) {  // a SHUTDOWN command
-      exiting = shut = true;
+      exiting = shut = out.commanded_shutdown = true;
       out.exit_cause = "shutdown command";
-      if (policy.log) log_line(t, "shutdown command: the drives are disabled");
+      say(policy, t, "shutdown command: the drives are disabled");
+    }
+    if (!exiting && ctl.state() == ControllerState::kOff && policy.shutdown_while_off &&
+        policy.shutdown_while_off->load(std::memory_order_acquire)) {
+      out.commanded_shutdown = true;
+      out.exit_cause = "shutdown command";
+      say(policy, t, "shutdown command: the drives were never enabled");
+      return true;
     }
     const bool finished = policy.duration > 0 ? t >= policy.duration : done;
     const bool fault = policy.stop_on_fault && ctl.state() == ControllerState::kFault;
@@ -63,13 +90,17 @@ struct WayOut {
       exiting = true;
       out.exit_cause = stop ? "signal" : finished ? (policy.duration > 0 ? "duration reached" : "goals done") : "fault";
       if (ctl.state() == ControllerState::kMoving) {
-        if (policy.log) log_line(t, out.exit_cause + ": stopping the move along its path first");
-        if (ctl.stop_move() != Status::kOk && policy.log) log_line(t, "the stop was refused: disabling at once");
+        say2(policy, t, out.exit_cause, "stopping the move along its path first");
+        if (ctl.stop_move() != Status::kOk) say(policy, t, "the stop was refused: disabling at once");
       }
     }
     if (exiting && !shut && ctl.state() != ControllerState::kMoving && ctl.state() != ControllerState::kStopping) {
       shut = true;
-      if (policy.log) log_line(t, out.exit_cause + ": disabling the drives");
+      if (ctl.state() == ControllerState::kOff) {
+        say2(policy, t, out.exit_cause, "the drives were never enabled");
+        return true;
+      }
+      say2(policy, t, out.exit_cause, "disabling the drives");
       if (ctl.shutdown() != Status::kOk) return true;  // never brought up
     }
     if (shut && ctl.state() == ControllerState::kShutdown && ++drain >= policy.shutdown_cycles) return true;
@@ -116,6 +147,7 @@ void RealTimeClock::next() {
   add_ns(next_, period_ns_);
   timespec now_ts;
   clock_gettime(CLOCK_MONOTONIC, &now_ts);
+  if (woken_) latency_.step.add(ns_between(woke_, now_ts));
   const std::int64_t behind_ns = ns_between(next_, now_ts);
   if (behind_ns > 0) {
     ++late_;
@@ -128,7 +160,13 @@ void RealTimeClock::next() {
       next_ = now_ts;
     }
   }
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr);
+  // A signal (SIGTERM) interrupts the sleep: sleep on to the target, never run a cycle early.
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr) == EINTR) {
+  }
+  clock_gettime(CLOCK_MONOTONIC, &woke_);
+  woken_ = true;
+  // A late cycle did not sleep: its latency is how late it started.
+  latency_.wake.add(ns_between(next_, woke_));
 }
 
 RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const control::CheckedMove*>& moves,
@@ -152,11 +190,15 @@ RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const con
       if (is_trouble(loop.event(k).code)) out.trouble = true;
       hooks.on_event(t, loop.event(k));
     }
-    track_following(ctl, n, out.peak_following);
+    if (track_following(ctl, n, out.peak_following)) ++out.enabled_cycles;
+    if (ctl.state() == ControllerState::kFault) out.fault = true;
     ++out.cycles;
     hooks.after_cycle(t);
-    if (policy.log && ctl.dropped_events() > 0 && out.cycles % 1000 == 0)
-      log_line(t, std::to_string(ctl.dropped_events()) + " events were dropped (queue full)");
+    if (policy.log && ctl.dropped_events() > 0 && out.cycles % 1000 == 0) {
+      char b[80];
+      std::snprintf(b, sizeof b, "%u events were dropped (queue full)", ctl.dropped_events());
+      say(policy, t, b);
+    }
     // Outside the cycle: the next goal, the way out.
     const bool idle = ctl.state() == ControllerState::kHolding && !ctl.move_pending();
     if (!way.exiting && idle && next < moves.size() && hooks.may_submit(t) && ctl.submit(*moves[next]) == Status::kOk)
@@ -178,13 +220,25 @@ const std::atomic<bool>& install_stop_signals() {
   return g_stop;
 }
 
-void enter_real_time() {
+void enter_real_time(int cpu) {
+  // This thread only (the control thread): the LCM, planner and publisher threads set themselves
+  // to SCHED_OTHER when they start (run_at_normal_priority).
   sched_param sp{};
   sp.sched_priority = 80;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0)
-    log_line(0, "real time: SCHED_FIFO priority 80");
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (rc == 0)
+    log_line(0, "real time: SCHED_FIFO priority 80 for the control thread alone");
   else
-    log_line(0, std::string("real time: SCHED_FIFO not permitted (") + std::strerror(errno) + "), running best effort");
+    log_line(0, std::string("real time: SCHED_FIFO not permitted (") + std::strerror(rc) + "), running best effort");
+  if (cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    const int pin = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    log_line(0, pin == 0 ? "real time: the control thread pinned to CPU " + std::to_string(cpu)
+                         : "real time: cannot pin the control thread to CPU " + std::to_string(cpu) + " (" +
+                               std::strerror(pin) + ")");
+  }
   if (lock_current_memory() == 0)
     log_line(0, "real time: memory locked (what exists now: not LCM's later buffers)");
   else

@@ -16,9 +16,7 @@
 #include "cdpr/host/lcm/move_bounds.hpp"
 
 namespace cdpr::host {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 namespace {
 
@@ -68,7 +66,7 @@ Status decode_command(const void* data, int size, int cables, const MoveDefaults
     return Status::kInvalidArgument;
   }
   if (cmd.command != cdpr::command_t::MOVE) {
-    if (cmd.command < cdpr::command_t::STOP || cmd.command > cdpr::command_t::SHUTDOWN) {
+    if (cmd.command < cdpr::command_t::STOP || cmd.command > cdpr::command_t::ENABLE) {
       why = "unknown command " + std::to_string(cmd.command);
       return Status::kInvalidArgument;
     }
@@ -138,7 +136,8 @@ std::string outside_reach(const Robot& robot, const Vec6<double>& goal) {
     }
   for (int k = 3; k < 6; ++k)
     if (!(std::fabs(goal[k]) <= 0.5 * kPi)) {
-      std::snprintf(b, sizeof b, "goal %s = %g rad is outside the robot's reach [-pi/2, pi/2]", coordinate_name(k), goal[k]);
+      std::snprintf(b, sizeof b, "goal %s = %g rad is outside the robot's reach [-pi/2, pi/2]", coordinate_name(k),
+                    goal[k]);
       return b;
     }
   return "";
@@ -147,12 +146,15 @@ std::string outside_reach(const Robot& robot, const Vec6<double>& goal) {
 namespace {
 std::uint64_t steady_us() {
   return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
+          .count());
 }
 constexpr int kRefusalEventsPerSecond = 10;
 }  // namespace
 
-CommandListener::~CommandListener() { stop(); }
+CommandListener::~CommandListener() {
+  stop();
+}
 
 Error CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
                              const MoveDefaults& defaults) {
@@ -218,6 +220,7 @@ void CommandListener::stop() {
 }
 
 void CommandListener::run() {
+  run_at_normal_priority("cdpr-commands");  // never the control thread's SCHED_FIFO
   while (running_.load()) {
     telemetry_->lcm()->handleTimeout(20);  // one datagram at most, then the clock
     const std::uint64_t now = steady_us();
@@ -257,7 +260,8 @@ std::string CommandListener::refusal_counts() const {
   std::string out;
   for (int k = 1; k < auth::kChecks; ++k) {
     const std::uint64_t n = refused_by(static_cast<auth::Check>(k));
-    if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + auth::check_name(static_cast<auth::Check>(k));
+    if (n > 0)
+      out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + auth::check_name(static_cast<auth::Check>(k));
   }
   if (busy_.load() > 0) out += (out.empty() ? "" : ", ") + std::to_string(busy_.load()) + " busy";
   if (bounded_.load() > 0) out += (out.empty() ? "" : ", ") + std::to_string(bounded_.load()) + " beyond a bound";
@@ -299,10 +303,14 @@ void CommandListener::deliver(control::WinchController& c) {
   // The latched commands first, every step: a stop is never behind a move or another command.
   const unsigned f = latched_.exchange(0, std::memory_order_acq_rel);
   const bool stopping = (f & (kLatchStop | kLatchQuickStop | kLatchShutdown)) != 0;
+  const bool off = c.state() == control::ControllerState::kOff;
   if (f & kLatchQuickStop) c.quick_stop();
-  if (f & kLatchShutdown) c.shutdown();
+  if ((f & kLatchShutdown) && off) shutdown_while_off_.store(true, std::memory_order_release);
+  if ((f & kLatchShutdown) && !off) c.shutdown();
   if ((f & kLatchStop) && !(f & (kLatchQuickStop | kLatchShutdown))) c.stop_move();
   if ((f & kLatchReset) && !stopping && c.state() == control::ControllerState::kFault) c.reset_fault();
+  // ENABLE: the drives are brought up (and enabled) only now, never by a start of the program.
+  if ((f & kLatchEnable) && !stopping && off) c.start();
   if (mailbox_.load(std::memory_order_acquire) == 1) {
     // A move planned before a stop is stale (the planner checked stops_ when it finished; this is
     // the stop latched since).
@@ -336,17 +344,19 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
   received_.fetch_add(1);
   const Snapshot now = read_snapshot();
   const int size = rbuf->data_size > 1u << 30 ? 1 << 30 : static_cast<int>(rbuf->data_size);
-  if (size > auth::kMaxCommandBytes) {  // unread: a command is a few hundred bytes
+  if (size > auth::kMaxCommandBytes) {                             // unread: a command is a few hundred bytes
     if (!security_.insecure) verifier_->verify(rbuf->data, size);  // counted as oversized
-    refuse(now.utime, "oversized datagram (" + std::to_string(size) + " bytes; a command is at most " +
-                          std::to_string(auth::kMaxCommandBytes) + ")",
+    refuse(now.utime,
+           "oversized datagram (" + std::to_string(size) + " bytes; a command is at most " +
+               std::to_string(auth::kMaxCommandBytes) + ")",
            Status::kRefused);
     return;
   }
   if (!security_.insecure) {
     const auth::Check check = verifier_->verify(rbuf->data, size);
     if (check != auth::Check::kOk) {
-      refuse(now.utime, std::string("not authenticated: ") + auth::check_name(check) + "; nothing moves", Status::kRefused);
+      refuse(now.utime, std::string("not authenticated: ") + auth::check_name(check) + "; nothing moves",
+             Status::kRefused);
       return;
     }
   }
@@ -363,7 +373,20 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     const unsigned bit = cmd.command == cdpr::command_t::STOP         ? kLatchStop
                          : cmd.command == cdpr::command_t::QUICK_STOP ? kLatchQuickStop
                          : cmd.command == cdpr::command_t::SHUTDOWN   ? kLatchShutdown
+                         : cmd.command == cdpr::command_t::ENABLE     ? kLatchEnable
                                                                       : kLatchReset;
+    if (bit == kLatchEnable) {
+      if (now.state != control::ControllerState::kOff) {
+        refuse(now.utime,
+               std::string("enable: the drives are already brought up (") + control::controller_state_name(now.state) +
+                   ")",
+               Status::kWrongState);
+        return;
+      }
+      telemetry_->publish_note(now.utime, "ENABLE command: bringing the drives up and enabling them");
+      latched_.fetch_or(bit, std::memory_order_acq_rel);
+      return;
+    }
     if (bit == kLatchReset && now.state != control::ControllerState::kFault) {
       not_in_fault_.fetch_add(1);
       refuse(now.utime, "reset: the controller is not in a fault", Status::kWrongState);
@@ -396,6 +419,7 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
 // ---- the planner's thread --------------------------------------------------------------------------
 
 void CommandListener::plan_loop() {
+  run_at_normal_priority("cdpr-planner");
   std::unique_lock<std::mutex> lock(plan_mutex_);
   for (;;) {
     plan_cv_.wait(lock, [this] { return goal_waiting_ || !running_.load(); });
@@ -427,8 +451,10 @@ void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_
   Vec6<double> guess;
   for (int k = 0; k < 6; ++k) guess[k] = now.pose[k];
   EquilibriumAnalysis here;
-  Status st = guess.norm() > 0.0 ? analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here) : Status::kNoConvergence;
-  if (st != Status::kOk && hanging_pose_guess(*robot_, lengths, guess) == Status::kOk)  // no pose known: from the lengths alone
+  Status st = guess.norm() > 0.0 ? analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here)
+                                 : Status::kNoConvergence;
+  if (st != Status::kOk &&
+      hanging_pose_guess(*robot_, lengths, guess) == Status::kOk)  // no pose known: from the lengths alone
     st = analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here);
   if (st != Status::kOk) {
     refuse(now.utime, std::string("no equilibrium at the winches' lengths to start from: ") + status_message(st), st);
@@ -436,7 +462,8 @@ void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_
   }
   req.from = here.pose;
   if (null_move(req.from, req.to, req.controlled)) {
-    refuse(now.utime, "nothing to do: the goal's controlled coordinates are where the platform is", Status::kInvalidArgument);
+    refuse(now.utime, "nothing to do: the goal's controlled coordinates are where the platform is",
+           Status::kInvalidArgument);
     return;
   }
   PlanRecord record;
@@ -457,8 +484,8 @@ void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_
   if (!(periods <= bounds::kMaxDryRunSteps)) {
     bounded_.fetch_add(1);
     char b[160];
-    std::snprintf(b, sizeof b, "the dry run's period count %.0f is beyond its bound %.0f (a shorter T or shaper)", periods,
-                  bounds::kMaxDryRunSteps);
+    std::snprintf(b, sizeof b, "the dry run's period count %.0f is beyond its bound %.0f (a shorter T or shaper)",
+                  periods, bounds::kMaxDryRunSteps);
     refuse(now.utime, b, Status::kOutOfRange);
     return;
   }

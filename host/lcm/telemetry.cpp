@@ -28,7 +28,10 @@ Error Telemetry::start(const TelemetryConfig& config, const Robot& robot) {
     lcm_ = std::make_unique<lcm::LCM>(config.url);
     if (!lcm_->good()) {
       lcm_.reset();
-      return make_error(Status::kInvalidArgument, "LCM: cannot open " + config.url +
+      // udpm: no multicast route or interface yet (the network comes up later at boot): transient.
+      return make_error(
+          config.url.rfind("udpm://", 0) == 0 ? Status::kUnavailable : Status::kInvalidArgument,
+          "LCM: cannot open " + config.url +
               " (on a machine whose loopback has no multicast, run inside a network namespace, or use memq://)");
     }
   }
@@ -47,8 +50,8 @@ Error Telemetry::start(const TelemetryConfig& config, const Robot& robot) {
     std::fprintf(csv_, "t_s,state,phase");
     for (int i = 0; i < robot.n; ++i) {
       const char* c = robot.cables[i].name;
-      std::fprintf(csv_, ",length_cmd_%s,target_counts_%s,actual_counts_%s,following_error_counts_%s,actual_length_%s", c, c,
-                   c, c, c);
+      std::fprintf(csv_, ",length_cmd_%s,target_counts_%s,actual_counts_%s,following_error_counts_%s,actual_length_%s",
+                   c, c, c, c, c);
     }
     std::fprintf(csv_, "\n");
   }
@@ -84,6 +87,23 @@ void Telemetry::push(const Record& r) {
     std::this_thread::yield();
   }
 }
+
+namespace {
+void put(const control::LatencySummary& s, double* out) {
+  out[0] = s.min_us;
+  out[1] = s.mean_us;
+  out[2] = s.p99_us;
+  out[3] = s.p999_us;
+  out[4] = s.max_us;
+}
+// Once a second: two walks of the fixed bins (bounded), in the control thread, no heap.
+void fill_latency(const control::CycleLatency& l, cdpr::bus_t& b) {
+  const control::LatencySummary wake = l.wake.summary();
+  b.latency_cycles = static_cast<std::int64_t>(wake.count);
+  put(wake, b.wake_latency_us);
+  put(l.step.summary(), b.step_time_us);
+}
+}  // namespace
 
 void Telemetry::after_step(std::uint64_t utime, const control::WinchController& c, std::uint64_t cycle,
                            std::uint64_t late_cycles) {
@@ -140,12 +160,24 @@ void Telemetry::after_step(std::uint64_t utime, const control::WinchController& 
     b.unexpected_sdo = k.unexpected_sdo;
     b.dropped_records = static_cast<std::int64_t>(dropped_.load(std::memory_order_relaxed));
     b.dropped_events = c.dropped_events();
+    if (latency_) fill_latency(*latency_, b);
     push(b);
   }
 }
 
-void Telemetry::push_plant(const cdpr::plant_t& plant) { push(plant); }
-void Telemetry::push_event(const control::Event& event) { push(event); }
+void Telemetry::push_plant(const cdpr::plant_t& plant) {
+  push(plant);
+}
+void Telemetry::push_event(const control::Event& event) {
+  push(event);
+}
+
+void Telemetry::push_line(std::uint64_t utime, const char* text) {
+  Line line;
+  line.utime = utime;
+  std::snprintf(line.text, sizeof line.text, "%s", text);
+  push(line);
+}
 
 // ---- other threads ---------------------------------------------------------------------------------
 
@@ -168,8 +200,21 @@ void Telemetry::publish_refusal(std::uint64_t utime, const std::string& text, St
   side_pushed_.fetch_add(1);
 }
 
+void Telemetry::publish_note(std::uint64_t utime, const std::string& text) {
+  cdpr::event_t e{};
+  e.utime = static_cast<std::int64_t>(utime);
+  e.code = 101;
+  e.name = "program";
+  e.text = text;
+  e.cable = -1;
+  std::lock_guard<std::mutex> lock(side_mutex_);
+  side_.emplace_back(e);
+  side_pushed_.fetch_add(1);
+}
+
 void Telemetry::flush() {
-  while (side_done_.load() < side_pushed_.load() || !ring_->empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  while (side_done_.load() < side_pushed_.load() || !ring_->empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 // ---- the publisher thread --------------------------------------------------------------------------
@@ -246,6 +291,16 @@ void Telemetry::handle(const Record& r) {
       std::fflush(stdout);
     }
     emit("EVENTS", m.utime, m);
+  } else if (const auto* l = std::get_if<Line>(&r)) {
+    std::printf("[%9.3f s] %s\n", l->utime * 1e-6, l->text);  // always: the journal's lines
+    std::fflush(stdout);
+    cdpr::event_t m{};
+    m.utime = static_cast<std::int64_t>(l->utime);
+    m.code = 101;
+    m.name = "program";
+    m.text = l->text;
+    m.cable = -1;
+    emit("EVENTS", m.utime, m);
   }
 }
 
@@ -268,7 +323,10 @@ void Telemetry::publish_side() {
       side_.pop_front();
     }
     if (const auto* e = std::get_if<cdpr::event_t>(&item)) {
-      if (config_.print_events) std::printf("[%9.3f s] %s\n", e->utime * 1e-6, e->text.c_str());
+      if (config_.print_events || e->code == 101) {
+        std::printf("[%9.3f s] %s\n", e->utime * 1e-6, e->text.c_str());
+        std::fflush(stdout);
+      }
       emit("EVENTS", e->utime, *e);
     } else {
       const PlanRecord& p = std::get<PlanRecord>(item);
@@ -308,6 +366,7 @@ void Telemetry::publish_side() {
 }
 
 void Telemetry::run() {
+  run_at_normal_priority("cdpr-publisher");  // never the control thread's SCHED_FIFO
   Record r;
   for (;;) {
     publish_side();

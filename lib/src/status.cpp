@@ -27,6 +27,7 @@ const char* status_name(Status status) {
     case Status::kWinchMismatch: return "kWinchMismatch";
     case Status::kDiverged: return "kDiverged";
     case Status::kUnstableZeroDynamics: return "kUnstableZeroDynamics";
+    case Status::kUnavailable: return "kUnavailable";
   }
   return "kUnknown";
 }
@@ -58,6 +59,7 @@ const char* status_message(Status status) {
     case Status::kDiverged: return "the predicted motion of the free coordinates diverged: the move is refused";
     case Status::kUnstableZeroDynamics:
       return "with the controlled point's motion prescribed, the free coordinates' dynamics are unstable";
+    case Status::kUnavailable: return "not available yet (a network or a bus interface not up): a retry may succeed";
   }
   return "unknown status";
 }

@@ -9,7 +9,12 @@
 // SIGINT/SIGTERM, a SHUTDOWN command or at the end of --duration a move in progress is stopped along
 // its path (shaped), then the drives are disabled.
 // The options both programs share and the loop are host/app's (the runner); this is its own part.
-// Exit status: 0 clean; 1 a fault or a refusal at run time; 2 refused before any motion.
+// The drives are enabled only by an authenticated ENABLE command or --enable-on-start, never by a
+// (re)start itself. Only the control thread is SCHED_FIFO (--cpu N pins it); it never prints: its lines
+// go through the ring to the publisher thread.
+// Exit status: 0 clean or a commanded shutdown; 1 a fault or a refusal at run time; 2 bad
+// configuration (refused before any motion); 3 transient (the CAN interface or the network not up yet,
+// retried in-process first: 0.5, 1, 2, 4 s).
 #include <CLI/CLI.hpp>
 
 #include "cdpr/host/app/program_options.hpp"
@@ -17,7 +22,12 @@
 #include "winch_program.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"winch-controller: CiA 402 winch drives of a cable robot, cyclic synchronous position"};
+  CLI::App app{"winch-controller: CiA 402 winch drives of a cable robot, cyclic synchronous position",
+               "winch-controller"};
+  app.footer(
+      "Exit status: 0 clean or a commanded shutdown; 1 a fault or a refusal at run time (restarting leaves the drives "
+      "disabled); 2 bad configuration (do not restart); 3 transient: the CAN interface or the network not up yet "
+      "(retried 5 times over 7.5 s first).");
   cdpr::host::ProgramOptions options;
   cdpr::host::ProgramTraits traits;
   traits.rate = 500.0;
@@ -32,6 +42,11 @@ int main(int argc, char** argv) {
   cdpr::host::add_program_options(app, options, traits);
   cdpr::host::WinchOptions winch;
   app.add_flag("--no-realtime", winch.no_realtime, "do not ask for SCHED_FIFO / mlockall");
+  app.add_flag("--enable-on-start", winch.enable_on_start,
+               "enable the drives at start; without it they stay disabled until an authenticated ENABLE command "
+               "(cdpr-command enable), after every (re)start");
+  app.add_option("--cpu", winch.cpu, "pin the control thread (the only SCHED_FIFO one) to this CPU")
+      ->check(CLI::Range(0, 1023));
   app.add_flag("--packed", winch.packed, "two drives' targets per RPDO frame and lean TPDOs (less bus load)");
   app.add_option("--bitrate", winch.bitrate, "CAN bitrate (bit/s) for the bus-load check")
       ->check(CLI::PositiveNumber)

@@ -1,7 +1,9 @@
 #include "winch_program.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 #include "cdpr/bus/bus_load.hpp"
 #include "cdpr/host/app/hardware_loop.hpp"
@@ -12,10 +14,73 @@
 namespace cdpr::host {
 namespace {
 
-int fail(const Error& e, int code) {
+// The exit status, for systemd (the unit: RestartPreventExitStatus=2, Restart=on-failure).
+constexpr int kExitClean = 0, kExitFault = 1, kExitConfig = 2, kExitTransient = 3;
+
+int exit_with(const Error& e, int code) {
   std::fprintf(stderr, "error: %s\n", e.message.c_str());
+  const char* what = code == kExitConfig      ? "bad configuration: fix the robot file or the options (no restart)"
+                     : code == kExitTransient ? "transient: not there yet, retried; a restart may fix it"
+                                              : "a fault: a restart leaves the drives disabled until ENABLE";
+  std::fprintf(stderr, "exit %d: %s\n", code, what);
   return code;
 }
+
+// 0 a commanded shutdown (whatever was refused before) or a clean end; 1 a fault (an operator's quick
+// stop included) or a refusal at run time.
+int exit_code(const RunOutcome& r) {
+  const int code = r.commanded_shutdown && r.cycle_status == Status::kOk ? kExitClean
+                   : r.trouble || r.fault                                ? kExitFault
+                                                                         : kExitClean;
+  std::fprintf(stderr, "exit %d: %s%s\n", code,
+               r.commanded_shutdown ? "shutdown command"
+               : code == kExitFault ? "after a fault or a refusal at run time"
+                                    : r.exit_cause,
+               code == kExitFault ? " (a restart leaves the drives disabled until ENABLE)" : "");
+  return code;
+}
+
+// Transient causes (kUnavailable: the CAN interface or the network not up yet) are retried here
+// with a doubling wait (0.5 s .. 4 s, 7.5 s in all), each said; then the program exits 3.
+template <class Attempt>
+Error with_retries(Attempt attempt) {
+  double wait_s = 0.5;
+  constexpr int kAttempts = 5;
+  for (int k = 1;; ++k) {
+    Error e = attempt();
+    if (!e || e.status != Status::kUnavailable || k == kAttempts) return e;
+    char b[96];
+    std::snprintf(b, sizeof b, "; attempt %d of %d, the next in %.1f s", k, kAttempts, wait_s);
+    log_line(0, "transient: " + e.message + b);
+    std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
+    wait_s *= 2;
+  }
+}
+
+// The drives are enabled by --enable-on-start or an authenticated ENABLE: refuse a run where
+// neither can happen (it would hold the drives disabled forever).
+Error check_enable_path(const ProgramOptions& o, const WinchOptions& w) {
+  if (w.enable_on_start) return Error::ok();
+  if (o.lcm.no_lcm)
+    return make_error(
+        Status::kInvalidArgument,
+        "--no-lcm: no ENABLE command can come, so the drives would never be enabled: add --enable-on-start");
+  if (o.lcm.command_keys.empty() && !o.lcm.insecure_commands)
+    return make_error(Status::kInvalidArgument,
+                      "no --command-key: no ENABLE command can be taken, so the drives would never be enabled: add "
+                      "--command-key FILE or --enable-on-start");
+  return Error::ok();
+}
+
+// The runner's lines through the telemetry's ring: the publisher thread prints them.
+class TelemetryLines final : public LineSink {
+ public:
+  explicit TelemetryLines(Telemetry& t) : telemetry_(t) {}
+  void line(double t, const char* text) override { telemetry_.push_line(static_cast<std::uint64_t>(t * 1e6), text); }
+
+ private:
+  Telemetry& telemetry_;
+};
 
 // The cyclic load on the bus against the budget (refused with the rate that fits, or packing).
 Error check_bus(const WinchOptions& w, const Robot& robot, double rate, control::ControllerConfig& config,
@@ -47,6 +112,17 @@ Error check_bus(const WinchOptions& w, const Robot& robot, double rate, control:
   return Error::ok();
 }
 
+// The cycle's latency record, as cyclictest prints it.
+void print_latency(const control::CycleLatency& l) {
+  const auto line = [](const char* what, const control::LatencySummary& s) {
+    std::printf("%s (us, %llu cycles): min %.1f, mean %.1f, p99 %.0f, p99.9 %.0f, max %.1f%s\n", what,
+                static_cast<unsigned long long>(s.count), s.min_us, s.mean_us, s.p99_us, s.p999_us, s.max_us,
+                s.overflow ? " (some beyond the 10 ms histogram)" : "");
+  };
+  line("cycle latency, wake-up", l.wake.summary());
+  line("cycle latency, step time", l.step.summary());
+}
+
 // Per drive: where it ended, and how closely it followed; then the run.
 void summarise(const RunSetup& s, control::WinchController& ctl, const RunOutcome& r, LcmSession& lcm) {
   const Robot& robot = s.robot();
@@ -61,11 +137,14 @@ void summarise(const RunSetup& s, control::WinchController& ctl, const RunOutcom
         ctl.peaks().accel[i]);
   }
   std::printf(
-      "stopped %s after %llu cycles (%llu late, %llu periods dropped after stalls); %u moves completed (%zu given, "
-      "%llu by command); drives disabled; %llu messages published, %llu dropped\n",
-      r.trouble ? "after a fault or a refusal" : "cleanly", static_cast<unsigned long long>(r.cycles),
-      static_cast<unsigned long long>(r.late), static_cast<unsigned long long>(r.skipped), ctl.moves_completed(),
-      s.moves.size(), static_cast<unsigned long long>(lcm.commands_submitted()),
+      "stopped %s after %llu cycles (%llu late, %llu periods dropped after stalls; drives enabled during %llu); %u "
+      "moves completed (%zu given, %llu by command); drives disabled; %llu messages published, %llu dropped\n",
+      r.commanded_shutdown ? "by a shutdown command"
+      : r.trouble          ? "after a fault or a refusal"
+                           : "cleanly",
+      static_cast<unsigned long long>(r.cycles), static_cast<unsigned long long>(r.late),
+      static_cast<unsigned long long>(r.skipped), static_cast<unsigned long long>(r.enabled_cycles),
+      ctl.moves_completed(), s.moves.size(), static_cast<unsigned long long>(lcm.commands_submitted()),
       static_cast<unsigned long long>(lcm.telemetry().published()),
       static_cast<unsigned long long>(lcm.telemetry().dropped()));
 }
@@ -81,40 +160,58 @@ int run_winch_controller(const ProgramOptions& o, const WinchOptions& w) {
     return check_bus(w, robot, o.rate, config, bus_load);
   };
   auto setup = prepare_run(o, request);
-  if (!setup) return fail(setup.error(), 2);
+  if (!setup) return exit_with(setup.error(), kExitConfig);
   const RunSetup& s = **setup;
+  if (Error e = check_enable_path(o, w)) return exit_with(e, kExitConfig);
   log_line(0, "control period " + std::to_string(s.config.master.sync_period_us) + " us");
   HardwareLoop loop;
-  if (Error e = loop.init(s.robot(), s.config, o.can_interface, s.start_lengths, o.drives)) return fail(e, 2);
+  if (Error e =
+          with_retries([&] { return loop.init(s.robot(), s.config, o.can_interface, s.start_lengths, o.drives); }))
+    return exit_with(e, e.status == Status::kUnavailable ? kExitTransient : kExitConfig);
   log_line(0, loop.simulated()
                   ? "bus: in-process loopback with " + std::to_string(s.robot().n) + " simulated CiA 402 drives"
                   : "bus: SocketCAN " + o.can_interface);
-  if (!w.no_realtime) enter_real_time();
-  // Telemetry and commands: threads of their own, fed from the cycle without locks or heap.
+  // Telemetry and commands: threads of their own at normal priority, fed from the cycle without
+  // locks or heap; then the control thread (this one) alone becomes real time.
   LcmSession lcm;
   TelemetryConfig tc;
   tc.bus_load = bus_load;
-  if (Error e = lcm.start(s, o.lcm, o.quiet, tc)) return fail(e, 2);
+  if (Error e = with_retries([&] { return lcm.start(s, o.lcm, o.quiet, tc); }))
+    return exit_with(e, e.status == Status::kUnavailable ? kExitTransient : kExitConfig);
   if (lcm.commands())
     log_line(0, "LCM: " + o.lcm.url + ", channels " + o.lcm.prefix + "* (commands on " + o.lcm.prefix + "COMMAND)");
+  if (!w.no_realtime) enter_real_time(w.cpu);
   loop.set_observer(lcm.observer());
   const std::atomic<bool>& stop = install_stop_signals();
-  if (const Status st = loop.controller().start(); st != Status::kOk)
-    return fail(make_error(st, std::string("the controller did not start: ") + status_message(st)), 1);
+  if (w.enable_on_start) {
+    log_line(0, "drives: enabling them now (--enable-on-start)");
+    if (const Status st = loop.controller().start(); st != Status::kOk)
+      return exit_with(make_error(st, std::string("the controller did not start: ") + status_message(st)), kExitFault);
+  } else {
+    log_line(0,
+             "drives: disabled until an authenticated ENABLE command (cdpr-command --key FILE enable); a restart "
+             "never enables them");
+  }
   RealTimeClock clock(s.config.master.sync_period_us);
+  lcm.telemetry().set_cycle_latency(&clock.latency());
+  TelemetryLines lines(lcm.telemetry());
   RunPolicy policy;
   policy.duration = o.duration;
   policy.log = true;
+  policy.lines = &lines;
+  policy.shutdown_while_off = lcm.shutdown_while_off();
   RunHooks hooks;
   const RunOutcome r = run_loop(loop, clock, s.checked_moves(), policy, hooks, stop);
   lcm.stop();
   for (int i = 0; i < loop.drives().count(); ++i)
-    if (loop.drives().drive(i).state() != bus::DriveState::kSwitchOnDisabled) {
+    if (loop.drives().drive(i).state() != bus::DriveState::kSwitchOnDisabled &&
+        loop.drives().drive(i).state() != bus::DriveState::kNotReadyToSwitchOn) {
       log_line(0, "warning: a simulated drive is still enabled");
-      return 1;
+      return kExitFault;
     }
   summarise(s, loop.controller(), r, lcm);
-  return r.trouble ? 1 : 0;
+  print_latency(clock.latency());
+  return exit_code(r);
 }
 
 }  // namespace cdpr::host

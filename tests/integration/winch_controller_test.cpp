@@ -25,7 +25,9 @@ namespace {
 using Result = test::ProgramResult;
 
 Result run(const std::string& args, double interrupt_after_s = 0.0) {
-  return test::run_program(CDPR_WINCH_CONTROLLER, args, interrupt_after_s);
+  // The drives are enabled at start here (no ENABLE command in these runs); tests/lcm/restart_test.sh
+  // runs without it.
+  return test::run_program(CDPR_WINCH_CONTROLLER, args + " --enable-on-start", interrupt_after_s);
 }
 
 // memq: the telemetry runs in process (no network needed), as it does over UDP.
@@ -90,7 +92,8 @@ TEST(WinchController, RigidCablesActs) {
 
 // A robot file without winch entries: simulated drives run on the defaults (said), real ones are refused.
 TEST(WinchController, WithoutWinchEntriesOnlySimulatedDrives) {
-  const std::string file = "--lcm-url memq:// --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml");
+  const std::string file =
+      "--lcm-url memq:// --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml");
   const Result sim = run(file + " --duration 0.2 --no-realtime");
   EXPECT_EQ(sim.exit_code, 0) << sim.out;
   EXPECT_NE(sim.out.find("the simulated drives use the defaults"), std::string::npos) << sim.out;
@@ -106,13 +109,14 @@ TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
   std::remove(csv.c_str());
   const Result r = run(kRobot + kMove + " --duration 3 --rate 500 --telemetry-rate 500 --no-realtime --csv " + csv);
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  for (const char* line : {"drive 1 (cable 1, node 1): final length", "drive 4 (cable 4, node 4): final length",
-                           "peak following error"})
+  for (const char* line :
+       {"drive 1 (cable 1, node 1): final length", "drive 4 (cable 4, node 4): final length", "peak following error"})
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   std::ifstream in(csv);
   std::string header, row;
   ASSERT_TRUE(std::getline(in, header));
-  EXPECT_EQ(header.rfind("t_s,state,phase,length_cmd_1,target_counts_1,actual_counts_1,following_error_counts_1", 0), 0u)
+  EXPECT_EQ(header.rfind("t_s,state,phase,length_cmd_1,target_counts_1,actual_counts_1,following_error_counts_1", 0),
+            0u)
       << header;
   int rows = 0;
   while (std::getline(in, row)) ++rows;
@@ -123,7 +127,8 @@ TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
 // a gentle move when the window was 20 000 counts (0.3 mm there); in metres it runs, and the summary
 // reports a peak following error of about a millimetre while enabled.
 TEST(WinchController, AHighResolutionEncoderRunsAGentleMove) {
-  const std::string file = "--lcm-url memq:// --robot " + test::source_path("tests/data/user_robots/user-3cable-b-20bit.yaml");
+  const std::string file =
+      "--lcm-url memq:// --robot " + test::source_path("tests/data/user_robots/user-3cable-b-20bit.yaml");
   const Result r = run(file + " --from 0.2 -0.5 0.8 0 0 0 --to 0.3 -0.4 0.9 0 0 0 --duration 4 --no-realtime");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out.find("following error,"), std::string::npos) << r.out;
@@ -139,13 +144,13 @@ TEST(WinchController, AHighResolutionEncoderRunsAGentleMove) {
 // whose SYNCs would come faster than the drives interpolate and run the following error past its
 // window; the move completes later, and the summary counts the dropped periods.
 TEST(WinchController, AStallDropsPeriodsInsteadOfBursting) {
-  const Result r = test::run_program_with(CDPR_WINCH_CONTROLLER, kRobot + kMove + " --duration 4.5 --no-realtime",
-                                          [](pid_t pid) {
-                                            std::this_thread::sleep_for(std::chrono::milliseconds(1100));
-                                            kill(pid, SIGSTOP);
-                                            std::this_thread::sleep_for(std::chrono::milliseconds(120));
-                                            kill(pid, SIGCONT);
-                                          });
+  const Result r = test::run_program_with(
+      CDPR_WINCH_CONTROLLER, kRobot + kMove + " --duration 4.5 --no-realtime --enable-on-start", [](pid_t pid) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+        kill(pid, SIGSTOP);
+        std::this_thread::sleep_for(std::chrono::milliseconds(120));
+        kill(pid, SIGCONT);
+      });
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out.find("following error,"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 moves completed"), std::string::npos) << r.out;
@@ -165,11 +170,13 @@ TEST(WinchController, SimulatedDriveSpeedLimitActs) {
 TEST(WinchController, RunsAListOfGoalsInSequence) {
   // Two moves of 2.4 s and their 1 s holds take about 7 s of control cycles; 10 s leaves room for late
   // cycles on a loaded machine (the move clock is the step count: a late cycle slows the move).
-  const Result r = run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 10 --rate 500 --no-realtime");
+  const Result r =
+      run(kRobot + kMove + " --to 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 10 --rate 500 --no-realtime");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("move 2 planned"), std::string::npos) << r.out;
   size_t completed = 0;
-  for (size_t at = r.out.find("move complete"); at != std::string::npos; at = r.out.find("move complete", at + 1)) ++completed;
+  for (size_t at = r.out.find("move complete"); at != std::string::npos; at = r.out.find("move complete", at + 1))
+    ++completed;
   EXPECT_EQ(completed, 2u) << r.out;
   EXPECT_NE(r.out.find("2 moves completed (2 given, 0 by command)"), std::string::npos) << r.out;
   // A goal of the wrong size is refused.
@@ -209,14 +216,17 @@ TEST(WinchController, HasTheSimulationsPeriodAtAnyRate) {
   const std::string robot = test::source_path("targets/robots/unibo-4cable.yaml");
   for (const char* rate : {"600", "700", "1500", "3000"}) {
     // A fast bus so that the load check accepts every rate.
-    const Result w = run("--robot " + robot + " --no-lcm --quiet --no-realtime --duration 0.02 --bitrate 8000000 --rate " + rate);
+    const Result w =
+        run("--robot " + robot + " --no-lcm --quiet --no-realtime --duration 0.02 --bitrate 8000000 --rate " + rate);
     ASSERT_EQ(w.exit_code, 0) << w.out;
     const size_t at = w.out.find("control period ");
     ASSERT_NE(at, std::string::npos) << w.out;
     const long winch_us = std::stol(w.out.substr(at + 15));
     const std::string json = testing::TempDir() + "period.json";
-    const Result s = test::run_program(CDPR_SIM, "--robot " + robot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-lcm --quiet "
-                                       "--json " + json + " --rate " + rate);
+    const Result s = test::run_program(CDPR_SIM, "--robot " + robot +
+                                                     " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-lcm --quiet "
+                                                     "--json " +
+                                                     json + " --rate " + rate);
     ASSERT_EQ(s.exit_code, 0) << s.out;
     std::ifstream in(json);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -60,7 +60,7 @@ fail() { echo "FAIL: $*"; rc=1; }
 # A winch-controller on CDPR_ with the operator's key; waits until its nonce is heard.
 start_wc() {  # OUT [extra options]
   local out=$1; shift
-  "$build/targets/winch-controller/winch-controller" --robot "$robot" "${from[@]}" --duration 40 --lcm-url "$url" \
+  "$build/targets/winch-controller/winch-controller" --robot "$robot" "${from[@]}" --duration 40 --lcm-url "$url" --enable-on-start \
     --command-key "$work/operator.key" "$@" > "$out" 2>&1 &
   wc=$!
   for _ in $(seq 40); do grep -q "commands: authenticated" "$out" && break; sleep 0.25; done

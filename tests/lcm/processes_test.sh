@@ -68,6 +68,14 @@ status=$("$python" -c "import json, sys; print(json.load(open(sys.argv[1]))['sta
   --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-realtime --duration 30 --lcm-url "$url" \
   --command-key "$work/operator.key" > "$work/wc.out" 2>&1 &
 wc=$!
+# The drives wait for an authenticated ENABLE (no --enable-on-start): sent first.
+enabled="no answer"
+for _ in 1 2 3 4 5 6; do
+  sleep 1
+  enabled=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --wait 1 enable) && break
+done
+echo "$enabled" | sed 's/^/  winch-controller enable: /'
+case "$enabled" in *"ENABLE command"*) ;; *) echo "FAIL: winch-controller did not take the ENABLE command"; rc=1 ;; esac
 wc_goal="no answer"
 for _ in 1 2 3 4 5 6; do
   sleep 1

@@ -1,7 +1,7 @@
 // cdpr-command: sends one command to a running simulation or winch-controller over LCM.
 //   cdpr-command [--key FILE] [--prefix CDPR_|CDPR_SIM_] [--wait S] [--lcm-url URL] SUBCOMMAND
 //   SUBCOMMAND: move x y z e1 e2 e3 [--law is|std|std-long] [--shaper KIND] [--T s] [--alpha a]
-//               | stop | quick-stop | reset | shutdown
+//               | enable | stop | quick-stop | reset | shutdown
 // Every option may come before or after the subcommand. With --key (a file from `cdpr keygen`)
 // the command is authenticated: it waits for the program's nonce (its NONCE channel, once a second)
 // and signs the command with it, the channel name and a counter (host/auth); without --key it is
@@ -31,12 +31,13 @@
 namespace {
 
 struct Answer {
-  bool heard = false;
+  bool heard = false, notes = false;  // notes: the program's own (code 101: an ENABLE taken)
   std::string text;
   bool have_nonce = false;
   std::int64_t nonce = 0;
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const cdpr::event_t* e) {
-    if (e->code == 100 || e->name == "move started" || e->name == "move refused" || e->name == "command refused") {
+    if (e->code == 100 || (notes && e->code == 101) || e->name == "move started" || e->name == "move refused" ||
+        e->name == "command refused") {
       text += e->text + "\n";
       heard = true;
     }
@@ -86,6 +87,9 @@ void declare(CLI::App& app, Options& o) {
       ->expected(6)
       ->required()
       ->check(finite_range(-b::kMaxCoordinate, b::kMaxCoordinate));
+  app.add_subcommand("enable",
+                     "bring the drives up and enable them (winch-controller waits for this after every start, "
+                     "unless --enable-on-start)");
   app.add_subcommand("stop", "stop the move along its path (shaped)");
   app.add_subcommand("quick-stop", "the drives' quick stop (latched as a fault)");
   app.add_subcommand("reset", "reset a fault: re-enable the drives where they stand");
@@ -127,6 +131,7 @@ int main(int argc, char** argv) {
     return 3;
   }
   Answer answer;
+  answer.notes = name == "enable";
   lcm.subscribe(o.prefix + "EVENTS", &Answer::on_event, &answer);
   lcm.subscribe(o.prefix + "PLAN", &Answer::on_plan, &answer);
   lcm.subscribe(o.prefix + "NONCE", &Answer::on_nonce, &answer);
@@ -135,6 +140,7 @@ int main(int argc, char** argv) {
               : name == "stop"       ? cdpr::command_t::STOP
               : name == "quick-stop" ? cdpr::command_t::QUICK_STOP
               : name == "reset"      ? cdpr::command_t::RESET
+              : name == "enable"     ? cdpr::command_t::ENABLE
                                      : cdpr::command_t::SHUTDOWN;
   for (size_t k = 0; k < o.goal.size() && k < 6; ++k) c.goal[k] = o.goal[k];
   c.law = o.law;

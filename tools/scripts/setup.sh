@@ -17,6 +17,7 @@ packages=(
   python3-matplotlib python3-numpy xvfb
   libsodium-dev
   libglpk-dev glpk-utils
+  systemd adduser stress-ng
 )
 missing=()
 for p in "${packages[@]}"; do

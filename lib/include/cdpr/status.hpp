@@ -27,6 +27,7 @@ enum class Status {
   kWinchMismatch,           // the drive master's winch parameters are not the robot's (generator and bus disagree)
   kDiverged,                // the predicted free motion ran away (the internal dynamics' integration diverged)
   kUnstableZeroDynamics,    // prescribing the controlled point's motion makes the free coordinates' dynamics unstable
+  kUnavailable,             // a resource not there yet (a network, a CAN interface down): a retry may succeed
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

@@ -3,6 +3,7 @@
 // hands its samples to.
 #pragma once
 
+#include <atomic>
 #include <memory>
 
 #include "cdpr/host/app/run_setup.hpp"
@@ -26,6 +27,8 @@ class LcmSession {
   void stop();
   CycleObserver* observer() { return observer_.get(); }
   bool commands() const { return commands_; }
+  // Set when a SHUTDOWN came while the drives were never enabled (null without commands).
+  const std::atomic<bool>* shutdown_while_off() const { return commands_ ? &listener_.shutdown_while_off() : nullptr; }
   Telemetry& telemetry() { return telemetry_; }
   // Moves submitted by command (0 without commands).
   std::uint64_t commands_submitted() const { return commands_ ? listener_.submitted() : 0; }

@@ -15,6 +15,7 @@
 
 #include <time.h>
 
+#include "cdpr/control/latency_histogram.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/host/control/control_loop.hpp"
 
@@ -53,10 +54,15 @@ class RealTimeClock final : public Clock {
   void next() override;
   std::uint64_t late() const override { return late_; }
   std::uint64_t skipped() const override { return skipped_; }
+  // Per cycle, as cyclictest: the wake-up latency (woken against the absolute target) and the step
+  // time (woken to asleep again), in fixed histograms.
+  const control::CycleLatency& latency() const { return latency_; }
 
  private:
   std::int64_t period_ns_;
-  timespec next_{}, t0_{};
+  timespec next_{}, t0_{}, woke_{};
+  bool woken_ = false;
+  control::CycleLatency latency_;
   std::uint64_t late_ = 0, skipped_ = 0;
 };
 
@@ -80,6 +86,15 @@ class RunHooks {
   }
 };
 
+// Where the loop's lines go ("signal: disabling the drives", ...). The loop runs in the control thread:
+// a real-time program hands them to another thread (winch-controller: the telemetry's publisher,
+// through its ring), never printing from the cycle. Null: printed at once (the simulation).
+class LineSink {
+ public:
+  virtual ~LineSink() = default;
+  virtual void line(double t, const char* text) = 0;  // no heap, no lock, no I/O
+};
+
 struct RunPolicy {
   double duration = 0.0;           // s (0: none)
   bool end_when_done = false;      // the given goals done (and may_submit again) end the run
@@ -88,15 +103,22 @@ struct RunPolicy {
   double bring_up_timeout = 0.0;   // s (0: none)
   bool log = false;                // a line for the way out ("signal: disabling the drives", ...)
   int shutdown_cycles = 4;         // cycles in the shutdown state before the end (the last frames delivered)
+  LineSink* lines = nullptr;       // where the lines go (null: stdout at once)
+  // Set (by the command listener) when a SHUTDOWN came while the drives were never brought up: the
+  // run ends as a commanded shutdown.
+  const std::atomic<bool>* shutdown_while_off = nullptr;
 };
 
 struct RunOutcome {
   Status cycle_status = Status::kOk;  // not kOk: a cycle failed (the plant left the workspace)
   double failed_at = 0.0;             // s, when it did
   bool bring_up_timed_out = false;
-  bool trouble = false;    // a fault or a refusal at run time
-  std::string exit_cause;  // "signal", "duration reached", "shutdown command", ...
+  bool trouble = false;             // a fault or a refusal at run time
+  bool fault = false;               // the controller was in a fault at some time
+  bool commanded_shutdown = false;  // a SHUTDOWN command ended the run
+  const char* exit_cause = "";      // "signal", "duration reached", "shutdown command", ...
   std::uint64_t cycles = 0, late = 0, skipped = 0;
+  std::uint64_t enabled_cycles = 0;  // cycles with any drive in operation enabled
   std::size_t submitted = 0;
   double wall_s = 0.0;
   std::int64_t peak_following[kMaxCables] = {};  // counts, per drive, while enabled
@@ -108,7 +130,9 @@ RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const con
 // SIGINT and SIGTERM set the returned flag.
 const std::atomic<bool>& install_stop_signals();
 
-// SCHED_FIFO priority 80 and mlockall, when permitted (a line each either way).
-void enter_real_time();
+// SCHED_FIFO priority 80 for the calling thread (the control thread) alone, pinned to `cpu` when
+// >= 0, and mlockall, when permitted (a line each either way). Threads started afterwards inherit the
+// policy: the program's other threads set SCHED_OTHER themselves (host/lcm's run_at_normal_priority).
+void enter_real_time(int cpu = -1);
 
 }  // namespace cdpr::host

@@ -1,5 +1,6 @@
 // Commands over LCM (the COMMAND channel): a goal with its law and shaper options, stop, quick stop,
-// reset, shutdown.
+// reset, shutdown, enable (the drives are brought up and enabled only by it, or by the program's
+// --enable-on-start: never by a (re)start of the program itself).
 //
 // Trust: every datagram is checked before anything else by the auth::Verifier (size first: more
 // than kMaxCommandBytes is dropped unread; then sender, MAC over the channel and the encoding,
@@ -52,8 +53,8 @@ struct MoveDefaults {
   LawKind law = LawKind::kShaped;
   ShaperKind shaper = ShaperKind::kMulti;
   double T = 1.5, alpha = 0.2;
-  double jerk_time = 0.0;  // s: a jerk-limited base law (0: the trapezoid)
-  double tolerance = 0.05; // residual tolerance of the band and EI shapers
+  double jerk_time = 0.0;   // s: a jerk-limited base law (0: the trapezoid)
+  double tolerance = 0.05;  // residual tolerance of the band and EI shapers
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
@@ -100,8 +101,8 @@ inline int lock_current_memory() {
 
 // How commands are authenticated (before CommandListener::start).
 struct CommandSecurity {
-  bool insecure = false;         // unauthenticated commands are taken (--insecure-commands)
-  std::vector<auth::Key> keys;   // --command-key: the senders whose commands are taken
+  bool insecure = false;        // unauthenticated commands are taken (--insecure-commands)
+  std::vector<auth::Key> keys;  // --command-key: the senders whose commands are taken
   bool takes_commands() const { return insecure || !keys.empty(); }
   // One line for the start and every summary: "commands: authenticated (1 key)", "commands:
   // INSECURE (--insecure-commands: anyone who reaches the LCM port moves the robot)", or "commands
@@ -132,13 +133,18 @@ class CommandListener {
   // Subscribes to prefix + COMMAND on the telemetry's LCM and starts handling (its own thread) and
   // planning (a worker).
   // An Error when there is no LCM, the key cannot be read or the subscription fails.
-  Error start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits, const MoveDefaults& defaults);
+  Error start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+              const MoveDefaults& defaults);
   // Ends both threads (planning is bounded: at most one dry run of kMaxDryRunSteps).
   void stop();
 
   // ---- the control thread ----------------------------------------------------------------------------
   void observe(std::uint64_t utime, const control::WinchController& c);
   void deliver(control::WinchController& c);
+
+  // A SHUTDOWN delivered while the drives were never brought up (the controller cannot take it: the
+  // program ends as commanded).
+  const std::atomic<bool>& shutdown_while_off() const { return shutdown_while_off_; }
 
   std::uint64_t received() const { return received_.load(); }
   std::uint64_t refused() const { return refused_.load(); }
@@ -187,8 +193,10 @@ class CommandListener {
   Vec6<double> last_pose_ = Vec6<double>::Zero();  // (control thread) the last streamed pose
 
   // The latched commands (bits kLatch*), set by the LCM thread, taken by the control thread.
-  static constexpr unsigned kLatchStop = 1u, kLatchQuickStop = 2u, kLatchShutdown = 4u, kLatchReset = 8u;
+  static constexpr unsigned kLatchStop = 1u, kLatchQuickStop = 2u, kLatchShutdown = 4u, kLatchReset = 8u,
+                            kLatchEnable = 16u;
   std::atomic<unsigned> latched_{0};
+  std::atomic<bool> shutdown_while_off_{false};
   std::atomic<std::uint32_t> stops_{0};  // stop-like commands latched so far (a plan begun before one is stale)
 
   // The planner's one slot (under plan_mutex_): a goal to plan; then the mailbox to the cycle.

@@ -29,8 +29,11 @@
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
+#include <pthread.h>
+#include <sched.h>
 
 #include "cdpr/bus_t.hpp"
+#include "cdpr/control/latency_histogram.hpp"
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/drives_t.hpp"
 #include "cdpr/event_t.hpp"
@@ -44,6 +47,17 @@
 
 namespace cdpr::host {
 
+// The calling thread at normal priority (SCHED_OTHER, nice 0), set explicitly: the LCM, planner and
+// publisher threads start from the control thread's process, which may be SCHED_FIFO; only the
+// control thread is real time. `name` (at most 15 characters) names the thread (ps, top, /proc). 0, or
+// the errno.
+inline int run_at_normal_priority(const char* name) {
+  pthread_setname_np(pthread_self(), name);
+  sched_param sp{};
+  sp.sched_priority = 0;
+  return pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
+
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 inline constexpr const char* kSimulationPrefix = "CDPR_SIM_";
 inline constexpr const char* kControllerPrefix = "CDPR_";
@@ -51,7 +65,7 @@ inline constexpr const char* kControllerPrefix = "CDPR_";
 struct TelemetryConfig {
   std::string url = kDefaultLcmUrl;  // "" = no LCM
   std::string prefix = kSimulationPrefix;
-  std::string log_path;              // "" = no log
+  std::string log_path;  // "" = no log
   // "" = none: one row per DRIVES record (the telemetry rate; --telemetry-rate = the control rate
   // gives every cycle): time, controller state, per cable the commanded length, target and actual
   // counts, following error, actual length. Written by the publisher thread, never by the cycle.
@@ -80,7 +94,6 @@ struct PlanRecord {
   std::string text;  // the verdict in words ("accepted", or why not)
 };
 
-
 class Telemetry {
  public:
   Telemetry();
@@ -98,15 +111,22 @@ class Telemetry {
   // After each step: SETPOINT and DRIVES at the telemetry rate, BUS at 1 Hz. `cycle` counts steps.
   void after_step(std::uint64_t utime, const control::WinchController& controller, std::uint64_t cycle,
                   std::uint64_t late_cycles = 0);
+  // The real-time clock's latency record, summarised into BUS (null: none, a simulated clock).
+  void set_cycle_latency(const control::CycleLatency* latency) { latency_ = latency; }
   // Whether this cycle is one of the telemetry rate's (for the simulation's PLANT record).
   bool telemetry_cycle(std::uint64_t cycle) const { return cycle % decimation_ == 0; }
   void push_plant(const cdpr::plant_t& plant);
   void push_event(const control::Event& event);
+  // A line of the program's (the runner's way out, ...): printed and published (EVENTS, code 101) by
+  // the publisher thread, so that a stalled stdout never stalls the cycle. Truncated to kLineBytes.
+  void push_line(std::uint64_t utime, const char* text);
 
   // ---- other threads --------------------------------------------------------------------------------
   void publish_plan(const PlanRecord& plan);
   // A refusal by the program (not the controller): an EVENTS message with code 100.
   void publish_refusal(std::uint64_t utime, const std::string& text, Status status);
+  // A note of the program (a command taken, ...): an EVENTS message with code 101, and a line.
+  void publish_note(std::uint64_t utime, const std::string& text);
   // Blocks until everything queued so far is published (a deterministic order before a run starts).
   void flush();
 
@@ -118,7 +138,12 @@ class Telemetry {
   std::uint64_t waits() const { return waits_; }  // times the control thread waited for room
 
  private:
-  using Record = std::variant<cdpr::setpoint_t, cdpr::drives_t, cdpr::plant_t, cdpr::bus_t, control::Event>;
+  static constexpr std::size_t kLineBytes = 160;
+  struct Line {
+    std::uint64_t utime = 0;
+    char text[kLineBytes] = {};
+  };
+  using Record = std::variant<cdpr::setpoint_t, cdpr::drives_t, cdpr::plant_t, cdpr::bus_t, control::Event, Line>;
   static constexpr std::size_t kRing = 8192;
   void push(const Record& r);
   void run();
@@ -130,6 +155,7 @@ class Telemetry {
 
   TelemetryConfig config_;
   const Robot* robot_ = nullptr;
+  const control::CycleLatency* latency_ = nullptr;
   std::unique_ptr<lcm::LCM> lcm_;
   std::unique_ptr<lcm::LogFile> log_;
   std::FILE* csv_ = nullptr;
