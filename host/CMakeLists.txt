@@ -21,8 +21,10 @@ function(cdpr_host_library name)
   set(CDPR_HOST_LIBRARIES ${CDPR_HOST_LIBRARIES} cdpr_host_${name} CACHE INTERNAL "")
 endfunction()
 
+# Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
+cdpr_host_library(io SOURCES io/atomic_file.cpp)
 # Robot files (YAML).
-cdpr_host_library(config SOURCES config/robot_file.cpp PRIVATE yaml-cpp)
+cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
 # CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
@@ -54,7 +56,7 @@ if(CDPR_BUILD_ESTIMATION)
   cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp
                     estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
                     estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
-                    PUBLIC cdpr::host_sim Ceres::ceres PRIVATE fmt::fmt)
+                    PUBLIC cdpr::host_sim Ceres::ceres PRIVATE cdpr::host_io fmt::fmt)
 endif()
 # Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).
 if(CDPR_BUILD_IDENTIFICATION)
@@ -63,7 +65,7 @@ if(CDPR_BUILD_IDENTIFICATION)
   find_package(Ceres 2.1 REQUIRED)
   cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
                     identification/row_model.cpp identification/identification.cpp
-                    PUBLIC Ceres::ceres PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+                    PUBLIC Ceres::ceres PRIVATE cdpr::host_io fmt::fmt nlohmann_json::nlohmann_json)
 endif()
 
 # cdpr::host: every host library built.
@@ -74,7 +76,7 @@ set_target_properties(cdpr_host PROPERTIES EXPORT_NAME host)
 
 # The host parts the no-heap test compiles with Eigen's allocation check (tests only).
 if(CDPR_BUILD_TESTS)
-  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
+  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp io/atomic_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
               sim/virtual_drive.cpp sim/virtual_drive_objects.cpp
               sim/drive_simulator.cpp)
   target_include_directories(cdpr_host_nomalloc PUBLIC ${PROJECT_SOURCE_DIR}/host/include)

@@ -36,6 +36,8 @@ cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
 cdpr_test(test_canopen_files unit unit/canopen_files_test.cpp)
 target_link_libraries(test_canopen_files PRIVATE cdpr::host_canopen)
+cdpr_test(test_atomic_file unit unit/atomic_file_test.cpp)
+target_link_libraries(test_atomic_file PRIVATE cdpr::host_io)
 # The no-heap test links lib/ (and the loader, loopback bus and simulated drives) built with
 # EIGEN_RUNTIME_NO_MALLOC and assertions on (lib's cdpr_core_nomalloc, host's cdpr_host_nomalloc), so
 # Eigen aborts on any allocation inside the library.
@@ -66,6 +68,13 @@ cdpr_test(test_sim_program integration integration/sim_program_test.cpp)
 target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
 add_dependencies(test_sim_program cdpr-sim)
 cdpr_test(test_cli integration integration/cli_test.cpp)
+# Issue 20: no tool loses or misreports a file; no bad file passes (the programs and the CLI as run).
+cdpr_test(test_files integration integration/files_test.cpp)
+target_link_libraries(test_files PRIVATE cdpr::host_estimation)
+target_compile_definitions(test_files PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>" CDPR_SIM="$<TARGET_FILE:cdpr-sim>"
+                           CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>"
+                           CDPR_LCM_PYTHON="${CDPR_LCM_PYTHON_DIR}")
+add_dependencies(test_files cdpr cdpr-sim winch-controller)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 

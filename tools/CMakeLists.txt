@@ -19,7 +19,7 @@ add_executable(cdpr
   cdpr/keygen_command.cpp
   cdpr/dcf_command.cpp
 )
-target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_config cdpr::host_auth cdpr::host_estimation cdpr::host_identification cdpr::host_canopen CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(cdpr PRIVATE cdpr::core cdpr::host_io cdpr::host_config cdpr::host_auth cdpr::host_estimation cdpr::host_identification cdpr::host_canopen CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(cdpr PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)
 
 add_subdirectory(lcm)

@@ -6,8 +6,12 @@
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
+
+#include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -42,7 +46,11 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// Unknown keys and keys given twice are refused. A map's lookup by key finds one of two equal keys
+// (yaml-cpp the first, PyYAML the last: `mass: 8` then `mass: 800` means what the reader decides), so
+// duplicates are found by iterating the pairs, which yaml-cpp keeps both of.
 void check_keys(const YAML::Node& node, const std::string& prefix, std::initializer_list<const char*> allowed) {
+  std::vector<std::pair<std::string, int>> seen;  // key, 1-based line
   for (const auto& item : node) {
     const std::string k = item.first.as<std::string>();
     bool known = false;
@@ -55,6 +63,12 @@ void check_keys(const YAML::Node& node, const std::string& prefix, std::initiali
     }
     if (!known)
       throw KeyError{join(prefix, k), nearest ? "unknown key (did you mean '" + std::string(nearest) + "'?)" : "unknown key"};
+    const int line = item.first.Mark().line + 1;
+    for (const auto& [key, first] : seen)
+      if (key == k)
+        throw KeyError{join(prefix, k), "given twice (lines " + std::to_string(first) + " and " + std::to_string(line) +
+                                            "): keep one (readers disagree on which counts)"};
+    seen.emplace_back(k, line);
   }
 }
 
@@ -321,9 +335,10 @@ Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& o
 Result<RobotFile> load_robot_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) return file_error(path, "", "cannot be opened");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_robot_yaml(text.str(), path);
+  // The size is checked before reading (kMaxRobotFileBytes; the paper's robot is 2 kB).
+  Result<std::string> text = read_file_capped(path, kMaxRobotFileBytes, "robot files");
+  if (!text) return make_error(Status::kInvalidRobot, text.error().message);
+  return parse_robot_yaml(*text, path);
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #include "cdpr/host/estimation/oscillation_record.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -7,6 +8,8 @@
 #include <sstream>
 
 #include <fmt/format.h>
+
+#include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -43,6 +46,14 @@ Error bad(std::string message) {
 }  // namespace
 
 Result<OscillationRecord> parse_record_csv(const std::string& text) {
+  // Every writer of ours ends each record with its newline in one write: a last line without one was
+  // cut short (a writer killed mid-line, a full disk) and its last number may be a prefix of the real one.
+  const std::size_t last_newline = text.find_last_of('\n');
+  if (!trim(last_newline == std::string::npos ? text : text.substr(last_newline + 1)).empty())
+    return bad(
+        fmt::format("line {} (the last): no newline at its end: a torn record (the writer was killed or the "
+                    "disk was full); delete that line to read the rest",
+                    std::count(text.begin(), text.end(), '\n') + 1));
   OscillationRecord r;
   std::istringstream in(text);
   std::string line;
@@ -106,10 +117,7 @@ Result<OscillationRecord> read_record_csv(const std::string& path) {
 }
 
 Error write_record_csv(const std::string& path, const OscillationRecord& record) {
-  std::ofstream f(path);
-  if (!f) {
-    return bad(path + ": cannot write");
-  }
+  std::ostringstream f;
   f << "t";
   for (const std::string& n : record.names) f << "," << n;
   f << "\n";
@@ -118,10 +126,7 @@ Error write_record_csv(const std::string& path, const OscillationRecord& record)
     for (int c = 0; c < record.channels(); ++c) f << fmt::format(",{:.9g}", record.y(k, c));
     f << "\n";
   }
-  if (!f) {
-    return bad(path + ": write failed");
-  }
-  return Error::ok();
+  return write_file_atomic(path, f.str());  // whole or not at all; ENOSPC and EIO named
 }
 
 Error check_record(const OscillationRecord& r) {

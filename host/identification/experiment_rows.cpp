@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdint>
 #include <numeric>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -37,9 +38,11 @@ Error row_cables(const json& r, const Robot& robot, const std::string& where, co
     return bad(fmt::format("{}: {} cables; the robot file has {} ({})", where, cj.size(), robot.n, have));
   row.n_cables = static_cast<int>(cj.size());
   for (int c = 0; c < row.n_cables; ++c) {
-    const std::string name = cj[c].is_string()           ? cj[c].get<std::string>()
-                             : cj[c].is_number_integer() ? std::to_string(cj[c].get<int>())
-                                                         : std::string("?");
+    // A number keeps every digit (4294967297 is not cable 1: no cast to int before the lookup).
+    const std::string name = cj[c].is_string()            ? cj[c].get<std::string>()
+                             : cj[c].is_number_unsigned() ? std::to_string(cj[c].get<std::uint64_t>())
+                             : cj[c].is_number_integer()  ? std::to_string(cj[c].get<std::int64_t>())
+                                                          : cj[c].dump();
     int idx = -1;
     for (int i = 0; i < robot.n; ++i)
       if (name == robot.cables[i].name) idx = i;
@@ -127,10 +130,24 @@ Error row_measurements(const json& r, const std::string& where, ExperimentRow& r
   return Error::ok();
 }
 
+// `exp`: an integer in 0..kMaxExp, else the row number (a value out of range is refused, never wrapped).
+constexpr std::int64_t kMaxExp = 1000000000;
+Error row_exp(const json& r, int k, int& exp) {
+  exp = k;
+  if (!r.is_object() || !r.contains("exp")) return Error::ok();
+  const json& e = r["exp"];
+  if (!e.is_number_integer()) return bad(fmt::format("row {}: \"exp\" must be an integer, got {}", k, e.dump()));
+  const bool in_range = e.is_number_unsigned() ? e.get<std::uint64_t>() <= static_cast<std::uint64_t>(kMaxExp)
+                                               : e.get<std::int64_t>() >= 0 && e.get<std::int64_t>() <= kMaxExp;
+  if (!in_range) return bad(fmt::format("row {}: \"exp\" = {} is outside 0..{}", k, e.dump(), kMaxExp));
+  exp = static_cast<int>(e.get<std::int64_t>());
+  return Error::ok();
+}
+
 Result<ExperimentRow> parse_row(const json& r, int k, const Robot& robot, const std::string& have) {
   ExperimentRow row;
   row.row = k;
-  row.exp = r.contains("exp") && r["exp"].is_number_integer() ? r["exp"].get<int>() : k;
+  if (Error e = row_exp(r, k, row.exp)) return e;
   const std::string where = fmt::format("row {} (exp {})", k, row.exp);
   if (!r.is_object() || !r.contains("cables") || !r["cables"].is_array() || !r.contains("l") || !r.contains("f_exp"))
     return bad(where + ": needs \"cables\", \"l\" and \"f_exp\"");
@@ -145,19 +162,36 @@ Result<ExperimentRow> parse_row(const json& r, int k, const Robot& robot, const 
 
 Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, const Robot& robot) {
   json doc;
+  // The row being read when the parser fails: an object opened at depth 2 is one of "rows" (the
+  // callback sees each before the lexer reaches its numbers).
+  int reading_row = 0;
+  const json::parser_callback_t count_rows = [&reading_row](int depth, json::parse_event_t event, json&) {
+    if (event == json::parse_event_t::object_start && depth == 2) ++reading_row;
+    return true;
+  };
   try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return bad(fmt::format("not JSON: {}", e.what()));
+    doc = json::parse(text, count_rows);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
+    const std::string at = reading_row > 0 ? fmt::format("row {}: ", reading_row) : std::string();
+    return bad(fmt::format("{}not JSON: {}", at, e.what()));
   }
   if (!doc.is_object() || !doc.contains("rows") || !doc["rows"].is_array())
     return bad("the file needs an object with a \"rows\" array");
+  if (doc["rows"].size() > kMaxExperimentRows)
+    return bad(fmt::format("{} rows: at most {} are read", doc["rows"].size(), kMaxExperimentRows));
   std::string have;
   for (int i = 0; i < robot.n; ++i) have += std::string(i ? ", " : "") + robot.cables[i].name;
   std::vector<ExperimentRow> rows;
   int k = 0;
   for (const json& r : doc["rows"]) {
-    Result<ExperimentRow> row = parse_row(r, ++k, robot, have);
+    ++k;
+    // Any type or range error nlohmann finds in a row is that row's refusal, never an abort.
+    Result<ExperimentRow> row = bad(fmt::format("row {}: unreadable", k));
+    try {
+      row = parse_row(r, k, robot, have);
+    } catch (const json::exception& e) {
+      return bad(fmt::format("row {}: {}", k, e.what()));
+    }
     if (!row) return row.error();
     rows.push_back(std::move(row).value());
   }
@@ -166,11 +200,10 @@ Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, co
 }
 
 Result<std::vector<ExperimentRow>> read_experiments(const std::string& path, const Robot& robot) {
-  std::ifstream f(path);
-  if (!f) return bad(path + ": cannot open");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  Result<std::vector<ExperimentRow>> rows = parse_experiments(ss.str(), robot);
+  // The size is checked before the file is read (a 77 MB file took 1.35 GB as a JSON tree).
+  Result<std::string> text = read_file_capped(path, kMaxExperimentsBytes, "experiments files");
+  if (!text) return text.error();
+  Result<std::vector<ExperimentRow>> rows = parse_experiments(*text, robot);
   if (!rows) return bad(path + ": " + rows.error().message);
   return rows;
 }

@@ -52,4 +52,4 @@ endif()
 # thread (LCM and/or its own log), commands from LCM to the control thread, and the observer that
 # turns a control loop's plain samples into both.
 cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp lcm_observer.cpp
-                  PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth Threads::Threads)
+                  PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth cdpr::host_io Threads::Threads)

@@ -13,7 +13,6 @@ namespace cdpr::host {
 Telemetry::Telemetry() = default;
 Telemetry::~Telemetry() {
   stop();
-  if (csv_) std::fclose(csv_);
 }
 
 Error Telemetry::start(const TelemetryConfig& config, const Robot& robot) {
@@ -35,25 +34,19 @@ Error Telemetry::start(const TelemetryConfig& config, const Robot& robot) {
               " (on a machine whose loopback has no multicast, run inside a network namespace, or use memq://)");
     }
   }
-  if (!config.log_path.empty()) {
-    log_ = std::make_unique<lcm::LogFile>(config.log_path, "w");
-    if (!log_->good()) {
-      log_.reset();
-      return make_error(Status::kInvalidArgument, "cannot write the LCM log " + config.log_path);
-    }
-  }
+  // Never the previous run's files replaced silently (an automatic restart would erase a failed run's
+  // log): an existing file is refused unless --overwrite.
+  if (!config.log_path.empty())
+    if (Error e = log_.open(config.log_path, config.overwrite, "the LCM log")) return e;
   if (!config.csv_path.empty()) {
-    csv_ = std::fopen(config.csv_path.c_str(), "w");
-    if (!csv_) {
-      return make_error(Status::kInvalidArgument, "cannot write the CSV " + config.csv_path);
-    }
-    std::fprintf(csv_, "t_s,state,phase");
+    if (Error e = csv_.open(config.csv_path, config.overwrite, "the CSV")) return e;
+    std::string header = "t_s,state,phase";
     for (int i = 0; i < robot.n; ++i) {
-      const char* c = robot.cables[i].name;
-      std::fprintf(csv_, ",length_cmd_%s,target_counts_%s,actual_counts_%s,following_error_counts_%s,actual_length_%s",
-                   c, c, c, c, c);
+      const std::string c = robot.cables[i].name;
+      header += ",length_cmd_" + c + ",target_counts_" + c + ",actual_counts_" + c + ",following_error_counts_" + c +
+                ",actual_length_" + c;
     }
-    std::fprintf(csv_, "\n");
+    if (Error e = csv_.append(header + "\n")) return e;
   }
   ring_ = std::make_unique<SpscRing<Record, kRing>>();
   buffer_.assign(1 << 16, 0);
@@ -67,11 +60,13 @@ void Telemetry::stop() {
   if (!thread_.joinable()) return;
   running_ = false;
   thread_.join();
-  log_.reset();  // closes the file
-  if (csv_) {
-    std::fclose(csv_);
-    csv_ = nullptr;
-  }
+  (void)log_.close();  // flushed and fsync'ed; an error stays in output_error()
+  (void)csv_.close();
+}
+
+Error Telemetry::output_error() const {
+  if (log_.error()) return log_.error();
+  return csv_.error();
 }
 
 // ---- the control thread ----------------------------------------------------------------------------
@@ -226,15 +221,7 @@ void Telemetry::emit(const char* channel, std::int64_t utime, const Msg& msg) {
   if (msg.encode(buffer_.data(), 0, size) != size) return;
   const std::string name = config_.prefix + channel;
   if (lcm_) lcm_->publish(name, buffer_.data(), static_cast<unsigned int>(size));
-  if (log_) {
-    lcm::LogEvent ev;
-    ev.eventnum = log_events_++;
-    ev.timestamp = utime;  // the record's own (simulated) time: a repeatable log
-    ev.channel = name;
-    ev.datalen = size;
-    ev.data = buffer_.data();
-    log_->writeEvent(&ev);
-  }
+  if (log_.is_open()) log_event(utime, name, size);
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -270,7 +257,7 @@ void Telemetry::handle(const Record& r) {
     last_setpoint_ = *s;
   } else if (const auto* d = std::get_if<cdpr::drives_t>(&r)) {
     emit("DRIVES", d->utime, *d);
-    if (csv_) csv_row(*d);
+    if (csv_.is_open()) csv_row(*d);
   } else if (const auto* p = std::get_if<cdpr::plant_t>(&r)) {
     emit("PLANT", p->utime, *p);
   } else if (const auto* b = std::get_if<cdpr::bus_t>(&r)) {
@@ -304,13 +291,42 @@ void Telemetry::handle(const Record& r) {
   }
 }
 
+// One LCM log event (LCM's format: a 28-byte big-endian header, the channel, the data) in one record
+// of the log's StreamFile: a SIGKILL leaves whole events, and the log tool names a torn one.
+void Telemetry::log_event(std::int64_t utime, const std::string& channel, int size) {
+  std::string& e = record_;
+  e.clear();
+  auto be = [&e](std::uint64_t v, int bytes) {
+    for (int k = bytes - 1; k >= 0; --k) e.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  };
+  be(0xEDA1DA01u, 4);
+  be(static_cast<std::uint64_t>(log_events_++), 8);
+  be(static_cast<std::uint64_t>(utime), 8);  // the record's own (simulated) time: a repeatable log
+  be(channel.size(), 4);
+  be(static_cast<std::uint64_t>(size), 4);
+  e += channel;
+  e.append(reinterpret_cast<const char*>(buffer_.data()), static_cast<std::size_t>(size));
+  (void)log_.append(e);
+}
+
 void Telemetry::csv_row(const cdpr::drives_t& d) {
   const cdpr::setpoint_t& s = last_setpoint_;
-  std::fprintf(csv_, "%.6f,%d,%d", d.utime * 1e-6, s.state, s.phase);
-  for (int i = 0; i < d.n; ++i)
-    std::fprintf(csv_, ",%.9f,%d,%d,%d,%.9f", s.utime == d.utime && i < s.n ? s.lengths[i] : 0.0, d.target_counts[i],
-                 d.actual_counts[i], d.following_error[i], d.actual_lengths[i]);
-  std::fprintf(csv_, "\n");
+  char cell[128];
+  std::string& line = record_;
+  line.clear();
+  std::snprintf(cell, sizeof cell, "%.6f,%d,%d", d.utime * 1e-6, s.state, s.phase);
+  line += cell;
+  // Every row has the header's columns: before the bus is up (no drive data) the cable cells are nan.
+  for (int i = 0; i < robot_->n; ++i) {
+    if (i < d.n)
+      std::snprintf(cell, sizeof cell, ",%.9f,%d,%d,%d,%.9f", s.utime == d.utime && i < s.n ? s.lengths[i] : 0.0,
+                    d.target_counts[i], d.actual_counts[i], d.following_error[i], d.actual_lengths[i]);
+    else
+      std::snprintf(cell, sizeof cell, ",nan,nan,nan,nan,nan");
+    line += cell;
+  }
+  line += '\n';
+  (void)csv_.append(line);  // whole lines only; an error stays in output_error()
 }
 
 void Telemetry::publish_side() {
@@ -376,6 +392,8 @@ void Telemetry::run() {
       any = true;
     }
     if (!any) {
+      (void)log_.flush_if_due();  // at least once a second: a SIGKILL loses at most the last second
+      (void)csv_.flush_if_due();
       if (!running_.load() && ring_->empty()) {
         publish_side();
         return;

@@ -28,6 +28,7 @@ const char* status_name(Status status) {
     case Status::kDiverged: return "kDiverged";
     case Status::kUnstableZeroDynamics: return "kUnstableZeroDynamics";
     case Status::kUnavailable: return "kUnavailable";
+    case Status::kIoError: return "kIoError";
   }
   return "kUnknown";
 }
@@ -60,6 +61,7 @@ const char* status_message(Status status) {
     case Status::kUnstableZeroDynamics:
       return "with the controlled point's motion prescribed, the free coordinates' dynamics are unstable";
     case Status::kUnavailable: return "not available yet (a network or a bus interface not up): a retry may succeed";
+    case Status::kIoError: return "a file could not be read or written";
   }
   return "unknown status";
 }

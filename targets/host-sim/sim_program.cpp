@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <utility>
 
@@ -12,6 +11,7 @@
 #include "cdpr/host/app/lcm_session.hpp"
 #include "cdpr/host/app/run_setup.hpp"
 #include "cdpr/host/app/runner.hpp"
+#include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/host/sim/simulation.hpp"
 
 namespace cdpr::host {
@@ -179,8 +179,8 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
 }
 
 // The summary: the plant beside the prediction, per move; JSON to `json_path` if given.
-void summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& rec, const RunOutcome& r, LcmSession& lcm,
-               const SimOptions& o) {
+Error summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& rec, const RunOutcome& r, LcmSession& lcm,
+                const SimOptions& o) {
   const PlantSettings& ps = s.plant;
   const Plant& plant = sim.plant();
   const double simulated = sim.time();
@@ -213,7 +213,8 @@ void summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& rec
   std::printf("\nsimulated %.2f s in %.2f s of wall time (%.0fx real time); %llu messages published, %llu dropped\n",
               simulated, r.wall_s, simulated / r.wall_s, static_cast<unsigned long long>(t.published()),
               static_cast<unsigned long long>(t.dropped()));
-  if (!o.json_path.empty()) std::ofstream(o.json_path) << out.dump(2) << "\n";
+  if (!o.json_path.empty()) return write_file_atomic(o.json_path, out.dump(2) + "\n");
+  return Error::ok();
 }
 
 int fail(const Error& e) {
@@ -250,6 +251,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
     const std::string problem = check_plant_settings(p);
     return problem.empty() ? Error::ok() : make_error(Status::kInvalidArgument, "plant: " + problem);
   };
+  if (Error e = refuse_output_onto_input({"--json", so.json_path}, {{"--robot", o.robot_file}}, false)) return fail(e);
   auto setup = prepare_run(o, request);
   if (!setup) return fail(setup.error());
   const RunSetup& s = **setup;
@@ -287,7 +289,13 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
     std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", sim->plant().time());
   if (r.bring_up_timed_out) std::fprintf(stderr, "error: the drives did not come up within 5 s\n");
   lcm.stop();
-  summarise(s, *sim, recorder, r, lcm, so);
+  const Error written = summarise(s, *sim, recorder, r, lcm, so);
+  // An output not written whole (a full disk, EIO) is a failed run (exit 1), whatever the plant did.
+  for (const Error& e : {lcm.telemetry().output_error(), written})
+    if (e) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      return 1;
+    }
   // A slack cable is a result of the simulation (in the summary), not a failure of the program.
   return r.trouble ? 1 : 0;
 }

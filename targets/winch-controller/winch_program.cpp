@@ -211,6 +211,8 @@ int run_winch_controller(const ProgramOptions& o, const WinchOptions& w) {
     }
   summarise(s, loop.controller(), r, lcm);
   print_latency(clock.latency());
+  // A log or CSV not written whole (a full disk, EIO) is a failed run, whatever the robot did.
+  if (Error e = lcm.telemetry().output_error()) return exit_with(e, kExitFault);
   return exit_code(r);
 }
 

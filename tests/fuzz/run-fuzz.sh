@@ -21,7 +21,7 @@ case "$target" in
     cp -n "$src"/tests/fuzz/corpus/* "$out/corpus/" 2>/dev/null || true
     max_len=256; what="the CANopen decoders and DriveMaster" ;;
   robot_file)
-    clang++ "${flags[@]}" "$src/tests/fuzz/robot_file_fuzz.cpp" "$src/host/config/robot_file.cpp" \
+    clang++ "${flags[@]}" "$src/tests/fuzz/robot_file_fuzz.cpp" "$src/host/config/robot_file.cpp" "$src/host/io/atomic_file.cpp" \
       "$lib/model/robot_validation.cpp" "$lib/bus/winch_map.cpp" "$lib/winch/winch_params.cpp" "$lib/status.cpp" -lyaml-cpp -o "$out/fuzzer"
     for f in "$src"/tests/fuzz/corpus-robot-file/* "$src"/tests/data/bad_robots/*.yaml "$src"/targets/robots/*.yaml \
              "$src"/tests/data/user_robots/*.yaml; do
@@ -34,12 +34,12 @@ case "$target" in
     inc=(-I"$build/host/lcm/gen/cpp")
     clang++ -std=c++17 -O1 "${inc[@]}" -I"$src/lib/include" -I"$src/host/include" -I/usr/include/eigen3 \
       -DCDPR_WRITE_SEEDS "$src/tests/fuzz/lcm_command_fuzz.cpp" -o "$out/write-seeds" \
-      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_auth.a" "$build/host/libcdpr_host_bus.a" \
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_auth.a" "$build/host/libcdpr_host_bus.a" \
       "$build/lib/libcdpr_core.a" -llcm -lsodium -lpthread
     "$out/write-seeds" "$out/corpus"
     cp -n "$src"/tests/fuzz/corpus-lcm-command/* "$out/corpus/" 2>/dev/null || true  # found bugs first
     clang++ "${flags[@]}" "${inc[@]}" "$src/tests/fuzz/lcm_command_fuzz.cpp" "$src/host/lcm/command_listener.cpp" \
-      "$src/host/auth/command_auth.cpp" "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_bus.a" \
+      "$src/host/auth/command_auth.cpp" "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_bus.a" \
       "$build/lib/libcdpr_core.a" -llcm -lsodium -lpthread \
       -o "$out/fuzzer"
     max_len=512; what="the LCM COMMAND decoder" ;;

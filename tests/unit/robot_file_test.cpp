@@ -55,6 +55,16 @@ const BadFile kBadFiles[] = {
     {"27-sim-damping-ratio.yaml", "sim.cable_damping", "[0, 1)"},
     {"28-sim-platform-damping.yaml", "sim.platform_damping.angular", ">= 0"},
     {"29-negative-following-error.yaml", "cables[0].winch.following_error", "must be a positive length"},
+    // Issue 20: files that passed and lied.
+    {"30-following-error-50.yaml", "cables[0].winch.following_error", "over 10 % of the cable's range"},
+    {"31-following-error-1e308.yaml", "cables[0].winch.following_error", "over 10 % of the cable's range"},
+    {"32-gear-ratio-1e300.yaml", "cables[0].winch.gear_ratio", "within 0.001 .. 10000"},
+    {"33-duplicate-mass.yaml", "platform.mass", "given twice (lines 6 and 7)"},
+    {"34-mass-1e308.yaml", "platform.mass", "at most 10000 kg"},
+    {"35-pulley-1e300.yaml", "cables[1].pulley.d", "more than 1000 m from the origin"},
+    {"36-counts-overflow.yaml", "cables[0].winch.counts_per_rev", "32-bit"},
+    {"37-duplicate-pulley-key.yaml", "cables[1].pulley.radius", "given twice"},
+    {"38-drum-radius-millimetres.yaml", "cables[0].winch.drum_radius", "0.0001 .. 5 m"},
 };
 
 class BadRobotFile : public ::testing::TestWithParam<BadFile> {};
@@ -160,10 +170,10 @@ TEST(RobotFile, LongNamesAndUnitSlipsWarn) {
   ASSERT_EQ(r->warnings.size(), 1u);
   EXPECT_NE(r->warnings[0].find("name: longer than 31 characters"), std::string::npos) << r->warnings[0];
 
-  // Millimetres: every pulley point and attachment a thousand times too far.
+  // Centimetres: every pulley point a hundred times too far, a mass in grams: loads, with warnings.
   std::string mm = yaml;
   const std::regex d("d: \\[([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\\]");
-  mm = std::regex_replace(mm, d, "d: [$1e3, $2e3, $3e3]");
+  mm = std::regex_replace(mm, d, "d: [$1e2, $2e2, $3e2]");
   mm = std::regex_replace(mm, std::regex("mass: ([0-9.]+)"), "mass: $1e3");
   r = host::parse_robot_yaml(mm, "<string>");
   ASSERT_TRUE(r) << r.error().message;
@@ -172,6 +182,13 @@ TEST(RobotFile, LongNamesAndUnitSlipsWarn) {
   EXPECT_NE(all.find("cables[0].pulley.d:"), std::string::npos) << all;
   EXPECT_NE(all.find("millimetres"), std::string::npos) << all;
   EXPECT_NE(all.find("platform.mass:"), std::string::npos) << all;
+  // Millimetres put the pulleys over 1000 m away: beyond the plausibility bound, refused (issue 20).
+  const host::Result<host::RobotFile> refused =
+      host::parse_robot_yaml(std::regex_replace(yaml, d, "d: [$1e3, $2e3, $3e3]"), "<string>");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("pulley.d: is more than 1000 m from the origin (millimetres?)"),
+            std::string::npos)
+      << refused.error().message;
 }
 
 TEST(RobotFile, SimSectionSetsThePlant) {

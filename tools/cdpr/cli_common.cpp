@@ -23,7 +23,7 @@ int fail(const Output& out, const host::Error& error) {
   } else {
     std::fprintf(stderr, "error: %s (%s)\n", error.message.c_str(), status);
   }
-  return 2;
+  return error.status == Status::kIoError ? 1 : 2;  // a file not written is a failure at run time, not bad input
 }
 
 int fail(const Output& out, const std::string& status, const std::string& error) {

@@ -22,7 +22,8 @@ struct Output {
 };
 
 // The one way a subcommand fails: prints {"status": the error's status name, "error": its message}
-// (JSON, on stdout) or "error: <message> (<status>)" (text, on stderr) and returns the exit code.
+// (JSON, on stdout) or "error: <message> (<status>)" (text, on stderr) and returns the exit code:
+// 1 for kIoError (an output not written: a full disk, EIO), 2 otherwise (a refused input).
 int fail(const Output& out, const host::Error& error);
 // The same with the status as its name (kept until the last callers pass an Error).
 int fail(const Output& out, const std::string& status, const std::string& error);

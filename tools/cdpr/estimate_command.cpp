@@ -20,6 +20,7 @@
 #include "cdpr/host/estimation/free_oscillation.hpp"
 #include "cdpr/host/estimation/oscillation_campaign.hpp"
 #include "cdpr/host/estimation/pencil_estimator.hpp"
+#include "cdpr/host/io/atomic_file.hpp"
 #include "gnuplot_plot.hpp"
 
 namespace cdpr::cli {
@@ -329,10 +330,9 @@ int run_campaign_command(const CampaignOptions& o) {
     all.push_back(jr);
   }
   if (!o.experiments_out.empty()) {
-    std::FILE* f = std::fopen(o.experiments_out.c_str(), "w");
-    if (!f) return fail(o.out, {Status::kInvalidArgument, "--experiments-out: cannot write " + o.experiments_out});
-    std::fprintf(f, "%s\n", nlohmann::json{{"rows", g.experiment_rows}}.dump(1).c_str());
-    std::fclose(f);
+    if (const host::Error e =
+            host::write_file_atomic(o.experiments_out, nlohmann::json{{"rows", g.experiment_rows}}.dump(1) + "\n"))
+      return fail(o.out, e);
     if (!o.out.json) std::printf("wrote %s (for cdpr ident)\n", o.experiments_out.c_str());
   }
   if (!o.plot.empty()) {

@@ -3,8 +3,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 #include <fmt/format.h>
+
+#include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -17,21 +20,36 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
-// Runs a gnuplot script (written beside the PNG, removed afterwards).
-bool run_gnuplot(const std::string& png, const std::string& script, std::string& error) {
-  const std::string script_path = png + ".gp";
-  {
-    std::ofstream f(script_path);
-    f << script;
-    if (!f) {
-      error = "cannot write " + script_path;
-      return false;
-    }
+// A whole PNG: its signature first, its IEND chunk last (a full disk or a killed gnuplot leaves less).
+bool whole_png(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return bytes.size() >= 20 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+         bytes.compare(bytes.size() - 8, 4, "IEND") == 0;
+}
+
+// Runs a gnuplot script (its first line the terminal) that renders to a temporary name beside the
+// PNG, checks the PNG is whole, then renames it over `png` (host/io: never a torn or stale plot).
+bool run_gnuplot(const std::string& png, std::string script, std::string& error) {
+  const std::string tmp = host::temporary_sibling(png) + ".png";
+  const std::size_t eol = script.find('\n') + 1;
+  script.insert(eol, "set output " + quoted(tmp) + "\n");
+  script += "unset output\n";
+  const std::string script_path = host::temporary_sibling(png) + ".gp";
+  if (const host::Error e = host::write_file_atomic(script_path, script)) {
+    error = e.message;
+    return false;
   }
   const int rc = std::system(("gnuplot " + quoted(script_path) + " 2>&1").c_str());
   std::remove(script_path.c_str());
-  if (rc != 0) {
-    error = fmt::format("gnuplot failed writing {} (exit {})", png, rc);
+  if (rc != 0 || !whole_png(tmp)) {
+    std::remove(tmp.c_str());
+    error = rc != 0 ? fmt::format("gnuplot failed writing {} (exit {})", png, rc)
+                    : png + ": gnuplot wrote no whole PNG (a full disk?)";
+    return false;
+  }
+  if (const host::Error e = host::commit_file(tmp, png)) {
+    error = e.message;
     return false;
   }
   return true;
@@ -48,7 +66,6 @@ bool write_png_map(const std::string& png, const MapSpec& spec, std::string& err
   if (!have_gnuplot(error)) return false;
   const size_t n = spec.panels.size();
   std::string script = fmt::format("set terminal pngcairo size {},560 enhanced font 'DejaVu Sans,10'\n", 80 + 480 * n);
-  script += "set output " + quoted(png) + "\n";
   script += "set palette defined (0 '#b2182b', 0.5 '#fddbc7', 1 '#2166ac')\nset size ratio -1\nset grid\n";
   script += "set cblabel 'lowest tension [N]'\nset key below\n";
   script += fmt::format("set multiplot layout 1,{} title {}\n", n, quoted(spec.title));
@@ -85,7 +102,8 @@ std::string panel_script(const PlotSpec& spec, const std::string& tag) {
     const VerticalMark& m = spec.marks[k];
     script += fmt::format("set arrow from {:.9g}, graph 0 to {:.9g}, graph 1 nohead dt 3 lc {}\n", m.x, m.x, m.color);
     if (!m.label.empty())
-      script += fmt::format("set label {} at {:.9g}, graph 0.95 offset 0.3,0 font ',8' tc {}\n", quoted(m.label), m.x, m.color);
+      script += fmt::format("set label {} at {:.9g}, graph 0.95 offset 0.3,0 font ',8' tc {}\n", quoted(m.label), m.x,
+                            m.color);
   }
   for (size_t k = 0; k < spec.series.size(); ++k) {
     script += fmt::format("${}{} << EOD\n", tag, k);
@@ -98,8 +116,8 @@ std::string panel_script(const PlotSpec& spec, const std::string& tag) {
     const PlotSeries& s = spec.series[k];
     const std::string color = s.color.empty() ? "" : " lc " + s.color;
     if (s.points)
-      script += fmt::format("${}{} with points pt 7 ps 0.6 lc {} title {}", tag, k, s.color.empty() ? "rgb 'gray50'" : s.color,
-                            quoted(s.title));
+      script += fmt::format("${}{} with points pt 7 ps 0.6 lc {} title {}", tag, k,
+                            s.color.empty() ? "rgb 'gray50'" : s.color, quoted(s.title));
     else
       script += fmt::format("${}{} with lines lw {} {}{} title {}", tag, k, s.dashed ? 1 : 2, s.dashed ? "dt 2" : "",
                             s.color.empty() && s.dashed ? " lc rgb 'gray40'" : color, quoted(s.title));
@@ -112,7 +130,7 @@ std::string panel_script(const PlotSpec& spec, const std::string& tag) {
 bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
   if (!have_gnuplot(error)) return false;
   std::string script = "set terminal pngcairo size 1000,600 enhanced font 'DejaVu Sans,11'\n";
-  script += "set output " + quoted(png) + "\nset grid\nset key outside right\n";
+  script += "set grid\nset key outside right\n";
   script += panel_script(spec, "d");
   return run_gnuplot(png, script, error);
 }
@@ -120,8 +138,9 @@ bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& e
 bool write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels,
                       std::string& error) {
   if (!have_gnuplot(error)) return false;
-  std::string script = fmt::format("set terminal pngcairo size 1100,{} enhanced font 'DejaVu Sans,10'\n", 60 + 260 * panels.size());
-  script += "set output " + quoted(png) + "\nset grid\nset key outside right\n";
+  std::string script =
+      fmt::format("set terminal pngcairo size 1100,{} enhanced font 'DejaVu Sans,10'\n", 60 + 260 * panels.size());
+  script += "set grid\nset key outside right\n";
   script += fmt::format("set multiplot layout {},1 title {}\n", panels.size(), quoted(title));
   for (size_t k = 0; k < panels.size(); ++k) script += panel_script(panels[k], fmt::format("p{}_", k));
   script += "unset multiplot\n";

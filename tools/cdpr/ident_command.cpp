@@ -3,7 +3,6 @@
 // the held-out frequencies beside the initial robot's.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 #include "commands.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/identification/identification.hpp"
+#include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::cli {
 namespace {
@@ -21,6 +21,7 @@ struct IdentOptions {
   double sigma_f = 0.03, sigma_rel = 0.0, prior_scale = 1.0, huber = 0.0;
   int folds = 0, max_iterations = 50;
   unsigned seed = 1;
+  bool force = false;
   Output output;
 };
 
@@ -67,13 +68,27 @@ host::Error compute(const IdentOptions& o, IdentRun& x) {
   return host::Error::ok();
 }
 
-host::Error write_robot(const IdentOptions& o, const IdentRun& x) {
-  std::ofstream f(o.out);
-  f << "# identified by cdpr ident from " << o.experiments << " (" << x.rows.size() << " rows, params " << o.params
-    << "); length offsets added to each winch's length_offset\n"
-    << host::robot_to_yaml(x.result.robot, x.file.has_sim ? &x.file.sim : nullptr);
-  if (!f) return {Status::kInvalidArgument, "--out: cannot write " + o.out};
-  return host::Error::ok();
+// The identified robot, written whole (temporary name, fsync, rename). Onto its own --robot (with
+// --force) only the changed numbers are rewritten, so the file's comments stay; where that cannot
+// be done the whole file is rewritten and `note` says that its comments are gone.
+host::Error write_robot(const IdentOptions& o, const IdentRun& x, std::string& note) {
+  const auto* sim = x.file.has_sim ? &x.file.sim : nullptr;
+  if (host::same_file(o.out, o.robot)) {
+    host::Result<std::string> text = host::read_file_capped(o.robot, 1 << 20, "robot files");
+    if (!text) return text.error();
+    host::Result<std::string> edited = host::update_robot_yaml(*text, x.file, x.result.robot);
+    if (edited) {
+      note = "only the identified values were rewritten: comments and layout kept";
+      return host::write_file_atomic(o.out, *edited);
+    }
+    note = "comments and layout of " + o.robot + " are NOT kept (" + edited.error().message +
+           "): the whole file was rewritten";
+  }
+  return host::write_file_atomic(
+      o.out, fmt::format("# identified by cdpr ident from {} ({} rows, params {}); length offsets added to each "
+                         "winch's length_offset\n",
+                         o.experiments, x.rows.size(), o.params) +
+                 host::robot_to_yaml(x.result.robot, sim));
 }
 
 nlohmann::json cross_validation_json(const std::vector<host::ExperimentRow>& rows, const host::CrossValidation& cv) {
@@ -178,14 +193,24 @@ void print_ident_text(const IdentOptions& o, const IdentRun& x) {
 }
 
 int run(const IdentOptions& o) {
+  // Before the work: an --out onto an input is refused (onto --robot, unless --force).
+  if (const host::Error e = host::refuse_output_onto_input({"--out", o.out}, {{"--experiments", o.experiments}}, false))
+    return fail(o.output, e);
+  if (const host::Error e = host::refuse_output_onto_input({"--out", o.out}, {{"--robot", o.robot}}, o.force))
+    return fail(o.output, e);
   IdentRun x;
   if (const host::Error e = compute(o, x)) return fail(o.output, e);
+  std::string note;
   if (!o.out.empty())
-    if (const host::Error e = write_robot(o, x)) return fail(o.output, e);
-  if (o.output.json)
-    std::printf("%s\n", ident_json(o, x).dump(2).c_str());
-  else
+    if (const host::Error e = write_robot(o, x, note)) return fail(o.output, e);
+  if (!note.empty()) std::fprintf(stderr, "note: %s: %s\n", o.out.c_str(), note.c_str());
+  if (o.output.json) {
+    nlohmann::json j = ident_json(o, x);
+    if (!note.empty()) j["out_note"] = note;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
     print_ident_text(o, x);
+  }
   return 0;
 }
 
@@ -198,7 +223,9 @@ void add_ident_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", o->robot, "robot file (YAML) with every cable the experiments use")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--experiments", o->experiments, "experiments (JSON: rows with cables, l, f_exp)")
+  cmd->add_option(
+         "--experiments", o->experiments,
+         "experiments (JSON: rows with cables, l, f_exp; at most 8 MiB and 10000 rows, refused before reading)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--params", o->params, "tiers: com,inertia,gravity,mass,offsets,attachments,pulleys,radii")
@@ -220,7 +247,10 @@ void add_ident_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--out", o->out, "the identified robot file to write");
+  cmd->add_option("--out", o->out,
+                  "the identified robot file to write (temporary name, fsync, rename); onto --robot only with --force, "
+                  "and then only the identified numbers are rewritten (comments kept)");
+  cmd->add_flag("--force", o->force, "let --out replace --robot (never --experiments)");
   cmd->add_flag("--json", o->output.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -1,6 +1,9 @@
 // cdpr: the command-line front end of the model (design.md §4).
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
+#include "cdpr/host/io/atomic_file.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
@@ -19,5 +22,10 @@ int main(int argc, char** argv) {
   cdpr::cli::add_keygen_command(app, exit_code);
   cdpr::cli::add_dcf_command(app, exit_code);
   CLI11_PARSE(app, argc, argv);
+  // What went to stdout (--json, the text) must have arrived: a full disk or a closed pipe is exit 1.
+  if (const cdpr::host::Error e = cdpr::host::flush_stdout()) {
+    std::fprintf(stderr, "error: %s\n", e.message.c_str());
+    return 1;
+  }
   return exit_code;
 }

@@ -1,11 +1,12 @@
 // cdpr path: natural frequencies along the straight path of the controlled coordinates between two
 // poses (the paper's Fig. 6), as JSON, text, CSV and a PNG plot.
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <memory>
 
 #include <fmt/format.h>
 
+#include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/motion/path_frequencies.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -47,7 +48,7 @@ int run(const PathOptions& o) {
   const int lambda = 6 - robot.n;
 
   if (!o.csv.empty()) {
-    std::ofstream csv(o.csv);
+    std::ostringstream csv;
     csv << "s,x,y,z,e1,e2,e3";
     for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
     for (int j = 0; j < lambda; ++j) csv << ",f" << j + 1 << "_hz";
@@ -59,13 +60,13 @@ int run(const PathOptions& o) {
       for (int j = 0; j < lambda; ++j) csv << fmt::format(",{:.9g}", p.frequencies_hz[j]);
       csv << "\n";
     }
-    if (!csv) return fail(o.out, "kInvalidArgument", "cannot write " + o.csv);
+    if (const host::Error e = host::write_file_atomic(o.csv, csv.str())) return fail(o.out, e);
   }
   if (!o.plot.empty()) {
     PlotSpec spec;
-    spec.title = fmt::format("{}: natural frequencies along the path (controlled angles {}): f in [{:.3f}, {:.3f}] Hz",
-                             robot.name, o.angle_law == "linear" ? "linear" : "held at their mean", result.f_min,
-                             result.f_max);
+    spec.title =
+        fmt::format("{}: natural frequencies along the path (controlled angles {}): f in [{:.3f}, {:.3f}] Hz",
+                    robot.name, o.angle_law == "linear" ? "linear" : "held at their mean", result.f_min, result.f_max);
     spec.x_label = "path parameter s";
     spec.y_label = "frequency [Hz]";
     for (int j = 0; j < lambda; ++j) {
@@ -94,7 +95,9 @@ int run(const PathOptions& o) {
     j["stable"] = true;
     nlohmann::json list = nlohmann::json::array();
     for (const PathSample& p : samples)
-      list.push_back({{"s", p.s}, {"pose", to_json(p.pose)}, {"tensions", to_json_vector(p.tensions)},
+      list.push_back({{"s", p.s},
+                      {"pose", to_json(p.pose)},
+                      {"tensions", to_json_vector(p.tensions)},
                       {"frequencies_hz", to_json_vector(p.frequencies_hz)}});
     j["samples"] = list;
     if (!o.plot.empty()) j["plot"] = o.plot;
@@ -130,9 +133,13 @@ void add_path_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (its controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
   cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n, e.g. x y z e3 for 4 cables)")
-      ->expected(1, 5)->type_name("C1 .. Cn");
-  cmd->add_option("--samples", o->samples, "samples along the path")->check(CLI::Range(2, 100000))->capture_default_str();
-  cmd->add_option("--angle-law", o->angle_law, "controlled angles: 'mean' (held, as the paper's Fig. 6) or 'linear'")->capture_default_str()
+      ->expected(1, 5)
+      ->type_name("C1 .. Cn");
+  cmd->add_option("--samples", o->samples, "samples along the path")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  cmd->add_option("--angle-law", o->angle_law, "controlled angles: 'mean' (held, as the paper's Fig. 6) or 'linear'")
+      ->capture_default_str()
       ->check(CLI::IsMember({"mean", "linear"}));
   cmd->add_option("--csv", o->csv, "write the samples as CSV");
   cmd->add_option("--plot", o->plot, "write a PNG plot of the frequencies along the path");

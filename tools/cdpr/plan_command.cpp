@@ -4,11 +4,12 @@
 // free coordinates over time (the analogue of Fig. 7).
 #include <cstdio>
 #include <algorithm>
-#include <fstream>
+#include <sstream>
 #include <memory>
 
 #include <fmt/format.h>
 
+#include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -165,8 +166,9 @@ nlohmann::json controlled_point_json(const PlanReport& r, const std::string& tex
           {"text", text}};
 }
 
-void write_csv(const std::string& path, const Robot& robot, const std::vector<LawRun>& runs) {
-  std::ofstream csv(path);
+// Whole or not at all (host/io: temporary name, fsync, rename); a write error names the file.
+host::Error write_csv(const std::string& path, const Robot& robot, const std::vector<LawRun>& runs) {
+  std::ostringstream csv;
   csv << "law,t,x,y,z,e1,e2,e3";
   for (int i = 0; i < robot.n; ++i) csv << ",l_" << robot.cables[i].name;
   for (int i = 0; i < robot.n; ++i) csv << ",tension_" << robot.cables[i].name;
@@ -183,6 +185,7 @@ void write_csv(const std::string& path, const Robot& robot, const std::vector<La
       for (int i = 0; i < robot.n; ++i) csv << fmt::format(",{:.6g}", s.tensions[i]);
       csv << "\n";
     }
+  return host::write_file_atomic(path, csv.str());
 }
 
 bool write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs, std::string& error) {
@@ -454,7 +457,8 @@ int run(const PlanOptions& o) {
   if (st != Status::kOk) return fail(o.out, st, analysis_failure(robot, req, analysed, st));
   std::vector<LawRun> runs;
   if (const int code = run_laws(o, robot, req, analysis, runs); code >= 0) return code;
-  if (!o.csv.empty()) write_csv(o.csv, robot, runs);
+  if (!o.csv.empty())
+    if (const host::Error e = write_csv(o.csv, robot, runs)) return fail(o.out, e);
   std::string error;
   if (!o.plot.empty() && !write_plot(o, robot, runs, error)) return fail(o.out, "kPlotFailed", error);
   // A refused law is a result of the comparison; the command fails only when nothing is executable.

@@ -50,24 +50,32 @@ def load_types(types_dir):
 
 
 def read_events(path):
-    """(event number, utime, channel, data) for every event, in order."""
+    """(event number, utime, channel, data) for every event, in order. A torn last event (a writer
+    killed mid-write, a full disk) is named with its number and byte offset: every event before it
+    is whole."""
     with open(path, "rb") as f:
         blob = f.read()
     at = 0
-    while at + HEADER.size <= len(blob):
+    count = 0
+    while at < len(blob):
+        start = at
+        if at + HEADER.size > len(blob):
+            raise ValueError(f"{path}: the last event (the {count + 1}th, at byte {start}) is truncated: "
+                             f"{len(blob) - start} bytes of its {HEADER.size}-byte header")
         sync, number, utime, channel_len, data_len = HEADER.unpack_from(blob, at)
         if sync != SYNC:
             raise ValueError(f"{path}: no LCM sync word at byte {at} (not an LCM log, or truncated)")
         at += HEADER.size
+        end = at + channel_len + data_len
+        if end > len(blob):
+            raise ValueError(f"{path}: the last event (number {number}, at byte {start}) is truncated: "
+                             f"{len(blob) - start} of its {end - start} bytes")
         channel = blob[at:at + channel_len].decode("utf-8")
         at += channel_len
         data = blob[at:at + data_len]
         at += data_len
-        if len(data) != data_len:
-            raise ValueError(f"{path}: the last event is truncated")
+        count += 1
         yield number, utime, channel, data
-    if at != len(blob):
-        raise ValueError(f"{path}: {len(blob) - at} bytes after the last whole event (the log is truncated)")
 
 
 def fields(msg):

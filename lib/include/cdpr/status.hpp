@@ -28,6 +28,7 @@ enum class Status {
   kDiverged,                // the predicted free motion ran away (the internal dynamics' integration diverged)
   kUnstableZeroDynamics,    // prescribing the controlled point's motion makes the free coordinates' dynamics unstable
   kUnavailable,             // a resource not there yet (a network, a CAN interface down): a retry may succeed
+  kIoError,                 // a file could not be read or written whole (host: a full disk, EIO, an existing output)
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

@@ -15,10 +15,10 @@ inline constexpr int kNameCapacity = 32;
 template <class S>
 struct CableT {
   char name[kNameCapacity] = {};
-  Vec3<S> d = Vec3<S>::Zero();       // entry point D on the swivel axis, world frame
-  S radius = S(0.025);               // pulley radius r
-  Vec3<S> x = Vec3<S>::UnitX();      // pulley frame; z is the swivel axis, the incoming cable
-  Vec3<S> y = Vec3<S>::UnitY();      //   runs along +z at D
+  Vec3<S> d = Vec3<S>::Zero();   // entry point D on the swivel axis, world frame
+  S radius = S(0.025);           // pulley radius r
+  Vec3<S> x = Vec3<S>::UnitX();  // pulley frame; z is the swivel axis, the incoming cable
+  Vec3<S> y = Vec3<S>::UnitY();  //   runs along +z at D
   Vec3<S> z = Vec3<S>::UnitZ();
   Vec3<S> attachment = Vec3<S>::Zero();  // P→A_i in the platform frame (ᴾa′_i)
   WinchParams winch;
@@ -50,11 +50,11 @@ struct ExternalWrenchT {
 template <class S>
 struct RobotT {
   char name[kNameCapacity] = {};
-  int n = 0;                           // number of cables, 2..5
+  int n = 0;  // number of cables, 2..5
   CableT<S> cables[kMaxCables];
-  S mass = S(1);                       // kg
-  Mat3<S> inertia_com = Mat3<S>::Identity();  // about G, platform frame (ᴾI_G)
-  Vec3<S> com = Vec3<S>::Zero();       // P→G in the platform frame (ᴾs′)
+  S mass = S(1);                                    // kg
+  Mat3<S> inertia_com = Mat3<S>::Identity();        // about G, platform frame (ᴾI_G)
+  Vec3<S> com = Vec3<S>::Zero();                    // P→G in the platform frame (ᴾs′)
   Vec3<S> gravity = Vec3<S>(S(0), S(0), S(-9.81));  // m/s², world frame
   ExternalWrenchT<S> wrench;
   AngleConvention angles = AngleConvention::kXyz;  // meaning of ε in every pose
@@ -113,7 +113,28 @@ struct RobotError {
 
 // Checks everything the equations rely on: 2 ≤ n ≤ 5, finite numbers, m > 0, a symmetric positive
 // definite and physically realisable inertia, orthonormal right-handed pulley frames, r > 0, distinct
-// pulleys and attachment points, and sane winch parameters with unique node ids.
+// pulleys and attachment points, and sane winch parameters with unique node ids; and the physical
+// plausibility bounds below (issue 20: a number no cable robot of this kind has is a typo, refused at
+// load naming the bound, not a failure later for an unrelated reason).
 RobotError validate_robot(const Robot& robot);
+
+// The plausibility bounds (SI). A file beyond one is refused; the host warns earlier, on scales that
+// are possible but suspicious (a file in millimetres, a mass in grams).
+struct RobotBounds {
+  static constexpr double kMaxMass = 1e4;               // kg (10 t)
+  static constexpr double kMaxInertia = 1e5;            // kg m^2, the largest principal moment
+  static constexpr double kMaxGravity = 100.0;          // m/s^2
+  static constexpr double kMaxPulleyDistance = 1000.0;  // m, |d| from the world origin
+  static constexpr double kMaxAttachment = 1000.0;      // m, |P->A| and |P->G|
+  static constexpr double kMinRadius = 1e-4;            // m, pulleys and drums (0.1 mm)
+  static constexpr double kMaxRadius = 5.0;             // m
+  static constexpr double kMinGearRatio = 1e-3;
+  static constexpr double kMaxGearRatio = 1e4;
+  static constexpr int kMaxCountsPerRev = 1 << 30;
+  static constexpr double kMaxLengthOffset = 1000.0;  // m
+  // A following-error window wider than this share of the cable's range (its pulley's distance to the
+  // farthest other pulley) switches following-error supervision off in effect.
+  static constexpr double kMaxFollowingShare = 0.1;
+};
 
 }  // namespace cdpr

@@ -30,11 +30,25 @@ struct RobotFile {
 
 // A refusal is kInvalidRobot with the message "file: key: reason" (no key when the file as a whole
 // is at fault: "file: cannot be opened", "file: not valid YAML: ...").
+// A file over kMaxRobotFileBytes is refused before it is read.
+inline constexpr unsigned long kMaxRobotFileBytes = 1ul << 20;  // 1 MiB
 Result<RobotFile> load_robot_file(const std::string& path);
 // `origin` names the text in errors (a path, or "<string>").
 Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& origin);
 // The YAML that parse_robot_yaml() reads back into the same robot (full double precision).
 // With `sim`, its `sim` section too (what a file that had one must keep, e.g. after identification).
 std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim = nullptr);
+
+}  // namespace cdpr::host
+
+namespace cdpr::host {
+
+// The robot file `original_text` (which loaded as `original`) with the values that differ in `updated`
+// rewritten in place, every comment and the layout kept: the changed scalars are found by the
+// positions yaml-cpp gives each node (no YAML written by hand). An Error says why the file cannot be
+// edited so (a changed value the file does not spell out, a quoted number): the caller then writes
+// robot_to_yaml() and says that comments are not kept. The result is checked: it loads as `updated`.
+Result<std::string> update_robot_yaml(const std::string& original_text, const RobotFile& original,
+                                      const Robot& updated);
 
 }  // namespace cdpr::host

@@ -7,6 +7,8 @@
 // keys (`exp`, `n_cables`, `flag`) are kept or ignored.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,7 +39,12 @@ struct ExperimentRow {
 // row (and `exp`): a file that is not JSON (with the byte position), rows with the wrong number of
 // lengths, cables the robot lacks, values that are not finite numbers, rows without any identified
 // frequency. read_experiments() prefixes the path.
+// Every number error (1e999, out-of-range integers, a cable id 4294967297, a wrong type) is refused
+// naming the row, never an abort.
 Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, const Robot& robot);
+// Input caps (stated in `cdpr ident --help`): a larger file is refused before it is read.
+inline constexpr std::uint64_t kMaxExperimentsBytes = 8u << 20;  // 8 MiB (the paper's 98 rows: 51 kB)
+inline constexpr std::size_t kMaxExperimentRows = 10000;
 Result<std::vector<ExperimentRow>> read_experiments(const std::string& path, const Robot& robot);
 
 }  // namespace cdpr::host

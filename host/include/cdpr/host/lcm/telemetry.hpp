@@ -43,6 +43,7 @@
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
 #include "cdpr/host/error.hpp"
+#include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/host/lcm/spsc_ring.hpp"
 
 namespace cdpr::host {
@@ -70,6 +71,8 @@ struct TelemetryConfig {
   // gives every cycle): time, controller state, per cable the commanded length, target and actual
   // counts, following error, actual length. Written by the publisher thread, never by the cycle.
   std::string csv_path;
+  // Replace an existing log or CSV (--overwrite); otherwise start() refuses one.
+  bool overwrite = false;
   bool block_when_full = false;      // wait for room instead of dropping (simulation, not real time)
   bool print_events = false;         // events also to stdout, one line each
   double telemetry_rate_hz = 100.0;  // SETPOINT, DRIVES, PLANT
@@ -136,6 +139,8 @@ class Telemetry {
   std::uint64_t dropped() const { return dropped_.load(); }
   std::uint64_t published() const { return published_.load(); }
   std::uint64_t waits() const { return waits_; }  // times the control thread waited for room
+  // After stop(): the first write error of the log or the CSV (a full disk, EIO), naming the file.
+  Error output_error() const;
 
  private:
   static constexpr std::size_t kLineBytes = 160;
@@ -157,8 +162,10 @@ class Telemetry {
   const Robot* robot_ = nullptr;
   const control::CycleLatency* latency_ = nullptr;
   std::unique_ptr<lcm::LCM> lcm_;
-  std::unique_ptr<lcm::LogFile> log_;
-  std::FILE* csv_ = nullptr;
+  // The log and the CSV: whole records, flushed at least once a second (host/io).
+  StreamFile log_, csv_;
+  std::string record_;  // one record being formatted (the publisher thread's)
+  void log_event(std::int64_t utime, const std::string& channel, int size);
   cdpr::setpoint_t last_setpoint_{};  // the SETPOINT pushed with each DRIVES, for the CSV row
   void csv_row(const cdpr::drives_t& d);
   std::int64_t log_events_ = 0;

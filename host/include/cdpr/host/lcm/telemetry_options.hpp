@@ -20,6 +20,7 @@ struct TelemetryOptions {
   std::string log_path;
   std::string csv_path;
   bool no_lcm = false;
+  bool overwrite = false;  // --overwrite: replace an existing --log / --csv
   double rate_hz = 100.0;
   std::vector<std::string> command_keys;
   bool insecure_commands = false;
@@ -37,6 +38,7 @@ struct TelemetryOptions {
     tc.prefix = prefix;
     tc.log_path = log_path;
     tc.csv_path = csv_path;
+    tc.overwrite = overwrite;
     tc.telemetry_rate_hz = rate_hz;
     tc.command_keys = command_keys;
     tc.insecure_commands = insecure_commands;
@@ -54,11 +56,16 @@ inline void add_telemetry_options(CLI::App& app, TelemetryOptions& o, const char
   app.add_option("--csv", o.csv_path,
                  "write the drives as CSV at the telemetry rate (commanded length, target and actual counts, following "
                  "error, per cable; --telemetry-rate equal to --rate: every cycle)");
-  auto* key = app.add_option("--command-key", o.command_keys,
-                             "take LCM commands signed with this key (cdpr keygen --out FILE; repeat for more senders)");
-  auto* insecure = app.add_flag("--insecure-commands", o.insecure_commands,
-                                o.simulation ? "take unauthenticated LCM commands (the default without --command-key)"
-                                             : "take unauthenticated LCM commands: anyone who reaches the LCM port moves the robot");
+  app.add_flag("--overwrite", o.overwrite,
+               "replace an existing --log or --csv (without it an existing file is refused: never the previous run's "
+               "lost)");
+  auto* key =
+      app.add_option("--command-key", o.command_keys,
+                     "take LCM commands signed with this key (cdpr keygen --out FILE; repeat for more senders)");
+  auto* insecure =
+      app.add_flag("--insecure-commands", o.insecure_commands,
+                   o.simulation ? "take unauthenticated LCM commands (the default without --command-key)"
+                                : "take unauthenticated LCM commands: anyone who reaches the LCM port moves the robot");
   key->excludes(insecure);
 }
 
