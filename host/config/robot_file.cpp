@@ -203,7 +203,8 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   }
   require_map(winch, wp);
   check_keys(winch, wp,
-             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error", "eds"});
+             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error", "eds",
+              "quick_stop_option", "fault_reaction"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
   c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
   c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
@@ -211,6 +212,25 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   c.winch.sign = integer(required(winch, wp, "sign"), join(wp, "sign"));
   c.winch.length_offset = number(required(winch, wp, "length_offset"), join(wp, "length_offset"));
   if (winch["following_error"]) c.winch.following_error = number(winch["following_error"], join(wp, "following_error"));
+  // The drive's own reactions (0x605A, 0x605E): only the ones the master configures a ramp for.
+  if (winch["quick_stop_option"]) {
+    const std::string key = join(wp, "quick_stop_option");
+    c.winch.quick_stop_option = integer(winch["quick_stop_option"], key);
+    const int o = c.winch.quick_stop_option;
+    if (o != 0 && o != 2 && o != 6)
+      throw KeyError{key, std::to_string(o) +
+                              " is not supported: 6 (slow down on the quick-stop ramp, stay in quick stop active), 2 "
+                              "(the same, then switch on disabled) or 0 (disable the drive at once)"};
+  }
+  if (winch["fault_reaction"]) {
+    const std::string key = join(wp, "fault_reaction");
+    c.winch.fault_reaction = integer(winch["fault_reaction"], key);
+    const int o = c.winch.fault_reaction;
+    if (o != 0 && o != 2)
+      throw KeyError{key, std::to_string(o) +
+                              " is not supported: 2 (slow down on the quick-stop ramp, then fault: disabled) or 0 "
+                              "(disable the drive at once: only a brake holds the winch)"};
+  }
   return c;
 }
 
@@ -395,7 +415,8 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
     y << "    winch: {node_id: " << c.winch.node_id << ", drum_radius: " << fmt_number(c.winch.drum_radius)
       << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
       << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)
-      << ", following_error: " << fmt_number(c.winch.following_error) << "}\n";
+      << ", following_error: " << fmt_number(c.winch.following_error)
+      << ", quick_stop_option: " << c.winch.quick_stop_option << ", fault_reaction: " << c.winch.fault_reaction << "}\n";
   }
   if (sim)
     y << "sim: {ea: " << fmt_number(sim->ea) << ", cable_damping: " << fmt_number(sim->cable_damping)

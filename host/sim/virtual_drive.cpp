@@ -14,6 +14,9 @@ constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
 constexpr std::uint16_t kAbortConnectionOption = 0x6007;
 constexpr std::uint16_t kSyncCobId = 0x1005;
 constexpr std::uint16_t kModesDisplay = 0x6061;
+constexpr std::uint16_t kQuickStopOption = 0x605A;
+constexpr std::uint16_t kFaultReactionOption = 0x605E;
+constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
 // CiA 301 SDO abort codes the drive's server gives beyond lib's.
 constexpr std::uint32_t kAbortReadOnly = 0x06010002u;
 constexpr std::uint32_t kAbortNoSubindex = 0x06090011u;
@@ -52,7 +55,11 @@ VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config) {
 }
 
 double VirtualDrive::command_counts(std::uint64_t now) const {
-  if (period_us_ == 0 || now >= sync_us_ + period_us_) return target_;
+  if (period_us_ == 0) return target_;
+  // A SYNC late: the last segment's speed carries on (the drive extrapolates missing setpoints)
+  // until the SYNC loss is a fault (process()); a drive at rest simply holds.
+  if (now >= sync_us_ + period_us_)
+    return target_ + segment_speed_ * static_cast<double>(now - sync_us_ - period_us_) * 1e-6;
   const double s = static_cast<double>(now - sync_us_) / static_cast<double>(period_us_);
   return from_ + (target_ - from_) * s;
 }
@@ -237,6 +244,7 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
     for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
     period_us_ =
         value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : (sync_us_ > 0 ? now - sync_us_ : 0);
+    segment_speed_ = period_us_ > 0 ? (target_ - from_) / (static_cast<double>(period_us_) * 1e-6) : 0.0;
     sync_us_ = now;
     if (!tpdo_silent_) {
       for (const Pdo& p : tpdo_)
@@ -254,7 +262,9 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
         controlword_ = static_cast<std::uint16_t>(values[j]);
         if ((controlword_ & 0x06) == 0x02) ++quick_stops_;
         const DriveState next = apply_controlword(state_, controlword_);
+        const bool stopping = state_ == DriveState::kOperationEnabled && next == DriveState::kQuickStopActive;
         if (!refuse_ || next == DriveState::kQuickStopActive || next == DriveState::kSwitchOnDisabled) state_ = next;
+        if (stopping) begin_quick_stop(now);
       }
       // Any other index (the dummy 0x0007 included) is skipped.
     }
@@ -275,9 +285,90 @@ void VirtualDrive::supervise_master(std::uint64_t now, FrameBuffer& tx) {
   e.error_register = 0x11;  // generic + communication
   send(emcy_frame(config_.node, e), tx);
   const std::uint32_t option = od(kAbortConnectionOption, 0);
-  if (option == 1) state_ = DriveState::kFault;
-  if (option == 2) state_ = DriveState::kSwitchOnDisabled;
-  if (option == 3 && state_ == DriveState::kOperationEnabled) state_ = DriveState::kQuickStopActive;
+  if (option == 1) begin_fault(now);
+  if (option == 2) {
+    state_ = DriveState::kSwitchOnDisabled;
+    velocity_ = 0.0;
+  }
+  if (option == 3 && state_ == DriveState::kOperationEnabled) {
+    state_ = DriveState::kQuickStopActive;
+    begin_quick_stop(now);
+  }
+}
+
+// Moving, and the SYNCs (with the targets they latch) stopped for kSyncLossPeriods periods and at
+// least kSyncLossUs: the master is gone or stalled. A fault of the drive's own (EMCY 0x8250, RPDO
+// timeout), so its fault reaction brings the motor to rest long before the heartbeat consumer
+// would notice. At rest (the segment's speed zero) the drive holds and the consumer decides.
+void VirtualDrive::supervise_sync(std::uint64_t now, FrameBuffer& tx) {
+  if (state_ != DriveState::kOperationEnabled || period_us_ == 0 || segment_speed_ == 0.0) return;
+  const std::uint64_t late = std::max<std::uint64_t>(kSyncLossPeriods * period_us_, kSyncLossUs);
+  if (now <= sync_us_ + period_us_ + late) return;
+  ++sync_losses_;
+  Emergency e;
+  e.error_code = kEmcyRpdoTimeout;
+  e.error_register = 0x11;  // generic + communication
+  send(emcy_frame(config_.node, e), tx);
+  begin_fault(now);
+}
+
+// CiA 402 fault reaction (0x605E): 2 slows the motor down on the quick-stop ramp in "fault reaction
+// active", then "fault"; 0 (or any other) disables the drive function at once (the motor free, held
+// only by its brake: modelled as standing still where it is).
+void VirtualDrive::begin_fault(std::uint64_t now) {
+  // Already faulted (a heartbeat loss after a SYNC loss): the reaction under way is not restarted.
+  if (state_ == DriveState::kFault || state_ == DriveState::kFaultReactionActive) return;
+  const bool moving = state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive;
+  const int option = static_cast<std::int16_t>(od(kFaultReactionOption, 0));
+  reaction_ = DriveReaction{};
+  reaction_.happened = true;
+  reaction_.fault = true;
+  reaction_.option = option;
+  reaction_.started_us = now;
+  reaction_.speed_counts_per_s = moving ? velocity_ : 0.0;
+  if (option == 2 && moving && velocity_ != 0.0) {
+    state_ = DriveState::kFaultReactionActive;
+    reaction_.deceleration = static_cast<double>(od(kQuickStopDeceleration, 0));
+    return;
+  }
+  state_ = DriveState::kFault;
+  velocity_ = 0.0;
+  reaction_.stopped_us = now;
+}
+
+// CiA 402 quick stop option (0x605A), entered from operation enabled: 2 and 6 slow down on the
+// quick-stop ramp (2 then switch on disabled, 6 stay in quick stop active); 0 disables at once.
+void VirtualDrive::begin_quick_stop(std::uint64_t now) {
+  const int option = static_cast<std::int16_t>(od(kQuickStopOption, 0));
+  reaction_ = DriveReaction{};
+  reaction_.happened = true;
+  reaction_.option = option;
+  reaction_.started_us = now;
+  reaction_.speed_counts_per_s = velocity_;
+  if ((option == 2 || option == 6) && velocity_ != 0.0) {
+    reaction_.deceleration = static_cast<double>(od(kQuickStopDeceleration, 0));
+    return;
+  }
+  if (option != 6) state_ = DriveState::kSwitchOnDisabled;
+  velocity_ = 0.0;
+  reaction_.stopped_us = now;
+}
+
+// One step of the ramp: the speed falls by a·dt towards zero (trapezoidal position), and at
+// standstill the state the option ends in.
+void VirtualDrive::react(std::uint64_t now, double dt) {
+  const double a = reaction_.deceleration;
+  const double speed = std::fabs(velocity_);
+  const double next = speed > a * dt ? speed - a * dt : 0.0;
+  const double sign = velocity_ < 0.0 ? -1.0 : 1.0;
+  const double moved = sign * (next < speed ? (speed + next) * 0.5 * (speed - next) / a : 0.0);
+  position_ += moved;
+  reaction_.distance_counts += moved;
+  velocity_ = sign * next;
+  if (next > 0.0) return;
+  reaction_.stopped_us = now;
+  if (state_ == DriveState::kFaultReactionActive) state_ = DriveState::kFault;
+  if (state_ == DriveState::kQuickStopActive && reaction_.option == 2) state_ = DriveState::kSwitchOnDisabled;
 }
 
 void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, FrameBuffer& tx) {
@@ -301,10 +392,11 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
     e.error_code = static_cast<std::uint16_t>(pending_emcy_);
     e.error_register = 0x01;
     send(emcy_frame(config_.node, e), tx);
-    state_ = DriveState::kFault;
+    begin_fault(now);
     pending_emcy_ = -1;
   }
   supervise_master(now, tx);
+  supervise_sync(now, tx);
   // CSP following of the interpolated command (first order when a lag is set), rate limited, only
   // when enabled. Otherwise the command stays where the motor is (no jump on enable).
   if (state_ == DriveState::kOperationEnabled && !frozen_ && dt > 0.0) {
@@ -314,7 +406,14 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
     const double limit = config_.max_counts_per_s * dt;
     step = std::max(-limit, std::min(limit, step));
     position_ += step;
+    velocity_ = step / dt;
+  } else if (velocity_ != 0.0 && reaction_.deceleration > 0.0 && reaction_.stopped_us == 0 && dt > 0.0 &&
+             (state_ == DriveState::kFaultReactionActive || state_ == DriveState::kQuickStopActive)) {
+    react(now, dt);  // the drive's own ramp, without its master's targets
+    from_ = position_;
+    period_us_ = 0;
   } else {
+    velocity_ = 0.0;
     from_ = position_;
     period_us_ = 0;
   }

@@ -27,9 +27,12 @@ constexpr OdObject kObjects[] = {
     {0x6041, O::kVar, "Statusword"},
     {0x6060, O::kVar, "Modes of operation"},
     {0x6061, O::kVar, "Modes of operation display"},
+    {0x605A, O::kVar, "Quick stop option code"},
+    {0x605E, O::kVar, "Fault reaction option code"},
     {0x6064, O::kVar, "Position actual value"},
     {0x6065, O::kVar, "Following error window"},
     {0x607A, O::kVar, "Target position"},
+    {0x6085, O::kVar, "Quick stop deceleration"},
     {0x60C2, O::kRecord, "Interpolation time period"},
     {0x6502, O::kVar, "Supported drive modes"},
 };
@@ -79,9 +82,14 @@ constexpr OdSubEntry kEntries[] = {
     {0x6041, 0, "Statusword", T::kUnsigned16, A::kRo, 0, false, true},
     {0x6060, 0, "Modes of operation", T::kInteger8, A::kRw, 8, false, true},
     {0x6061, 0, "Modes of operation display", T::kInteger8, A::kRo, 8, false, true},
+    // Factory reactions unlike the master's (so that its writes show): a quick stop on the ramp then
+    // switch on disabled; a fault disables at once; a ramp steep enough to be a step.
+    {0x605A, 0, "Quick stop option code", T::kInteger16, A::kRw, 2, false, false},
+    {0x605E, 0, "Fault reaction option code", T::kInteger16, A::kRw, 0, false, false},
     {0x6064, 0, "Position actual value", T::kInteger32, A::kRo, 0, false, true},
     {0x6065, 0, "Following error window", T::kUnsigned32, A::kRw, 0xFFFFFFFFu, false, false},
     {0x607A, 0, "Target position", T::kInteger32, A::kRw, 0, false, true},
+    {0x6085, 0, "Quick stop deceleration", T::kUnsigned32, A::kRw, 0xFFFFFFFFu, false, false},
     {0x60C2, 0, "Highest sub-index supported", T::kUnsigned8, A::kConst, 2, false, false},
     // 0 (the default): the interpolation period is the SYNC interval as received.
     {0x60C2, 1, "Interpolation time period value", T::kUnsigned8, A::kRw, 0, false, false},

@@ -31,6 +31,17 @@ void on_signal(int) {
   g_stop = true;
 }
 
+// A drive's reaction without its master (0x605E/0x605A), once it is at rest: what an integrator
+// checks when the controller is killed mid-move.
+void print_reaction(int node, const cdpr::host::DriveReaction& r, std::uint64_t start_us) {
+  std::printf(
+      "cdpr-drives: node %d: %s %d at %.3f s from %.0f counts/s, at rest %.1f ms later over %.0f counts "
+      "(ramp %.0f counts/s^2)\n",
+      node, r.fault ? "fault reaction" : "quick stop option", r.option, (r.started_us - start_us) * 1e-6,
+      r.speed_counts_per_s, (r.stopped_us - r.started_us) * 1e-3, r.distance_counts, r.deceleration);
+  std::fflush(stdout);
+}
+
 std::uint64_t monotonic_us() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -103,8 +114,16 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   const std::uint64_t start = monotonic_us();
   std::uint64_t next = start;
+  std::vector<std::uint64_t> reported(static_cast<size_t>(drives.count()), 0);
   while (!g_stop && (duration <= 0.0 || monotonic_us() - start < duration * 1e6)) {
     drives.process(monotonic_us());
+    for (int i = 0; i < drives.count(); ++i) {
+      const cdpr::host::DriveReaction& r = drives.drive(i).last_reaction();
+      if (r.happened && r.stopped_us != 0 && r.started_us != reported[i]) {
+        reported[i] = r.started_us;
+        print_reaction(robot.cables[i].winch.node_id, r, start);
+      }
+    }
     next += static_cast<std::uint64_t>(tick_us);
     const std::uint64_t now = monotonic_us();
     if (next <= now) next = now;  // late: run again at once, never a burst of catch-up cycles

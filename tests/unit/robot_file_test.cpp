@@ -65,6 +65,8 @@ const BadFile kBadFiles[] = {
     {"36-counts-overflow.yaml", "cables[0].winch.counts_per_rev", "32-bit"},
     {"37-duplicate-pulley-key.yaml", "cables[1].pulley.radius", "given twice"},
     {"38-drum-radius-millimetres.yaml", "cables[0].winch.drum_radius", "0.0001 .. 5 m"},
+    {"40-unsupported-quick-stop-option.yaml", "cables[0].winch.quick_stop_option", "1 is not supported: 6"},
+    {"41-unsupported-fault-reaction.yaml", "cables[0].winch.fault_reaction", "3 is not supported: 2"},
 };
 
 class BadRobotFile : public ::testing::TestWithParam<BadFile> {};

@@ -18,6 +18,16 @@ constexpr PdoEntry kStatuswordEntry{object::kStatusword, 0, 16}, kPosition{objec
 constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
 constexpr std::uint16_t kAbortConnectionOption = 0x6007;  // CiA 402: reaction to a lost master
 constexpr std::uint32_t kAbortWithFault = 1;
+constexpr std::uint16_t kQuickStopOption = 0x605A;      // CiA 402: what a quick stop does
+constexpr std::uint16_t kFaultReactionOption = 0x605E;  // CiA 402: what a fault does
+constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
+
+bool supported_quick_stop_option(int option) {
+  return option == 0 || option == 2 || option == 6;
+}
+bool supported_fault_reaction(int option) {
+  return option == 0 || option == 2;
+}
 
 double window_counts(const DriveConfig& drive) {
   return drive.winch.params.following_error * std::fabs(drive.winch.counts_per_metre());
@@ -47,6 +57,11 @@ Status check_master_config(const MasterConfig& config) {
     if (id < 1 || id > 127 || id == config.master_node_id) return Status::kInvalidArgument;
     const double window = window_counts(config.drive[i]);
     if (!(window >= 1.0) || !(window < 2147483647.0)) return Status::kInvalidArgument;  // at least a count
+    const double ramp = quick_stop_deceleration_counts(config.drive[i]);
+    if (!(ramp >= 1.0) || !(ramp < 4294967295.0)) return Status::kInvalidArgument;  // 0x6085 is UNSIGNED32
+    if (!supported_quick_stop_option(config.drive[i].winch.params.quick_stop_option) ||
+        !supported_fault_reaction(config.drive[i].winch.params.fault_reaction))
+      return Status::kInvalidArgument;
     for (int j = 0; j < i; ++j)
       if (config.drive[j].winch.params.node_id == id) return Status::kInvalidArgument;
   }
@@ -55,6 +70,10 @@ Status check_master_config(const MasterConfig& config) {
 
 std::int64_t following_window_counts(const DriveConfig& drive) {
   return static_cast<std::int64_t>(std::llround(window_counts(drive)));
+}
+
+double quick_stop_deceleration_counts(const DriveConfig& drive) {
+  return std::round(drive.winch.limits.max_accel * std::fabs(drive.winch.counts_per_metre()));
 }
 
 PdoMapping tpdo1_mapping(const MasterConfig& config) {
@@ -112,6 +131,14 @@ Status build_drive_configuration(const MasterConfig& config, int i, SdoConfigura
          ok;
     ok = out.add(kAbortConnectionOption, 0, kAbortWithFault, 2) && ok;
   }
+  // The drive's own reactions (what it does when the master cannot act): the quick-stop ramp at the
+  // winch's acceleration limit, then the quick stop option and the fault reaction of the robot file.
+  const WinchParams& w = config.drive[i].winch.params;
+  ok = out.add(kQuickStopDeceleration, 0, static_cast<std::uint32_t>(quick_stop_deceleration_counts(config.drive[i])),
+               4) &&
+       ok;
+  ok = out.add(kQuickStopOption, 0, static_cast<std::uint16_t>(w.quick_stop_option), 2) && ok;
+  ok = out.add(kFaultReactionOption, 0, static_cast<std::uint16_t>(w.fault_reaction), 2) && ok;
   ok = out.add(object::kHeartbeatProducer, 0, config.heartbeat_period_ms, 2) && ok;
   return ok ? Status::kOk : Status::kCapacityExceeded;
 }

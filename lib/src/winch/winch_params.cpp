@@ -14,7 +14,8 @@ double WinchParams::quantized(double length) const {
 bool same_winch(const WinchParams& a, const WinchParams& b) {
   return a.node_id == b.node_id && a.drum_radius == b.drum_radius && a.gear_ratio == b.gear_ratio &&
          a.counts_per_rev == b.counts_per_rev && a.sign == b.sign && a.length_offset == b.length_offset &&
-         a.following_error == b.following_error;
+         a.following_error == b.following_error && a.quick_stop_option == b.quick_stop_option &&
+         a.fault_reaction == b.fault_reaction;
 }
 
 }  // namespace cdpr

@@ -42,8 +42,13 @@ struct MasterConfig {
 inline constexpr std::uint16_t kDummyUnsigned32 = 0x0007;  // CiA 301 dummy mapping entry
 
 // kInvalidArgument for a configuration the master cannot run: drive count, SYNC period, node ids
-// (1..127, distinct, not the master's), heartbeat times, a following window under one count.
+// (1..127, distinct, not the master's), heartbeat times, a following window under one count, a
+// quick-stop ramp outside 1..2^32-1 counts/s², a quick stop option or fault reaction not supported
+// (WinchParams: 0x605A in {0, 2, 6}, 0x605E in {0, 2}).
 Status check_master_config(const MasterConfig& config);
+
+// Drive i's quick-stop deceleration 0x6085 in counts/s² (its winch's acceleration limit), rounded.
+double quick_stop_deceleration_counts(const DriveConfig& drive);
 
 // The following-error window of drive i in counts (from its winch's following_error, m).
 std::int64_t following_window_counts(const DriveConfig& drive);
@@ -59,7 +64,8 @@ std::uint32_t rpdo1_cob_id(const MasterConfig& config, int i);
 
 // Drive i's bring-up writes, in order: CSP mode, the interpolation period (= the SYNC period), the
 // PDOs (the CiA 301 way: disabled, mapping cleared, entries, count, transmission type, enabled), the
-// consumer of the master's heartbeat with "fault" on its loss, the heartbeat producer.
+// consumer of the master's heartbeat with "fault" on its loss, the quick-stop ramp (0x6085), the
+// quick stop option (0x605A) and the fault reaction (0x605E), the heartbeat producer.
 // kCapacityExceeded when they do not fit the configurator.
 Status build_drive_configuration(const MasterConfig& config, int i, SdoConfigurator& out);
 

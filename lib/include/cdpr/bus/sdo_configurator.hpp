@@ -10,7 +10,7 @@
 
 namespace cdpr::bus {
 
-inline constexpr int kMaxConfigSdos = 32;
+inline constexpr int kMaxConfigSdos = 40;  // packed: 34 writes
 
 struct SdoWrite {
   std::uint16_t index;

@@ -19,6 +19,17 @@ struct WinchParams {
   // m: |target − actual| beyond this is a fault (a blocked winch). A CSP drive trails its newest target
   // by about 2 v T (it interpolates over one period, reported one period late): 5.6 mm at 1.4 m/s, 500 Hz.
   double following_error = 0.02;
+  // What the drive does by itself, written by the master at bring-up (CiA 402): on a quick stop
+  // (0x605A) and on a fault, a lost master included (0x605E; 0x6007 = 1 makes the loss a fault).
+  // Both ramps are the quick-stop deceleration 0x6085, the winch's acceleration limit in counts/s².
+  //   quick_stop_option: 6 slow down on the quick-stop ramp and stay in quick stop active (default),
+  //                      2 the same, then switch on disabled; 0 disable the drive at once.
+  //   fault_reaction:    2 slow down on the quick-stop ramp, then the fault state (disabled, default);
+  //                      0 disable the drive at once (the motor free: only a brake holds the winch).
+  // The slow-down ramp (options 1, 5; 0x6084) and the current/voltage limits (3, 4, 7, 8) are not
+  // configured by the master and are refused (check_master_config).
+  int quick_stop_option = 6;
+  int fault_reaction = 2;
   // counts = (l − length_offset) · counts_per_metre(), rounded: the one map of bus::WinchMap.
   double counts_per_metre() const { return sign * gear_ratio * counts_per_rev / (2.0 * kPi * drum_radius); }
   double counts(double length) const;     // rounded to whole counts (not range-checked)

@@ -26,6 +26,25 @@ struct VirtualDriveConfig {
 // The CANopen emergency code a drive sends when the heartbeat it consumes stops (CiA 301: 0x8130,
 // "life guard error or heartbeat error").
 inline constexpr std::uint16_t kEmcyHeartbeatLost = 0x8130;
+// ... and when, moving, its SYNCs and targets stop (CiA 301: 0x8250, "RPDO timeout"): after
+// kSyncLossPeriods interpolation periods and at least kSyncLossUs (a loaded host's SYNC jitter is
+// not a loss), extrapolating the last segment's speed meanwhile.
+inline constexpr std::uint16_t kEmcyRpdoTimeout = 0x8250;
+inline constexpr std::uint64_t kSyncLossPeriods = 10;
+inline constexpr std::uint64_t kSyncLossUs = 20000;
+
+// What the drive did by itself the last time it stopped without its master's targets: a quick stop
+// (0x605A) or a fault reaction (0x605E), from the motor's speed then, on the quick-stop ramp 0x6085.
+struct DriveReaction {
+  bool happened = false;
+  bool fault = false;               // the fault reaction (else the quick stop option)
+  int option = 0;                   // the 0x605E or 0x605A value acted on
+  std::uint64_t started_us = 0;     // when the reaction began
+  std::uint64_t stopped_us = 0;     // when the motor stood still (0: still moving)
+  double speed_counts_per_s = 0.0;  // the motor's speed when it began (signed)
+  double distance_counts = 0.0;     // travelled from the start of the reaction to standstill
+  double deceleration = 0.0;        // counts/s² used (0x6085; 0 for "disable at once")
+};
 
 class VirtualDrive {
  public:
@@ -40,7 +59,10 @@ class VirtualDrive {
   void refuse_transitions(bool refuse) { refuse_ = refuse; }
   void freeze_position(bool freeze) { frozen_ = freeze; }  // produces a following error
   void silence_tpdo(bool silent) { tpdo_silent_ = silent; }
-  void enter_fault() { state_ = bus::DriveState::kFault; }
+  void enter_fault() {
+    state_ = bus::DriveState::kFault;
+    velocity_ = 0.0;
+  }
 
   bus::DriveState state() const { return state_; }
   double command_counts(std::uint64_t now_us) const;  // the interpolated CSP command at now
@@ -51,8 +73,12 @@ class VirtualDrive {
   std::uint16_t last_controlword() const { return controlword_; }
   int quick_stops_received() const { return quick_stops_; }
   int master_heartbeats_lost() const { return master_lost_; }         // consumer timeouts seen
+  int sync_losses() const { return sync_losses_; }                    // moving, the SYNCs stopped
   std::uint32_t heartbeat_consumer() const { return od(0x1016, 1); }  // node << 16 | ms, 0 if none
   int dropped_frames() const { return dropped_; }                     // tx buffer full
+  double speed_counts_per_s() const { return velocity_; }             // the motor's, last cycle
+  const DriveReaction& last_reaction() const { return reaction_; }
+  std::uint32_t object(std::uint16_t index, std::uint8_t sub) const { return od(index, sub); }
 
  private:
   struct Pdo {
@@ -72,10 +98,14 @@ class VirtualDrive {
   void send_tpdo(const Pdo& p, bus::FrameBuffer& tx);
   void handle(const bus::CanFrame& f, std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_master(std::uint64_t now, bus::FrameBuffer& tx);
+  void supervise_sync(std::uint64_t now, bus::FrameBuffer& tx);
   std::uint32_t od(std::uint16_t index, std::uint8_t sub) const;
   bus::SdoResponse serve_sdo(const bus::SdoRequest& req);
   std::uint32_t check_mapping(std::uint16_t map, std::uint32_t count) const;
   bool write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
+  void begin_fault(std::uint64_t now);       // the fault reaction 0x605E (fault reaction active)
+  void begin_quick_stop(std::uint64_t now);  // the quick stop option 0x605A (quick stop active)
+  void react(std::uint64_t now, double dt);  // one step of the ramp, then the state it ends in
 
   VirtualDriveConfig config_;
   bus::NmtState nmt_ = bus::NmtState::kPreOperational;
@@ -84,6 +114,9 @@ class VirtualDrive {
   int od_count_ = 0;
   Pdo rpdo_[2], tpdo_[2];
   double position_ = 0.0;
+  double velocity_ = 0.0;       // counts/s, of the last step
+  double segment_speed_ = 0.0;  // counts/s of the last SYNC's interpolation segment
+  DriveReaction reaction_;
   std::int32_t target_ = 0, pending_target_ = 0;
   double from_ = 0.0;                          // where the interpolation towards target_ began
   std::uint64_t sync_us_ = 0, period_us_ = 0;  // the last SYNC, the interpolation period
@@ -98,6 +131,7 @@ class VirtualDrive {
   bool was_operational_ = false;
   int quick_stops_ = 0;
   int master_lost_ = 0;
+  int sync_losses_ = 0;
   int dropped_ = 0;
 };
 
