@@ -155,33 +155,18 @@ void Plant::bind(const Robot& robot, const PlantSettings& settings) {
   inertia_inverse_ = robot.inertia_com.inverse();
 }
 
-Status Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
-                   const VecN<double>& unstretched, const Vec6<double>& guess, std::string& error) {
-  error = check_plant_settings(settings);
-  if (!error.empty()) return Status::kInvalidArgument;
-  if (!(control_period > 0.0) || unstretched.size() != robot.n || !unstretched.allFinite()) {
-    error = "a control period > 0 and one unstretched length per cable are needed";
-    return Status::kInvalidArgument;
-  }
-  for (int i = 0; i < robot.n; ++i)
-    if (!(unstretched[i] > 0.0)) {
-      error = std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive";
-      return Status::kInvalidArgument;
-    }
-  bind(robot, settings);
-  const double* l0 = unstretched.data();
-
-  // The rest of the elastic cables: Newton on the net wrench at rest over the 6 pose coordinates
-  // (r_G, rotation vector), central-difference Jacobian. It starts a little below the guess (the
-  // rigid equilibrium, where the cables are not yet stretched) so that every cable pulls.
-  State x;
+// The rest of the elastic cables: Newton on the net wrench at rest over the 6 pose coordinates
+// (r_G, rotation vector), central-difference Jacobian. It starts a little below the guess (the
+// rigid equilibrium, where the cables are not yet stretched) so that every cable pulls.
+Status Plant::rest(const double* l0, const Vec6<double>& guess, State& x, std::string& error) const {
+  const Robot& robot = *robot_;
   const Mat3<double> R0 = rotation_matrix(robot.angles, Vec3<double>(guess.tail<3>()));
   x.q = Eigen::Quaterniond(R0);
   x.r = guess.head<3>() + R0 * robot.com;
   x.v.setZero();
   x.w.setZero();
   double k_sum = 0.0;
-  for (int i = 0; i < robot.n; ++i) k_sum += settings.ea / l0[i];
+  for (int i = 0; i < robot.n; ++i) k_sum += settings_.ea / l0[i];
   x.r += 2.0 * robot.mass * robot.gravity / k_sum;
   auto residual = [&](const State& y, Vec6<double>& r) {
     Rate d;
@@ -239,6 +224,37 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
     error = "no rest of the elastic cables near the start pose (Newton did not converge)";
     return Status::kNoConvergence;
   }
+  return Status::kOk;
+}
+
+// The step from the stiffest mode of the linearised system at the rest.
+void Plant::choose_step(const double* l0, double control_period) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(linearised(l0), false);
+  omega_max_ = 0.0;
+  for (int k = 0; k < 12; ++k) omega_max_ = std::fmax(omega_max_, std::abs(eig.eigenvalues()[k]));
+  const double h_max = settings_.step_phase / omega_max_;
+  substeps_ = static_cast<int>(std::ceil(control_period / h_max - 1e-9));
+  if (substeps_ < 1) substeps_ = 1;
+  h_ = control_period / substeps_;
+}
+
+Status Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
+                   const VecN<double>& unstretched, const Vec6<double>& guess, std::string& error) {
+  error = check_plant_settings(settings);
+  if (!error.empty()) return Status::kInvalidArgument;
+  if (!(control_period > 0.0) || unstretched.size() != robot.n || !unstretched.allFinite()) {
+    error = "a control period > 0 and one unstretched length per cable are needed";
+    return Status::kInvalidArgument;
+  }
+  for (int i = 0; i < robot.n; ++i)
+    if (!(unstretched[i] > 0.0)) {
+      error = std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive";
+      return Status::kInvalidArgument;
+    }
+  bind(robot, settings);
+  const double* l0 = unstretched.data();
+  State x;
+  if (const Status st = rest(l0, guess, x, error); st != Status::kOk) return st;
   x_ = x;
   tensions_.resize(robot.n);
   lengths_.resize(robot.n);
@@ -251,14 +267,7 @@ Status Plant::init(const Robot& robot, const PlantSettings& settings, double con
     }
     slack_[i] = false;
   }
-  // The step from the stiffest mode of the linearised system.
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(linearised(l0), false);
-  omega_max_ = 0.0;
-  for (int k = 0; k < 12; ++k) omega_max_ = std::fmax(omega_max_, std::abs(eig.eigenvalues()[k]));
-  const double h_max = settings.step_phase / omega_max_;
-  substeps_ = static_cast<int>(std::ceil(control_period / h_max - 1e-9));
-  if (substeps_ < 1) substeps_ = 1;
-  h_ = control_period / substeps_;
+  choose_step(l0, control_period);
   time_ = 0.0;
   slack_count_ = 0;
   return Status::kOk;

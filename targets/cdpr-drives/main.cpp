@@ -48,6 +48,27 @@ std::uint64_t monotonic_us() {
   return static_cast<std::uint64_t>(ts.tv_sec) * 1000000ull + static_cast<std::uint64_t>(ts.tv_nsec) / 1000;
 }
 
+// The drives' start: zero counts, or (as winch-controller takes --from) the lengths of the
+// equilibrium at --from's controlled coordinates. False (said on stderr) when --from is not one.
+bool start_lengths(const cdpr::Robot& robot, const std::vector<double>& from, cdpr::VecN<double>& lengths) {
+  lengths = cdpr::VecN<double>::Zero(robot.n);
+  for (int i = 0; i < robot.n; ++i) lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
+  if (from.empty()) return true;
+  cdpr::Vec6<double> pose;
+  for (int k = 0; k < 6; ++k) pose[k] = from[k];
+  cdpr::CoordinateSplit controlled;
+  cdpr::EquilibriumAnalysis eq;
+  cdpr::Status st = cdpr::default_controlled_split(robot.n, controlled);
+  if (st == cdpr::Status::kOk) st = cdpr::analyse_at_controlled(robot, controlled, pose, {}, eq);
+  if (st == cdpr::Status::kOk) st = cdpr::inverse_kinematics(robot, eq.pose, lengths);
+  if (st != cdpr::Status::kOk) {
+    std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s
+", cdpr::status_message(st));
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,23 +97,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const cdpr::Robot& robot = loaded->robot;
-  cdpr::VecN<double> lengths = cdpr::VecN<double>::Zero(robot.n);
-  for (int i = 0; i < robot.n; ++i) lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
-  if (!from.empty()) {
-    // As winch-controller takes --from: the equilibrium at its controlled coordinates, then its lengths.
-    cdpr::Vec6<double> pose;
-    for (int k = 0; k < 6; ++k) pose[k] = from[k];
-    cdpr::CoordinateSplit controlled;
-    cdpr::EquilibriumAnalysis eq;
-    cdpr::Status st = cdpr::default_controlled_split(robot.n, controlled);
-    if (st == cdpr::Status::kOk) st = cdpr::analyse_at_controlled(robot, controlled, pose, {}, eq);
-    if (st == cdpr::Status::kOk) st = cdpr::inverse_kinematics(robot, eq.pose, lengths);
-    if (st != cdpr::Status::kOk) {
-      std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s\n",
-                   cdpr::status_message(st));
-      return 2;
-    }
-  }
+  cdpr::VecN<double> lengths;
+  if (!start_lengths(robot, from, lengths)) return 2;
   cdpr::host::DriveSimulator drives;
   std::string error;
   auto open = [&]() -> std::unique_ptr<cdpr::host::CanPort> {

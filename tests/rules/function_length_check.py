@@ -24,6 +24,7 @@ import re
 import sys
 
 LIMIT = 100
+MAIN_LIMIT = 80  # a main() under targets/
 DIRS = ("lib", "host", "targets", "tools")
 EXTS = (".cpp", ".hpp", ".h", ".cc", ".hh", ".cxx", ".ipp", ".inl")
 CONTROL = {"if", "for", "while", "switch", "catch", "return", "sizeof", "decltype", "alignas", "static_assert",
@@ -281,6 +282,7 @@ def read_allowlist(path):
 def check(top, allowlist, limit, list_all):
     allowed = read_allowlist(allowlist)
     over = {}
+    main_over = []
     count = 0
     for rel, p in tree(top):
         with open(p, encoding="utf-8", errors="replace") as f:
@@ -289,6 +291,10 @@ def check(top, allowlist, limit, list_all):
         for key, line, length in funcs:
             if length > limit:
                 over[key] = (line, length)
+            # A program's main is its options and a call into the runner (issue 18): no allowlist.
+            if rel.startswith("targets/") and key.endswith(":main") and length > MAIN_LIMIT:
+                main_over.append(f"{rel}:{line}: main is {length} lines (limit {MAIN_LIMIT} for a program's main): "
+                                 f"move its work into functions or host/app")
     fails = []
     notes = []
     for key, (line, length) in sorted(over.items(), key=lambda kv: -kv[1][1]):
@@ -307,6 +313,7 @@ def check(top, allowlist, limit, list_all):
         for key, (line, length) in sorted(over.items(), key=lambda kv: kv[0]):
             print(f"{key} {length}")
         return 0
+    fails += main_over
     for x in notes:
         print(x)
     for x in fails:

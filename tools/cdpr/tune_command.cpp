@@ -166,22 +166,9 @@ int prepare(const TuneOptions& o, Robot& robot, MoveRequest& req, control::StepL
   return -1;
 }
 
-int run(const TuneOptions& o) {
-  Robot robot;
-  std::string error;
-  MoveRequest req;
-  control::StepLimits limits;
-  if (const int code = prepare(o, robot, req, limits); code >= 0) return code;
-  MoveAnalysis analysis;
-  PlanReport analysed;
-  if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
-    return fail(o.out, st, st == Status::kUnstableZeroDynamics ? controlled_point_text(robot, req.controlled, analysed, req.point_choice)
-                                                               : "planning (an end or the path)");
-  if (analysed.point != ControlledPoint::kOrigin && !o.out.json)
-    std::printf("%s\n", controlled_point_text(robot, req.controlled, analysed, req.point_choice).c_str());
-
-  // The families: unshaped, and each shaper kind (band and EI at each tolerance).
-  std::vector<Family> families;
+// The families: unshaped, and each shaper kind (band and EI at each tolerance). -1 when every
+// name is known, else the refusal's exit code.
+int make_families(const TuneOptions& o, std::vector<Family>& families) {
   for (double alpha : o.alphas)
     for (double jt : o.jerk_times) {
       if (o.unshaped) families.push_back(Family{LawKind::kStandard, ShaperKind::kMulti, 0.05, alpha, jt});
@@ -194,7 +181,20 @@ int run(const TuneOptions& o) {
           for (double zeta : o.dampings) families.push_back(Family{LawKind::kShaped, k, tol, alpha, jt, zeta});
       }
     }
-  // The coarse grid of T, geometric.
+  return -1;
+}
+
+// What the search found: every judged candidate, the best, the accepted ones by duration and the
+// Pareto front (indices into `all`).
+struct TuneResult {
+  std::vector<Candidate> all;
+  int best = -1;
+  std::vector<int> accepted, front;
+};
+
+// The search: each family over the geometric grid of T, then every boundary of the grid refined.
+std::vector<Candidate> search(const TuneOptions& o, const std::vector<Family>& families,
+                              const std::function<Candidate(size_t, double)>& judge_one) {
   std::vector<double> Ts;
   for (int k = 0; k < o.t_steps; ++k) Ts.push_back(o.t_min * std::pow(o.t_max / o.t_min, k / (o.t_steps - 1.0)));
   struct Job {
@@ -204,9 +204,7 @@ int run(const TuneOptions& o) {
   std::vector<Job> jobs;
   for (size_t f = 0; f < families.size(); ++f)
     for (double T : Ts) jobs.push_back({f, T});
-  const std::function<Candidate(const Job&)> run_job = [&](const Job& j) {
-    return judge(robot, limits, req, analysis, families[j.family], j.T);
-  };
+  const std::function<Candidate(const Job&)> run_job = [&](const Job& j) { return judge_one(j.family, j.T); };
   std::vector<Candidate> all = judge_all(jobs, run_job, o.jobs);
 
   // Refinement: the residual is not monotone in T (a trapezoid's zeros sweep over the modes), so every
@@ -231,111 +229,147 @@ int run(const TuneOptions& o) {
       all.push_back(judged[m]);
     }
   }
+  return all;
+}
 
-  // The best: the shortest candidate that meets both constraints. The Pareto front: accepted
-  // candidates that no other beats in both duration and residual.
-  int best = -1;
+// The best: the shortest candidate that meets both constraints. The Pareto front: accepted
+// candidates that no other beats in both duration and residual.
+void pick_best_and_front(double max_residual, TuneResult& r) {
+  const std::vector<Candidate>& all = r.all;
   for (size_t k = 0; k < all.size(); ++k)
-    if (meets(all[k]) && (best < 0 || all[k].duration < all[best].duration)) best = static_cast<int>(k);
-  std::vector<int> accepted;
+    if (all[k].meets() && all[k].residual <= max_residual && (r.best < 0 || all[k].duration < all[r.best].duration))
+      r.best = static_cast<int>(k);
   for (size_t k = 0; k < all.size(); ++k)
-    if (all[k].meets()) accepted.push_back(static_cast<int>(k));
-  std::sort(accepted.begin(), accepted.end(), [&](int a, int b) {
+    if (all[k].meets()) r.accepted.push_back(static_cast<int>(k));
+  std::sort(r.accepted.begin(), r.accepted.end(), [&](int a, int b) {
     return all[a].duration < all[b].duration || (all[a].duration == all[b].duration && all[a].residual < all[b].residual);
   });
-  std::vector<int> front;
   double lowest_residual = 1e300;
-  for (int k : accepted)
+  for (int k : r.accepted)
     if (all[k].residual < lowest_residual) {
-      front.push_back(k);
+      r.front.push_back(k);
       lowest_residual = all[k].residual;
     }
+}
 
-  if (!o.plot.empty()) {
-    PlotSpec spec;
-    spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name, all.size());
-    spec.x_label = "duration T + dT [s]";
-    spec.y_label = "largest residual of a free coordinate [rad or m]";
-    spec.log_y = true;
-    PlotSeries cloud{"accepted candidates", {}, {}, false};
-    cloud.points = true;
-    for (int k : accepted) {
-      cloud.x.push_back(all[k].duration);
-      cloud.y.push_back(all[k].residual);
-    }
-    PlotSeries pareto{"Pareto front", {}, {}, false};
-    for (int k : front) {
-      pareto.x.push_back(all[k].duration);
-      pareto.y.push_back(all[k].residual);
-    }
-    PlotSeries bound{fmt::format("--max-residual {:g}", o.max_residual), {}, {}, true};
-    const double x0 = accepted.empty() ? 0.0 : all[accepted.front()].duration, x1 = accepted.empty() ? 1.0 : all[accepted.back()].duration;
-    bound.x = {x0, x1};
-    bound.y = {o.max_residual, o.max_residual};
-    spec.series = {cloud, pareto, bound};
-    if (!write_png_plot(o.plot, spec, error)) return fail(o.out, "kPlotFailed", error);
+// The accepted candidates, the front and the bound as a PNG.
+bool write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r, std::string& error) {
+  const std::vector<Candidate>& all = r.all;
+  PlotSpec spec;
+  spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name, all.size());
+  spec.x_label = "duration T + dT [s]";
+  spec.y_label = "largest residual of a free coordinate [rad or m]";
+  spec.log_y = true;
+  PlotSeries cloud{"accepted candidates", {}, {}, false};
+  cloud.points = true;
+  for (int k : r.accepted) {
+    cloud.x.push_back(all[k].duration);
+    cloud.y.push_back(all[k].residual);
   }
+  PlotSeries pareto{"Pareto front", {}, {}, false};
+  for (int k : r.front) {
+    pareto.x.push_back(all[k].duration);
+    pareto.y.push_back(all[k].residual);
+  }
+  PlotSeries bound{fmt::format("--max-residual {:g}", o.max_residual), {}, {}, true};
+  const double x0 = r.accepted.empty() ? 0.0 : all[r.accepted.front()].duration;
+  const double x1 = r.accepted.empty() ? 1.0 : all[r.accepted.back()].duration;
+  bound.x = {x0, x1};
+  bound.y = {o.max_residual, o.max_residual};
+  spec.series = {cloud, pareto, bound};
+  return write_png_plot(o.plot, spec, error);
+}
 
-  auto candidate_json = [&](const Candidate& c) {
-    return nlohmann::json{{"law", c.family.kind == LawKind::kStandard ? "std" : "is"},
-                          {"shaper", c.family.kind == LawKind::kStandard ? nlohmann::json() : nlohmann::json(shaper_kind_name(c.family.shaper))},
-                          {"tolerance", c.family.tolerance},
-                          {"damping", c.family.zeta},
-                          {"T", c.T},
-                          {"alpha", c.family.alpha},
-                          {"jerk_time", c.family.jerk_time},
-                          {"duration", c.duration},
-                          {"residual", c.residual},
-                          {"min_tension", c.lowest},
-                          {"peak_cable_speed", c.peak_speed},
-                          {"peak_cable_accel", c.peak_accel}};
-  };
-  if (o.out.json) {
-    nlohmann::json j;
-    j["status"] = best >= 0 ? "ok" : "kNotFound";
-    if (best < 0) j["error"] = "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
-    j["robot"] = robot.name;
-    j["candidates"] = all.size();
-    j["accepted"] = accepted.size();
-    j["max_residual"] = o.max_residual;
-    j["best"] = best >= 0 ? candidate_json(all[best]) : nlohmann::json();
-    if (best >= 0) {
-      j["best"]["plan_command"] = command_line(o, all[best], "cdpr plan");
-      j["best"]["sim_command"] = all[best].family.zeta == 0.0 && o.controlled.empty() ? nlohmann::json(command_line(o, all[best], "cdpr-sim")) : nlohmann::json();
-    }
-    j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
-    j["residual_definition"] = "peak |free coordinate - its goal value| after arrival";
-    nlohmann::json jf = nlohmann::json::array();
-    for (int k : front) jf.push_back(candidate_json(all[k]));
-    j["pareto_front"] = jf;
-    if (!o.plot.empty()) j["plot"] = o.plot;
-    std::printf("%s\n", j.dump(2).c_str());
+nlohmann::json candidate_json(const Candidate& c) {
+  const bool shaped = c.family.kind != LawKind::kStandard;
+  return nlohmann::json{{"law", shaped ? "is" : "std"},
+                        {"shaper", shaped ? nlohmann::json(shaper_kind_name(c.family.shaper)) : nlohmann::json()},
+                        {"tolerance", c.family.tolerance},
+                        {"damping", c.family.zeta},
+                        {"T", c.T},
+                        {"alpha", c.family.alpha},
+                        {"jerk_time", c.family.jerk_time},
+                        {"duration", c.duration},
+                        {"residual", c.residual},
+                        {"min_tension", c.lowest},
+                        {"peak_cable_speed", c.peak_speed},
+                        {"peak_cable_accel", c.peak_accel}};
+}
+
+void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
+  const std::vector<Candidate>& all = r.all;
+  nlohmann::json j;
+  j["status"] = r.best >= 0 ? "ok" : "kNotFound";
+  if (r.best < 0) j["error"] = "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
+  j["robot"] = robot.name;
+  j["candidates"] = all.size();
+  j["accepted"] = r.accepted.size();
+  j["max_residual"] = o.max_residual;
+  j["best"] = r.best >= 0 ? candidate_json(all[r.best]) : nlohmann::json();
+  if (r.best >= 0) {
+    const Candidate& b = all[r.best];
+    j["best"]["plan_command"] = command_line(o, b, "cdpr plan");
+    j["best"]["sim_command"] = b.family.zeta == 0.0 && o.controlled.empty() ? nlohmann::json(command_line(o, b, "cdpr-sim")) : nlohmann::json();
+  }
+  j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
+  j["residual_definition"] = "peak |free coordinate - its goal value| after arrival";
+  nlohmann::json jf = nlohmann::json::array();
+  for (int k : r.front) jf.push_back(candidate_json(all[k]));
+  j["pareto_front"] = jf;
+  if (!o.plot.empty()) j["plot"] = o.plot;
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+void print_text(const TuneOptions& o, const Robot& robot, const MoveRequest& req, const MoveAnalysis& analysis,
+                const TuneResult& r) {
+  const std::vector<Candidate>& all = r.all;
+  std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz; %zu candidates judged by the simulated internal "
+              "dynamics (%s cables), %zu keep every tension above the minimum\n",
+              robot.name, analysis.f_min, analysis.f_max, all.size(), req.elasticity.rigid() ? "rigid" : "elastic",
+              r.accepted.size());
+  if (r.best >= 0) {
+    const Candidate& b = all[r.best];
+    std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
+                "value| after arrival), lowest tension %.2f N\n",
+                o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
+    std::printf("  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
+                "--max-cable-accel, the programs' check)\n",
+                b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
+    std::printf("  as a plan:  %s\n", command_line(o, b, "cdpr plan").c_str());
+    if (b.family.zeta == 0.0 && o.controlled.empty()) std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
   } else {
-    std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz; %zu candidates judged by the simulated internal "
-                "dynamics (%s cables), %zu keep every tension above the minimum\n",
-                robot.name, analysis.f_min, analysis.f_max, all.size(), req.elasticity.rigid() ? "rigid" : "elastic",
-                accepted.size());
-    if (best >= 0) {
-      const Candidate& b = all[best];
-      std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
-                  "value| after arrival), lowest tension %.2f N\n",
-                  o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
-      std::printf("  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
-                  "--max-cable-accel, the programs' check)\n",
-                  b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
-      std::printf("  as a plan:  %s\n", command_line(o, b, "cdpr plan").c_str());
-      if (b.family.zeta == 0.0 && o.controlled.empty()) std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
-    } else {
-      std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
-    }
-    std::printf("\nPareto front (no other accepted candidate is both shorter and calmer):\n");
-    std::printf("  %9s  %9s  %-34s %8s  %8s\n", "duration", "residual", "law", "T", "min tens");
-    for (int k : front)
-      std::printf("  %8.3f s  %9.4f  %-34s %6.3f s  %6.2f N\n", all[k].duration, all[k].residual, all[k].family.label().c_str(),
-                  all[k].T, all[k].lowest);
-    if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
+    std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
   }
-  return best >= 0 ? 0 : 3;
+  std::printf("\nPareto front (no other accepted candidate is both shorter and calmer):\n");
+  std::printf("  %9s  %9s  %-34s %8s  %8s\n", "duration", "residual", "law", "T", "min tens");
+  for (int k : r.front)
+    std::printf("  %8.3f s  %9.4f  %-34s %6.3f s  %6.2f N\n", all[k].duration, all[k].residual, all[k].family.label().c_str(),
+                all[k].T, all[k].lowest);
+  if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
+}
+
+int run(const TuneOptions& o) {
+  Robot robot;
+  MoveRequest req;
+  control::StepLimits limits;
+  if (const int code = prepare(o, robot, req, limits); code >= 0) return code;
+  MoveAnalysis analysis;
+  PlanReport analysed;
+  if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
+    return fail(o.out, st, st == Status::kUnstableZeroDynamics ? controlled_point_text(robot, req.controlled, analysed, req.point_choice)
+                                                               : "planning (an end or the path)");
+  if (analysed.point != ControlledPoint::kOrigin && !o.out.json)
+    std::printf("%s\n", controlled_point_text(robot, req.controlled, analysed, req.point_choice).c_str());
+  std::vector<Family> families;
+  if (const int code = make_families(o, families); code >= 0) return code;
+  TuneResult result;
+  result.all = search(o, families, [&](size_t f, double T) { return judge(robot, limits, req, analysis, families[f], T); });
+  pick_best_and_front(o.max_residual, result);
+  std::string error;
+  if (!o.plot.empty() && !write_plot(o, robot, result, error)) return fail(o.out, "kPlotFailed", error);
+  if (o.out.json) print_json(o, robot, result);
+  else print_text(o, robot, req, analysis, result);
+  return result.best >= 0 ? 0 : 3;
 }
 
 }  // namespace

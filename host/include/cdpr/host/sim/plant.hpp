@@ -102,6 +102,9 @@ class Plant {
   Status forces(const State& x, const double* l0, const double* l0_rate, Rate& dx, double* tensions,
                 double* lengths) const;
   State displaced(const State& x, const Eigen::Matrix<double, 12, 1>& d) const;
+  // The rest of the elastic cables near `guess` (Newton), and the step from the stiffest mode there.
+  Status rest(const double* l0, const Vec6<double>& guess, State& x, std::string& error) const;
+  void choose_step(const double* l0, double control_period);
   void bind(const Robot& robot, const PlantSettings& settings);  // the robot, settings and what follows from them
   Vec6<double> pose_of(const State& x) const;
 
