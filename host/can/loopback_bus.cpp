@@ -32,6 +32,8 @@ class LoopbackBus::Endpoint : public CanPort {
   RingBuffer<bus::CanFrame, kLoopbackQueue> queue_;
 };
 
-std::unique_ptr<CanPort> LoopbackBus::attach() { return std::make_unique<Endpoint>(*this); }
+std::unique_ptr<CanPort> LoopbackBus::attach() {
+  return std::make_unique<Endpoint>(*this);
+}
 
 }  // namespace cdpr::host

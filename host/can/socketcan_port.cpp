@@ -60,7 +60,8 @@ SocketCanPort::~SocketCanPort() {
 bool SocketCanPort::set_filters(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& id_mask) {
   std::vector<can_filter> f;
   for (const auto& [id, mask] : id_mask) f.push_back(can_filter{id, mask});
-  return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, f.data(), static_cast<socklen_t>(f.size() * sizeof(can_filter))) == 0;
+  return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, f.data(),
+                    static_cast<socklen_t>(f.size() * sizeof(can_filter))) == 0;
 }
 
 void SocketCanPort::flush() {

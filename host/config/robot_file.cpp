@@ -62,7 +62,8 @@ void check_keys(const YAML::Node& node, const std::string& prefix, std::initiali
       if (d < best) best = d, nearest = a;
     }
     if (!known)
-      throw KeyError{join(prefix, k), nearest ? "unknown key (did you mean '" + std::string(nearest) + "'?)" : "unknown key"};
+      throw KeyError{join(prefix, k),
+                     nearest ? "unknown key (did you mean '" + std::string(nearest) + "'?)" : "unknown key"};
     const int line = item.first.Mark().line + 1;
     for (const auto& [key, first] : seen)
       if (key == k)
@@ -203,8 +204,8 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
   }
   require_map(winch, wp);
   check_keys(winch, wp,
-             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error", "eds",
-              "quick_stop_option", "fault_reaction"});
+             {"node_id", "drum_radius", "gear_ratio", "counts_per_rev", "sign", "length_offset", "following_error",
+              "eds", "quick_stop_option", "fault_reaction"});
   c.winch.node_id = integer(required(winch, wp, "node_id"), join(wp, "node_id"));
   c.winch.drum_radius = number(required(winch, wp, "drum_radius"), join(wp, "drum_radius"));
   c.winch.gear_ratio = number(required(winch, wp, "gear_ratio"), join(wp, "gear_ratio"));
@@ -416,7 +417,8 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
       << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
       << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)
       << ", following_error: " << fmt_number(c.winch.following_error)
-      << ", quick_stop_option: " << c.winch.quick_stop_option << ", fault_reaction: " << c.winch.fault_reaction << "}\n";
+      << ", quick_stop_option: " << c.winch.quick_stop_option << ", fault_reaction: " << c.winch.fault_reaction
+      << "}\n";
   }
   if (sim)
     y << "sim: {ea: " << fmt_number(sim->ea) << ", cable_damping: " << fmt_number(sim->cable_damping)

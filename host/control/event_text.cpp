@@ -26,7 +26,9 @@ std::string cable_name(const Robot& robot, int cable) {
   return std::string("cable ") + robot.cables[cable].name;
 }
 
-const char* unit_of(Status s) { return s == Status::kSpeedLimit ? "m/s" : s == Status::kAccelerationLimit ? "m/s^2" : ""; }
+const char* unit_of(Status s) {
+  return s == Status::kSpeedLimit ? "m/s" : s == Status::kAccelerationLimit ? "m/s^2" : "";
+}
 
 }  // namespace
 
@@ -36,32 +38,63 @@ std::string emcy_text(std::uint16_t code) {
     const char* text;
   };
   static const Known kKnown[] = {
-      {0x0000, "error reset or no error"},       {0x1000, "generic error"},
-      {0x2310, "continuous over-current"},       {0x2320, "short circuit"},
-      {0x3110, "mains over-voltage"},            {0x3210, "DC link over-voltage"},
-      {0x3220, "DC link under-voltage"},         {0x4210, "excess temperature of the device"},
-      {0x4310, "excess temperature of the drive"}, {0x5112, "supply voltage too low"},
-      {0x6100, "internal software error"},       {0x7121, "motor blocked"},
-      {0x7300, "sensor error"},                  {0x7305, "incremental sensor 1 fault"},
-      {0x8110, "CAN overrun (objects lost)"},    {0x8120, "CAN in error passive mode"},
-      {0x8130, "heartbeat or life guard error"}, {0x8140, "recovered from bus off"},
-      {0x8210, "PDO not processed: length error"}, {0x8611, "following error"},
-      {0x8612, "reference limit"},               {0xFF00, "device specific"},
+      {0x0000, "error reset or no error"},
+      {0x1000, "generic error"},
+      {0x2310, "continuous over-current"},
+      {0x2320, "short circuit"},
+      {0x3110, "mains over-voltage"},
+      {0x3210, "DC link over-voltage"},
+      {0x3220, "DC link under-voltage"},
+      {0x4210, "excess temperature of the device"},
+      {0x4310, "excess temperature of the drive"},
+      {0x5112, "supply voltage too low"},
+      {0x6100, "internal software error"},
+      {0x7121, "motor blocked"},
+      {0x7300, "sensor error"},
+      {0x7305, "incremental sensor 1 fault"},
+      {0x8110, "CAN overrun (objects lost)"},
+      {0x8120, "CAN in error passive mode"},
+      {0x8130, "heartbeat or life guard error"},
+      {0x8140, "recovered from bus off"},
+      {0x8210, "PDO not processed: length error"},
+      {0x8611, "following error"},
+      {0x8612, "reference limit"},
+      {0xFF00, "device specific"},
   };
   for (const Known& k : kKnown)
     if (k.code == code) return hex(code, 4) + " " + k.text;
   const char* family = "unknown class";
   switch (code >> 12) {
-    case 0x1: family = "generic"; break;
-    case 0x2: family = "current"; break;
-    case 0x3: family = "voltage"; break;
-    case 0x4: family = "temperature"; break;
-    case 0x5: family = "device hardware"; break;
-    case 0x6: family = "device software"; break;
-    case 0x7: family = "additional modules (motor, sensor)"; break;
-    case 0x8: family = "monitoring (communication, control)"; break;
-    case 0x9: family = "external error"; break;
-    case 0xF: family = "additional functions or device specific"; break;
+    case 0x1:
+      family = "generic";
+      break;
+    case 0x2:
+      family = "current";
+      break;
+    case 0x3:
+      family = "voltage";
+      break;
+    case 0x4:
+      family = "temperature";
+      break;
+    case 0x5:
+      family = "device hardware";
+      break;
+    case 0x6:
+      family = "device software";
+      break;
+    case 0x7:
+      family = "additional modules (motor, sensor)";
+      break;
+    case 0x8:
+      family = "monitoring (communication, control)";
+      break;
+    case 0x9:
+      family = "external error";
+      break;
+    case 0xF:
+      family = "additional functions or device specific";
+      break;
   }
   return hex(code, 4) + " (" + family + ")";
 }
@@ -117,9 +150,9 @@ std::string refusal_text(const Robot& robot, const control::MoveReport& r, const
     const bool speed = r.status == Status::kSpeedLimit;
     const char* option = speed ? speed_option : accel_option;
     std::snprintf(b, sizeof b, "cable %s would %s %.3f %s at t = %.3f s, over the winch limit of %.3f %s%s%s%s",
-                  robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at", std::fabs(r.violation.value),
-                  speed ? "m/s" : "m/s^2", r.violation.at, r.violation.limit, speed ? "m/s" : "m/s^2",
-                  *option ? " (" : "", option, *option ? ", or a longer --T)" : "");
+                  robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at",
+                  std::fabs(r.violation.value), speed ? "m/s" : "m/s^2", r.violation.at, r.violation.limit,
+                  speed ? "m/s" : "m/s^2", *option ? " (" : "", option, *option ? ", or a longer --T)" : "");
     return b;
   }
   return status_message(r.status);
@@ -130,8 +163,9 @@ std::string describe(const control::Event& e, const Robot& robot) {
   const std::string at = number(e.at, "s");
   switch (e.code) {
     case EventCode::kStateChanged:
-      return std::string("controller: ") + control::controller_state_name(static_cast<control::ControllerState>(e.detail)) +
-             " -> " + control::controller_state_name(static_cast<control::ControllerState>(e.detail2));
+      return std::string("controller: ") +
+             control::controller_state_name(static_cast<control::ControllerState>(e.detail)) + " -> " +
+             control::controller_state_name(static_cast<control::ControllerState>(e.detail2));
     case EventCode::kMasterStateChanged:
       return std::string("master: ") + bus::master_state_name(static_cast<bus::MasterState>(e.detail)) + " -> " +
              bus::master_state_name(static_cast<bus::MasterState>(e.detail2));
@@ -139,12 +173,18 @@ std::string describe(const control::Event& e, const Robot& robot) {
       if (e.status == Status::kFault) {
         const auto cause = static_cast<bus::FaultCause>(e.detail);
         std::string detail;
-        if (cause == bus::FaultCause::kEmergency) detail = ", EMCY " + emcy_text(static_cast<std::uint16_t>(e.detail2));
-        else if (cause == bus::FaultCause::kSdoAbort) detail = ", " + sdo_abort_text(e.detail2);
-        else if (cause == bus::FaultCause::kFollowingError) detail = ", " + std::to_string(e.detail2) + " counts";
-        else if (cause == bus::FaultCause::kStatuswordFault) detail = ", statusword " + hex(e.detail2, 4);
-        else if (cause == bus::FaultCause::kHeartbeatTimeout) detail = ", silent for " + number(e.detail2 * 1e-6, "s");
-        else if (e.detail2 != 0) detail = ", detail " + hex(e.detail2, 1);
+        if (cause == bus::FaultCause::kEmergency)
+          detail = ", EMCY " + emcy_text(static_cast<std::uint16_t>(e.detail2));
+        else if (cause == bus::FaultCause::kSdoAbort)
+          detail = ", " + sdo_abort_text(e.detail2);
+        else if (cause == bus::FaultCause::kFollowingError)
+          detail = ", " + std::to_string(e.detail2) + " counts";
+        else if (cause == bus::FaultCause::kStatuswordFault)
+          detail = ", statusword " + hex(e.detail2, 4);
+        else if (cause == bus::FaultCause::kHeartbeatTimeout)
+          detail = ", silent for " + number(e.detail2 * 1e-6, "s");
+        else if (e.detail2 != 0)
+          detail = ", detail " + hex(e.detail2, 1);
         return std::string("fault: ") + bus::fault_cause_name(cause) + " (" + cable_name(robot, e.cable) + detail +
                "); every drive quick-stopped";
       }
@@ -155,25 +195,32 @@ std::string describe(const control::Event& e, const Robot& robot) {
       return std::string("fault: the setpoint stream stopped: ") + status_message(e.status) + " at " + at +
              "; every drive quick-stopped";
     }
-    case EventCode::kMoveStarted: return "move started (" + number(e.value, "s") + ")";
+    case EventCode::kMoveStarted:
+      return "move started (" + number(e.value, "s") + ")";
     case EventCode::kMoveRefused:
       if (e.status == Status::kStartMismatch)
         return "move refused: " + cable_name(robot, e.cable) + " is " + number(e.value * 1e3, "mm") +
                " from the plan's start length (tolerance " + number(e.limit * 1e3, "mm") + ")";
       return std::string("move refused: ") + status_message(e.status);
-    case EventCode::kMoveCompleted: return "move complete after " + number(e.value, "s") + ": holding at the lengths reached";
+    case EventCode::kMoveCompleted:
+      return "move complete after " + number(e.value, "s") + ": holding at the lengths reached";
     case EventCode::kMoveAborted:
       if (e.status == Status::kOk && e.detail == static_cast<std::uint32_t>(control::Command::kShutdown))
         return "move aborted at " + at + ": shutdown requested";
       return "move aborted at " + at + ": " + status_message(e.status);
-    case EventCode::kStopStarted: return "stop requested at " + at + ": shaped stop along the path, at rest at " + number(e.value, "s");
-    case EventCode::kQuickStop: return "quick stop requested: every drive quick-stopped";
-    case EventCode::kFaultReset: return "fault reset: re-enabling the drives at their positions";
-    case EventCode::kShutdown: return "drives disabled, nodes stopped";
+    case EventCode::kStopStarted:
+      return "stop requested at " + at + ": shaped stop along the path, at rest at " + number(e.value, "s");
+    case EventCode::kQuickStop:
+      return "quick stop requested: every drive quick-stopped";
+    case EventCode::kFaultReset:
+      return "fault reset: re-enabling the drives at their positions";
+    case EventCode::kShutdown:
+      return "drives disabled, nodes stopped";
     case EventCode::kCommandRefused:
       return std::string("command refused: ") + control::command_name(static_cast<control::Command>(e.detail)) + ": " +
              status_message(e.status);
-    case EventCode::kNone: break;
+    case EventCode::kNone:
+      break;
   }
   return "event";
 }

@@ -60,7 +60,8 @@ int main() {
   if (st != cdpr::Status::kOk) return 3;
 
   // A move (Section VI), checked against the controller's limits, and the cycle.
-  const cdpr::control::ControllerConfig config = cdpr::control::make_controller_config(robot, 1000.0, cdpr::bus::WinchLimits{});
+  const cdpr::control::ControllerConfig config =
+      cdpr::control::make_controller_config(robot, 1000.0, cdpr::bus::WinchLimits{});
   if (g_controller.init(robot, config) != cdpr::Status::kOk) return 4;
   cdpr::MoveRequest request;
   request.from << 0.36, -0.82, -0.37, -0.35, 0.51, 0.12;

@@ -21,5 +21,5 @@ int main();
   }
 }
 
-__attribute__((section(".isr_vector"), used)) const void* const vector_table[2] = {
-    &_stack_top, reinterpret_cast<const void*>(&reset_handler)};
+__attribute__((section(".isr_vector"), used))
+const void* const vector_table[2] = {&_stack_top, reinterpret_cast<const void*>(&reset_handler)};

@@ -9,7 +9,9 @@
 namespace cdpr {
 namespace {
 
-double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+double worst(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
 
 void BM_DriveMasterProcess(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -15,7 +15,9 @@
 namespace cdpr {
 namespace {
 
-double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+double worst(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
 
 // Moves back and forth between two poses of each robot's workspace, planned outside the timing.
 struct Shuttle {
@@ -78,11 +80,15 @@ void run(benchmark::State& state, bool whole_cycle) {
 }
 
 // One controller step while moving; rx is handed over as received (its decoding is in the step).
-void BM_ControllerStepMoving(benchmark::State& state) { run(state, false); }
+void BM_ControllerStepMoving(benchmark::State& state) {
+  run(state, false);
+}
 BENCHMARK(BM_ControllerStepMoving)->DenseRange(2, 4)->UseManualTime()->ComputeStatistics("max", worst);
 
 // The whole simulated cycle: port, controller step, loopback bus, the simulated drives.
-void BM_SimulatedCycleMoving(benchmark::State& state) { run(state, true); }
+void BM_SimulatedCycleMoving(benchmark::State& state) {
+  run(state, true);
+}
 BENCHMARK(BM_SimulatedCycleMoving)->DenseRange(2, 4)->UseManualTime()->ComputeStatistics("max", worst);
 
 }  // namespace

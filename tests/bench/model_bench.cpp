@@ -13,17 +13,18 @@ namespace cdpr {
 namespace {
 
 // The worst repetition, reported beside Google Benchmark's median (machines here are shared).
-double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
-
+double worst(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
 
 // Times only calls that succeed.
-#define CDPR_BENCH_EXPECT_OK(call, state)             \
-  do {                                                 \
-    const Status st_ = (call);                         \
-    if (st_ != Status::kOk) {                          \
-      (state).SkipWithError(status_name(st_));         \
-      return;                                          \
-    }                                                  \
+#define CDPR_BENCH_EXPECT_OK(call, state)      \
+  do {                                         \
+    const Status st_ = (call);                 \
+    if (st_ != Status::kOk) {                  \
+      (state).SkipWithError(status_name(st_)); \
+      return;                                  \
+    }                                          \
   } while (0)
 
 const Vec6<double> kNearby = test::pose(0.005, -0.005, 0.005, 0.01, -0.01, 0.01);
@@ -65,8 +66,6 @@ struct AtEquilibrium {
     return status == Status::kOk;
   }
 };
-
-
 
 // From a guess 5 mm and 0.01 rad away, as a controller recomputing after a small length change
 // would. (Far guesses are covered for robustness, not speed, by tests/integration.)

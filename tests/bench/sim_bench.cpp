@@ -31,7 +31,8 @@ struct SimRig {
     sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{2.0, 10.0});
     sc.plant.ea = ea;
     EquilibriumAnalysis start;
-    if (analyse_at_controlled(robot, test::controlled(robot.n), a, AnalysisOptions{}, start) != Status::kOk) return false;
+    if (analyse_at_controlled(robot, test::controlled(robot.n), a, AnalysisOptions{}, start) != Status::kOk)
+      return false;
     if (sim.init(robot, sc, start.pose, start.lengths)) return false;
     at = start.pose;
     for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
@@ -47,7 +48,8 @@ struct SimRig {
     if (control::check_move(robot, sim.controller().limits(), plan, move) != Status::kOk) return false;
     // The next start: the equilibrium at the lengths this move leaves the winches at.
     EquilibriumAnalysis next;
-    if (analyse_at_lengths(robot, move.report().tensions.held_lengths, plan.goal, AnalysisOptions{}, next) != Status::kOk)
+    if (analyse_at_lengths(robot, move.report().tensions.held_lengths, plan.goal, AnalysisOptions{}, next) !=
+        Status::kOk)
       return false;
     at = next.pose;
     towards_b = !towards_b;

@@ -22,9 +22,13 @@ namespace {
 
 using CliRun = test::ProgramResult;
 
-CliRun cdpr(const std::string& args) { return test::run_program(CDPR_CLI, args, 0.0, test::Output::kStdout); }
+CliRun cdpr(const std::string& args) {
+  return test::run_program(CDPR_CLI, args, 0.0, test::Output::kStdout);
+}
 
-std::string robot(const char* name) { return test::source_path(std::string("targets/robots/") + name + ".yaml"); }
+std::string robot(const char* name) {
+  return test::source_path(std::string("targets/robots/") + name + ".yaml");
+}
 
 TEST(Cli, FreqFromPoseGivesTheContractKeys) {
   const CliRun r = cdpr("freq --robot " + robot("unibo-4cable") + " --pose 0.36 -0.82 -0.37 0 0 0.12 --json");
@@ -66,8 +70,9 @@ TEST(Cli, PathWritesSamplesRangeAndPlot) {
   const std::string png = testing::TempDir() + "cdpr_path_test.png";
   std::remove(png.c_str());
   const CliRun r = cdpr("path --robot " + robot("unibo-4cable") +
-                     " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --samples 41 --json"
-                     " --plot " + png);
+                        " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --samples 41 --json"
+                        " --plot " +
+                        png);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "ok");
@@ -108,7 +113,8 @@ TEST(Cli, PlanReportsTheThreeLaws) {
   std::remove(png.c_str());
   const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") +
                         " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --hold 1 --json"
-                        " --plot " + png);
+                        " --plot " +
+                        png);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "ok");
@@ -125,17 +131,18 @@ TEST(Cli, PlanReportsTheThreeLaws) {
   std::ifstream f(png, std::ios::binary);
   EXPECT_TRUE(f) << "no plot at " << png;
   // Only STD_T: everything refused, so the command fails with the status.
-  const CliRun only = cdpr("plan --robot " + robot("unibo-4cable") +
-                           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std --json");
+  const CliRun only =
+      cdpr("plan --robot " + robot("unibo-4cable") +
+           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std --json");
   EXPECT_NE(only.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(only.out)["status"], "kSlackCable");
 }
 
 // The plan compares the laws by the simulated internal dynamics, not by the linear bound alone. On a
 // user's robot (tests/data/user_robots/user-3cable-b, from ../shared/data/user-robots: centre of mass
-// 1 cm below the attachments) the shaped law is worse than the unshaped one of the same duration while the bound says the
-// opposite: the plan recommends STD_{T+dT} and warns that bound and simulation disagree; on Section VI
-// it recommends STD_T-IS. --disagreement sets the factor of the warning.
+// 1 cm below the attachments) the shaped law is worse than the unshaped one of the same duration while the bound says
+// the opposite: the plan recommends STD_{T+dT} and warns that bound and simulation disagree; on Section VI it
+// recommends STD_T-IS. --disagreement sets the factor of the warning.
 TEST(Cli, PlanRecommendsTheLawTheSimulationFavours) {
   const std::string user = test::source_path("tests/data/user_robots/user-3cable-b.yaml");
   const std::string move = " --from 0.2 -0.5 0.8 0 0 0 --to 0.5 -0.2 1.2 0 0 0 --T 1.5 --json";
@@ -150,7 +157,7 @@ TEST(Cli, PlanRecommendsTheLawTheSimulationFavours) {
                                         std::string::npos);
   EXPECT_TRUE(names_the_pair) << j["warnings"].dump();
   const auto& is = j["laws"][1];
-  EXPECT_LT(is["linear_bound"].get<double>(), j["laws"][2]["linear_bound"].get<double>());     // the bound: IS better
+  EXPECT_LT(is["linear_bound"].get<double>(), j["laws"][2]["linear_bound"].get<double>());  // the bound: IS better
   EXPECT_GT(is["residual_amplitude"][0].get<double>(), j["laws"][2]["residual_amplitude"][0].get<double>());  // not so
   EXPECT_EQ(is["residual_units"][0], "rad");
   EXPECT_EQ(is["impulses"].size(), 4u);
@@ -189,13 +196,15 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
   const CliRun same = cdpr("plan --robot " + robot("unibo-4cable") + here);
   EXPECT_EQ(same.exit_code, 0);
   EXPECT_NE(same.out.find("nothing to do"), std::string::npos) << same.out;
-  EXPECT_TRUE(nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + here + " --json").out)["laws"].empty());
+  EXPECT_TRUE(
+      nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + here + " --json").out)["laws"].empty());
 
-  const CliRun both = test::run_program(CDPR_CLI,
-                                       "plan --robot " + robot("unibo-4cable") +
-                                           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 "
-                                           "--T 3 --vmax 1 1 1 1 --amax 2 2 2 2",
-                                       0.0, test::Output::kBoth);
+  const CliRun both =
+      test::run_program(CDPR_CLI,
+                        "plan --robot " + robot("unibo-4cable") +
+                            " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 "
+                            "--T 3 --vmax 1 1 1 1 --amax 2 2 2 2",
+                        0.0, test::Output::kBoth);
   EXPECT_NE(both.exit_code, 0);
   EXPECT_NE(both.out.find("--T excludes --vmax"), std::string::npos) << both.out;
 
@@ -208,10 +217,11 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
 
   // The plan CSV at a slow rate: one row per control period, no duplicates.
   const std::string csv = testing::TempDir() + "cdpr_plan_50hz.csv";
-  ASSERT_EQ(cdpr("plan --robot " + robot("unibo-4cable") +
-                 " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law is --rate 50 --csv " + csv)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      cdpr("plan --robot " + robot("unibo-4cable") +
+           " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law is --rate 50 --csv " + csv)
+          .exit_code,
+      0);
   {
     std::ifstream in(csv);
     std::string line;
@@ -232,32 +242,39 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
   {
     std::ifstream in(test::source_path("tests/data/user_robots/user-3cable-b.yaml"));
     std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    for (const auto& [from, to] : {std::pair<std::string, std::string>{"attachment: [-0.1449, -0.0388, 0]", "attachment: [-144.9, -38.8, 0]"},
-                                   {"attachment: [0.1061, -0.1061, 0]", "attachment: [106.1, -106.1, 0]"},
-                                   {"attachment: [0.0388, 0.1449, 0]", "attachment: [38.8, 144.9, 0]"}})
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"attachment: [-0.1449, -0.0388, 0]", "attachment: [-144.9, -38.8, 0]"},
+          {"attachment: [0.1061, -0.1061, 0]", "attachment: [106.1, -106.1, 0]"},
+          {"attachment: [0.0388, 0.1449, 0]", "attachment: [38.8, 144.9, 0]"}})
       yaml.replace(yaml.find(from), from.size(), to);
     const std::string mm = testing::TempDir() + "cdpr_user_robot_mm.yaml";
     std::ofstream(mm) << yaml;
-    const CliRun slip = test::run_program(CDPR_CLI, "freq --robot " + mm + " --pose 0 0 1 0 0 0", 0.0, test::Output::kBoth);
-    EXPECT_NE(slip.out.find("cables[0].attachment: 150 m from P: is the file in millimetres?"), std::string::npos) << slip.out;
+    const CliRun slip =
+        test::run_program(CDPR_CLI, "freq --robot " + mm + " --pose 0 0 1 0 0 0", 0.0, test::Output::kBoth);
+    EXPECT_NE(slip.out.find("cables[0].attachment: 150 m from P: is the file in millimetres?"), std::string::npos)
+        << slip.out;
     EXPECT_NE(slip.out.find("holds a platform of 19.62 N weight"), std::string::npos) << slip.out;
   }
 
   // Errors that say what to change.
-  auto error_of = [&](const std::string& args) { return nlohmann::json::parse(cdpr(args + " --json").out)["error"].get<std::string>(); };
+  auto error_of = [&](const std::string& args) {
+    return nlohmann::json::parse(cdpr(args + " --json").out)["error"].get<std::string>();
+  };
   const std::string r4 = robot("unibo-4cable");
-  EXPECT_NE(error_of("freq --robot " + r4 + " --lengths 0.1 0.1 0.1 0.1").find("cables 1 and 2 cannot both reach the platform"),
+  EXPECT_NE(error_of("freq --robot " + r4 + " --lengths 0.1 0.1 0.1 0.1")
+                .find("cables 1 and 2 cannot both reach the platform"),
             std::string::npos);
   EXPECT_NE(error_of("freq --robot " + r4 + " --pose 4 3 -0.5 0 0 0").find("the nearest pose with every cable taut"),
             std::string::npos);
   EXPECT_NE(error_of("freq --robot " + r4 + " --pose 1 -0.2 0.6 0 0 0").find("not below the lowest pulley (0.521 m)"),
             std::string::npos);
-  EXPECT_NE(error_of("plan --robot " + r4 + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --alpha 0.9")
+  EXPECT_NE(error_of("plan --robot " + r4 +
+                     " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --alpha 0.9")
                 .find("--alpha 0.9 is outside (0, 0.5]"),
             std::string::npos);
 
-  const CliRun no_winch =
-      cdpr("freq --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml") + " --pose 0.36 -0.82 -0.37 0 0 0.12");
+  const CliRun no_winch = cdpr("freq --robot " + test::source_path("tests/data/robot_without_winch_entry.yaml") +
+                               " --pose 0.36 -0.82 -0.37 0 0 0.12");
   EXPECT_EQ(no_winch.exit_code, 0) << no_winch.out;
 }
 
@@ -303,7 +320,8 @@ TEST(Cli, WorkspaceMapContainsSectionSixAndAgreesWithFreq) {
     }
   EXPECT_EQ(slack_checked, 4);
   EXPECT_EQ(feasible_checked, 4);
-  const auto strict = nlohmann::json::parse(cdpr("workspace --robot " + r4 + " --grid 9 --tension-margin 10 --json").out);
+  const auto strict =
+      nlohmann::json::parse(cdpr("workspace --robot " + r4 + " --grid 9 --tension-margin 10 --json").out);
   EXPECT_LT(strict["feasible"].get<int>(), j["feasible"].get<int>());
   EXPECT_GT(strict["feasible"].get<int>(), 0);
   // Text and PNG.
@@ -324,9 +342,11 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   const std::string move = " --from 0.2 -0.5 0.8 0 0 0 --to 0.5 -0.2 1.2 0 0 0 --hold 1";
   const std::string png = testing::TempDir() + "cdpr_tune_test.png";
   std::remove(png.c_str());
-  const CliRun r = cdpr("tune --robot " + user + move +
-                        " --max-residual 0.03 --alpha 0.5 --shapers ei --tolerances 0.05 --T-min 0.8 --T-max 2.4 --T-steps 5 "
-                        "--jobs 1 --plot " + png + " --json");
+  const CliRun r =
+      cdpr("tune --robot " + user + move +
+           " --max-residual 0.03 --alpha 0.5 --shapers ei --tolerances 0.05 --T-min 0.8 --T-max 2.4 --T-steps 5 "
+           "--jobs 1 --plot " +
+           png + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["status"], "ok") << j.dump();
@@ -338,7 +358,8 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
     char t[48];
     std::snprintf(t, sizeof t, " --T %.17g", T);
     return nlohmann::json::parse(
-        cdpr("plan --robot " + user + move + " --law " + law + " --shaper ei --tolerance 0.05 --alpha 0.5 --json" + t).out)["laws"][0];
+        cdpr("plan --robot " + user + move + " --law " + law + " --shaper ei --tolerance 0.05 --alpha 0.5 --json" + t)
+            .out)["laws"][0];
   };
   const auto again = plan(best["law"].get<std::string>(), best["T"].get<double>());
   EXPECT_EQ(again["status"], "ok");
@@ -367,9 +388,11 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   }
   // The search space options act: without the unshaped law no front entry is unshaped; a jerk time
   // searched is the one every candidate carries.
-  const auto shaped_only = nlohmann::json::parse(
-      cdpr("tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 4 --no-unshaped "
-           "--jerk-time 0.1 --jobs 1 --json").out);
+  const auto shaped_only =
+      nlohmann::json::parse(cdpr("tune --robot " + user + move +
+                                 " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 4 --no-unshaped "
+                                 "--jerk-time 0.1 --jobs 1 --json")
+                                .out);
   ASSERT_FALSE(shaped_only["pareto_front"].empty());
   for (const auto& p : shaped_only["pareto_front"]) {
     EXPECT_EQ(p["law"], "is");
@@ -377,7 +400,8 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   }
   // Each remaining option changes what is judged or how: the refinement, the tension minimum, the
   // tension model, the control rate, the tolerances searched.
-  const std::string small = "tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 5 --jobs 1 --json";
+  const std::string small =
+      "tune --robot " + user + move + " --max-residual 0.03 --alpha 0.5 --shapers ei --T-steps 5 --jobs 1 --json";
   const auto plain = nlohmann::json::parse(cdpr(small).out);
   const auto unrefined = nlohmann::json::parse(cdpr(small + " --refine 0").out);
   EXPECT_LT(unrefined["candidates"].get<int>(), plain["candidates"].get<int>());
@@ -385,7 +409,8 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   EXPECT_EQ(nlohmann::json::parse(cdpr(small + " --min-tension 6").out)["accepted"], 0);
   EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rigid-cables").out)["best"]["min_tension"],
             plain["best"]["min_tension"]);
-  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 500").out)["best"]["min_tension"], plain["best"]["min_tension"]);
+  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 500").out)["best"]["min_tension"],
+            plain["best"]["min_tension"]);
   EXPECT_LT(nlohmann::json::parse(cdpr(small + " --tolerances 0.1").out)["candidates"].get<int>(),
             plain["candidates"].get<int>());
   const auto damped = nlohmann::json::parse(cdpr(small + " --dampings 0 0.05").out);
@@ -395,7 +420,8 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   for (const auto& p : plain["pareto_front"]) EXPECT_EQ(p["damping"].get<double>(), 0.0);
   std::printf("tune: %d of %zu front entries designed for damping 0.05\n", with_damping, damped["pareto_front"].size());
   // An impossible bound: no plan, said so, non-zero.
-  const CliRun none = cdpr("tune --robot " + user + move + " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --jobs 1 --json");
+  const CliRun none = cdpr("tune --robot " + user + move +
+                           " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --jobs 1 --json");
   EXPECT_NE(none.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kNotFound");
 }
@@ -415,7 +441,8 @@ TEST(Cli, FreqShowsHowEachCableWraps) {
   }
   std::ifstream in(user);
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"y: [0, 1, 0], z: [0, 0, 1]", "y: [0, -1, 0], z: [0, 0, -1]"}})
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"y: [0, 1, 0], z: [0, 0, 1]", "y: [0, -1, 0], z: [0, 0, -1]"}})
     for (size_t at; (at = yaml.find(from)) != std::string::npos;) yaml.replace(at, from.size(), to);
   const std::string flipped = testing::TempDir() + "cdpr_flipped_pulleys.yaml";
   std::ofstream(flipped) << yaml;
@@ -433,11 +460,14 @@ TEST(Cli, FreqShowsHowEachCableWraps) {
 // section) refuse STD_{T+dT}; --rigid-cables accepts it (the paper's model, 3.85 N on cable 4);
 // --ea changes the prediction; --jerk-time lengthens every law by its value.
 TEST(Cli, PlanTensionModelAndJerkOptionsAct) {
-  const std::string move = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std-long --json";
+  const std::string move =
+      " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --law std-long --json";
   const auto elastic = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move).out);
-  const auto rigid = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --rigid-cables").out);
+  const auto rigid =
+      nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --rigid-cables").out);
   const auto stiff = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --ea 3e5").out);
-  const auto smooth = nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --jerk-time 0.1").out);
+  const auto smooth =
+      nlohmann::json::parse(cdpr("plan --robot " + robot("unibo-4cable") + move + " --jerk-time 0.1").out);
   const auto& e = elastic["laws"][0];
   const auto& r = rigid["laws"][0];
   EXPECT_EQ(e["tension_model"], "elastic");
@@ -485,12 +515,12 @@ TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
   EXPECT_NE(cdpr("freq --robot " + bad + " --pose 1 0 0 0 0 0").exit_code, 0);
 }
 
-
 // Section V: a simulated free oscillation written as a motion-capture CSV, then estimated from the file.
 TEST(Cli, ExperimentThenEstimateRecoversTheModelsFrequencies) {
   const std::string csv = testing::TempDir() + "cdpr_experiment.csv";
   std::remove(csv.c_str());
-  const CliRun x = cdpr("experiment --robot " + robot("unibo-3cable") + " --pose 1.5 -0.4 -0.5 0 0 0 --ea 1e8 --csv " + csv + " --json");
+  const CliRun x = cdpr("experiment --robot " + robot("unibo-3cable") + " --pose 1.5 -0.4 -0.5 0 0 0 --ea 1e8 --csv " +
+                        csv + " --json");
   ASSERT_EQ(x.exit_code, 0) << x.out;
   const auto jx = nlohmann::json::parse(x.out);
   ASSERT_EQ(jx["frequencies_hz"].size(), 3u);
@@ -502,7 +532,8 @@ TEST(Cli, ExperimentThenEstimateRecoversTheModelsFrequencies) {
     EXPECT_EQ(j["status"], "ok");
     EXPECT_EQ(j["method"], method);
     ASSERT_EQ(j["frequencies_hz"].size(), 3u) << method;
-    for (const char* key : {"damping", "amplitudes", "mode_shapes", "uncertainty_hz"}) EXPECT_EQ(j[key].size(), 3u) << key;
+    for (const char* key : {"damping", "amplitudes", "mode_shapes", "uncertainty_hz"})
+      EXPECT_EQ(j[key].size(), 3u) << key;
     EXPECT_EQ(j["mode_shapes"][0].size(), 15u);  // 5 markers x 3
     for (int k = 0; k < 3; ++k) {
       const double model = jx["frequencies_hz"][k].get<double>(), est = j["frequencies_hz"][k].get<double>();
@@ -526,7 +557,8 @@ TEST(Cli, EstimateRefusesABadRecordNamingTheRow) {
   {
     std::FILE* f = std::fopen(csv.c_str(), "w");
     std::fprintf(f, "time,x\n");
-    for (int k = 0; k < 200; ++k) std::fprintf(f, k == 120 ? "%.2f,1.0,2.0\n" : "%.2f,%.6f\n", 0.01 * k, std::sin(0.2 * k));
+    for (int k = 0; k < 200; ++k)
+      std::fprintf(f, k == 120 ? "%.2f,1.0,2.0\n" : "%.2f,%.6f\n", 0.01 * k, std::sin(0.2 * k));
     std::fclose(f);
   }
   const CliRun e = cdpr("estimate --csv " + csv + " --json");
@@ -568,7 +600,6 @@ TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
   EXPECT_EQ(id.exit_code, 0) << id.out;
 }
 
-
 // --cables: the 4-cable file with cables 1 and 3 is the 2-cable robot.
 TEST(Cli, CablesSelectsTheAttachedSubset) {
   const CliRun a = cdpr("freq --robot " + robot("unibo-4cable") + " --cables 1 3 --pose 0.83 -0.54 -0.67 0 0 0 --json");
@@ -579,12 +610,15 @@ TEST(Cli, CablesSelectsTheAttachedSubset) {
   ASSERT_EQ(ja["frequencies_hz"].size(), 4u);
   for (int k = 0; k < 4; ++k)
     EXPECT_NEAR(ja["frequencies_hz"][k].get<double>(), jb["frequencies_hz"][k].get<double>(), 1e-9);
-  const CliRun p = cdpr("path --robot " + robot("unibo-4cable") + " --cables 1 2 3 --from 1.0 -0.4 -0.5 0 0 0 --to 1.4 -0.3 -0.5 0 0 0 --samples 5 --json");
+  const CliRun p = cdpr("path --robot " + robot("unibo-4cable") +
+                        " --cables 1 2 3 --from 1.0 -0.4 -0.5 0 0 0 --to 1.4 -0.3 -0.5 0 0 0 --samples 5 --json");
   ASSERT_EQ(p.exit_code, 0) << p.out;
   EXPECT_EQ(nlohmann::json::parse(p.out)["samples"][0]["frequencies_hz"].size(), 3u);
-  const CliRun bad = cdpr("freq --robot " + robot("unibo-4cable") + " --cables 1 7 --pose 0.83 -0.54 -0.67 0 0 0 --json");
+  const CliRun bad =
+      cdpr("freq --robot " + robot("unibo-4cable") + " --cables 1 7 --pose 0.83 -0.54 -0.67 0 0 0 --json");
   EXPECT_NE(bad.exit_code, 0);
-  EXPECT_NE(nlohmann::json::parse(bad.out)["error"].get<std::string>().find("no cable '7'"), std::string::npos) << bad.out;
+  EXPECT_NE(nlohmann::json::parse(bad.out)["error"].get<std::string>().find("no cable '7'"), std::string::npos)
+      << bad.out;
 }
 
 // Experiments made with a known robot (the file's with its centre of mass 1 cm off): cdpr freq gives
@@ -604,8 +638,8 @@ std::pair<std::string, nlohmann::json> ident_experiments(const std::string& tag)
   }
   const std::vector<std::pair<std::string, std::string>> poses = {
       {"1 2 3 4", "1.0 -0.2 -0.4 0 0 0.05"}, {"1 2 3 4", "1.4 -0.5 -0.5 0 0 -0.05"}, {"1 2 3 4", "0.8 0.1 -0.3 0 0 0"},
-      {"1 2 3", "1.2 -0.4 -0.5 0 0 0"}, {"1 2 3", "1.6 -0.6 -0.4 0 0 0"}, {"1 2 3", "1.3 -0.5 -0.6 0 0 0"},
-      {"1 3", "0.9 -0.3 -0.6 0 0 0"}, {"1 3", "1.3 -0.1 -0.5 0 0 0"}, {"1 3", "1.1 -0.2 -0.7 0 0 0"}};
+      {"1 2 3", "1.2 -0.4 -0.5 0 0 0"},      {"1 2 3", "1.6 -0.6 -0.4 0 0 0"},       {"1 2 3", "1.3 -0.5 -0.6 0 0 0"},
+      {"1 3", "0.9 -0.3 -0.6 0 0 0"},        {"1 3", "1.3 -0.1 -0.5 0 0 0"},         {"1 3", "1.1 -0.2 -0.7 0 0 0"}};
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [cables, pose] : poses) {
     const CliRun f = cdpr("freq --robot " + truth + " --cables " + cables + " --pose " + pose + " --json");
@@ -657,11 +691,11 @@ TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
   EXPECT_FALSE(std::ifstream(none).good());
   // Bad experiments name the row.
   std::ofstream(dir + "cdpr_ident_bad.json") << R"({"rows": [{"cables": [1, 2], "l": [1.0], "f_exp": [1.0]}]})";
-  const CliRun b = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + dir + "cdpr_ident_bad.json --json");
+  const CliRun b =
+      cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + dir + "cdpr_ident_bad.json --json");
   EXPECT_NE(b.exit_code, 0);
   EXPECT_NE(nlohmann::json::parse(b.out)["error"].get<std::string>().find("row 1"), std::string::npos) << b.out;
 }
-
 
 // Every option of `cdpr experiment` acts: the record's length and rate, the noise, the release size,
 // the seed, lengths instead of a pose.
@@ -670,7 +704,8 @@ TEST(Cli, ExperimentOptionsAct) {
   auto record = [&](const std::string& name, const std::string& opts) {
     const std::string csv = dir + name;
     const CliRun r = cdpr("experiment --robot " + robot("unibo-2cable") + " --csv " + csv + " " + opts);
-    EXPECT_EQ(r.exit_code, 0) << "experiment --robot " + robot("unibo-2cable") + " --csv " + csv + " " + opts << "\n" << r.out;
+    EXPECT_EQ(r.exit_code, 0) << "experiment --robot " + robot("unibo-2cable") + " --csv " + csv + " " + opts << "\n"
+                              << r.out;
     std::ifstream in(csv);
     std::vector<std::string> lines;
     for (std::string l; std::getline(in, l);) lines.push_back(l);
@@ -681,7 +716,8 @@ TEST(Cli, ExperimentOptionsAct) {
   std::string lengths;
   const auto jf = nlohmann::json::parse(f.out);  // (not a temporary in the range-for: it would dangle)
   for (const auto& l : jf["lengths"]) lengths += " " + std::to_string(l.get<double>());
-  const auto a = record("e_a.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3");
+  const auto a =
+      record("e_a.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3");
   ASSERT_EQ(a.size(), 1u + 201u);  // header + 4 s at 50 Hz
   EXPECT_EQ(a[2].substr(0, a[2].find(',')), "0.020000");
   // Largest marker excursion from its first sample: the release size (no noise).
@@ -696,10 +732,17 @@ TEST(Cli, ExperimentOptionsAct) {
   }
   EXPECT_GT(largest, 0.5e-3);  // from +0.5 to about −0.5 mm
   EXPECT_LT(largest, 1.2e-3);
-  EXPECT_EQ(record("e_b.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3"), a);
-  EXPECT_NE(record("e_c.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 4"), a);
-  EXPECT_NE(record("e_d.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0.2 --displacement-mm 0.5 --seed 3"), a);
-  const CliRun bad = cdpr("experiment --robot " + robot("unibo-2cable") + " --lengths" + lengths + " --guess 0 0 nan 0 0 0 --csv " + dir + "e_e.csv --json");
+  EXPECT_EQ(
+      record("e_b.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 3"),
+      a);
+  EXPECT_NE(
+      record("e_c.csv", "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0 --displacement-mm 0.5 --seed 4"),
+      a);
+  EXPECT_NE(record("e_d.csv",
+                   "--lengths" + lengths + " --duration 4 --rate 50 --noise-mm 0.2 --displacement-mm 0.5 --seed 3"),
+            a);
+  const CliRun bad = cdpr("experiment --robot " + robot("unibo-2cable") + " --lengths" + lengths +
+                          " --guess 0 0 nan 0 0 0 --csv " + dir + "e_e.csv --json");
   EXPECT_NE(bad.exit_code, 0);
 }
 
@@ -708,7 +751,8 @@ TEST(Cli, IdentCrossValidationAndWeightsAct) {
   const std::string dir = testing::TempDir();
   const std::string experiments = ident_experiments("cv_").first;
   auto ident = [&](const std::string& opts) {
-    const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments + " --params com --json " + opts);
+    const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                          " --params com --json " + opts);
     EXPECT_EQ(r.exit_code, 0) << r.out;
     return nlohmann::json::parse(r.out);
   };
@@ -727,7 +771,8 @@ TEST(Cli, IdentCrossValidationAndWeightsAct) {
 }
 
 TEST(Cli, PlanTakesTheAttachedCables) {
-  const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") + " --cables 1 2 3 --from 1.2 -0.4 -0.5 0 0 0 --to 1.5 -0.2 -0.5 0 0 0 --json");
+  const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") +
+                        " --cables 1 2 3 --from 1.2 -0.4 -0.5 0 0 0 --to 1.5 -0.2 -0.5 0 0 0 --json");
   ASSERT_LT(r.exit_code, 3) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_FALSE(j["laws"].empty()) << r.out;

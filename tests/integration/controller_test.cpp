@@ -27,7 +27,8 @@ struct Robot3 {
 
 // A move inside each prototype's static workspace (the 4-cable one is the paper's Section VI).
 const Robot3 kRobots[] = {
-    {"unibo-4cable", test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12), test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0)},
+    {"unibo-4cable", test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12),
+     test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0)},
     {"unibo-3cable", test::pose(1.07, -0.85, -0.40, 0, 0, 0), test::pose(1.22, -0.70, -0.32, 0, 0, 0)},
     {"unibo-2cable", test::pose(0.83, -0.54, -0.67, 0, 0, 0), test::pose(1.03, -0.54, -0.55, 0, 0, 0)},
 };
@@ -62,9 +63,9 @@ TEST(ControllerConfig, InitRefusesDrivesWhoseWinchIsNotTheRobots) {
   const control::ControllerConfig good = control::make_controller_config(robot, 1000.0, bus::WinchLimits{1.5, 10.0});
   EXPECT_EQ(controller->init(robot, good), Status::kOk);
   const std::function<void(WinchParams&)> changes[] = {
-      [](WinchParams& w) { w.counts_per_rev *= 2; },       [](WinchParams& w) { w.drum_radius *= 1.01; },
-      [](WinchParams& w) { w.gear_ratio = 2.0; },          [](WinchParams& w) { w.sign = -w.sign; },
-      [](WinchParams& w) { w.length_offset += 1e-3; },     [](WinchParams& w) { w.following_error *= 2; },
+      [](WinchParams& w) { w.counts_per_rev *= 2; },   [](WinchParams& w) { w.drum_radius *= 1.01; },
+      [](WinchParams& w) { w.gear_ratio = 2.0; },      [](WinchParams& w) { w.sign = -w.sign; },
+      [](WinchParams& w) { w.length_offset += 1e-3; }, [](WinchParams& w) { w.following_error *= 2; },
       [](WinchParams& w) { w.node_id = 9; },
   };
   for (const auto& change : changes) {
@@ -249,7 +250,7 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
     ++cycles;
   }
   ASSERT_EQ(rig.controller->state(), ControllerState::kFault);
-  EXPECT_LE(cycles, 2);             // the EMCY arrives the next cycle, the fault is seen there
+  EXPECT_LE(cycles, 2);                  // the EMCY arrives the next cycle, the fault is seen there
   EXPECT_TRUE(rig.quick_stopped_all());  // in the very cycle the controller saw it
   const control::Event* f = rig.last(EventCode::kFault);
   ASSERT_NE(f, nullptr);
@@ -445,9 +446,12 @@ TEST_P(RandomMoves, NoCycleExceedsALimitAndNoAcceptedMoveGoesBelowTheMinimumTens
     control::CheckedMove move;
     const Status st = rig.check(r, move);
     ++planned;
-    if (st == Status::kSlackCable && move.report().status == Status::kSlackCable) ++slack;
-    else if (st == Status::kSpeedLimit) ++speed;
-    else if (st == Status::kAccelerationLimit) ++accel;
+    if (st == Status::kSlackCable && move.report().status == Status::kSlackCable)
+      ++slack;
+    else if (st == Status::kSpeedLimit)
+      ++speed;
+    else if (st == Status::kAccelerationLimit)
+      ++accel;
     if (st != Status::kOk) {
       if (move.report().status != st) ++unreachable;  // the planner refused an end or the path
       continue;
@@ -470,9 +474,10 @@ TEST_P(RandomMoves, NoCycleExceedsALimitAndNoAcceptedMoveGoesBelowTheMinimumTens
   }
   EXPECT_EQ(planned, 334);
   EXPECT_GT(accepted, 100);
-  std::printf("random moves, %s: %d planned, %d accepted and streamed, refused: %d slack, %d speed, %d acceleration, "
-              "%d unreachable ends; worst step %.3f m/s, %.3f m/s^2 (limits 1.0, 6.0); lowest predicted tension %.2f N\n",
-              GetParam().name, planned, accepted, slack, speed, accel, unreachable, worst_rate, worst_accel, lowest);
+  std::printf(
+      "random moves, %s: %d planned, %d accepted and streamed, refused: %d slack, %d speed, %d acceleration, "
+      "%d unreachable ends; worst step %.3f m/s, %.3f m/s^2 (limits 1.0, 6.0); lowest predicted tension %.2f N\n",
+      GetParam().name, planned, accepted, slack, speed, accel, unreachable, worst_rate, worst_accel, lowest);
 }
 
 INSTANTIATE_TEST_SUITE_P(Prototypes, RandomMoves, ::testing::ValuesIn(kRobots),

@@ -20,8 +20,8 @@ struct LoopbackRig : test::BusRig {
 
 TEST(DriveMaster, BringsUpFourDrivesWithoutAJump) {
   LoopbackRig rig(4);
-  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000)) << bus::master_state_name(rig.master.state()) << " "
-                                                              << bus::fault_cause_name(rig.master.fault().cause);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000))
+      << bus::master_state_name(rig.master.state()) << " " << bus::fault_cause_name(rig.master.fault().cause);
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(rig.drive(i).state(), bus::DriveState::kOperationEnabled);
     EXPECT_EQ(rig.drive(i).nmt(), bus::NmtState::kOperational);
@@ -164,9 +164,9 @@ TEST(DriveMaster, MalformedFramesAreIgnoredAndCounted) {
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
   auto noise = rig.loopback.attach();
   std::uint8_t b[8] = {1, 2, 3, 4, 5, 6, 7, 8};
-  noise->send(bus::make_frame(0x181, b, 3));   // TPDO of node 1 with a wrong length
-  noise->send(bus::make_frame(0x123, b, 8));   // unknown COB-ID
-  noise->send(bus::make_frame(0x709, b, 1));   // heartbeat of a node not on this bus
+  noise->send(bus::make_frame(0x181, b, 3));  // TPDO of node 1 with a wrong length
+  noise->send(bus::make_frame(0x123, b, 8));  // unknown COB-ID
+  noise->send(bus::make_frame(0x709, b, 1));  // heartbeat of a node not on this bus
   bus::SdoResponse ack;
   ack.index = 0x6060;
   noise->send(bus::sdo_response_frame(1, ack));  // unsolicited SDO response (valid, but nobody asked)
@@ -214,10 +214,14 @@ TEST(DriveMasterPacked, BringsUpStreamsAndSupervisesWithTheLeanLayout) {
     int rpdo = 0, sync = 0, heartbeat = 0, other = 0;
     for (int f = 0; f < rig.last_tx.count; ++f) {
       const auto& fr = rig.last_tx.frames[f];
-      if (fr.id() == 0x080) ++sync;
-      else if (fr.id() > bus::kRpdo1Base && fr.id() <= bus::kRpdo1Base + 127 && fr.len == 8) ++rpdo;
-      else if (fr.id() == bus::kHeartbeatBase + rig.config.master_node_id && fr.len == 1) ++heartbeat;
-      else ++other;
+      if (fr.id() == 0x080)
+        ++sync;
+      else if (fr.id() > bus::kRpdo1Base && fr.id() <= bus::kRpdo1Base + 127 && fr.len == 8)
+        ++rpdo;
+      else if (fr.id() == bus::kHeartbeatBase + rig.config.master_node_id && fr.len == 1)
+        ++heartbeat;
+      else
+        ++other;
     }
     EXPECT_EQ(rpdo, 2);
     EXPECT_EQ(sync, 1);
@@ -238,8 +242,8 @@ TEST(DriveMasterPacked, BringsUpStreamsAndSupervisesWithTheLeanLayout) {
   EXPECT_TRUE(rig.quick_stopped_all());
   // The same layout in the bus-load model.
   const bus::BusLoad model = bus::bus_load(bus::BusConfig{4, 1000, 1e6, true, 0}, 0.7);
-  EXPECT_EQ(model.bits_per_cycle, bus::worst_case_frame_bits(0) + 2 * bus::worst_case_frame_bits(8) +
-                                      4 * bus::worst_case_frame_bits(4));
+  EXPECT_EQ(model.bits_per_cycle,
+            bus::worst_case_frame_bits(0) + 2 * bus::worst_case_frame_bits(8) + 4 * bus::worst_case_frame_bits(4));
 }
 
 TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {

@@ -177,7 +177,8 @@ TEST(ElasticTension, PredictionFollowsThePlantAcrossEA) {
     for (LawKind kind : {LawKind::kShaped, LawKind::kStandardLong}) {
       PlantRun run;
       ASSERT_TRUE(run_in_plant(robot, kFrom, section6(robot, kind, CableElasticity{c.ea, 0.05}), c.ea, run));
-      std::printf("%7d counts/rev, EA %.0e N, %-8s:", c.counts_per_rev, c.ea, kind == LawKind::kShaped ? "STD_T-IS" : "STD_T+dT");
+      std::printf("%7d counts/rev, EA %.0e N, %-8s:", c.counts_per_rev, c.ea,
+                  kind == LawKind::kShaped ? "STD_T-IS" : "STD_T+dT");
       for (int i = 0; i < robot.n; ++i) {
         const double predicted = run.predicted.min_tension[i], plant = run.plant_min[i];
         std::printf("  %d: %7.2f / %6.2f N (rigid %5.2f, slack %2.0f ms)", i + 1, predicted, plant,
@@ -186,8 +187,10 @@ TEST(ElasticTension, PredictionFollowsThePlantAcrossEA) {
           EXPECT_NEAR(predicted, plant, tolerance) << "cable " << i + 1;
           ++compared;
         }
-        if (predicted > tolerance) EXPECT_EQ(run.slack_time[i], 0.0) << "cable " << i + 1 << ": predicted taut, slack in the plant";
-        if (predicted < -tolerance) EXPECT_GT(run.slack_time[i], 0.0) << "cable " << i + 1 << ": predicted slack, taut in the plant";
+        if (predicted > tolerance)
+          EXPECT_EQ(run.slack_time[i], 0.0) << "cable " << i + 1 << ": predicted taut, slack in the plant";
+        if (predicted < -tolerance)
+          EXPECT_GT(run.slack_time[i], 0.0) << "cable " << i + 1 << ": predicted slack, taut in the plant";
       }
       std::printf("\n");
     }
@@ -211,10 +214,11 @@ TEST(ElasticTension, JerkLimitStopsTheRinging) {
   EXPECT_GT(smooth.plant_min[3], plain.plant_min[3] + 0.5);
   EXPECT_GT(smooth.predicted.min_tension[3], plain.predicted.min_tension[3] + 5.0);
   EXPECT_LE(smooth.predicted.residual_range.maxCoeff(), plain.predicted.residual_range.maxCoeff());
-  std::printf("STD_T+dT, cable 4: plain trapezoid %.2f N predicted, %.2f N in the plant (slack %.0f ms); "
-              "jerk time 0.1 s: %.2f N predicted, %.2f N in the plant\n",
-              plain.predicted.min_tension[3], plain.plant_min[3], 1e3 * plain.slack_time[3],
-              smooth.predicted.min_tension[3], smooth.plant_min[3]);
+  std::printf(
+      "STD_T+dT, cable 4: plain trapezoid %.2f N predicted, %.2f N in the plant (slack %.0f ms); "
+      "jerk time 0.1 s: %.2f N predicted, %.2f N in the plant\n",
+      plain.predicted.min_tension[3], plain.plant_min[3], 1e3 * plain.slack_time[3], smooth.predicted.min_tension[3],
+      smooth.plant_min[3]);
 }
 
 // Seeded random moves around each prototype's workspace at the default EA: every move the planner
@@ -275,9 +279,10 @@ TEST_P(RandomMovesInThePlant, NoAcceptedMoveSlackens) {
     EXPECT_GE(run.plant_min.minCoeff(), r.min_tension) << "trial " << trial;
     lowest = std::fmin(lowest, run.plant_min.minCoeff());
   }
-  std::printf("random moves in the plant, %s: %d accepted (lowest tension in the plant %.2f N), %d refused "
-              "(%d that the rigid prediction accepted; %d of the refused went slack), %d not plannable\n",
-              GetParam().name, accepted, lowest, refused, refused_rigid_accepted, refused_and_slack, unusable);
+  std::printf(
+      "random moves in the plant, %s: %d accepted (lowest tension in the plant %.2f N), %d refused "
+      "(%d that the rigid prediction accepted; %d of the refused went slack), %d not plannable\n",
+      GetParam().name, accepted, lowest, refused, refused_rigid_accepted, refused_and_slack, unusable);
   EXPECT_GT(accepted, 10);
 }
 

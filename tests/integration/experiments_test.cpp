@@ -38,7 +38,10 @@ TEST(AuthorsExperiments, ReproduceModelledFrequenciesOfAll98) {
   const json rows = read_json(kDataDir + "experiments.json")["rows"];
   ASSERT_EQ(rows.size(), 98u);
 
-  struct Stats { std::vector<double> sum, max; std::vector<int> count; };
+  struct Stats {
+    std::vector<double> sum, max;
+    std::vector<int> count;
+  };
   std::map<int, Stats> table4;
   double worst_model = 0.0, worst_pose = 0.0;
   int compared = 0;
@@ -68,23 +71,28 @@ TEST(AuthorsExperiments, ReproduceModelledFrequenciesOfAll98) {
     std::sort(modes.begin(), modes.end());
     ASSERT_EQ(static_cast<int>(modes.size()), a.modal.lambda);
     Stats& s = table4[robot.n];
-    s.sum.resize(modes.size()); s.max.resize(modes.size()); s.count.resize(modes.size());
+    s.sum.resize(modes.size());
+    s.max.resize(modes.size());
+    s.count.resize(modes.size());
     for (size_t j = 0; j < modes.size(); ++j) {
       const double ours = a.modal.frequencies_hz[static_cast<int>(j)];
       const double rel = std::abs(ours - modes[j].first) / modes[j].first;
       worst_model = std::max(worst_model, rel);
-      EXPECT_LT(rel, 1e-8) << "experiment " << row["exp"] << " mode " << j << ": " << ours << " vs "
-                           << modes[j].first;
+      EXPECT_LT(rel, 1e-8) << "experiment " << row["exp"] << " mode " << j << ": " << ours << " vs " << modes[j].first;
       if (modes[j].second > 0.0) {
         const double d = 100.0 * std::abs(modes[j].second - ours) / ours;
-        s.sum[j] += d; s.max[j] = std::max(s.max[j], d); s.count[j] += 1;
+        s.sum[j] += d;
+        s.max[j] = std::max(s.max[j], d);
+        s.count[j] += 1;
       }
     }
     ++compared;
   }
   EXPECT_EQ(compared, 98);
-  std::printf("experiments compared: %d; worst relative difference to the authors' modelled frequencies: %.3g; "
-              "worst pose difference: %.3g\n", compared, worst_model, worst_pose);
+  std::printf(
+      "experiments compared: %d; worst relative difference to the authors' modelled frequencies: %.3g; "
+      "worst pose difference: %.3g\n",
+      compared, worst_model, worst_pose);
   std::printf("distance to the measured frequencies (as the paper's Table 4, all 98 rows, modes ascending):\n");
   for (const auto& [n, s] : table4) {
     for (size_t j = 0; j < s.sum.size(); ++j)

@@ -40,11 +40,21 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace cdpr {
 namespace {
@@ -86,8 +96,14 @@ struct Listener {
       cdpr::plant_t p;
       cdpr::modal_t m;
       cdpr::bus_t b;
-      if (kind == "DRIVES") { EXPECT_GT(d.decode(rbuf->data, 0, rbuf->data_size), 0); utime = d.utime; }
-      if (kind == "PLANT") { EXPECT_GT(p.decode(rbuf->data, 0, rbuf->data_size), 0); utime = p.utime; }
+      if (kind == "DRIVES") {
+        EXPECT_GT(d.decode(rbuf->data, 0, rbuf->data_size), 0);
+        utime = d.utime;
+      }
+      if (kind == "PLANT") {
+        EXPECT_GT(p.decode(rbuf->data, 0, rbuf->data_size), 0);
+        utime = p.utime;
+      }
       if (kind == "MODAL") {
         EXPECT_GT(m.decode(rbuf->data, 0, rbuf->data_size), 0);
         utime = m.utime;
@@ -96,7 +112,10 @@ struct Listener {
         EXPECT_GT(m.frequencies_hz[0], 0.9);  // Section VI's band: 1.1-2.3 Hz
         EXPECT_LT(m.frequencies_hz[1], 3.5);
       }
-      if (kind == "BUS") { EXPECT_GT(b.decode(rbuf->data, 0, rbuf->data_size), 0); utime = b.utime; }
+      if (kind == "BUS") {
+        EXPECT_GT(b.decode(rbuf->data, 0, rbuf->data_size), 0);
+        utime = b.utime;
+      }
     }
     if (!first.count(channel)) first[channel] = utime;
     last[channel] = utime;
@@ -149,7 +168,10 @@ struct MemqRig {
     // memq delivers on the instance's own handle(), which the command listener runs when there is
     // one; a listener alone needs a handler thread of its own.
     telemetry.lcm()->subscribe(".*", &Listener::on, &heard);
-    if (!with_commands) handler = std::thread([this] { while (running) telemetry.lcm()->handleTimeout(20); });
+    if (!with_commands)
+      handler = std::thread([this] {
+        while (running) telemetry.lcm()->handleTimeout(20);
+      });
   }
   void run(double seconds) {
     const long cycles = static_cast<long>(std::lround(seconds / sim.period()));
@@ -164,9 +186,7 @@ struct MemqRig {
     }
     return done();
   }
-  void send(const cdpr::command_t& c) {
-    telemetry.lcm()->publish(telemetry.prefix() + "COMMAND", &c);
-  }
+  void send(const cdpr::command_t& c) { telemetry.lcm()->publish(telemetry.prefix() + "COMMAND", &c); }
   ~MemqRig() {
     running = false;
     if (handler.joinable()) handler.join();
@@ -238,13 +258,15 @@ TEST(LcmMemq, AGoalOverLcmIsPlannedCheckedAndRun) {
   ASSERT_TRUE(rig.wait_for([&] {
     rig.run(0.01);
     return rig.sim.controller().state() == control::ControllerState::kMoving;
-  })) << "the move did not start: received " << rig.commands.received() << ", refused " << rig.commands.refused()
-      << ", heard " << rig.heard.count("CDPR_SIM_COMMAND") << " commands, " << rig.heard.count("CDPR_SIM_SETPOINT")
-      << " setpoints; " << [&] {
+  })) << "the move did not start: received "
+      << rig.commands.received() << ", refused " << rig.commands.refused() << ", heard "
+      << rig.heard.count("CDPR_SIM_COMMAND") << " commands, " << rig.heard.count("CDPR_SIM_SETPOINT") << " setpoints; "
+      << [&] {
            rig.telemetry.flush();
            std::this_thread::sleep_for(std::chrono::milliseconds(200));
            std::string t;
-           for (const auto& e : rig.heard.events) if (e.code == 100) t += e.text + "; ";
+           for (const auto& e : rig.heard.events)
+             if (e.code == 100) t += e.text + "; ";
            return t;
          }();
   rig.run(3.0);
@@ -284,7 +306,8 @@ TEST(LcmMemq, BadCommandsAreRefusedWithAnEventAndNothingMoves) {
   ASSERT_TRUE(rig.wait_for([&] {
     rig.run(0.01);
     return rig.commands.refused() >= 6;
-  })) << rig.commands.refused() << " refused of " << rig.commands.received();
+  })) << rig.commands.refused()
+      << " refused of " << rig.commands.received();
   rig.run(0.5);
   rig.telemetry.flush();
   ASSERT_TRUE(rig.wait_for([&] {
@@ -348,7 +371,8 @@ TEST(LcmMemq, NoHeapInTheControlThreadWithLcmOn) {
   t_counting = false;
   EXPECT_EQ(rig.sim.controller().moves_completed(), 1u);
   EXPECT_EQ(t_allocations, 0);
-  std::printf("control thread with LCM on: %ld allocations over 5000 cycles (a move, its arrival, holding)\n", t_allocations);
+  std::printf("control thread with LCM on: %ld allocations over 5000 cycles (a move, its arrival, holding)\n",
+              t_allocations);
 }
 
 }  // namespace
@@ -393,7 +417,8 @@ TEST(CommandDecoder, RefusesMalformedDatagramsWithTheReason) {
   cdpr::command_t bad_law = good;
   bad_law.law = "fast";
   b = encode(bad_law);
-  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kInvalidArgument);
+  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why),
+            Status::kInvalidArgument);
   EXPECT_NE(why.find("unknown law 'fast'"), std::string::npos) << why;
   cdpr::command_t nan_goal = good;
   nan_goal.goal[2] = std::nan("");

@@ -75,9 +75,10 @@ TEST(Plant, RungeKuttaOrderOnTheStateAndTheEnergy) {
   run(h, 10.0, p1, d1);
   run(h / 2, 10.0, p2, d2);
   const double energy_ratio = d1 / d2;
-  std::printf("RK4 on the plant (EA 1e5 N, h = %.3g ms): state error ratio h : h/2 at 1 s = %.1f (16); "
-              "energy drift over 10 s %.2e J -> %.2e J, ratio %.1f (32)\n",
-              h * 1e3, state_ratio, d1, d2, energy_ratio);
+  std::printf(
+      "RK4 on the plant (EA 1e5 N, h = %.3g ms): state error ratio h : h/2 at 1 s = %.1f (16); "
+      "energy drift over 10 s %.2e J -> %.2e J, ratio %.1f (32)\n",
+      h * 1e3, state_ratio, d1, d2, energy_ratio);
   EXPECT_NEAR(state_ratio, 16.0, 3.0);
   EXPECT_NEAR(energy_ratio, 32.0, 6.0);
   EXPECT_LT(d1, 1e-3 * 0.5 * 8.0 * 0.05 * 0.05 * 10);  // small against the swing's energy
@@ -95,7 +96,8 @@ TEST(Plant, RestTendsToTheModelsEquilibriumAsTheCablesStiffen) {
       const Vec6<double> d = plant.pose() - eq.pose;
       const double err = d.norm();
       // The elastic rest carries the rigid tensions (within O(1/k)).
-      for (int i = 0; i < robot.n; ++i) EXPECT_NEAR(plant.tensions()[i], eq.tensions[i], 2e4 / ea * eq.tensions[i]) << c.robot;
+      for (int i = 0; i < robot.n; ++i)
+        EXPECT_NEAR(plant.tensions()[i], eq.tensions[i], 2e4 / ea * eq.tensions[i]) << c.robot;
       if (previous > 0.0) {
         std::printf("%s: EA %.0e N, rest %.3e from the rigid equilibrium, ratio to EA/10: %.2f (O(1/k): 10)\n", c.robot,
                     ea, err, previous / err);

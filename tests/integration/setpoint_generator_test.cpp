@@ -74,7 +74,8 @@ TEST_P(FreeOscillation, HeldLengthsOscillateAtTheModalFrequencies) {
       Setpoint s;
       ASSERT_EQ(gen->update(k * 1e-3, s), Status::kOk);
       double y = 0;
-      for (int j = 0; j < lambda; ++j) y += weight[j] * (s.pose[controlled.free_at(j)] - eq.pose[controlled.free_at(j)]);
+      for (int j = 0; j < lambda; ++j)
+        y += weight[j] * (s.pose[controlled.free_at(j)] - eq.pose[controlled.free_at(j)]);
       if (k > 1 && previous * y < 0) {
         const double tc = (k - 1) * 1e-3 + 1e-3 * previous / (previous - y);  // linear interpolation
         if (first < 0) first = tc;

@@ -24,9 +24,13 @@ const std::string kMove = kFrom + " --to 1.82 0.55 -0.37 0.38 -0.25 0";
 // The paper's winches are fast enough for STD_T (1.5 s); the shipped default limit (1 m/s) is not.
 const std::string kBase = kRobot + kMove + " --max-cable-speed 2 --no-lcm --quiet";
 
-std::string temp_path(const std::string& name) { return ::testing::TempDir() + "cdpr_sim_" + name; }
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "cdpr_sim_" + name;
+}
 
-test::ProgramResult sim(const std::string& args) { return test::run_program(CDPR_SIM, args); }
+test::ProgramResult sim(const std::string& args) {
+  return test::run_program(CDPR_SIM, args);
+}
 
 // Runs and returns the JSON summary (empty when the program wrote none).
 json sim_json(const std::string& args, int expected_exit = 0) {
@@ -71,7 +75,8 @@ TEST(CdprSim, SectionSixThroughThePlant) {
 
   const test::ProgramResult long_refused = sim(kBase + " --law std-long");
   EXPECT_EQ(long_refused.exit_code, 2);
-  EXPECT_NE(long_refused.out.find("refused before any motion: cable 4 would drop to -6.00 N at t = 2.407 s"), std::string::npos)
+  EXPECT_NE(long_refused.out.find("refused before any motion: cable 4 would drop to -6.00 N at t = 2.407 s"),
+            std::string::npos)
       << long_refused.out;
   const json rigid = sim_json(kBase + " --law std-long --rigid-prediction");  // what the rigid model accepts
   ASSERT_TRUE(rigid.is_object());
@@ -95,7 +100,8 @@ TEST(CdprSim, SectionSixThroughThePlant) {
 
   const test::ProgramResult refused = sim(kBase + " --law std");
   EXPECT_EQ(refused.exit_code, 2);
-  EXPECT_NE(refused.out.find("refused before any motion: cable 2 would drop to -34.99 N"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("refused before any motion: cable 2 would drop to -34.99 N"), std::string::npos)
+      << refused.out;
   EXPECT_NE(refused.out.find("--force runs it anyway"), std::string::npos) << refused.out;
 
   const json forced = sim_json(kBase + " --law std --force");
@@ -110,8 +116,9 @@ TEST(CdprSim, SectionSixThroughThePlant) {
 
 // A goal where the platform already is: nothing to do, skipped and said (not a 2.4 s move).
 TEST(CdprSim, AGoalWhereThePlatformIsIsNothingToDo) {
-  const test::ProgramResult r = sim(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 0.36 -0.82 -0.37 -0.35 0.51 0.12"
-                                               " --no-lcm --quiet");
+  const test::ProgramResult r = sim(kRobot +
+                                    " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 0.36 -0.82 -0.37 -0.35 0.51 0.12"
+                                    " --no-lcm --quiet");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("goal 1: nothing to do"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("move 1 ("), std::string::npos) << r.out;
@@ -182,7 +189,8 @@ TEST(CdprSim, OptionsAct) {
 
   // Telemetry at 50 Hz halves SETPOINT, DRIVES and PLANT.
   const json sparse = sim_json(kBase + " --telemetry-rate 50");
-  const double all = base["telemetry"]["published"].get<double>(), fewer = sparse["telemetry"]["published"].get<double>();
+  const double all = base["telemetry"]["published"].get<double>(),
+               fewer = sparse["telemetry"]["published"].get<double>();
   EXPECT_LT(fewer, 0.6 * all);
 
   // --min-tension 15 N refuses the shaped move (its predicted minimum is 8.07 N on cable 4 with the
@@ -255,7 +263,8 @@ TEST(CdprSim, RefusesBadInput) {
     EXPECT_NE(r.exit_code, 1) << c.args << " (1 is a fault during motion)";
     EXPECT_TRUE(r.out.find(c.message) != std::string::npos ||
                 (!c.or_message.empty() && r.out.find(c.or_message) != std::string::npos))
-        << c.args << "\n" << r.out;
+        << c.args << "\n"
+        << r.out;
     EXPECT_EQ(r.out.find("move started"), std::string::npos) << c.args;
     EXPECT_FALSE(std::ifstream(json_path).good()) << c.args << " wrote a summary";
   }

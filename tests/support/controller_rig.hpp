@@ -43,7 +43,9 @@ struct ControllerRig {
     start_pose = eq.pose;
     port = loopback.attach();
     std::string error;
-    ASSERT_TRUE(drives.init(robot, eq.lengths, [this] { return loopback.attach(); }, error)) << error;
+    ASSERT_TRUE(drives.init(
+        robot, eq.lengths, [this] { return loopback.attach(); }, error))
+        << error;
     ASSERT_EQ(controller->start(), Status::kOk);
   }
   // One cycle as the programs run it; a dead controller (controller_alive false) neither steps nor sends,
@@ -72,7 +74,9 @@ struct ControllerRig {
   // Submits a checked move and runs until the controller holds again (the move done or refused).
   bool run_move(const control::CheckedMove& move, int max_cycles = 20000) {
     if (controller->submit(move) != Status::kOk) return false;
-    for (int k = 0; k < max_cycles && (controller->move_pending() || controller->state() != control::ControllerState::kHolding); ++k)
+    for (int k = 0;
+         k < max_cycles && (controller->move_pending() || controller->state() != control::ControllerState::kHolding);
+         ++k)
       cycle();
     return controller->state() == control::ControllerState::kHolding && !controller->move_pending();
   }

@@ -11,8 +11,12 @@
 
 namespace cdpr::test {
 
-inline std::string source_path(const std::string& relative) { return std::string(CDPR_SOURCE_DIR) + "/" + relative; }
-inline std::string shared_path(const std::string& relative) { return std::string(CDPR_SHARED_DIR) + "/" + relative; }
+inline std::string source_path(const std::string& relative) {
+  return std::string(CDPR_SOURCE_DIR) + "/" + relative;
+}
+inline std::string shared_path(const std::string& relative) {
+  return std::string(CDPR_SHARED_DIR) + "/" + relative;
+}
 
 inline Robot load_robot(const std::string& name) {
   const auto result = host::load_robot_file(source_path("targets/robots/" + name + ".yaml"));

@@ -16,8 +16,8 @@
 namespace cdpr {
 namespace {
 
-constexpr int kPolygon = 16;    // sides of the polygon inscribed in |V| = r
-constexpr double kStep = 0.2;   // rad of phase per grid step, in time (at f_max) and frequency
+constexpr int kPolygon = 16;   // sides of the polygon inscribed in |V| = r
+constexpr double kStep = 0.2;  // rad of phase per grid step, in time (at f_max) and frequency
 
 struct Band {
   double f_min, f_max, zeta, tol;

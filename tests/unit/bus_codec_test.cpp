@@ -119,13 +119,19 @@ TEST(Cia402, EveryStatuswordStateDecodes) {
     std::uint16_t sw;
     DriveState state;
   } cases[] = {
-      {0x0000, DriveState::kNotReadyToSwitchOn}, {0x0040, DriveState::kSwitchOnDisabled},
-      {0x0021, DriveState::kReadyToSwitchOn},    {0x0023, DriveState::kSwitchedOn},
-      {0x0027, DriveState::kOperationEnabled},   {0x0007, DriveState::kQuickStopActive},
-      {0x000F, DriveState::kFaultReactionActive}, {0x0008, DriveState::kFault},
+      {0x0000, DriveState::kNotReadyToSwitchOn},
+      {0x0040, DriveState::kSwitchOnDisabled},
+      {0x0021, DriveState::kReadyToSwitchOn},
+      {0x0023, DriveState::kSwitchedOn},
+      {0x0027, DriveState::kOperationEnabled},
+      {0x0007, DriveState::kQuickStopActive},
+      {0x000F, DriveState::kFaultReactionActive},
+      {0x0008, DriveState::kFault},
       // Manufacturer, warning, remote and target-reached bits do not change the state.
-      {0x1637, DriveState::kOperationEnabled},   {0x0250, DriveState::kSwitchOnDisabled},
-      {0x0218, DriveState::kFault},              {0x0231, DriveState::kReadyToSwitchOn},
+      {0x1637, DriveState::kOperationEnabled},
+      {0x0250, DriveState::kSwitchOnDisabled},
+      {0x0218, DriveState::kFault},
+      {0x0231, DriveState::kReadyToSwitchOn},
   };
   for (const auto& c : cases) EXPECT_EQ(decode_statusword(c.sw), c.state) << std::hex << c.sw;
   for (DriveState s : {DriveState::kSwitchOnDisabled, DriveState::kReadyToSwitchOn, DriveState::kSwitchedOn,
@@ -135,7 +141,8 @@ TEST(Cia402, EveryStatuswordStateDecodes) {
 
 TEST(Cia402, ControlwordSequenceEnablesAndQuickStops) {
   DriveState s = DriveState::kSwitchOnDisabled;
-  for (int k = 0; k < 5 && s != DriveState::kOperationEnabled; ++k) s = apply_controlword(s, controlword_towards_enabled(s));
+  for (int k = 0; k < 5 && s != DriveState::kOperationEnabled; ++k)
+    s = apply_controlword(s, controlword_towards_enabled(s));
   EXPECT_EQ(s, DriveState::kOperationEnabled);
   s = apply_controlword(s, controlword::kQuickStop);
   EXPECT_EQ(s, DriveState::kQuickStopActive);
@@ -164,10 +171,10 @@ TEST(WinchMap, LengthCountsRoundTripAndLimits) {
   EXPECT_EQ(w.limits.check_step(0.4, 1.0, 1.0004, 1e-3, rate, accel), Status::kOk);  // 0.4 m/s, no acceleration
   EXPECT_NEAR(rate, 0.4, 1e-9);
   EXPECT_NEAR(accel, 0.0, 1e-6);
-  EXPECT_EQ(w.limits.check_step(0.6, 1.0, 1.0006, 1e-3, rate, accel), Status::kSpeedLimit);       // 0.6 m/s
-  EXPECT_EQ(w.limits.check_step(0.4, 1.0, 1.0, 1e-3, rate, accel), Status::kAccelerationLimit);   // 400 m/s²
+  EXPECT_EQ(w.limits.check_step(0.6, 1.0, 1.0006, 1e-3, rate, accel), Status::kSpeedLimit);      // 0.6 m/s
+  EXPECT_EQ(w.limits.check_step(0.4, 1.0, 1.0, 1e-3, rate, accel), Status::kAccelerationLimit);  // 400 m/s²
   EXPECT_NEAR(accel, -400.0, 1e-6);
-  EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0 + 4.999e-6, 1e-3, rate, accel), Status::kOk);       // 4.999 m/s²
+  EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0 + 4.999e-6, 1e-3, rate, accel), Status::kOk);  // 4.999 m/s²
   EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0 + 5.01e-6, 1e-3, rate, accel), Status::kAccelerationLimit);
   EXPECT_EQ(w.limits.check_step(0.0, 1.0, std::nan(""), 1e-3, rate, accel), Status::kNotFinite);
   EXPECT_EQ(w.limits.check_step(0.0, 1.0, 1.0, 0.0, rate, accel), Status::kInvalidArgument);
@@ -198,8 +205,10 @@ TEST(BusLoad, FourDrivesAtOneKilohertz) {
   c.master_heartbeat_hz = 20;
   EXPECT_NEAR(bus_load(c, 0.7).load - load.load, 20.0 * worst_case_frame_bits(1) / 1e6, 1e-12);
   std::printf("bus load, 4 drives, 1 Mbit/s: 1 kHz plain %.1f%%, packed %.1f%%; 500 Hz plain %.1f%%, packed %.1f%%\n",
-              100 * bus_load(BusConfig{4, 1000, 1e6, false, 0}, 0.7).load, 100 * bus_load(BusConfig{4, 1000, 1e6, true, 0}, 0.7).load,
-              100 * bus_load(BusConfig{4, 500, 1e6, false, 0}, 0.7).load, 100 * bus_load(BusConfig{4, 500, 1e6, true, 0}, 0.7).load);
+              100 * bus_load(BusConfig{4, 1000, 1e6, false, 0}, 0.7).load,
+              100 * bus_load(BusConfig{4, 1000, 1e6, true, 0}, 0.7).load,
+              100 * bus_load(BusConfig{4, 500, 1e6, false, 0}, 0.7).load,
+              100 * bus_load(BusConfig{4, 500, 1e6, true, 0}, 0.7).load);
 }
 
 // Random frames: decoders either refuse them or give a value that re-encodes to the same frame.

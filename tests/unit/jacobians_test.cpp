@@ -73,11 +73,10 @@ TEST_P(JacobianTest, NullspacesAnnihilateTheJacobians) {
     AtPose a;
     ASSERT_NO_FATAL_FAILURE(at_pose(r, zeta, a));
     const auto& [kin, split, J_perp, Xi_perp] = a;
-    EXPECT_LT((kin.J * J_perp).cwiseAbs().maxCoeff(), 1e-13);   // eq. (18)
+    EXPECT_LT((kin.J * J_perp).cwiseAbs().maxCoeff(), 1e-13);    // eq. (18)
     EXPECT_LT((kin.Xi * Xi_perp).cwiseAbs().maxCoeff(), 1e-13);  // Ξ Ξ⊥ = 0
     for (int j = 0; j < split.free_count(); ++j) {               // the free rows of J⊥ are I (eq. 21)
-      for (int i = 0; i < split.free_count(); ++i)
-        EXPECT_EQ(J_perp(split.free_at(i), j), i == j ? 1.0 : 0.0);
+      for (int i = 0; i < split.free_count(); ++i) EXPECT_EQ(J_perp(split.free_at(i), j), i == j ? 1.0 : 0.0);
     }
   }
 }
@@ -110,16 +109,14 @@ TEST_P(JacobianTest, FreeMotionBasisIsTheTangentOfTheConstraintManifold) {
   EXPECT_EQ(checked, 50);
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, JacobianTest,
-                         ::testing::Values(Case{"unibo-4cable", AngleConvention::kXyz},
-                                           Case{"unibo-3cable", AngleConvention::kXyz},
-                                           Case{"unibo-2cable", AngleConvention::kXyz},
-                                           Case{"unibo-4cable", AngleConvention::kZyx},
-                                           Case{"unibo-2cable", AngleConvention::kZyx}),
-                         [](const auto& info) {
-                           return std::string(info.param.robot).substr(6) +
-                                  (info.param.angles == AngleConvention::kXyz ? "_xyz" : "_zyx");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Robots, JacobianTest,
+    ::testing::Values(Case{"unibo-4cable", AngleConvention::kXyz}, Case{"unibo-3cable", AngleConvention::kXyz},
+                      Case{"unibo-2cable", AngleConvention::kXyz}, Case{"unibo-4cable", AngleConvention::kZyx},
+                      Case{"unibo-2cable", AngleConvention::kZyx}),
+    [](const auto& info) {
+      return std::string(info.param.robot).substr(6) + (info.param.angles == AngleConvention::kXyz ? "_xyz" : "_zyx");
+    });
 
 // The same templated kinematics run on Eigen's AutoDiffScalar: its derivative of l(ζ) is J.
 TEST(ScalarTemplating, AutomaticDifferentiationGivesTheAnalyticJacobian) {

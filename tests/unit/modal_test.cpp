@@ -96,8 +96,8 @@ TEST_P(ModalTest, FrequenciesDoNotDependOnTheAngleConvention) {
   Robot zyx = robot;
   zyx.angles = AngleConvention::kZyx;
   Vec6<double> pose = ref.pose;
-  pose.tail<3>() = angles_from_rotation(AngleConvention::kZyx, rotation_matrix(AngleConvention::kXyz,
-                                                                               Vec3<double>(ref.pose.tail<3>())));
+  pose.tail<3>() = angles_from_rotation(AngleConvention::kZyx,
+                                        rotation_matrix(AngleConvention::kXyz, Vec3<double>(ref.pose.tail<3>())));
   PoseKinematics<double> kin;
   ASSERT_EQ(compute_pose_kinematics(zyx, pose, kin), Status::kOk);
   EXPECT_LT((kin.lengths - ref.lengths).cwiseAbs().maxCoeff(), 1e-13);
@@ -166,7 +166,8 @@ TEST(Modal, NonSymmetricStiffnessUsesTheGeneralSolver) {
   Robot robot = test::load_robot("unibo-4cable");
   robot.wrench.moment = Vec3<double>(0.8, -0.5, 0.6);
   EquilibriumAnalysis a;
-  ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), AnalysisOptions{}, a),
+  ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07),
+                                  AnalysisOptions{}, a),
             Status::kOk);
   EXPECT_FALSE(a.modal.symmetric);
   const Eigen::MatrixXd M = a.free_motion.M_perp, K = a.free_motion.K_perp;

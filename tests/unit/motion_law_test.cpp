@@ -172,7 +172,7 @@ TEST(ShapedLaw, JerkLimitedLawIsSmoothAndKeepsTheLimits) {
       EXPECT_LE(std::fabs(s.du), V * (1 + 1e-12)) << t;
     }
     EXPECT_LT(worst_du, 1e-8);
-    EXPECT_LT(worst_ddu, h * A / 0.12);  // the jerk jumps at corners: central differences err by h·jerk there
+    EXPECT_LT(worst_ddu, h * A / 0.12);       // the jerk jumps at corners: central differences err by h·jerk there
     EXPECT_LT(worst_jump, 3 * h * A / 0.12);  // continuous: a change of at most 2h times the jerk
     EXPECT_LE(worst_jerk, A / 0.12 * (1 + 1e-6));
     // ∫₀ᵗ u against the midpoint rule.

@@ -41,17 +41,29 @@ extern "C" void* realloc(void* p, size_t size) {
   count();
   return __libc_realloc(p, size);
 }
-extern "C" void free(void* p) { __libc_free(p); }
+extern "C" void free(void* p) {
+  __libc_free(p);
+}
 void* operator new(size_t size) {
   count();
   if (void* p = __libc_malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, size_t) noexcept { __libc_free(p); }
+void* operator new[](size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  __libc_free(p);
+}
+void operator delete[](void* p) noexcept {
+  __libc_free(p);
+}
+void operator delete(void* p, size_t) noexcept {
+  __libc_free(p);
+}
+void operator delete[](void* p, size_t) noexcept {
+  __libc_free(p);
+}
 
 namespace cdpr {
 namespace {
@@ -104,7 +116,7 @@ TEST(NoHeap, ModelCallsDoNotAllocate) {
     const Robot robot = test::load_robot(name);
     CoordinateSplit controlled;
     ASSERT_EQ(default_controlled_split(robot.n, controlled), Status::kOk);
-    const Vec6<double> pose = robot.n == 4 ? test::pose(1.08, -0.17, -0.10, 0, 0, 0.07)
+    const Vec6<double> pose = robot.n == 4   ? test::pose(1.08, -0.17, -0.10, 0, 0, 0.07)
                               : robot.n == 3 ? test::pose(1.07, -0.85, -0.40, 0, 0, 0)
                                              : test::pose(0.83, -0.54, -0.67, 0, 0, 0);
     long allocations = -1;
@@ -181,11 +193,10 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   EXPECT_EQ(allocations, 0);
 }
 
-// The whole simulated cycle, as winch-controller and the host simulation run it (host::run_bus_cycle): the loopback port,
-// WinchController::step (setpoints, supervision, the drive master), the simulated drives, the event
-// queue. Over more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one
-// allocation, and Eigen forbidden to allocate throughout. The planning between moves runs inside
-// the guard too (it is heap-free as well).
+// The whole simulated cycle, as winch-controller and the host simulation run it (host::run_bus_cycle): the loopback
+// port, WinchController::step (setpoints, supervision, the drive master), the simulated drives, the event queue. Over
+// more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one allocation, and Eigen forbidden to
+// allocate throughout. The planning between moves runs inside the guard too (it is heap-free as well).
 TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   const Robot robot = test::load_robot("unibo-4cable");
   static control::ControllerConfig config;
@@ -200,7 +211,9 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   static std::unique_ptr<host::CanPort> port = loopback.attach();
   static host::DriveSimulator drives;
   std::string error;
-  ASSERT_TRUE(drives.init(robot, start.lengths, [] { return loopback.attach(); }, error)) << error;
+  ASSERT_TRUE(drives.init(
+      robot, start.lengths, [] { return loopback.attach(); }, error))
+      << error;
   ASSERT_EQ(controller.start(), Status::kOk);
 
   static bus::FrameBuffer rx, tx;
@@ -238,7 +251,8 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
     NoHeap guard;
     for (; cycles < 101000; ++cycles) {
       // The programs' one cycle (receive, step, discard on a fault, send), the drives behind the port.
-      if (host::run_bus_cycle(controller, *port, now, rx, tx, [](std::uint64_t t) { drives.process(t); }) != Status::kOk)
+      if (host::run_bus_cycle(controller, *port, now, rx, tx, [](std::uint64_t t) { drives.process(t); }) !=
+          Status::kOk)
         ++step_failures;
       control::Event e;
       while (controller.pop_event(e)) {
@@ -250,9 +264,12 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
       // The script: A→B, B→A (a drive fault mid-move), reset, A'→B with a stop, then hold.
       if (s == control::ControllerState::kHolding) {
         const std::uint32_t done = controller.moves_completed();
-        if (done == 0 && faults == 0 && cycles > 100 && controller.move_time() == 0.0) planned_ok &= plan_to(b);
-        else if (done == 1 && faults == 0) planned_ok &= plan_to(a);
-        else if (faults == 1 && resets == 1 && stops == 0 && done == completed_before_fault) planned_ok &= plan_to(b);
+        if (done == 0 && faults == 0 && cycles > 100 && controller.move_time() == 0.0)
+          planned_ok &= plan_to(b);
+        else if (done == 1 && faults == 0)
+          planned_ok &= plan_to(a);
+        else if (faults == 1 && resets == 1 && stops == 0 && done == completed_before_fault)
+          planned_ok &= plan_to(b);
       }
       if (s == control::ControllerState::kMoving && controller.moves_completed() == 1 && faults == 0 &&
           controller.move_time() > 0.3) {
@@ -270,8 +287,8 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
     }
     allocations = g_allocations;
   }
-  EXPECT_TRUE(planned_ok) << status_name(last_analysis) << " " << status_name(last_plan) << " " << status_name(last_check)
-                          << " " << status_name(last_submit);
+  EXPECT_TRUE(planned_ok) << status_name(last_analysis) << " " << status_name(last_plan) << " "
+                          << status_name(last_check) << " " << status_name(last_submit);
   EXPECT_GE(cycles, 100000);
   EXPECT_EQ(faults, 1);
   EXPECT_EQ(resets, 1);
@@ -281,8 +298,10 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   EXPECT_GT(events, 10);
   EXPECT_EQ(step_failures, 0);
   EXPECT_EQ(allocations, 0);
-  std::printf("whole simulated cycle: %ld cycles (bring-up, 3 moves, a drive fault mid-move, a reset, a shaped stop), "
-              "%d events, %ld allocations\n", cycles, events, allocations);
+  std::printf(
+      "whole simulated cycle: %ld cycles (bring-up, 3 moves, a drive fault mid-move, a reset, a shaped stop), "
+      "%d events, %ld allocations\n",
+      cycles, events, allocations);
 }
 
 }  // namespace

@@ -10,7 +10,9 @@
 namespace cdpr {
 namespace {
 
-Vec3<double> vee(const Mat3<double>& w) { return Vec3<double>(w(2, 1), w(0, 2), w(1, 0)); }
+Vec3<double> vee(const Mat3<double>& w) {
+  return Vec3<double>(w(2, 1), w(0, 2), w(1, 0));
+}
 
 class RotationTest : public ::testing::TestWithParam<AngleConvention> {};
 
@@ -33,9 +35,9 @@ TEST_P(RotationTest, AngularVelocityMapMatchesFiniteDifferences) {
     const Vec3<double> e(angle(rng), angle(rng), angle(rng));
     const Vec3<double> rate(angle(rng), angle(rng), angle(rng));
     const double h = 1e-6;
-    const Mat3<double> dR =
-        (rotation_matrix(GetParam(), Vec3<double>(e + h * rate)) - rotation_matrix(GetParam(), Vec3<double>(e - h * rate))) /
-        (2 * h);
+    const Mat3<double> dR = (rotation_matrix(GetParam(), Vec3<double>(e + h * rate)) -
+                             rotation_matrix(GetParam(), Vec3<double>(e - h * rate))) /
+                            (2 * h);
     const Vec3<double> omega = vee(dR * rotation_matrix(GetParam(), e).transpose());
     EXPECT_LT((angular_velocity_map(GetParam(), e) * rate - omega).norm(), 1e-8);
   }
@@ -57,15 +59,15 @@ INSTANTIATE_TEST_SUITE_P(BothConventions, RotationTest,
 
 TEST(Rotation, XyzIsRxRyRzAboutMovingAxes) {
   const Vec3<double> e(0.3, -0.2, 0.7);
-  const Mat3<double> expected = (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitX()) *
-                                 Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitZ()))
-                                    .toRotationMatrix();
+  const Mat3<double> expected =
+      (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
   EXPECT_LT((rotation_matrix(AngleConvention::kXyz, e) - expected).norm(), 1e-15);
-  const Mat3<double> zyx = (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitX()))
-                               .toRotationMatrix();
+  const Mat3<double> zyx =
+      (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   EXPECT_LT((rotation_matrix(AngleConvention::kZyx, e) - zyx).norm(), 1e-15);
 }
 
@@ -87,7 +89,8 @@ TEST_P(RotationTest, RateOfTheAngularVelocityMapMatchesFiniteDifferences) {
     const Vec3<double> rate(angle(rng), angle(rng), angle(rng));
     const double h = 1e-6;
     const Mat3<double> fd = (angular_velocity_map(GetParam(), Vec3<double>(e + h * rate)) -
-                             angular_velocity_map(GetParam(), Vec3<double>(e - h * rate))) / (2 * h);
+                             angular_velocity_map(GetParam(), Vec3<double>(e - h * rate))) /
+                            (2 * h);
     EXPECT_LT((angular_velocity_map_rate(GetParam(), e, rate) - fd).norm(), 1e-8);
   }
 }

@@ -126,8 +126,8 @@ TEST(Statics, UnstableEquilibriumIsReportedNotHidden) {
   const Robot robot = test::load_robot("unibo-2cable");
   Equilibrium<double> eq;
   PoseKinematics<double> kin;
-  ASSERT_EQ(equilibrium_from_controlled(robot, test::controlled(2), test::pose(0.83, -0.54, -0.67, 0, 0, 0), NewtonOptions{},
-                                        eq, kin),
+  ASSERT_EQ(equilibrium_from_controlled(robot, test::controlled(2), test::pose(0.83, -0.54, -0.67, 0, 0, 0),
+                                        NewtonOptions{}, eq, kin),
             Status::kOk);
   const VecN<double> lengths = kin.lengths;
   EquilibriumAnalysis upright;
@@ -140,8 +140,7 @@ TEST(Statics, UnstableEquilibriumIsReportedNotHidden) {
   inverted[2] += 0.4;
   EquilibriumAnalysis flipped;
   const Status st = analyse_at_lengths(robot, lengths, inverted, no_search, flipped);
-  EXPECT_TRUE(st == Status::kUnstable || st == Status::kSlackCable || st == Status::kNoConvergence)
-      << status_name(st);
+  EXPECT_TRUE(st == Status::kUnstable || st == Status::kSlackCable || st == Status::kNoConvergence) << status_name(st);
   if (st == Status::kUnstable) {
     EXPECT_FALSE(flipped.modal.stable);
   }

@@ -110,19 +110,19 @@ TEST_P(FreeMotionStiffness, MatchesFiniteDifferencesOfTheProjectedWrench) {
 
 INSTANTIATE_TEST_SUITE_P(
     Wrenches, FreeMotionStiffness,
-    ::testing::Values(
-        WrenchCase{"gravity4", "unibo-4cable", Vec3<double>::Zero(), Vec3<double>::Zero(), Vec3<double>::Zero(),
-                   test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), true},
-        WrenchCase{"gravity3", "unibo-3cable", Vec3<double>::Zero(), Vec3<double>::Zero(), Vec3<double>::Zero(),
-                   test::pose(1.07, -0.85, -0.40, 0, 0, 0), true},
-        WrenchCase{"gravity2", "unibo-2cable", Vec3<double>::Zero(), Vec3<double>::Zero(), Vec3<double>::Zero(),
-                   test::pose(0.83, -0.54, -0.67, 0, 0, 0), true},
-        WrenchCase{"force_at_point4", "unibo-4cable", Vec3<double>(4.0, -3.0, -10.0), Vec3<double>(0.1, -0.05, 0.3),
-                   Vec3<double>::Zero(), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), true},
-        WrenchCase{"moment4", "unibo-4cable", Vec3<double>(2.0, 1.0, -5.0), Vec3<double>(0.0, 0.1, 0.1),
-                   Vec3<double>(0.8, -0.5, 0.6), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), false},
-        WrenchCase{"moment3", "unibo-3cable", Vec3<double>::Zero(), Vec3<double>::Zero(),
-                   Vec3<double>(-0.6, 0.9, 0.3), test::pose(1.07, -0.85, -0.40, 0, 0, 0), false}),
+    ::testing::Values(WrenchCase{"gravity4", "unibo-4cable", Vec3<double>::Zero(), Vec3<double>::Zero(),
+                                 Vec3<double>::Zero(), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), true},
+                      WrenchCase{"gravity3", "unibo-3cable", Vec3<double>::Zero(), Vec3<double>::Zero(),
+                                 Vec3<double>::Zero(), test::pose(1.07, -0.85, -0.40, 0, 0, 0), true},
+                      WrenchCase{"gravity2", "unibo-2cable", Vec3<double>::Zero(), Vec3<double>::Zero(),
+                                 Vec3<double>::Zero(), test::pose(0.83, -0.54, -0.67, 0, 0, 0), true},
+                      WrenchCase{"force_at_point4", "unibo-4cable", Vec3<double>(4.0, -3.0, -10.0),
+                                 Vec3<double>(0.1, -0.05, 0.3), Vec3<double>::Zero(),
+                                 test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), true},
+                      WrenchCase{"moment4", "unibo-4cable", Vec3<double>(2.0, 1.0, -5.0), Vec3<double>(0.0, 0.1, 0.1),
+                                 Vec3<double>(0.8, -0.5, 0.6), test::pose(1.08, -0.17, -0.10, 0, 0, 0.07), false},
+                      WrenchCase{"moment3", "unibo-3cable", Vec3<double>::Zero(), Vec3<double>::Zero(),
+                                 Vec3<double>(-0.6, 0.9, 0.3), test::pose(1.07, -0.85, -0.40, 0, 0, 0), false}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -81,11 +81,11 @@ TEST(SwivelPulley, Identities) {
     const Vec3<double> a = c.d + Vec3<double>(box(rng), box(rng), box(rng));
     CableGeometry<double> g;
     if (swivel_pulley_kinematics(c, a, kZero, g) != Status::kOk) continue;
-    EXPECT_NEAR(g.w.dot(a - c.d), 0.0, 1e-13);        // A lies in the pulley plane
-    EXPECT_NEAR(g.n.dot(g.rho), 0.0, 1e-13);          // the cable is tangent at B
-    EXPECT_LT((g.rho / g.rho_norm - g.t).norm(), 1e-13);  // t points along B→A
-    EXPECT_LT((g.w.cross(g.n) - g.t).norm(), 1e-14);  // t = w × n (paper's definition)
-    EXPECT_NEAR(g.w.dot(c.z), 0.0, 1e-14);            // w ⟂ swivel axis
+    EXPECT_NEAR(g.w.dot(a - c.d), 0.0, 1e-13);                            // A lies in the pulley plane
+    EXPECT_NEAR(g.n.dot(g.rho), 0.0, 1e-13);                              // the cable is tangent at B
+    EXPECT_LT((g.rho / g.rho_norm - g.t).norm(), 1e-13);                  // t points along B→A
+    EXPECT_LT((g.w.cross(g.n) - g.t).norm(), 1e-14);                      // t = w × n (paper's definition)
+    EXPECT_NEAR(g.w.dot(c.z), 0.0, 1e-14);                                // w ⟂ swivel axis
     EXPECT_NEAR((g.b - (c.d + c.radius * g.u)).norm(), c.radius, 1e-14);  // B on the pulley circle
   }
 }

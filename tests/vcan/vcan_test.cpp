@@ -97,7 +97,7 @@ TEST(Vcan, FiltersAndErrorFrames) {
   ASSERT_TRUE(b->set_filters({{0x180, 0x780}}));  // TPDO1 range only
   std::uint8_t d[2] = {1, 2};
   a->send(bus::make_frame(0x181, d, 2));
-  a->send(bus::make_frame(0x201, d, 2));  // filtered out
+  a->send(bus::make_frame(0x201, d, 2));                // filtered out
   bus::CanFrame busoff = bus::make_frame(0x040, d, 8);  // CAN_ERR_BUSOFF class bit
   busoff.can_id |= bus::kCanErrFlag;
   a->send(busoff);

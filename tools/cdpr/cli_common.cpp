@@ -139,9 +139,10 @@ std::vector<std::string> free_value_warnings(const CoordinateSplit& split, const
   for (int j = 0; j < split.free_count() && pose.size() == 6; ++j) {
     const int c = split.free_at(j);
     if (pose[c] != 0.0)
-      out.push_back(fmt::format("{}: {} {:g} is a free coordinate of this robot ({} are held): it is not held, only where "
-                                "the equilibrium search starts; the platform settles where the cables and gravity put it",
-                                option, coordinate_name(c), pose[c], held));
+      out.push_back(
+          fmt::format("{}: {} {:g} is a free coordinate of this robot ({} are held): it is not held, only where "
+                      "the equilibrium search starts; the platform settles where the cables and gravity put it",
+                      option, coordinate_name(c), pose[c], held));
   }
   return out;
 }
@@ -164,38 +165,47 @@ std::string eigen_text(const ZeroDynamics& z) {
 }
 }  // namespace
 
-std::string controlled_point_text(const Robot& robot, const CoordinateSplit& split, const PlanReport& r, PointChoice choice) {
+std::string controlled_point_text(const Robot& robot, const CoordinateSplit& split, const PlanReport& r,
+                                  PointChoice choice) {
   const ZeroDynamicsAlongPath& o = r.origin_zero_dynamics;
   const std::string held = coordinate_list(split, true), free = coordinate_list(split, false);
   if (!o.checked) return "controlled point: P (the platform frame's origin)";
   if (o.stable)
-    return fmt::format("controlled point: P (the platform frame's origin): with {} of P prescribed the free coordinates {} "
-                       "oscillate about the path (linearised internal dynamics, at worst {} at s = {:.2f})",
-                       held, free, eigen_text(o.worst), o.worst_s);
+    return fmt::format(
+        "controlled point: P (the platform frame's origin): with {} of P prescribed the free coordinates {} "
+        "oscillate about the path (linearised internal dynamics, at worst {} at s = {:.2f})",
+        held, free, eigen_text(o.worst), o.worst_s);
   std::string t = fmt::format(
-      "with {} of P (the platform frame's origin) prescribed, the internal dynamics are unstable on this path: the free "
+      "with {} of P (the platform frame's origin) prescribed, the internal dynamics are unstable on this path: the "
+      "free "
       "coordinates {} would run away ",
       held, free);
-  t += o.worst.growth_rate >= 1e300 ? fmt::format("(M_f is singular at s = {:.2f}: P's motion does not determine them)", o.worst_s)
-                                    : fmt::format("(linearised at rest at s = {:.2f} of the path: eigenvalues {}, a growth of "
-                                                  "{:.1f} /s)", o.worst_s, eigen_text(o.worst), o.worst.growth_rate);
+  t += o.worst.growth_rate >= 1e300
+           ? fmt::format("(M_f is singular at s = {:.2f}: P's motion does not determine them)", o.worst_s)
+           : fmt::format(
+                 "(linearised at rest at s = {:.2f} of the path: eigenvalues {}, a growth of "
+                 "{:.1f} /s)",
+                 o.worst_s, eigen_text(o.worst), o.worst.growth_rate);
   t += ", although the equilibria with the cable lengths held are stable";
   if (r.point == ControlledPoint::kOrigin) {
     const ZeroDynamicsAlongPath& g = r.zero_dynamics;
-    return t + (choice == PointChoice::kAsGiven
-                    ? " (--keep-point: no other point is tried)"
-                    : fmt::format("; no point tried (the centre of mass{}, points on the platform's z axis through it) is "
-                                  "stable either",
-                                  g.checked ? fmt::format(": {}", eigen_text(g.worst)) : std::string()));
+    return t +
+           (choice == PointChoice::kAsGiven
+                ? " (--keep-point: no other point is tried)"
+                : fmt::format("; no point tried (the centre of mass{}, points on the platform's z axis through it) is "
+                              "stable either",
+                              g.checked ? fmt::format(": {}", eigen_text(g.worst)) : std::string()));
   }
   const Vec3<double>& c = r.controlled_point;
   const double from_com = (c - robot.com).norm();
-  t += fmt::format(". Planned instead with {} as the controlled point (P->C = [{:.3f}, {:.3f}, {:.3f}] m in the platform "
-                   "frame{}): {} of that point follow the law, and its internal dynamics are stable (at worst {} at s = {:.2f}). "
-                   "The start and goal poses are the same, and every pose printed is P's.",
-                   r.point == ControlledPoint::kCentreOfMass ? "the centre of mass G" : "the stable point nearest the centre of mass",
-                   c.x(), c.y(), c.z(), r.point == ControlledPoint::kCentreOfMass ? "" : fmt::format(", {:.3f} m from G", from_com),
-                   held, eigen_text(r.zero_dynamics.worst), r.zero_dynamics.worst_s);
+  t += fmt::format(
+      ". Planned instead with {} as the controlled point (P->C = [{:.3f}, {:.3f}, {:.3f}] m in the platform "
+      "frame{}): {} of that point follow the law, and its internal dynamics are stable (at worst {} at s = {:.2f}). "
+      "The start and goal poses are the same, and every pose printed is P's.",
+      r.point == ControlledPoint::kCentreOfMass ? "the centre of mass G"
+                                                : "the stable point nearest the centre of mass",
+      c.x(), c.y(), c.z(), r.point == ControlledPoint::kCentreOfMass ? "" : fmt::format(", {:.3f} m from G", from_com),
+      held, eigen_text(r.zero_dynamics.worst), r.zero_dynamics.worst_s);
   return t;
 }
 
@@ -332,7 +342,8 @@ std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
   // The modes are computed in the best-conditioned split of the pose (choose_split), which need not be
   // the controlled one: it names the modal coordinates only (the frequencies do not depend on it).
   t += " Hz\nmodal coordinates ";
-  for (int k = 0; k < a.free_motion.split.free_count(); ++k) t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
+  for (int k = 0; k < a.free_motion.split.free_count(); ++k)
+    t += fmt::format(" {}", coordinate_name(a.free_motion.split.free_at(k)));
   t += "  (the modes' coordinates, chosen for conditioning; not the held ones)\n";
   const std::vector<Wrap> w = wraps(robot, a);
   t += "pulleys            (the cable enters along the pulley's z, swivels by sigma, wraps, leaves at B)\n";
@@ -365,9 +376,10 @@ std::string analysis_text(const Robot& robot, const EquilibriumAnalysis& a) {
           if (b != i) others_alike = others_alike && robot.cables[a].z.dot(robot.cables[b].z) > 0.9;
       }
       if (others_alike && against && std::fabs(w[i].wrap_deg - median) >= 40.0)
-        t += fmt::format("  warning: cable {} wraps {:.0f} deg, the robot's other cables about {:.0f} deg: is its pulley's z "
-                         "(the direction the cable arrives from the winch) flipped?\n",
-                         robot.cables[i].name, w[i].wrap_deg, median);
+        t += fmt::format(
+            "  warning: cable {} wraps {:.0f} deg, the robot's other cables about {:.0f} deg: is its pulley's z "
+            "(the direction the cable arrives from the winch) flipped?\n",
+            robot.cables[i].name, w[i].wrap_deg, median);
     }
   }
   return t;

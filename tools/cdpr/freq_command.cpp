@@ -17,12 +17,45 @@ namespace {
 
 struct FreqOptions {
   std::vector<std::string> cables;  // --cables: the attached subset
-  double margin = 1.0;  // N: a tension below this is at the edge of the workspace
+  double margin = 1.0;              // N: a tension below this is at the edge of the workspace
   std::string robot;
   std::vector<double> pose, lengths, guess;
   std::vector<std::string> controlled;
   Output out;
 };
+
+// What a person should hear beside the numbers of an equilibrium.
+std::vector<std::string> equilibrium_warnings(const Robot& robot, const EquilibriumAnalysis& a, double margin) {
+  // An equilibrium that exists only just (a cable at a few newtons or at 1e-11 N) is no place to work:
+  // the smallest disturbance slackens that cable. Say so beside the numbers.
+  std::vector<std::string> warnings;
+  for (int i = 0; i < robot.n; ++i)
+    if (a.tensions[i] < margin)
+      warnings.push_back(
+          fmt::format("cable {}'s tension is {:.3g} N, below the {:.3g} N margin (--tension-margin): the pose "
+                      "is at the edge of the workspace, the smallest disturbance slackens that cable",
+                      robot.cables[i].name, a.tensions[i], margin));
+  // Numbers no cable robot of this kind shows point at a unit slip in the file (attachments in
+  // millimetres gave 991 N on a 2 kg plate; a mass in grams, 10 kN) or at a pose hanging on edge.
+  const double weight = robot.mass * robot.gravity.norm();
+  if (a.tensions.maxCoeff() > 20.0 * weight)
+    warnings.push_back(
+        fmt::format("a tension of {:.4g} N holds a platform of {:.4g} N weight ({:.0f}x): check the file's units "
+                    "(attachments, pulley points, mass)",
+                    a.tensions.maxCoeff(), weight, a.tensions.maxCoeff() / weight));
+  {
+    PoseKinematics<double> kin;
+    if (compute_pose_kinematics(robot, a.pose, kin) == Status::kOk) {
+      const double tilt = std::acos(std::clamp(kin.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
+      if (tilt > 60.0)
+        warnings.push_back(
+            fmt::format("the platform hangs tilted {:.0f} deg from level: check the attachment points and "
+                        "the centre of mass",
+                        tilt));
+    }
+  }
+  return warnings;
+}
 
 int run(const FreqOptions& o) {
   Robot robot;
@@ -47,10 +80,11 @@ int run(const FreqOptions& o) {
         const double apart = (a.d - b.d).norm();
         const double reach = l[i] + l[k] + (a.attachment - b.attachment).norm() + 2.0 * (a.radius + b.radius);
         if (apart > reach)
-          return fail(o.out, "kInvalidArgument",
-                      fmt::format("--lengths: cables {} and {} cannot both reach the platform: their pulleys are {:.3f} m "
-                                  "apart, but {:.3f} + {:.3f} m of cable and the platform span at most {:.3f} m",
-                                  a.name, b.name, apart, l[i], l[k], reach));
+          return fail(
+              o.out, "kInvalidArgument",
+              fmt::format("--lengths: cables {} and {} cannot both reach the platform: their pulleys are {:.3f} m "
+                          "apart, but {:.3f} + {:.3f} m of cable and the platform span at most {:.3f} m",
+                          a.name, b.name, apart, l[i], l[k], reach));
       }
     Vec6<double> guess;
     if (!o.guess.empty()) {
@@ -65,7 +99,8 @@ int run(const FreqOptions& o) {
     if (!to_pose(o.pose, pose, error)) return fail(o.out, "kInvalidArgument", "--pose: " + error);
     CoordinateSplit controlled;
     if (!controlled_split(robot, o.controlled, controlled, error)) return fail(o.out, "kInvalidArgument", error);
-    for (const std::string& w : free_value_warnings(controlled, "--pose", o.pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    for (const std::string& w : free_value_warnings(controlled, "--pose", o.pose))
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
     st = analyse_at_controlled(robot, controlled, pose, AnalysisOptions{}, a);
   }
   if (st == Status::kSlackCable && a.slack_cable >= 0) {
@@ -81,33 +116,11 @@ int run(const FreqOptions& o) {
     return fail(o.out, st, where);
   }
   if (st == Status::kNoConvergence)
-    return fail(o.out, st, fmt::format("equilibrium (Newton stopped after {} iterations with the residual at {:.3g})",
-                                       a.report.iterations, a.report.residual));
+    return fail(o.out, st,
+                fmt::format("equilibrium (Newton stopped after {} iterations with the residual at {:.3g})",
+                            a.report.iterations, a.report.residual));
   if (st != Status::kOk) return fail(o.out, st, "equilibrium");
-  // An equilibrium that exists only just (a cable at a few newtons or at 1e-11 N) is no place to work:
-  // the smallest disturbance slackens that cable. Say so beside the numbers.
-  std::vector<std::string> warnings;
-  for (int i = 0; i < robot.n; ++i)
-    if (a.tensions[i] < o.margin)
-      warnings.push_back(fmt::format("cable {}'s tension is {:.3g} N, below the {:.3g} N margin (--tension-margin): the pose "
-                                     "is at the edge of the workspace, the smallest disturbance slackens that cable",
-                                     robot.cables[i].name, a.tensions[i], o.margin));
-  // Numbers no cable robot of this kind shows point at a unit slip in the file (attachments in
-  // millimetres gave 991 N on a 2 kg plate; a mass in grams, 10 kN) or at a pose hanging on edge.
-  const double weight = robot.mass * robot.gravity.norm();
-  if (a.tensions.maxCoeff() > 20.0 * weight)
-    warnings.push_back(fmt::format("a tension of {:.4g} N holds a platform of {:.4g} N weight ({:.0f}x): check the file's units "
-                                   "(attachments, pulley points, mass)",
-                                   a.tensions.maxCoeff(), weight, a.tensions.maxCoeff() / weight));
-  {
-    PoseKinematics<double> kin;
-    if (compute_pose_kinematics(robot, a.pose, kin) == Status::kOk) {
-      const double tilt = std::acos(std::clamp(kin.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
-      if (tilt > 60.0)
-        warnings.push_back(fmt::format("the platform hangs tilted {:.0f} deg from level: check the attachment points and "
-                                       "the centre of mass", tilt));
-    }
-  }
+  const std::vector<std::string> warnings = equilibrium_warnings(robot, a, o.margin);
   if (o.out.json) {
     nlohmann::json j = analysis_json(robot, a);
     j["warnings"] = warnings;
@@ -126,16 +139,22 @@ void add_freq_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("freq", "equilibrium, tensions, stability and natural frequencies");
   add_cables_option(cmd, o->cables);
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
-  auto* pose = cmd->add_option("--pose", o->pose, "x y z e1 e2 e3: the controlled coordinates are held, the rest solved")
-                   ->expected(6);
-  auto* lengths = cmd->add_option("--lengths", o->lengths, "cable lengths l1 .. ln (m), one per cable")->expected(1, 5)->type_name("L1 .. Ln");
+  auto* pose =
+      cmd->add_option("--pose", o->pose, "x y z e1 e2 e3: the controlled coordinates are held, the rest solved")
+          ->expected(6);
+  auto* lengths = cmd->add_option("--lengths", o->lengths, "cable lengths l1 .. ln (m), one per cable")
+                      ->expected(1, 5)
+                      ->type_name("L1 .. Ln");
   pose->excludes(lengths);
   cmd->add_option("--guess", o->guess, "initial pose for --lengths")->expected(6)->needs(lengths);
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates for --pose (default: x z | x y z | x y z e3 | x y z e2 e3)")->type_name("C1 .. Cn")
+  cmd->add_option("--controlled", o->controlled,
+                  "controlled coordinates for --pose (default: x z | x y z | x y z e3 | x y z e2 e3)")
+      ->type_name("C1 .. Cn")
       ->expected(2, 5)
       ->needs(pose);
   cmd->add_option("--tension-margin", o->margin, "warn when a cable's tension is below this (N)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, cmd, &exit_code] {
     if (o->pose.empty() && o->lengths.empty()) {

@@ -26,7 +26,7 @@ struct PlanOptions {
   double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
   double jerk_time = 0.0;
   double disagreement = 3.0;  // warn when the linear bound and the simulation disagree by more
-  double ea = -1.0;  // < 0: the robot file's (its sim section, else the plant's default)
+  double ea = -1.0;           // < 0: the robot file's (its sim section, else the plant's default)
   bool rigid_cables = false;
   std::vector<double> v_max, a_max;
   std::string shaper = "multi", freq_angle_law = "mean", csv, plot;
@@ -62,7 +62,9 @@ class Trace final : public SetpointObserver {
 
 const char* law_title(const std::string& law);
 
-const char* unit_of(int coordinate) { return coordinate < 3 ? "m" : "rad"; }
+const char* unit_of(int coordinate) {
+  return coordinate < 3 ? "m" : "rad";
+}
 
 // The laws compared by what the simulated internal dynamics leave after arrival: per law the largest
 // over the free coordinates of its residual relative to the largest any law leaves there (unit-free,
@@ -102,9 +104,11 @@ Comparison compare_laws(const std::vector<LawRun>& runs, double disagreement) {
     c.why = "every law is refused";
   } else {
     const LawRun& best = runs[c.recommended];
-    c.why = fmt::format("the smallest residual after arrival in the simulated internal dynamics among the accepted laws");
+    c.why =
+        fmt::format("the smallest residual after arrival in the simulated internal dynamics among the accepted laws");
     for (size_t k = 0; k < runs.size(); ++k) {
-      if (static_cast<int>(k) == c.recommended || runs[k].status != Status::kOk || !(c.size[c.recommended] > 0.0)) continue;
+      if (static_cast<int>(k) == c.recommended || runs[k].status != Status::kOk || !(c.size[c.recommended] > 0.0))
+        continue;
       c.why += fmt::format("; {} leaves {:.1f}x as much{}", law_title(runs[k].name), c.size[k] / c.size[c.recommended],
                            std::fabs(runs[k].plan.motion.duration() - best.plan.motion.duration()) < 1e-9
                                ? " in the same time"
@@ -141,20 +145,25 @@ constexpr const char* kResidualDefinition = "peak |free coordinate - its goal va
 std::string refusal_text(const Robot& robot, const LawRun& r) {
   if (r.status == Status::kOk) return "";
   if (r.status == Status::kDiverged && r.prediction.diverged_coordinate >= 0)
-    return fmt::format("the predicted motion diverged: free coordinate {} ran away at t = {:.3f} s (no tension or residual "
-                       "of it is a number to trust)",
-                       coordinate_name(r.prediction.diverged_coordinate), r.prediction.diverged_time);
+    return fmt::format(
+        "the predicted motion diverged: free coordinate {} ran away at t = {:.3f} s (no tension or residual "
+        "of it is a number to trust)",
+        coordinate_name(r.prediction.diverged_coordinate), r.prediction.diverged_time);
   if (r.status == Status::kSlackCable && r.prediction.worst_cable >= 0)
-    return fmt::format("predicted tension below the minimum: cable {} at t = {:.3f} s", robot.cables[r.prediction.worst_cable].name,
-                       r.prediction.worst_time);
+    return fmt::format("predicted tension below the minimum: cable {} at t = {:.3f} s",
+                       robot.cables[r.prediction.worst_cable].name, r.prediction.worst_time);
   return status_message(r.status);
 }
 
 nlohmann::json zero_dynamics_json(const ZeroDynamicsAlongPath& z) {
   nlohmann::json eig = nlohmann::json::array();
   for (int i = 0; i < z.worst.lambda; ++i) eig.push_back({z.worst.real[i], z.worst.imaginary[i]});
-  return {{"checked", z.checked}, {"stable", z.stable}, {"worst_s", z.worst_s}, {"eigenvalues", eig},
-          {"growth_rate", z.worst.growth_rate < 1e300 ? nlohmann::json(z.worst.growth_rate) : nlohmann::json("singular")}};
+  return {
+      {"checked", z.checked},
+      {"stable", z.stable},
+      {"worst_s", z.worst_s},
+      {"eigenvalues", eig},
+      {"growth_rate", z.worst.growth_rate < 1e300 ? nlohmann::json(z.worst.growth_rate) : nlohmann::json("singular")}};
 }
 
 nlohmann::json controlled_point_json(const PlanReport& r, const std::string& text) {
@@ -210,15 +219,16 @@ bool write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawR
         series.y.push_back(sp.pose[c]);
       }
       p.series.push_back(series);
-      p.marks.push_back(VerticalMark{r.plan.motion.duration(), fmt::format("{} arrives", law_title(r.name)), colors[k % 5]});
+      p.marks.push_back(
+          VerticalMark{r.plan.motion.duration(), fmt::format("{} arrives", law_title(r.name)), colors[k % 5]});
     }
     panels.push_back(p);
   }
   for (size_t k = 0; k < runs.size(); ++k) {
     const LawRun& r = runs[k];
     PlotSpec p;
-    p.title = fmt::format("{}: cable tensions ({} cables){}", law_title(r.name), r.prediction.elastic ? "elastic" : "rigid",
-                          r.status == Status::kOk ? "" : ", refused");
+    p.title = fmt::format("{}: cable tensions ({} cables){}", law_title(r.name),
+                          r.prediction.elastic ? "elastic" : "rigid", r.status == Status::kOk ? "" : ", refused");
     p.x_label = "t [s]";
     p.y_label = "tension [N]";
     for (int i = 0; i < robot.n; ++i) {
@@ -272,29 +282,31 @@ void print_json(const PlanOptions& o, const Robot& robot, const std::vector<LawR
       units.push_back(unit_of(r.plan.controlled.free_at(k)));
     }
     const bool numbers = r.status == Status::kOk || r.status == Status::kSlackCable;  // a diverged run has none
-    laws.push_back({{"law", r.name},
-                    {"status", status_name(r.status)},
-                    {"error", refusal_text(robot, r)},
-                    {"duration", r.plan.motion.duration()},
-                    {"T", r.plan.motion.law.T},
-                    {"alpha", r.plan.motion.law.alpha},
-                    {"jerk_time", r.plan.motion.jerk_time},
-                    {"impulses", impulses},
-                    {"free_coordinates", free},
-                    {"residual_units", units},
-                    {"shaper", r.name == "is" ? nlohmann::json(o.shaper) : nlohmann::json()},
-                    {"design_hz", {r.report.design_f_min, r.report.design_f_max}},
-                    {"residual_amplitude", numbers ? to_json_vector(r.prediction.residual_amplitude) : nlohmann::json()},
-                    {"residual_definition", kResidualDefinition},
-                    {"min_tension", numbers ? to_json_vector(r.prediction.min_tension) : nlohmann::json()},
-                    {"min_tension_time", std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
-                    {"tension_model", r.prediction.elastic ? "elastic" : "rigid"},
-                    {"required_tension", r.prediction.required},
-                    {"min_tension_rigid", numbers ? to_json_vector(r.prediction.rigid_min_tension) : nlohmann::json()},
-                    {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
-                    {"predicted_residual_ratio", r.report.predicted_residual},
-                    {"linear_bound", r.report.predicted_residual},
-                    {"simulated_residual_size", comparison.size[&r - runs.data()]}});
+    laws.push_back(
+        {{"law", r.name},
+         {"status", status_name(r.status)},
+         {"error", refusal_text(robot, r)},
+         {"duration", r.plan.motion.duration()},
+         {"T", r.plan.motion.law.T},
+         {"alpha", r.plan.motion.law.alpha},
+         {"jerk_time", r.plan.motion.jerk_time},
+         {"impulses", impulses},
+         {"free_coordinates", free},
+         {"residual_units", units},
+         {"shaper", r.name == "is" ? nlohmann::json(o.shaper) : nlohmann::json()},
+         {"design_hz", {r.report.design_f_min, r.report.design_f_max}},
+         {"residual_amplitude", numbers ? to_json_vector(r.prediction.residual_amplitude) : nlohmann::json()},
+         {"residual_definition", kResidualDefinition},
+         {"min_tension", numbers ? to_json_vector(r.prediction.min_tension) : nlohmann::json()},
+         {"min_tension_time",
+          std::vector<double>(r.prediction.min_tension_time, r.prediction.min_tension_time + robot.n)},
+         {"tension_model", r.prediction.elastic ? "elastic" : "rigid"},
+         {"required_tension", r.prediction.required},
+         {"min_tension_rigid", numbers ? to_json_vector(r.prediction.rigid_min_tension) : nlohmann::json()},
+         {"axial_hz", {r.prediction.axial_hz_min, r.prediction.axial_hz_max}},
+         {"predicted_residual_ratio", r.report.predicted_residual},
+         {"linear_bound", r.report.predicted_residual},
+         {"simulated_residual_size", comparison.size[&r - runs.data()]}});
   }
   j["laws"] = laws;
   j["controlled_point"] = controlled_point_json(analysed, point);
@@ -311,10 +323,12 @@ void print_text(const PlanOptions& o, const Robot& robot, const MoveRequest& req
   if (req.elasticity.rigid())
     std::printf("tensions predicted with rigid cables (the paper's model; --rigid-cables)\n");
   else
-    std::printf("tensions predicted with elastic cables: EA %.3g N, damping ratio %.3g; axial modes %.1f-%.1f Hz along the move;\n"
-                "a law is accepted when its minimum clears %.2f N (--min-tension) + %.2f N (the elastic model's margin)\n",
-                req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
-                runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
+    std::printf(
+        "tensions predicted with elastic cables: EA %.3g N, damping ratio %.3g; axial modes %.1f-%.1f Hz along the "
+        "move;\n"
+        "a law is accepted when its minimum clears %.2f N (--min-tension) + %.2f N (the elastic model's margin)\n",
+        req.elasticity.ea, req.elasticity.damping, runs.front().prediction.axial_hz_min,
+        runs.front().prediction.axial_hz_max, o.min_tension, req.elasticity.margin);
   for (const LawRun& r : runs) {
     const bool numbers = r.status == Status::kOk || r.status == Status::kSlackCable;  // a diverged run has none
     std::printf("\n%-11s duration %.3f s (T = %.3f s, alpha = %.2f, %d impulse%s%s)%s\n", law_title(r.name),
@@ -323,8 +337,10 @@ void print_text(const PlanOptions& o, const Robot& robot, const MoveRequest& req
                 r.plan.motion.jerk_time > 0 ? fmt::format(", jerk time {:.3f} s", r.plan.motion.jerk_time).c_str() : "",
                 r.status == Status::kOk ? "" : ("  REFUSED: " + refusal_text(robot, r)).c_str());
     if (r.plan.motion.shaper.count > 1) {
-      std::printf("  shaper %s designed for %.3f-%.3f Hz (the path's free-motion frequencies and the controlled point's "
-                  "internal dynamics); impulses (t s, A):", o.shaper.c_str(), r.report.design_f_min, r.report.design_f_max);
+      std::printf(
+          "  shaper %s designed for %.3f-%.3f Hz (the path's free-motion frequencies and the controlled point's "
+          "internal dynamics); impulses (t s, A):",
+          o.shaper.c_str(), r.report.design_f_min, r.report.design_f_max);
       for (int i = 0; i < r.plan.motion.shaper.count; ++i)
         std::printf(" (%.4f, %.4f)", r.plan.motion.shaper.impulses[i].t, r.plan.motion.shaper.impulses[i].a);
       std::printf("\n");
@@ -338,10 +354,12 @@ void print_text(const PlanOptions& o, const Robot& robot, const MoveRequest& req
     std::printf("\n  linear single-mode bound on the residual, relative to a step: %.3f", r.report.predicted_residual);
     std::printf("\n  minimum predicted tension%s:", r.prediction.elastic ? " (elastic cables)" : "");
     for (int i = 0; i < robot.n; ++i)
-      std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i], r.prediction.min_tension_time[i]);
+      std::printf("  %s %.2f N (t %.2f s)", robot.cables[i].name, r.prediction.min_tension[i],
+                  r.prediction.min_tension_time[i]);
     if (r.prediction.elastic) {
       std::printf("\n  with rigid cables it would be:");
-      for (int i = 0; i < robot.n; ++i) std::printf("  %s %.2f N", robot.cables[i].name, r.prediction.rigid_min_tension[i]);
+      for (int i = 0; i < robot.n; ++i)
+        std::printf("  %s %.2f N", robot.cables[i].name, r.prediction.rigid_min_tension[i]);
     }
     std::printf("\n");
     if (r.status == Status::kSlackCable)
@@ -360,15 +378,18 @@ void print_text(const PlanOptions& o, const Robot& robot, const MoveRequest& req
 // Why the analysis failed, in words: the zero dynamics, or at an end the cable that goes slack and
 // how far the nearest taut pose is (or that the goal is above the pulleys).
 std::string analysis_failure(const Robot& robot, const MoveRequest& req, const PlanReport& analysed, Status st) {
-  if (st == Status::kUnstableZeroDynamics) return controlled_point_text(robot, req.controlled, analysed, req.point_choice);
+  if (st == Status::kUnstableZeroDynamics)
+    return controlled_point_text(robot, req.controlled, analysed, req.point_choice);
   const char* where[3] = {"the start pose", "the goal pose", "the path"};
   std::string text = fmt::format("planning ({})", analysed.failed_end >= 0 ? where[analysed.failed_end] : "the move");
   if (st == Status::kSlackCable && (analysed.failed_end == 0 || analysed.failed_end == 1)) {
     const Vec6<double>& pose = analysed.failed_end == 0 ? req.from : req.to;
     EquilibriumAnalysis eq;
-    if (analyse_at_controlled(robot, req.controlled, pose, AnalysisOptions{}, eq) == Status::kSlackCable && eq.slack_cable >= 0)
-      text += fmt::format(": cable {} would go slack (its tension would have to be {:.2f} N there); {}", robot.cables[eq.slack_cable].name,
-                          eq.tensions[eq.slack_cable], slack_hint(robot, req.controlled, pose, eq));
+    if (analyse_at_controlled(robot, req.controlled, pose, AnalysisOptions{}, eq) == Status::kSlackCable &&
+        eq.slack_cable >= 0)
+      text += fmt::format(": cable {} would go slack (its tension would have to be {:.2f} N there); {}",
+                          robot.cables[eq.slack_cable].name, eq.tensions[eq.slack_cable],
+                          slack_hint(robot, req.controlled, pose, eq));
   }
   return text;
 }
@@ -386,8 +407,10 @@ int prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
   if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
   if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
   if (!(o.alpha > 0.0 && o.alpha <= 0.5))
-    return fail(o.out, "kInvalidArgument", fmt::format("--alpha {:g} is outside (0, 0.5]: the acceleration and deceleration "
-                                                       "phases each take alpha T", o.alpha));
+    return fail(o.out, "kInvalidArgument",
+                fmt::format("--alpha {:g} is outside (0, 0.5]: the acceleration and deceleration "
+                            "phases each take alpha T",
+                            o.alpha));
   if (!(o.T > 0.0)) return fail(o.out, "kInvalidArgument", fmt::format("--T {:g}: the duration must be positive", o.T));
   req.T = o.T;
   req.alpha = o.alpha;
@@ -437,14 +460,20 @@ int run(const PlanOptions& o) {
   MoveRequest req;
   if (const int code = prepare(o, robot, req); code >= 0) return code;
   for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
-    for (const std::string& w : free_value_warnings(req.controlled, name, pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    for (const std::string& w : free_value_warnings(req.controlled, name, pose))
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
   // A goal whose controlled coordinates are the start's is no move: say so rather than plan one.
   if (null_move(req.from, req.to, req.controlled)) {
     const std::string what = "nothing to do: the goal's controlled coordinates are the start's";
     if (o.out.json) {
-      std::printf("%s\n", nlohmann::json{{"status", "ok"}, {"robot", robot.name}, {"laws", nlohmann::json::array()},
-                                          {"recommended", nullptr}, {"recommendation", what},
-                                          {"warnings", nlohmann::json::array()}}.dump(2).c_str());
+      std::printf("%s\n", nlohmann::json{{"status", "ok"},
+                                         {"robot", robot.name},
+                                         {"laws", nlohmann::json::array()},
+                                         {"recommended", nullptr},
+                                         {"recommendation", what},
+                                         {"warnings", nlohmann::json::array()}}
+                              .dump(2)
+                              .c_str());
     } else {
       std::printf("%s\n", what.c_str());
     }
@@ -466,8 +495,10 @@ int run(const PlanOptions& o) {
   for (const LawRun& r : runs) refused = refused && r.status != Status::kOk;
   const Comparison comparison = compare_laws(runs, o.disagreement);
   const std::string point = controlled_point_text(robot, req.controlled, analysed, req.point_choice);
-  if (o.out.json) print_json(o, robot, runs, comparison, analysed, point, refused);
-  else print_text(o, robot, req, runs, comparison, point);
+  if (o.out.json)
+    print_json(o, robot, runs, comparison, analysed, point, refused);
+  else
+    print_text(o, robot, req, runs, comparison, point);
   return refused ? 3 : 0;
 }
 
@@ -480,40 +511,61 @@ void add_plan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(1, 5)->type_name("C1 .. Cn");
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")
+      ->expected(1, 5)
+      ->type_name("C1 .. Cn");
   cmd->add_option("--law", o->laws, "std, is, std-long (default: all three)")
       ->check(CLI::IsMember({"std", "is", "std-long"}))
       ->expected(1, 3);
   auto* T_opt = cmd->add_option("--T", o->T, "trapezoid duration T (s)")->capture_default_str();
   auto* alpha_opt = cmd->add_option("--alpha", o->alpha, "acceleration fraction alpha (0, 0.5]")->capture_default_str();
   cmd->add_option("--jerk-time", o->jerk_time,
-                  "jerk-limited base law for every law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
+                  "jerk-limited base law for every law: each acceleration step becomes a ramp of this length (s; 1/f "
+                  "nulls the ringing at f)")
       ->check(CLI::Range(0.0, 10.0));
   // The law is either given (--T, --alpha) or timed from limits (--vmax, --amax): not both.
   cmd->add_option("--vmax", o->v_max, "velocity limits of the controlled coordinates (instead of --T, --alpha)")
-      ->expected(1, 5)->type_name("V1 .. Vn")->excludes(T_opt)->excludes(alpha_opt);
+      ->expected(1, 5)
+      ->type_name("V1 .. Vn")
+      ->excludes(T_opt)
+      ->excludes(alpha_opt);
   cmd->add_option("--amax", o->a_max, "acceleration limits of the controlled coordinates (with --vmax)")
-      ->expected(1, 5)->type_name("A1 .. An")->excludes(T_opt)->excludes(alpha_opt);
-  cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")->capture_default_str()
+      ->expected(1, 5)
+      ->type_name("A1 .. An")
+      ->excludes(T_opt)
+      ->excludes(alpha_opt);
+  cmd->add_option("--shaper", o->shaper, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
+      ->capture_default_str()
       ->check(CLI::IsMember(shaper_kind_names()));
   cmd->add_option("--damping", o->zeta, "damping ratio for the shaper design")->capture_default_str();
   cmd->add_option("--tolerance", o->v_tol, "residual tolerance of band and EI shapers")->capture_default_str();
-  cmd->add_option("--freq-angle-law", o->freq_angle_law, "controlled angles while sampling frequencies: mean (as the paper) or linear")->capture_default_str()
+  cmd->add_option("--freq-angle-law", o->freq_angle_law,
+                  "controlled angles while sampling frequencies: mean (as the paper) or linear")
+      ->capture_default_str()
       ->check(CLI::IsMember({"mean", "linear"}));
   cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
-  cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")->check(CLI::Range(0.0, 60.0))->capture_default_str();
-  cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)")->capture_default_str();
-  cmd->add_option("--ea", o->ea, "the cables' axial stiffness E*A for the tension prediction (N; default: the robot file's sim section, else 1e5)")
+  cmd->add_option("--hold", o->hold, "seconds predicted after arrival with the lengths held")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  cmd->add_option("--min-tension", o->min_tension, "refuse a law whose predicted tension falls below this (N)")
+      ->capture_default_str();
+  cmd->add_option("--ea", o->ea,
+                  "the cables' axial stiffness E*A for the tension prediction (N; default: the robot file's sim "
+                  "section, else 1e5)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--rigid-cables", o->rigid_cables, "predict tensions with rigid cables (the paper's model)");
-  cmd->add_option("--disagreement", o->disagreement,
-                  "warn when the linear bound and the simulated dynamics compare two laws differently by more than this factor")
-      ->check(CLI::Range(1.0, 1e6))->capture_default_str();
-  cmd->add_option("--csv", o->csv, "write the simulated setpoints, every 10 ms (every control period when that is longer)");
+  cmd->add_option(
+         "--disagreement", o->disagreement,
+         "warn when the linear bound and the simulated dynamics compare two laws differently by more than this factor")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--csv", o->csv,
+                  "write the simulated setpoints, every 10 ms (every control period when that is longer)");
   cmd->add_option("--plot", o->plot, "PNG plot of the free coordinates over time");
-  cmd->add_flag("--keep-point", o->keep_point,
-                "prescribe P's motion even when its internal dynamics are unstable on the path (the move is then refused); "
-                "by default the centre of mass or the nearest stable point is prescribed instead");
+  cmd->add_flag(
+      "--keep-point", o->keep_point,
+      "prescribe P's motion even when its internal dynamics are unstable on the path (the move is then refused); "
+      "by default the centre of mass or the nearest stable point is prescribed instead");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

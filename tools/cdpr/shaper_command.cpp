@@ -78,9 +78,12 @@ void add_shaper_command(CLI::App& app, int& exit_code) {
   auto* band = cmd->add_option("--band", o->band, "f_min f_max (Hz)")->expected(2);
   freqs->excludes(band);
   cmd->add_option("--damping", o->zeta, "damping ratio")->check(CLI::Range(0.0, 0.99))->capture_default_str();
-  cmd->add_option("--tolerance", o->v_tol, "residual tolerance (band, EI)")->check(CLI::Range(1e-6, 0.99))->capture_default_str();
+  cmd->add_option("--tolerance", o->v_tol, "residual tolerance (band, EI)")
+      ->check(CLI::Range(1e-6, 0.99))
+      ->capture_default_str();
   cmd->add_option("--type", o->type, "shaper: " + shaper_kind_list() + " (multi: eq. 69-70)")
-      ->check(CLI::IsMember(shaper_kind_names()))->capture_default_str();
+      ->check(CLI::IsMember(shaper_kind_names()))
+      ->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
 }

@@ -47,7 +47,8 @@ struct Family {
   double tolerance = 0.05, alpha = 0.2, jerk_time = 0.0, zeta = 0.0;
   std::string label() const {
     std::string s = kind == LawKind::kStandard ? "unshaped" : fmt::format("{}", shaper_kind_name(shaper));
-    if (kind != LawKind::kStandard && (shaper == ShaperKind::kBand || shaper == ShaperKind::kEi)) s += fmt::format(" tol {:g}", tolerance);
+    if (kind != LawKind::kStandard && (shaper == ShaperKind::kBand || shaper == ShaperKind::kEi))
+      s += fmt::format(" tol {:g}", tolerance);
     if (kind != LawKind::kStandard && zeta > 0) s += fmt::format(" zeta {:g}", zeta);
     s += fmt::format(", alpha {:g}", alpha);
     if (jerk_time > 0) s += fmt::format(", jerk {:g} s", jerk_time);
@@ -66,8 +67,8 @@ struct Candidate {
 };
 
 // One candidate: the law from the analysed move, its dry run.
-Candidate judge(const Robot& robot, const control::StepLimits& limits, const MoveRequest& base, const MoveAnalysis& analysis,
-                const Family& f, double T) {
+Candidate judge(const Robot& robot, const control::StepLimits& limits, const MoveRequest& base,
+                const MoveAnalysis& analysis, const Family& f, double T) {
   Candidate c;
   c.family = f;
   c.T = T;
@@ -152,13 +153,15 @@ int prepare(const TuneOptions& o, Robot& robot, MoveRequest& req, control::StepL
   if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
   if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
   for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
-    for (const std::string& w : free_value_warnings(req.controlled, name, pose)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    for (const std::string& w : free_value_warnings(req.controlled, name, pose))
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
   limits.n = robot.n;
   limits.period = 1.0 / o.rate;
   for (int i = 0; i < robot.n; ++i) limits.cable[i] = bus::WinchLimits{o.max_speed, o.max_accel};
   if (!(o.t_max > o.t_min)) return fail(o.out, "kInvalidArgument", "--T-min must be below --T-max");
   for (double a : o.alphas)
-    if (!(a > 0.0 && a <= 0.5)) return fail(o.out, "kInvalidArgument", fmt::format("--alpha: {} is outside (0, 0.5]", a));
+    if (!(a > 0.0 && a <= 0.5))
+      return fail(o.out, "kInvalidArgument", fmt::format("--alpha: {} is outside (0, 0.5]", a));
   req.frequency_angle_law = AngleLaw::kHoldMean;
   req.control_period = 1.0 / o.rate;
   req.hold_time = o.hold;
@@ -218,14 +221,17 @@ std::vector<Candidate> search(const TuneOptions& o, const std::vector<Family>& f
   std::vector<Bracket> brackets;
   for (size_t f = 0; f < families.size(); ++f)
     for (size_t k = 1; k < Ts.size(); ++k)
-      if (meets(all[f * Ts.size() + k]) && !meets(all[f * Ts.size() + k - 1])) brackets.push_back({f, Ts[k - 1], Ts[k]});
+      if (meets(all[f * Ts.size() + k]) && !meets(all[f * Ts.size() + k - 1]))
+        brackets.push_back({f, Ts[k - 1], Ts[k]});
   for (int round = 0; round < o.refine && !brackets.empty(); ++round) {
     std::vector<Job> mids;
     for (const Bracket& b : brackets) mids.push_back({b.family, 0.5 * (b.fails + b.holds)});
     const std::vector<Candidate> judged = judge_all(mids, run_job, o.jobs);
     for (size_t m = 0; m < mids.size(); ++m) {
-      if (meets(judged[m])) brackets[m].holds = mids[m].T;
-      else brackets[m].fails = mids[m].T;
+      if (meets(judged[m]))
+        brackets[m].holds = mids[m].T;
+      else
+        brackets[m].fails = mids[m].T;
       all.push_back(judged[m]);
     }
   }
@@ -242,7 +248,8 @@ void pick_best_and_front(double max_residual, TuneResult& r) {
   for (size_t k = 0; k < all.size(); ++k)
     if (all[k].meets()) r.accepted.push_back(static_cast<int>(k));
   std::sort(r.accepted.begin(), r.accepted.end(), [&](int a, int b) {
-    return all[a].duration < all[b].duration || (all[a].duration == all[b].duration && all[a].residual < all[b].residual);
+    return all[a].duration < all[b].duration ||
+           (all[a].duration == all[b].duration && all[a].residual < all[b].residual);
   });
   double lowest_residual = 1e300;
   for (int k : r.accepted)
@@ -256,7 +263,8 @@ void pick_best_and_front(double max_residual, TuneResult& r) {
 bool write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r, std::string& error) {
   const std::vector<Candidate>& all = r.all;
   PlotSpec spec;
-  spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name, all.size());
+  spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name,
+                           all.size());
   spec.x_label = "duration T + dT [s]";
   spec.y_label = "largest residual of a free coordinate [rad or m]";
   spec.log_y = true;
@@ -300,7 +308,9 @@ void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
   const std::vector<Candidate>& all = r.all;
   nlohmann::json j;
   j["status"] = r.best >= 0 ? "ok" : "kNotFound";
-  if (r.best < 0) j["error"] = "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
+  if (r.best < 0)
+    j["error"] =
+        "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
   j["robot"] = robot.name;
   j["candidates"] = all.size();
   j["accepted"] = r.accepted.size();
@@ -309,7 +319,9 @@ void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
   if (r.best >= 0) {
     const Candidate& b = all[r.best];
     j["best"]["plan_command"] = command_line(o, b, "cdpr plan");
-    j["best"]["sim_command"] = b.family.zeta == 0.0 && o.controlled.empty() ? nlohmann::json(command_line(o, b, "cdpr-sim")) : nlohmann::json();
+    j["best"]["sim_command"] = b.family.zeta == 0.0 && o.controlled.empty()
+                                   ? nlohmann::json(command_line(o, b, "cdpr-sim"))
+                                   : nlohmann::json();
   }
   j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
   j["residual_definition"] = "peak |free coordinate - its goal value| after arrival";
@@ -323,28 +335,32 @@ void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
 void print_text(const TuneOptions& o, const Robot& robot, const MoveRequest& req, const MoveAnalysis& analysis,
                 const TuneResult& r) {
   const std::vector<Candidate>& all = r.all;
-  std::printf("robot %s; frequencies along the path [%.3f, %.3f] Hz; %zu candidates judged by the simulated internal "
-              "dynamics (%s cables), %zu keep every tension above the minimum\n",
-              robot.name, analysis.f_min, analysis.f_max, all.size(), req.elasticity.rigid() ? "rigid" : "elastic",
-              r.accepted.size());
+  std::printf(
+      "robot %s; frequencies along the path [%.3f, %.3f] Hz; %zu candidates judged by the simulated internal "
+      "dynamics (%s cables), %zu keep every tension above the minimum\n",
+      robot.name, analysis.f_min, analysis.f_max, all.size(), req.elasticity.rigid() ? "rigid" : "elastic",
+      r.accepted.size());
   if (r.best >= 0) {
     const Candidate& b = all[r.best];
-    std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
-                "value| after arrival), lowest tension %.2f N\n",
-                o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
-    std::printf("  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
-                "--max-cable-accel, the programs' check)\n",
-                b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
+    std::printf(
+        "shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
+        "value| after arrival), lowest tension %.2f N\n",
+        o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
+    std::printf(
+        "  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
+        "--max-cable-accel, the programs' check)\n",
+        b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
     std::printf("  as a plan:  %s\n", command_line(o, b, "cdpr plan").c_str());
-    if (b.family.zeta == 0.0 && o.controlled.empty()) std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
+    if (b.family.zeta == 0.0 && o.controlled.empty())
+      std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
   } else {
     std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
   }
   std::printf("\nPareto front (no other accepted candidate is both shorter and calmer):\n");
   std::printf("  %9s  %9s  %-34s %8s  %8s\n", "duration", "residual", "law", "T", "min tens");
   for (int k : r.front)
-    std::printf("  %8.3f s  %9.4f  %-34s %6.3f s  %6.2f N\n", all[k].duration, all[k].residual, all[k].family.label().c_str(),
-                all[k].T, all[k].lowest);
+    std::printf("  %8.3f s  %9.4f  %-34s %6.3f s  %6.2f N\n", all[k].duration, all[k].residual,
+                all[k].family.label().c_str(), all[k].T, all[k].lowest);
   if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
 }
 
@@ -356,19 +372,24 @@ int run(const TuneOptions& o) {
   MoveAnalysis analysis;
   PlanReport analysed;
   if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
-    return fail(o.out, st, st == Status::kUnstableZeroDynamics ? controlled_point_text(robot, req.controlled, analysed, req.point_choice)
-                                                               : "planning (an end or the path)");
+    return fail(o.out, st,
+                st == Status::kUnstableZeroDynamics
+                    ? controlled_point_text(robot, req.controlled, analysed, req.point_choice)
+                    : "planning (an end or the path)");
   if (analysed.point != ControlledPoint::kOrigin && !o.out.json)
     std::printf("%s\n", controlled_point_text(robot, req.controlled, analysed, req.point_choice).c_str());
   std::vector<Family> families;
   if (const int code = make_families(o, families); code >= 0) return code;
   TuneResult result;
-  result.all = search(o, families, [&](size_t f, double T) { return judge(robot, limits, req, analysis, families[f], T); });
+  result.all =
+      search(o, families, [&](size_t f, double T) { return judge(robot, limits, req, analysis, families[f], T); });
   pick_best_and_front(o.max_residual, result);
   std::string error;
   if (!o.plot.empty() && !write_plot(o, robot, result, error)) return fail(o.out, "kPlotFailed", error);
-  if (o.out.json) print_json(o, robot, result);
-  else print_text(o, robot, req, analysis, result);
+  if (o.out.json)
+    print_json(o, robot, result);
+  else
+    print_text(o, robot, req, analysis, result);
   return result.best >= 0 ? 0 : 3;
 }
 
@@ -376,34 +397,58 @@ int run(const TuneOptions& o) {
 
 void add_tune_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<TuneOptions>();
-  CLI::App* cmd = app.add_subcommand("tune", "search the shortest move within a residual bound and the tension minimum");
+  CLI::App* cmd =
+      app.add_subcommand("tune", "search the shortest move within a residual bound and the tension minimum");
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "start pose x y z e1 e2 e3 (controlled coordinates)")->expected(6)->required();
   cmd->add_option("--to", o->to, "goal pose x y z e1 e2 e3")->expected(6)->required();
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")->expected(2, 5)->type_name("C1 .. Cn");
+  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")
+      ->expected(2, 5)
+      ->type_name("C1 .. Cn");
   cmd->add_option("--max-cable-speed", o->max_speed, "winch limit (m/s), checked as the programs check it")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--max-cable-accel", o->max_accel, "winch limit (m/s^2), checked as the programs check it")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--max-residual", o->max_residual, "largest residual swing of any free coordinate after arrival (rad or m)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--min-tension", o->min_tension, "every predicted tension above this (N; plus the elastic model's margin)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--T-min", o->t_min, "shortest trapezoid duration searched (s)")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--T-max", o->t_max, "longest trapezoid duration searched (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--max-cable-accel", o->max_accel, "winch limit (m/s^2), checked as the programs check it")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-residual", o->max_residual,
+                  "largest residual swing of any free coordinate after arrival (rad or m)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--min-tension", o->min_tension,
+                  "every predicted tension above this (N; plus the elastic model's margin)")
+      ->capture_default_str();
+  cmd->add_option("--T-min", o->t_min, "shortest trapezoid duration searched (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--T-max", o->t_max, "longest trapezoid duration searched (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--T-steps", o->t_steps, "coarse grid points of T")->check(CLI::Range(2, 200))->capture_default_str();
-  cmd->add_option("--refine", o->refine, "bisection rounds of the shortest feasible T per family")->check(CLI::Range(0, 30))->capture_default_str();
+  cmd->add_option("--refine", o->refine, "bisection rounds of the shortest feasible T per family")
+      ->check(CLI::Range(0, 30))
+      ->capture_default_str();
   cmd->add_option("--alpha", o->alphas, "acceleration fractions searched")->expected(1, 16)->type_name("A1 .. Ak");
   cmd->add_option("--jerk-time", o->jerk_times, "jerk times searched (s)")->expected(1, 8)->type_name("J1 .. Jk");
-  cmd->add_option("--shapers", o->shapers, "shaper kinds searched (" + shaper_kind_list() + ")")->expected(0, 9)->type_name("K1 .. Kk");
-  cmd->add_option("--tolerances", o->tolerances, "tolerances searched for the band and EI shapers")->expected(1, 8)->type_name("V1 .. Vk");
+  cmd->add_option("--shapers", o->shapers, "shaper kinds searched (" + shaper_kind_list() + ")")
+      ->expected(0, 9)
+      ->type_name("K1 .. Kk");
+  cmd->add_option("--tolerances", o->tolerances, "tolerances searched for the band and EI shapers")
+      ->expected(1, 8)
+      ->type_name("V1 .. Vk");
   cmd->add_option("--dampings", o->dampings, "damping ratios the shapers are designed for")
-      ->expected(1, 8)->type_name("Z1 .. Zk")->check(CLI::Range(0.0, 0.9));
+      ->expected(1, 8)
+      ->type_name("Z1 .. Zk")
+      ->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("!--no-unshaped", o->unshaped, "leave the unshaped trapezoid out of the search");
   cmd->add_option("--rate", o->rate, "control rate (Hz)")->check(CLI::Range(10.0, 100000.0))->capture_default_str();
-  cmd->add_option("--hold", o->hold, "seconds simulated after arrival (the residual window)")->check(CLI::Range(0.1, 60.0))->capture_default_str();
+  cmd->add_option("--hold", o->hold, "seconds simulated after arrival (the residual window)")
+      ->check(CLI::Range(0.1, 60.0))
+      ->capture_default_str();
   cmd->add_flag("--rigid-cables", o->rigid_cables, "judge tensions with rigid cables (the paper's model)");
-  cmd->add_option("--jobs", o->jobs, "threads judging candidates (0: every core)")->check(CLI::Range(0, 64))->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "threads judging candidates (0: every core)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   cmd->add_option("--plot", o->plot, "PNG: duration against residual, the Pareto front");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });

@@ -54,8 +54,10 @@ void default_ranges(const Robot& robot, std::vector<double>& x, std::vector<doub
   if (y.empty()) y = {lo.y() + shrink.y(), hi.y() - shrink.y()};
   const double half = 0.5 * std::max(hi.x() - lo.x(), hi.y() - lo.y());
   if (z.empty()) {
-    if (robot.n == 2) z = {lo.z() - 1.3 * half, lo.z() - 0.1 * half};  // the x-z plane's vertical range
-    else z = {lo.z() - 0.5 * half, lo.z() - 0.9 * half, lo.z() - 1.3 * half};
+    if (robot.n == 2)
+      z = {lo.z() - 1.3 * half, lo.z() - 0.1 * half};  // the x-z plane's vertical range
+    else
+      z = {lo.z() - 0.5 * half, lo.z() - 0.9 * half, lo.z() - 1.3 * half};
   }
 }
 
@@ -93,7 +95,7 @@ struct Slice {
 struct Grid {
   CoordinateSplit split;
   std::vector<double> xr, yr, zs;
-  std::vector<int> held_angles;  // controlled angles beyond p
+  std::vector<int> held_angles;                 // controlled angles beyond p
   std::vector<std::vector<double>> angle_sets;  // the held angles tried at each point (one set unless searched)
   bool plane = false;
   int g = 31;
@@ -115,8 +117,10 @@ bool write_map(const WorkspaceOptions& o, const Robot& robot, const Grid& grid, 
     panel.title = grid.plane ? std::string("x-z plane") : fmt::format("z = {:.3f} m", s.z);
     for (const Point& p : s.points) {
       const double a = p.pose[0], b = grid.plane ? p.pose[2] : p.pose[1];
-      if (p.feasible) panel.inside.push_back({a, b, p.min_tension});
-      else panel.outside.push_back({a, b, 0.0});
+      if (p.feasible)
+        panel.inside.push_back({a, b, p.min_tension});
+      else
+        panel.outside.push_back({a, b, 0.0});
     }
     spec.panels.push_back(panel);
   }
@@ -138,20 +142,24 @@ std::string singular_diagnosis(const Robot& robot, const std::vector<Slice>& sli
       }
     }
   if (singular == 0) return "";
-  std::string t = fmt::format("{} of {} points are singular (the kinematic Jacobian loses rank there)", singular, total);
+  std::string t =
+      fmt::format("{} of {} points are singular (the kinematic Jacobian loses rank there)", singular, total);
   if (!example) return t + ".";
   std::string names;
   for (int k = 0; k < example->concurrency.count; ++k)
     names += fmt::format("{}{}", k ? " " : "", robot.cables[example->concurrency.cables[k]].name);
   const Vec3<double>& m = example->concurrency.point;
   const Vec6<double>& q = example->pose;
-  return t + fmt::format(
-                 ": at {} of them the lines of cables {} meet in one point (e.g. at the pose x {:.3f} y {:.3f} z {:.3f}, e1 "
-                 "{:.3f} e2 {:.3f} e3 {:.3f} they pass within 1 cm of ({:.3f}, {:.3f}, {:.3f}) m). Cables whose lines meet in "
-                 "a point carry only 3 of the 6 wrench directions, so 4 or more of them leave the platform's wrench out of "
-                 "reach: that is what an attachment layout that is a scaled copy of the pulley layout does at every level "
-                 "pose. Tilt the held angles (--search-angles finds where equilibria exist) or change the attachments.",
-                 concurrent, names, q[0], q[1], q[2], q[3], q[4], q[5], m.x(), m.y(), m.z());
+  return t +
+         fmt::format(
+             ": at {} of them the lines of cables {} meet in one point (e.g. at the pose x {:.3f} y {:.3f} z {:.3f}, "
+             "e1 "
+             "{:.3f} e2 {:.3f} e3 {:.3f} they pass within 1 cm of ({:.3f}, {:.3f}, {:.3f}) m). Cables whose lines meet "
+             "in "
+             "a point carry only 3 of the 6 wrench directions, so 4 or more of them leave the platform's wrench out of "
+             "reach: that is what an attachment layout that is a scaled copy of the pulley layout does at every level "
+             "pose. Tilt the held angles (--search-angles finds where equilibria exist) or change the attachments.",
+             concurrent, names, q[0], q[1], q[2], q[3], q[4], q[5], m.x(), m.y(), m.z());
 }
 
 void print_json(const WorkspaceOptions& o, const Robot& robot, const Grid& grid, const std::vector<Slice>& slices,
@@ -185,7 +193,8 @@ void print_json(const WorkspaceOptions& o, const Robot& robot, const Grid& grid,
       }
       points.push_back(jp);
     }
-    js.push_back({{"z", grid.plane ? nlohmann::json() : nlohmann::json(s.z)}, {"feasible", feasible}, {"points", points}});
+    js.push_back(
+        {{"z", grid.plane ? nlohmann::json() : nlohmann::json(s.z)}, {"feasible", feasible}, {"points", points}});
   }
   j["slices"] = js;
   j["held_angles_searched"] = o.search_angles;
@@ -197,14 +206,19 @@ void print_json(const WorkspaceOptions& o, const Robot& robot, const Grid& grid,
 void print_text(const WorkspaceOptions& o, const Robot& robot, const Grid& grid, const std::vector<Slice>& slices,
                 const std::string& singular) {
   const char* second = grid.plane ? "z" : "y";
-  std::printf("robot %s: static workspace on a %d x %d grid, x %.3f..%.3f m, %s %.3f..%.3f m%s\n", robot.name, grid.g, grid.g, grid.xr[0],
-              grid.xr[1], second, grid.plane ? grid.zs[0] : grid.yr[0], grid.plane ? grid.zs[1] : grid.yr[1],
-              grid.held_angles.empty() ? ""
-              : o.search_angles ? fmt::format(", controlled angles searched over +-{:g} rad in steps of {:g} (each point: the feasible angles with the highest lowest tension)", o.angle_range, o.angle_step).c_str()
-                                : fmt::format(", controlled angles held at {}", o.angles.empty() ? "0" : "--angles").c_str());
+  std::printf(
+      "robot %s: static workspace on a %d x %d grid, x %.3f..%.3f m, %s %.3f..%.3f m%s\n", robot.name, grid.g, grid.g,
+      grid.xr[0], grid.xr[1], second, grid.plane ? grid.zs[0] : grid.yr[0], grid.plane ? grid.zs[1] : grid.yr[1],
+      grid.held_angles.empty() ? ""
+      : o.search_angles ? fmt::format(", controlled angles searched over +-{:g} rad in steps of {:g} (each point: the "
+                                      "feasible angles with the highest lowest tension)",
+                                      o.angle_range, o.angle_step)
+                              .c_str()
+                        : fmt::format(", controlled angles held at {}", o.angles.empty() ? "0" : "--angles").c_str());
   std::printf("feasible: an equilibrium with every cable above %.3g N (--tension-margin) that is stable\n", o.margin);
-  std::printf("map: '#' feasible, '+' below the margin, 'u' unstable, '.' slack (no equilibrium with taut cables), "
-              "'s' singular, '?' no equilibrium found\n");
+  std::printf(
+      "map: '#' feasible, '+' below the margin, 'u' unstable, '.' slack (no equilibrium with taut cables), "
+      "'s' singular, '?' no equilibrium found\n");
   for (const Slice& s : slices) {
     int feasible = 0;
     double t_lo = 1e300, t_hi = -1e300, f_lo = 1e300, f_hi = 0.0;
@@ -216,19 +230,21 @@ void print_text(const WorkspaceOptions& o, const Robot& robot, const Grid& grid,
       f_lo = std::min(f_lo, p.f_min);
       f_hi = std::max(f_hi, p.f_max);
     }
-    if (grid.plane) std::printf("\nx-z plane: %d of %d points feasible", feasible, grid.g * grid.g);
-    else std::printf("\nz = %.3f m: %d of %d points feasible", s.z, feasible, grid.g * grid.g);
+    if (grid.plane)
+      std::printf("\nx-z plane: %d of %d points feasible", feasible, grid.g * grid.g);
+    else
+      std::printf("\nz = %.3f m: %d of %d points feasible", s.z, feasible, grid.g * grid.g);
     if (feasible > 0) std::printf("; lowest tension %.2f-%.2f N, frequencies %.3f-%.3f Hz", t_lo, t_hi, f_lo, f_hi);
     std::printf("\n");
     for (int j = grid.g - 1; j >= 0; --j) {  // the second axis upwards
       std::string row = fmt::format("  {} {:7.3f} ", second, grid.plane ? grid.at(grid.zs, j) : grid.at(grid.yr, j));
       for (int i = 0; i < grid.g; ++i) {
         const Point& p = s.points[j * grid.g + i];
-        row += p.feasible ? '#'
-               : p.status == Status::kOk ? (p.stable ? '+' : 'u')
+        row += p.feasible                        ? '#'
+               : p.status == Status::kOk         ? (p.stable ? '+' : 'u')
                : p.status == Status::kSlackCable ? '.'
                : p.status == Status::kSingular   ? 's'
-                                                  : '?';
+                                                 : '?';
       }
       std::printf("%s\n", row.c_str());
     }
@@ -253,8 +269,9 @@ int make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
   for (int k = 0; k < robot.n; ++k)
     if (grid.split.dependent_at(k) >= 3) grid.held_angles.push_back(grid.split.dependent_at(k));
   if (!o.angles.empty() && o.angles.size() != grid.held_angles.size())
-    return fail(o.out, "kInvalidArgument", fmt::format("--angles: this robot holds {} controlled angle(s), got {}",
-                                                       grid.held_angles.size(), o.angles.size()));
+    return fail(o.out, "kInvalidArgument",
+                fmt::format("--angles: this robot holds {} controlled angle(s), got {}", grid.held_angles.size(),
+                            o.angles.size()));
   for (const auto* range : {&grid.xr, &grid.yr, &grid.zs})
     for (double v : *range)
       if (!std::isfinite(v)) return fail(o.out, "kNotFinite", "--x, --y or --z: a value is not finite");
@@ -308,7 +325,8 @@ std::vector<Slice> map_slices(const Robot& robot, const Grid& grid, double margi
       for (int i = 0; i < grid.g; ++i) {
         Vec6<double> pose = Vec6<double>::Zero();
         pose[0] = grid.at(grid.xr, i);
-        if (grid.plane) pose[2] = grid.at(grid.zs, j);
+        if (grid.plane)
+          pose[2] = grid.at(grid.zs, j);
         else {
           pose[1] = grid.at(grid.yr, j);
           pose[2] = z;
@@ -329,8 +347,10 @@ int run(const WorkspaceOptions& o) {
   const std::vector<Slice> slices = map_slices(robot, grid, o.margin);
   if (!o.plot.empty() && !write_map(o, robot, grid, slices, error)) return fail(o.out, "kPlotFailed", error);
   const std::string singular = singular_diagnosis(robot, slices);
-  if (o.out.json) print_json(o, robot, grid, slices, singular);
-  else print_text(o, robot, grid, slices, singular);
+  if (o.out.json)
+    print_json(o, robot, grid, slices, singular);
+  else
+    print_text(o, robot, grid, slices, singular);
   return 0;
 }
 
@@ -338,24 +358,38 @@ int run(const WorkspaceOptions& o) {
 
 void add_workspace_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<WorkspaceOptions>();
-  CLI::App* cmd = app.add_subcommand("workspace", "where the equilibrium exists, every cable above a margin, and is stable");
+  CLI::App* cmd =
+      app.add_subcommand("workspace", "where the equilibrium exists, every cable above a margin, and is stable");
   cmd->add_option("--robot", o->robot, "robot file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--x", o->x, "x range (m; default: the pulleys' span)")->expected(2)->type_name("XMIN XMAX");
   cmd->add_option("--y", o->y, "y range (m; default: the pulleys' span)")->expected(2)->type_name("YMIN YMAX");
-  cmd->add_option("--z", o->z, "heights, one map each (m; 2 cables: the range ZMIN ZMAX of the x-z map; default: "
-                               "three below the pulleys)")
-      ->expected(1, 16)->type_name("Z1 .. Zk");
+  cmd->add_option("--z", o->z,
+                  "heights, one map each (m; 2 cables: the range ZMIN ZMAX of the x-z map; default: "
+                  "three below the pulleys)")
+      ->expected(1, 16)
+      ->type_name("Z1 .. Zk");
   cmd->add_option("--angles", o->angles, "the controlled angles held (e3 for 4 cables, e2 e3 for 5; rad)")
-      ->expected(1, 2)->type_name("A1 [A2]");
-  cmd->add_option("--controlled", o->controlled, "controlled coordinates (default: x z | x y z | x y z e3 | x y z e2 e3)")
-      ->expected(2, 5)->type_name("C1 .. Cn");
-  auto* search = cmd->add_flag("--search-angles", o->search_angles,
-                               "search the held controlled angles at each point (a grid of +-range): where equilibria exist");
-  cmd->add_option("--angle-range", o->angle_range, "largest held angle searched (rad)")->check(CLI::Range(0.0, 1.5))->needs(search)->capture_default_str();
-  cmd->add_option("--angle-step", o->angle_step, "step of the held angles searched (rad)")->check(CLI::Range(0.01, 1.5))->needs(search)->capture_default_str();
+      ->expected(1, 2)
+      ->type_name("A1 [A2]");
+  cmd->add_option("--controlled", o->controlled,
+                  "controlled coordinates (default: x z | x y z | x y z e3 | x y z e2 e3)")
+      ->expected(2, 5)
+      ->type_name("C1 .. Cn");
+  auto* search =
+      cmd->add_flag("--search-angles", o->search_angles,
+                    "search the held controlled angles at each point (a grid of +-range): where equilibria exist");
+  cmd->add_option("--angle-range", o->angle_range, "largest held angle searched (rad)")
+      ->check(CLI::Range(0.0, 1.5))
+      ->needs(search)
+      ->capture_default_str();
+  cmd->add_option("--angle-step", o->angle_step, "step of the held angles searched (rad)")
+      ->check(CLI::Range(0.01, 1.5))
+      ->needs(search)
+      ->capture_default_str();
   cmd->add_option("--grid", o->grid, "points per axis")->check(CLI::Range(1, 201))->capture_default_str();
   cmd->add_option("--tension-margin", o->margin, "lowest tension a feasible pose keeps (N)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--plot", o->plot, "PNG: one map per height, coloured by the lowest tension");
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });

@@ -4,7 +4,9 @@
 
 namespace cdpr::bus {
 
-int worst_case_frame_bits(int s) { return 47 + 8 * s + (33 + 8 * s) / 4; }
+int worst_case_frame_bits(int s) {
+  return 47 + 8 * s + (33 + 8 * s) / 4;
+}
 
 BusLoad bus_load(const BusConfig& c, double budget) {
   BusLoad out;

@@ -17,8 +17,12 @@ bool decode_nmt(const CanFrame& f, NmtCommand& command, std::uint8_t& node) {
   return true;
 }
 
-CanFrame sync_frame() { return make_frame(kSyncId, nullptr, 0); }
-CanFrame sync_frame(std::uint8_t counter) { return make_frame(kSyncId, &counter, 1); }
+CanFrame sync_frame() {
+  return make_frame(kSyncId, nullptr, 0);
+}
+CanFrame sync_frame(std::uint8_t counter) {
+  return make_frame(kSyncId, &counter, 1);
+}
 
 CanFrame heartbeat_frame(std::uint8_t node, NmtState state) {
   const std::uint8_t b = static_cast<std::uint8_t>(state);
@@ -58,7 +62,9 @@ namespace {
 std::uint8_t expedited_command(std::uint8_t base, std::uint8_t size) {
   return static_cast<std::uint8_t>(base | ((4 - size) << 2) | 0x03);
 }
-bool valid_size(std::uint8_t s) { return s == 1 || s == 2 || s == 4; }
+bool valid_size(std::uint8_t s) {
+  return s == 1 || s == 2 || s == 4;
+}
 std::uint32_t masked(std::uint32_t v, std::uint8_t size) {
   return size == 4 ? v : (v & ((1u << (8 * size)) - 1u));
 }
@@ -96,9 +102,12 @@ bool decode_sdo_request(const CanFrame& f, std::uint8_t& node, SdoRequest& r) {
 
 CanFrame sdo_response_frame(std::uint8_t node, const SdoResponse& r) {
   std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  if (r.abort) b[0] = 0x80;
-  else if (r.write) b[0] = 0x60;
-  else b[0] = expedited_command(0x40, valid_size(r.size) ? r.size : 4);
+  if (r.abort)
+    b[0] = 0x80;
+  else if (r.write)
+    b[0] = 0x60;
+  else
+    b[0] = expedited_command(0x40, valid_size(r.size) ? r.size : 4);
   put_u16(b + 1, r.index);
   b[3] = r.subindex;
   if (r.abort || !r.write) put_u32(b + 4, r.abort ? r.value : masked(r.value, valid_size(r.size) ? r.size : 4));

@@ -16,27 +16,41 @@ DriveState decode_statusword(std::uint16_t sw) {
 
 const char* drive_state_name(DriveState s) {
   switch (s) {
-    case DriveState::kNotReadyToSwitchOn: return "not ready to switch on";
-    case DriveState::kSwitchOnDisabled: return "switch on disabled";
-    case DriveState::kReadyToSwitchOn: return "ready to switch on";
-    case DriveState::kSwitchedOn: return "switched on";
-    case DriveState::kOperationEnabled: return "operation enabled";
-    case DriveState::kQuickStopActive: return "quick stop active";
-    case DriveState::kFaultReactionActive: return "fault reaction active";
-    case DriveState::kFault: return "fault";
-    case DriveState::kUnknown: return "unknown";
+    case DriveState::kNotReadyToSwitchOn:
+      return "not ready to switch on";
+    case DriveState::kSwitchOnDisabled:
+      return "switch on disabled";
+    case DriveState::kReadyToSwitchOn:
+      return "ready to switch on";
+    case DriveState::kSwitchedOn:
+      return "switched on";
+    case DriveState::kOperationEnabled:
+      return "operation enabled";
+    case DriveState::kQuickStopActive:
+      return "quick stop active";
+    case DriveState::kFaultReactionActive:
+      return "fault reaction active";
+    case DriveState::kFault:
+      return "fault";
+    case DriveState::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }
 
 std::uint16_t controlword_towards_enabled(DriveState s) {
   switch (s) {
-    case DriveState::kSwitchOnDisabled: return controlword::kShutdown;
-    case DriveState::kReadyToSwitchOn: return controlword::kSwitchOn;
+    case DriveState::kSwitchOnDisabled:
+      return controlword::kShutdown;
+    case DriveState::kReadyToSwitchOn:
+      return controlword::kSwitchOn;
     case DriveState::kSwitchedOn:
-    case DriveState::kOperationEnabled: return controlword::kEnableOperation;
-    case DriveState::kQuickStopActive: return controlword::kDisableVoltage;
-    default: return controlword::kDisableVoltage;
+    case DriveState::kOperationEnabled:
+      return controlword::kEnableOperation;
+    case DriveState::kQuickStopActive:
+      return controlword::kDisableVoltage;
+    default:
+      return controlword::kDisableVoltage;
   }
 }
 
@@ -50,7 +64,7 @@ DriveState apply_controlword(DriveState s, std::uint16_t cw) {
     return (s == DriveState::kOperationEnabled || s == DriveState::kQuickStopActive) ? DriveState::kQuickStopActive
                                                                                      : DriveState::kSwitchOnDisabled;
   }
-  if (s == DriveState::kQuickStopActive) return s;  // leaves only by disable voltage
+  if (s == DriveState::kQuickStopActive) return s;       // leaves only by disable voltage
   if (low == 0x06) return DriveState::kReadyToSwitchOn;  // shutdown
   if (low == 0x07) {
     return (s == DriveState::kReadyToSwitchOn || s == DriveState::kSwitchedOn || s == DriveState::kOperationEnabled)
@@ -67,15 +81,24 @@ DriveState apply_controlword(DriveState s, std::uint16_t cw) {
 
 std::uint16_t statusword_of(DriveState s) {
   switch (s) {
-    case DriveState::kNotReadyToSwitchOn: return 0x0000;
-    case DriveState::kSwitchOnDisabled: return 0x0040;
-    case DriveState::kReadyToSwitchOn: return 0x0021;
-    case DriveState::kSwitchedOn: return 0x0023;
-    case DriveState::kOperationEnabled: return 0x0027;
-    case DriveState::kQuickStopActive: return 0x0007;
-    case DriveState::kFaultReactionActive: return 0x000F;
-    case DriveState::kFault: return 0x0008;
-    case DriveState::kUnknown: return 0x0000;
+    case DriveState::kNotReadyToSwitchOn:
+      return 0x0000;
+    case DriveState::kSwitchOnDisabled:
+      return 0x0040;
+    case DriveState::kReadyToSwitchOn:
+      return 0x0021;
+    case DriveState::kSwitchedOn:
+      return 0x0023;
+    case DriveState::kOperationEnabled:
+      return 0x0027;
+    case DriveState::kQuickStopActive:
+      return 0x0007;
+    case DriveState::kFaultReactionActive:
+      return 0x000F;
+    case DriveState::kFault:
+      return 0x0008;
+    case DriveState::kUnknown:
+      return 0x0000;
   }
   return 0;
 }

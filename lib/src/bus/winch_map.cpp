@@ -5,7 +5,9 @@
 namespace cdpr {
 namespace bus {
 
-double WinchMap::counts_per_metre() const { return params.counts_per_metre(); }
+double WinchMap::counts_per_metre() const {
+  return params.counts_per_metre();
+}
 
 Status WinchMap::to_counts(double length, std::int32_t& counts) const {
   if (!std::isfinite(length)) return Status::kNotFinite;
@@ -15,11 +17,14 @@ Status WinchMap::to_counts(double length, std::int32_t& counts) const {
   return Status::kOk;
 }
 
-double WinchMap::to_length(std::int32_t counts) const { return params.length_offset + counts / counts_per_metre(); }
+double WinchMap::to_length(std::int32_t counts) const {
+  return params.length_offset + counts / counts_per_metre();
+}
 
 Status WinchLimits::check_step(double previous_rate, double previous_length, double length, double dt, double& rate,
                                double& accel) const {
-  if (!std::isfinite(length) || !std::isfinite(previous_length) || !std::isfinite(previous_rate)) return Status::kNotFinite;
+  if (!std::isfinite(length) || !std::isfinite(previous_length) || !std::isfinite(previous_rate))
+    return Status::kNotFinite;
   if (!(dt > 0.0)) return Status::kInvalidArgument;
   constexpr double kTolerance = 1.0 + 1e-9;
   rate = (length - previous_length) / dt;

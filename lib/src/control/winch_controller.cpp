@@ -6,44 +6,70 @@ namespace cdpr::control {
 
 const char* controller_state_name(ControllerState s) {
   switch (s) {
-    case ControllerState::kOff: return "off";
-    case ControllerState::kBringUp: return "bring-up";
-    case ControllerState::kHolding: return "holding";
-    case ControllerState::kMoving: return "moving";
-    case ControllerState::kStopping: return "stopping";
-    case ControllerState::kFault: return "fault";
-    case ControllerState::kShutdown: return "shutdown";
+    case ControllerState::kOff:
+      return "off";
+    case ControllerState::kBringUp:
+      return "bring-up";
+    case ControllerState::kHolding:
+      return "holding";
+    case ControllerState::kMoving:
+      return "moving";
+    case ControllerState::kStopping:
+      return "stopping";
+    case ControllerState::kFault:
+      return "fault";
+    case ControllerState::kShutdown:
+      return "shutdown";
   }
   return "?";
 }
 
 const char* event_name(EventCode code) {
   switch (code) {
-    case EventCode::kNone: return "none";
-    case EventCode::kStateChanged: return "state";
-    case EventCode::kMasterStateChanged: return "master";
-    case EventCode::kFault: return "fault";
-    case EventCode::kMoveStarted: return "move started";
-    case EventCode::kMoveRefused: return "move refused";
-    case EventCode::kMoveCompleted: return "move complete";
-    case EventCode::kMoveAborted: return "move aborted";
-    case EventCode::kStopStarted: return "stop";
-    case EventCode::kQuickStop: return "quick stop";
-    case EventCode::kFaultReset: return "fault reset";
-    case EventCode::kShutdown: return "shutdown";
-    case EventCode::kCommandRefused: return "command refused";
+    case EventCode::kNone:
+      return "none";
+    case EventCode::kStateChanged:
+      return "state";
+    case EventCode::kMasterStateChanged:
+      return "master";
+    case EventCode::kFault:
+      return "fault";
+    case EventCode::kMoveStarted:
+      return "move started";
+    case EventCode::kMoveRefused:
+      return "move refused";
+    case EventCode::kMoveCompleted:
+      return "move complete";
+    case EventCode::kMoveAborted:
+      return "move aborted";
+    case EventCode::kStopStarted:
+      return "stop";
+    case EventCode::kQuickStop:
+      return "quick stop";
+    case EventCode::kFaultReset:
+      return "fault reset";
+    case EventCode::kShutdown:
+      return "shutdown";
+    case EventCode::kCommandRefused:
+      return "command refused";
   }
   return "?";
 }
 
 const char* command_name(Command command) {
   switch (command) {
-    case Command::kStart: return "start";
-    case Command::kSubmit: return "move";
-    case Command::kStop: return "stop";
-    case Command::kQuickStop: return "quick stop";
-    case Command::kReset: return "reset";
-    case Command::kShutdown: return "shutdown";
+    case Command::kStart:
+      return "start";
+    case Command::kSubmit:
+      return "move";
+    case Command::kStop:
+      return "stop";
+    case Command::kQuickStop:
+      return "quick stop";
+    case Command::kReset:
+      return "reset";
+    case Command::kShutdown:
+      return "shutdown";
   }
   return "?";
 }
@@ -82,8 +108,8 @@ Status WinchController::init(const Robot& robot, const ControllerConfig& config)
   robot_ = &robot;
   config_ = config;
   commanded_ = VecN<double>::Zero(robot.n);
-  move_pending_ = start_requested_ = stop_requested_ = quick_stop_requested_ = reset_requested_ =
-      shutdown_requested_ = false;
+  move_pending_ = start_requested_ = stop_requested_ = quick_stop_requested_ = reset_requested_ = shutdown_requested_ =
+      false;
   move_cycle_ = 0;
   moves_completed_ = 0;
   return Status::kOk;
@@ -152,8 +178,7 @@ Status WinchController::stop_move() {
 }
 
 Status WinchController::quick_stop() {
-  const Status st =
-      gate(Command::kQuickStop, state_ != ControllerState::kOff && state_ != ControllerState::kShutdown);
+  const Status st = gate(Command::kQuickStop, state_ != ControllerState::kOff && state_ != ControllerState::kShutdown);
   if (st == Status::kOk) quick_stop_requested_ = true;
   return st;
 }
@@ -198,7 +223,8 @@ void WinchController::end_move_by_fault() {
 }
 
 void WinchController::hold_at_targets() {
-  for (int i = 0; i < robot_->n; ++i) commanded_[i] = config_.master.drive[i].winch.to_length(master_.drive(i).target_counts);
+  for (int i = 0; i < robot_->n; ++i)
+    commanded_[i] = config_.master.drive[i].winch.to_length(master_.drive(i).target_counts);
   supervisor_.reset(commanded_.data());
 }
 

@@ -12,7 +12,8 @@ namespace {
 
 // Heap-free on the target (see solver/dense_solve.hpp): the two-sided Jacobi SVD of a square matrix.
 using Svd = Eigen::JacobiSVD<MatNN<double>, Eigen::NoQRPreconditioner>;
-using Mat6N = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxCables>;  // run-time sizes, as solve_small takes
+using Mat6N =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxCables>;  // run-time sizes, as solve_small takes
 
 constexpr double kMaxModalDamping = 0.95;
 

@@ -6,7 +6,9 @@ namespace cdpr {
 namespace {
 
 // Distance between poses for "nearest": metres and radians weighted alike (the platform is ~0.5 m).
-double pose_distance(const Vec6<double>& a, const Vec6<double>& b) { return (a - b).norm(); }
+double pose_distance(const Vec6<double>& a, const Vec6<double>& b) {
+  return (a - b).norm();
+}
 
 // Runs `solve(start, eq, kin)` from the guess and, if that does not give a stable equilibrium,
 // from the guess with its free angles perturbed; keeps the stable one nearest the guess.
@@ -82,11 +84,12 @@ Status analyse_free_motion(const Robot& robot, const PoseKinematics<double>& kin
 Status analyse_at_lengths(const Robot& robot, const VecN<double>& lengths, const Vec6<double>& guess,
                           const AnalysisOptions& options, EquilibriumAnalysis& out) {
   static constexpr int kAngles[3] = {3, 4, 5};
-  return search(robot, guess, kAngles, 3, options,
-                [&](const Vec6<double>& start, Equilibrium<double>& eq, PoseKinematics<double>& kin) {
-                  return equilibrium_from_lengths(robot, lengths, start, options.newton, eq, kin);
-                },
-                out);
+  return search(
+      robot, guess, kAngles, 3, options,
+      [&](const Vec6<double>& start, Equilibrium<double>& eq, PoseKinematics<double>& kin) {
+        return equilibrium_from_lengths(robot, lengths, start, options.newton, eq, kin);
+      },
+      out);
 }
 
 Status analyse_at_controlled(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& pose,
@@ -97,11 +100,12 @@ Status analyse_at_controlled(const Robot& robot, const CoordinateSplit& controll
   for (int j = 0; j < controlled.free_count(); ++j) {
     if (controlled.free_at(j) >= 3) angles[count++] = controlled.free_at(j);
   }
-  return search(robot, pose, angles, count, options,
-                [&](const Vec6<double>& start, Equilibrium<double>& eq, PoseKinematics<double>& kin) {
-                  return equilibrium_from_controlled(robot, controlled, start, options.newton, eq, kin);
-                },
-                out);
+  return search(
+      robot, pose, angles, count, options,
+      [&](const Vec6<double>& start, Equilibrium<double>& eq, PoseKinematics<double>& kin) {
+        return equilibrium_from_controlled(robot, controlled, start, options.newton, eq, kin);
+      },
+      out);
 }
 
 }  // namespace cdpr

@@ -9,8 +9,8 @@ namespace cdpr {
 namespace {
 
 constexpr double kTwoPi = 2.0 * kPi;
-constexpr double kSymmetryTolerance = 1e-10;   // relative, decides the symmetric route
-constexpr double kRealTolerance = 1e-9;        // relative imaginary part still called real
+constexpr double kSymmetryTolerance = 1e-10;  // relative, decides the symmetric route
+constexpr double kRealTolerance = 1e-9;       // relative imaginary part still called real
 
 // Only heap-free Eigen paths (see solver/dense_solve.hpp): the two-sided Jacobi SVD of square
 // matrices, the Hessenberg reduction and the real Schur form computed from it.
@@ -21,7 +21,9 @@ void sort_indices(const double* key, int n, int* idx) {
   for (int j = 0; j < n; ++j) idx[j] = j;
   for (int j = 1; j < n; ++j) {
     for (int k = j; k > 0 && key[idx[k]] < key[idx[k - 1]]; --k) {
-      const int t = idx[k]; idx[k] = idx[k - 1]; idx[k - 1] = t;
+      const int t = idx[k];
+      idx[k] = idx[k - 1];
+      idx[k - 1] = t;
     }
   }
 }
@@ -31,8 +33,7 @@ void sort_indices(const double* key, int n, int* idx) {
 Status modal_analysis(const MatFF<double>& M_perp, const MatFF<double>& K_perp, ModalAnalysis& out) {
   const int lambda = static_cast<int>(M_perp.rows());
   out.lambda = 0;
-  if (lambda < 1 || lambda > kMaxFree || M_perp.cols() != lambda || K_perp.rows() != lambda ||
-      K_perp.cols() != lambda)
+  if (lambda < 1 || lambda > kMaxFree || M_perp.cols() != lambda || K_perp.rows() != lambda || K_perp.cols() != lambda)
     return Status::kInvalidArgument;
   if (!M_perp.allFinite() || !K_perp.allFinite()) return Status::kNotFinite;
 

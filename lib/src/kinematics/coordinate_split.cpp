@@ -8,7 +8,9 @@ namespace {
 const char* const kCoordinateNames[6] = {"x", "y", "z", "e1", "e2", "e3"};
 }  // namespace
 
-const char* coordinate_name(int index) { return index >= 0 && index < 6 ? kCoordinateNames[index] : "?"; }
+const char* coordinate_name(int index) {
+  return index >= 0 && index < 6 ? kCoordinateNames[index] : "?";
+}
 
 int coordinate_index(const char* name) {
   for (int i = 0; i < 6; ++i) {

@@ -37,15 +37,24 @@ Status from_pattern(const double* a, const double* half_periods, int count, doub
 
 const char* shaper_kind_name(ShaperKind kind) {
   switch (kind) {
-    case ShaperKind::kMulti: return "multi";
-    case ShaperKind::kBand: return "band";
-    case ShaperKind::kZv: return "zv";
-    case ShaperKind::kZvd: return "zvd";
-    case ShaperKind::kZvdd: return "zvdd";
-    case ShaperKind::kMzv: return "mzv";
-    case ShaperKind::kEi: return "ei";
-    case ShaperKind::kEi2: return "ei2";
-    case ShaperKind::kEi3: return "ei3";
+    case ShaperKind::kMulti:
+      return "multi";
+    case ShaperKind::kBand:
+      return "band";
+    case ShaperKind::kZv:
+      return "zv";
+    case ShaperKind::kZvd:
+      return "zvd";
+    case ShaperKind::kZvdd:
+      return "zvdd";
+    case ShaperKind::kMzv:
+      return "mzv";
+    case ShaperKind::kEi:
+      return "ei";
+    case ShaperKind::kEi2:
+      return "ei2";
+    case ShaperKind::kEi3:
+      return "ei3";
   }
   return "?";
 }
@@ -63,20 +72,25 @@ bool parse_shaper_kind(const char* name, ShaperKind& kind) {
   return false;
 }
 
-bool is_single_mode(ShaperKind kind) { return kind != ShaperKind::kMulti && kind != ShaperKind::kBand; }
+bool is_single_mode(ShaperKind kind) {
+  return kind != ShaperKind::kMulti && kind != ShaperKind::kBand;
+}
 
 Status design_band_shaper(ShaperKind kind, double f_min, double f_max, double zeta, double v_tol, InputShaper& out) {
   switch (kind) {
-    case ShaperKind::kMulti: return multi_mode_shaper(f_min, f_max, out);
-    case ShaperKind::kBand: return band_shaper(f_min, f_max, zeta, v_tol, out);
-    default: return design_shaper(kind, 0.5 * (f_min + f_max), zeta, v_tol, out);
+    case ShaperKind::kMulti:
+      return multi_mode_shaper(f_min, f_max, out);
+    case ShaperKind::kBand:
+      return band_shaper(f_min, f_max, zeta, v_tol, out);
+    default:
+      return design_shaper(kind, 0.5 * (f_min + f_max), zeta, v_tol, out);
   }
 }
 
 Status design_shaper(ShaperKind type, double f_hz, double zeta, double v_tol, InputShaper& out) {
   if (!is_single_mode(type)) return Status::kInvalidArgument;
-  if (!valid_mode(f_hz, zeta)) return std::isfinite(f_hz) && std::isfinite(zeta) ? Status::kInvalidArgument
-                                                                                 : Status::kNotFinite;
+  if (!valid_mode(f_hz, zeta))
+    return std::isfinite(f_hz) && std::isfinite(zeta) ? Status::kInvalidArgument : Status::kNotFinite;
   const bool ei = type == ShaperKind::kEi || type == ShaperKind::kEi2 || type == ShaperKind::kEi3;
   if (ei && !(v_tol > 0.0 && v_tol < 1.0)) return std::isfinite(v_tol) ? Status::kInvalidArgument : Status::kNotFinite;
   const double V = v_tol;

@@ -4,18 +4,24 @@ namespace cdpr {
 
 const char* law_kind_name(LawKind kind) {
   switch (kind) {
-    case LawKind::kStandard: return "std";
-    case LawKind::kShaped: return "is";
-    case LawKind::kStandardLong: return "std-long";
+    case LawKind::kStandard:
+      return "std";
+    case LawKind::kShaped:
+      return "is";
+    case LawKind::kStandardLong:
+      return "std-long";
   }
   return "?";
 }
 
 const char* law_kind_title(LawKind kind) {
   switch (kind) {
-    case LawKind::kStandard: return "STD_T";
-    case LawKind::kShaped: return "STD_T-IS";
-    case LawKind::kStandardLong: return "STD_{T+dT}";
+    case LawKind::kStandard:
+      return "STD_T";
+    case LawKind::kShaped:
+      return "STD_T-IS";
+    case LawKind::kStandardLong:
+      return "STD_{T+dT}";
   }
   return "?";
 }

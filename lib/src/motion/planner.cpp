@@ -7,7 +7,9 @@
 namespace cdpr {
 namespace {
 constexpr double kMaxStepPhase = 0.05;  // h·ω_max of the generator's integration steps
-double sinc(double x) { return std::fabs(x) < 1e-12 ? 1.0 : std::sin(x) / x; }
+double sinc(double x) {
+  return std::fabs(x) < 1e-12 ? 1.0 : std::sin(x) / x;
+}
 
 // The zero dynamics at every sample of an analysed path: the worst (fastest growth when unstable,
 // else the stiffest) and the stiffest rate over the path.
@@ -25,7 +27,8 @@ Status zero_dynamics_along(const Robot& robot, const CoordinateSplit& controlled
     } else if (st != Status::kOk) {
       return st;
     }
-    const bool worse = out.stable ? (!z.stable || z.fastest > out.worst.fastest) : z.growth_rate > out.worst.growth_rate;
+    const bool worse =
+        out.stable ? (!z.stable || z.fastest > out.worst.fastest) : z.growth_rate > out.worst.growth_rate;
     if (k == 0 || worse) {
       out.worst = z;
       out.worst_s = samples[k].s;
@@ -46,7 +49,8 @@ Status zero_dynamics_along(const Robot& robot, const CoordinateSplit& controlled
 Status analyse_path_of(const Robot& robot, const MoveRequest& r, const Vec6<double>& start, const Vec6<double>& goal,
                        PathFrequencies& path, ZeroDynamicsAlongPath& zero) {
   PathSample samples[kMaxPathSamples];
-  const Status st = analyse_path(robot, r.controlled, start, goal, r.frequency_angle_law, r.path_samples, samples, path);
+  const Status st =
+      analyse_path(robot, r.controlled, start, goal, r.frequency_angle_law, r.path_samples, samples, path);
   if (st != Status::kOk) return st;
   return zero_dynamics_along(robot, r.controlled, samples, r.path_samples, zero);
 }
@@ -116,7 +120,8 @@ Status analyse_move(const Robot& robot, const MoveRequest& r, MoveAnalysis& anal
     return st;
   }
   Vec6<double> to_guess = r.to;
-  for (int j = 0; j < r.controlled.free_count(); ++j) to_guess[r.controlled.free_at(j)] = start.pose[r.controlled.free_at(j)];
+  for (int j = 0; j < r.controlled.free_count(); ++j)
+    to_guess[r.controlled.free_at(j)] = start.pose[r.controlled.free_at(j)];
   st = analyse_at_controlled(robot, r.controlled, r.to, AnalysisOptions{}, goal);
   if (st != Status::kOk) st = analyse_at_controlled(robot, r.controlled, to_guess, AnalysisOptions{}, goal);
   if (st != Status::kOk) {

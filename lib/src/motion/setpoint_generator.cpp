@@ -91,8 +91,7 @@ double SetpointGenerator::next_corner(double t) {
   return kNoStop;
 }
 
-Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const State& x, bool output,
-                                   Evaluation& e) {
+Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const State& x, bool output, Evaluation& e) {
   VecN<double> zd_ddot;
   Status st = pose_of(t, accel_t, phase, x, e.zeta, e.zeta_dot, zd_ddot);
   if (st != Status::kOk) return st;
@@ -116,8 +115,10 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
       e.lengths = kin_.lengths;
       e.length_rates = kin_.J * e.zeta_dot;
     }
-    if (tensions) e.tensions = dyn.tensions;
-    else e.tensions.resize(0);
+    if (tensions)
+      e.tensions = dyn.tensions;
+    else
+      e.tensions.resize(0);
     if (dry_run_) {
       e.R = kin_.R;
       e.Xi = kin_.Xi;
@@ -133,7 +134,9 @@ double SetpointGenerator::accel_time_after(double t) {
 
 // The output at (t_, x_), with the law's acceleration of the piece that starts there: it is also
 // the first stage of the next piece.
-Status SetpointGenerator::output_at_now() { return evaluate(t_, accel_time_after(t_), phase_, x_, true, now_); }
+Status SetpointGenerator::output_at_now() {
+  return evaluate(t_, accel_time_after(t_), phase_, x_, true, now_);
+}
 
 // One Bogacki–Shampine 3(2) step from (t_, x_) to (b, ·), within which ζ̈_d is constant. Its first
 // stage is the cached evaluation now_; its last stage, at the new state, becomes now_.
@@ -212,9 +215,11 @@ void SetpointGenerator::fill(Setpoint& out) const {
 
 Status SetpointGenerator::validate(const Robot& robot, const Plan& plan) const {
   if (plan.controlled.n != robot.n) return Status::kInvalidArgument;
-  if (!plan.start.allFinite() || !plan.goal.allFinite() || !plan.controlled_point.allFinite()) return Status::kNotFinite;
-  if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) || !std::isfinite(plan.min_tension) ||
-      !(plan.arrival_deceleration >= 0.0) || !std::isfinite(plan.arrival_deceleration))
+  if (!plan.start.allFinite() || !plan.goal.allFinite() || !plan.controlled_point.allFinite())
+    return Status::kNotFinite;
+  if (!(plan.control_period > 0.0) || plan.substeps < 1 || !(plan.hold_time >= 0.0) ||
+      !std::isfinite(plan.min_tension) || !(plan.arrival_deceleration >= 0.0) ||
+      !std::isfinite(plan.arrival_deceleration))
     return Status::kInvalidArgument;
   if (validate_shaper(plan.motion.shaper, true) != Status::kOk) return Status::kInvalidArgument;
   if (validate_elasticity(plan.elasticity) != Status::kOk) return Status::kInvalidArgument;
@@ -265,7 +270,8 @@ void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<dou
   out.lengths = s.lengths;
   out.rates = s.length_rates;
   out.commanded.resize(robot.n);
-  for (int i = 0; i < robot.n; ++i) out.commanded[i] = e.csp_drives ? robot.cables[i].winch.quantized(s.lengths[i]) : s.lengths[i];
+  for (int i = 0; i < robot.n; ++i)
+    out.commanded[i] = e.csp_drives ? robot.cables[i].winch.quantized(s.lengths[i]) : s.lengths[i];
 }
 
 void track_min(const VecN<double>& tensions, double t, VecN<double>& low, double* at) {

@@ -16,7 +16,9 @@ LawSample sample_base_law(const ShapedLaw& shaped, double t) {
   const LawSample now = sample_stopped_law(shaped.law, shaped.stop_at, t);
   const LawSample then = sample_stopped_law(shaped.law, shaped.stop_at, t - tj);
   LawSample s;
-  s.u = (integral_stopped_law(shaped.law, shaped.stop_at, t) - integral_stopped_law(shaped.law, shaped.stop_at, t - tj)) / tj;
+  s.u =
+      (integral_stopped_law(shaped.law, shaped.stop_at, t) - integral_stopped_law(shaped.law, shaped.stop_at, t - tj)) /
+      tj;
   s.du = (now.u - then.u) / tj;
   s.ddu = (now.du - then.du) / tj;
   return s;
@@ -69,6 +71,8 @@ double LawCorners::next(double t) {
   return best;
 }
 
-LawSample sample_shaped(const ShapedLaw& shaped, double t) { return sample_shaped(shaped, t, t); }
+LawSample sample_shaped(const ShapedLaw& shaped, double t) {
+  return sample_shaped(shaped, t, t);
+}
 
 }  // namespace cdpr

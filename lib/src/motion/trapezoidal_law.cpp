@@ -56,11 +56,15 @@ LawSample sample_law(const TrapezoidalLaw& law, double t) {
   return s;
 }
 
-double law_acceleration(const TrapezoidalLaw& law) { return 1.0 / (law.alpha * (1.0 - law.alpha) * law.T * law.T); }
+double law_acceleration(const TrapezoidalLaw& law) {
+  return 1.0 / (law.alpha * (1.0 - law.alpha) * law.T * law.T);
+}
 
 namespace {
 // Whether a stop at t_stop changes the law: only before its deceleration begins.
-bool stop_acts(const TrapezoidalLaw& law, double t_stop) { return t_stop < (1.0 - law.alpha) * law.T; }
+bool stop_acts(const TrapezoidalLaw& law, double t_stop) {
+  return t_stop < (1.0 - law.alpha) * law.T;
+}
 }  // namespace
 
 LawSample sample_stopped_law(const TrapezoidalLaw& law, double t_stop, double t) {

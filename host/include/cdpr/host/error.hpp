@@ -31,8 +31,8 @@ inline Error make_error(Status status, std::string message) {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}        // NOLINT: implicit on purpose (return value;)
-  Result(Error error) : error_(std::move(error)) {     // NOLINT: implicit on purpose (return error;)
+  Result(T value) : value_(std::move(value)) {}     // NOLINT: implicit on purpose (return value;)
+  Result(Error error) : error_(std::move(error)) {  // NOLINT: implicit on purpose (return error;)
     if (error_.status == Status::kOk) error_.status = Status::kInvalidArgument;  // an error is never ok
   }
   bool ok() const { return value_.has_value(); }

@@ -16,14 +16,14 @@ struct BusConfig {
   double sync_rate_hz = 1000.0;
   double bitrate = 1e6;
   bool packed = false;
-  double heartbeat_hz = 10.0;  // per drive, 1 byte
+  double heartbeat_hz = 10.0;         // per drive, 1 byte
   double master_heartbeat_hz = 20.0;  // the master's own heartbeat (drives stop when it is lost)
 };
 
 struct BusLoad {
   int bits_per_cycle = 0;
-  double load = 0.0;          // fraction of the bitrate
-  double max_rate_hz = 0.0;   // the SYNC rate that fits the budget with this layout
+  double load = 0.0;         // fraction of the bitrate
+  double max_rate_hz = 0.0;  // the SYNC rate that fits the budget with this layout
 };
 
 BusLoad bus_load(const BusConfig& config, double budget);

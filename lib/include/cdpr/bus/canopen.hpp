@@ -50,7 +50,7 @@ bool decode_emcy(const CanFrame& f, std::uint8_t& node, Emergency& e);
 
 // Expedited SDO (≤ 4 bytes).
 struct SdoRequest {
-  bool write = true;        // download (write) or upload (read)
+  bool write = true;  // download (write) or upload (read)
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
   std::uint32_t value = 0;  // for a write
@@ -58,10 +58,10 @@ struct SdoRequest {
 };
 struct SdoResponse {
   bool abort = false;
-  bool write = true;            // response to a download
+  bool write = true;  // response to a download
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
-  std::uint32_t value = 0;      // upload data, or the abort code
+  std::uint32_t value = 0;  // upload data, or the abort code
   std::uint8_t size = 4;
 };
 inline constexpr std::uint32_t kSdoAbortTimeout = 0x05040000u;

@@ -34,17 +34,17 @@ enum class Command : std::uint8_t { kStart, kSubmit, kStop, kQuickStop, kReset, 
 
 struct Event {
   EventCode code = EventCode::kNone;
-  Status status = Status::kOk;   // the cause, where there is one
-  std::uint64_t time_us = 0;     // the step's clock
-  int cable = -1;                // cable / drive index; -1: none, or the whole bus
-  std::uint32_t detail = 0;      // code-specific, see EventCode
+  Status status = Status::kOk;  // the cause, where there is one
+  std::uint64_t time_us = 0;    // the step's clock
+  int cable = -1;               // cable / drive index; -1: none, or the whole bus
+  std::uint32_t detail = 0;     // code-specific, see EventCode
   std::uint32_t detail2 = 0;
-  double value = 0.0;            // a measured quantity (m/s, m/s², m, s)
-  double limit = 0.0;            // the limit it was held against
-  double at = 0.0;               // time into the move (s)
+  double value = 0.0;  // a measured quantity (m/s, m/s², m, s)
+  double limit = 0.0;  // the limit it was held against
+  double at = 0.0;     // time into the move (s)
 };
 
-const char* event_name(EventCode code);    // "fault", "move started", ...
+const char* event_name(EventCode code);  // "fault", "move started", ...
 const char* command_name(Command command);
 
 inline constexpr int kEventCapacity = 64;

@@ -15,7 +15,7 @@ struct MoveReport {
   Status status = Status::kOk;
   TensionPrediction tensions;
   LimitViolation violation;
-  StepPeaks peaks;               // per cable, over the whole move as checked
+  StepPeaks peaks;  // per cable, over the whole move as checked
 };
 
 class CheckedMove {

@@ -10,8 +10,8 @@
 namespace cdpr::control {
 
 struct StepLimits {
-  int n = 0;                          // cables
-  double period = 1e-3;               // s between setpoints (the control period)
+  int n = 0;             // cables
+  double period = 1e-3;  // s between setpoints (the control period)
   bus::WinchLimits cable[kMaxCables];
 };
 
@@ -19,9 +19,9 @@ struct StepLimits {
 struct LimitViolation {
   Status status = Status::kOk;  // kSpeedLimit, kAccelerationLimit or kNotFinite
   int cable = -1;
-  double value = 0.0;           // the speed (m/s) or acceleration (m/s²) the step needs
-  double limit = 0.0;           // the winch's limit
-  double at = 0.0;              // s into the move
+  double value = 0.0;  // the speed (m/s) or acceleration (m/s²) the step needs
+  double limit = 0.0;  // the winch's limit
+  double at = 0.0;     // s into the move
 };
 
 // Peaks over everything checked since the last reset (|rate|, |acceleration|, and when).

@@ -35,8 +35,8 @@ enum class ControllerState : std::uint8_t { kOff, kBringUp, kHolding, kMoving, k
 const char* controller_state_name(ControllerState s);
 
 struct ControllerConfig {
-  bus::MasterConfig master;        // the drives (winch maps and limits), SYNC period = control period
-  double start_tolerance = 0.5e-3; // m, actual and commanded lengths vs a move's start lengths
+  bus::MasterConfig master;         // the drives (winch maps and limits), SYNC period = control period
+  double start_tolerance = 0.5e-3;  // m, actual and commanded lengths vs a move's start lengths
 };
 
 // The control (SYNC) period of a rate: 1e6 / rate_hz rounded to the nearest microsecond (600 Hz:
@@ -76,7 +76,7 @@ class WinchController {
   bool move_pending() const { return move_pending_; }  // submitted, starts (or is refused) next step
   const bus::DriveMaster& master() const { return master_; }
   const VecN<double>& commanded_lengths() const { return commanded_; }  // what the drives are told
-  const Setpoint& setpoint() const { return setpoint_; }  // the last one streamed (moving, stopping)
+  const Setpoint& setpoint() const { return setpoint_; }                // the last one streamed (moving, stopping)
   double move_time() const { return static_cast<double>(move_cycle_) * period(); }
   std::uint32_t moves_completed() const { return moves_completed_; }
   const StepPeaks& peaks() const { return supervisor_.peaks(); }  // of the current (or last) move
@@ -108,8 +108,8 @@ class WinchController {
   Plan pending_;  // a submitted move, started in the next step
   VecN<double> pending_start_;
   bool move_pending_ = false;
-  bool start_requested_ = false, stop_requested_ = false, quick_stop_requested_ = false,
-       reset_requested_ = false, shutdown_requested_ = false;
+  bool start_requested_ = false, stop_requested_ = false, quick_stop_requested_ = false, reset_requested_ = false,
+       shutdown_requested_ = false;
   bool resetting_ = false;  // reset sent: the master's fault is the old one until it leaves kFault
 
   long move_cycle_ = 0;  // the trajectory clock: one setpoint per step

@@ -29,9 +29,9 @@ struct EquilibriumAnalysis {
   VecN<double> tensions;
   VecN<double> lengths;
   NewtonReport report;
-  int restarts = 0;                  // restarts used to find a stable equilibrium
-  int slack_cable = -1;              // on kSlackCable: the cable with the lowest tension (and
-                                     //   `tensions`: what the cables would have to pull there)
+  int restarts = 0;      // restarts used to find a stable equilibrium
+  int slack_cable = -1;  // on kSlackCable: the cable with the lowest tension (and
+                         //   `tensions`: what the cables would have to pull there)
   FreeMotion<double> free_motion;
   ModalAnalysis modal;
 };

@@ -13,12 +13,12 @@ namespace cdpr {
 
 template <class S>
 struct FreeMotion {
-  int lambda = 0;          // number of free coordinates, 0 until computed
-  CoordinateSplit split;   // P
-  Mat6F<S> J_perp;         // ∂ζ/∂ζ_f, eq. (22, 29)
-  Mat6F<S> Xi_perp;        // free twists, eq. (23)
-  MatFF<S> M_perp;         // eq. (50)
-  MatFF<S> K_perp;         // eq. (51)
+  int lambda = 0;         // number of free coordinates, 0 until computed
+  CoordinateSplit split;  // P
+  Mat6F<S> J_perp;        // ∂ζ/∂ζ_f, eq. (22, 29)
+  Mat6F<S> Xi_perp;       // free twists, eq. (23)
+  MatFF<S> M_perp;        // eq. (50)
+  MatFF<S> K_perp;        // eq. (51)
 };
 
 template <class S>

@@ -20,9 +20,9 @@ namespace cdpr {
 enum class ControlledMotion { kPrescribed, kLengthsPrescribed };
 
 struct DynamicsOutput {
-  VecF<double> free_acceleration;  // ζ̈_f, in the order of controlled.free_at(j)
+  VecF<double> free_acceleration;        // ζ̈_f, in the order of controlled.free_at(j)
   VecN<double> controlled_acceleration;  // ζ̈_d (as given, or from the prescribed lengths)
-  VecN<double> tensions;           // τ (only when asked)
+  VecN<double> tensions;                 // τ (only when asked)
 };
 
 // `controlled` lists the controlled coordinates as its dependent ones; `zeta`, `zeta_dot` hold the

@@ -25,11 +25,11 @@ inline constexpr double kGrowthTolerance = 1.0;
 
 struct ZeroDynamics {
   int lambda = 0;
-  double real[kMaxFree] = {};       // eigenvalues of A (s⁻²), ascending by real part
+  double real[kMaxFree] = {};  // eigenvalues of A (s⁻²), ascending by real part
   double imaginary[kMaxFree] = {};
-  double growth_rate = 0.0;         // 1/s: the fastest growth max Re √a over the eigenvalues (0: all real, ≤ 0)
-  double fastest = 0.0;             // rad/s: max |a|^½, the stiffest rate the integration must resolve
-  bool stable = false;              // growth_rate ≤ kGrowthTolerance
+  double growth_rate = 0.0;  // 1/s: the fastest growth max Re √a over the eigenvalues (0: all real, ≤ 0)
+  double fastest = 0.0;      // rad/s: max |a|^½, the stiffest rate the integration must resolve
+  bool stable = false;       // growth_rate ≤ kGrowthTolerance
 };
 
 // A at `pose` (an equilibrium with the controlled coordinates of `controlled` held), by central

@@ -12,11 +12,11 @@ namespace cdpr {
 
 struct ModalAnalysis {
   int lambda = 0;
-  VecF<double> omega_squared;    // −Λ², ascending (real parts)
-  VecF<double> frequencies_hz;   // ascending; 0 for a mode that is not oscillatory
-  MatFF<double> modes;           // columns γ_j, γᵀM⊥₀γ = 1, in the order of the frequencies
+  VecF<double> omega_squared;   // −Λ², ascending (real parts)
+  VecF<double> frequencies_hz;  // ascending; 0 for a mode that is not oscillatory
+  MatFF<double> modes;          // columns γ_j, γᵀM⊥₀γ = 1, in the order of the frequencies
   bool stable = false;
-  bool symmetric = false;        // K⊥₀ symmetric (μ = 0): solved as a symmetric-definite problem
+  bool symmetric = false;               // K⊥₀ symmetric (μ = 0): solved as a symmetric-definite problem
   double max_relative_imaginary = 0.0;  // |Im ω²| / |ω²|, 0 in the symmetric case
 };
 

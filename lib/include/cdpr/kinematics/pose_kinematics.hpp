@@ -13,15 +13,15 @@ namespace cdpr {
 
 template <class S>
 struct PoseKinematics {
-  int n = 0;                      // 0 until a successful compute
-  Vec6<S> zeta;                   // the pose
-  AngleTrig<S> trig;              // cos, sin of ε (shared by R, H and Ḣ)
-  Mat3<S> R;                      // platform → world rotation
-  Mat3<S> H;                      // ω = H ε̇
+  int n = 0;          // 0 until a successful compute
+  Vec6<S> zeta;       // the pose
+  AngleTrig<S> trig;  // cos, sin of ε (shared by R, H and Ḣ)
+  Mat3<S> R;          // platform → world rotation
+  Mat3<S> H;          // ω = H ε̇
   CableGeometry<S> cables[kMaxCables];
-  VecN<S> lengths;                // l
-  MatN6<S> Xi;                    // Ξ: rows ξ_iᵀ = [t_iᵀ, (a′_i × t_i)ᵀ], eq. (5-6)
-  MatN6<S> J;                     // J = ΞD, eq. (7): the gradient of l(ζ)
+  VecN<S> lengths;  // l
+  MatN6<S> Xi;      // Ξ: rows ξ_iᵀ = [t_iᵀ, (a′_i × t_i)ᵀ], eq. (5-6)
+  MatN6<S> J;       // J = ΞD, eq. (7): the gradient of l(ζ)
 };
 
 // D(ε) = blockdiag(I, H(ε)), eq. (3).

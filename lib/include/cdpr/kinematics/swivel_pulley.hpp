@@ -39,9 +39,12 @@ enum class CableOutputs { kAll, kDirections };
 
 // Fills `out` for attachment point `a` (world frame) and its lever `a_prime`.
 template <class S>
-Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const Vec3<S>& a_prime,
-                                CableGeometry<S>& out, CableOutputs outputs = CableOutputs::kAll) {
-  using std::atan2; using std::cos; using std::sin; using std::sqrt;
+Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const Vec3<S>& a_prime, CableGeometry<S>& out,
+                                CableOutputs outputs = CableOutputs::kAll) {
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
   const Vec3<S> rho_star = a - cable.d;
   const S px = cable.x.dot(rho_star);
   const S py = cable.y.dot(rho_star);

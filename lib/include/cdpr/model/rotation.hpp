@@ -21,7 +21,8 @@ struct AngleTrig {
 
 template <class S>
 AngleTrig<S> angle_trig(const Vec3<S>& eps) {
-  using std::cos; using std::sin;
+  using std::cos;
+  using std::sin;
   AngleTrig<S> t;
   for (int k = 0; k < 3; ++k) {
     t.c[k] = cos(eps[k]);
@@ -50,17 +51,20 @@ Mat3<S> rotation_z(const S& c, const S& s) {
 }
 template <class S>
 Mat3<S> rotation_x(const S& a) {
-  using std::cos; using std::sin;
+  using std::cos;
+  using std::sin;
   return rotation_x(S(cos(a)), S(sin(a)));
 }
 template <class S>
 Mat3<S> rotation_y(const S& a) {
-  using std::cos; using std::sin;
+  using std::cos;
+  using std::sin;
   return rotation_y(S(cos(a)), S(sin(a)));
 }
 template <class S>
 Mat3<S> rotation_z(const S& a) {
-  using std::cos; using std::sin;
+  using std::cos;
+  using std::sin;
   return rotation_z(S(cos(a)), S(sin(a)));
 }
 
@@ -84,14 +88,10 @@ Mat3<S> angular_velocity_map(AngleConvention convention, const AngleTrig<S>& t) 
   Mat3<S> h;
   if (convention == AngleConvention::kZyx) {
     // [e_z, Rz e_y, Rz Ry e_x]
-    h << S(0), -s1, c1 * c2,
-         S(0), c1, s1 * c2,
-         S(1), S(0), -s2;
+    h << S(0), -s1, c1 * c2, S(0), c1, s1 * c2, S(1), S(0), -s2;
   } else {
     // [e_x, Rx e_y, Rx Ry e_z]
-    h << S(1), S(0), s2,
-         S(0), c1, -s1 * c2,
-         S(0), s1, c1 * c2;
+    h << S(1), S(0), s2, S(0), c1, -s1 * c2, S(0), s1, c1 * c2;
   }
   return h;
 }
@@ -108,13 +108,10 @@ Mat3<S> angular_velocity_map_rate(AngleConvention convention, const AngleTrig<S>
   const S d1 = rate[0], d2 = rate[1];
   Mat3<S> h;
   if (convention == AngleConvention::kZyx) {
-    h << S(0), -c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2,
-         S(0), -s1 * d1, c1 * c2 * d1 - s1 * s2 * d2,
-         S(0), S(0), -c2 * d2;
+    h << S(0), -c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2, S(0), -s1 * d1, c1 * c2 * d1 - s1 * s2 * d2, S(0), S(0),
+        -c2 * d2;
   } else {
-    h << S(0), S(0), c2 * d2,
-         S(0), -s1 * d1, -c1 * c2 * d1 + s1 * s2 * d2,
-         S(0), c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2;
+    h << S(0), S(0), c2 * d2, S(0), -s1 * d1, -c1 * c2 * d1 + s1 * s2 * d2, S(0), c1 * d1, -s1 * c2 * d1 - c1 * s2 * d2;
   }
   return h;
 }
@@ -127,7 +124,8 @@ Mat3<S> angular_velocity_map_rate(AngleConvention convention, const Vec3<S>& eps
 // Used to move a pose between parametrisations.
 template <class S>
 Vec3<S> angles_from_rotation(AngleConvention convention, const Mat3<S>& r) {
-  using std::atan2; using std::sqrt;
+  using std::atan2;
+  using std::sqrt;
   Vec3<S> e;
   if (convention == AngleConvention::kZyx) {
     e[0] = atan2(r(1, 0), r(0, 0));

@@ -8,9 +8,7 @@ namespace cdpr {
 template <class S>
 Mat3<S> skew(const Vec3<S>& v) {
   Mat3<S> m;
-  m << S(0), -v.z(), v.y(),
-       v.z(), S(0), -v.x(),
-       -v.y(), v.x(), S(0);
+  m << S(0), -v.z(), v.y(), v.z(), S(0), -v.x(), -v.y(), v.x(), S(0);
   return m;
 }
 

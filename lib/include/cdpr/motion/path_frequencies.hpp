@@ -10,19 +10,19 @@
 namespace cdpr {
 
 struct PathSample {
-  double s = 0.0;                // path parameter in [0, 1]
+  double s = 0.0;  // path parameter in [0, 1]
   Vec6<double> pose = Vec6<double>::Zero();
   VecN<double> tensions;
   VecN<double> lengths;
-  VecF<double> frequencies_hz;   // ascending
+  VecF<double> frequencies_hz;  // ascending
   bool stable = false;
 };
 
 struct PathFrequencies {
-  int count = 0;                 // samples analysed (all of them on kOk)
-  double f_min = 0.0;            // over all modes and samples
+  int count = 0;       // samples analysed (all of them on kOk)
+  double f_min = 0.0;  // over all modes and samples
   double f_max = 0.0;
-  int failed_sample = -1;        // index of the sample that failed, if any
+  int failed_sample = -1;  // index of the sample that failed, if any
 };
 
 // `samples` must hold `count` ≥ 2 entries. Fails with the first sample's failing status (and

@@ -31,28 +31,28 @@ enum class ControlledPoint { kOrigin, kCentreOfMass, kOther };
 struct ZeroDynamicsAlongPath {
   bool checked = false;
   bool stable = false;
-  double worst_s = 0.0;        // path parameter of the worst sample (the fastest growth, or the stiffest)
+  double worst_s = 0.0;  // path parameter of the worst sample (the fastest growth, or the stiffest)
   ZeroDynamics worst;
-  double fastest = 0.0;        // rad/s: max |a|^½ over the path (the integration must resolve it)
-  double slowest = 0.0;        // rad/s: min |a|^½ over the path
+  double fastest = 0.0;  // rad/s: max |a|^½ over the path (the integration must resolve it)
+  double slowest = 0.0;  // rad/s: min |a|^½ over the path
 };
 
 struct MoveRequest {
-  Vec6<double> from = Vec6<double>::Zero();   // controlled coordinates of the start (others: a guess)
-  Vec6<double> to = Vec6<double>::Zero();     // controlled coordinates of the goal
+  Vec6<double> from = Vec6<double>::Zero();  // controlled coordinates of the start (others: a guess)
+  Vec6<double> to = Vec6<double>::Zero();    // controlled coordinates of the goal
   CoordinateSplit controlled;
   LawKind kind = LawKind::kShaped;
-  double T = 1.5, alpha = 0.2;                // the law, unless limits are given
-  double jerk_time = 0.0;                     // s: a jerk-limited base law (ShapedLaw::jerk_time), 0: none
+  double T = 1.5, alpha = 0.2;  // the law, unless limits are given
+  double jerk_time = 0.0;       // s: a jerk-limited base law (ShapedLaw::jerk_time), 0: none
   bool use_limits = false;
-  double v_max[kMaxCables] = {};              // per controlled coordinate (m/s or rad/s)
+  double v_max[kMaxCables] = {};  // per controlled coordinate (m/s or rad/s)
   double a_max[kMaxCables] = {};
   ShaperKind shaper = ShaperKind::kMulti;
-  double zeta = 0.0, v_tol = 0.05;            // damping ratio, tolerance (band and EI shapers)
-  int path_samples = 33;                      // ≤ kMaxPathSamples
+  double zeta = 0.0, v_tol = 0.05;                   // damping ratio, tolerance (band and EI shapers)
+  int path_samples = 33;                             // ≤ kMaxPathSamples
   AngleLaw frequency_angle_law = AngleLaw::kLinear;  // how controlled angles move while sampling f
   double control_period = 1e-3, hold_time = 2.0, min_tension = 1.0;
-  CableElasticity elasticity;                 // what the tension prediction assumes (default rigid)
+  CableElasticity elasticity;  // what the tension prediction assumes (default rigid)
   PointChoice point_choice = PointChoice::kStable;
 };
 
@@ -63,7 +63,7 @@ struct PlanReport {
   // internal dynamics of the controlled point (|a|^½/2π; while the law runs the free coordinates ring
   // at these, and their state at arrival is what the free motion then swings with).
   double design_f_min = 0.0, design_f_max = 0.0;
-  int failed_end = -1;              // 0 start, 1 goal, 2 a path sample, when the plan fails there
+  int failed_end = -1;  // 0 start, 1 goal, 2 a path sample, when the plan fails there
   // The controlled point: P unless prescribing P's motion has unstable zero dynamics on this path.
   ControlledPoint point = ControlledPoint::kOrigin;
   Vec3<double> controlled_point = Vec3<double>::Zero();  // P→C, platform frame
@@ -77,7 +77,7 @@ struct MoveAnalysis {
   CoordinateSplit controlled;
   Vec6<double> start = Vec6<double>::Zero();  // static equilibria at both ends
   Vec6<double> goal = Vec6<double>::Zero();
-  double f_min = 0.0, f_max = 0.0;            // natural frequencies along the path
+  double f_min = 0.0, f_max = 0.0;  // natural frequencies along the path
   ControlledPoint point = ControlledPoint::kOrigin;
   Vec3<double> controlled_point = Vec3<double>::Zero();  // P→C, platform frame (Plan::controlled_point)
   ZeroDynamicsAlongPath origin_zero_dynamics, zero_dynamics;

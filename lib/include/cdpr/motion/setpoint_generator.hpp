@@ -46,13 +46,13 @@ struct Plan {
   // generator integrates the internal dynamics with C prescribed (the robot re-expressed about C,
   // kinematics/platform_origin.hpp); start, goal and every setpoint's pose stay P's.
   Vec3<double> controlled_point = Vec3<double>::Zero();
-  ShapedLaw motion;                           // u_IS(t), duration = T + ΔT
-  double control_period = 1e-3;               // s
-  int substeps = 1;                           // RK4 steps per control period
-  double hold_time = 2.0;                     // s predicted after arrival, lengths held
-  double min_tension = 1.0;                   // N; below it start() refuses the plan
-  double arrival_deceleration = 2.0;          // m/s²: the winches' ramp to rest at arrival (0: a step)
-  bool stream_tensions = false;               // compute τ in every update (costs one more evaluation)
+  ShapedLaw motion;                   // u_IS(t), duration = T + ΔT
+  double control_period = 1e-3;       // s
+  int substeps = 1;                   // RK4 steps per control period
+  double hold_time = 2.0;             // s predicted after arrival, lengths held
+  double min_tension = 1.0;           // N; below it start() refuses the plan
+  double arrival_deceleration = 2.0;  // m/s²: the winches' ramp to rest at arrival (0: a step)
+  bool stream_tensions = false;       // compute τ in every update (costs one more evaluation)
   // The cables' elasticity the dry run's tension prediction assumes (rigid: the internal dynamics'
   // tensions, the paper's model; elastic: those filtered through the cables' axial dynamics,
   // dynamics/cable_elasticity.hpp, which is what start() then judges the plan by).
@@ -69,7 +69,7 @@ struct Setpoint {
   Vec6<double> pose_rate = Vec6<double>::Zero();
   VecN<double> lengths;
   VecN<double> length_rates;
-  VecN<double> tensions;  // when plan.stream_tensions (rigid cables: the internal dynamics)
+  VecN<double> tensions;          // when plan.stream_tensions (rigid cables: the internal dynamics)
   VecN<double> elastic_tensions;  // in the dry run of a plan with elastic cables (what it is judged by)
 };
 
@@ -78,20 +78,20 @@ struct TensionPrediction {
   double min_tension_time[kMaxCables];  //   the plan's cables are), s; what the plan is judged by
   VecN<double> rigid_min_tension;       // the same with rigid cables (the internal dynamics alone)
   double rigid_min_tension_time[kMaxCables];
-  bool elastic = false;                 // whether min_tension accounts for the cables' axial dynamics
-  double required = 0.0;                // N: what min_tension had to clear (the plan's minimum, plus
-                                        //   the elastic model's margin when elastic)
+  bool elastic = false;                           // whether min_tension accounts for the cables' axial dynamics
+  double required = 0.0;                          // N: what min_tension had to clear (the plan's minimum, plus
+                                                  //   the elastic model's margin when elastic)
   double axial_hz_min = 0.0, axial_hz_max = 0.0;  // the cables' axial frequencies along the move
   int worst_cable = -1;
   double worst_time = 0.0;
-  VecF<double> residual_amplitude;      // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
-  VecF<double> residual_range;          // per free coordinate: half its peak-to-peak after arrival
-                                        // (an oscillation's amplitude, whatever the rest it swings about)
-  VecN<double> start_lengths;           // the first setpoint (the plan's start)
-  VecN<double> held_lengths;            // what the winches hold after the move (the next move starts here)
-  int steps = 0;                        // control periods predicted
-  int diverged_coordinate = -1;         // on kDiverged: the free coordinate that ran away (0..5)
-  double diverged_time = 0.0;           //   and when (s)
+  VecF<double> residual_amplitude;  // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
+  VecF<double> residual_range;      // per free coordinate: half its peak-to-peak after arrival
+                                    // (an oscillation's amplitude, whatever the rest it swings about)
+  VecN<double> start_lengths;       // the first setpoint (the plan's start)
+  VecN<double> held_lengths;        // what the winches hold after the move (the next move starts here)
+  int steps = 0;                    // control periods predicted
+  int diverged_coordinate = -1;     // on kDiverged: the free coordinate that ran away (0..5)
+  double diverged_time = 0.0;       //   and when (s)
 };
 
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
@@ -164,8 +164,8 @@ class SetpointGenerator {
   void arrival_at(double t, double accel_t, VecN<double>& lengths, VecN<double>& rates, VecN<double>& accel) const;
   double next_corner(double t);  // of the law (moving) or of the arrival ramp
 
-  Robot robot_;                // the caller's robot re-expressed about the plan's controlled point
-  Plan plan_;                  // as given (P's poses)
+  Robot robot_;  // the caller's robot re-expressed about the plan's controlled point
+  Plan plan_;    // as given (P's poses)
   Vec6<double> start_c_ = Vec6<double>::Zero(), goal_c_ = Vec6<double>::Zero();  // C's poses
   int diverged_coordinate_ = -1;
   double diverged_time_ = 0.0;
@@ -173,9 +173,9 @@ class SetpointGenerator {
   double t_ = 0.0;             // integration time, on the step grid
   double last_request_ = 0.0;  // the t of the last update(t), which must not decrease
   double h_ = 1e-3;
-  bool dry_run_ = false;       // tensions at every output state
+  bool dry_run_ = false;  // tensions at every output state
   State x_;
-  Evaluation now_;             // at (t_, x_): the output, and the first stage of the next step
+  Evaluation now_;  // at (t_, x_): the output, and the first stage of the next step
   LawCorners corners_;
   // The arrival ramp: from `arrival_lengths_` at `arrival_t0_`, each cable decelerates from its rate
   // to rest in the common `arrival_duration_`.

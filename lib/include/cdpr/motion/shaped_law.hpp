@@ -13,7 +13,7 @@ inline constexpr double kNoStop = 1e300;
 
 struct ShapedLaw {
   TrapezoidalLaw law;
-  InputShaper shaper;      // one unit impulse at 0 for the unshaped law
+  InputShaper shaper;  // one unit impulse at 0 for the unshaped law
   // A shaped stop: the base law u stops at this time (sample_stopped_law) and the shaper spreads
   // the deceleration as it spread the start, so the stop excites the modes as little as the move.
   double stop_at = kNoStop;

@@ -16,12 +16,12 @@ namespace cdpr {
 struct NewtonOptions {
   int max_iterations = 60;
   int max_backtracks = 16;
-  double tolerance = 1e-11;   // on ‖r‖∞, in the problem's (scaled) units
+  double tolerance = 1e-11;  // on ‖r‖∞, in the problem's (scaled) units
 };
 
 struct NewtonReport {
   int iterations = 0;
-  double residual = 0.0;      // ‖r‖∞ at exit
+  double residual = 0.0;  // ‖r‖∞ at exit
 };
 
 template <class S, class Problem>
@@ -46,7 +46,9 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
       x_trial = x + dx;
       if (problem.evaluate(x_trial, r_trial, J_trial) == Status::kOk &&
           r_trial.template lpNorm<Eigen::Infinity>() <= r.template lpNorm<Eigen::Infinity>()) {
-        x = x_trial; r = r_trial; J = J_trial;
+        x = x_trial;
+        r = r_trial;
+        J = J_trial;
         report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
       }
       problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
@@ -68,7 +70,9 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
       problem.evaluate(x, r, J);
       return Status::kNoConvergence;
     }
-    x = x_trial; r = r_trial; J = J_trial;
+    x = x_trial;
+    r = r_trial;
+    J = J_trial;
     polished = false;
   }
   return Status::kNoConvergence;

@@ -81,13 +81,20 @@ template <class MatA, class MatB, class MatX>
 bool solve_small(const MatA& a, const MatB& b, MatX& x) {
   if (a.rows() != a.cols() || a.rows() != b.rows()) return false;
   switch (a.rows()) {
-    case 1: return detail::solve_fixed<1>(a, b, x);
-    case 2: return detail::solve_fixed<2>(a, b, x);
-    case 3: return detail::solve_fixed<3>(a, b, x);
-    case 4: return detail::solve_fixed<4>(a, b, x);
-    case 5: return detail::solve_fixed<5>(a, b, x);
-    case 6: return detail::solve_fixed<6>(a, b, x);
-    default: return false;
+    case 1:
+      return detail::solve_fixed<1>(a, b, x);
+    case 2:
+      return detail::solve_fixed<2>(a, b, x);
+    case 3:
+      return detail::solve_fixed<3>(a, b, x);
+    case 4:
+      return detail::solve_fixed<4>(a, b, x);
+    case 5:
+      return detail::solve_fixed<5>(a, b, x);
+    case 6:
+      return detail::solve_fixed<6>(a, b, x);
+    default:
+      return false;
   }
 }
 

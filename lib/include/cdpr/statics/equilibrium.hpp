@@ -143,8 +143,8 @@ struct ControlledProblem {
 // After Newton: on success the tensions are positive by construction; on failure, an iterate pinned
 // against τ = 0 means no taut equilibrium is near: that is a slack cable, not just non-convergence.
 template <class S>
-Status finish(Status newton, const RobotT<S>& robot, const PoseKinematics<S>& kin, const VecU<S>& x,
-              int tension_offset, S W, const NewtonReport& report, Equilibrium<S>& out) {
+Status finish(Status newton, const RobotT<S>& robot, const PoseKinematics<S>& kin, const VecU<S>& x, int tension_offset,
+              S W, const NewtonReport& report, Equilibrium<S>& out) {
   out.pose = kin.zeta;
   out.tensions = x.segment(tension_offset, robot.n) * W;
   out.report = report;

@@ -15,8 +15,8 @@ namespace cdpr::host {
 
 struct SocketCanStats {
   std::uint64_t sent = 0, received = 0;
-  std::uint64_t enobufs = 0;        // sends deferred because the queue was full
-  std::uint64_t dropped = 0;        // frames dropped because even the deferral queue was full
+  std::uint64_t enobufs = 0;  // sends deferred because the queue was full
+  std::uint64_t dropped = 0;  // frames dropped because even the deferral queue was full
   std::uint64_t error_frames = 0;
   bool bus_off = false;
   std::uint64_t last_rx_timestamp_ns = 0;  // kernel receive time of the last frame

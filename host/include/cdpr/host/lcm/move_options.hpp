@@ -43,12 +43,15 @@ inline void add_move_options(CLI::App& app, MoveOptions& o) {
   app.add_option("--tolerance", o.tolerance, "residual tolerance of the band and EI shapers")
       ->check(finite_range(bounds::kMinTolerance, bounds::kMaxTolerance))
       ->capture_default_str();
-  app.add_option("--T", o.T, "trapezoid duration of each move (s)")->check(finite_range(bounds::kMinT, bounds::kMaxT))->capture_default_str();
+  app.add_option("--T", o.T, "trapezoid duration of each move (s)")
+      ->check(finite_range(bounds::kMinT, bounds::kMaxT))
+      ->capture_default_str();
   app.add_option("--alpha", o.alpha, "trapezoid acceleration fraction (0, 0.5]")
       ->check(finite_range(bounds::kMinAlpha, bounds::kMaxAlpha))
       ->capture_default_str();
-  app.add_option("--jerk-time", o.jerk_time,
-                 "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
+  app.add_option(
+         "--jerk-time", o.jerk_time,
+         "jerk-limited base law: each acceleration step becomes a ramp of this length (s; 1/f nulls the ringing at f)")
       ->check(finite_range(0.0, bounds::kMaxJerkTime))
       ->capture_default_str();
 }

@@ -18,8 +18,8 @@
 namespace cdpr::host {
 
 struct SimulatedDriveSettings {
-  double max_speed = 3.0;           // m/s of cable: the drive's own speed limit (in counts through its winch map)
-  double time_constant_s = 0.0;     // the position loop's lag behind the interpolated CSP command
+  double max_speed = 3.0;        // m/s of cable: the drive's own speed limit (in counts through its winch map)
+  double time_constant_s = 0.0;  // the position loop's lag behind the interpolated CSP command
 };
 
 class DriveSimulator {

@@ -15,15 +15,17 @@ namespace cdpr::host {
 // (stretching), above its 1-3 Hz pendulum modes. (An estimate, not a measurement: the paper models
 // rigid cables.)
 struct PlantSettings {
-  double ea = 1.0e5;              // N, axial stiffness E·A of every cable
-  double cable_damping = 0.05;    // damping ratio of each cable's axial mode with the platform mass
-  double linear_damping = 0.4;    // N·s/m on v_G (≈ 0.3 % of critical at 1-2 Hz for 8 kg)
-  double angular_damping = 0.004; // N·m·s/rad on ω
-  double step_phase = 0.25;       // ω_max·h of the RK4 step
+  double ea = 1.0e5;               // N, axial stiffness E·A of every cable
+  double cable_damping = 0.05;     // damping ratio of each cable's axial mode with the platform mass
+  double linear_damping = 0.4;     // N·s/m on v_G (≈ 0.3 % of critical at 1-2 Hz for 8 kg)
+  double angular_damping = 0.004;  // N·m·s/rad on ω
+  double step_phase = 0.25;        // ω_max·h of the RK4 step
 };
 
 // The cables as the planner's tension prediction assumes them: the plant's.
-inline CableElasticity cable_elasticity(const PlantSettings& s) { return CableElasticity{s.ea, s.cable_damping}; }
+inline CableElasticity cable_elasticity(const PlantSettings& s) {
+  return CableElasticity{s.ea, s.cable_damping};
+}
 
 // What is wrong with a set of plant settings ("key: reason"), or "" when nothing is.
 inline std::string check_plant_settings(const PlantSettings& s) {
@@ -31,8 +33,7 @@ inline std::string check_plant_settings(const PlantSettings& s) {
   if (!std::isfinite(s.cable_damping) || s.cable_damping < 0.0 || s.cable_damping >= 1.0)
     return "cable_damping: a damping ratio in [0, 1)";
   if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return "platform_damping.linear: >= 0 (N s/m)";
-  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0)
-    return "platform_damping.angular: >= 0 (N m s/rad)";
+  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0) return "platform_damping.angular: >= 0 (N m s/rad)";
   if (!std::isfinite(s.step_phase) || !(s.step_phase > 0.0) || s.step_phase > 1.0)
     return "step_phase: omega_max * h in (0, 1]";
   return "";
