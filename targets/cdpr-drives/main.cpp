@@ -62,8 +62,7 @@ bool start_lengths(const cdpr::Robot& robot, const std::vector<double>& from, cd
   if (st == cdpr::Status::kOk) st = cdpr::analyse_at_controlled(robot, controlled, pose, {}, eq);
   if (st == cdpr::Status::kOk) st = cdpr::inverse_kinematics(robot, eq.pose, lengths);
   if (st != cdpr::Status::kOk) {
-    std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s
-", cdpr::status_message(st));
+    std::fprintf(stderr, "error: --from is not a stable equilibrium with taut cables: %s\n", cdpr::status_message(st));
     return false;
   }
   return true;

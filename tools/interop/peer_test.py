@@ -224,7 +224,7 @@ def part_b(args, eds, node_ids, start, cables):
     csv_path = os.path.join(args.work, "controller.csv")
     rate = args.rate
     cmd = [args.controller, "--robot", args.robot, "--can", "vcan0", "--rate", str(rate), "--from", *args.from_pose,
-           "--to", *args.to_pose, "--no-lcm", "--no-realtime", "--csv", csv_path, "--telemetry-rate", str(rate),
+           "--to", *args.to_pose, "--no-lcm", "--no-realtime", "--enable-on-start", "--csv", csv_path, "--telemetry-rate", str(rate),
            "--duration", str(args.duration)]
     t0 = time.monotonic()
     ctl = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
