@@ -9,6 +9,7 @@
 #  3. the analogue of Fig. 7 drawn from the plant's own logs (out/section6-plant.png), and the logs as
 #     CSV (out/section6-<law>/).
 # No hardware, and no network: LCM stays in the process (memq://); the logs are the program's own.
+# It owns out/: a second run replaces its files (--overwrite), which the programs never do unasked.
 # Usage: tools/scripts/run-main.sh [BUILD_DIR]
 set -euo pipefail
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -38,7 +39,7 @@ for law in is std-long std; do
   echo
   echo "-- $law $force"
   "$build/targets/host-sim/cdpr-sim" --robot "$robot" --from $from --to $to --law "$law" $force --T 1.5 --alpha 0.2 \
-    --max-cable-speed 2 --lcm-url memq:// --quiet --log "$out/section6-$law.lcm" --json "$out/section6-$law.json" \
+    --max-cable-speed 2 --lcm-url memq:// --quiet --overwrite --log "$out/section6-$law.lcm" --json "$out/section6-$law.json" \
     | sed -n '/^move/,$p'
   "$python" "$top/tools/lcm/lcm_log.py" "$out/section6-$law.lcm" --csv "$out/section6-$law" > /dev/null
 done
