@@ -36,6 +36,7 @@ cdpr_host_library(simulation SOURCES sim/simulation.cpp PUBLIC cdpr::host_sim cd
 # of a vendor EDS before bring-up.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+find_package(fmt REQUIRED)
 cdpr_host_library(canopen SOURCES canopen/device_description.cpp canopen/drive_configuration.cpp
                   PUBLIC cdpr::host_bus cdpr::host_config PRIVATE fmt::fmt PkgConfig::INIH)
 # LCM types, telemetry and commands, and the observer that adapts the loops' samples.

@@ -1,5 +1,7 @@
 #include "cdpr/host/app/hardware_loop.hpp"
 
+#include <algorithm>
+
 #include <cerrno>
 #include <cstring>
 
@@ -49,6 +51,8 @@ Error HardwareLoop::init(const Robot& robot, const control::ControllerConfig& co
   if (const Status st = controller_->init(robot, config); st != Status::kOk)
     return make_error(st, std::string("invalid drive configuration: ") + status_message(st));
   std::string error;
+  period_us_ = config.master.sync_period_us;
+  clock_started_ = false;
   if (can_interface.empty()) {
     port_ = loopback_.attach();
     if (!drives_.init(
@@ -63,7 +67,20 @@ Error HardwareLoop::init(const Robot& robot, const control::ControllerConfig& co
   return Error::ok();
 }
 
-Status HardwareLoop::cycle(std::uint64_t now_us, std::uint64_t late_cycles) {
+std::uint64_t HardwareLoop::world_time(std::uint64_t now_us) {
+  if (!simulated_) return now_us;
+  if (!clock_started_) {
+    clock_started_ = true;
+    world_us_ = now_us;
+  } else if (now_us > last_real_us_) {
+    world_us_ += std::min<std::uint64_t>(now_us - last_real_us_, 2 * period_us_);
+  }
+  last_real_us_ = now_us;
+  return world_us_;
+}
+
+Status HardwareLoop::cycle(std::uint64_t real_now_us, std::uint64_t late_cycles) {
+  const std::uint64_t now_us = world_time(real_now_us);
   if (observer_) observer_->before_step(*controller_);
   // The step fails only on a controller never initialised; a fault is an event.
   const Status st = run_bus_cycle(*controller_, *port_, now_us, rx_, tx_, [this](std::uint64_t now) {

@@ -326,9 +326,11 @@ void VirtualDrive::begin_fault(std::uint64_t now) {
   reaction_.option = option;
   reaction_.started_us = now;
   reaction_.speed_counts_per_s = moving ? velocity_ : 0.0;
-  if (option == 2 && moving && velocity_ != 0.0) {
+  // A ramp needs a deceleration: without 0x6085 the drive can only disable at once.
+  const double ramp = static_cast<double>(od(kQuickStopDeceleration, 0));
+  if (option == 2 && moving && velocity_ != 0.0 && ramp > 0.0) {
     state_ = DriveState::kFaultReactionActive;
-    reaction_.deceleration = static_cast<double>(od(kQuickStopDeceleration, 0));
+    reaction_.deceleration = ramp;
     return;
   }
   state_ = DriveState::kFault;
@@ -345,8 +347,9 @@ void VirtualDrive::begin_quick_stop(std::uint64_t now) {
   reaction_.option = option;
   reaction_.started_us = now;
   reaction_.speed_counts_per_s = velocity_;
-  if ((option == 2 || option == 6) && velocity_ != 0.0) {
-    reaction_.deceleration = static_cast<double>(od(kQuickStopDeceleration, 0));
+  const double ramp = static_cast<double>(od(kQuickStopDeceleration, 0));
+  if ((option == 2 || option == 6) && velocity_ != 0.0 && ramp > 0.0) {
+    reaction_.deceleration = ramp;
     return;
   }
   if (option != 6) state_ = DriveState::kSwitchOnDisabled;
@@ -416,6 +419,11 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
     velocity_ = 0.0;
     from_ = position_;
     period_us_ = 0;
+    // A fault reaction always ends: at standstill (the ramp over, or none to run) the drive is in fault.
+    if (state_ == DriveState::kFaultReactionActive) {
+      state_ = DriveState::kFault;
+      if (reaction_.stopped_us == 0) reaction_.stopped_us = now;
+    }
   }
   // Event-driven TPDOs (type 254/255): on entering operational and whenever the statusword changes.
   const bool operational = nmt_ == NmtState::kOperational;

@@ -269,10 +269,25 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
   // Latched: nothing is accepted until a reset.
   EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);
 
+  // The faulted drive slows down on its quick-stop ramp (0x605E = 2, 0x6085): a reset asked for
+  // meanwhile waits until its fault reaction is over (reset mid-reaction, it would fault again).
+  ASSERT_EQ(rig.drives.drive(2).state(), bus::DriveState::kFaultReactionActive);
+  ASSERT_EQ(rig.controller->reset_fault(), Status::kOk);
+  int reacting = 0;
+  for (; reacting < 1000 && rig.drives.drive(2).state() == bus::DriveState::kFaultReactionActive; ++reacting) {
+    rig.cycle();
+    EXPECT_NE(rig.controller->state(), ControllerState::kHolding);
+  }
+  EXPECT_GT(reacting, 10);  // the ramp's time (v/a), and the reset waited for it
   // Reset: the drives are re-enabled where they stand, without a jump.
+  auto moving = [&] {
+    for (int i = 0; i < 4; ++i)
+      if (rig.drives.drive(i).speed_counts_per_s() != 0.0) return true;
+    return false;
+  };
+  for (int k = 0; k < 1000 && moving(); ++k) rig.cycle();
   std::int32_t stood[4];
   for (int i = 0; i < 4; ++i) stood[i] = rig.drives.drive(i).position();
-  ASSERT_EQ(rig.controller->reset_fault(), Status::kOk);
   ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 2000));
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(rig.controller->master().drive(i).target_counts, stood[i]) << i;
@@ -337,7 +352,9 @@ TEST_F(Section6, ShutdownDisablesEveryDrive) {
 
 // ---- the drives stop when the controller dies ----------------------------------------------------
 
-TEST_F(Section6, TheDrivesFaultWithinTheirConsumerTimeWhenTheMastersHeartbeatStops) {
+// Moving, a drive notices its master's death by the SYNCs first (10 periods and 20 ms: EMCY 0x8250)
+// and slows down on its quick-stop ramp at once, long before the heartbeat's consumer time.
+TEST_F(Section6, TheDrivesStopWithinTheirConsumerTimeWhenTheControllerDiesMidMove) {
   bring_up();
   for (int i = 0; i < 4; ++i)
     EXPECT_EQ(rig.drives.drive(i).heartbeat_consumer(),
@@ -361,14 +378,50 @@ TEST_F(Section6, TheDrivesFaultWithinTheirConsumerTimeWhenTheMastersHeartbeatSto
     }
   }
   ASSERT_GT(faulted, 0u) << "the drives kept going without their master";
+  const double consumer_ms = rig.config.master.drive_consumer_ms;
+  double latest_ms = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const host::DriveReaction& r = rig.drives.drive(i).last_reaction();
+    ASSERT_TRUE(r.happened && r.fault) << i;
+    EXPECT_EQ(r.option, 2) << i;  // the configured fault reaction: slow down on the quick-stop ramp
+    EXPECT_GT(std::abs(r.speed_counts_per_s), 0.0) << i;
+    const double began_ms = (r.started_us - died) * 1e-3;
+    EXPECT_LE(began_ms, consumer_ms) << i;  // within the consumer time, by the SYNCs
+    latest_ms = std::max(latest_ms, began_ms);
+    EXPECT_EQ(rig.drives.drive(i).sync_losses(), 1) << i;
+    EXPECT_EQ(rig.drives.drive(i).position(), frozen[i]) << i;  // the winches stay stopped
+  }
+  std::printf(
+      "master killed mid-move: every drive reacting within %.0f ms and faulted %.0f ms after the "
+      "controller died (consumer time %.0f ms)\n",
+      latest_ms, (faulted - died) * 1e-3, consumer_ms);
+}
+
+// At rest no SYNC loss is a reason to stop: the heartbeat's consumer time is what notices.
+TEST_F(Section6, AtRestTheDrivesFaultAtTheirConsumerTimeWhenTheMastersHeartbeatStops) {
+  bring_up();
+  for (int k = 0; k < 100; ++k) rig.cycle();
+  rig.controller_alive = false;
+  const std::uint64_t died = rig.now;
+  std::uint64_t faulted = 0;
+  std::int32_t stood[4] = {};
+  for (int i = 0; i < 4; ++i) stood[i] = rig.drives.drive(i).position();
+  for (int k = 0; k < 1000 && !faulted; ++k) {
+    rig.cycle();
+    bool all = true;
+    for (int i = 0; i < 4; ++i) all = all && rig.drives.drive(i).state() == bus::DriveState::kFault;
+    if (all) faulted = rig.now;
+  }
+  ASSERT_GT(faulted, 0u) << "the drives stayed enabled without their master";
   const double after_ms = (faulted - died) * 1e-3;
   const double consumer_ms = rig.config.master.drive_consumer_ms;
   const double period_ms = rig.config.master.master_heartbeat_ms;
   EXPECT_GE(after_ms, consumer_ms - period_ms);  // not before the consumer time since the last heartbeat
   EXPECT_LE(after_ms, consumer_ms + 2.0);        // and within it
   for (int i = 0; i < 4; ++i) {
-    EXPECT_EQ(rig.drives.drive(i).master_heartbeats_lost(), 1);
-    EXPECT_EQ(rig.drives.drive(i).position(), frozen[i]);  // the winches stay stopped
+    EXPECT_EQ(rig.drives.drive(i).master_heartbeats_lost(), 1) << i;
+    EXPECT_EQ(rig.drives.drive(i).sync_losses(), 0) << i;
+    EXPECT_EQ(rig.drives.drive(i).position(), stood[i]) << i;
   }
   std::printf("master heartbeat lost: the drives faulted %.0f ms after the controller died (consumer time %.0f ms)\n",
               after_ms, consumer_ms);

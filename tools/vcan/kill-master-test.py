@@ -83,7 +83,10 @@ def main():
     p.add_argument("--work", required=True)
     p.add_argument("--from", dest="from_pose", nargs=6, required=True)
     p.add_argument("--to", dest="to_pose", nargs=6, required=True)
-    p.add_argument("--rate", type=float, default=250.0)
+    # 100 Hz and drives every 500 us: what a TCG VM on a loaded 2-core host keeps up with (at 250 Hz
+    # with 4 kHz drives the master faulted on missed TPDOs before the kill).
+    p.add_argument("--rate", type=float, default=100.0)
+    p.add_argument("--tick-us", type=float, default=500.0)
     p.add_argument("--T", type=float, default=4.0)
     args = p.parse_args()
     print(f"kill master: winch-controller SIGKILLed mid-move, cdpr-drives on vcan0, {WHERE}")
@@ -97,7 +100,8 @@ def main():
         candump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=capture_file)
         time.sleep(0.5)
         drives_out = open(os.path.join(args.work, "kill-drives.out"), "w+")
-        drives = subprocess.Popen([args.drives, "--robot", args.robot, "--can", "vcan0", "--from", *args.from_pose],
+        drives = subprocess.Popen([args.drives, "--robot", args.robot, "--can", "vcan0", "--from", *args.from_pose,
+                                   "--tick-us", f"{args.tick_us:g}"],
                                   stdout=drives_out, stderr=subprocess.STDOUT)
         started = wait_for(lambda: "simulated CiA 402 drives" in open(drives_out.name).read(), 20)
         check(started, "cdpr-drives is up")
@@ -110,11 +114,18 @@ def main():
                                 "--from", *args.from_pose, "--to", *args.to_pose, "--T", f"{args.T:g}", "--no-lcm",
                                 "--no-realtime", "--enable-on-start", "--csv", csv_path, "--telemetry-rate",
                                 f"{args.rate:g}", "--duration", "60"], stdout=ctl_out, stderr=subprocess.STDOUT)
-        # Mid-move: the targets have been changing for a while (the CSV is flushed at least once a second).
-        moving = wait_for(lambda: moving_rows(csv_path, cables) > 0.15 * args.T * args.rate or ctl.poll() is not None, 60)
+        # Mid-move: the targets have been changing for 1.5 s (the CSV is flushed at least once a second).
+        # The move is a slow one (7 cm/s at most): a TCG VM on a loaded host stalls the drives' process
+        # for tens of ms, and at 1 m/s the drives' extrapolation over such a stall was a following error.
+        moving = wait_for(lambda: moving_rows(csv_path, cables) > 1.5 * args.rate or ctl.poll() is not None, 60)
         alive = ctl.poll() is None
         check(moving and alive, f"the winches are moving under winch-controller ({moving_rows(csv_path, cables)} rows "
               "of changing targets)")
+        # The kill must find the master operational mid-move, not already stopped by a fault of its own.
+        before = open(ctl_out.name).read()
+        check("fault:" not in before and "move aborted" not in before,
+              "winch-controller operational when killed" + ("" if "fault:" not in before else ": " + " | ".join(
+                  l for l in before.splitlines() if "fault:" in l)))
         ctl.send_signal(signal.SIGKILL)
         killed_at = time.time()
         ctl.wait()
@@ -161,7 +172,7 @@ def main():
             abs(float(m.group(6))), float(m.group(7))
         check(kind == "fault reaction" and option == 2, f"node {n}: {kind} {option} (the configured 0x605E = 2: slow "
               "down on the quick-stop ramp)")
-        check(v > 500.0, f"node {n}: it was moving ({v:.0f} counts/s)")
+        check(v > 200.0, f"node {n}: it was moving ({v:.0f} counts/s)")
         if v > 0 and a > 0:
             t_expect, d_expect = v / a * 1e3, v * v / (2 * a)
             # The drive runs every 250 us (a few ticks late under a loaded VM): 15 % and 2 ms.

@@ -250,7 +250,9 @@ void DriveMaster::process_sync(std::uint64_t now) {
     process_enabling(now);
   else if (master_.state() == MasterState::kOperational)
     process_operational();
-  if (master_.state() == MasterState::kFault && pending_reset_) process_reset(now);
+  // A reset waits until no drive is still in its fault reaction (slowing down on its quick-stop
+  // ramp): a drive reset mid-reaction would only fault again at standstill, after the enabling.
+  if (master_.state() == MasterState::kFault && pending_reset_ && !any_fault_reaction()) process_reset(now);
   sync_.send(master_);
 }
 
@@ -274,6 +276,12 @@ void DriveMaster::process_enabling(std::uint64_t now) {
 void DriveMaster::process_operational() {
   for (int i = 0; i < config_.drives; ++i) drives_[i].check_following(i, master_);
   if (master_.state() == MasterState::kOperational) send_targets();
+}
+
+bool DriveMaster::any_fault_reaction() const {
+  for (int i = 0; i < config_.drives; ++i)
+    if (drives_[i].status().state == DriveState::kFaultReactionActive) return true;
+  return false;
 }
 
 void DriveMaster::process_reset(std::uint64_t now) {

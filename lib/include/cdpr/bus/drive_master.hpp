@@ -77,6 +77,7 @@ class DriveMaster {
   void process_enabling(std::uint64_t now);
   void process_operational();
   void process_reset(std::uint64_t now);
+  bool any_fault_reaction() const;  // a drive still slowing down on its own after a fault
   void send_targets();
 
   MasterConfig config_;

@@ -2,6 +2,10 @@
 // loopback bus with one simulated CiA 402 drive per cable behind it). One cycle: the observer's
 // commands, the one bus cycle (host/can/bus_cycle.hpp), the simulated drives if any, the events, a
 // sample to the observer. Set-up allocates; cycle() does not.
+// With the loopback, the simulated drives live in this process: a stall of the process (a loaded
+// host, SIGSTOP) stalls their world with the controller, it is no SYNC loss a drive on a real bus
+// would see. So that world's clock, the controller's and the drives', advances by at most two
+// periods per cycle (a drive calls a SYNC lost after 10); on a real bus the real time is used.
 #pragma once
 
 #include <memory>
@@ -37,6 +41,10 @@ class HardwareLoop final : public ControlLoop {
   std::unique_ptr<CanPort> port_;
   DriveSimulator drives_;
   bool simulated_ = false;
+  // The loopback's world clock (below): the last real time seen and the world's time then.
+  std::uint64_t period_us_ = 0, last_real_us_ = 0, world_us_ = 0;
+  bool clock_started_ = false;
+  std::uint64_t world_time(std::uint64_t now_us);
   std::unique_ptr<control::WinchController> controller_;
   CycleObserver* observer_ = nullptr;
   bus::FrameBuffer rx_, tx_;
