@@ -24,8 +24,12 @@ const std::string kMove = kFrom + " --to 1.82 0.55 -0.37 0.38 -0.25 0";
 // The paper's winches are fast enough for STD_T (1.5 s); the shipped default limit (1 m/s) is not.
 const std::string kBase = kRobot + kMove + " --max-cable-speed 2 --no-lcm --quiet";
 
+// A path of its own for this run: the programs refuse to overwrite a --log or --csv unasked, and a
+// previous run's file must not make this one fail.
 std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "cdpr_sim_" + name;
+  const std::string path = ::testing::TempDir() + "cdpr_sim_" + name;
+  std::remove(path.c_str());
+  return path;
 }
 
 test::ProgramResult sim(const std::string& args) {
