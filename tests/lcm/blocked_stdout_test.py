@@ -13,7 +13,6 @@ runs a move; then
 Before issue 20 the cycle printed its lines itself: blocked in printf it missed its heartbeats.
 Usage: blocked_stdout_test.py BUILD_DIR SOURCE_DIR   (inside unshare -n, loopback multicast up)
 """
-import fcntl
 import os
 import re
 import signal
@@ -94,14 +93,17 @@ else:
 # 2. stdout full, nobody reading; SIGTERM mid-move.
 reading.clear()
 time.sleep(0.05)
-fl = fcntl.fcntl(w, fcntl.F_GETFL)
-fcntl.fcntl(w, fcntl.F_SETFL, fl | os.O_NONBLOCK)
+# The pipe is filled through an open file description of its own: O_NONBLOCK set on `w` would be
+# set on the one winch-controller's stdout shares (a fork shares descriptions), and its writes would
+# then fail with EAGAIN instead of blocking, losing its lines (the test failed so, now and then).
+filler = os.open("/proc/self/fd/%d" % w, os.O_WRONLY | os.O_NONBLOCK)
 filled = 0
 try:
     while True:
-        filled += os.write(w, b"#" * 4096)
+        filled += os.write(filler, b"#" * 4096)
 except BlockingIOError:
     pass
+os.close(filler)
 print("stdout: a full pipe (%d bytes written by the test), not read for 4 s; SIGTERM mid-move" % filled)
 time.sleep(0.4)
 proc.send_signal(signal.SIGTERM)
