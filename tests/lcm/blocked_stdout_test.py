@@ -8,7 +8,7 @@ runs a move; then
      publisher) SCHED_OTHER -- when this machine grants SCHED_FIFO at all;
   2. mid-move its stdout becomes a full pipe nobody reads (this test fills it and stops reading), and
      it gets SIGTERM: the move must still stop along its path and the drives be disabled, with no
-     stall of the cycle (no period dropped beyond a few, no heartbeat loss, no fault). Then the pipe is
+     stall of the cycle (no stall near the 4 s the pipe stays full, no heartbeat loss, no fault). Then the pipe is
      read again and the program ends.
 Before issue 20 the cycle printed its lines itself: blocked in printf it missed its heartbeats.
 Usage: blocked_stdout_test.py BUILD_DIR SOURCE_DIR   (inside unshare -n, loopback multicast up)
@@ -135,8 +135,11 @@ for bad in ("heartbeat", "fault", "following error,"):
 m = re.search(r"(\d+) periods dropped after stalls", text)
 if not m:
     fail("no summary:\n" + text)
-elif int(m.group(1)) > 10:
-    fail("%s periods dropped: the cycle stalled" % m.group(1))
+elif int(m.group(1)) > 250:
+    # A cycle blocked on the pipe loses the 4 s it stays full (2000 periods at 500 Hz); a loaded host
+    # stalls the whole process for about 100 ms now and then (this machine's CPU quota: 50 periods,
+    # seen with a plain 2 ms sleep loop too). Half a second tells them apart.
+    fail("%s periods dropped: the cycle stalled as if blocked on its stdout" % m.group(1))
 if "stopped cleanly" not in text:
     fail("not a clean stop:\n" + text)
 print("blocked stdout: " + ("FAIL" if failures else "PASS"))
