@@ -67,8 +67,9 @@ target_compile_definitions(test_winch_controller PRIVATE CDPR_WINCH_CONTROLLER="
                            CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
 add_dependencies(test_winch_controller winch-controller)
 cdpr_test(test_sim_program integration integration/sim_program_test.cpp)
-target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
-add_dependencies(test_sim_program cdpr-sim)
+target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>"
+                           CDPR_COMMAND="$<TARGET_FILE:cdpr-command>")
+add_dependencies(test_sim_program cdpr-sim cdpr-command)
 cdpr_test(test_cli integration integration/cli_test.cpp)
 # Issue 20: no tool loses or misreports a file; no bad file passes (the programs and the CLI as run).
 cdpr_test(test_files integration integration/files_test.cpp)

@@ -314,7 +314,12 @@ void CommandListener::deliver(control::WinchController& c) {
   if (mailbox_.load(std::memory_order_acquire) == 1) {
     // A move planned before a stop is stale (the planner checked stops_ when it finished; this is
     // the stop latched since).
-    if (!stopping && c.submit(move_) == Status::kOk) submitted_.fetch_add(1, std::memory_order_relaxed);
+    if (!stopping && c.submit(move_) == Status::kOk) {
+      submitted_.fetch_add(1, std::memory_order_relaxed);
+      last_submitted_ = move_;  // a fixed-size copy, no heap
+      last_submitted_law_ = move_law_;
+      ++submitted_count_;
+    }
     mailbox_.store(0, std::memory_order_release);
   }
 }
@@ -503,6 +508,7 @@ void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_
     return;
   }
   move_ = move;
+  move_law_ = req.kind;
   mailbox_.store(1, std::memory_order_release);
 }
 

@@ -1,9 +1,12 @@
 #include "sim_program.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,32 +22,36 @@ namespace {
 
 using control::EventCode;
 
-// What one move did on the plant (its prediction is its check).
+// What one move did on the plant (its prediction is its check). Its residual is the one cdpr plan and
+// tune report (kResidualDefinition): per free coordinate, the peak of |free coordinate - its value at
+// the goal| over the --hold window after arrival; the goal's value is the planned equilibrium's
+// (Plan::goal, P's pose), for the plant as for the generator (it was half the peak-to-peak here).
 struct MoveRun {
   const PreparedMove* prepared = nullptr;
+  bool by_command = false;                  // it came over LCM (COMMAND), not from --to
   double started = -1.0, completed = -1.0;  // s, simulated (completed: holding again, goal or not)
   double stopped = -1.0;                    // s into the move when a shaped stop began (-1: none)
-  VecF<double> low, high;                   // the plant's free coordinates in the window after arrival
+  VecF<double> residual;                    // the plant's, per free coordinate (kResidualDefinition)
   VecN<double> min_tension;
   int slack_events = 0;
   double slack_time[kMaxCables] = {};
   std::vector<std::pair<int, double>> slacks;  // cable, when
 };
 
-double half_range(const VecF<double>& low, const VecF<double>& high, int j) {
-  return high[j] >= low[j] ? 0.5 * (high[j] - low[j]) : 0.0;
-}
-
-// The loop's hooks: each goal once the last one's window after arrival is over; per move its statistics.
+// The loop's hooks: each goal once the last one's window after arrival is over; per move its
+// statistics, the goals of --to and those that came over LCM (the command listener's last submitted
+// move, taken when it starts).
 class MoveRecorder final : public RunHooks {
  public:
-  MoveRecorder(Simulation& sim, const RunSetup& s, double hold) : sim_(sim), setup_(s), hold_(hold) {
+  MoveRecorder(Simulation& sim, const RunSetup& s, double hold, const LcmSession& lcm)
+      : sim_(sim), setup_(s), hold_(hold), lcm_(lcm) {
     for (const auto& m : s.moves) {
       runs_.emplace_back();
       runs_.back().prepared = m.get();
     }
   }
   void on_event(double t, const control::Event& e) override {
+    if (e.code == EventCode::kMoveStarted && lcm_.commands_submitted() > commands_seen_) begin_command_move();
     if (!current_) return;
     if (e.code == EventCode::kMoveStarted) current_->started = t;
     if (e.code == EventCode::kStopStarted) current_->stopped = e.at;
@@ -58,10 +65,10 @@ class MoveRecorder final : public RunHooks {
     const int n = setup_.robot().n;
     if (current_->completed >= 0 && t <= window_end_) {
       const Vec6<double> p = sim_.plant().pose();
+      const Vec6<double>& goal = current_->prepared->move.plan().goal;
       for (int j = 0; j < 6 - n; ++j) {
-        const double v = p[setup_.controlled.free_at(j)];
-        current_->low[j] = std::fmin(current_->low[j], v);
-        current_->high[j] = std::fmax(current_->high[j], v);
+        const int c = setup_.controlled.free_at(j);
+        current_->residual[j] = std::fmax(current_->residual[j], std::fabs(p[c] - goal[c]));
       }
     }
     if (current_->completed < 0 || t <= window_end_) {  // the move's statistics so far
@@ -75,21 +82,46 @@ class MoveRecorder final : public RunHooks {
       current_->slacks.emplace_back(plant.slack_event(slack_seen_).cable, plant.slack_event(slack_seen_).time);
   }
   bool may_submit(double t) override { return !current_ || (current_->completed >= 0 && t > window_end_); }
-  void submitted(std::size_t k, double) override {
-    const int free = 6 - setup_.robot().n;
-    current_ = &runs_[k];
-    current_->low = VecF<double>::Constant(free, 1e300);
-    current_->high = VecF<double>::Constant(free, -1e300);
+  void submitted(std::size_t k, double) override { begin(runs_[k]); }
+  // In the order they started (those that never did last).
+  std::vector<const MoveRun*> runs() const {
+    std::vector<const MoveRun*> out;
+    for (const MoveRun& r : runs_) out.push_back(&r);
+    std::stable_sort(out.begin(), out.end(), [](const MoveRun* a, const MoveRun* b) {
+      return a->started >= 0 && (b->started < 0 || a->started < b->started);
+    });
+    return out;
+  }
+
+ private:
+  void begin(MoveRun& r) {
+    current_ = &r;
+    current_->residual = VecF<double>::Zero(6 - setup_.robot().n);
     sim_.reset_stats();
     slack_seen_ = sim_.plant().slack_count();
   }
-  const std::vector<MoveRun>& runs() const { return runs_; }
+  // A move the listener submitted in this cycle: its own record (the law as planned, never forced).
+  void begin_command_move() {
+    commands_seen_ = lcm_.commands_submitted();
+    const control::CheckedMove* move = lcm_.last_command_move();
+    if (!move) return;
+    command_moves_.emplace_back();
+    PreparedMove& pm = command_moves_.back();
+    pm.move = *move;
+    pm.law = law_kind_name(lcm_.last_command_law());
+    runs_.emplace_back();
+    runs_.back().prepared = &pm;
+    runs_.back().by_command = true;
+    begin(runs_.back());
+  }
 
- private:
   Simulation& sim_;
   const RunSetup& setup_;
   double hold_;
-  std::vector<MoveRun> runs_;
+  const LcmSession& lcm_;
+  std::deque<MoveRun> runs_;                // a deque: current_ stays valid as moves are added
+  std::deque<PreparedMove> command_moves_;  // the moves that came over LCM
+  std::uint64_t commands_seen_ = 0;
   MoveRun* current_ = nullptr;
   double window_end_ = -1.0;
   int slack_seen_ = 0;
@@ -101,6 +133,8 @@ nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
   const TensionPrediction& p = pm.move.report().tensions;
   nlohmann::json m;
   m["law"] = pm.law;
+  m["source"] = r.by_command ? "command" : "options";  // over LCM, or --to
+  m["started_at"] = r.started >= 0 ? nlohmann::json(r.started) : nlohmann::json();
   m["forced"] = pm.forced;
   if (pm.forced) m["refusal"] = pm.refusal;
   m["duration"] = pm.move.plan().motion.duration();
@@ -110,10 +144,13 @@ nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
                  measured = nlohmann::json::array();
   for (int j = 0; j < 6 - n; ++j) {
     free.push_back(coordinate_name(s.controlled.free_at(j)));
-    predicted.push_back(p.residual_range[j]);
-    measured.push_back(r.completed >= 0 && r.low.size() == 6 - n ? half_range(r.low, r.high, j) : 0.0);
+    predicted.push_back(p.residual_amplitude[j]);
+    // A move stopped along its path never arrives: its plant residual is no number (null).
+    const bool arrived = r.completed >= 0 && r.stopped < 0 && r.residual.size() == 6 - n;
+    measured.push_back(arrived ? nlohmann::json(r.residual[j]) : nlohmann::json());
   }
   m["free_coordinates"] = free;
+  m["residual_definition"] = kResidualDefinition;
   m["residual_predicted"] = predicted;
   m["residual_plant"] = measured;
   nlohmann::json tp = nlohmann::json::array(), tm = nlohmann::json::array(), st = nlohmann::json::array();
@@ -145,16 +182,20 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
     std::snprintf(how, sizeof how, ": stopped along its path %.3f s into it", r.stopped);
   else if (r.completed < 0)
     std::snprintf(how, sizeof how, ": not completed");
-  std::printf("\nmove %zu (%s%s, %.3f s)%s\n", k + 1, pm.law.c_str(), pm.forced ? ", forced" : "",
-              pm.move.plan().motion.duration(), how);
+  std::printf("\nmove %zu (%s%s%s, %.3f s)%s\n", k + 1, pm.law.c_str(), pm.forced ? ", forced" : "",
+              r.by_command ? ", by command" : "", pm.move.plan().motion.duration(), how);
   if (pm.forced) std::printf("  the planner refused it: %s\n", pm.refusal.c_str());
-  std::printf("  residual after arrival (half peak-to-peak over %.1f s): generator", hold);
+  std::printf("  residual (%s, over %.1f s): generator", kResidualDefinition, hold);
   const auto& free = m["free_coordinates"];
   for (int j = 0; j < 6 - n; ++j)
     std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_predicted"][j].get<double>());
   std::printf("; plant");
   for (int j = 0; j < 6 - n; ++j)
-    std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_plant"][j].get<double>());
+    if (m["residual_plant"][j].is_null())
+      std::printf(" %s -", free[j].get<std::string>().c_str());
+    else
+      std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_plant"][j].get<double>());
+  if (r.stopped >= 0 || r.completed < 0) std::printf(" (it did not arrive at its goal)");
   std::printf("\n  minimum tension: predicted (%s)", elastic ? "elastic cables" : "rigid cables");
   for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_predicted"][i].get<double>());
   if (elastic) {
@@ -201,10 +242,11 @@ Error summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& re
   out["telemetry"] = {{"published", t.published()}, {"dropped", t.dropped()}, {"waits", t.waits()}};
   nlohmann::json moves = nlohmann::json::array();
   int slack_total = 0;
-  for (size_t k = 0; k < rec.runs().size(); ++k) {
-    const nlohmann::json m = move_json(s, rec.runs()[k]);
-    print_move(s, k, rec.runs()[k], m, o.hold);
-    slack_total += rec.runs()[k].slack_events;
+  const std::vector<const MoveRun*> runs = rec.runs();
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const nlohmann::json m = move_json(s, *runs[k]);
+    print_move(s, k, *runs[k], m, o.hold);
+    slack_total += runs[k]->slack_events;
     moves.push_back(m);
   }
   out["moves"] = moves;
@@ -283,7 +325,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
   policy.stop_on_fault = true;
   policy.bring_up_timeout = 5.0;
   policy.shutdown_cycles = 3;
-  MoveRecorder recorder(*sim, s, so.hold);
+  MoveRecorder recorder(*sim, s, so.hold, lcm);
   const RunOutcome r = run_loop(*sim, clock, s.checked_moves(), policy, recorder, stop);
   if (r.cycle_status != Status::kOk)
     std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", sim->plant().time());

@@ -82,7 +82,9 @@ class TelemetryLines final : public LineSink {
   Telemetry& telemetry_;
 };
 
-// The cyclic load on the bus against the budget (refused with the rate that fits, or packing).
+// The cyclic load on the bus against the budget. A refusal names both remedies with their numbers: the
+// rate that fits as configured, and --packed (its load at this rate, and the rate that fits with it:
+// at 1 kHz on 4 drives packing gives 71.2 %, just over 70 %, and was not named at all).
 Error check_bus(const WinchOptions& w, const Robot& robot, double rate, control::ControllerConfig& config,
                 double& load_out) {
   const int n = robot.n;
@@ -97,18 +99,26 @@ Error check_bus(const WinchOptions& w, const Robot& robot, double rate, control:
   if (bus::check_bus_load(bc, load, w.budget) != Status::kOk) {
     bc.packed = true;
     const bus::BusLoad with_packing = bus::bus_load(bc, w.budget);
-    char b[256];
-    std::snprintf(b, sizeof b,
-                  "%d drives at %.0f Hz load the %.0f kbit/s bus to %.1f%% (budget %.0f%%); %.0f Hz would fit", n, rate,
-                  w.bitrate / 1e3, 100 * load.load, 100 * w.budget, load.max_rate_hz);
-    std::string why = b;
-    if (!w.packed && with_packing.load <= w.budget)
-      why += ", or --packed (" + std::to_string(static_cast<int>(100 * with_packing.load)) + "%)";
-    return make_error(Status::kBusOverload, why);
+    // Rounded down: the printed rate itself fits.
+    char b[320];
+    int used = std::snprintf(
+        b, sizeof b, "%d drives at %.0f Hz load the %.0f kbit/s bus to %.1f%% (budget %.0f%%)%s; %.0f Hz would fit", n,
+        rate, w.bitrate / 1e3, 100 * load.load, 100 * w.budget, w.packed ? " with --packed" : "",
+        std::floor(load.max_rate_hz));
+    if (!w.packed && used > 0 && used < static_cast<int>(sizeof b)) {
+      if (with_packing.load <= w.budget)
+        std::snprintf(b + used, sizeof b - used, ", or --packed (%.1f%% at %.0f Hz)", 100 * with_packing.load, rate);
+      else
+        std::snprintf(b + used, sizeof b - used, "; --packed loads it to %.1f%% at %.0f Hz and fits up to %.0f Hz",
+                      100 * with_packing.load, rate, std::floor(with_packing.max_rate_hz));
+    }
+    return make_error(Status::kBusOverload, b);
   }
   load_out = load.load;
-  log_line(0, "bus load " + std::to_string(static_cast<int>(1000 * load.load) / 10.0).substr(0, 4) + "% of " +
-                  std::to_string(static_cast<int>(w.bitrate / 1000)) + " kbit/s" + (w.packed ? " (packed)" : ""));
+  char b[96];
+  std::snprintf(b, sizeof b, "bus load %.1f%% of %.0f kbit/s%s", 100 * load.load, w.bitrate / 1e3,
+                w.packed ? " (packed)" : "");
+  log_line(0, b);
   return Error::ok();
 }
 

@@ -17,6 +17,7 @@
 #include "cdpr/command_t.hpp"
 #include "cdpr/event_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
+#include "cdpr/host/lcm/command_answer.hpp"
 #include "cdpr/host/lcm/command_listener.hpp"
 #include "cdpr/host/lcm/lcm_observer.hpp"
 #include "cdpr/control/winch_controller.hpp"
@@ -43,11 +44,32 @@ host::auth::Key make_key(unsigned char fill) {
 struct Heard {
   std::mutex mutex;
   std::vector<std::string> refusals;
+  std::vector<cdpr::event_t> events;  // every one, in order
   std::int64_t nonce = 0;
   int nonces = 0;
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const cdpr::event_t* e) {
     std::lock_guard<std::mutex> lock(mutex);
     if (e->code == 100) refusals.push_back(e->text);
+    events.push_back(*e);
+  }
+  // The texts of the events from the `from`th on that answer `command` as cdpr-command --wait takes
+  // them (it hears only what comes after it sent the command).
+  std::vector<std::string> answers(std::int8_t command, std::size_t from) {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::vector<std::string> out;
+    for (std::size_t k = from; k < events.size(); ++k)
+      if (host::answers_command(command, events[k])) out.push_back(events[k].name + ": " + events[k].text);
+    return out;
+  }
+  std::size_t mark() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return events.size();
+  }
+  std::string names() {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::string t;
+    for (const auto& e : events) t += e.name + "; ";
+    return t;
   }
   void on_nonce(const lcm::ReceiveBuffer*, const std::string&, const cdpr::nonce_t* n) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -293,6 +315,59 @@ TEST(StopPath, AGoalOfT1e9IsRefusedNamingTAndAStopAndAShutdownAfterItAct) {
   const auto t0 = std::chrono::steady_clock::now();
   rig.commands.stop();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+}
+
+// cdpr-command --wait printed "no answer" (exit 1) for a STOP and a SHUTDOWN that were carried out:
+// it took only a move's events and refusals. Each command's answer is the controller's event for it.
+TEST(StopPath, AStopAndAShutdownAreAnsweredByTheControllersEventsForThem) {
+  Rig rig;
+  rig.build_secure();
+  rig.settle();
+  std::size_t sent = rig.heard.mark();
+  rig.publish(rig.sign(move_to(kGoal), rig.key));
+  ASSERT_TRUE(rig.wait_for([&] {
+    rig.run(0.01);
+    return rig.sim.controller().state() == ControllerState::kMoving;
+  })) << rig.heard.all();
+  rig.settle();
+  EXPECT_EQ(rig.heard.answers(cdpr::command_t::MOVE, sent).size(), 1u) << rig.heard.names();
+  EXPECT_TRUE(rig.heard.answers(cdpr::command_t::STOP, sent).empty()) << "a move's start is no stop's answer";
+  rig.run(0.3);
+  rig.settle();
+  sent = rig.heard.mark();
+  rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
+  ASSERT_TRUE(rig.wait_for([&] {
+    rig.run(0.01);
+    return rig.sim.controller().state() != ControllerState::kMoving;
+  }));
+  rig.settle();
+  const std::vector<std::string> stop = rig.heard.answers(cdpr::command_t::STOP, sent);
+  ASSERT_EQ(stop.size(), 1u) << rig.heard.names();
+  EXPECT_NE(stop[0].find("shaped stop along the path"), std::string::npos) << stop[0];
+  EXPECT_TRUE(rig.heard.answers(cdpr::command_t::SHUTDOWN, sent).empty()) << rig.heard.names();
+  rig.run(3.0);
+  ASSERT_EQ(rig.sim.controller().state(), ControllerState::kHolding);
+  // A STOP while holding is refused by the controller's gate: that refusal is its answer.
+  rig.settle();
+  sent = rig.heard.mark();
+  rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
+  ASSERT_TRUE(rig.handled(3));
+  rig.run(0.05);
+  rig.settle();
+  const std::vector<std::string> refused = rig.heard.answers(cdpr::command_t::STOP, sent);
+  ASSERT_EQ(refused.size(), 1u) << rig.heard.names();
+  EXPECT_NE(refused[0].find("command refused: stop"), std::string::npos) << refused[0];
+  sent = rig.heard.mark();
+  rig.publish(rig.sign(command(cdpr::command_t::SHUTDOWN), rig.key));
+  ASSERT_TRUE(rig.wait_for([&] {
+    rig.run(0.01);
+    return rig.sim.controller().state() == ControllerState::kShutdown;
+  }));
+  rig.run(0.05);
+  rig.settle();
+  const std::vector<std::string> shutdown = rig.heard.answers(cdpr::command_t::SHUTDOWN, sent);
+  ASSERT_EQ(shutdown.size(), 1u) << rig.heard.names();
+  EXPECT_NE(shutdown[0].find("drives disabled"), std::string::npos) << shutdown[0];
 }
 
 TEST(StopPath, AGoalArrivingWhileAnotherIsPlannedIsRefusedAsBusy) {

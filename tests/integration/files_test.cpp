@@ -280,6 +280,27 @@ TEST(Files, BadRobotFilesOfTheIssueAreRefusedByCheckAndThePrograms) {
   }
 }
 
+// A misspelt key (issue 24: `cables[2].puley`) is refused once, with the nearest known key, by the
+// service's check, a CLI command and both programs (cdpr check printed it twice: its own line and
+// the error).
+TEST(Files, AMisspeltKeyIsNamedOnceWithTheNearestKnownOne) {
+  const std::string path = test::source_path("tests/data/bad_robots/42-misspelt-pulley.yaml");
+  const auto count = [](const std::string& text, const std::string& what) {
+    int n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  for (const Outcome& r : {cdpr("check --robot " + path), cdpr("check --robot " + path + " --json"),
+                           cdpr("freq --robot " + path + " --pose 1 -0.2 -0.4 0 0 0"),
+                           controller("--lcm-url memq:// --robot " + path +
+                                      " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 0.2 --no-realtime"),
+                           sim("--robot " + path + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-lcm --quiet")}) {
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_EQ(count(r.out, "cables[2].puley"), 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "unknown key (did you mean 'pulley'?)")) << r.out;
+  }
+}
+
 std::string experiments_file(const std::string& name, const std::string& text) {
   const std::string path = temp(name);
   std::ofstream(path) << text;

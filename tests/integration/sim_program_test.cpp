@@ -62,12 +62,17 @@ double max_of(const json& a) {
 // accepts STD_T-IS, which stays taut in the plant, and refuses STD_{T+dT} (cable 4, at the end of the
 // deceleration), which the rigid prediction accepted (3.85 N) and the plant shows going slack; the
 // elastic prediction is within 1 N of the plant's minima. Forced, the long trapezoid leaves a residual
-// swing ~4x the shaped law's, both within 10 % of the generator's. STD_T slackens cables 2 and 4.
+// (peak |free coordinate - goal| after arrival, every tool's definition) over 3x the shaped law's, both
+// within 15 % of the generator's (IS: e1 0.0130 / 0.0118 rad, e2 0.0103 / 0.0095: the elastic plant
+// comes to rest a little off the rigid goal, which the peak about the goal counts; half the
+// peak-to-peak, which does not, agreed within 10 %). STD_T slackens cables 2 and 4.
 TEST(CdprSim, SectionSixThroughThePlant) {
   const json is = sim_json(kBase + " --law is");
   ASSERT_TRUE(is.is_object());
   EXPECT_EQ(is["status"], "ok");
   const json& m_is = is["moves"][0];
+  EXPECT_EQ(m_is["residual_definition"], "peak |free coordinate - its goal value| after arrival");
+  EXPECT_EQ(m_is["source"], "options");
   EXPECT_TRUE(m_is["completed"].get<bool>());
   EXPECT_TRUE(m_is["slack_events"].empty());
   EXPECT_EQ(m_is["prediction"], "elastic");
@@ -94,10 +99,10 @@ TEST(CdprSim, SectionSixThroughThePlant) {
   for (int k = 0; k < 2; ++k) {
     const double plant_is = m_is["residual_plant"][k], predicted_is = m_is["residual_predicted"][k];
     const double plant_long = m_long["residual_plant"][k], predicted_long = m_long["residual_predicted"][k];
-    EXPECT_NEAR(plant_is / predicted_is, 1.0, 0.1) << "free coordinate " << k;
-    EXPECT_NEAR(plant_long / predicted_long, 1.0, 0.1) << "free coordinate " << k;
+    EXPECT_NEAR(plant_is / predicted_is, 1.0, 0.15) << "free coordinate " << k;
+    EXPECT_NEAR(plant_long / predicted_long, 1.0, 0.15) << "free coordinate " << k;
     EXPECT_GT(plant_long, 3.0 * plant_is) << "free coordinate " << k;
-    EXPECT_LT(plant_is, 0.012) << "rad";
+    EXPECT_LT(plant_is, 0.014) << "rad";
   }
   EXPECT_GT(m_long["slack_time"][3].get<double>(), 0.005);
   EXPECT_LT(max_of(m_long["slack_time"]), 0.05) << "s";
@@ -235,6 +240,67 @@ TEST(CdprSim, OptionsAct) {
   const test::ProgramResult loud = sim(kRobot + kMove + " --no-lcm --max-cable-speed 2");
   EXPECT_NE(loud.out.find("] move started"), std::string::npos) << loud.out;
   EXPECT_EQ(sim(kBase).out.find("] move started"), std::string::npos);
+}
+
+// Goals over LCM, as a person sends them (cdpr-command, between processes, in a private network
+// namespace): each command's answer is printed (a STOP and a SHUTDOWN were "no answer", exit 1,
+// although carried out), and the summary's --json lists the moves that came over LCM (it printed
+// `moves: []`): the first stopped along its path, the second run to its goal.
+TEST(CdprSim, MovesOverLcmAreAnsweredAndInTheSummary) {
+  if (test::run_program("unshare", "-n true").exit_code != 0) GTEST_SKIP() << "no private network namespace (root)";
+  const std::string json_path = temp_path("lcm_moves.json"), script = temp_path("lcm_moves.sh");
+  std::remove(json_path.c_str());
+  {
+    std::ofstream f(script);
+    f << "set -u\n"
+         "ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo 2> /dev/null\n"
+         "url='udpm://239.255.76.67:7667?ttl=0'\n"
+         "send() { what=$1; shift; out=$(" CDPR_COMMAND
+         " --lcm-url \"$url\" --wait 4 \"$@\"); "
+         "echo \"[$what: exit $?] $out\"; }\n"
+      << CDPR_SIM << " " << kRobot << kFrom
+      << " --max-cable-speed 2 --realtime --duration 40 --quiet --lcm-url \"$url\" --json " << json_path
+      << " > /dev/null 2>&1 &\n"
+         "sim=$!\n"
+         "for k in 1 2 3 4 5 6 7 8; do sleep 1; out=$("
+      << CDPR_COMMAND
+      << " --lcm-url \"$url\" --wait 2 move 1.82 0.55 -0.37 0.38 -0.25 0) && break; done\n"
+         "echo \"[move: $out]\"\n"
+         "sleep 0.5\n"
+         "send stop stop\n"
+         "sleep 3.5\n"
+         "send move2 move 1.82 0.55 -0.37 0.38 -0.25 0\n"
+         "sleep 6\n"
+         "send shutdown shutdown\n"
+         "wait $sim; echo \"[sim: exit $?]\"\n";
+  }
+  const test::ProgramResult r = test::run_program("unshare", "-n sh " + script);
+  const std::string& out = r.out;
+  EXPECT_NE(out.find("move started"), std::string::npos) << out;
+  EXPECT_NE(out.find("[stop: exit 0] stop requested at"), std::string::npos) << out;
+  EXPECT_NE(out.find("[move2: exit 0]"), std::string::npos) << out;
+  EXPECT_NE(out.find("[shutdown: exit 0] drives disabled"), std::string::npos) << out;
+  EXPECT_NE(out.find("[sim: exit 0]"), std::string::npos) << out;
+  std::ifstream f(json_path);
+  ASSERT_TRUE(f.good()) << out;
+  const json j = json::parse(f, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << out;
+  ASSERT_EQ(j["moves"].size(), 2u) << j.dump(2);
+  const json &stopped = j["moves"][0], &arrived = j["moves"][1];
+  for (const json* m : {&stopped, &arrived}) {
+    EXPECT_EQ((*m)["source"], "command");
+    EXPECT_EQ((*m)["law"], "is");
+    EXPECT_EQ((*m)["residual_definition"], "peak |free coordinate - its goal value| after arrival");
+  }
+  EXPECT_FALSE(stopped["completed"].get<bool>());
+  EXPECT_FALSE(stopped["stopped_at"].is_null());
+  EXPECT_TRUE(stopped["residual_plant"][0].is_null()) << "a stopped move never arrives";
+  EXPECT_TRUE(arrived["completed"].get<bool>()) << arrived.dump(2);
+  EXPECT_LT(stopped["started_at"].get<double>(), arrived["started_at"].get<double>());
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(arrived["residual_plant"][k].get<double>(), 0.0);
+    EXPECT_LT(arrived["residual_plant"][k].get<double>(), 0.05) << "rad";
+  }
 }
 
 // Bad input: a clear error, exit 2, nothing simulated.

@@ -204,6 +204,27 @@ TEST(WinchController, RefusesABusOverItsBudgetAndOffersPacking) {
   EXPECT_NE(packed.out.find("enabling -> operational"), std::string::npos) << packed.out;
 }
 
+// At 1 kHz packing itself is just over the budget (71.2 %): the refusal still names --packed, its load
+// and the rate that fits with it (it named only the plain 775 Hz).
+TEST(WinchController, ARefusalNamesPackingAndItsRateWhenPackingAloneIsNotEnough) {
+  const Result r = run(kRobot + " --rate 1000 --duration 1 --no-realtime");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("Hz would fit"), std::string::npos) << r.out;
+  const size_t packed = r.out.find("--packed loads it to ");
+  ASSERT_NE(packed, std::string::npos) << r.out;
+  const double load = std::stod(r.out.substr(packed + 21));
+  EXPECT_GT(load, 70.0) << r.out;
+  const size_t up_to = r.out.find("fits up to ", packed);
+  ASSERT_NE(up_to, std::string::npos) << r.out;
+  const int fits = std::stoi(r.out.substr(up_to + 11));
+  EXPECT_GT(fits, 900) << r.out;
+  EXPECT_LT(fits, 1000) << r.out;
+  // The rate it names runs, packed.
+  const Result ok = run(kRobot + " --packed --rate " + std::to_string(fits) + " --duration 1 --no-realtime");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("(packed)"), std::string::npos) << ok.out;
+}
+
 TEST(WinchController, ReportsAnInterfaceItCannotOpen) {
   const Result r = run(kRobot + " --can cdpr-no-such-can0 --duration 1 --no-realtime");
   EXPECT_EQ(r.exit_code, 2);

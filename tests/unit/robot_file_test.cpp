@@ -28,7 +28,7 @@ struct BadFile {
 const BadFile kBadFiles[] = {
     {"01-missing-mass.yaml", "platform.mass", "missing"},
     {"02-unknown-top-key.yaml", "colour", "unknown key"},
-    {"03-unknown-cable-key.yaml", "cables[1].pulleys", "unknown key"},
+    {"03-unknown-cable-key.yaml", "cables[1].pulleys", "unknown key (did you mean 'pulley'?)"},
     {"04-short-vector.yaml", "cables[0].attachment", "expected a list of 3 numbers, got 2"},
     {"05-non-unit-axis.yaml", "cables[2].pulley.x", "not a unit vector"},
     {"06-non-orthogonal-frame.yaml", "cables[0].pulley.y", "not orthogonal"},
@@ -67,6 +67,8 @@ const BadFile kBadFiles[] = {
     {"38-drum-radius-millimetres.yaml", "cables[0].winch.drum_radius", "0.0001 .. 5 m"},
     {"40-unsupported-quick-stop-option.yaml", "cables[0].winch.quick_stop_option", "1 is not supported: 6"},
     {"41-unsupported-fault-reaction.yaml", "cables[0].winch.fault_reaction", "3 is not supported: 2"},
+    // Issue 24: a misspelt key names the nearest known one.
+    {"42-misspelt-pulley.yaml", "cables[2].puley", "unknown key (did you mean 'pulley'?)"},
 };
 
 class BadRobotFile : public ::testing::TestWithParam<BadFile> {};

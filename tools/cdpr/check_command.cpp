@@ -18,9 +18,8 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", out->json, "machine-readable output");
   cmd->callback([path, out, &exit_code] {
     const host::Result<host::RobotFile> r = host::load_robot_file(*path);
-    if (!r) {
-      std::fprintf(stderr, "%s: invalid robot file: %s\n", path->c_str(), r.error().message.c_str());
-      exit_code = fail(*out, r.error());
+    if (!r) {  // once (it was printed twice: a line of its own, then the error)
+      exit_code = fail(*out, host::Error{r.error().status, "invalid robot file: " + r.error().message});
       return;
     }
     for (const std::string& w : r->warnings) std::fprintf(stderr, "warning: %s: %s\n", path->c_str(), w.c_str());

@@ -137,9 +137,6 @@ const char* law_title(const std::string& law) {
   return law == "std" ? "STD_T" : law == "is" ? "STD_T-IS" : "STD_{T+dT}";
 }
 
-// The residual the plan reports, as every output names it.
-constexpr const char* kResidualDefinition = "peak |free coordinate - its goal value| after arrival";
-
 // Why a law is refused, in words ("" when it is not): a diverged prediction names the coordinate and
 // the time instead of the numbers it left.
 std::string refusal_text(const Robot& robot, const LawRun& r) {

@@ -1,9 +1,10 @@
-// `cdpr tune`: the shortest move that keeps every tension above the minimum and the residual swing
-// below a bound, every candidate judged by the simulated internal dynamics (the planner's dry run,
-// with the elastic tension prediction), not by the linear bound. The search: the move is analysed
-// once; then for each law family (unshaped, or shaped by each shaper kind and tolerance), each
-// acceleration fraction and jerk time, the trapezoid duration T over a geometric grid, and every
-// boundary on that grid (a T that fails followed by one that holds) refined by bisection.
+// `cdpr tune`: the shortest move that keeps every tension above the minimum and the residual (the
+// peak |free coordinate - its goal value| after arrival, kResidualDefinition) below a bound, every
+// candidate judged by the simulated internal dynamics (the planner's dry run, with the elastic
+// tension prediction), not by the linear bound. The search: the move is analysed once; then for each
+// law family (unshaped, or shaped by each shaper kind and tolerance), each acceleration fraction and
+// jerk time, the trapezoid duration T over a geometric grid, and every boundary on that grid (a T
+// that fails followed by one that holds) refined by bisection.
 // The output: the best plan, and the Pareto front of duration against residual over every accepted
 // candidate (a table, a PNG, JSON).
 #include <algorithm>
@@ -263,10 +264,10 @@ void pick_best_and_front(double max_residual, TuneResult& r) {
 bool write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r, std::string& error) {
   const std::vector<Candidate>& all = r.all;
   PlotSpec spec;
-  spec.title = fmt::format("{}: duration against residual swing of every accepted candidate ({} judged)", robot.name,
-                           all.size());
+  spec.title =
+      fmt::format("{}: duration against residual of every accepted candidate ({} judged)", robot.name, all.size());
   spec.x_label = "duration T + dT [s]";
-  spec.y_label = "largest residual of a free coordinate [rad or m]";
+  spec.y_label = "largest peak |free coordinate - goal| after arrival [rad or m]";
   spec.log_y = true;
   PlotSeries cloud{"accepted candidates", {}, {}, false};
   cloud.points = true;
@@ -324,7 +325,7 @@ void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
                                    : nlohmann::json();
   }
   j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
-  j["residual_definition"] = "peak |free coordinate - its goal value| after arrival";
+  j["residual_definition"] = kResidualDefinition;
   nlohmann::json jf = nlohmann::json::array();
   for (int k : r.front) jf.push_back(candidate_json(all[k]));
   j["pareto_front"] = jf;
@@ -342,10 +343,8 @@ void print_text(const TuneOptions& o, const Robot& robot, const MoveRequest& req
       r.accepted.size());
   if (r.best >= 0) {
     const Candidate& b = all[r.best];
-    std::printf(
-        "shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (peak |free coordinate - its goal "
-        "value| after arrival), lowest tension %.2f N\n",
-        o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, b.lowest);
+    std::printf("shortest with residual <= %g: %.3f s (%s, T = %.3f s), residual %.4f (%s), lowest tension %.2f N\n",
+                o.max_residual, b.duration, b.family.label().c_str(), b.T, b.residual, kResidualDefinition, b.lowest);
     std::printf(
         "  peak cable speed %.3f m/s, acceleration %.2f m/s^2 (limits %g m/s, %g m/s^2: --max-cable-speed, "
         "--max-cable-accel, the programs' check)\n",
@@ -412,7 +411,7 @@ void add_tune_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--max-residual", o->max_residual,
-                  "largest residual swing of any free coordinate after arrival (rad or m)")
+                  "largest residual of any free coordinate (rad or m): its peak |value - goal value| after arrival")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--min-tension", o->min_tension,

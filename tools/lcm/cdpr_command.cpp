@@ -7,7 +7,8 @@
 // and signs the command with it, the channel name and a counter (host/auth); without --key it is
 // sent as is, which only a program run with --insecure-commands (cdpr-sim by default) takes.
 // The program plans a goal outside its cycle and answers on its EVENTS and PLAN channels (lcm-spy
-// shows them; --wait prints the answer here).
+// shows them; --wait prints the answer here: a refusal, or the controller's acknowledgement of the
+// command sent, host/lcm/command_answer.hpp: a stop, a shutdown, ... each by its own event).
 // Exit status: 0 sent (and, with --wait, answered); 1 no answer within --wait; 2 bad options or key;
 // 3 no LCM or no nonce from the program (transient: is it running, on this URL and prefix?).
 #include <chrono>
@@ -24,6 +25,7 @@
 #include "cdpr/command_t.hpp"
 #include "cdpr/event_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
+#include "cdpr/host/lcm/command_answer.hpp"
 #include "cdpr/host/lcm/move_bounds.hpp"
 #include "cdpr/nonce_t.hpp"
 #include "cdpr/plan_t.hpp"
@@ -31,13 +33,13 @@
 namespace {
 
 struct Answer {
-  bool heard = false, notes = false;  // notes: the program's own (code 101: an ENABLE taken)
+  std::int8_t command = 0;  // what was sent: its answer is what host::answers_command says
+  bool heard = false;
   std::string text;
   bool have_nonce = false;
   std::int64_t nonce = 0;
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const cdpr::event_t* e) {
-    if (e->code == 100 || (notes && e->code == 101) || e->name == "move started" || e->name == "move refused" ||
-        e->name == "command refused") {
+    if (cdpr::host::answers_command(command, *e)) {
       text += e->text + "\n";
       heard = true;
     }
@@ -131,7 +133,6 @@ int main(int argc, char** argv) {
     return 3;
   }
   Answer answer;
-  answer.notes = name == "enable";
   lcm.subscribe(o.prefix + "EVENTS", &Answer::on_event, &answer);
   lcm.subscribe(o.prefix + "PLAN", &Answer::on_plan, &answer);
   lcm.subscribe(o.prefix + "NONCE", &Answer::on_nonce, &answer);
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
               : name == "reset"      ? cdpr::command_t::RESET
               : name == "enable"     ? cdpr::command_t::ENABLE
                                      : cdpr::command_t::SHUTDOWN;
+  answer.command = c.command;
   for (size_t k = 0; k < o.goal.size() && k < 6; ++k) c.goal[k] = o.goal[k];
   c.law = o.law;
   c.shaper = o.shaper;

@@ -3,8 +3,9 @@
 
   sim-check.py EXIT_CODE VCAN_JSON LOOPBACK_JSON WHERE
 
-The move must complete with no slack cable, and the plant's residual swing and minimum tensions must
-match the loopback run's: the bus carries the same setpoints, a frame or two later at most.
+The move must complete with no slack cable, and the plant's residual (its residual_definition: peak
+|free coordinate - goal value| after arrival) and minimum tensions must match the loopback run's:
+the bus carries the same setpoints, a frame or two later at most.
 """
 import json
 import sys

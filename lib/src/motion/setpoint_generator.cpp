@@ -298,8 +298,6 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
   p.min_tension = VecN<double>::Constant(robot.n, 1e300);
   p.rigid_min_tension = p.min_tension;
   p.residual_amplitude = VecF<double>::Zero(lambda);
-  p.residual_range = VecF<double>::Zero(lambda);
-  VecF<double> low = VecF<double>::Constant(lambda, 1e300), high = VecF<double>::Constant(lambda, -1e300);
   for (int i = 0; i < robot.n; ++i) p.min_tension_time[i] = p.rigid_min_tension_time[i] = 0.0;
   const bool elastic = !plan.elasticity.rigid();
   p.elastic = elastic;
@@ -355,9 +353,6 @@ Status SetpointGenerator::start(const Robot& robot, const Plan& plan, TensionPre
       for (int j = 0; j < lambda; ++j) {
         const int c = plan_.controlled.free_at(j);
         p.residual_amplitude[j] = std::fmax(p.residual_amplitude[j], std::fabs(s.pose[c] - plan_.goal[c]));
-        low[j] = std::fmin(low[j], s.pose[c]);
-        high[j] = std::fmax(high[j], s.pose[c]);
-        p.residual_range[j] = 0.5 * (high[j] - low[j]);
       }
     }
     p.steps = static_cast<int>(k);

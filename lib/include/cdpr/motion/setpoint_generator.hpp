@@ -73,6 +73,9 @@ struct Setpoint {
   VecN<double> elastic_tensions;  // in the dry run of a plan with elastic cables (what it is judged by)
 };
 
+// What TensionPrediction::residual_amplitude is, as every output names it (text and JSON).
+inline constexpr char kResidualDefinition[] = "peak |free coordinate - its goal value| after arrival";
+
 struct TensionPrediction {
   VecN<double> min_tension;             // per cable over the move and the hold window (elastic when
   double min_tension_time[kMaxCables];  //   the plan's cables are), s; what the plan is judged by
@@ -84,14 +87,14 @@ struct TensionPrediction {
   double axial_hz_min = 0.0, axial_hz_max = 0.0;  // the cables' axial frequencies along the move
   int worst_cable = -1;
   double worst_time = 0.0;
-  VecF<double> residual_amplitude;  // per free coordinate: peak |ζ_f − ζ_f,goal| after arrival
-  VecF<double> residual_range;      // per free coordinate: half its peak-to-peak after arrival
-                                    // (an oscillation's amplitude, whatever the rest it swings about)
-  VecN<double> start_lengths;       // the first setpoint (the plan's start)
-  VecN<double> held_lengths;        // what the winches hold after the move (the next move starts here)
-  int steps = 0;                    // control periods predicted
-  int diverged_coordinate = -1;     // on kDiverged: the free coordinate that ran away (0..5)
-  double diverged_time = 0.0;       //   and when (s)
+  // Per free coordinate: peak |ζ_f − ζ_f,goal| after arrival (the one residual every output reports:
+  // cdpr plan, tune, cdpr-sim beside its plant's, the PLAN channel).
+  VecF<double> residual_amplitude;
+  VecN<double> start_lengths;    // the first setpoint (the plan's start)
+  VecN<double> held_lengths;     // what the winches hold after the move (the next move starts here)
+  int steps = 0;                 // control periods predicted
+  int diverged_coordinate = -1;  // on kDiverged: the free coordinate that ran away (0..5)
+  double diverged_time = 0.0;    //   and when (s)
 };
 
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than

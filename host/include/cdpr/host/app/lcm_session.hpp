@@ -32,6 +32,10 @@ class LcmSession {
   Telemetry& telemetry() { return telemetry_; }
   // Moves submitted by command (0 without commands).
   std::uint64_t commands_submitted() const { return commands_ ? listener_.submitted() : 0; }
+  // (The control thread) the move a command submitted last and its law: null without commands or
+  // before the first.
+  const control::CheckedMove* last_command_move() const { return commands_ ? listener_.last_submitted() : nullptr; }
+  LawKind last_command_law() const { return listener_.last_submitted_law(); }
 
  private:
   Telemetry telemetry_;

@@ -142,6 +142,12 @@ class CommandListener {
   void observe(std::uint64_t utime, const control::WinchController& c);
   void deliver(control::WinchController& c);
 
+  // (The control thread) the move deliver() submitted last and its law, for the program's own record
+  // of the moves that came over LCM (cdpr-sim's summary); null before the first. A copy, made when it
+  // was submitted: the planner may plan the next goal into its own slot meanwhile.
+  const control::CheckedMove* last_submitted() const { return submitted_count_ > 0 ? &last_submitted_ : nullptr; }
+  LawKind last_submitted_law() const { return last_submitted_law_; }
+
   // A SHUTDOWN delivered while the drives were never brought up (the controller cannot take it: the
   // program ends as commanded).
   const std::atomic<bool>& shutdown_while_off() const { return shutdown_while_off_; }
@@ -191,6 +197,9 @@ class CommandListener {
   alignas(64) std::atomic<std::uint32_t> sequence_{0};
   Snapshot snapshot_;
   Vec6<double> last_pose_ = Vec6<double>::Zero();  // (control thread) the last streamed pose
+  control::CheckedMove last_submitted_;            // (control thread) see last_submitted()
+  LawKind last_submitted_law_ = LawKind::kShaped;
+  std::uint64_t submitted_count_ = 0;
 
   // The latched commands (bits kLatch*), set by the LCM thread, taken by the control thread.
   static constexpr unsigned kLatchStop = 1u, kLatchQuickStop = 2u, kLatchShutdown = 4u, kLatchReset = 8u,
@@ -208,6 +217,7 @@ class CommandListener {
   // The mailbox: 0 empty, 1 a move waiting for the cycle.
   std::atomic<int> mailbox_{0};
   control::CheckedMove move_;
+  LawKind move_law_ = LawKind::kShaped;
 
   // The rate limit of refusal events (LCM thread): a window of one second.
   std::uint64_t window_start_us_ = 0, next_tick_us_ = 0;
