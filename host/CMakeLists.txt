@@ -24,7 +24,7 @@ endfunction()
 # Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
 cdpr_host_library(io SOURCES io/atomic_file.cpp)
 # Robot files (YAML).
-cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
+cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
 # CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.

@@ -6,6 +6,7 @@ Error LcmSession::start(const RunSetup& setup, const TelemetryOptions& options, 
   options.apply(tc);
   tc.print_events = !quiet;
   tc.control_period = setup.period();
+  tc.controlled = setup.controlled;
   if (Error e = telemetry_.start(tc, setup.robot())) return make_error(e.status, e.message + " (or --no-lcm)");
   started_ = true;
   commands_ = !options.no_lcm;

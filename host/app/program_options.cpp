@@ -20,6 +20,10 @@ void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& 
   if (t.from_required) from->required();
   app.add_option("--to", o.to_groups, "goals in sequence, 6 numbers each (repeat --to, or list them)")
       ->expected(6, 600);
+  app.add_option("--controlled", o.controlled,
+                 "the coordinates the user controls, n of x y z e1 e2 e3 (or 0..5): those of --from, --to and every "
+                 "goal over LCM; default per n (x y z e3 for 4 cables), as in cdpr plan")
+      ->expected(1, 6);
   add_move_options(app, o.move);
   add_simulated_drive_options(app, o.drives);
   app.add_option("--max-cable-speed", o.max_speed, "winch limit: cable speed (m/s)")

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "cdpr/host/canopen/drive_configuration.hpp"
+#include "cdpr/host/config/controlled_coordinates.hpp"
 #include "cdpr/host/control/event_text.hpp"
 #include "cdpr/motion/planner.hpp"
 
@@ -68,8 +69,18 @@ Error configure(const ProgramOptions& o, const RunRequest& request, RunSetup& s)
 
 Error start_pose(const ProgramOptions& o, RunSetup& s) {
   const Robot& robot = s.robot();
-  if (const Status st = default_controlled_split(robot.n, s.controlled); st != Status::kOk)
-    return make_error(st, "no default split of the coordinates for this robot");
+  Result<CoordinateSplit> split = controlled_split(robot, o.controlled);  // cdpr plan's reading
+  if (!split) return split.error();
+  s.controlled = *split;
+  // A value given for a free coordinate is not held: said, as cdpr plan says it.
+  std::vector<std::string> warnings = free_value_warnings(s.controlled, "--from", o.from);
+  for (const auto& g : o.to_groups)
+    for (size_t k = 0; k + 6 <= g.size(); k += 6) {
+      const std::vector<std::string> w =
+          free_value_warnings(s.controlled, "--to", std::vector<double>(g.begin() + k, g.begin() + k + 6));
+      warnings.insert(warnings.end(), w.begin(), w.end());
+    }
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   s.start_lengths = VecN<double>::Zero(robot.n);
   for (int i = 0; i < robot.n; ++i) s.start_lengths[i] = robot.cables[i].winch.length_offset;  // zero counts
   s.from_given = !o.from.empty();
@@ -134,6 +145,7 @@ Error plan_goals(const ProgramOptions& o, const RunRequest& request, const std::
   s.defaults.min_tension = request.min_tension;
   s.defaults.hold_time = request.hold_time;
   s.defaults.control_period = s.period();
+  s.defaults.controlled = s.controlled;  // a goal over LCM is the same coordinates as --to
   if (!o.rigid_cables) s.defaults.elasticity = cable_elasticity(s.plant);
   Vec6<double> at = s.start_pose;
   for (size_t k = 0; k < goals.size(); ++k) {

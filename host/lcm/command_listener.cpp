@@ -78,8 +78,9 @@ Status decode_command(const void* data, int size, int cables, const MoveDefaults
     why = "the goal or the law's parameters are not finite numbers";
     return Status::kNotFinite;
   }
-  CoordinateSplit controlled;
-  if (default_controlled_split(cables, controlled) != Status::kOk) {
+  // The program's controlled coordinates (--controlled), else the robot's default.
+  CoordinateSplit controlled = defaults.controlled;
+  if (controlled.n != cables && default_controlled_split(cables, controlled) != Status::kOk) {
     why = "no controlled coordinates for " + std::to_string(cables) + " cables";
     return Status::kInvalidArgument;
   }

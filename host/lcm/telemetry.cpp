@@ -230,8 +230,8 @@ void Telemetry::modal_at(const cdpr::setpoint_t& s) {
   if (s.utime < next_modal_us_ || s.phase == static_cast<std::int8_t>(Phase::kIdle)) return;
   next_modal_us_ = s.utime + static_cast<std::int64_t>(1e6 / config_.modal_rate_hz);
   const Robot& robot = *robot_;
-  CoordinateSplit controlled;
-  default_controlled_split(robot.n, controlled);
+  CoordinateSplit controlled = config_.controlled;
+  if (controlled.n != robot.n) default_controlled_split(robot.n, controlled);
   Vec6<double> pose;
   for (int k = 0; k < 6; ++k) pose[k] = s.pose[k];
   EquilibriumAnalysis a;

@@ -86,6 +86,28 @@ TEST(CommandBounds, TAlphaAndTheGoalAreRefusedBeyondTheirBoundsNamingThem) {
   EXPECT_NE(refusal(c, Status::kOutOfRange).find("goal y = 1e+30"), std::string::npos);
 }
 
+// A goal over LCM holds the program's controlled coordinates (--controlled, in MoveDefaults), not
+// always the robot's default: the same goal as the program's --to.
+TEST(CommandBounds, AGoalHoldsTheProgramsControlledCoordinates) {
+  cdpr::command_t c{};
+  c.command = cdpr::command_t::MOVE;
+  for (int k = 0; k < 6; ++k) c.goal[k] = kGoal[k];
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(c.getEncodedSize()));
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  const int x_y_z_e1[4] = {0, 1, 2, 3};
+  host::MoveDefaults d;
+  ASSERT_EQ(make_split(4, x_y_z_e1, d.controlled), Status::kOk);
+  cdpr::command_t out;
+  MoveRequest req;
+  std::string why;
+  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, d, out, req, why), Status::kOk) << why;
+  EXPECT_EQ(req.controlled.dependent_at(3), 3);  // e1 held
+  EXPECT_EQ(req.controlled.free_at(1), 5);       // e3 free
+  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, host::MoveDefaults{}, out, req, why),
+            Status::kOk);
+  EXPECT_EQ(req.controlled.dependent_at(3), 5);  // the default: x y z e3
+}
+
 TEST(CommandBounds, TextFromTheWireIsEchoedTruncatedAndEscaped) {
   cdpr::command_t c = a_move();
   c.law = "\x1b[2J\x1b[31mred\nline";

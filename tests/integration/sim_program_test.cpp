@@ -303,6 +303,37 @@ TEST(CdprSim, MovesOverLcmAreAnsweredAndInTheSummary) {
   }
 }
 
+// --controlled, declared once for both programs and read by cdpr plan's helper: the coordinates of
+// --from and --to that are held (x y z e1 here: e2, e3 free; Section VI's goal with e1 held has a
+// slack cable on its straight path, a shorter move has none); a value given for a free coordinate
+// is warned about (with the default x y z e3, the goal's e1 0.38 and e2 -0.25 are not held).
+const std::string kHeldE1 =
+    kRobot + kFrom + " --to 0.8 -0.5 -0.37 -0.2 0 0 --controlled x y z e1 --max-cable-speed 2 --no-lcm --quiet";
+
+TEST(CdprSim, TakesTheControlledCoordinates) {
+  const json held = sim_json(kHeldE1);
+  ASSERT_TRUE(held.is_object());
+  ASSERT_EQ(held["moves"].size(), 1u);
+  EXPECT_EQ(held["moves"][0]["free_coordinates"], json::array({"e2", "e3"})) << held.dump(2);
+  EXPECT_TRUE(held["moves"][0]["completed"].get<bool>());
+  const test::ProgramResult warned = sim(kBase);
+  EXPECT_NE(warned.out.find("warning: --to: e1 0.38 is a free coordinate of this robot (x y z e3 are held)"),
+            std::string::npos)
+      << warned.out;
+  const test::ProgramResult e1_held = sim(kHeldE1);
+  EXPECT_EQ(e1_held.out.find("warning: --to: e1"), std::string::npos) << e1_held.out;
+  EXPECT_NE(e1_held.out.find("warning: --from: e3 0.12 is a free coordinate of this robot (x y z e1 are held)"),
+            std::string::npos)
+      << e1_held.out;
+  const test::ProgramResult bad = sim(kBase + " --controlled x y");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("--controlled needs exactly n = 4 coordinates for this robot, got 2"), std::string::npos)
+      << bad.out;
+  const test::ProgramResult twice = sim(kBase + " --controlled x y z z");
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.out.find("--controlled names a coordinate twice"), std::string::npos) << twice.out;
+}
+
 // Bad input: a clear error, exit 2, nothing simulated.
 TEST(CdprSim, RefusesBadInput) {
   struct Case {

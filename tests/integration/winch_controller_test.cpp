@@ -225,6 +225,20 @@ TEST(WinchController, ARefusalNamesPackingAndItsRateWhenPackingAloneIsNotEnough)
   EXPECT_NE(ok.out.find("(packed)"), std::string::npos) << ok.out;
 }
 
+// --controlled, as cdpr-sim and cdpr plan take it: the goal's held coordinates (the move is planned
+// with e1 held; cdpr-sim's test runs it through the plant); refused when they are not n distinct ones.
+TEST(WinchController, TakesTheControlledCoordinates) {
+  const Result held = run(kRobot +
+                          " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 0.8 -0.5 -0.37 -0.2 0 0 --controlled x y z e1 "
+                          "--duration 0.5 --rate 500 --no-realtime");
+  EXPECT_NE(held.exit_code, 2) << held.out;  // not refused (a loaded host's stall may fault a real-time run: 1)
+  EXPECT_NE(held.out.find("move 1 planned"), std::string::npos) << held.out;
+  EXPECT_EQ(held.out.find("warning: --to: e1"), std::string::npos) << held.out;
+  const Result bad = run(kRobot + kMove + " --controlled x y z e7 --duration 1 --no-realtime");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--controlled: unknown coordinate 'e7'"), std::string::npos) << bad.out;
+}
+
 TEST(WinchController, ReportsAnInterfaceItCannotOpen) {
   const Result r = run(kRobot + " --can cdpr-no-such-can0 --duration 1 --no-realtime");
   EXPECT_EQ(r.exit_code, 2);

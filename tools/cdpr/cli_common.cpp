@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/host/config/controlled_coordinates.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 
 namespace cdpr::cli {
@@ -108,43 +109,13 @@ bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& erro
 
 bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
                       std::string& error) {
-  if (names.empty()) {
-    default_controlled_split(robot.n, split);
-    return true;
-  }
-  if (static_cast<int>(names.size()) != robot.n) {
-    error = fmt::format("--controlled needs exactly n = {} coordinates for this robot, got {}", robot.n, names.size());
+  const host::Result<CoordinateSplit> r = host::controlled_split(robot, names);  // the programs' reading too
+  if (!r) {
+    error = r.error().message;
     return false;
   }
-  int idx[kMaxCables];
-  for (int k = 0; k < robot.n; ++k) {
-    idx[k] = coordinate_index(names[k].c_str());
-    if (idx[k] < 0) {
-      error = fmt::format("unknown coordinate '{}' (use x y z e1 e2 e3 or 0..5)", names[k]);
-      return false;
-    }
-  }
-  if (make_split(robot.n, idx, split) != Status::kOk) {
-    error = "--controlled names a coordinate twice";
-    return false;
-  }
+  split = *r;
   return true;
-}
-
-std::vector<std::string> free_value_warnings(const CoordinateSplit& split, const std::string& option,
-                                             const std::vector<double>& pose) {
-  std::vector<std::string> out;
-  std::string held;
-  for (int k = 0; k < split.n; ++k) held += fmt::format("{}{}", k ? " " : "", coordinate_name(split.dependent_at(k)));
-  for (int j = 0; j < split.free_count() && pose.size() == 6; ++j) {
-    const int c = split.free_at(j);
-    if (pose[c] != 0.0)
-      out.push_back(
-          fmt::format("{}: {} {:g} is a free coordinate of this robot ({} are held): it is not held, only where "
-                      "the equilibrium search starts; the platform settles where the cables and gravity put it",
-                      option, coordinate_name(c), pose[c], held));
-  }
-  return out;
 }
 
 namespace {

@@ -11,6 +11,7 @@
 
 #include "cdpr/dynamics/cable_elasticity.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/config/controlled_coordinates.hpp"
 #include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/motion/planner.hpp"
@@ -51,9 +52,8 @@ bool controlled_split(const Robot& robot, const std::vector<std::string>& names,
                       std::string& error);
 
 // A pose's values for free coordinates are not held (only where the equilibrium search starts): a
-// warning for each non-zero one given with `option` ("--pose", "--from", ...).
-std::vector<std::string> free_value_warnings(const CoordinateSplit& split, const std::string& option,
-                                             const std::vector<double>& pose);
+// warning for each non-zero one given with `option` ("--pose", "--from", ...): the programs' too.
+using host::free_value_warnings;
 
 // Which point a plan prescribes and why, in words (the linearised zero dynamics along the path).
 std::string controlled_point_text(const Robot& robot, const CoordinateSplit& split, const PlanReport& report,

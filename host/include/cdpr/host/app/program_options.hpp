@@ -1,5 +1,5 @@
 // The options winch-controller and cdpr-sim share, declared once (each program adds its own):
-// --robot, --can, --rate, --duration, --from, --to, the move options (--law, --shaper, ...), the
+// --robot, --can, --rate, --duration, --from, --to, --controlled, the move options (--law, --shaper, ...), the
 // simulated drives' options, --max-cable-speed, --max-cable-accel, --rigid-cables, the telemetry
 // options (--lcm-url, --prefix, --log, ...), --quiet.
 #pragma once
@@ -21,6 +21,7 @@ struct ProgramOptions {
   double duration = 0.0;  // s (0: until the goals are done, or a signal / SHUTDOWN)
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
+  std::vector<std::string> controlled;  // --controlled (empty: the robot's default), as cdpr plan reads it
   MoveOptions move;
   SimulatedDriveSettings drives;
   TelemetryOptions lcm;

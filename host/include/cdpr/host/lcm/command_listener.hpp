@@ -59,6 +59,7 @@ struct MoveDefaults {
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
   CableElasticity elasticity;  // the cables the tension prediction assumes (the plant's, from the robot file)
+  CoordinateSplit controlled;  // a goal's controlled coordinates (--controlled); n = 0: the robot's default
 
   MoveRequest request(const Vec6<double>& from, const Vec6<double>& to, const CoordinateSplit& controlled) const {
     MoveRequest req;

@@ -79,6 +79,7 @@ struct TelemetryConfig {
   double modal_rate_hz = 10.0;       // MODAL
   double control_period = 1e-3;      // s, to decimate to the telemetry rate
   double bus_load = 0.0;             // the configured cyclic load, for BUS
+  CoordinateSplit controlled;        // MODAL's held coordinates (the program's --controlled; n = 0: default)
   // Commands (the CommandListener on this LCM): the key files of the senders whose commands are
   // taken (--command-key), whether unauthenticated ones are (--insecure-commands), and whether no
   // key means insecure (a simulation).
