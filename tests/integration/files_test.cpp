@@ -59,6 +59,7 @@ bool contains(const std::string& text, const std::string& what) {
 const std::string kSim = "--robot " + robot("unibo-4cable") +
                          " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 "
                          "--max-cable-speed 2 --no-lcm --quiet";
+// --enable-on-start: without a command key no ENABLE can come, and the program refuses to start (0883770).
 const std::string kController =
     "--lcm-url memq:// --robot " + robot("unibo-4cable") + " --rate 500 --no-realtime --enable-on-start";
 
