@@ -1,5 +1,7 @@
 #include "cdpr/host/canopen/drive_configuration.hpp"
 
+#include "cdpr/control/winch_controller.hpp"
+
 #include <strings.h>
 
 #include <fmt/format.h>
@@ -95,12 +97,11 @@ bool manufacturer(std::uint16_t i) {
 
 }  // namespace
 
-bus::MasterConfig master_config_for(const Robot& robot, double rate_hz, bool packed) {
-  bus::MasterConfig config;
-  config.drives = robot.n;
-  config.sync_period_us = static_cast<std::uint32_t>(1e6 / rate_hz);
+bus::MasterConfig master_config_for(const Robot& robot, double rate_hz, bool packed, const bus::WinchLimits& limits) {
+  // The programs' one configuration: the same period (rounded, not truncated) and the same limits,
+  // so the DCF holds what winch-controller writes (a DCF with its own defaults had 0x6085 at half).
+  bus::MasterConfig config = control::make_controller_config(robot, rate_hz, limits).master;
   config.packed = packed;
-  for (int i = 0; i < robot.n && i < bus::kMaxDrives; ++i) config.drive[i].winch.params = robot.cables[i].winch;
   return config;
 }
 

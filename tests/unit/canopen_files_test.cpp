@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cdpr/bus/canopen.hpp"
+#include "cdpr/control/winch_controller.hpp"
 #include "cdpr/host/canopen/device_description.hpp"
 #include "cdpr/host/canopen/drive_configuration.hpp"
 #include "cdpr/host/config/robot_file.hpp"
@@ -20,6 +21,8 @@ namespace {
 
 using namespace cdpr;
 using namespace cdpr::host::canopen;
+
+const bus::WinchLimits kLimits{1.5, 10.0};  // winch-controller's defaults
 
 // One SDO exchange with a virtual drive.
 bus::SdoResponse exchange(host::VirtualDrive& drive, const bus::SdoRequest& req, std::uint64_t& now,
@@ -63,7 +66,7 @@ std::vector<DriveConfiguration> unibo_configuration(bool packed) {
   const auto r = host::load_robot_file(cdpr::test::source_path("targets/robots/unibo-4cable.yaml"));
   EXPECT_TRUE(r.ok());
   if (!r.ok()) return {};
-  auto c = master_configuration(master_config_for(r->robot, 500.0, packed));
+  auto c = master_configuration(master_config_for(r->robot, 500.0, packed, kLimits));
   EXPECT_TRUE(c.ok()) << c.error().message;
   return c.ok() ? *c : std::vector<DriveConfiguration>{};
 }
@@ -217,7 +220,7 @@ TEST(VendorEds, NamedInTheRobotFileAndCheckedBeforeBringUp) {
   ASSERT_EQ(r->winch_eds.size(), 2u);
   EXPECT_EQ(r->winch_eds[0], "");
   EXPECT_EQ(r->winch_eds[1], dir + "/lacking.eds");
-  const host::Error e = check_drives_before_bring_up(*r, master_config_for(r->robot, 500.0, false));
+  const host::Error e = check_drives_before_bring_up(*r, master_config_for(r->robot, 500.0, false, kLimits));
   EXPECT_NE(e.message.find("the drive of cable 3 (node 3): " + dir +
                            "/lacking.eds: has no 0x6060 sub 0 (Modes of operation)"),
             std::string::npos)
@@ -234,6 +237,25 @@ TEST(DeviceDescription, RefusesWhatIsNotAnEds) {
   ASSERT_TRUE(compact.ok()) << compact.error().message;
   EXPECT_NE(compact->find(0x1016, 3), nullptr);
   EXPECT_EQ(compact->find(0x1016, 4), nullptr);
+}
+
+// The DCF's configuration is the programs' own (control::make_controller_config): the same period
+// at any rate (600 Hz: 1667 us, rounded) and the same winch limits, so the quick-stop ramp 0x6085
+// in the DCF is the one winch-controller writes.
+TEST(CanopenFiles, TheMasterConfigurationIsTheProgramsOwn) {
+  auto r = host::load_robot_file(cdpr::test::source_path("targets/robots/unibo-4cable.yaml"));
+  ASSERT_TRUE(r) << r.error().message;
+  for (double rate : {500.0, 600.0, 1000.0}) {
+    const bus::MasterConfig dcf = master_config_for(r->robot, rate, false, kLimits);
+    const bus::MasterConfig programs = control::make_controller_config(r->robot, rate, kLimits).master;
+    EXPECT_EQ(dcf.sync_period_us, programs.sync_period_us) << rate;
+    EXPECT_EQ(dcf.sync_period_us, control::control_period_us(rate)) << rate;
+    for (int i = 0; i < r->robot.n; ++i) {
+      EXPECT_EQ(dcf.drive[i].winch.limits.max_accel, programs.drive[i].winch.limits.max_accel) << i;
+      EXPECT_EQ(dcf.drive[i].winch.limits.max_speed, programs.drive[i].winch.limits.max_speed) << i;
+    }
+  }
+  EXPECT_EQ(master_config_for(r->robot, 600.0, false, kLimits).sync_period_us, 1667u);
 }
 
 }  // namespace

@@ -22,6 +22,9 @@ namespace {
 struct DcfOptions {
   std::string robot, out;
   double rate = 500.0;  // winch-controller's default SYNC rate
+  // winch-controller's default winch limits (host/app ProgramOptions): the acceleration is the
+  // quick-stop ramp 0x6085 the master writes.
+  double max_speed = 1.5, max_accel = 10.0;
   bool packed = false;
   double bitrate = 1e6;
   Output output;
@@ -31,7 +34,8 @@ int run_dcf(const DcfOptions& o) {
   const Result<host::RobotFile> loaded = host::load_robot_file(o.robot);
   if (!loaded) return fail(o.output, "kInvalidRobot", loaded.error().message);
   const host::RobotFile& r = *loaded;
-  const bus::MasterConfig config = host::canopen::master_config_for(r.robot, o.rate, o.packed);
+  const bus::MasterConfig config =
+      host::canopen::master_config_for(r.robot, o.rate, o.packed, bus::WinchLimits{o.max_speed, o.max_accel});
   auto configs = host::canopen::master_configuration(config);
   if (!configs) return fail(o.output, status_name(configs.error().status), configs.error().message);
   auto checked = host::canopen::check_robot_drives(r, *configs);
@@ -80,6 +84,13 @@ void add_dcf_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(10.0, 4000.0))
       ->capture_default_str();
   cmd->add_flag("--packed", o->packed, "the packed PDO layout, as winch-controller --packed");
+  cmd->add_option("--max-cable-speed", o->max_speed, "winch limit: cable speed (m/s), as winch-controller")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-cable-accel", o->max_accel,
+                  "winch limit: cable acceleration (m/s^2), as winch-controller: the quick-stop ramp 0x6085")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--bitrate", o->bitrate, "CAN bit rate (bit/s), for [DeviceComissioning]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

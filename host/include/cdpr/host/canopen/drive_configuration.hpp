@@ -28,9 +28,10 @@ struct DriveConfiguration {
   std::vector<SdoWrite> writes;  // in the master's order (a PDO's COB-ID twice: disabled, then valid)
 };
 
-// The master's configuration for a robot, as winch-controller sets it (its defaults for the
-// heartbeats and timeouts; the SYNC period from `rate_hz`; `packed` as --packed).
-bus::MasterConfig master_config_for(const Robot& robot, double rate_hz, bool packed);
+// The master's configuration for a robot, as winch-controller sets it: control::make_controller_config
+// (its defaults for the heartbeats and timeouts; the SYNC period of `rate_hz`; the winch `limits`,
+// which give the quick-stop ramp 0x6085), `packed` as --packed.
+bus::MasterConfig master_config_for(const Robot& robot, double rate_hz, bool packed, const bus::WinchLimits& limits);
 
 // Runs the master's bring-up (NMT reset, boot-ups, every SDO write acknowledged) up to its NMT start
 // and returns, per drive, the writes it made. An error when the master refuses the configuration
