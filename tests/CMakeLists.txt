@@ -102,9 +102,12 @@ set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 9
 add_test(NAME interop_files COMMAND ${PROJECT_SOURCE_DIR}/tools/interop/files-test.sh $<TARGET_FILE:cdpr>
          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/interop-files)
 set_tests_properties(interop_files PROPERTIES LABELS interop TIMEOUT 120)
-# tools/interop/peers-test.sh (python-canopen as master of cdpr-drives, and as drives of
-# winch-controller, in the VM) is not registered yet: its part (b) loses targets under TCG on a loaded
-# host (the python LocalNodes stall over 3 SYNCs); run it by hand: peers-test.sh BUILD SRC WORK.
+# python-canopen as the master of cdpr-drives (a), as the drives of winch-controller (b), and its
+# classes decoding candump's capture of (b) (d); natively or in the VM (tools/vcan/run-in-vm.sh).
+add_test(NAME interop_peers COMMAND ${PROJECT_SOURCE_DIR}/tools/interop/peers-test.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/interop-peers)
+# Alone, like vcan_drive_bus: the TCG VM needs the CPU a parallel test would take.
+set_tests_properties(interop_peers PROPERTIES LABELS "interop;vcan" TIMEOUT 600 RUN_SERIAL TRUE)
 
 # CAN on a real kernel vcan0: natively where PF_CAN exists, otherwise inside a VM (tools/vcan).
 # Linked statically so the VM's initramfs needs nothing but the binary.

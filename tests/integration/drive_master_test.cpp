@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "bus_rig.hpp"
 #include "cdpr/bus/bus_load.hpp"
@@ -61,6 +62,45 @@ TEST(DriveMaster, StreamsTargetsAndReadsPositionsBack) {
   EXPECT_EQ(rig.master.set_target_lengths(bad, 4), Status::kNotFinite);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, before[i]);
   EXPECT_EQ(rig.master.set_target_lengths(bad, 3), Status::kInvalidArgument);
+}
+
+// A cycle that jitters (a loaded PC: woken up to 0.95 period late, the next cycle then close
+// behind) sends every target it sets, each with one SYNC after it: a target set in a cycle and not
+// sent would be overwritten unseen, and the drive would move two segments in one period.
+TEST(DriveMaster, EveryCycleSendsItsTargetsWithOneSync) {
+  LoopbackRig rig(4);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::uint64_t> late(0, 950);  // of a 1000 us period
+  const std::uint64_t t0 = rig.now;
+  std::uint64_t k = 0;
+  // The clock the master sees: the cycle's scheduled time plus how late it woke, from the bring-up
+  // on (the SYNCs start in whichever cycle the enabling begins).
+  const auto jittered_cycle = [&] {
+    rig.now = t0 + (++k) * rig.config.sync_period_us + late(rng);
+    rig.cycle();
+  };
+  while (rig.master.state() != MasterState::kOperational && k < 2000) jittered_cycle();
+  ASSERT_EQ(rig.master.state(), MasterState::kOperational);
+  double start[4];
+  for (int i = 0; i < 4; ++i) start[i] = rig.master.actual_length(i);
+  for (int c = 1; c <= 2000; ++c) {
+    double l[4];
+    for (int i = 0; i < 4; ++i) l[i] = start[i] + 1e-5 * c;  // a new target every cycle
+    ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
+    jittered_cycle();
+    int syncs = 0, targets = 0;
+    bool sync_last = false;
+    for (int f = 0; f < rig.last_tx.count; ++f) {
+      const std::uint32_t id = rig.last_tx.frames[f].id();
+      if (id == 0x080) ++syncs;
+      if (id > bus::kRpdo1Base && id <= bus::kRpdo1Base + 127) ++targets;
+      sync_last = id == 0x080;
+    }
+    ASSERT_EQ(syncs, 1) << "cycle " << c;
+    ASSERT_EQ(targets, 4) << "cycle " << c;
+    ASSERT_TRUE(sync_last) << "cycle " << c << ": the SYNC latches the targets sent before it";
+  }
+  EXPECT_EQ(rig.master.state(), MasterState::kOperational);
 }
 
 struct Injection {

@@ -10,10 +10,13 @@ top=$(cd "$2" && pwd)
 work=$(mkdir -p "$3" && cd "$3" && pwd)
 python="$top/.venv/bin/python"
 [ -x "$python" ] || { echo "interop peers: FAIL: $python is missing (tools/scripts/setup.sh installs python-canopen there)"; exit 1; }
-# Two drives: python-canopen's SDO server must answer the master within its 100 ms SDO timeout, and
+# Two drives: python-canopen's SDO server must answer the master within its SDO timeout (500 ms), and
 # under TCG one python thread serving four nodes at once did not.
 robot="$top/targets/robots/unibo-2cable.yaml"
-rate=25
+# 10 Hz for winch-controller's run in (b): the master faults a drive after 3 SYNCs without its TPDO,
+# and under TCG on a loaded 2-core host the VM (python and all) stalls for up to ~100 ms: at 25 Hz
+# that lost the python LocalNodes' TPDOs; at 10 Hz 3 periods are 300 ms.
+rate=10
 rm -rf "$work/dcf" "$work/capture.log" "$work/controller.csv"
 # The EDS both sides build their dictionaries from, and the DCFs of this run's master (its rate).
 "$build/tools/cdpr" dcf --robot "$robot" --out "$work/dcf" --rate "$rate" > /dev/null

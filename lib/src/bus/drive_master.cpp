@@ -13,7 +13,6 @@ Status DriveMaster::init(const MasterConfig& config) {
   config_ = config;
   master_.reset();
   heartbeat_.configure(config.master_node_id, config.master_heartbeat_ms);
-  sync_.configure(config.sync_period_us);
   for (int i = 0; i < kMaxDrives; ++i) {
     drives_[i].configure(i < config.drives ? config.drive[i] : DriveConfig{}, config.packed);
     consumers_[i].reset();
@@ -182,9 +181,9 @@ Status DriveMaster::process(std::uint64_t now, const CanFrame* rx, int rx_count,
       process_booting(now);
     else if (master_.state() == MasterState::kConfiguring)
       process_configuring(now);
-    // The cyclic part: at each SYNC period, targets (RPDO1), controlwords (RPDO2) and SYNC.
-    if ((master_.in(MasterState::kEnabling, MasterState::kOperational) || master_.state() == MasterState::kFault) &&
-        sync_.process(now))
+    // The cyclic part, every cycle (one cycle is one SYNC period): targets (RPDO1), controlwords
+    // (RPDO2), then SYNC.
+    if (master_.in(MasterState::kEnabling, MasterState::kOperational) || master_.state() == MasterState::kFault)
       process_sync(now);
     // A fault quick-stops every drive in the cycle it is seen, SYNC or not.
     if (master_.take_quick_stop())
@@ -234,7 +233,6 @@ void DriveMaster::process_configuring(std::uint64_t now) {
     consumers_[i].restart(now);
     drives_[i].begin_enable();
   }
-  sync_.start(now);
   master_.enter(MasterState::kEnabling);
 }
 

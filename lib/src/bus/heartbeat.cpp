@@ -14,13 +14,6 @@ void HeartbeatConsumer::process(std::uint64_t now, std::uint32_t timeout_us, int
     master.raise(FaultCause::kHeartbeatTimeout, drive, static_cast<std::uint32_t>(now - last_us_));
 }
 
-bool SyncProducer::process(std::uint64_t now) {
-  if (now < next_us_) return false;
-  next_us_ += period_us_;
-  if (next_us_ <= now) next_us_ = now + period_us_;  // missed cycles are skipped
-  return true;
-}
-
 void SyncProducer::send(MasterContext& master) {
   master.send(sync_frame());
   ++master.counters().syncs;

@@ -51,19 +51,16 @@ class HeartbeatConsumer {
   bool booted_ = false;
 };
 
-// The SYNC producer: one SYNC per period; missed periods are skipped, not made up.
+// The SYNC producer: one SYNC in each cycle of the master, after that cycle's PDOs. The master runs
+// once per control period and the program's clock keeps the period (a stall longer than a period
+// is dropped there, runner.cpp), so the SYNC follows the cycle. A schedule of its own ("due a period
+// after the last") lost targets: started in a late cycle, it ran out of phase with the cycle, and
+// every later cycle that woke less late, or the cycle that follows a late one, sent its targets
+// without a SYNC, to be overwritten unseen (found by python-canopen drives in a VM: the master's
+// CSV held setpoints that never reached the bus).
 class SyncProducer {
  public:
-  void configure(std::uint32_t period_us) { period_us_ = period_us; }
-  void start(std::uint64_t now) { next_us_ = now; }
-  // True when a SYNC is due now (the next one is then scheduled); the caller sends the cycle's
-  // PDOs, then send().
-  bool process(std::uint64_t now);
   void send(MasterContext& master);
-
- private:
-  std::uint32_t period_us_ = 1000;
-  std::uint64_t next_us_ = 0;
 };
 
 }  // namespace cdpr::bus

@@ -30,7 +30,9 @@ struct MasterConfig {
   std::uint16_t drive_consumer_ms = 200;
   std::uint32_t heartbeat_timeout_us = 200000;
   std::uint32_t boot_timeout_us = 2000000;
-  std::uint32_t sdo_timeout_us = 100000;
+  // Configuration SDOs are not real time: a vendor drive (or python-canopen's SdoServer in a VM)
+  // may take well over 100 ms to answer; CANopenNode's examples wait 1 s, python-canopen 0.3 s.
+  std::uint32_t sdo_timeout_us = 500000;
   std::uint32_t enable_timeout_us = 1000000;
   int max_missed_tpdos = 3;  // consecutive SYNCs without a TPDO from a drive
   // The bus-load remedy (bus_load.hpp "packed"): two drives' 4-byte targets share one 8-byte RPDO
