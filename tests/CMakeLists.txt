@@ -120,14 +120,15 @@ add_test(NAME vcan_drive_bus COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-vcan-t
          ${CMAKE_BINARY_DIR}/vcan-vm $<TARGET_FILE:cdpr-sim> ${PROJECT_SOURCE_DIR}/targets/robots/unibo-4cable.yaml)
 # Alone: qemu under TCG needs the CPU that a parallel fuzzer would take.
 set_tests_properties(vcan_drive_bus PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
-# tools/vcan/kill-master-test.py (issue 20: winch-controller SIGKILLed while it drives cdpr-drives on
-# vcan0; every drive stops on its own with the configured reaction within its consumer time, from
-# candump's capture and the drives' reports) is not registered yet: under TCG on a loaded 2-core host
-# the master faults on its own (missed TPDOs, following error) before the kill. Run it by hand, natively
-# on a PC with SocketCAN or in the VM: tools/vcan/run-in-vm.sh WORK python3 tools/vcan/kill-master-test.py
-#   --drives build/targets/cdpr-drives/cdpr-drives --controller build/targets/winch-controller/winch-controller
-#   --robot targets/robots/unibo-4cable.yaml --work WORK/run --from 0.36 -0.82 -0.37 -0.35 0.51 0.12
-#   --to 0.56 -0.67 -0.37 -0.35 0.51 0.12
+# Issue 20: winch-controller SIGKILLed while it drives cdpr-drives on vcan0; every drive stops on its
+# own with the configured reaction within its consumer time (candump's capture, the drives' reports).
+# 20 Hz and a 0.5 m/s^2 quick-stop ramp: what the TCG VM on a loaded 2-core host keeps up with.
+add_test(NAME vcan_kill_master COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-in-vm.sh ${CMAKE_BINARY_DIR}/vcan-kill
+         python3 ${PROJECT_SOURCE_DIR}/tools/vcan/kill-master-test.py --drives $<TARGET_FILE:cdpr-drives>
+         --controller $<TARGET_FILE:winch-controller> --robot ${PROJECT_SOURCE_DIR}/targets/robots/unibo-4cable.yaml
+         --work ${CMAKE_BINARY_DIR}/vcan-kill/run --from 0.36 -0.82 -0.37 -0.35 0.51 0.12
+         --to 0.56 -0.67 -0.37 -0.35 0.51 0.12)
+set_tests_properties(vcan_kill_master PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
 
 # Bounded-time fuzzing of the CANopen decoders and the master (libFuzzer, ASan, UBSan).
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
@@ -155,6 +156,11 @@ set_tests_properties(packaging PROPERTIES LABELS packaging TIMEOUT 2400 RUN_SERI
 # on /etc/cdpr), winch-controller as that user without capabilities (77: skipped, said why).
 add_test(NAME service_unit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/service_unit_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(service_unit PROPERTIES LABELS packaging TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Real time as the unit grants it: an unprivileged user without capabilities, only LimitRTPRIO and
+# LimitMEMLOCK, gets SCHED_FIFO for the control thread alone (in the VM where root cannot raise the limit).
+add_test(NAME realtime_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/realtime_limits_test.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(realtime_limits PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL TRUE)
 # The tree's rules (pipelines, function length, module includes): tests/rules.
 add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)

@@ -28,6 +28,8 @@ WHERE = os.environ.get("CDPR_INTEROP_WHERE", "natively")
 MASTER_NODE = 0x7F
 CONSUMER_MS = 200.0  # the drives' consumer time of the master's heartbeat (MasterConfig default)
 failures = []
+ATTEMPTS = 3
+NOT_OPERATIONAL = 3  # run_once's answer when the master was not operational at the kill
 
 
 def check(ok, what):
@@ -83,12 +85,29 @@ def main():
     p.add_argument("--work", required=True)
     p.add_argument("--from", dest="from_pose", nargs=6, required=True)
     p.add_argument("--to", dest="to_pose", nargs=6, required=True)
-    # 100 Hz and drives every 500 us: what a TCG VM on a loaded 2-core host keeps up with (at 250 Hz
-    # with 4 kHz drives the master faulted on missed TPDOs before the kill).
-    p.add_argument("--rate", type=float, default=100.0)
+    # 20 Hz and drives every 500 us: what a TCG VM on a loaded 2-core host keeps up with (at 100 Hz
+    # the master faulted on missed TPDOs before the kill: 3 periods are 30 ms, the VM stalls longer).
+    p.add_argument("--rate", type=float, default=20.0)
     p.add_argument("--tick-us", type=float, default=500.0)
+    # The quick-stop ramp 0x6085 follows the winch limit: at 10 m/s^2 the slow move stops in ~4 ms,
+    # which a few ms of stall of the drives' process doubles; at 0.5 m/s^2 it takes ~100 ms.
+    p.add_argument("--max-cable-accel", type=float, default=0.5)
     p.add_argument("--T", type=float, default=4.0)
     args = p.parse_args()
+    # The kill needs the master operational mid-move. A TCG VM on a loaded host can stall the
+    # processes for long enough that the master faults by itself first (missed TPDOs, following
+    # error): that attempt tests nothing and is run again, up to ATTEMPTS times.
+    for attempt in range(1, ATTEMPTS + 1):
+        failures.clear()
+        rc = run_once(args)
+        if rc != NOT_OPERATIONAL:
+            return rc
+        print(f"kill master: attempt {attempt} of {ATTEMPTS}: the master faulted by itself before the kill")
+    print(f"kill master: FAIL (the master never stayed operational until the kill, {WHERE})")
+    return 1
+
+
+def run_once(args):
     print(f"kill master: winch-controller SIGKILLed mid-move, cdpr-drives on vcan0, {WHERE}")
     os.makedirs(args.work, exist_ok=True)
     capture_path = os.path.join(args.work, "kill-capture.log")
@@ -112,7 +131,8 @@ def main():
         ctl_out = open(os.path.join(args.work, "kill-controller.out"), "w+")
         ctl = subprocess.Popen([args.controller, "--robot", args.robot, "--can", "vcan0", "--rate", f"{args.rate:g}",
                                 "--from", *args.from_pose, "--to", *args.to_pose, "--T", f"{args.T:g}", "--no-lcm",
-                                "--no-realtime", "--enable-on-start", "--csv", csv_path, "--telemetry-rate",
+                                "--no-realtime", "--enable-on-start", "--max-cable-accel", f"{args.max_cable_accel:g}",
+                                "--csv", csv_path, "--telemetry-rate",
                                 f"{args.rate:g}", "--duration", "60"], stdout=ctl_out, stderr=subprocess.STDOUT)
         # Mid-move: the targets have been changing for 1.5 s (the CSV is flushed at least once a second).
         # The move is a slow one (7 cm/s at most): a TCG VM on a loaded host stalls the drives' process
@@ -123,10 +143,18 @@ def main():
               "of changing targets)")
         # The kill must find the master operational mid-move, not already stopped by a fault of its own.
         before = open(ctl_out.name).read()
-        check("fault:" not in before and "move aborted" not in before,
-              "winch-controller operational when killed" + ("" if "fault:" not in before else ": " + " | ".join(
-                  l for l in before.splitlines() if "fault:" in l)))
+        operational = "fault:" not in before and "move aborted" not in before
+        check(operational, "winch-controller operational when killed" + ("" if "fault:" not in before else ": " +
+              " | ".join(l for l in before.splitlines() if "fault:" in l)))
         ctl.send_signal(signal.SIGKILL)
+        if not operational:
+            ctl.wait()
+            drives.kill()
+            drives.wait()
+            candump.terminate()
+            candump.wait()
+            print("  cdpr-drives:", " | ".join(open(drives_out.name).read().strip().splitlines()[-4:]))
+            return NOT_OPERATIONAL
         killed_at = time.time()
         ctl.wait()
         time.sleep(2.0)  # the drives notice, react and come to rest
@@ -175,7 +203,7 @@ def main():
         check(v > 200.0, f"node {n}: it was moving ({v:.0f} counts/s)")
         if v > 0 and a > 0:
             t_expect, d_expect = v / a * 1e3, v * v / (2 * a)
-            # The drive runs every 250 us (a few ticks late under a loaded VM): 15 % and 2 ms.
+            # The drive runs every --tick-us (a few ticks late under a loaded VM): 15 % and 2 ms.
             check(abs(ms - t_expect) <= 0.15 * t_expect + 2.0, f"node {n}: at rest {ms:.1f} ms later (v/a = {t_expect:.1f} ms)")
             check(abs(dist - d_expect) <= 0.15 * d_expect + 5.0,
                   f"node {n}: over {dist:.0f} counts (v^2/2a = {d_expect:.0f} counts)")
