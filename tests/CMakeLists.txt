@@ -130,6 +130,12 @@ add_test(NAME vcan_kill_master COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-in-v
          --to 0.56 -0.67 -0.37 -0.35 0.51 0.12)
 set_tests_properties(vcan_kill_master PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
 
+# Issue 20: winch-controller before its CAN interface exists: retried, said, exit 3 when it never
+# comes; operational when it comes up after 1.2 s (vcan interfaces created in the VM, or natively).
+add_test(NAME vcan_can_transient COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/can-transient-test.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(vcan_can_transient PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
+
 # Bounded-time fuzzing of the CANopen decoders and the master (libFuzzer, ASan, UBSan).
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
          ${CMAKE_BINARY_DIR}/fuzz 60 bus_decoders)

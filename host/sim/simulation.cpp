@@ -2,12 +2,39 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <string>
 #include <thread>
 
 #include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/socketcan_port.hpp"
 
 namespace cdpr::host {
+
+namespace {
+// The drives start at the counts the controller's robot gives `lengths`; through the plant robot's
+// winches (its drums, gears and encoder zeros) those counts are the cables' true lengths.
+Error lengths_in(const Robot& world, const Robot& model, const VecN<double>& lengths, VecN<double>& out) {
+  if (world.n != model.n)
+    return make_error(Status::kInvalidArgument, "the plant's robot has " + std::to_string(world.n) +
+                                                    " cables, the controller's " + std::to_string(model.n));
+  for (int i = 0; i < model.n; ++i) {
+    if (std::strcmp(world.cables[i].name, model.cables[i].name) != 0 ||
+        world.cables[i].winch.node_id != model.cables[i].winch.node_id)
+      return make_error(Status::kInvalidArgument,
+                        std::string("cable ") + std::to_string(i + 1) + ": the plant's robot has '" +
+                            world.cables[i].name + "' on node " + std::to_string(world.cables[i].winch.node_id) +
+                            ", the controller's '" + model.cables[i].name + "' on node " +
+                            std::to_string(model.cables[i].winch.node_id) + ": the drives must be the same");
+    std::int32_t counts = 0;
+    if (bus::WinchMap{model.cables[i].winch, {}}.to_counts(lengths[i], counts) != Status::kOk)
+      return make_error(Status::kInvalidArgument, std::string("cable ") + model.cables[i].name +
+                                                      ": its start length has no drive counts (winch settings)");
+    out[i] = bus::WinchMap{world.cables[i].winch, {}}.to_length(counts);
+  }
+  return Error::ok();
+}
+}  // namespace
 
 Simulation::Simulation() : controller_(std::make_unique<control::WinchController>()) {}
 Simulation::~Simulation() = default;
@@ -35,8 +62,12 @@ Error Simulation::init(const Robot& robot, const SimulationConfig& config, const
   }
   port_ = open();
   if (!port_) return make_error(Status::kInvalidArgument, error);
-  if (!drives_.init(robot, lengths, open, error, config.drives)) return make_error(Status::kInvalidArgument, error);
-  if (const Status st = plant_.init(robot, config.plant, period(), lengths, start, error); st != Status::kOk)
+  const Robot& world = config.plant_robot != nullptr ? *config.plant_robot : robot;
+  VecN<double> true_lengths = lengths;
+  if (Error e = lengths_in(world, robot, lengths, true_lengths)) return e;
+  if (!drives_.init(world, true_lengths, open, error, config.drives))
+    return make_error(Status::kInvalidArgument, error);
+  if (const Status st = plant_.init(world, config.plant, period(), true_lengths, start, error); st != Status::kOk)
     return make_error(st, "plant: " + error);
   for (int i = 0; i < robot.n; ++i) l0_[i] = drives_.length(i);
   seen_slack_ = 0;

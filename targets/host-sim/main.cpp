@@ -39,6 +39,10 @@ int main(int argc, char** argv) {
   app.add_option("--cable-damping", sim.cable_damping, "damping ratio of each cable's axial mode; default 0.05");
   app.add_option("--platform-damping", sim.platform_damping, "structural damping: linear (N s/m) angular (N m s/rad)")
       ->expected(2);
+  app.add_option("--plant-robot", sim.plant_robot_file,
+                 "the robot the plant and the drives are (geometry, inertia, CoM, encoder zeros, sim section); "
+                 "the controller, planner and predictions use --robot (\"what if my CoM is 1 cm off?\")")
+      ->check(CLI::ExistingFile);
   app.add_flag("--realtime", sim.realtime, "pace the simulation to the wall clock");
   app.add_option("--json", sim.json_path, "write the summary as JSON");
   CLI11_PARSE(app, argc, argv);

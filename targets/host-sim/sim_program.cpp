@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <deque>
 #include <memory>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -127,6 +129,27 @@ class MoveRecorder final : public RunHooks {
   int slack_seen_ = 0;
 };
 
+// Which robot each number comes from: the model (--robot: the controller, the planner, the
+// predictions) and the plant (--plant-robot: the plant and the drives; else the same robot).
+struct Robots {
+  std::string model_file, plant_file;  // plant_file empty: the model's
+  std::string model_name, plant_name;
+  PlantSettings plant;  // the plant's settings: its robot file's sim section, then the options
+  bool differ() const { return !plant_file.empty(); }
+  std::string plant_label() const { return differ() ? "plant (" + plant_name + ")" : "plant"; }
+};
+
+// --plant-robot's file: the plant's own sim section, with the plant options given on the command line.
+Result<RobotFile> load_plant_robot(const std::string& path, const RunRequest& request) {
+  auto loaded = load_robot_file(path);
+  if (!loaded) return loaded.error();
+  for (const std::string& w : loaded->warnings) std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), w.c_str());
+  if (request.plant) {
+    if (Error e = request.plant(loaded->sim)) return e;
+  }
+  return loaded;
+}
+
 nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
   const int n = s.robot().n;
   const PreparedMove& pm = *r.prepared;
@@ -173,7 +196,8 @@ nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
   return m;
 }
 
-void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::json& m, double hold) {
+void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::json& m, double hold,
+                const std::string& plant) {
   const int n = s.robot().n;
   const PreparedMove& pm = *r.prepared;
   const bool elastic = pm.move.report().tensions.elastic;
@@ -189,7 +213,7 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
   const auto& free = m["free_coordinates"];
   for (int j = 0; j < 6 - n; ++j)
     std::printf(" %s %.4f", free[j].get<std::string>().c_str(), m["residual_predicted"][j].get<double>());
-  std::printf("; plant");
+  std::printf("; %s", plant.c_str());
   for (int j = 0; j < 6 - n; ++j)
     if (m["residual_plant"][j].is_null())
       std::printf(" %s -", free[j].get<std::string>().c_str());
@@ -202,9 +226,9 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
     std::printf(" N; rigid");
     for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_rigid"][i].get<double>());
   }
-  std::printf(" N; plant");
+  std::printf(" N; %s", plant.c_str());
   for (int i = 0; i < n; ++i) std::printf(" %.2f", m["min_tension_plant"][i].get<double>());
-  std::printf(" N\n  slack in the plant: ");
+  std::printf(" N\n  slack in the %s: ", plant.c_str());
   if (r.slacks.empty()) std::printf("none\n");
   for (int i = 0; i < n; ++i) {
     if (r.slack_time[i] <= 0) continue;
@@ -220,13 +244,16 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
 }
 
 // The summary: the plant beside the prediction, per move; JSON to `json_path` if given.
-Error summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& rec, const RunOutcome& r, LcmSession& lcm,
-                const SimOptions& o) {
-  const PlantSettings& ps = s.plant;
+Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, const MoveRecorder& rec,
+                const RunOutcome& r, LcmSession& lcm, const SimOptions& o) {
+  const PlantSettings& ps = robots.plant;
   const Plant& plant = sim.plant();
   const double simulated = sim.time();
   nlohmann::json out;
-  out["robot"] = s.robot().name;
+  out["robot"] = robots.model_name;  // the controller's, the planner's, the predictions'
+  out["robot_file"] = robots.model_file;
+  out["plant_robot"] = robots.plant_name;  // the plant's and the drives': residual_plant, min_tension_plant
+  out["plant_robot_file"] = robots.differ() ? robots.plant_file : robots.model_file;
   out["plant"] = {{"ea", ps.ea},
                   {"cable_damping", ps.cable_damping},
                   {"linear_damping", ps.linear_damping},
@@ -245,7 +272,7 @@ Error summarise(const RunSetup& s, const Simulation& sim, const MoveRecorder& re
   const std::vector<const MoveRun*> runs = rec.runs();
   for (size_t k = 0; k < runs.size(); ++k) {
     const nlohmann::json m = move_json(s, *runs[k]);
-    print_move(s, k, *runs[k], m, o.hold);
+    print_move(s, k, *runs[k], m, o.hold, robots.plant_label());
     slack_total += runs[k]->slack_events;
     moves.push_back(m);
   }
@@ -264,8 +291,12 @@ int fail(const Error& e) {
   return 2;
 }
 
-void print_setup(const ProgramOptions& o, const RunSetup& s, const Plant& plant) {
-  const PlantSettings& p = s.plant;
+void print_setup(const ProgramOptions& o, const Robots& robots, const Plant& plant) {
+  const PlantSettings& p = robots.plant;
+  if (robots.differ())
+    std::printf("model (controller, planner, predictions): %s (%s); plant and drives: %s (%s)\n",
+                robots.model_name.c_str(), robots.model_file.c_str(), robots.plant_name.c_str(),
+                robots.plant_file.c_str());
   std::printf(
       "plant: EA %.3g N, cable damping %.3f, platform damping %.3g N s/m, %.3g N m s/rad; stiffest mode %.1f Hz, "
       "RK4 step %.1f us (%d per control period)\n",
@@ -293,14 +324,26 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
     const std::string problem = check_plant_settings(p);
     return problem.empty() ? Error::ok() : make_error(Status::kInvalidArgument, "plant: " + problem);
   };
-  if (Error e = refuse_output_onto_input({"--json", so.json_path}, {{"--robot", o.robot_file}}, false)) return fail(e);
+  if (Error e = refuse_output_onto_input({"--json", so.json_path},
+                                         {{"--robot", o.robot_file}, {"--plant-robot", so.plant_robot_file}}, false))
+    return fail(e);
   auto setup = prepare_run(o, request);
   if (!setup) return fail(setup.error());
   const RunSetup& s = **setup;
+  Robots robots{o.robot_file, so.plant_robot_file, s.robot().name, s.robot().name, s.plant};
+  std::optional<RobotFile> plant_file;
+  if (robots.differ()) {
+    auto loaded = load_plant_robot(so.plant_robot_file, request);
+    if (!loaded) return fail(loaded.error());
+    plant_file = std::move(*loaded);
+    robots.plant_name = plant_file->robot.name;
+    robots.plant = plant_file->sim;
+  }
   // The simulation: the bus, the drives at the start lengths, the plant at rest on its elastic cables.
   SimulationConfig sc;
   sc.controller = s.config;
-  sc.plant = s.plant;
+  sc.plant = robots.plant;
+  sc.plant_robot = plant_file ? &plant_file->robot : nullptr;
   sc.drives = o.drives;
   sc.can_interface = o.can_interface;
   auto sim = std::make_unique<Simulation>();
@@ -315,7 +358,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
                     .load;
   if (Error e = lcm.start(s, o.lcm, o.quiet, tc)) return fail(e);
   sim->set_observer(lcm.observer());
-  if (!o.quiet) print_setup(o, s, sim->plant());
+  if (!o.quiet) print_setup(o, robots, sim->plant());
   const std::atomic<bool>& stop = install_stop_signals();
   SimulatedClock clock(c.master.sync_period_us, sc.start_us, so.realtime);
   RunPolicy policy;
@@ -331,7 +374,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
     std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", sim->plant().time());
   if (r.bring_up_timed_out) std::fprintf(stderr, "error: the drives did not come up within 5 s\n");
   lcm.stop();
-  const Error written = summarise(s, *sim, recorder, r, lcm, so);
+  const Error written = summarise(s, robots, *sim, recorder, r, lcm, so);
   // An output not written whole (a full disk, EIO) is a failed run (exit 1), whatever the plant did.
   for (const Error& e : {lcm.telemetry().output_error(), written})
     if (e) {

@@ -17,6 +17,9 @@ struct SimOptions {
   bool ea_given = false, damping_given = false;
   std::vector<double> platform_damping;  // linear, angular (empty: the robot file's)
   bool realtime = false, force = false;
+  // --plant-robot: the robot the plant and the drives are (the controller, planner and predictions
+  // use --robot); empty: the same robot.
+  std::string plant_robot_file;
 };
 
 // The exit status: 0 done (slack cables are reported, not failures); 1 a fault or a refusal at run

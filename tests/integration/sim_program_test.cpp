@@ -3,6 +3,8 @@
 // option acting, and bad options or plant settings refused before anything moves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -121,6 +123,62 @@ TEST(CdprSim, SectionSixThroughThePlant) {
   EXPECT_GT(slack[3].get<double>(), 1.0);  // cable 4
   EXPECT_EQ(slack[2].get<double>(), 0.0);  // cable 3 stays taut
   EXPECT_TRUE(forced["moves"][0]["forced"].get<bool>());
+}
+
+// --plant-robot: the plant and the drives are another robot than the controller's. The same robot
+// given twice changes nothing, bit for bit; a robot whose CoM is 1 cm higher and whose cable 1
+// encoder zero is 3 mm off changes what the plant does and not what the model predicts, and every
+// number says which robot it comes from.
+TEST(CdprSim, APlantRobotShowsInThePlantAndNotInThePrediction) {
+  const std::string nominal_file = test::source_path("targets/robots/unibo-4cable.yaml");
+  const json nominal = sim_json(kBase + " --law is");
+  ASSERT_TRUE(nominal.is_object());
+  EXPECT_EQ(nominal["robot"], "unibo-4cable");
+  EXPECT_EQ(nominal["plant_robot"], "unibo-4cable");
+  const json same = sim_json(kBase + " --law is --plant-robot " + nominal_file);
+  ASSERT_TRUE(same.is_object());
+  EXPECT_EQ(same["moves"][0]["residual_plant"], nominal["moves"][0]["residual_plant"]);
+  EXPECT_EQ(same["moves"][0]["min_tension_plant"], nominal["moves"][0]["min_tension_plant"]);
+
+  std::string text = read_file(nominal_file);
+  const auto replace = [&text](const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("name: unibo-4cable", "name: unibo-4cable-true");
+  replace("com: [0.002, -0.002, 0.200]", "com: [0.002, -0.002, 0.210]");
+  replace("sign: 1, length_offset: 0.0}", "sign: 1, length_offset: 0.003}");  // cable 1's encoder zero
+  const std::string true_file = temp_path("true-robot.yaml");
+  std::ofstream(true_file) << text;
+  const test::ProgramResult shown =
+      sim(kRobot + kMove + " --max-cable-speed 2 --no-lcm --law is --plant-robot " + true_file);
+  EXPECT_EQ(shown.exit_code, 0) << shown.out;
+  EXPECT_NE(shown.out.find("plant and drives: unibo-4cable-true (" + true_file + ")"), std::string::npos) << shown.out;
+  EXPECT_NE(shown.out.find("; plant (unibo-4cable-true)"), std::string::npos) << shown.out;
+  const json off = sim_json(kBase + " --law is --plant-robot " + true_file);
+  ASSERT_TRUE(off.is_object());
+  EXPECT_EQ(off["robot"], "unibo-4cable");
+  EXPECT_EQ(off["plant_robot"], "unibo-4cable-true");
+  EXPECT_EQ(off["plant_robot_file"], true_file);
+  const json &m_off = off["moves"][0], &m_nominal = nominal["moves"][0];
+  EXPECT_EQ(m_off["residual_predicted"], m_nominal["residual_predicted"]) << "the model did not change";
+  EXPECT_EQ(m_off["min_tension_predicted"], m_nominal["min_tension_predicted"]);
+  double residual_change = 0.0, tension_change = 0.0;
+  for (int k = 0; k < 2; ++k)
+    residual_change = std::max(residual_change, std::abs(m_off["residual_plant"][k].get<double>() -
+                                                         m_nominal["residual_plant"][k].get<double>()));
+  for (int i = 0; i < 4; ++i)
+    tension_change = std::max(tension_change, std::abs(m_off["min_tension_plant"][i].get<double>() -
+                                                       m_nominal["min_tension_plant"][i].get<double>()));
+  EXPECT_GT(residual_change, 1e-3) << "rad: the plant's platform is not the model's";
+  EXPECT_GT(tension_change, 0.1) << "N";
+
+  // Not the same drives: refused before anything moves, saying why.
+  const test::ProgramResult other =
+      sim(kBase + " --law is --plant-robot " + test::source_path("targets/robots/unibo-3cable.yaml"));
+  EXPECT_EQ(other.exit_code, 2) << other.out;
+  EXPECT_NE(other.out.find("the plant's robot has 3 cables, the controller's 4"), std::string::npos) << other.out;
 }
 
 // A goal where the platform already is: nothing to do, skipped and said (not a 2.4 s move).

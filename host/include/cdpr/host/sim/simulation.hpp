@@ -28,6 +28,11 @@ struct SimulationConfig {
   SimulatedDriveSettings drives;
   std::string can_interface;      // "" = the in-process loopback bus
   std::uint64_t start_us = 1000;  // the clock of the first cycle
+  // The robot the plant and the drives are (cdpr-sim --plant-robot: its geometry, inertia, CoM and
+  // winches, encoder zeros included), when it is not the controller's: the controller, the planner
+  // and the predictions keep the robot given to init(). nullptr: the same robot. Same cables (count,
+  // names, node ids), or init() refuses.
+  const Robot* plant_robot = nullptr;
 };
 
 struct SimulationStats {
