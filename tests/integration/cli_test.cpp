@@ -10,6 +10,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <map>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -695,6 +696,60 @@ TEST(Cli, IdentWritesARobotThatFreqLoadsAndReportsSigma) {
       cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + dir + "cdpr_ident_bad.json --json");
   EXPECT_NE(b.exit_code, 0);
   EXPECT_NE(nlohmann::json::parse(b.out)["error"].get<std::string>().find("row 1"), std::string::npos) << b.out;
+}
+
+// The encoder-zero trap: lengths measured through the old zeros are the offsets short on the
+// identified robot, whose zeros hold them. cdpr ident writes the experiments again with the lengths
+// re-expressed through --out's zeros: cdpr freq on the identified robot at those predicts the
+// truth's frequencies; at the old lengths it does not.
+TEST(Cli, IdentWritesTheRowsThroughTheNewEncoderZeros) {
+  const std::string dir = testing::TempDir() + "zeros_";
+  auto [experiments, rows] = ident_experiments("zeros_");
+  // The truth's encoder zeros are off: what the drives reported is the true length minus δ.
+  const double delta[4] = {0.004, 0.0, -0.003, 0.002};
+  const std::map<std::string, int> index = {{"1", 0}, {"2", 1}, {"3", 2}, {"4", 3}};
+  for (auto& row : rows)
+    for (std::size_t c = 0; c < row["cables"].size(); ++c)
+      row["l"][c] = row["l"][c].get<double>() - delta[index.at(row["cables"][c].get<std::string>())];
+  std::ofstream(experiments) << nlohmann::json{{"rows", rows}}.dump();
+  const std::string out = dir + "identified.yaml", rows_out = dir + "identified.experiments.json";
+  std::remove(out.c_str());
+  std::remove(rows_out.c_str());
+  const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                        " --params com,offsets --sigma-f 0.0005 --prior-scale 100 --out " + out + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["out_experiments"], rows_out);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(j["length_offsets"][i].get<double>(), delta[i], 5e-4) << "cable " << i + 1;
+  std::ifstream in(rows_out);
+  ASSERT_TRUE(in.good()) << rows_out;
+  const nlohmann::json again = nlohmann::json::parse(in);
+  ASSERT_EQ(again["rows"].size(), rows.size());
+  EXPECT_NE(again["lengths_map"].get<std::string>().find(out), std::string::npos);
+  const auto freq_at = [&](const nlohmann::json& l, const std::string& cables) {
+    std::string lengths;
+    for (const auto& v : l) {
+      char b[32];
+      std::snprintf(b, sizeof b, " %.9f", v.get<double>());
+      lengths += b;
+    }
+    const CliRun f = cdpr("freq --robot " + out + " --cables " + cables + " --lengths" + lengths + " --json");
+    EXPECT_EQ(f.exit_code, 0) << f.out;
+    return nlohmann::json::parse(f.out)["frequencies_hz"];
+  };
+  double through_new = 0.0, through_old = 0.0;
+  for (const std::size_t k : {3u, 6u}) {  // a 3-cable and a 2-cable row (they sense the lengths)
+    std::string cables;
+    for (const auto& c : rows[k]["cables"]) cables += " " + c.get<std::string>();
+    const auto f_new = freq_at(again["rows"][k]["l"], cables), f_old = freq_at(rows[k]["l"], cables);
+    for (std::size_t q = 0; q < rows[k]["f_exp"].size(); ++q) {
+      const double truth = rows[k]["f_exp"][q].get<double>();
+      through_new = std::max(through_new, std::abs(f_new[q].get<double>() - truth) / truth);
+      through_old = std::max(through_old, std::abs(f_old[q].get<double>() - truth) / truth);
+    }
+  }
+  EXPECT_LT(through_new, 1e-3) << "the re-expressed lengths on the identified robot give the truth";
+  EXPECT_GT(through_old, 3.0 * through_new) << "the old lengths on the identified robot do not";
 }
 
 // Every option of `cdpr experiment` acts: the record's length and rate, the noise, the release size,

@@ -120,7 +120,14 @@ TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
       << header;
   int rows = 0;
   while (std::getline(in, row)) ++rows;
-  EXPECT_GT(rows, 1400);  // 3 s at 500 Hz, and the stop after it
+  // 3 s at 500 Hz, and the stop after it: a row per cycle run. A loaded host's stalls (~100 ms, a
+  // CPU quota) make the runner drop the periods it missed (said in the summary): they have no row.
+  const std::size_t at = r.out.find(" periods dropped after stalls");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::size_t from = r.out.rfind(' ', at - 1);
+  const int dropped = std::stoi(r.out.substr(from + 1, at - from - 1));
+  EXPECT_GT(rows + dropped, 1400) << rows << " rows, " << dropped << " periods dropped";
+  EXPECT_GT(rows, 1000);
 }
 
 // The user's 20-bit robot (1 048 576 counts per turn, gear 10) faulted on following error 0.14 s into

@@ -1,15 +1,18 @@
 // `cdpr ident`: the robot's parameters from measured cable lengths and natural frequencies (Ceres),
 // the identified robot as a robot file (--out), and with --folds K the K-fold cross-validation of
 // the held-out frequencies beside the initial robot's.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/identification/experiment_rows.hpp"
 #include "cdpr/host/identification/identification.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 
@@ -17,7 +20,7 @@ namespace cdpr::cli {
 namespace {
 
 struct IdentOptions {
-  std::string robot, experiments, out, params = "com,inertia,gravity,offsets";
+  std::string robot, experiments, out, out_experiments, params = "com,inertia,gravity,offsets";
   double sigma_f = 0.03, sigma_rel = 0.0, prior_scale = 1.0, huber = 0.0;
   int folds = 0, max_iterations = 50;
   unsigned seed = 1;
@@ -89,6 +92,37 @@ host::Error write_robot(const IdentOptions& o, const IdentRun& x, std::string& n
                          "winch's length_offset\n",
                          o.experiments, x.rows.size(), o.params) +
                  host::robot_to_yaml(x.result.robot, sim));
+}
+
+// With the offsets identified, --out's encoder zeros hold them: a length measured through the old
+// zeros is δ short of what the new file's zeros give the same counts. The experiments are written
+// again beside --out with every length re-expressed (l + δ of its cable), so that `cdpr freq
+// --lengths` on the identified robot is given lengths of its own map, never the old ones.
+std::string rows_path(const IdentOptions& o) {
+  if (!o.out_experiments.empty()) return o.out_experiments;
+  const std::string stem =
+      o.out.size() > 5 && o.out.compare(o.out.size() - 5, 5, ".yaml") == 0 ? o.out.substr(0, o.out.size() - 5) : o.out;
+  return stem + ".experiments.json";
+}
+
+host::Error write_rows(const IdentOptions& o, const IdentRun& x, const std::string& path) {
+  host::Result<std::string> text =
+      host::read_file_capped(o.experiments, host::kMaxExperimentsBytes, "experiments files");
+  if (!text) return text.error();
+  nlohmann::json doc = nlohmann::json::parse(*text, nullptr, false);  // read once already: it parses
+  if (!doc.is_object() || !doc.contains("rows") || doc["rows"].size() != x.rows.size())
+    return {Status::kInvalidArgument, o.experiments + ": changed while it was read"};
+  const std::vector<double>& delta = x.result.offsets;
+  for (std::size_t k = 0; k < x.rows.size(); ++k) {
+    const host::ExperimentRow& row = x.rows[k];
+    nlohmann::json l = nlohmann::json::array();
+    for (int c = 0; c < row.n_cables; ++c) l.push_back(row.lengths[c] + delta[row.cables[c]]);
+    doc["rows"][k]["l"] = l;
+  }
+  doc["lengths_map"] = fmt::format(
+      "re-expressed by cdpr ident for {}: each length + the offset identified for its cable (its new encoder zero)",
+      o.out);
+  return host::write_file_atomic(path, doc.dump(2) + "\n");
 }
 
 nlohmann::json cross_validation_json(const std::vector<host::ExperimentRow>& rows, const host::CrossValidation& cv) {
@@ -198,18 +232,34 @@ int run(const IdentOptions& o) {
     return fail(o.output, e);
   if (const host::Error e = host::refuse_output_onto_input({"--out", o.out}, {{"--robot", o.robot}}, o.force))
     return fail(o.output, e);
+  if (!o.out.empty())
+    if (const host::Error e = host::refuse_output_onto_input(
+            {"--out-experiments", rows_path(o)}, {{"--experiments", o.experiments}, {"--robot", o.robot}}, false))
+      return fail(o.output, e);
   IdentRun x;
   if (const host::Error e = compute(o, x)) return fail(o.output, e);
-  std::string note;
-  if (!o.out.empty())
+  std::string note, rows_out;
+  if (!o.out.empty()) {
     if (const host::Error e = write_robot(o, x, note)) return fail(o.output, e);
+    const std::vector<double>& d = x.result.offsets;
+    if (std::any_of(d.begin(), d.end(), [](double v) { return v != 0.0; })) {  // the offsets tier was fitted
+      rows_out = rows_path(o);
+      if (const host::Error e = write_rows(o, x, rows_out)) return fail(o.output, e);
+    }
+  }
   if (!note.empty()) std::fprintf(stderr, "note: %s: %s\n", o.out.c_str(), note.c_str());
   if (o.output.json) {
     nlohmann::json j = ident_json(o, x);
     if (!note.empty()) j["out_note"] = note;
+    if (!rows_out.empty()) j["out_experiments"] = rows_out;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     print_ident_text(o, x);
+    if (!rows_out.empty())
+      std::printf(
+          "wrote %s: the experiments' lengths through %s's encoder zeros (give these to cdpr freq --lengths "
+          "on it; the old ones are short by the offsets)\n",
+          rows_out.c_str(), o.out.c_str());
   }
   return 0;
 }
@@ -250,6 +300,10 @@ void add_ident_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", o->out,
                   "the identified robot file to write (temporary name, fsync, rename); onto --robot only with --force, "
                   "and then only the identified numbers are rewritten (comments kept)");
+  cmd->add_option(
+      "--out-experiments", o->out_experiments,
+      "with the offsets identified: the experiments with their lengths re-expressed through --out's encoder "
+      "zeros (default: --out with .experiments.json for .yaml)");
   cmd->add_flag("--force", o->force, "let --out replace --robot (never --experiments)");
   cmd->add_flag("--json", o->output.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run(*o); });
