@@ -252,10 +252,11 @@ std::vector<std::string> winch_eds(const YAML::Node& root, const std::string& or
   return out;
 }
 
-// `sim: {ea: N, cable_damping: ratio, platform_damping: {linear: N s/m, angular: N m s/rad}}`.
+// `sim: {ea: N, cable_damping: ratio, platform_damping: {linear: N s/m, angular: N m s/rad},
+//       drives: {rated_torque: N m, coulomb_friction: N m, viscous_friction: N m s/rad, torque_noise: per mille}}`.
 PlantSettings parse_sim(const YAML::Node& node) {
   require_map(node, "sim");
-  check_keys(node, "sim", {"ea", "cable_damping", "platform_damping"});
+  check_keys(node, "sim", {"ea", "cable_damping", "platform_damping", "drives"});
   PlantSettings s;
   if (node["ea"]) s.ea = number(node["ea"], "sim.ea");
   if (node["cable_damping"]) s.cable_damping = number(node["cable_damping"], "sim.cable_damping");
@@ -264,6 +265,15 @@ PlantSettings parse_sim(const YAML::Node& node) {
     check_keys(d, "sim.platform_damping", {"linear", "angular"});
     if (d["linear"]) s.linear_damping = number(d["linear"], "sim.platform_damping.linear");
     if (d["angular"]) s.angular_damping = number(d["angular"], "sim.platform_damping.angular");
+  }
+  if (const YAML::Node t = node["drives"]) {
+    require_map(t, "sim.drives");
+    check_keys(t, "sim.drives", {"rated_torque", "coulomb_friction", "viscous_friction", "torque_noise"});
+    DriveTorqueSettings& q = s.drives;
+    if (t["rated_torque"]) q.rated_torque = number(t["rated_torque"], "sim.drives.rated_torque");
+    if (t["coulomb_friction"]) q.coulomb_friction = number(t["coulomb_friction"], "sim.drives.coulomb_friction");
+    if (t["viscous_friction"]) q.viscous_friction = number(t["viscous_friction"], "sim.drives.viscous_friction");
+    if (t["torque_noise"]) q.torque_noise = number(t["torque_noise"], "sim.drives.torque_noise");
   }
   const std::string problem = check_plant_settings(s);
   if (!problem.empty()) {
@@ -423,7 +433,13 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
   if (sim)
     y << "sim: {ea: " << fmt_number(sim->ea) << ", cable_damping: " << fmt_number(sim->cable_damping)
       << ", platform_damping: {linear: " << fmt_number(sim->linear_damping)
-      << ", angular: " << fmt_number(sim->angular_damping) << "}}\n";
+      << ", angular: " << fmt_number(sim->angular_damping) << "}";
+  if (sim && !(sim->drives == DriveTorqueSettings{}))
+    y << ", drives: {rated_torque: " << fmt_number(sim->drives.rated_torque)
+      << ", coulomb_friction: " << fmt_number(sim->drives.coulomb_friction)
+      << ", viscous_friction: " << fmt_number(sim->drives.viscous_friction)
+      << ", torque_noise: " << fmt_number(sim->drives.torque_noise) << "}";
+  if (sim) y << "}\n";
   return y.str();
 }
 

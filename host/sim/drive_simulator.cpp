@@ -47,6 +47,14 @@ bool DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const
     dc.initial_counts = counts;
     dc.max_counts_per_s = settings.max_speed * std::fabs(map.counts_per_metre());
     dc.time_constant_s = settings.time_constant_s;
+    const WinchParams& w = robot.cables[i].winch;
+    dc.torque_per_newton = w.drum_radius / w.gear_ratio;
+    dc.counts_per_rev = w.counts_per_rev;
+    dc.length_sign = w.sign;
+    dc.rated_torque = settings.torque.rated_torque;
+    dc.coulomb_friction = settings.torque.coulomb_friction;
+    dc.viscous_friction = settings.torque.viscous_friction;
+    dc.torque_noise = settings.torque.torque_noise;
     drives.push_back(dc);
     maps.push_back(map);
   }

@@ -65,11 +65,16 @@ Error Simulation::init(const Robot& robot, const SimulationConfig& config, const
   const Robot& world = config.plant_robot != nullptr ? *config.plant_robot : robot;
   VecN<double> true_lengths = lengths;
   if (Error e = lengths_in(world, robot, lengths, true_lengths)) return e;
-  if (!drives_.init(world, true_lengths, open, error, config.drives))
+  SimulatedDriveSettings drive_settings = config.drives;
+  drive_settings.torque = config.plant.drives;  // the plant's drives sense its tensions
+  if (!drives_.init(world, true_lengths, open, error, drive_settings))
     return make_error(Status::kInvalidArgument, error);
   if (const Status st = plant_.init(world, config.plant, period(), true_lengths, start, error); st != Status::kOk)
     return make_error(st, "plant: " + error);
-  for (int i = 0; i < robot.n; ++i) l0_[i] = drives_.length(i);
+  for (int i = 0; i < robot.n; ++i) {
+    l0_[i] = drives_.length(i);
+    drives_.drive(i).set_cable_tension(plant_.tensions()[i]);  // at rest on its cables
+  }
   seen_slack_ = 0;
   reset_stats();
   if (const Status st = controller_->start(); st != Status::kOk)
@@ -98,6 +103,7 @@ Status Simulation::advance_plant() {
     for (int i = 0; i < n && st == Status::kOk; ++i) {
       stats_.min_tension[i] = std::fmin(stats_.min_tension[i], plant_.tensions()[i]);
       if (plant_.slack(i)) stats_.slack_time[i] += h;
+      drives_.drive(i).set_cable_tension(plant_.tensions()[i]);  // the load each motor holds (0x6077)
     }
   }
   return st;

@@ -17,6 +17,8 @@ constexpr std::uint16_t kModesDisplay = 0x6061;
 constexpr std::uint16_t kQuickStopOption = 0x605A;
 constexpr std::uint16_t kFaultReactionOption = 0x605E;
 constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
+constexpr std::uint16_t kRatedTorque = 0x6076;   // mN·m (CiA 402: the motor's rated torque)
+constexpr std::uint16_t kTorqueActual = 0x6077;  // per mille of 0x6076
 // CiA 301 SDO abort codes the drive's server gives beyond lib's.
 constexpr std::uint32_t kAbortReadOnly = 0x06010002u;
 constexpr std::uint32_t kAbortNoSubindex = 0x06090011u;
@@ -47,7 +49,7 @@ PdoMapping mapping_from_words(const std::uint32_t* words, int count) {
 }
 }  // namespace
 
-VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config) {
+VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config), noise_(0xCD0u + config.node) {
   position_ = config.initial_counts;
   target_ = pending_target_ = config.initial_counts;
   from_ = config.initial_counts;
@@ -122,6 +124,7 @@ void VirtualDrive::send_tpdo(const Pdo& p, FrameBuffer& tx) {
       last_sent_statusword_ = static_cast<std::uint16_t>(values[j]);  // only a PDO that carries it counts
     }
     if (index == object::kPositionActual) values[j] = static_cast<std::uint32_t>(position());
+    if (index == kTorqueActual) values[j] = static_cast<std::uint16_t>(torque_permille_);
   }
   CanFrame f;
   if (encode_pdo(p.cob, p.mapping, values, f)) send(f, tx);
@@ -147,7 +150,9 @@ SdoResponse VirtualDrive::serve_sdo(const SdoRequest& req) {
     resp.value = req.index == object::kStatusword       ? statusword_of(state_)
                  : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
                  : req.index == kModesDisplay           ? od(object::kModesOfOperation, 0)
-                                                        : od(req.index, req.subindex);
+                 : req.index == kTorqueActual           ? static_cast<std::uint16_t>(torque_permille_)
+                 : req.index == kRatedTorque ? static_cast<std::uint32_t>(std::lround(config_.rated_torque * 1e3))
+                                             : od(req.index, req.subindex);
     return resp;
   }
   if (e->access != OdAccess::kRw) return abort(kAbortReadOnly);
@@ -374,6 +379,24 @@ void VirtualDrive::react(std::uint64_t now, double dt) {
   if (state_ == DriveState::kQuickStopActive && reaction_.option == 2) state_ = DriveState::kSwitchOnDisabled;
 }
 
+// 0x6077: the motor holds the cable's tension through the drum and the gear, and overcomes the
+// winch's friction when it turns (Coulomb against the motion, viscous with it); the current loop's
+// noise on top, rounded to a per mille of the rated torque and saturated at ±32767 as INTEGER16.
+// Positive winds the cable in. Disabled (no current), the motor holds nothing: 0 plus the noise.
+void VirtualDrive::sense_torque() {
+  const bool powered = state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive ||
+                       state_ == DriveState::kFaultReactionActive;
+  // The motor's speed winding in (rad/s): counts fall as the cable winds in when length_sign is +1.
+  const double omega_in = -config_.length_sign * velocity_ * 2.0 * 3.14159265358979323846 / config_.counts_per_rev;
+  const double coulomb = omega_in > 0.0 ? config_.coulomb_friction : omega_in < 0.0 ? -config_.coulomb_friction : 0.0;
+  sensed_tension_ = tension_;
+  motor_torque_ = powered ? tension_ * config_.torque_per_newton + coulomb + config_.viscous_friction * omega_in : 0.0;
+  double permille = 1000.0 * motor_torque_ / config_.rated_torque;
+  if (config_.torque_noise > 0.0) permille += config_.torque_noise * std::normal_distribution<double>(0.0, 1.0)(noise_);
+  permille = std::fmax(-32767.0, std::fmin(32767.0, std::round(permille)));
+  torque_permille_ = static_cast<std::int16_t>(permille);
+}
+
 void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, FrameBuffer& tx) {
   const double dt = last_us_ == 0 ? 0.0 : (now - last_us_) * 1e-6;
   last_us_ = now;
@@ -425,6 +448,7 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
       if (reaction_.stopped_us == 0) reaction_.stopped_us = now;
     }
   }
+  sense_torque();
   // Event-driven TPDOs (type 254/255): on entering operational and whenever the statusword changes.
   const bool operational = nmt_ == NmtState::kOperational;
   if (operational && !tpdo_silent_) {

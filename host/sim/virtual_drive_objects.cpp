@@ -31,6 +31,8 @@ constexpr OdObject kObjects[] = {
     {0x605E, O::kVar, "Fault reaction option code"},
     {0x6064, O::kVar, "Position actual value"},
     {0x6065, O::kVar, "Following error window"},
+    {0x6076, O::kVar, "Motor rated torque"},
+    {0x6077, O::kVar, "Torque actual value"},
     {0x607A, O::kVar, "Target position"},
     {0x6085, O::kVar, "Quick stop deceleration"},
     {0x60C2, O::kRecord, "Interpolation time period"},
@@ -88,6 +90,10 @@ constexpr OdSubEntry kEntries[] = {
     {0x605E, 0, "Fault reaction option code", T::kInteger16, A::kRw, 0, false, false},
     {0x6064, 0, "Position actual value", T::kInteger32, A::kRo, 0, false, true},
     {0x6065, 0, "Following error window", T::kUnsigned32, A::kRw, 0xFFFFFFFFu, false, false},
+    // The motor's rated torque in mN·m (the drive's own: the robot file's sim.drives.rated_torque
+    // in a simulation), and the torque actual in per mille of it, mappable into a TPDO.
+    {0x6076, 0, "Motor rated torque", T::kUnsigned32, A::kRo, 2000, false, false},
+    {0x6077, 0, "Torque actual value", T::kInteger16, A::kRo, 0, false, true},
     {0x607A, 0, "Target position", T::kInteger32, A::kRw, 0, false, true},
     {0x6085, 0, "Quick stop deceleration", T::kUnsigned32, A::kRw, 0xFFFFFFFFu, false, false},
     {0x60C2, 0, "Highest sub-index supported", T::kUnsigned8, A::kConst, 2, false, false},

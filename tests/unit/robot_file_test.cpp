@@ -69,6 +69,9 @@ const BadFile kBadFiles[] = {
     {"41-unsupported-fault-reaction.yaml", "cables[0].winch.fault_reaction", "3 is not supported: 2"},
     // Issue 24: a misspelt key names the nearest known one.
     {"42-misspelt-pulley.yaml", "cables[2].puley", "unknown key (did you mean 'pulley'?)"},
+    // Issue 21: the simulated drives' torque sensing.
+    {"43-sim-drives-rated-torque.yaml", "sim.drives.rated_torque", "in (0, 1e4] N m"},
+    {"44-sim-drives-unknown-key.yaml", "sim.drives.rated_torgue", "did you mean 'rated_torque'?"},
 };
 
 class BadRobotFile : public ::testing::TestWithParam<BadFile> {};
@@ -284,6 +287,14 @@ TEST(RobotFile, SimSectionRoundTrips) {
   EXPECT_EQ(back->sim.cable_damping, sim.cable_damping);
   EXPECT_EQ(back->sim.linear_damping, sim.linear_damping);
   EXPECT_EQ(back->sim.angular_damping, sim.angular_damping);
+  EXPECT_TRUE(back->sim.drives == host::DriveTorqueSettings{}) << "the defaults, not written";
+  sim.drives.rated_torque = 1.27;
+  sim.drives.coulomb_friction = 0.035;
+  sim.drives.viscous_friction = 2e-4;
+  sim.drives.torque_noise = 1.5;
+  const host::Result<host::RobotFile> drives = host::parse_robot_yaml(host::robot_to_yaml(r, &sim), "<drives>");
+  ASSERT_TRUE(drives) << drives.error().message;
+  EXPECT_TRUE(drives->sim.drives == sim.drives) << host::robot_to_yaml(r, &sim);
   const host::Result<host::RobotFile> no_sim = host::parse_robot_yaml(host::robot_to_yaml(r), "<no sim>");
   ASSERT_TRUE(no_sim) << no_sim.error().message;
   EXPECT_FALSE(no_sim->has_sim);

@@ -12,6 +12,7 @@
 
 #include "cdpr/host/can/can_port.hpp"
 #include "cdpr/bus/winch_map.hpp"
+#include "cdpr/host/sim/plant_settings.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/host/sim/virtual_drive.hpp"
 
@@ -20,6 +21,7 @@ namespace cdpr::host {
 struct SimulatedDriveSettings {
   double max_speed = 3.0;        // m/s of cable: the drive's own speed limit (in counts through its winch map)
   double time_constant_s = 0.0;  // the position loop's lag behind the interpolated CSP command
+  DriveTorqueSettings torque;    // what 0x6077 reports (the robot file's sim.drives)
 };
 
 class DriveSimulator {

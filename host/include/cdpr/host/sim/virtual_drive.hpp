@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <random>
 
 #include "cdpr/bus/canopen.hpp"
 #include "cdpr/bus/cia402.hpp"
@@ -21,6 +22,14 @@ struct VirtualDriveConfig {
   std::int32_t initial_counts = 0;
   double max_counts_per_s = 2.0e6;  // rate limit of the position
   double time_constant_s = 0.0;     // the position loop's first-order lag behind the interpolated command
+  // Torque sensing (0x6076/0x6077): the cable's tension at the motor is T·drum_radius/gear_ratio; the
+  // motor turns 2π per counts_per_rev counts. Zero torque_per_newton: no load (0x6077 reads friction).
+  double torque_per_newton = 0.0;                         // N·m at the motor per N of tension
+  double counts_per_rev = 4096.0;                         // motor encoder counts per motor turn
+  int length_sign = 1;                                    // +1: counts grow as the cable pays out (WinchParams::sign)
+  double rated_torque = 2.0;                              // N·m (0x6076)
+  double coulomb_friction = 0.0, viscous_friction = 0.0;  // N·m, N·m·s/rad at the motor
+  double torque_noise = 0.0;                              // per mille of the rated torque, rms
 };
 
 // The CANopen emergency code a drive sends when the heartbeat it consumes stops (CiA 301: 0x8130,
@@ -77,6 +86,12 @@ class VirtualDrive {
   std::uint32_t heartbeat_consumer() const { return od(0x1016, 1); }  // node << 16 | ms, 0 if none
   int dropped_frames() const { return dropped_; }                     // tx buffer full
   double speed_counts_per_s() const { return velocity_; }             // the motor's, last cycle
+  // The load: the cable's tension (N) from the plant, held by the motor from now on.
+  void set_cable_tension(double newtons) { tension_ = newtons; }
+  double sensed_tension() const { return sensed_tension_; }  // N: what the last 0x6077 was computed from
+  // 0x6077 as the drive reports it: per mille of 0x6076, positive winding the cable in (holding it).
+  std::int16_t torque_actual() const { return torque_permille_; }
+  double motor_torque() const { return motor_torque_; }  // N·m, before the noise and the rounding
   const DriveReaction& last_reaction() const { return reaction_; }
   std::uint32_t object(std::uint16_t index, std::uint8_t sub) const { return od(index, sub); }
 
@@ -128,6 +143,10 @@ class VirtualDrive {
        tpdo_silent_ = false;
   int pending_emcy_ = -1;
   std::uint16_t last_sent_statusword_ = 0xFFFF;
+  double tension_ = 0.0, sensed_tension_ = 0.0, motor_torque_ = 0.0;
+  std::int16_t torque_permille_ = 0;
+  std::mt19937 noise_;  // seeded by the node: every run the same
+  void sense_torque();
   bool was_operational_ = false;
   int quick_stops_ = 0;
   int master_lost_ = 0;
