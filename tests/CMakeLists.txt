@@ -109,7 +109,7 @@ set_tests_properties(interop_files PROPERTIES LABELS interop TIMEOUT 120)
 add_test(NAME interop_peers COMMAND ${PROJECT_SOURCE_DIR}/tools/interop/peers-test.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/interop-peers)
 # Alone, like vcan_drive_bus: the TCG VM needs the CPU a parallel test would take.
-set_tests_properties(interop_peers PROPERTIES LABELS "interop;vcan" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(interop_peers PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS "interop;vcan" TIMEOUT 600 RUN_SERIAL TRUE)
 
 # CAN on a real kernel vcan0: natively where PF_CAN exists, otherwise inside a VM (tools/vcan).
 # Linked statically so the VM's initramfs needs nothing but the binary.
@@ -130,13 +130,13 @@ add_test(NAME vcan_kill_master COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/run-in-v
          --controller $<TARGET_FILE:winch-controller> --robot ${PROJECT_SOURCE_DIR}/targets/robots/unibo-4cable.yaml
          --work ${CMAKE_BINARY_DIR}/vcan-kill/run --from 0.36 -0.82 -0.37 -0.35 0.51 0.12
          --to 0.56 -0.67 -0.37 -0.35 0.51 0.12)
-set_tests_properties(vcan_kill_master PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(vcan_kill_master PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
 
 # Issue 20: winch-controller before its CAN interface exists: retried, said, exit 3 when it never
 # comes; operational when it comes up after 1.2 s (vcan interfaces created in the VM, or natively).
 add_test(NAME vcan_can_transient COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan/can-transient-test.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR})
-set_tests_properties(vcan_can_transient PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(vcan_can_transient PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
 
 # Bounded-time fuzzing of the CANopen decoders and the master (libFuzzer, ASan, UBSan).
 add_test(NAME fuzz_bus_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run-fuzz.sh ${PROJECT_SOURCE_DIR}
@@ -168,7 +168,7 @@ set_tests_properties(service_unit PROPERTIES LABELS packaging TIMEOUT 120 SKIP_R
 # LimitMEMLOCK, gets SCHED_FIFO for the control thread alone (in the VM where root cannot raise the limit).
 add_test(NAME realtime_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/realtime_limits_test.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR})
-set_tests_properties(realtime_limits PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(realtime_limits PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS packaging TIMEOUT 600 RUN_SERIAL TRUE)
 # The tree's rules (pipelines, function length, module includes): tests/rules.
 add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)

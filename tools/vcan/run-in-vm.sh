@@ -45,16 +45,19 @@ busybox=/bin/busybox
 [ -x "$busybox" ] || { echo "FAIL: busybox-static is missing"; exit 1; }
 grep -qx insmod <<<"$("$busybox" --list)" || { echo "FAIL: $busybox has no insmod (busybox-static)"; exit 1; }
 
-# Debian's current kernel package, unpacked once into the work directory.
+# Debian's current kernel package, unpacked once into the work directory (or into
+# CDPR_VM_KERNEL_CACHE, which the CTest runs share: they run one at a time).
 cache="$work/vm"
 mkdir -p "$cache"
+kernels=${CDPR_VM_KERNEL_CACHE:-$cache}
+mkdir -p "$kernels"
 kernel_image() { awk '/Depends: linux-image-[0-9]/ {print $2; exit}' <<<"$(apt-cache depends linux-image-amd64 2>/dev/null)"; }
 image=$(kernel_image)
 [ -n "$image" ] || { apt-get update -qq; image=$(kernel_image); }
-kernel_dir="$cache/$image"
+kernel_dir="$kernels/$image"
 if [ ! -d "$kernel_dir/boot" ]; then
   rm -rf "$kernel_dir" && mkdir -p "$kernel_dir"
-  (cd "$cache" && rm -f ./*.deb && apt-get download "$image" >/dev/null && dpkg -x ./"$image"_*.deb "$kernel_dir" && rm -f ./*.deb)
+  (cd "$kernels" && rm -f ./*.deb && apt-get download "$image" >/dev/null && dpkg -x ./"$image"_*.deb "$kernel_dir" && rm -f ./*.deb)
 fi
 vmlinuz=$(ls "$kernel_dir"/boot/vmlinuz-*)
 
