@@ -37,6 +37,10 @@ void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& 
                "file (or of the plant)");
   add_telemetry_options(app, o.lcm, t.log_help, t.telemetry_rate_help);
   app.add_flag("--quiet", o.quiet, "no event lines (the summary is still printed)");
+  app.add_flag(
+      "--torque", o.torque,
+      "map each drive's torque actual (0x6077, per mille of 0x6076) into its TPDO1 at every SYNC (2 bytes more "
+      "per drive; counted in the bus load; reported per drive at the end)");
 }
 
 }  // namespace cdpr::host

@@ -53,6 +53,7 @@ Result<std::vector<Vec6<double>>> parse_goals(const ProgramOptions& o) {
 Error configure(const ProgramOptions& o, const RunRequest& request, RunSetup& s) {
   const Robot& robot = s.robot();
   s.config = control::make_controller_config(robot, o.rate, bus::WinchLimits{o.max_speed, o.max_accel});
+  s.config.master.torque = o.torque;
   if (request.configure) {
     if (Error e = request.configure(robot, s.config)) return e;
   }

@@ -17,8 +17,6 @@ constexpr std::uint16_t kModesDisplay = 0x6061;
 constexpr std::uint16_t kQuickStopOption = 0x605A;
 constexpr std::uint16_t kFaultReactionOption = 0x605E;
 constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
-constexpr std::uint16_t kRatedTorque = 0x6076;   // mN·m (CiA 402: the motor's rated torque)
-constexpr std::uint16_t kTorqueActual = 0x6077;  // per mille of 0x6076
 // CiA 301 SDO abort codes the drive's server gives beyond lib's.
 constexpr std::uint32_t kAbortReadOnly = 0x06010002u;
 constexpr std::uint32_t kAbortNoSubindex = 0x06090011u;
@@ -124,7 +122,7 @@ void VirtualDrive::send_tpdo(const Pdo& p, FrameBuffer& tx) {
       last_sent_statusword_ = static_cast<std::uint16_t>(values[j]);  // only a PDO that carries it counts
     }
     if (index == object::kPositionActual) values[j] = static_cast<std::uint32_t>(position());
-    if (index == kTorqueActual) values[j] = static_cast<std::uint16_t>(torque_permille_);
+    if (index == object::kTorqueActual) values[j] = static_cast<std::uint16_t>(torque_permille_);
   }
   CanFrame f;
   if (encode_pdo(p.cob, p.mapping, values, f)) send(f, tx);
@@ -150,9 +148,10 @@ SdoResponse VirtualDrive::serve_sdo(const SdoRequest& req) {
     resp.value = req.index == object::kStatusword       ? statusword_of(state_)
                  : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
                  : req.index == kModesDisplay           ? od(object::kModesOfOperation, 0)
-                 : req.index == kTorqueActual           ? static_cast<std::uint16_t>(torque_permille_)
-                 : req.index == kRatedTorque ? static_cast<std::uint32_t>(std::lround(config_.rated_torque * 1e3))
-                                             : od(req.index, req.subindex);
+                 : req.index == object::kTorqueActual   ? static_cast<std::uint16_t>(torque_permille_)
+                 : req.index == object::kRatedTorque
+                     ? static_cast<std::uint32_t>(std::lround(config_.rated_torque * 1e3))
+                     : od(req.index, req.subindex);
     return resp;
   }
   if (e->access != OdAccess::kRw) return abort(kAbortReadOnly);

@@ -353,7 +353,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
   tc.block_when_full = !so.realtime;
   const control::ControllerConfig& c = s.config;
   tc.bus_load = bus::bus_load(bus::BusConfig{s.robot().n, o.rate, 1e6, false, 1000.0 / c.master.heartbeat_period_ms,
-                                             1000.0 / c.master.master_heartbeat_ms},
+                                             1000.0 / c.master.master_heartbeat_ms, c.master.torque},
                               0.7)
                     .load;
   if (Error e = lcm.start(s, o.lcm, o.quiet, tc)) return fail(e);

@@ -94,7 +94,8 @@ Error check_bus(const WinchOptions& w, const Robot& robot, double rate, control:
                     w.bitrate,
                     w.packed,
                     1000.0 / config.master.heartbeat_period_ms,
-                    1000.0 / config.master.master_heartbeat_ms};
+                    1000.0 / config.master.master_heartbeat_ms,
+                    config.master.torque};
   bus::BusLoad load;
   if (bus::check_bus_load(bc, load, w.budget) != Status::kOk) {
     bc.packed = true;
@@ -145,6 +146,9 @@ void summarise(const RunSetup& s, control::WinchController& ctl, const RunOutcom
         i + 1, robot.cables[i].name, robot.cables[i].winch.node_id, ctl.master().actual_length(i), ds.actual_counts,
         r.peak_following[i] * per_count * 1e3, static_cast<long long>(r.peak_following[i]), ctl.peaks().rate[i],
         ctl.peaks().accel[i]);
+    if (s.config.master.torque)
+      std::printf("drive %d (cable %s): torque actual %d per mille of its rated torque (last TPDO)\n", i + 1,
+                  robot.cables[i].name, ds.torque_permille);
   }
   std::printf(
       "stopped %s after %llu cycles (%llu late, %llu periods dropped after stalls; drives enabled during %llu); %u "

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cdpr/bus/bus_load.hpp"
 #include "cdpr/control/move_check.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/host/sim/simulation.hpp"
@@ -26,9 +27,10 @@ struct TorqueRig {
   Robot robot = test::load_robot("unibo-4cable");
   host::Simulation sim;
   Vec6<double> start_pose;
-  explicit TorqueRig(const host::DriveTorqueSettings& torque) {
+  explicit TorqueRig(const host::DriveTorqueSettings& torque, bool mapped = false) {
     host::SimulationConfig sc;
     sc.controller = control::make_controller_config(robot, 1000.0, bus::WinchLimits{2.0, 10.0});
+    sc.controller.master.torque = mapped;  // the master maps 0x6077 into TPDO1
     sc.plant.drives = torque;
     EquilibriumAnalysis start;
     EXPECT_EQ(analyse_at_controlled(robot, test::controlled(4), kFrom, {}, start), Status::kOk);
@@ -120,6 +122,28 @@ TEST(DriveTorque, TheNoiseHasItsRmsAndTheValuesArePerMille) {
   // Gaussian noise of 3 per mille and the rounding's 1/sqrt(12): sqrt(9 + 1/12) = 3.01.
   EXPECT_NEAR(rms, 3.01, 0.3);
   EXPECT_NEAR(mean, 0.0, 0.5);
+}
+
+// Asked to, the master maps 0x6077 into each drive's TPDO1 at bring-up and reads what the drive
+// reports every SYNC; the bus load counts the 2 bytes (20 bits a drive and cycle, worst-case stuffing).
+TEST(DriveTorque, TheMasterMapsItAndReadsIt) {
+  host::DriveTorqueSettings t;
+  t.torque_noise = 0.0;
+  TorqueRig rig(t, true);
+  for (int k = 0; k < 500; ++k) rig.sim.cycle();
+  for (int i = 0; i < 4; ++i) {
+    const bus::DriveStatus& seen = rig.sim.controller().master().drive(i);
+    EXPECT_EQ(seen.torque_permille, rig.sim.drives().drive(i).torque_actual()) << "cable " << i + 1;
+    EXPECT_GT(seen.torque_permille, 50) << "cable " << i + 1;
+  }
+  TorqueRig unmapped(t, false);
+  for (int k = 0; k < 100; ++k) unmapped.sim.cycle();
+  EXPECT_EQ(unmapped.sim.controller().master().drive(0).torque_permille, 0) << "not mapped, not read";
+  bus::BusConfig plain{4, 1000.0, 1e6, false, 10.0, 20.0, false}, with = plain;
+  with.torque = true;
+  EXPECT_EQ(bus::bus_load(with, 0.7).bits_per_cycle - bus::bus_load(plain, 0.7).bits_per_cycle, 4 * 20);
+  plain.packed = with.packed = true;
+  EXPECT_EQ(bus::bus_load(with, 0.7).bits_per_cycle - bus::bus_load(plain, 0.7).bits_per_cycle, 4 * 20);
 }
 
 TEST(DriveTorque, TheObjectsAreInTheDictionary) {

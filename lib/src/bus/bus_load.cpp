@@ -11,10 +11,11 @@ int worst_case_frame_bits(int s) {
 BusLoad bus_load(const BusConfig& c, double budget) {
   BusLoad out;
   int bits = worst_case_frame_bits(0);  // SYNC
+  const int torque = c.torque ? 2 : 0;  // 0x6077 in TPDO1
   if (c.packed) {
-    bits += ((c.drives + 1) / 2) * worst_case_frame_bits(8) + c.drives * worst_case_frame_bits(4);
+    bits += ((c.drives + 1) / 2) * worst_case_frame_bits(8) + c.drives * worst_case_frame_bits(4 + torque);
   } else {
-    bits += c.drives * (worst_case_frame_bits(4) + worst_case_frame_bits(6));
+    bits += c.drives * (worst_case_frame_bits(4) + worst_case_frame_bits(6 + torque));
   }
   out.bits_per_cycle = bits;
   const double heartbeat_bits = (c.drives * c.heartbeat_hz + c.master_heartbeat_hz) * worst_case_frame_bits(1);

@@ -15,6 +15,7 @@ bool Cia402Drive::on_tpdo(const PdoMapping& m, const std::uint32_t* values, bool
   for (int k = 0; k < m.count; ++k) {
     if (m.entries[k].index == object::kStatusword) d.statusword = static_cast<std::uint16_t>(values[k]);
     if (m.entries[k].index == object::kPositionActual) d.actual_counts = static_cast<std::int32_t>(values[k]);
+    if (m.entries[k].index == object::kTorqueActual) d.torque_permille = static_cast<std::int16_t>(values[k]);
   }
   if (on_sync) {
     // Packed: the position counts once a statusword (TPDO2) has been seen since the enable began.

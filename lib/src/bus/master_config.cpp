@@ -14,7 +14,8 @@ PdoMapping mapping(std::initializer_list<PdoEntry> entries) {
   return m;
 }
 constexpr PdoEntry kTarget{object::kTargetPosition, 0, 32}, kDummy{kDummyUnsigned32, 0, 32};
-constexpr PdoEntry kStatuswordEntry{object::kStatusword, 0, 16}, kPosition{object::kPositionActual, 0, 32};
+constexpr PdoEntry kStatuswordEntry{object::kStatusword, 0, 16}, kPosition{object::kPositionActual, 0, 32},
+    kTorque{object::kTorqueActual, 0, 16};
 constexpr std::uint16_t kHeartbeatConsumer = 0x1016;
 constexpr std::uint16_t kAbortConnectionOption = 0x6007;  // CiA 402: reaction to a lost master
 constexpr std::uint32_t kAbortWithFault = 1;
@@ -77,6 +78,8 @@ double quick_stop_deceleration_counts(const DriveConfig& drive) {
 }
 
 PdoMapping tpdo1_mapping(const MasterConfig& config) {
+  if (config.torque)
+    return config.packed ? mapping({kPosition, kTorque}) : mapping({kStatuswordEntry, kPosition, kTorque});
   return config.packed ? mapping({kPosition}) : mapping({kStatuswordEntry, kPosition});
 }
 

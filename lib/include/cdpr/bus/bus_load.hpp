@@ -18,6 +18,7 @@ struct BusConfig {
   bool packed = false;
   double heartbeat_hz = 10.0;         // per drive, 1 byte
   double master_heartbeat_hz = 20.0;  // the master's own heartbeat (drives stop when it is lost)
+  bool torque = false;                // TPDO1 also carries the torque actual (2 bytes)
 };
 
 struct BusLoad {

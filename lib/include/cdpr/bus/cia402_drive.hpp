@@ -20,6 +20,7 @@ struct DriveStatus {
   bool position_known = false;
   bool statusword_known = false;  // (packed) a TPDO2 has arrived since the enable sequence began
   int missed_tpdos = 0;
+  std::int16_t torque_permille = 0;  // 0x6077 when TPDO1 carries it (MasterConfig::torque)
 };
 
 class Cia402Drive {

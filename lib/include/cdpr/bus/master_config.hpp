@@ -39,6 +39,9 @@ struct MasterConfig {
   // (each maps its half, the other half as dummy 0x0007), and lean TPDOs: position only on SYNC
   // (TPDO1, 4 bytes), statusword on change (TPDO2).
   bool packed = false;
+  // The drives' torque actual (0x6077, per mille of 0x6076) in TPDO1 at every SYNC, 2 bytes more per
+  // drive and cycle: what a calibration by the winches measures (issue 21).
+  bool torque = false;
 };
 
 inline constexpr std::uint16_t kDummyUnsigned32 = 0x0007;  // CiA 301 dummy mapping entry

@@ -28,6 +28,7 @@ struct ProgramOptions {
   double max_speed = 1.5, max_accel = 10.0;  // the winch limits every move is checked against
   bool rigid_cables = false;                 // judge tensions with rigid cables (the paper's model), not elastic ones
   bool quiet = false;                        // no event lines
+  bool torque = false;                       // the drives' torque actual (0x6077) in their TPDO1
 };
 
 // What differs between the programs in the shared options: defaults and help.
