@@ -211,7 +211,7 @@ TEST_P(SetpointStream, EqualsTheRecordedReference) {
       }
     }
     std::printf(
-        "%s (%s): %zu setpoints; worst |difference|: pose %.2e, pose rate %.2e, lengths %.2e, rates %.2e, "
+        "%s (%s): %zu setpoints; largest difference: pose %.2e, pose rate %.2e, lengths %.2e, rates %.2e, "
         "tensions %.2e, elastic %.2e\n",
         check.file.c_str(), check.tensions ? "dry run" : "cycle", want.size(), pose.value, pose_rate.value,
         lengths.value, rates.value, tensions.value, elastic.value);

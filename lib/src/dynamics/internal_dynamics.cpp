@@ -11,7 +11,7 @@ namespace cdpr {
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
                          const Vec6<double>& zeta, const Vec6<double>& zeta_dot, const VecN<double>& prescribed,
                          bool with_tensions, PoseKinematics<double>& kin, DynamicsOutput& out, CableOutputs lengths) {
-  const int n = robot.n, lambda = 6 - n;
+  const int n = robot.n;
   if (controlled.n != n) return Status::kInvalidArgument;
   if (motion == ControlledMotion::kPrescribed && prescribed.size() != n) return Status::kInvalidArgument;
   if (motion == ControlledMotion::kLengthsPrescribed && prescribed.size() != n && prescribed.size() != 0)
@@ -22,6 +22,20 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin, controlled, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
+  return internal_dynamics_at(robot, controlled, motion, zeta_dot, prescribed, with_tensions, kin, J_perp, Xi_perp,
+                              out);
+}
+
+Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
+                            const Vec6<double>& zeta_dot, const VecN<double>& prescribed, bool with_tensions,
+                            const PoseKinematics<double>& kin, const Mat6F<double>& J_perp,
+                            const Mat6F<double>& Xi_perp, DynamicsOutput& out) {
+  const int n = robot.n, lambda = 6 - n;
+  if (controlled.n != n || kin.n != n) return Status::kInvalidArgument;
+  if (motion == ControlledMotion::kPrescribed && prescribed.size() != n) return Status::kInvalidArgument;
+  if (motion == ControlledMotion::kLengthsPrescribed && prescribed.size() != n && prescribed.size() != 0)
+    return Status::kInvalidArgument;
+  if (!zeta_dot.allFinite() || !prescribed.allFinite()) return Status::kNotFinite;
 
   // Ḋζ̇ has only an angular part, Ḣ ε̇ (eq. 3).
   const Vec3<double> eps_dot = zeta_dot.tail<3>();
@@ -57,12 +71,8 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   } else {
     // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
     VecN<double> Jdot_zdot(n);
-    for (int i = 0; i < n; ++i) {
-      VecN<double> unit = VecN<double>::Zero(n);
-      unit[i] = 1.0;
-      const Mat6<double> Ki = geometric_stiffness(kin, unit);
-      Jdot_zdot[i] = v.dot(Ki * v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
-    }
+    for (int i = 0; i < n; ++i)
+      Jdot_zdot[i] = unit_stiffness_form(kin.cables[i], v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
     if (prescribed.size() == n) Jdot_zdot -= prescribed;
     MatNN<double> Jd(n, n);
     for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));

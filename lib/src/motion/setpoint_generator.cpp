@@ -10,10 +10,13 @@
 namespace cdpr {
 
 Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const State& x, Vec6<double>& zeta,
-                                  Vec6<double>& zeta_dot, VecN<double>& zd_ddot) {
+                                  Vec6<double>& zeta_dot, VecN<double>& zd_ddot, Mat6F<double>& J_perp,
+                                  Mat6F<double>& Xi_perp) {
   const CoordinateSplit& c = plan_.controlled;
   const int n = c.n, lambda = 6 - n;
-  zeta = last_pose_;
+  // The warm start of the projection below: the last output pose carried along its rate to t (a
+  // first-order guess leaves Newton one step instead of two; the law's phase ignores it).
+  zeta = last_pose_ + (t - last_pose_t_) * last_pose_rate_;
   zeta_dot.setZero();
   for (int j = 0; j < lambda; ++j) {
     zeta[c.free_at(j)] = x.zf[j];
@@ -37,7 +40,6 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
   arrival_at(t, accel_t, lengths, rates, zd_ddot);
   Status st = solve_dependent_coordinates(robot_, lengths, c, zeta, kin_);
   if (st != Status::kOk) return st;
-  Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin_, c, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
   const Vec6<double> rate = J_perp * x.zf_dot;
@@ -72,7 +74,8 @@ Status SetpointGenerator::arrive() {
   // kin_ and now_ may not be at this state: evaluate the pose and its rates under the law.
   Vec6<double> zeta, zeta_dot;
   VecN<double> zd_ddot;
-  Status st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot);
+  Mat6F<double> J_perp, Xi_perp;
+  Status st = pose_of(t_, t_, Phase::kMoving, x_, zeta, zeta_dot, zd_ddot, J_perp, Xi_perp);
   if (st == Status::kOk) st = compute_pose_kinematics(robot_, zeta, kin_);
   if (st != Status::kOk) return st;
   arrival_t0_ = t_;
@@ -81,6 +84,8 @@ Status SetpointGenerator::arrive() {
   const double fastest = arrival_rates_.cwiseAbs().maxCoeff();
   arrival_duration_ = plan_.arrival_deceleration > 0.0 ? fastest / plan_.arrival_deceleration : 0.0;
   last_pose_ = zeta;
+  last_pose_rate_ = zeta_dot;
+  last_pose_t_ = t_;
   phase_ = arrival_duration_ > 0.0 ? Phase::kArriving : Phase::kHolding;
   return Status::kOk;
 }
@@ -93,14 +98,18 @@ double SetpointGenerator::next_corner(double t) {
 
 Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const State& x, bool output, Evaluation& e) {
   VecN<double> zd_ddot;
-  Status st = pose_of(t, accel_t, phase, x, e.zeta, e.zeta_dot, zd_ddot);
+  Mat6F<double> J_perp, Xi_perp;
+  Status st = pose_of(t, accel_t, phase, x, e.zeta, e.zeta_dot, zd_ddot, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
   const bool tensions = output && (dry_run_ || plan_.stream_tensions);
   DynamicsOutput dyn;
-  st = internal_dynamics(robot_, plan_.controlled,
-                         phase == Phase::kMoving ? ControlledMotion::kPrescribed : ControlledMotion::kLengthsPrescribed,
-                         e.zeta, e.zeta_dot, zd_ddot, tensions, kin_, dyn,
-                         output ? CableOutputs::kAll : CableOutputs::kDirections);
+  if (phase == Phase::kMoving) {
+    st = internal_dynamics(robot_, plan_.controlled, ControlledMotion::kPrescribed, e.zeta, e.zeta_dot, zd_ddot,
+                           tensions, kin_, dyn, output ? CableOutputs::kAll : CableOutputs::kDirections);
+  } else {  // the projection left kin_ and the bases at this pose
+    st = internal_dynamics_at(robot_, plan_.controlled, ControlledMotion::kLengthsPrescribed, e.zeta_dot, zd_ddot,
+                              tensions, kin_, J_perp, Xi_perp, dyn);
+  }
   if (st != Status::kOk) return st;
   if (!dyn.free_acceleration.allFinite()) return Status::kNotFinite;
   e.dx.zf = x.zf_dot;
@@ -111,6 +120,8 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
       VecN<double> accel;
       arrival_at(t, accel_t, e.lengths, e.length_rates, accel);
       last_pose_ = e.zeta;
+      last_pose_rate_ = e.zeta_dot;
+      last_pose_t_ = t;
     } else {
       e.lengths = kin_.lengths;
       e.length_rates = kin_.J * e.zeta_dot;
@@ -236,6 +247,8 @@ void SetpointGenerator::reset() {
   last_request_ = 0.0;
   phase_ = Phase::kMoving;
   last_pose_ = start_c_;
+  last_pose_rate_.setZero();
+  last_pose_t_ = 0.0;
   diverged_coordinate_ = -1;
   diverged_time_ = 0.0;
   x_.zf.resize(lambda);

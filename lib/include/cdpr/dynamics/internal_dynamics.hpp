@@ -33,4 +33,11 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
                          bool with_tensions, PoseKinematics<double>& kin, DynamicsOutput& out,
                          CableOutputs lengths = CableOutputs::kAll);
 
+// The same with `kin` already at the pose and the free-motion bases J⊥, Ξ⊥ there (for a caller that
+// had to compute them anyway: the generator's projection onto the prescribed lengths).
+Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
+                            const Vec6<double>& zeta_dot, const VecN<double>& prescribed, bool with_tensions,
+                            const PoseKinematics<double>& kin, const Mat6F<double>& J_perp,
+                            const Mat6F<double>& Xi_perp, DynamicsOutput& out);
+
 }  // namespace cdpr

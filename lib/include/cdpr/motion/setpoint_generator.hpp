@@ -154,8 +154,10 @@ class SetpointGenerator {
   void reset();
   // `accel_t`: where the law's acceleration is sampled (inside the current piece).
   Status evaluate(double t, double accel_t, Phase phase, const State& x, bool output, Evaluation& e);
+  // With the lengths prescribed (arriving, holding) it also leaves kin_ at the pose and returns the
+  // free-motion bases there.
   Status pose_of(double t, double accel_t, Phase phase, const State& x, Vec6<double>& zeta, Vec6<double>& zeta_dot,
-                 VecN<double>& zd_ddot);
+                 VecN<double>& zd_ddot, Mat6F<double>& J_perp, Mat6F<double>& Xi_perp);
   double accel_time_after(double t);  // inside the piece that starts at t
   Status output_at_now();
   Status piece(double b);
@@ -184,7 +186,9 @@ class SetpointGenerator {
   // to rest in the common `arrival_duration_`.
   double arrival_t0_ = 0.0, arrival_duration_ = 0.0;
   VecN<double> arrival_lengths_, arrival_rates_;
-  Vec6<double> last_pose_ = Vec6<double>::Zero();  // warm start for the prescribed-lengths projection
+  // Warm start for the prescribed-lengths projection: the last output pose, its rate and time.
+  Vec6<double> last_pose_ = Vec6<double>::Zero(), last_pose_rate_ = Vec6<double>::Zero();
+  double last_pose_t_ = 0.0;
   PoseKinematics<double> kin_;
 };
 

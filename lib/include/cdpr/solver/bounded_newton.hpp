@@ -46,12 +46,13 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
       x_trial = x + dx;
       if (problem.evaluate(x_trial, r_trial, J_trial) == Status::kOk &&
           r_trial.template lpNorm<Eigen::Infinity>() <= r.template lpNorm<Eigen::Infinity>()) {
-        x = x_trial;
+        x = x_trial;  // the problem's workspace is already at it
         r = r_trial;
         J = J_trial;
         report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
+      } else {
+        problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
       }
-      problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
       return Status::kOk;
     }
     S alpha(1);

@@ -36,6 +36,20 @@ Mat6<S> geometric_stiffness(const PoseKinematics<S>& kin, const VecN<S>& tension
   return K;
 }
 
+// vᵀ K_i v for cable i at unit tension (K_i: cable i's term of eq. 37), v = [v_p; ω], without
+// forming K_i: with g = v_p − a′_i × ω and T_i symmetric the four blocks collapse to
+//   gᵀ T_i g + ωᵀ t̃_i ã′_i ω = (sinψ/(u·ρ*)) (w·g)² + (n·g)²/‖ρ‖ + (ω·a′)(t·ω) − ‖ω‖² (t·a′).
+// It is the (J̇ζ̇)_i term of the internal dynamics at prescribed lengths (eq. 33-36), every stage of
+// every held period of a dry run: a few dozen operations instead of a 6 × 6 matrix per cable.
+template <class S>
+S unit_stiffness_form(const CableGeometry<S>& c, const Vec6<S>& v) {
+  const Vec3<S> omega = v.template tail<3>();
+  const Vec3<S> g = v.template head<3>() - c.a_prime.cross(omega);
+  const S wg = c.w.dot(g), ng = c.n.dot(g);
+  return (c.sin_psi / c.swivel_offset) * wg * wg + ng * ng / c.rho_norm + omega.dot(c.a_prime) * c.t.dot(omega) -
+         omega.squaredNorm() * c.t.dot(c.a_prime);
+}
+
 // K + Q (eq. 37 + 39): −∂(f − Ξᵀτ)/∂ζ = (K + Q) D.
 template <class S>
 Mat6<S> stiffness_with_load(const RobotT<S>& robot, const PoseKinematics<S>& kin, const VecN<S>& tensions) {
