@@ -85,6 +85,14 @@ void BM_ControllerStepMoving(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerStepMoving)->DenseRange(2, 4)->UseManualTime()->ComputeStatistics("max", worst);
 
+// The same over a fixed number of steps (two whole moves of the 4-cable shuttle: the law, the
+// arrival ramp at prescribed lengths, the next move's start), so that callgrind's count per step
+// compares one build with another on the same mix of phases.
+void BM_ControllerStepMovingFixed(benchmark::State& state) {
+  run(state, false);
+}
+BENCHMARK(BM_ControllerStepMovingFixed)->Arg(4)->Iterations(6000)->UseManualTime();
+
 // The whole simulated cycle: port, controller step, loopback bus, the simulated drives.
 void BM_SimulatedCycleMoving(benchmark::State& state) {
   run(state, true);

@@ -24,6 +24,23 @@ struct NewtonReport {
   double residual = 0.0;  // ‖r‖∞ at exit
 };
 
+// dx = −J⁻¹ r, or false when J is numerically singular. Up to 5 unknowns (the prescribed-lengths
+// projection of every stage of a dry run's arrival and hold: n ≤ 5) through solve_small's fixed-size
+// routes, a fraction of the fixed-capacity FullPivLU's cost; the equilibria (6 and 6 + n unknowns)
+// keep the rank-revealing LU.
+template <class S>
+bool newton_step(const MatUU<S>& J, const VecU<S>& r, VecU<S>& dx) {
+  if (J.rows() <= 5) {
+    if (!solve_small(J, r, dx)) return false;
+    dx = -dx;
+    return true;
+  }
+  const Eigen::FullPivLU<MatUU<S>> lu = rank_revealing_lu(J);
+  if (!lu.isInvertible()) return false;
+  dx = -lu.solve(r);
+  return true;
+}
+
 template <class S, class Problem>
 Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options, NewtonReport& report) {
   const int m = problem.size();
@@ -36,9 +53,7 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
     report.iterations = it;
     report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
     if (report.residual <= options.tolerance && polished) return Status::kOk;
-    const Eigen::FullPivLU<MatUU<S>> lu = rank_revealing_lu(J);
-    if (!lu.isInvertible()) return Status::kSingular;
-    dx = -lu.solve(r);
+    if (!newton_step(J, r, dx)) return Status::kSingular;
     problem.limit_step(x, dx);
     if (report.residual <= options.tolerance) {
       // One more full step from inside the tolerance: Newton's quadratic convergence takes the
