@@ -2,18 +2,40 @@
 
 #include <cmath>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 #include "cdpr/dynamics/mass_matrix.hpp"
-#include "cdpr/solver/dense_solve.hpp"
 
 namespace cdpr {
 namespace {
 
-// Heap-free on the target (see solver/dense_solve.hpp): the two-sided Jacobi SVD of a square matrix.
-using Svd = Eigen::JacobiSVD<MatNN<double>, Eigen::NoQRPreconditioner>;
-using Mat6N =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxCables>;  // run-time sizes, as solve_small takes
+// The eigen decomposition of the symmetric positive definite n × n matrix B by Eigen's self-adjoint
+// solver on a fixed-size copy (heap-free at fixed sizes; the two-sided Jacobi SVD it replaced cost
+// several times more): eigenvalues ascending, eigenvectors as columns.
+template <int N>
+bool symmetric_eigen(const MatNN<double>& B, VecN<double>& w2, MatNN<double>& V) {
+  using Square = Eigen::Matrix<double, N, N>;
+  const Eigen::SelfAdjointEigenSolver<Square> eig{Square(B)};
+  if (eig.info() != Eigen::Success) return false;
+  w2 = eig.eigenvalues();
+  V = eig.eigenvectors();
+  return true;
+}
+
+bool symmetric_eigen(const MatNN<double>& B, VecN<double>& w2, MatNN<double>& V) {
+  switch (B.rows()) {
+    case 2:
+      return symmetric_eigen<2>(B, w2, V);
+    case 3:
+      return symmetric_eigen<3>(B, w2, V);
+    case 4:
+      return symmetric_eigen<4>(B, w2, V);
+    case 5:
+      return symmetric_eigen<5>(B, w2, V);
+    default:
+      return false;
+  }
+}
 
 constexpr double kMaxModalDamping = 0.95;
 
@@ -29,22 +51,17 @@ Status decompose(const Robot& robot, const CableElasticity& e, const Mat3<double
     if (!(l0[i] > 0.0)) return Status::kInvalidArgument;
     sqrt_k[i] = std::sqrt(e.ea / l0[i]);
   }
-  // solve_small takes run-time sizes (it dispatches to a fixed-size route).
-  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M = mass_matrix(robot, R);
-  const Mat6N XiT = Xi.transpose();
-  Mat6N X;
-  if (!solve_small(M, XiT, X)) return Status::kSingular;
-  MatNN<double> B = sqrt_k.asDiagonal() * (Xi * X) * sqrt_k.asDiagonal();
+  // Y = M⁻¹ Ξᵀ column by column in closed form; B = K^{1/2} Ξ Y K^{1/2}, symmetrised.
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxCables> Y(6, n);
+  for (int i = 0; i < n; ++i) Y.col(i) = mass_matrix_solve(robot, R, Vec6<double>(Xi.row(i).transpose()));
+  MatNN<double> B = sqrt_k.asDiagonal() * (Xi * Y) * sqrt_k.asDiagonal();
   B = (0.5 * (B + B.transpose())).eval();
-  const Svd svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  V.resize(n, n);
+  VecN<double> eigenvalues;
+  if (!symmetric_eigen(B, eigenvalues, V)) return Status::kSingular;
   const double sqrt_m = std::sqrt(robot.mass);
   for (int j = 0; j < n; ++j) {
-    const int from = n - 1 - j;  // singular values come descending
-    const double w2 = svd.singularValues()[from];
-    // A symmetric matrix has U = V column by column iff it is positive definite.
-    if (!(w2 > 0.0) || svd.matrixU().col(from).dot(svd.matrixV().col(from)) < 0.5) return Status::kSingular;
-    V.col(j) = svd.matrixU().col(from);
+    const double w2 = eigenvalues[j];
+    if (!(w2 > 0.0)) return Status::kSingular;  // B = K^{1/2} Ξ M⁻¹ Ξᵀ K^{1/2} is positive definite
     out.omega[j] = std::sqrt(w2);
     // 2 ζ_j ω_j = vⱼᵀ (2 ζ_c √m K^{1/2} A) vⱼ = 2 ζ_c √m ω_j² vⱼᵀ K^{-1/2} vⱼ (the projected damping).
     double q = 0.0;
