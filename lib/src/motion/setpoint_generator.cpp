@@ -38,7 +38,9 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
   // ζ̇_d = J_d⁻¹(l̇ − J_f ζ̇_f); `zd_ddot` returns l̈ for the dynamics.
   VecN<double> lengths, rates;
   arrival_at(t, accel_t, lengths, rates, zd_ddot);
-  Status st = solve_dependent_coordinates(robot_, lengths, c, zeta, kin_);
+  NewtonOptions newton;
+  newton.polish = false;  // warm-started: the tolerance (1e-11 m) is reached in one step, at ~1e-14
+  Status st = solve_dependent_coordinates(robot_, lengths, c, zeta, kin_, newton);
   if (st != Status::kOk) return st;
   st = free_motion_basis(kin_, c, J_perp, Xi_perp);
   if (st != Status::kOk) return st;

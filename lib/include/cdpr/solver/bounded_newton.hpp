@@ -17,6 +17,10 @@ struct NewtonOptions {
   int max_iterations = 60;
   int max_backtracks = 16;
   double tolerance = 1e-11;  // on ‖r‖∞, in the problem's (scaled) units
+  // One more full step from inside the tolerance (round-off instead of the tolerance). A caller
+  // that starts within a step of the solution every time (the generator's projection, warm-started
+  // from the last period) may skip it: one Newton step from 1e-7 m already leaves about 1e-14 m.
+  bool polish = true;
 };
 
 struct NewtonReport {
@@ -52,7 +56,7 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
   for (int it = 0; it <= options.max_iterations; ++it) {
     report.iterations = it;
     report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
-    if (report.residual <= options.tolerance && polished) return Status::kOk;
+    if (report.residual <= options.tolerance && (polished || !options.polish)) return Status::kOk;
     if (!newton_step(J, r, dx)) return Status::kSingular;
     problem.limit_step(x, dx);
     if (report.residual <= options.tolerance) {
