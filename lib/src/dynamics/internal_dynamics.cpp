@@ -8,6 +8,69 @@
 
 namespace cdpr {
 
+namespace {
+
+// The terms of the platform's balance M D ζ̈ + Ξᵀτ = f − (M Ḋ + C D) ζ̇ at one state (eq. 24-25).
+struct Balance {
+  Vec6<double> D_dot_zeta_dot;  // Ḋζ̇
+  Mat6<double> M;
+  Vec6<double> v;     // D ζ̇
+  Vec6<double> bias;  // f − (M Ḋ + C D) ζ̇
+};
+
+Balance balance_terms(const Robot& robot, const Vec6<double>& zeta_dot, const PoseKinematics<double>& kin) {
+  Balance b;
+  // Ḋζ̇ has only an angular part, Ḣ ε̇ (eq. 3).
+  const Vec3<double> eps_dot = zeta_dot.tail<3>();
+  const Vec3<double> H_dot_eps_dot = angular_velocity_map_rate(robot.angles, kin.trig, eps_dot) * eps_dot;
+  b.D_dot_zeta_dot << 0.0, 0.0, 0.0, H_dot_eps_dot;
+  b.M = mass_matrix(robot, kin.R);
+  b.v << zeta_dot.head<3>(), kin.H * eps_dot;
+  const Vec3<double> omega = b.v.tail<3>();
+  const Vec3<double> s = kin.R * robot.com;
+  Vec6<double> Cv;  // C v of eq. (25): [−m ω × (s′ × ω); ω × (I_P ω)]
+  Cv.head<3>() = -robot.mass * omega.cross(Vec3<double>(s.cross(omega)));
+  Cv.tail<3>() = omega.cross(Vec3<double>(b.M.bottomRightCorner<3, 3>() * omega));
+  const Vec6<double> f = external_wrench(robot, kin.R);
+  b.bias = f - b.M * b.D_dot_zeta_dot - Cv;
+  return b;
+}
+
+// ζ_d prescribed: the full balance as one 6 × 6 system in [ζ̈_f; τ],
+//   [(M D)_f  Ξᵀ] [ζ̈_f; τ] = f − (M Ḋ + C D) ζ̇ − (M D)_d ζ̈_d,
+// whose first λ rows projected on Ξ⊥ are eq. (68) (Ξ⊥ᵀΞᵀ = 0), so ζ̈_f is the same. It needs no
+// free-motion basis (J_d⁻¹ J_f and Ξ⊥ᵀ M D): one elimination, and the tensions come with it.
+Status prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
+                           const VecN<double>& zd_ddot, bool with_tensions, const PoseKinematics<double>& kin,
+                           DynamicsOutput& out) {
+  const int n = robot.n, lambda = 6 - n;
+  const Balance c = balance_terms(robot, zeta_dot, kin);
+  Vec6<double> zd = Vec6<double>::Zero();  // ζ̈ with the free entries zero
+  for (int k = 0; k < n; ++k) zd[controlled.dependent_at(k)] = zd_ddot[k];
+  Vec6<double> D_zd;
+  D_zd << zd.head<3>(), kin.H * zd.tail<3>();
+  // Run-time sizes, as solve_small takes (it dispatches to the fixed 6 × 6 route).
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> b = c.bias - c.M * D_zd;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> A(6, 6);
+  for (int j = 0; j < lambda; ++j) {
+    const int i =
+        controlled.free_at(j);  // column i of M D: M's for a position, M's angular block times H's for an angle
+    if (i < 3)
+      A.col(j) = c.M.col(i);
+    else
+      A.col(j) = c.M.rightCols<3>() * kin.H.col(i - 3);
+  }
+  for (int i = 0; i < n; ++i) A.col(lambda + i) = kin.Xi.row(i).transpose();
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x;
+  if (!solve_small(A, b, x)) return Status::kSingular;
+  out.free_acceleration = x.head(lambda);
+  out.controlled_acceleration = zd_ddot;
+  if (with_tensions) out.tensions = x.tail(n);
+  return Status::kOk;
+}
+
+}  // namespace
+
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
                          const Vec6<double>& zeta, const Vec6<double>& zeta_dot, const VecN<double>& prescribed,
                          bool with_tensions, PoseKinematics<double>& kin, DynamicsOutput& out, CableOutputs lengths) {
@@ -19,6 +82,8 @@ Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, 
   if (!zeta_dot.allFinite() || !prescribed.allFinite()) return Status::kNotFinite;
   Status st = compute_pose_kinematics(robot, zeta, kin, lengths);
   if (st != Status::kOk) return st;
+  if (motion == ControlledMotion::kPrescribed)
+    return prescribed_dynamics(robot, controlled, zeta_dot, prescribed, with_tensions, kin, out);
   Mat6F<double> J_perp, Xi_perp;
   st = free_motion_basis(kin, controlled, J_perp, Xi_perp);
   if (st != Status::kOk) return st;
@@ -36,22 +101,15 @@ Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlle
   if (motion == ControlledMotion::kLengthsPrescribed && prescribed.size() != n && prescribed.size() != 0)
     return Status::kInvalidArgument;
   if (!zeta_dot.allFinite() || !prescribed.allFinite()) return Status::kNotFinite;
+  if (motion == ControlledMotion::kPrescribed)
+    return prescribed_dynamics(robot, controlled, zeta_dot, prescribed, with_tensions, kin, out);
 
-  // Ḋζ̇ has only an angular part, Ḣ ε̇ (eq. 3).
-  const Vec3<double> eps_dot = zeta_dot.tail<3>();
-  const Vec3<double> H_dot_eps_dot = angular_velocity_map_rate(robot.angles, kin.trig, eps_dot) * eps_dot;
-  Vec6<double> D_dot_zeta_dot;
-  D_dot_zeta_dot << 0.0, 0.0, 0.0, H_dot_eps_dot;
-  const Mat6<double> M = mass_matrix(robot, kin.R);
-  Vec6<double> v;  // v = D ζ̇
-  v << zeta_dot.head<3>(), kin.H * eps_dot;
-  const Vec3<double> omega = v.tail<3>();
-  const Vec3<double> s = kin.R * robot.com;
-  Vec6<double> Cv;  // C v of eq. (25): [−m ω × (s′ × ω); ω × (I_P ω)]
-  Cv.head<3>() = -robot.mass * omega.cross(Vec3<double>(s.cross(omega)));
-  Cv.tail<3>() = omega.cross(Vec3<double>(M.bottomRightCorner<3, 3>() * omega));
-  const Vec6<double> f = external_wrench(robot, kin.R);
-  const Vec6<double> bias = f - M * D_dot_zeta_dot - Cv;  // f − (M Ḋ + C D) ζ̇
+  // The lengths prescribed: eq. (68) on Ξ⊥ with ζ̈_d from the lengths' second derivative.
+  const Balance c = balance_terms(robot, zeta_dot, kin);
+  const Mat6<double>& M = c.M;
+  const Vec6<double>& v = c.v;
+  const Vec6<double>& D_dot_zeta_dot = c.D_dot_zeta_dot;
+  const Vec6<double>& bias = c.bias;
 
   // M_P = Ξ⊥ᵀ M D (eq. 66, before Pᵀ); D = blockdiag(I, H).
   using MatF6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxFree, 6>;
@@ -64,28 +122,21 @@ Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlle
   VecF<double> rhs = Xi_perp.transpose() * bias;
   for (int j = 0; j < lambda; ++j) Mf.col(j) = MP.col(controlled.free_at(j));
   for (int k = 0; k < n; ++k) Md.col(k) = MP.col(controlled.dependent_at(k));
-  if (motion == ControlledMotion::kPrescribed) {
-    rhs -= Md * prescribed;
-    out.controlled_acceleration = prescribed;
-    if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
-  } else {
-    // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
-    VecN<double> Jdot_zdot(n);
-    for (int i = 0; i < n; ++i)
-      Jdot_zdot[i] = unit_stiffness_form(kin.cables[i], v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
-    if (prescribed.size() == n) Jdot_zdot -= prescribed;
-    MatNN<double> Jd(n, n);
-    for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
-    VecN<double> drift;  // J_d⁻¹ (J̇ζ̇ − l̈)
-    if (!solve_small(Jd, Jdot_zdot, drift)) return Status::kSingular;
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
-    for (int k = 0; k < n; ++k)
-      for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
-    Mf -= Md * X;
-    rhs += Md * drift;
-    if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
-    out.controlled_acceleration = -X * out.free_acceleration - drift;
-  }
+  // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
+  VecN<double> Jdot_zdot(n);
+  for (int i = 0; i < n; ++i) Jdot_zdot[i] = unit_stiffness_form(kin.cables[i], v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
+  if (prescribed.size() == n) Jdot_zdot -= prescribed;
+  MatNN<double> Jd(n, n);
+  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
+  VecN<double> drift;  // J_d⁻¹ (J̇ζ̇ − l̈)
+  if (!solve_small(Jd, Jdot_zdot, drift)) return Status::kSingular;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
+  Mf -= Md * X;
+  rhs += Md * drift;
+  if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
+  out.controlled_acceleration = -X * out.free_acceleration - drift;
 
   if (with_tensions) {
     Vec6<double> zeta_ddot;
