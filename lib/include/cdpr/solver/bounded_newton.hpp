@@ -17,12 +17,33 @@ struct NewtonOptions {
   int max_iterations = 60;
   int max_backtracks = 16;
   double tolerance = 1e-11;  // on ‖r‖∞, in the problem's (scaled) units
+  // One more full step from inside the tolerance (round-off instead of the tolerance). A caller
+  // that starts within a step of the solution every time (the generator's projection, warm-started
+  // from the last period) may skip it: one Newton step from 1e-7 m already leaves about 1e-14 m.
+  bool polish = true;
 };
 
 struct NewtonReport {
   int iterations = 0;
   double residual = 0.0;  // ‖r‖∞ at exit
 };
+
+// dx = −J⁻¹ r, or false when J is numerically singular. Up to 5 unknowns (the prescribed-lengths
+// projection of every stage of a dry run's arrival and hold: n ≤ 5) through solve_small's fixed-size
+// routes, a fraction of the fixed-capacity FullPivLU's cost; the equilibria (6 and 6 + n unknowns)
+// keep the rank-revealing LU.
+template <class S>
+bool newton_step(const MatUU<S>& J, const VecU<S>& r, VecU<S>& dx) {
+  if (J.rows() <= 5) {
+    if (!solve_small(J, r, dx)) return false;
+    dx = -dx;
+    return true;
+  }
+  const Eigen::FullPivLU<MatUU<S>> lu = rank_revealing_lu(J);
+  if (!lu.isInvertible()) return false;
+  dx = -lu.solve(r);
+  return true;
+}
 
 template <class S, class Problem>
 Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options, NewtonReport& report) {
@@ -35,10 +56,8 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
   for (int it = 0; it <= options.max_iterations; ++it) {
     report.iterations = it;
     report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
-    if (report.residual <= options.tolerance && polished) return Status::kOk;
-    const Eigen::FullPivLU<MatUU<S>> lu = rank_revealing_lu(J);
-    if (!lu.isInvertible()) return Status::kSingular;
-    dx = -lu.solve(r);
+    if (report.residual <= options.tolerance && (polished || !options.polish)) return Status::kOk;
+    if (!newton_step(J, r, dx)) return Status::kSingular;
     problem.limit_step(x, dx);
     if (report.residual <= options.tolerance) {
       // One more full step from inside the tolerance: Newton's quadratic convergence takes the
@@ -46,12 +65,13 @@ Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options
       x_trial = x + dx;
       if (problem.evaluate(x_trial, r_trial, J_trial) == Status::kOk &&
           r_trial.template lpNorm<Eigen::Infinity>() <= r.template lpNorm<Eigen::Infinity>()) {
-        x = x_trial;
+        x = x_trial;  // the problem's workspace is already at it
         r = r_trial;
         J = J_trial;
         report.residual = static_cast<double>(r.template lpNorm<Eigen::Infinity>());
+      } else {
+        problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
       }
-      problem.evaluate(x, r, J);  // leave the problem's workspace at the accepted x
       return Status::kOk;
     }
     S alpha(1);
