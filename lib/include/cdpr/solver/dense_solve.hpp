@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/LU>
-#include <utility>
 
 #include "cdpr/capacity.hpp"
 
@@ -60,54 +59,17 @@ bool solve_fixed_impl(const MatA& a, const MatB& b, MatX& x) {
       x.col(j) = xj;
     }
   } else {
-    // Gaussian elimination with partial pivoting on the fixed-size copy (5 × 5, 6 × 6: the full
-    // balance of the internal dynamics, eq. 65-68 with the tensions, in every evaluation of the
-    // cycle): unrolled, a fraction of FullPivLU's full pivot search. det A is the product of the
-    // pivots, for the same rank test.
-    S lu[N][N];  // plain arrays: the loops below unroll completely at these sizes
-    for (int i = 0; i < N; ++i)
-      for (int j = 0; j < N; ++j) lu[i][j] = fixed(i, j);
-    int perm[N];
-    S det(1);
-    for (int k = 0; k < N; ++k) {
-      int p = k;
-      S best = abs(lu[k][k]);
-      for (int i = k + 1; i < N; ++i) {
-        const S candidate = abs(lu[i][k]);
-        if (candidate > best) {
-          best = candidate;
-          p = i;
-        }
-      }
-      perm[k] = p;
-      if (p != k) {
-        for (int j = 0; j < N; ++j) std::swap(lu[k][j], lu[p][j]);
-        det = -det;
-      }
-      const S pivot = lu[k][k];
-      det *= pivot;
-      if (!(best > S(0))) return false;
-      const S inverse = S(1) / pivot;
-      for (int i = k + 1; i < N; ++i) {
-        const S l = lu[i][k] * inverse;
-        lu[i][k] = l;
-        for (int j = k + 1; j < N; ++j) lu[i][j] -= l * lu[k][j];
-      }
-    }
-    if (!(abs(det) > S(kSingularThreshold) * scale)) return false;
+    // Eigen's partial-pivot LU on the fixed-size copy (5 × 5, 6 × 6: the full balance of the
+    // internal dynamics, eq. 65-68 with the tensions, in every evaluation of the cycle): a
+    // fraction of FullPivLU's full pivot search, heap-free at a fixed size. det A (the product of
+    // the pivots) for the same scale-free rank test; a singular A is refused before the solve.
+    const Eigen::PartialPivLU<Square> lu(fixed);
+    if (!(abs(lu.determinant()) > S(kSingularThreshold) * scale)) return false;
     x.resize(N, b.cols());
-    for (Eigen::Index c = 0; c < b.cols(); ++c) {
-      S y[N];
-      for (int i = 0; i < N; ++i) y[i] = b(i, c);
-      for (int k = 0; k < N; ++k)  // the row swaps first: L's rows are in their final order
-        if (perm[k] != k) std::swap(y[k], y[perm[k]]);
-      for (int k = 0; k < N; ++k)
-        for (int i = k + 1; i < N; ++i) y[i] -= lu[i][k] * y[k];
-      for (int k = N - 1; k >= 0; --k) {
-        for (int j = k + 1; j < N; ++j) y[k] -= lu[k][j] * y[j];
-        y[k] /= lu[k][k];
-      }
-      for (int i = 0; i < N; ++i) x(i, c) = y[i];
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      const Column bj = b.col(j);
+      const Column xj = lu.solve(bj);
+      x.col(j) = xj;
     }
   }
   return true;
@@ -129,7 +91,7 @@ bool solve_fixed(const MatA& a, const MatB& b, MatX& x) {
 
 // X = A⁻¹ B for the small square systems of the control cycle (J_d, M_f, ΞΞᵀ: 1 ≤ size ≤ 6), or
 // false when A is numerically singular. The run-time size selects a fixed-size route (Eigen's
-// closed-form inverse up to 4 × 4, partial-pivot elimination above), several times cheaper than the fixed-capacity
+// closed-form inverse up to 4 × 4, its partial-pivot LU above), several times cheaper than the fixed-capacity
 // dynamic FullPivLU and just as heap-free.
 template <class MatA, class MatB, class MatX>
 bool solve_small(const MatA& a, const MatB& b, MatX& x) {
