@@ -77,7 +77,7 @@ if line '^no CAP_SYS_RESOURCE here' "$work/inside.out"; then
   # reproduced. What is checked: it runs as cdpr without capabilities and says it has no SCHED_FIFO.
   line 'SCHED_FIFO not permitted' "$work/run.out" ||
     { echo "FAIL: SCHED_FIFO granted with a hard RLIMIT_RTPRIO of 0 and no capability?"; cat "$work/run.out"; exit 1; }
-  echo "NOT CHECKED on this machine (no CAP_SYS_RESOURCE, hard RLIMIT_RTPRIO $(ulimit -Hr)): SCHED_FIFO under the unit's LimitRTPRIO"
+  echo "NOT CHECKED on this machine (no CAP_SYS_RESOURCE, hard RLIMIT_RTPRIO $(ulimit -Hr)): SCHED_FIFO under the unit's LimitRTPRIO (ctest realtime_limits checks it in a VM)"
 else
   line 'SCHED_FIFO priority' "$work/run.out" && ! line 'SCHED_FIFO not permitted' "$work/run.out" ||
     { echo "FAIL: SCHED_FIFO not granted to the cdpr user under LimitRTPRIO:"; cat "$work/run.out"; exit 1; }
