@@ -26,12 +26,7 @@ void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& 
       ->expected(1, 6);
   add_move_options(app, o.move);
   add_simulated_drive_options(app, o.drives);
-  app.add_option("--max-cable-speed", o.max_speed, "winch limit: cable speed (m/s)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--max-cable-accel", o.max_accel, "winch limit: cable acceleration (m/s^2)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_winch_limit_options(app, o.max_speed, o.max_accel);
   app.add_flag("--rigid-cables,--rigid-prediction", o.rigid_cables,
                "judge a move's tensions with rigid cables (the paper's model) instead of the elastic ones of the robot "
                "file (or of the plant)");

@@ -1,5 +1,6 @@
 #include "cdpr/host/sim/virtual_drive.hpp"
 
+#include "cdpr/capacity.hpp"
 #include "cdpr/host/sim/virtual_drive_objects.hpp"
 
 #include <algorithm>
@@ -386,7 +387,7 @@ void VirtualDrive::sense_torque() {
   const bool powered = state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive ||
                        state_ == DriveState::kFaultReactionActive;
   // The motor's speed winding in (rad/s): counts fall as the cable winds in when length_sign is +1.
-  const double omega_in = -config_.length_sign * velocity_ * 2.0 * 3.14159265358979323846 / config_.counts_per_rev;
+  const double omega_in = -config_.length_sign * velocity_ * 2.0 * kPi / config_.counts_per_rev;
   const double coulomb = omega_in > 0.0 ? config_.coulomb_friction : omega_in < 0.0 ? -config_.coulomb_friction : 0.0;
   sensed_tension_ = tension_;
   motor_torque_ = powered ? tension_ * config_.torque_per_newton + coulomb + config_.viscous_friction * omega_in : 0.0;

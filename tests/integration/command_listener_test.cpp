@@ -142,6 +142,13 @@ struct Rig {
     }
     return done();
   }
+  // Runs the simulation 10 ms at a time until the controller is in `s` (`leaves`: no longer in it).
+  bool run_until(ControllerState s, bool leaves = false) {
+    return wait_for([&] {
+      run(0.01);
+      return (sim.controller().state() == s) != leaves;
+    });
+  }
   std::int64_t nonce() {
     std::lock_guard<std::mutex> lock(heard.mutex);
     return heard.nonce;
@@ -209,10 +216,7 @@ TEST(CommandAuth, OnlyASignedFreshCommandMovesAndEachForgeryNamesItsCheck) {
   EXPECT_EQ(rig.commands.refused_by(host::auth::Check::kUnknownSender), 2u);
   // The good one moves; the same datagram again (same nonce and counter) is a replay.
   rig.publish(good);
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kMoving;
-  })) << rig.heard.all();
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving)) << rig.heard.all();
   rig.run(3.5);
   EXPECT_EQ(rig.sim.controller().moves_completed(), 1u);
   rig.publish(good);
@@ -267,10 +271,7 @@ TEST(StopPath, AQuickStopInAFloodOfResetsActsAtTheNextCycle) {
   Rig rig;
   rig.build_secure();
   rig.publish(rig.sign(move_to(kGoal), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kMoving;
-  })) << rig.heard.all();
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving)) << rig.heard.all();
   rig.run(0.2);
   // While the cycle waits: 100 signed RESETs, the QUICK_STOP, 100 more (the old one-slot mailbox
   // kept the last). The listener takes them all before the next cycle.
@@ -293,25 +294,16 @@ TEST(StopPath, AGoalOfT1e9IsRefusedNamingTAndAStopAndAShutdownAfterItAct) {
   slow.T = 1e9;
   rig.publish(rig.sign(slow, rig.key));
   rig.publish(rig.sign(move_to(kGoal), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kMoving;
-  })) << rig.heard.all();
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving)) << rig.heard.all();
   rig.settle();
   EXPECT_EQ(rig.heard.count("T = 1e+09 s is outside its bound"), 1) << rig.heard.all();
   rig.run(0.3);
   rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() != ControllerState::kMoving;
-  }));
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving, true));
   rig.run(3.0);
   EXPECT_EQ(rig.sim.controller().state(), ControllerState::kHolding);
   rig.publish(rig.sign(command(cdpr::command_t::SHUTDOWN), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kShutdown;
-  }));
+  ASSERT_TRUE(rig.run_until(ControllerState::kShutdown));
   const auto t0 = std::chrono::steady_clock::now();
   rig.commands.stop();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
@@ -325,10 +317,7 @@ TEST(StopPath, AStopAndAShutdownAreAnsweredByTheControllersEventsForThem) {
   rig.settle();
   std::size_t sent = rig.heard.mark();
   rig.publish(rig.sign(move_to(kGoal), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kMoving;
-  })) << rig.heard.all();
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving)) << rig.heard.all();
   rig.settle();
   EXPECT_EQ(rig.heard.answers(cdpr::command_t::MOVE, sent).size(), 1u) << rig.heard.names();
   EXPECT_TRUE(rig.heard.answers(cdpr::command_t::STOP, sent).empty()) << "a move's start is no stop's answer";
@@ -336,10 +325,7 @@ TEST(StopPath, AStopAndAShutdownAreAnsweredByTheControllersEventsForThem) {
   rig.settle();
   sent = rig.heard.mark();
   rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() != ControllerState::kMoving;
-  }));
+  ASSERT_TRUE(rig.run_until(ControllerState::kMoving, true));
   rig.settle();
   const std::vector<std::string> stop = rig.heard.answers(cdpr::command_t::STOP, sent);
   ASSERT_EQ(stop.size(), 1u) << rig.heard.names();
@@ -359,10 +345,7 @@ TEST(StopPath, AStopAndAShutdownAreAnsweredByTheControllersEventsForThem) {
   EXPECT_NE(refused[0].find("command refused: stop"), std::string::npos) << refused[0];
   sent = rig.heard.mark();
   rig.publish(rig.sign(command(cdpr::command_t::SHUTDOWN), rig.key));
-  ASSERT_TRUE(rig.wait_for([&] {
-    rig.run(0.01);
-    return rig.sim.controller().state() == ControllerState::kShutdown;
-  }));
+  ASSERT_TRUE(rig.run_until(ControllerState::kShutdown));
   rig.run(0.05);
   rig.settle();
   const std::vector<std::string> shutdown = rig.heard.answers(cdpr::command_t::SHUTDOWN, sent);

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/host/app/winch_limit_options.hpp"
 #include "cdpr/host/canopen/drive_configuration.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cli_common.hpp"
@@ -24,7 +25,7 @@ struct DcfOptions {
   double rate = 500.0;  // winch-controller's default SYNC rate
   // winch-controller's default winch limits (host/app ProgramOptions): the acceleration is the
   // quick-stop ramp 0x6085 the master writes.
-  double max_speed = 1.5, max_accel = 10.0;
+  double max_speed = host::kDefaultMaxCableSpeed, max_accel = host::kDefaultMaxCableAccel;
   bool packed = false;
   double bitrate = 1e6;
   Output output;
@@ -84,13 +85,8 @@ void add_dcf_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(10.0, 4000.0))
       ->capture_default_str();
   cmd->add_flag("--packed", o->packed, "the packed PDO layout, as winch-controller --packed");
-  cmd->add_option("--max-cable-speed", o->max_speed, "winch limit: cable speed (m/s), as winch-controller")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--max-cable-accel", o->max_accel,
-                  "winch limit: cable acceleration (m/s^2), as winch-controller: the quick-stop ramp 0x6085")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  host::add_winch_limit_options(*cmd, o->max_speed, o->max_accel,
+                                ", as winch-controller (0x6085 from the acceleration)");
   cmd->add_option("--bitrate", o->bitrate, "CAN bit rate (bit/s), for [DeviceComissioning]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "cdpr/control/move_check.hpp"
+#include "cdpr/host/app/winch_limit_options.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -37,7 +38,7 @@ struct TuneOptions {
   double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
   int t_steps = 12, refine = 6, jobs = 0;  // jobs 0: every core
   std::vector<std::string> controlled;
-  double max_speed = 1.5, max_accel = 10.0;  // the winch limits, as cdpr-sim and winch-controller take them
+  double max_speed = host::kDefaultMaxCableSpeed, max_accel = host::kDefaultMaxCableAccel;  // as the programs take them
   bool rigid_cables = false, unshaped = true;
   Output out;
 };
@@ -404,12 +405,7 @@ void add_tune_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--controlled", o->controlled, "controlled coordinates (default per n)")
       ->expected(2, 5)
       ->type_name("C1 .. Cn");
-  cmd->add_option("--max-cable-speed", o->max_speed, "winch limit (m/s), checked as the programs check it")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--max-cable-accel", o->max_accel, "winch limit (m/s^2), checked as the programs check it")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  host::add_winch_limit_options(*cmd, o->max_speed, o->max_accel, ", checked as the programs check it");
   cmd->add_option("--max-residual", o->max_residual,
                   "largest residual of any free coordinate (rad or m): its peak |value - goal value| after arrival")
       ->check(CLI::PositiveNumber)

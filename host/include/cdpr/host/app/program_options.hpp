@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/app/winch_limit_options.hpp"
 #include "cdpr/host/lcm/move_options.hpp"
 #include "cdpr/host/lcm/telemetry_options.hpp"
 #include "cdpr/host/sim/drive_options.hpp"
@@ -25,10 +26,10 @@ struct ProgramOptions {
   MoveOptions move;
   SimulatedDriveSettings drives;
   TelemetryOptions lcm;
-  double max_speed = 1.5, max_accel = 10.0;  // the winch limits every move is checked against
-  bool rigid_cables = false;                 // judge tensions with rigid cables (the paper's model), not elastic ones
-  bool quiet = false;                        // no event lines
-  bool torque = false;                       // the drives' torque actual (0x6077) in their TPDO1
+  double max_speed = kDefaultMaxCableSpeed, max_accel = kDefaultMaxCableAccel;  // every move is checked against them
+  bool rigid_cables = false;  // judge tensions with rigid cables (the paper's model), not elastic ones
+  bool quiet = false;         // no event lines
+  bool torque = false;        // the drives' torque actual (0x6077) in their TPDO1
 };
 
 // What differs between the programs in the shared options: defaults and help.
