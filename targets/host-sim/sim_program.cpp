@@ -262,6 +262,11 @@ Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, 
                   {"step", plant.step()},
                   {"substeps", plant.substeps()}};
   out["period_us"] = s.config.master.sync_period_us;
+  if (s.config.master.torque) {  // --torque: each drive's 0x6077 as the master last read it
+    nlohmann::json torque = nlohmann::json::array();
+    for (int i = 0; i < s.robot().n; ++i) torque.push_back(sim.controller().master().drive(i).torque_permille);
+    out["torque_permille"] = torque;
+  }
   out["simulated_s"] = simulated;
   out["wall_s"] = r.wall_s;
   out["speed"] = simulated / r.wall_s;

@@ -750,6 +750,16 @@ TEST(Cli, IdentWritesTheRowsThroughTheNewEncoderZeros) {
   }
   EXPECT_LT(through_new, 1e-3) << "the re-expressed lengths on the identified robot give the truth";
   EXPECT_GT(through_old, 3.0 * through_new) << "the old lengths on the identified robot do not";
+  // --out-experiments names the file itself.
+  const std::string named = dir + "named-rows.json";
+  std::remove(named.c_str());
+  const std::string out2 = dir + "identified2.yaml";
+  const CliRun r2 = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                         " --params com,offsets --sigma-f 0.0005 --prior-scale 100 --out " + out2 +
+                         " --out-experiments " + named + " --json");
+  ASSERT_EQ(r2.exit_code, 0) << r2.out;
+  EXPECT_EQ(nlohmann::json::parse(r2.out)["out_experiments"], named);
+  EXPECT_TRUE(std::ifstream(named).good());
 }
 
 // Every option of `cdpr experiment` acts: the record's length and rate, the noise, the release size,

@@ -181,6 +181,22 @@ TEST(CdprSim, APlantRobotShowsInThePlantAndNotInThePrediction) {
   EXPECT_NE(other.out.find("the plant's robot has 3 cables, the controller's 4"), std::string::npos) << other.out;
 }
 
+// --torque: the master maps each drive's 0x6077 into TPDO1 and the summary has what it last read:
+// the motor torque holding the plant's tension (2 N m rated, 0.02 m drums: 10 per mille per N).
+TEST(CdprSim, TorqueIsReadFromTheDrives) {
+  const json with = sim_json(kBase + " --law is --torque");
+  ASSERT_TRUE(with.is_object());
+  ASSERT_TRUE(with.contains("torque_permille"));
+  ASSERT_EQ(with["torque_permille"].size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const int t = with["torque_permille"][i];
+    EXPECT_GT(t, 10 * with["moves"][0]["min_tension_plant"][i].get<double>() - 20) << "cable " << i + 1;
+  }
+  const json without = sim_json(kBase + " --law is");
+  ASSERT_TRUE(without.is_object());
+  EXPECT_FALSE(without.contains("torque_permille"));
+}
+
 // A goal where the platform already is: nothing to do, skipped and said (not a 2.4 s move).
 TEST(CdprSim, AGoalWhereThePlatformIsIsNothingToDo) {
   const test::ProgramResult r = sim(kRobot +

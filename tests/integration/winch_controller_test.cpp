@@ -102,6 +102,19 @@ TEST(WinchController, WithoutWinchEntriesOnlySimulatedDrives) {
   EXPECT_NE(real.out.find("real drives need them"), std::string::npos) << real.out;
 }
 
+// --torque maps the drives' 0x6077 into TPDO1: 2 bytes more per drive in the bus load, and the
+// summary gives each drive's last value.
+TEST(WinchController, TorqueIsMappedAndCounted) {
+  const Result plain = run(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 0.3 --no-realtime");
+  const Result torque = run(kRobot + " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --duration 0.3 --no-realtime --torque");
+  EXPECT_EQ(plain.exit_code, 0) << plain.out;
+  EXPECT_EQ(torque.exit_code, 0) << torque.out;
+  EXPECT_NE(plain.out.find("bus load 45.4%"), std::string::npos) << plain.out;
+  EXPECT_NE(torque.out.find("bus load 49.4%"), std::string::npos) << torque.out;
+  EXPECT_EQ(plain.out.find("torque actual"), std::string::npos) << plain.out;
+  EXPECT_NE(torque.out.find("drive 4 (cable 4): torque actual"), std::string::npos) << torque.out;
+}
+
 // At the end, a line per drive (final length and counts, peak following error); --csv writes the
 // drives at the telemetry rate (here every cycle), from the publisher thread.
 TEST(WinchController, SummarisesEachDriveAndWritesTheCycleCsv) {
