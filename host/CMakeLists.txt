@@ -24,7 +24,7 @@ endfunction()
 # Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
 cdpr_host_library(io SOURCES io/atomic_file.cpp)
 # Robot files (YAML).
-cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
+cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
 # CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
@@ -67,6 +67,15 @@ if(CDPR_BUILD_IDENTIFICATION)
   cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
                     identification/row_model.cpp identification/identification.cpp
                     PUBLIC Ceres::ceres PRIVATE cdpr::host_io fmt::fmt nlohmann_json::nlohmann_json)
+endif()
+
+# The robot calibrates itself (--calibrate in both programs): poses chosen for information, the
+# excitation by the winches, the drives' torque records, the pencil, the identification.
+if(CDPR_BUILD_ESTIMATION AND CDPR_BUILD_IDENTIFICATION)
+  cdpr_host_library(calibration SOURCES calibration/calibration_plan.cpp calibration/calibration_recorder.cpp
+                    calibration/calibration_analysis.cpp calibration/calibration_run.cpp
+                    PUBLIC cdpr::host_app cdpr::host_estimation cdpr::host_identification nlohmann_json::nlohmann_json
+                    PRIVATE cdpr::host_io fmt::fmt)
 endif()
 
 # cdpr::host: every host library built.

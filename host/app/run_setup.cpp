@@ -109,13 +109,13 @@ void log_planned(size_t k, const PreparedMove& m, const Robot& robot) {
 }
 
 // One goal planned and checked from `at`; an Error when refused (the reason in the words of the options).
-Error plan_goal(const RunSetup& s, const RunRequest& request, const std::string& law, size_t k, const Vec6<double>& at,
-                const Vec6<double>& goal, PreparedMove& m) {
+Error plan_goal(const RunSetup& s, const RunRequest& request, const MoveDefaults& defaults, const std::string& law,
+                size_t k, const Vec6<double>& at, const Vec6<double>& goal, PreparedMove& m) {
   const Robot& robot = s.robot();
-  const MoveRequest req = s.defaults.request(at, goal, s.controlled);
+  const MoveRequest req = defaults.request(at, goal, s.controlled);
   m.law = law;
-  m.record.law = s.defaults.law;
-  m.record.shaper = s.defaults.shaper;
+  m.record.law = defaults.law;
+  m.record.shaper = defaults.shaper;
   Status st = plan_move(robot, req, m.record.plan, m.record.report);
   if (st == Status::kOk) st = control::check_move(robot, s.limits, m.record.plan, m.move);
   m.record.check = m.move.report();
@@ -138,8 +138,28 @@ Error plan_goal(const RunSetup& s, const RunRequest& request, const std::string&
   return Error::ok();
 }
 
-Error plan_goals(const ProgramOptions& o, const RunRequest& request, const std::vector<Vec6<double>>& goals,
-                 RunSetup& s) {
+}  // namespace
+
+Error plan_goal_spec(const RunSetup& s, const RunRequest& request, const std::string& law, std::size_t k,
+                     const Vec6<double>& at, const GoalSpec& g, PreparedMove& m) {
+  MoveDefaults d = s.defaults;
+  std::string name = law;
+  if (g.unshaped) {  // the trapezoid alone: it leaves the platform ringing at every mode it excites
+    d.law = LawKind::kStandard;
+    d.T = g.T;
+    d.alpha = g.alpha;
+    name = law_kind_name(LawKind::kStandard);
+  }
+  if (Error e = plan_goal(s, request, d, name, k, at, g.goal, m)) return e;
+  m.hold = g.hold;
+  m.tag = g.tag;
+  m.unshaped = g.unshaped;
+  return Error::ok();
+}
+
+namespace {
+
+Error plan_goals(const ProgramOptions& o, const RunRequest& request, std::vector<GoalSpec> goals, RunSetup& s) {
   const Robot& robot = s.robot();
   s.defaults = MoveDefaults{};
   o.move.apply(s.defaults);
@@ -148,15 +168,19 @@ Error plan_goals(const ProgramOptions& o, const RunRequest& request, const std::
   s.defaults.control_period = s.period();
   s.defaults.controlled = s.controlled;  // a goal over LCM is the same coordinates as --to
   if (!o.rigid_cables) s.defaults.elasticity = cable_elasticity(s.plant);
+  if (request.goals) {
+    if (Error e = request.goals(s, goals)) return e;
+  }
   Vec6<double> at = s.start_pose;
   for (size_t k = 0; k < goals.size(); ++k) {
-    if (null_move(at, goals[k], s.controlled)) {
+    const GoalSpec& g = goals[k];
+    if (null_move(at, g.goal, s.controlled)) {
       std::printf("goal %zu: nothing to do: its controlled coordinates are where the platform is then (skipped)\n",
                   k + 1);
       continue;
     }
     auto m = std::make_unique<PreparedMove>();
-    if (Error e = plan_goal(s, request, o.move.law, k, at, goals[k], *m)) return e;
+    if (Error e = plan_goal_spec(s, request, o.move.law, k, at, g, *m)) return e;
     if (request.log_plans) log_planned(k, *m, robot);
     EquilibriumAnalysis next;
     at = analyse_at_lengths(robot, m->move.report().tensions.held_lengths, m->record.plan.goal, {}, next) == Status::kOk
@@ -189,11 +213,16 @@ std::vector<PlanRecord> RunSetup::plan_records() const {
 Result<std::unique_ptr<RunSetup>> prepare_run(const ProgramOptions& o, const RunRequest& request) {
   auto s = std::make_unique<RunSetup>();
   if (Error e = load_robot(o, request, *s)) return e;
-  auto goals = parse_goals(o);
-  if (!goals) return goals.error();
+  auto parsed = parse_goals(o);
+  if (!parsed) return parsed.error();
+  std::vector<GoalSpec> goals;
+  for (const Vec6<double>& g : *parsed) {
+    goals.emplace_back();
+    goals.back().goal = g;
+  }
   if (Error e = configure(o, request, *s)) return e;
   if (Error e = start_pose(o, *s)) return e;
-  if (Error e = plan_goals(o, request, *goals, *s)) return e;
+  if (Error e = plan_goals(o, request, std::move(goals), *s)) return e;
   return s;
 }
 

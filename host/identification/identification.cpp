@@ -148,6 +148,16 @@ std::vector<double> prior_sigma(const ParameterLayout& L, std::size_t b, const s
 
 }  // namespace
 
+std::vector<double> prior_sigmas(const Robot& robot, const ParameterLayout& L, const IdentSettings& s) {
+  const std::vector<double> p0 = initial_parameters(robot, L);
+  std::vector<double> out;
+  for (std::size_t b = 0; b < L.tiers.size(); ++b) {
+    const std::vector<double> sig = prior_sigma(L, b, p0, robot, s);
+    out.insert(out.end(), sig.begin(), sig.end());
+  }
+  return out;
+}
+
 std::vector<double> predict_row(const Robot& robot, const std::vector<double>& offsets, const ExperimentRow& row) {
   std::vector<double> out(row.f_exp.size(), std::numeric_limits<double>::quiet_NaN());
   std::vector<double> off = offsets;

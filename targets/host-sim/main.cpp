@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--realtime", sim.realtime, "pace the simulation to the wall clock");
   app.add_option("--json", sim.json_path, "write the summary as JSON");
+#ifdef CDPR_WITH_CALIBRATION
+  cdpr::host::add_calibration_options(app, options.calibration);
+#endif
   CLI11_PARSE(app, argc, argv);
   sim.ea_given = app.count("--ea") > 0;
   sim.damping_given = app.count("--cable-damping") > 0;

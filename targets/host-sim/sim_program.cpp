@@ -18,6 +18,9 @@
 #include "cdpr/host/app/runner.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/host/sim/simulation.hpp"
+#ifdef CDPR_WITH_CALIBRATION
+#include "cdpr/host/calibration/calibration_run.hpp"
+#endif
 
 namespace cdpr::host {
 namespace {
@@ -45,24 +48,27 @@ struct MoveRun {
 // move, taken when it starts).
 class MoveRecorder final : public RunHooks {
  public:
-  MoveRecorder(Simulation& sim, const RunSetup& s, double hold, const LcmSession& lcm)
-      : sim_(sim), setup_(s), hold_(hold), lcm_(lcm) {
+  // `also`: another program part in the loop (the calibration's recorder), told everything.
+  MoveRecorder(Simulation& sim, const RunSetup& s, double hold, const LcmSession& lcm, RunHooks* also = nullptr)
+      : sim_(sim), setup_(s), hold_(hold), lcm_(lcm), also_(also) {
     for (const auto& m : s.moves) {
       runs_.emplace_back();
       runs_.back().prepared = m.get();
     }
   }
   void on_event(double t, const control::Event& e) override {
+    if (also_) also_->on_event(t, e);
     if (e.code == EventCode::kMoveStarted && lcm_.commands_submitted() > commands_seen_) begin_command_move();
     if (!current_) return;
     if (e.code == EventCode::kMoveStarted) current_->started = t;
     if (e.code == EventCode::kStopStarted) current_->stopped = e.at;
     if (e.code == EventCode::kMoveCompleted) {
       current_->completed = t;
-      window_end_ = t + hold_;
+      window_end_ = t + (current_->prepared->hold >= 0 ? current_->prepared->hold : hold_);
     }
   }
   void after_cycle(double t) override {
+    if (also_) also_->after_cycle(t);
     if (!current_) return;
     const int n = setup_.robot().n;
     if (current_->completed >= 0 && t <= window_end_) {
@@ -83,8 +89,13 @@ class MoveRecorder final : public RunHooks {
     for (; slack_seen_ < plant.slack_count() && slack_seen_ < Plant::kMaxSlackEvents; ++slack_seen_)
       current_->slacks.emplace_back(plant.slack_event(slack_seen_).cable, plant.slack_event(slack_seen_).time);
   }
-  bool may_submit(double t) override { return !current_ || (current_->completed >= 0 && t > window_end_); }
-  void submitted(std::size_t k, double) override { begin(runs_[k]); }
+  bool may_submit(double t) override {
+    return (!current_ || (current_->completed >= 0 && t > window_end_)) && (!also_ || also_->may_submit(t));
+  }
+  void submitted(std::size_t k, double t) override {
+    if (also_) also_->submitted(k, t);
+    begin(runs_[k]);
+  }
   // In the order they started (those that never did last).
   std::vector<const MoveRun*> runs() const {
     std::vector<const MoveRun*> out;
@@ -121,6 +132,7 @@ class MoveRecorder final : public RunHooks {
   const RunSetup& setup_;
   double hold_;
   const LcmSession& lcm_;
+  RunHooks* also_;
   std::deque<MoveRun> runs_;                // a deque: current_ stays valid as moves are added
   std::deque<PreparedMove> command_moves_;  // the moves that came over LCM
   std::uint64_t commands_seen_ = 0;
@@ -245,7 +257,7 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
 
 // The summary: the plant beside the prediction, per move; JSON to `json_path` if given.
 Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, const MoveRecorder& rec,
-                const RunOutcome& r, LcmSession& lcm, const SimOptions& o) {
+                const RunOutcome& r, LcmSession& lcm, const SimOptions& o, const nlohmann::json* calibration) {
   const PlantSettings& ps = robots.plant;
   const Plant& plant = sim.plant();
   const double simulated = sim.time();
@@ -282,6 +294,7 @@ Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, 
     moves.push_back(m);
   }
   out["moves"] = moves;
+  if (calibration) out["calibration"] = *calibration;
   out["slack_events"] = slack_total;
   out["status"] = r.trouble ? "fault" : (slack_total > 0 ? "slack" : "ok");
   std::printf("\nsimulated %.2f s in %.2f s of wall time (%.0fx real time); %llu messages published, %llu dropped\n",
@@ -314,8 +327,17 @@ void print_setup(const ProgramOptions& o, const Robots& robots, const Plant& pla
 
 }  // namespace
 
-int run_simulation(const ProgramOptions& o, const SimOptions& so) {
+int run_simulation(const ProgramOptions& options, const SimOptions& so) {
+  ProgramOptions o = options;
   RunRequest request;
+#ifdef CDPR_WITH_CALIBRATION
+  CalibrationRun calibration;
+  if (o.calibration.enabled) {
+    if (Error e = calibration.configure(o.calibration, o.robot_file)) return fail(e);
+    o.torque = true;  // the drives measure: their torque in TPDO1
+    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) { return calibration.goals(s, request, goals); };
+  }
+#endif
   request.hold_time = so.hold;
   request.min_tension = so.min_tension;
   request.force = so.force;
@@ -373,13 +395,27 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
   policy.stop_on_fault = true;
   policy.bring_up_timeout = 5.0;
   policy.shutdown_cycles = 3;
-  MoveRecorder recorder(*sim, s, so.hold, lcm);
+  RunHooks* also = nullptr;
+#ifdef CDPR_WITH_CALIBRATION
+  if (o.calibration.enabled) also = &calibration.start(s, sim->controller(), nullptr);
+#endif
+  MoveRecorder recorder(*sim, s, so.hold, lcm, also);
   const RunOutcome r = run_loop(*sim, clock, s.checked_moves(), policy, recorder, stop);
   if (r.cycle_status != Status::kOk)
     std::fprintf(stderr, "error: the plant left the workspace at t = %.3f s\n", sim->plant().time());
   if (r.bring_up_timed_out) std::fprintf(stderr, "error: the drives did not come up within 5 s\n");
   lcm.stop();
-  const Error written = summarise(s, robots, *sim, recorder, r, lcm, so);
+  nlohmann::json calibrated;
+  bool calibration_failed = false;
+#ifdef CDPR_WITH_CALIBRATION
+  if (o.calibration.enabled && r.cycle_status == Status::kOk && !r.trouble) {
+    if (Error e = calibration.finish(s, calibrated)) {
+      std::fprintf(stderr, "error: %s\n", e.message.c_str());
+      calibration_failed = true;
+    }
+  }
+#endif
+  const Error written = summarise(s, robots, *sim, recorder, r, lcm, so, calibrated.is_null() ? nullptr : &calibrated);
   // An output not written whole (a full disk, EIO) is a failed run (exit 1), whatever the plant did.
   for (const Error& e : {lcm.telemetry().output_error(), written})
     if (e) {
@@ -387,7 +423,7 @@ int run_simulation(const ProgramOptions& o, const SimOptions& so) {
       return 1;
     }
   // A slack cable is a result of the simulation (in the summary), not a failure of the program.
-  return r.trouble ? 1 : 0;
+  return r.trouble || calibration_failed ? 1 : 0;
 }
 
 }  // namespace cdpr::host

@@ -1,3 +1,7 @@
 add_executable(winch-controller main.cpp winch_program.cpp)
 target_link_libraries(winch-controller PRIVATE cdpr::host_app)
 target_compile_options(winch-controller PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)
+if(TARGET cdpr::host_calibration)
+  target_link_libraries(winch-controller PRIVATE cdpr::host_calibration)
+  target_compile_definitions(winch-controller PRIVATE CDPR_WITH_CALIBRATION)
+endif()

@@ -54,6 +54,9 @@ int main(int argc, char** argv) {
   app.add_option("--bus-budget", winch.budget, "refuse a configuration whose cyclic bus load exceeds this")
       ->check(CLI::Range(0.05, 1.0))
       ->capture_default_str();
+#ifdef CDPR_WITH_CALIBRATION
+  cdpr::host::add_calibration_options(app, options.calibration);
+#endif
   CLI11_PARSE(app, argc, argv);
   return cdpr::host::run_winch_controller(options, winch);
 }

@@ -10,6 +10,9 @@
 #include "cdpr/host/app/lcm_session.hpp"
 #include "cdpr/host/app/run_setup.hpp"
 #include "cdpr/host/app/runner.hpp"
+#ifdef CDPR_WITH_CALIBRATION
+#include "cdpr/host/calibration/calibration_run.hpp"
+#endif
 
 namespace cdpr::host {
 namespace {
@@ -165,9 +168,18 @@ void summarise(const RunSetup& s, control::WinchController& ctl, const RunOutcom
 
 }  // namespace
 
-int run_winch_controller(const ProgramOptions& o, const WinchOptions& w) {
+int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
+  ProgramOptions o = options;
   double bus_load = 0.0;
   RunRequest request;
+#ifdef CDPR_WITH_CALIBRATION
+  CalibrationRun calibration;
+  if (o.calibration.enabled) {
+    if (Error e = calibration.configure(o.calibration, o.robot_file)) return exit_with(e, kExitConfig);
+    o.torque = true;  // the drives measure: their torque in TPDO1 (the bus-load check counts it)
+    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) { return calibration.goals(s, request, goals); };
+  }
+#endif
   request.real_drives = !o.can_interface.empty();
   request.log_plans = true;
   request.configure = [&](const Robot& robot, control::ControllerConfig& config) {
@@ -214,8 +226,12 @@ int run_winch_controller(const ProgramOptions& o, const WinchOptions& w) {
   policy.log = true;
   policy.lines = &lines;
   policy.shutdown_while_off = lcm.shutdown_while_off();
-  RunHooks hooks;
-  const RunOutcome r = run_loop(loop, clock, s.checked_moves(), policy, hooks, stop);
+  RunHooks plain;
+  RunHooks* hooks = &plain;
+#ifdef CDPR_WITH_CALIBRATION
+  if (o.calibration.enabled) hooks = &calibration.start(s, loop.controller(), &lines);
+#endif
+  const RunOutcome r = run_loop(loop, clock, s.checked_moves(), policy, *hooks, stop);
   lcm.stop();
   for (int i = 0; i < loop.drives().count(); ++i)
     if (loop.drives().drive(i).state() != bus::DriveState::kSwitchOnDisabled &&
@@ -225,6 +241,13 @@ int run_winch_controller(const ProgramOptions& o, const WinchOptions& w) {
     }
   summarise(s, loop.controller(), r, lcm);
   print_latency(clock.latency());
+#ifdef CDPR_WITH_CALIBRATION
+  // After the drives are disabled, outside the control loop: the estimation and the identification.
+  if (o.calibration.enabled && !r.trouble) {
+    nlohmann::json report;
+    if (Error e = calibration.finish(s, report)) return exit_with(e, kExitFault);
+  }
+#endif
   // A log or CSV not written whole (a full disk, EIO) is a failed run, whatever the robot did.
   if (Error e = lcm.telemetry().output_error()) return exit_with(e, kExitFault);
   return exit_code(r);

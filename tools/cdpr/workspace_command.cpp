@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/config/workspace_region.hpp"
 #include "cdpr/kinematics/cable_lines.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -40,26 +41,6 @@ struct Point {
   int weakest = -1;
   CableConcurrency concurrency;  // on kSingular: the cable lines that meet in one point there
 };
-
-// Default ranges: the pulleys' horizontal bounding box (shrunk 5 % on each side), and three heights
-// below the lowest pulley at 0.5, 0.9 and 1.3 times half the box's larger side.
-void default_ranges(const Robot& robot, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z) {
-  Vec3<double> lo = robot.cables[0].d, hi = robot.cables[0].d;
-  for (int i = 1; i < robot.n; ++i) {
-    lo = lo.cwiseMin(robot.cables[i].d);
-    hi = hi.cwiseMax(robot.cables[i].d);
-  }
-  const Vec3<double> shrink = 0.05 * (hi - lo);
-  if (x.empty()) x = {lo.x() + shrink.x(), hi.x() - shrink.x()};
-  if (y.empty()) y = {lo.y() + shrink.y(), hi.y() - shrink.y()};
-  const double half = 0.5 * std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  if (z.empty()) {
-    if (robot.n == 2)
-      z = {lo.z() - 1.3 * half, lo.z() - 0.1 * half};  // the x-z plane's vertical range
-    else
-      z = {lo.z() - 0.5 * half, lo.z() - 0.9 * half, lo.z() - 1.3 * half};
-  }
-}
 
 Point evaluate(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& pose, const Vec6<double>& guess,
                double margin) {
@@ -262,7 +243,7 @@ int make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
   grid.yr = o.y;
   grid.zs = o.z;
   grid.g = o.grid;
-  default_ranges(robot, grid.xr, grid.yr, grid.zs);
+  host::default_workspace_ranges(robot, grid.xr, grid.yr, grid.zs);
   grid.plane = robot.n == 2;  // controlled x, z: one map over the x-z plane
   if (grid.plane && grid.zs.size() != 2)
     return fail(o.out, "kInvalidArgument", "--z: a 2-cable robot's map is over x and z: give the range ZMIN ZMAX");

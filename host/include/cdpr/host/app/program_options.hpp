@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/app/calibration_options.hpp"
 #include "cdpr/host/app/winch_limit_options.hpp"
 #include "cdpr/host/lcm/move_options.hpp"
 #include "cdpr/host/lcm/telemetry_options.hpp"
@@ -30,6 +31,7 @@ struct ProgramOptions {
   bool rigid_cables = false;  // judge tensions with rigid cables (the paper's model), not elastic ones
   bool quiet = false;         // no event lines
   bool torque = false;        // the drives' torque actual (0x6077) in their TPDO1
+  CalibrationOptions calibration;  // --calibrate (added by the programs when the calibration is built)
 };
 
 // What differs between the programs in the shared options: defaults and help.

@@ -20,6 +20,19 @@
 
 namespace cdpr::host {
 
+struct RunSetup;
+
+// A goal a program adds to --to's (the calibration's poses and excitations), planned and checked as
+// every goal is, from where the last one leaves the winches.
+struct GoalSpec {
+  Vec6<double> goal = Vec6<double>::Zero();
+  // The unshaped trapezoid (STD_T) of duration T instead of the program's law: an excitation.
+  bool unshaped = false;
+  double T = 0.0, alpha = 0.5;
+  double hold = -1.0;  // s after arrival before the next goal (< 0: the program's hold)
+  int tag = -1;        // the caller's (the calibration's pose)
+};
+
 // What a program adds to the shared options.
 struct RunRequest {
   double hold_time = 1.0;    // s after each arrival (the planner's dry run, a command's plan)
@@ -33,6 +46,8 @@ struct RunRequest {
   // After the controller configuration is made, before it is checked: the program's own part (packing,
   // the bus-load check).
   std::function<Error(const Robot&, control::ControllerConfig&)> configure;
+  // After the start pose, before the goals are planned: goals after --to's (the calibration's).
+  std::function<Error(const RunSetup&, std::vector<GoalSpec>&)> goals;
 };
 
 struct PreparedMove {
@@ -41,6 +56,9 @@ struct PreparedMove {
   std::string law;      // as given (--law)
   bool forced = false;  // refused by its check, run anyway (--force)
   std::string refusal;  // why the real check refused it
+  double hold = -1.0;   // s after arrival before the next goal (< 0: the program's)
+  int tag = -1;         // GoalSpec::tag
+  bool unshaped = false;  // GoalSpec::unshaped (an excitation)
 };
 
 struct RunSetup {
@@ -60,6 +78,11 @@ struct RunSetup {
   std::vector<const control::CheckedMove*> checked_moves() const;
   std::vector<PlanRecord> plan_records() const;
 };
+
+// One goal planned and checked from `at` as prepare_run plans each (`law` names the program's law;
+// an unshaped goal is STD_T): an Error when refused, the reason in the words of the options.
+Error plan_goal_spec(const RunSetup& s, const RunRequest& request, const std::string& law, std::size_t k,
+                     const Vec6<double>& at, const GoalSpec& g, PreparedMove& m);
 
 Result<std::unique_ptr<RunSetup>> prepare_run(const ProgramOptions& options, const RunRequest& request);
 

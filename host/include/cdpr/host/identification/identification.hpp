@@ -66,6 +66,10 @@ struct IdentResult {
 Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& settings,
                IdentResult& result);
 
+// Every flat parameter's prior σ (the settings' priors for the robot, × prior_scale), in the layout's
+// order: what the fit holds each parameter with, and what an experiment design weighs against.
+std::vector<double> prior_sigmas(const Robot& robot, const ParameterLayout& layout, const IdentSettings& settings);
+
 // A row's model frequencies paired with its measured ones (NaN where the model has no such mode or
 // the equilibrium fails), with `robot` and per-cable length `offsets` (empty: none).
 std::vector<double> predict_row(const Robot& robot, const std::vector<double>& offsets, const ExperimentRow& row);

@@ -1,0 +1,173 @@
+#include "cdpr/host/calibration/calibration_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/estimation/pencil_estimator.hpp"
+
+namespace cdpr::host {
+namespace {
+
+constexpr double kSkip = 0.2;         // s after the excitation's end: the cables' axial transient
+constexpr double kPairWindow = 0.15;  // a measured frequency pairs with a model one within ±15 %
+
+// Block means of `factor` samples: an anti-alias filter and a decimation in one (its first null at
+// the new rate, far above the platform's modes).
+OscillationRecord decimate(const OscillationRecord& in, int factor) {
+  OscillationRecord out;
+  out.names = in.names;
+  const int blocks = in.samples() / factor;
+  out.t.resize(blocks);
+  out.y.resize(blocks, in.channels());
+  for (int b = 0; b < blocks; ++b) {
+    out.t[b] = 0.5 * (in.t[b * factor] + in.t[b * factor + factor - 1]);
+    out.y.row(b) = in.y.middleRows(b * factor, factor).colwise().mean();
+  }
+  return out;
+}
+
+}  // namespace
+
+OscillationRecord torque_record(const Robot& robot, const PoseRecord& r) {
+  OscillationRecord rec;
+  for (int i = 0; i < robot.n; ++i) rec.names.push_back(std::string("torque_") + robot.cables[i].name);
+  int first = 0;
+  while (first < static_cast<int>(r.t.size()) && r.t[first] - r.t.front() < kSkip) ++first;
+  const int n = static_cast<int>(r.t.size()) - first;
+  rec.t.resize(std::max(0, n));
+  rec.y = r.torque.bottomRows(std::max(0, n));
+  for (int k = 0; k < n; ++k) rec.t[k] = r.t[first + k] - r.t[first];
+  return rec;
+}
+
+Error analyse_calibration(const Robot& robot, const CalibrationPlan& plan, const std::vector<PoseRecord>& records,
+                          const CalibrationSettings& s, CalibrationResult& out) {
+  out = CalibrationResult{};
+  std::vector<std::vector<double>> f_model;
+  for (const PoseRecord& r : records) {
+    PoseResult pr;
+    pr.pose = r.pose;
+    pr.lengths = r.lengths.colwise().mean().transpose();
+    pr.torque_permille = r.torque.colwise().mean().transpose();
+    pr.min_torque_permille = r.torque.size() ? r.torque.minCoeff() : 0.0;
+    const CalibrationPose& cp = plan.poses[r.pose];
+    EquilibriumAnalysis eq;
+    if (analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq) != Status::kOk || !eq.modal.stable) {
+      pr.problem = "no stable equilibrium of the model at the measured lengths";
+      out.poses.push_back(std::move(pr));
+      continue;
+    }
+    const int lambda = eq.modal.lambda;
+    const double f_lo = eq.modal.frequencies_hz.head(lambda).minCoeff(),
+                 f_hi = eq.modal.frequencies_hz.head(lambda).maxCoeff();
+    OscillationRecord rec = torque_record(robot, r);
+    const double rate = rec.step() > 0 ? 1.0 / rec.step() : 0.0;
+    const int factor = std::max(1, static_cast<int>(std::floor(rate / std::max(50.0, 10.0 * f_hi))));
+    if (factor > 1) rec = decimate(rec, factor);
+    if (Error e = check_record(rec)) {
+      pr.problem = "the torque record: " + e.message;
+      out.poses.push_back(std::move(pr));
+      continue;
+    }
+    PencilOptions po;
+    po.max_modes = std::min(6, lambda + 2);
+    po.min_frequency_hz = 0.5 * f_lo;
+    po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.step());
+    pr.estimate = estimate_pencil(rec, po);
+    pr.f_measured.assign(lambda, 0.0);
+    pr.f_sigma.assign(lambda, 0.0);
+    pr.f_before.assign(lambda, 0.0);
+    for (int j = 0; j < lambda; ++j) pr.f_before[j] = eq.modal.frequencies_hz[j];
+    if (!pr.estimate.ok()) {
+      pr.problem = "the pencil: " + pr.estimate.error;
+      out.poses.push_back(std::move(pr));
+      continue;
+    }
+    // Each model mode takes the nearest estimated frequency within the window, each used once.
+    std::vector<bool> used(pr.estimate.modes.size(), false);
+    for (int j = 0; j < lambda; ++j) {
+      const double fm = pr.f_before[j];
+      int best = -1;
+      double gap = kPairWindow * fm;
+      for (std::size_t k = 0; k < pr.estimate.modes.size(); ++k) {
+        const double d = std::fabs(pr.estimate.modes[k].frequency_hz - fm);
+        if (!used[k] && d <= gap) {
+          gap = d;
+          best = static_cast<int>(k);
+        }
+      }
+      if (best < 0) continue;
+      used[best] = true;
+      pr.f_measured[j] = pr.estimate.modes[best].frequency_hz;
+      pr.f_sigma[j] = pr.estimate.modes[best].uncertainty_hz;
+    }
+    ExperimentRow row;
+    row.row = static_cast<int>(out.rows.size()) + 1;
+    row.exp = r.pose + 1;
+    row.n_cables = robot.n;
+    for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
+    row.lengths = pr.lengths;
+    for (int j = 0; j < lambda; ++j)
+      if (pr.f_measured[j] > 0.0) {
+        row.f_exp.push_back(pr.f_measured[j]);
+        row.mode.push_back(j);
+      }
+    row.has_guess = true;
+    row.pose = eq.pose;
+    if (row.f_exp.empty())
+      pr.problem = "no frequency of the pencil's is within 15 % of a model frequency";
+    else {
+      out.rows.push_back(row);
+      f_model.push_back(pr.f_before);
+    }
+    out.poses.push_back(std::move(pr));
+  }
+  if (out.rows.empty()) return make_error(Status::kInvalidArgument, "calibration: no pose gave a frequency");
+  out.ident_error = identify(robot, out.rows, s.ident, out.ident);
+  if (out.ident_error && out.ident_error.status != Status::kNoConvergence) return Error::ok();
+  // The model frequencies after, at the same measured lengths (with the identified offsets).
+  std::size_t k = 0;
+  for (PoseResult& pr : out.poses) {
+    if (!pr.problem.empty()) continue;
+    const ExperimentRow& row = out.rows[k++];
+    pr.f_after.assign(pr.f_before.size(), 0.0);
+    const std::vector<double> after = predict_row(out.ident.robot, out.ident.offsets, row);
+    for (std::size_t m = 0; m < row.mode.size() && m < after.size(); ++m) pr.f_after[row.mode[m]] = after[m];
+  }
+  return Error::ok();
+}
+
+std::string rows_json(const Robot& robot, const std::vector<ExperimentRow>& rows,
+                      const std::vector<std::vector<double>>& f_model, const std::string& lengths_map) {
+  nlohmann::json doc;
+  doc["lengths_map"] = lengths_map;
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const ExperimentRow& row = rows[k];
+    nlohmann::json r;
+    r["exp"] = row.exp;
+    nlohmann::json cables = nlohmann::json::array(), l = nlohmann::json::array();
+    for (int c = 0; c < row.n_cables; ++c) {
+      cables.push_back(robot.cables[row.cables[c]].name);
+      l.push_back(row.lengths[c]);
+    }
+    r["cables"] = cables;
+    r["l"] = l;
+    const std::vector<double>& fm = f_model[k];
+    std::vector<double> fe(fm.size(), 0.0);
+    for (std::size_t m = 0; m < row.mode.size(); ++m) fe[row.mode[m]] = row.f_exp[m];
+    r["f_exp"] = fe;
+    r["f_model"] = fm;
+    r["pose"] = std::vector<double>(row.pose.data(), row.pose.data() + 6);
+    out.push_back(r);
+  }
+  doc["rows"] = out;
+  return doc.dump(2) + "\n";
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,190 @@
+#include "cdpr/host/calibration/calibration_plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/config/workspace_region.hpp"
+#include "cdpr/host/identification/row_model.hpp"
+
+namespace cdpr::host {
+namespace {
+
+struct Candidate {
+  CalibrationPose pose;
+  Eigen::MatrixXd info;  // P × P: Jᵀ J of its frequencies, whitened by σ_f
+};
+
+std::vector<double> linspace(double a, double b, int n) {
+  std::vector<double> v(n);
+  for (int k = 0; k < n; ++k) v[k] = n == 1 ? 0.5 * (a + b) : a + (b - a) * k / (n - 1);
+  return v;
+}
+
+// A stable equilibrium at `pose`'s controlled coordinates with every cable at `margin` or above.
+bool taut_equilibrium(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& pose, double margin,
+                      EquilibriumAnalysis& eq) {
+  if (analyse_at_controlled(robot, split, pose, AnalysisOptions{}, eq) != Status::kOk) return false;
+  return eq.modal.stable && eq.tensions.minCoeff() >= margin && eq.modal.lambda > 0 &&
+         eq.modal.frequencies_hz.head(eq.modal.lambda).minCoeff() > 0.0;
+}
+
+double log_det(const Eigen::MatrixXd& A) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(A);
+  if (llt.info() != Eigen::Success) return -1e300;
+  return 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+}
+
+}  // namespace
+
+std::string check_calibration_settings(const CalibrationSettings& s) {
+  if (s.poses < 1 || s.poses > 200) return "poses: 1 to 200";
+  if (s.grid < 2 || s.grid > 50) return "grid: 2 to 50 per axis";
+  if (s.random_sets < 0 || s.random_sets > 10000) return "random sets: 0 to 10000";
+  if (!std::isfinite(s.step) || !(s.step > 0.0) || s.step > 0.2) return "excitation step: (0, 0.2] m";
+  if (!std::isfinite(s.step_time) || s.step_time < 0.0 || s.step_time > 5.0)
+    return "excitation time: [0, 5] s (0: from the natural periods)";
+  if (!std::isfinite(s.settle) || s.settle < 0.0 || s.settle > 60.0) return "settle: [0, 60] s";
+  if (!std::isfinite(s.record) || s.record < 2.0 || s.record > 120.0) return "record: [2, 120] s";
+  if (!std::isfinite(s.min_tension) || s.min_tension < 0.0) return "minimum tension: >= 0 N";
+  if (s.ident.tiers.empty()) return "no parameters to identify";
+  return "";
+}
+
+Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& split,
+                                         const CalibrationSettings& s, const ExcitationCheck& check) {
+  if (const std::string why = check_calibration_settings(s); !why.empty())
+    return make_error(Status::kInvalidArgument, "calibration: " + why);
+  if (split.n != robot.n) return make_error(Status::kInvalidArgument, "calibration: the controlled coordinates");
+  // The step: along every controlled position coordinate at once.
+  Vec6<double> u = Vec6<double>::Zero();
+  for (int k = 0; k < robot.n; ++k)
+    if (split.dependent_at(k) < 3) u[split.dependent_at(k)] = 1.0;
+  if (u.squaredNorm() == 0.0) return make_error(Status::kInvalidArgument, "calibration: no controlled position");
+  u.normalize();
+
+  std::vector<double> xr, yr, zs;
+  default_workspace_ranges(robot, xr, yr, zs);
+  const bool y_controlled = std::find(split.order, split.order + robot.n, 1) != split.order + robot.n;
+  const std::vector<double> xs = linspace(xr.front(), xr.back(), s.grid);
+  const std::vector<double> ys = y_controlled ? linspace(yr.front(), yr.back(), s.grid) : std::vector<double>{0.0};
+  const std::vector<double> heights =
+      robot.n == 2 ? linspace(zs.front(), zs.back(), s.grid) : linspace(zs.front(), zs.back(), std::max(3, s.grid / 3));
+
+  const ParameterLayout layout = make_layout(robot, s.ident.tiers);
+  const std::vector<double> flat = initial_parameters(robot, layout);
+  const std::vector<double> prior = prior_sigmas(robot, layout, s.ident);
+  const int P = layout.total;
+
+  CalibrationPlan plan;
+  std::vector<Candidate> cands;
+  for (double z : heights)
+    for (double y : ys)
+      for (double x : xs) {
+        ++plan.candidates;
+        Vec6<double> target = Vec6<double>::Zero();
+        target[0] = x;
+        target[1] = y;
+        target[2] = z;
+        EquilibriumAnalysis eq, start;
+        if (!taut_equilibrium(robot, split, target, s.min_tension, eq)) continue;
+        const Vec6<double> approach = eq.pose - s.step * u;
+        if (!taut_equilibrium(robot, split, approach, s.min_tension, start)) continue;
+        ExperimentRow row;
+        row.n_cables = robot.n;
+        for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
+        row.lengths = eq.lengths;
+        const int lambda = eq.modal.lambda;
+        for (int j = 0; j < lambda; ++j) {
+          row.f_exp.push_back(eq.modal.frequencies_hz[j]);
+          row.mode.push_back(j);
+        }
+        row.has_guess = true;
+        row.pose = eq.pose;
+        RowModel rm;
+        if (solve_row(robot, layout, flat.data(), row, eq.pose, rm) != Status::kOk) continue;
+        if (row_jacobian(robot, layout, flat.data(), row, rm) != Status::kOk) continue;
+        Eigen::MatrixXd J = rm.df;
+        for (int j = 0; j < lambda; ++j) {
+          const double sigma = s.ident.sigma_rel > 0.0 ? s.ident.sigma_rel * rm.f[j] : s.ident.sigma_f;
+          J.row(j) /= sigma;
+        }
+        if (!J.allFinite()) continue;
+        Candidate c;
+        c.pose.pose = eq.pose;
+        c.pose.approach = start.pose;
+        c.pose.lengths = eq.lengths;
+        c.pose.frequencies = eq.modal.frequencies_hz.head(lambda);
+        c.info = J.transpose() * J;
+        cands.push_back(std::move(c));
+      }
+  plan.feasible = static_cast<int>(cands.size());
+  if (plan.feasible < s.poses)
+    return make_error(Status::kNoConvergence,
+                      "calibration: " + std::to_string(plan.feasible) + " of " + std::to_string(plan.candidates) +
+                          " candidate poses are stable with every cable above " + std::to_string(s.min_tension) +
+                          " N (the excitation's start as well); " + std::to_string(s.poses) + " are asked for");
+
+  // The excitation's duration: a fraction of the shortest period anywhere in the candidates.
+  double f_max = 0.0;
+  for (const Candidate& c : cands) f_max = std::max(f_max, c.pose.frequencies.maxCoeff());
+  plan.step_time = s.step_time > 0.0 ? s.step_time : std::max(0.05, 0.3 / f_max);
+
+  Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(P, P);
+  for (int p = 0; p < P; ++p) A0(p, p) = 1.0 / (prior[p] * prior[p]);
+  plan.log_det_prior = log_det(A0);
+  // Greedy D-optimal choice: each pose the one that adds most to log det (a pose may not repeat);
+  // a candidate whose excitation the program refuses is never tried again.
+  Eigen::MatrixXd A = A0;
+  std::vector<bool> used(cands.size(), false);
+  double current = plan.log_det_prior;
+  while (static_cast<int>(plan.poses.size()) < s.poses) {
+    int best = -1;
+    double best_ld = -1e300;
+    for (std::size_t c = 0; c < cands.size(); ++c) {
+      if (used[c]) continue;
+      const double ld = log_det(A + cands[c].info);
+      if (ld > best_ld) {
+        best_ld = ld;
+        best = static_cast<int>(c);
+      }
+    }
+    if (best < 0)
+      return make_error(Status::kNoConvergence,
+                        "calibration: only " + std::to_string(plan.poses.size()) + " poses of " +
+                            std::to_string(s.poses) + " have an excitation the check accepts (" +
+                            std::to_string(plan.refused) + " refused: a smaller --excitation-step pulls less)");
+    used[best] = true;
+    if (check && !check(cands[best].pose.approach, cands[best].pose.pose, plan.step_time)) {
+      ++plan.refused;
+      continue;
+    }
+    A += cands[best].info;
+    cands[best].pose.gain = best_ld - current;
+    current = best_ld;
+    plan.poses.push_back(cands[best].pose);
+  }
+  plan.log_det = current;
+  // Random sets of as many poses, for comparison.
+  std::mt19937_64 rng(s.seed);
+  std::vector<int> index(cands.size());
+  double sum = 0.0, best_random = -1e300;
+  for (int r = 0; r < s.random_sets; ++r) {
+    for (std::size_t c = 0; c < index.size(); ++c) index[c] = static_cast<int>(c);
+    std::shuffle(index.begin(), index.end(), rng);
+    Eigen::MatrixXd B = A0;
+    for (int k = 0; k < s.poses; ++k) B += cands[index[k]].info;
+    const double ld = log_det(B);
+    sum += ld;
+    best_random = std::max(best_random, ld);
+  }
+  plan.log_det_random_mean = s.random_sets > 0 ? sum / s.random_sets : 0.0;
+  plan.log_det_random_max = s.random_sets > 0 ? best_random : 0.0;
+  return plan;
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,211 @@
+#include "cdpr/host/calibration/calibration_run.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "cdpr/host/io/atomic_file.hpp"
+#include "cdpr/kinematics/coordinate_split.hpp"
+
+namespace cdpr::host {
+namespace {
+
+std::string stem_of(const std::string& out) {
+  return out.size() > 5 && out.compare(out.size() - 5, 5, ".yaml") == 0 ? out.substr(0, out.size() - 5) : out;
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+std::string csv_of(const std::vector<std::string>& names, const std::vector<double>& t, const Eigen::MatrixXd& y,
+                   const char* fmt_value) {
+  std::string text = "t";
+  for (const std::string& n : names) text += "," + n;
+  text += "\n";
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    text += fmt::format("{:.6f}", t[k]);
+    for (int c = 0; c < y.cols(); ++c) text += fmt::format(fmt::runtime(fmt_value), y(k, c));
+    text += "\n";
+  }
+  return text;
+}
+
+}  // namespace
+
+Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& robot_file) {
+  options_ = o;
+  robot_file_ = robot_file;
+  if (o.out.empty()) return make_error(Status::kInvalidArgument, "--calibrate needs --out (the identified robot file)");
+  if (Error e = refuse_output_onto_input({"--out", o.out}, {{"--robot", robot_file}}, false)) return e;
+  auto tiers = parse_tiers(o.params);
+  if (!tiers) return make_error(Status::kInvalidArgument, "--calibration-params: " + tiers.error().message);
+  settings_ = CalibrationSettings{};
+  settings_.poses = o.poses;
+  settings_.grid = o.grid;
+  settings_.step = o.step;
+  settings_.step_time = o.step_time;
+  settings_.settle = o.settle;
+  settings_.record = o.record;
+  settings_.min_tension = o.min_tension;
+  settings_.ident.tiers = *tiers;
+  settings_.ident.sigma_f = 0.005;  // Hz: the rigid model against elastic cables, not the pencil's σ
+  if (const std::string why = check_calibration_settings(settings_); !why.empty())
+    return make_error(Status::kInvalidArgument, "--calibrate: " + why);
+  return Error::ok();
+}
+
+Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::vector<GoalSpec>& goals) {
+  if (!s.from_given) return make_error(Status::kInvalidArgument, "--calibrate needs --from (where the platform is)");
+  const ExcitationCheck check = [&](const Vec6<double>& from, const Vec6<double>& to, double T) {
+    GoalSpec g;
+    g.goal = to;
+    g.unshaped = true;
+    g.T = T;
+    PreparedMove m;
+    const Error e = plan_goal_spec(s, request, "", 0, from, g, m);
+    if (e && first_refusal_.empty()) first_refusal_ = e.message;
+    return !e;
+  };
+  auto plan = plan_calibration(s.robot(), s.controlled, settings_, check);
+  if (!plan) {
+    if (first_refusal_.empty()) return plan.error();
+    return make_error(plan.error().status, plan.error().message + "; the first refusal: " + first_refusal_);
+  }
+  plan_ = std::move(*plan);
+  std::fprintf(stderr,
+               "calibration: %d poses of %d candidates (%d feasible, %d excitations refused); log det of the "
+               "information %.1f (priors alone %.1f, %d random sets of as many poses: mean %.1f, best %.1f); "
+               "excitation %.3f m in %.3f s, record %.1f s\n",
+               static_cast<int>(plan_.poses.size()), plan_.candidates, plan_.feasible, plan_.refused, plan_.log_det,
+               plan_.log_det_prior, settings_.random_sets, plan_.log_det_random_mean, plan_.log_det_random_max,
+               settings_.step, plan_.step_time, settings_.record);
+  for (std::size_t k = 0; k < plan_.poses.size(); ++k) {
+    const CalibrationPose& p = plan_.poses[k];
+    GoalSpec a;
+    a.goal = p.approach;
+    a.hold = settings_.settle;
+    a.tag = static_cast<int>(k);
+    goals.push_back(a);
+    GoalSpec e;
+    e.goal = p.pose;
+    e.unshaped = true;
+    e.T = plan_.step_time;
+    e.hold = settings_.record;
+    e.tag = static_cast<int>(k);
+    goals.push_back(e);
+  }
+  return Error::ok();
+}
+
+CalibrationRecorder& CalibrationRun::start(const RunSetup& s, const control::WinchController& controller,
+                                           LineSink* lines) {
+  recorder_ = std::make_unique<CalibrationRecorder>(s, controller, static_cast<int>(plan_.poses.size()), lines);
+  return *recorder_;
+}
+
+Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
+  const Robot& robot = s.robot();
+  const std::vector<PoseRecord> records = recorder_->records();
+  const std::string stem = stem_of(options_.out);
+  std::vector<std::string> length_names;
+  for (int i = 0; i < robot.n; ++i) length_names.push_back(std::string("length_") + robot.cables[i].name);
+  for (const PoseRecord& r : records) {
+    const OscillationRecord rec = torque_record(robot, r);
+    const std::string base = fmt::format("{}.pose{:02d}", stem, r.pose + 1);
+    if (Error e = write_file_atomic(base + ".csv", csv_of(rec.names, r.t, r.torque, ",{:.0f}"))) return e;
+    if (Error e = write_file_atomic(base + ".lengths.csv", csv_of(length_names, r.t, r.lengths, ",{:.7f}"))) return e;
+  }
+  std::fprintf(stderr, "calibration: %d of %d poses recorded; estimating and identifying\n",
+               static_cast<int>(records.size()), static_cast<int>(plan_.poses.size()));
+  CalibrationResult res;
+  if (Error e = analyse_calibration(robot, plan_, records, settings_, res)) return e;
+  // The rows (measured: --robot's encoder zeros) and the same through OUT's.
+  std::vector<std::vector<double>> f_model;
+  for (const PoseResult& p : res.poses)
+    if (p.problem.empty()) f_model.push_back(p.f_before);
+  if (Error e = write_file_atomic(stem + ".rows.json",
+                                  rows_json(robot, res.rows, f_model,
+                                            "measured by the drives through the encoder zeros of " + robot_file_)))
+    return e;
+  const bool identified = !res.ident_error || res.ident_error.status == Status::kNoConvergence;
+  if (!identified) return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message);
+  std::vector<ExperimentRow> moved = res.rows;
+  for (ExperimentRow& row : moved)
+    for (int c = 0; c < row.n_cables; ++c) row.lengths[c] += res.ident.offsets[row.cables[c]];
+  if (Error e = write_file_atomic(stem + ".experiments.json",
+                                  rows_json(robot, moved, f_model,
+                                            "re-expressed for " + options_.out +
+                                                ": each length + the offset identified for its cable (its new "
+                                                "encoder zero)")))
+    return e;
+  // The identified robot: --robot's text with the identified numbers, else written whole.
+  std::string text;
+  if (auto original = read_file_capped(robot_file_, 1 << 20, "robot files")) {
+    if (auto edited = update_robot_yaml(*original, s.file, res.ident.robot)) text = *edited;
+  }
+  if (text.empty())
+    text = fmt::format("# identified by --calibrate from {} ({} poses)\n", robot_file_, res.rows.size()) +
+           robot_to_yaml(res.ident.robot, s.file.has_sim ? &s.file.sim : nullptr);
+  if (Error e = write_file_atomic(options_.out, text)) return e;
+
+  // The report.
+  nlohmann::json poses = nlohmann::json::array();
+  std::fprintf(stderr, "calibration: per pose, frequencies (Hz) measured | model before | model after\n");
+  for (const PoseResult& p : res.poses) {
+    const CalibrationPose& cp = plan_.poses[p.pose];
+    nlohmann::json j;
+    j["pose"] = p.pose + 1;
+    j["target"] = std::vector<double>(cp.pose.data(), cp.pose.data() + 6);
+    j["lengths"] = std::vector<double>(p.lengths.data(), p.lengths.data() + p.lengths.size());
+    j["torque_permille_mean"] = std::vector<double>(p.torque_permille.data(), p.torque_permille.data() + robot.n);
+    j["min_torque_permille"] = p.min_torque_permille;
+    j["f_measured"] = p.f_measured;
+    j["f_sigma"] = p.f_sigma;
+    j["f_before"] = p.f_before;
+    j["f_after"] = p.f_after;
+    j["problem"] = p.problem;
+    j["pencil_modes"] = static_cast<int>(p.estimate.modes.size());
+    poses.push_back(j);
+    std::string line = fmt::format("  pose {:2d}:", p.pose + 1);
+    for (std::size_t m = 0; m < p.f_before.size(); ++m)
+      line += fmt::format("  {:.4f} | {:.4f} | {}", p.f_measured[m], p.f_before[m],
+                          m < p.f_after.size() ? fmt::format("{:.4f}", p.f_after[m]) : "-");
+    if (!p.problem.empty()) line += "  (" + p.problem + ")";
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  nlohmann::json params = nlohmann::json::array();
+  std::fprintf(stderr, "calibration: %s after %d iterations, reduced chi2 %.3g; parameters (initial -> identified +- 1 sigma):\n",
+               res.ident.termination.c_str(), res.ident.iterations, res.ident.chi2_reduced);
+  for (const ParameterEstimate& e : res.ident.parameters) {
+    params.push_back({{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", finite_or_null(e.sigma)}});
+    std::fprintf(stderr, "  %-14s %12.6g -> %12.6g +- %.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
+  }
+  report = nlohmann::json::object();
+  report["robot_file"] = robot_file_;
+  report["out"] = options_.out;
+  report["poses_requested"] = settings_.poses;
+  report["poses_recorded"] = static_cast<int>(records.size());
+  report["rows"] = static_cast<int>(res.rows.size());
+  report["design"] = {{"candidates", plan_.candidates},
+                      {"feasible", plan_.feasible},
+                      {"refused", plan_.refused},
+                      {"log_det", plan_.log_det},
+                      {"log_det_prior", plan_.log_det_prior},
+                      {"log_det_random_mean", plan_.log_det_random_mean},
+                      {"log_det_random_max", plan_.log_det_random_max},
+                      {"random_sets", settings_.random_sets}};
+  report["excitation"] = {{"step_m", settings_.step}, {"time_s", plan_.step_time}, {"law", "std"},
+                          {"settle_s", settings_.settle}, {"record_s", settings_.record}};
+  report["poses"] = poses;
+  report["parameters"] = params;
+  report["length_offsets"] = res.ident.offsets;
+  report["termination"] = res.ident.termination;
+  report["chi2_reduced"] = res.ident.chi2_reduced;
+  report["converged"] = res.ident.converged;
+  if (Error e = write_file_atomic(stem + ".report.json", report.dump(2) + "\n")) return e;
+  std::fprintf(stderr, "calibration: wrote %s (and %s.rows.json, .experiments.json, .report.json, .poseNN.csv)\n",
+               options_.out.c_str(), stem.c_str());
+  return Error::ok();
+}
+
+}  // namespace cdpr::host

@@ -1,0 +1,77 @@
+// The calibration's experiment design: which equilibria to visit and how to excite each. Candidates
+// cover the workspace region (host/config/workspace_region.hpp: the grid `cdpr workspace` maps) at the
+// controlled coordinates' held values; each must be a stable equilibrium with every cable above the
+// tension margin, and so must the point the excitation starts from. From them the poses are chosen
+// greedily for information (D-optimal): each next pose maximises log det of the identification's
+// information matrix Σ Jᵀ J / σ_f² + diag(1/σ_prior²), J = ∂f/∂p of its natural frequencies
+// (row_model.hpp: the same Jacobian the fit uses), so no pose is spent where the frequencies say
+// nothing new. The same log det for random sets of as many poses is reported beside it.
+//
+// The excitation, by the winches themselves: the platform is brought (shaped, no swing) to a point a
+// short step from the pose, held, then moved to the pose by an unshaped trapezoid (STD_T) of a
+// fraction of the shortest natural period. Its acceleration pulses are short against every period, so
+// the step leaves every mode ringing that the step direction couples to (a direction with a component
+// along every controlled position coordinate couples to all of them in general), and the move is
+// planned and checked as every move is: the tensions (elastic cables) stay above the margin over the
+// whole dry run and the cable speed and acceleration within the winch limits, or it is refused
+// before anything moves. After it the drives hold their positions and the free oscillation rings in
+// the cable tensions, which the drives report as their torque.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cdpr/host/error.hpp"
+#include "cdpr/host/identification/identification.hpp"
+#include "cdpr/kinematics/coordinate_split.hpp"
+#include "cdpr/model/robot.hpp"
+
+namespace cdpr::host {
+
+struct CalibrationSettings {
+  int poses = 12;
+  int grid = 9;            // candidates per horizontal axis and height (the workspace region's grid)
+  std::uint64_t seed = 1;  // the random pose sets reported beside the chosen ones
+  int random_sets = 20;
+  double step = 0.02;       // m: the excitation's step (along every controlled position coordinate)
+  double step_time = 0.0;   // s: its trapezoid's duration (0: 0.3 × the shortest natural period)
+  double settle = 1.0;      // s held before the step (the shaped approach leaves little to settle)
+  double record = 10.0;     // s of free oscillation recorded after the step (the paper: 10 s)
+  double min_tension = 2.0; // N: candidates with a cable below this are not visited
+  IdentSettings ident;      // what is identified and how (tiers, σ, priors)
+  CalibrationSettings() { ident.tiers = {Tier::kCom, Tier::kInertia, Tier::kOffsets}; }
+};
+
+// What is wrong with the settings, or "".
+std::string check_calibration_settings(const CalibrationSettings& s);
+
+struct CalibrationPose {
+  Vec6<double> pose = Vec6<double>::Zero();      // the equilibrium visited (the model's)
+  Vec6<double> approach = Vec6<double>::Zero();  // where the excitation starts (controlled coordinates)
+  VecN<double> lengths;                          // the model's cable lengths at the pose
+  VecF<double> frequencies;                      // the model's natural frequencies there (Hz)
+  double gain = 0.0;                             // log det gained when it was chosen
+};
+
+struct CalibrationPlan {
+  std::vector<CalibrationPose> poses;
+  int candidates = 0;   // grid points tried
+  int feasible = 0;     // of them: stable, taut, and the excitation's start as well
+  int refused = 0;      // of the best ones: the excitation refused by the program's check
+  double log_det = 0.0;             // of the information matrix with the chosen poses
+  double log_det_prior = 0.0;       // with the priors alone
+  double log_det_random_mean = 0.0, log_det_random_max = 0.0;  // random sets of as many feasible poses
+  double step_time = 0.0;           // s: the excitation's duration used
+};
+
+// Whether the excitation from `from` to `to` (controlled coordinates), a trapezoid of T s, passes the
+// program's check (the tensions and the winch limits over its dry run); null: not checked.
+using ExcitationCheck = std::function<bool(const Vec6<double>& from, const Vec6<double>& to, double T)>;
+
+// kInvalidArgument for bad settings; kNoConvergence when fewer feasible candidates than poses exist.
+Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& controlled,
+                                         const CalibrationSettings& settings, const ExcitationCheck& check = {});
+
+}  // namespace cdpr::host
