@@ -73,6 +73,13 @@ cdpr_test(test_sim_program integration integration/sim_program_test.cpp)
 target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>"
                            CDPR_COMMAND="$<TARGET_FILE:cdpr-command>")
 add_dependencies(test_sim_program cdpr-sim cdpr-command)
+# --calibrate on the simulated robot (issue 21): needs the calibration (Ceres) in cdpr-sim.
+if(TARGET cdpr::host_calibration)
+  cdpr_test(test_calibration integration integration/calibration_test.cpp)
+  target_compile_definitions(test_calibration PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
+  target_link_libraries(test_calibration PRIVATE cdpr::host_config)
+  add_dependencies(test_calibration cdpr-sim)
+endif()
 cdpr_test(test_cli integration integration/cli_test.cpp)
 # Issue 20: no tool loses or misreports a file; no bad file passes (the programs and the CLI as run).
 cdpr_test(test_files integration integration/files_test.cpp)

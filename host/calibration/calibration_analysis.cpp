@@ -57,7 +57,14 @@ Error analyse_calibration(const Robot& robot, const CalibrationPlan& plan, const
     pr.min_torque_permille = r.torque.size() ? r.torque.minCoeff() : 0.0;
     const CalibrationPose& cp = plan.poses[r.pose];
     EquilibriumAnalysis eq;
-    if (analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq) != Status::kOk || !eq.modal.stable) {
+    Status st = analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq);
+    if (st == Status::kOk && s.ea > 0.0) {
+      // The cables stretch under their tension by T l₀/EA (0.6 mm at 40 N over 1.5 m for EA = 1e5 N):
+      // the rigid model's lengths are the stretched ones, or the offsets would absorb the stretch.
+      for (int i = 0; i < robot.n; ++i) pr.lengths[i] *= 1.0 + eq.tensions[i] / s.ea;
+      st = analyse_at_lengths(robot, pr.lengths, eq.pose, AnalysisOptions{}, eq);
+    }
+    if (st != Status::kOk || !eq.modal.stable) {
       pr.problem = "no stable equilibrium of the model at the measured lengths";
       out.poses.push_back(std::move(pr));
       continue;

@@ -56,6 +56,7 @@ Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& 
 
 Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::vector<GoalSpec>& goals) {
   if (!s.from_given) return make_error(Status::kInvalidArgument, "--calibrate needs --from (where the platform is)");
+  settings_.ea = s.defaults.elasticity.ea;  // 0 with --rigid-cables
   const ExcitationCheck check = [&](const Vec6<double>& from, const Vec6<double>& to, double T) {
     GoalSpec g;
     g.goal = to;
@@ -125,7 +126,11 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
     if (p.problem.empty()) f_model.push_back(p.f_before);
   if (Error e = write_file_atomic(stem + ".rows.json",
                                   rows_json(robot, res.rows, f_model,
-                                            "measured by the drives through the encoder zeros of " + robot_file_)))
+                                            "measured by the drives through the encoder zeros of " + robot_file_ +
+                                                (settings_.ea > 0.0
+                                                     ? fmt::format(", each + its elastic stretch T l/EA (EA {:g} N)",
+                                                                   settings_.ea)
+                                                     : std::string()))))
     return e;
   const bool identified = !res.ident_error || res.ident_error.status == Status::kNoConvergence;
   if (!identified) return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message);

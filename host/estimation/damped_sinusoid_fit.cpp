@@ -52,6 +52,8 @@ bool DampedSinusoidCost::Evaluate(double const* const* parameters, double* resid
       }
     }
     residuals[i] = w_ * (y_[i] - v);
+    // A growing mode overflows: no number, a step Ceres must not take (never a residual of 1e300).
+    if (!std::isfinite(residuals[i])) return false;
   }
   return true;
 }

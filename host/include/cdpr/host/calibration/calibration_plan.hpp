@@ -41,6 +41,9 @@ struct CalibrationSettings {
   double record = 10.0;     // s of free oscillation recorded after the step (the paper: 10 s)
   double min_tension = 2.0; // N: candidates with a cable below this are not visited
   IdentSettings ident;      // what is identified and how (tiers, σ, priors)
+  // N, E·A of the cables (the robot file's sim section, as the tension prediction uses it); 0: rigid.
+  // The drives measure unstretched lengths; the rigid model's are the stretched ones, l₀ (1 + T/EA).
+  double ea = 0.0;
   CalibrationSettings() { ident.tiers = {Tier::kCom, Tier::kInertia, Tier::kOffsets}; }
 };
 

@@ -1,0 +1,187 @@
+// --calibrate as a user runs it (issue 21): cdpr-sim with the prototype as the model and a "true"
+// robot perturbed from it as the plant (CoM ~1 cm, inertia diagonal ±5-8 %, encoder zeros of a few
+// mm), measured through its own drives alone: the parameters recovered within their bounds and
+// their reported 3σ, no cable slack during the excitations, the design's information above random
+// poses, the files a user gets, and the next move, shaped with the identified robot in the true
+// plant, swinging less than with the nominal one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cdpr/host/config/robot_file.hpp"
+#include "program_runner.hpp"
+#include "test_support.hpp"
+
+namespace cdpr {
+namespace {
+
+using nlohmann::json;
+
+const std::string kNominal = test::source_path("targets/robots/unibo-4cable.yaml");
+const std::string kFrom = " --from 1.2 -0.2 -0.3 0 0 0";
+
+std::string temp_path(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "cdpr_calibration_" + name;
+  std::remove(path.c_str());
+  return path;
+}
+
+struct Truth {
+  std::string file;
+  Robot robot;
+};
+
+// The prototype perturbed: CoM by 1 cm in a random direction, each inertia diagonal entry by 5-8 %
+// (random sign), each encoder zero (length_offset) by up to ±4 mm.
+Truth make_truth(unsigned seed) {
+  auto nominal = host::load_robot_file(kNominal);
+  EXPECT_TRUE(nominal.ok());
+  Robot r = nominal->robot;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Vec3<double> d(g(rng), g(rng), g(rng));
+  r.com += 0.01 * d.normalized();
+  for (int k = 0; k < 3; ++k) r.inertia_com(k, k) *= 1.0 + (u(rng) < 0.5 ? -1.0 : 1.0) * (0.05 + 0.03 * u(rng));
+  for (int i = 0; i < r.n; ++i) r.cables[i].winch.length_offset += 0.004 * (2.0 * u(rng) - 1.0);
+  std::snprintf(r.name, sizeof r.name, "true-%u", seed);
+  Truth t{temp_path("true" + std::to_string(seed) + ".yaml"), r};
+  std::ofstream(t.file) << host::robot_to_yaml(r);
+  return t;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream f(path);
+  return f ? json::parse(f, nullptr, false) : json();
+}
+
+double sigma_of(const json& report, const std::string& name) {
+  for (const json& p : report["parameters"])
+    if (p["name"] == name) return p["sigma"].is_number() ? p["sigma"].get<double>() : NAN;
+  return NAN;
+}
+
+struct Calibrated {
+  test::ProgramResult run;
+  json summary;
+  std::string out;
+};
+
+Calibrated calibrate(const Truth& t, unsigned seed, int poses) {
+  Calibrated c;
+  c.out = temp_path("identified" + std::to_string(seed) + ".yaml");
+  const std::string json_path = temp_path("summary" + std::to_string(seed) + ".json");
+  c.run = test::run_program(CDPR_SIM, "--robot " + kNominal + " --plant-robot " + t.file + kFrom +
+                                          " --calibrate --poses " + std::to_string(poses) +
+                                          " --excitation-step 0.01 --excitation-time 0.25 --out " + c.out +
+                                          " --json " + json_path + " --no-lcm --quiet");
+  c.summary = read_json(json_path);
+  return c;
+}
+
+class Calibration : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
+  const unsigned seed = GetParam();
+  const Truth truth = make_truth(seed);
+  const Calibrated c = calibrate(truth, seed, 20);
+  ASSERT_EQ(c.run.exit_code, 0) << c.run.out;
+  ASSERT_TRUE(c.summary.is_object()) << c.run.out;
+  const json& report = c.summary["calibration"];
+  ASSERT_TRUE(report.is_object()) << c.run.out;
+  EXPECT_GE(report["rows"].get<int>(), 16) << "poses without a frequency\n" << c.run.out;
+  // The design: more information than random sets of as many poses.
+  EXPECT_GT(report["design"]["log_det"].get<double>(), report["design"]["log_det_random_max"].get<double>());
+  // The excitations never slackened a cable, and every move was accepted (winch limits, tensions).
+  EXPECT_EQ(c.summary["slack_events"].get<int>(), 0);
+  for (const json& m : c.summary["moves"]) {
+    EXPECT_FALSE(m["forced"].get<bool>());
+    for (const json& tmin : m["min_tension_plant"]) EXPECT_GT(tmin.get<double>(), 1.0);
+  }
+  // The identified robot file, read as any robot file.
+  auto id = host::load_robot_file(c.out);
+  ASSERT_TRUE(id.ok()) << id.error().message;
+  const Robot& r = id->robot;
+  const char* axes[] = {"com.x", "com.y", "com.z"};
+  for (int k = 0; k < 3; ++k) {
+    const double err = r.com[k] - truth.robot.com[k];
+    EXPECT_LT(std::fabs(err), 1.5e-3) << axes[k] << " seed " << seed;
+    EXPECT_LT(std::fabs(err), 3.0 * sigma_of(report, axes[k])) << axes[k] << " seed " << seed;
+  }
+  std::printf("seed %u: CoM error %+.2f %+.2f %+.2f mm (sigma %.2f %.2f %.2f); inertia diagonal %+.2f %+.2f %+.2f %%; zeros",
+              seed, 1e3 * (r.com[0] - truth.robot.com[0]), 1e3 * (r.com[1] - truth.robot.com[1]),
+              1e3 * (r.com[2] - truth.robot.com[2]), 1e3 * sigma_of(report, "com.x"), 1e3 * sigma_of(report, "com.y"),
+              1e3 * sigma_of(report, "com.z"), 100 * (r.inertia_com(0, 0) / truth.robot.inertia_com(0, 0) - 1),
+              100 * (r.inertia_com(1, 1) / truth.robot.inertia_com(1, 1) - 1),
+              100 * (r.inertia_com(2, 2) / truth.robot.inertia_com(2, 2) - 1));
+  for (int i = 0; i < r.n; ++i)
+    std::printf(" %+.2f (%.2f)", 1e3 * (r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset),
+                1e3 * sigma_of(report, "offset." + std::to_string(i + 1)));
+  std::printf(" mm\n");
+  for (int k = 0; k < 3; ++k)
+    EXPECT_LT(std::fabs(r.inertia_com(k, k) / truth.robot.inertia_com(k, k) - 1.0), 0.03)
+        << "inertia " << k << k << " seed " << seed;
+  // The encoder zeros: in the identified file's length_offset (the model's were 0).
+  for (int i = 0; i < r.n; ++i) {
+    const double err = r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset;
+    const double sigma = sigma_of(report, "offset." + std::to_string(i + 1));
+    EXPECT_LT(std::fabs(err), 3.0 * sigma) << "cable " << i + 1 << " seed " << seed;
+    // From frequencies alone a zero is known to ~1 mm (σ 0.6-1.0 mm): within 2 mm, not the issue's 1 mm.
+    EXPECT_LT(std::fabs(err), 2.0e-3) << "cable " << i + 1 << " seed " << seed;
+  }
+  // The companions: the rows cdpr ident reads, the records cdpr estimate reads.
+  const std::string stem = c.out.substr(0, c.out.size() - 5);
+  EXPECT_TRUE(read_json(stem + ".rows.json")["rows"].is_array());
+  EXPECT_TRUE(read_json(stem + ".experiments.json")["rows"].is_array());
+  std::ifstream csv(stem + ".pose01.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,torque_1,torque_2,torque_3,torque_4");
+
+  // What it buys: the same move, shaped for each model (the non-robust multi-mode ZV shaper, which
+  // nulls exactly the frequencies its model gives), in the true plant. T = 3 s: at 1.5 s the
+  // generator's own residual (0.012 rad, its prediction with the exact model) is as large as what
+  // a model error adds, at 3 s it is 0.002 rad.
+  auto residual = [&](const std::string& model) {
+    const std::string path = temp_path("move" + std::to_string(seed) + ".json");
+    const test::ProgramResult m = test::run_program(
+        CDPR_SIM, "--robot " + model + " --plant-robot " + truth.file +
+                      " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --max-cable-speed 2"
+                      " --shaper multi --T 3 --no-lcm --quiet --json " + path);
+    EXPECT_EQ(m.exit_code, 0) << m.out;
+    const json j = read_json(path);
+    double worst = 0.0;
+    for (const json& v : j["moves"][0]["residual_plant"]) worst = std::fmax(worst, v.get<double>());
+    return worst;
+  };
+  const double nominal = residual(kNominal), identified = residual(c.out);
+  std::printf("seed %u: residual in the true plant, nominal %.4f rad, identified %.4f rad (ratio %.2f)\n", seed,
+              nominal, identified, identified / nominal);
+  EXPECT_LE(identified, 0.6 * nominal);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Calibration, ::testing::Values(1u, 2u, 3u));
+
+TEST(CalibrationOptions, BadOnesAreRefusedBeforeAnythingMoves) {
+  const std::string base = "--robot " + kNominal + kFrom + " --no-lcm --quiet --calibrate";
+  test::ProgramResult r = test::run_program(CDPR_SIM, base);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--calibrate needs --out"), std::string::npos) << r.out;
+  r = test::run_program(CDPR_SIM, base + " --out " + kNominal);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  r = test::run_program(CDPR_SIM, base + " --out " + temp_path("x.yaml") + " --calibration-params com,nonsense");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("nonsense"), std::string::npos) << r.out;
+  // Without --from there is no pose to start from.
+  r = test::run_program(CDPR_SIM, "--robot " + kNominal + " --no-lcm --quiet --calibrate --out " + temp_path("y.yaml"));
+  EXPECT_NE(r.exit_code, 0) << r.out;
+}
+
+}  // namespace
+}  // namespace cdpr
