@@ -76,9 +76,9 @@ add_dependencies(test_sim_program cdpr-sim cdpr-command)
 # --calibrate on the simulated robot (issue 21): needs the calibration (Ceres) in cdpr-sim.
 if(TARGET cdpr::host_calibration)
   cdpr_test(test_calibration integration integration/calibration_test.cpp)
-  target_compile_definitions(test_calibration PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
+  target_compile_definitions(test_calibration PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>" CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>")
   target_link_libraries(test_calibration PRIVATE cdpr::host_config)
-  add_dependencies(test_calibration cdpr-sim)
+  add_dependencies(test_calibration cdpr-sim winch-controller)
 endif()
 cdpr_test(test_cli integration integration/cli_test.cpp)
 # Issue 20: no tool loses or misreports a file; no bad file passes (the programs and the CLI as run).

@@ -132,7 +132,7 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
   // The excitation's duration: a fraction of the shortest period anywhere in the candidates.
   double f_max = 0.0;
   for (const Candidate& c : cands) f_max = std::max(f_max, c.pose.frequencies.maxCoeff());
-  plan.step_time = s.step_time > 0.0 ? s.step_time : std::max(0.05, 0.3 / f_max);
+  plan.step_time = s.step_time > 0.0 ? s.step_time : std::max(0.05, 1.0 / f_max);
 
   Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(P, P);
   for (int p = 0; p < P; ++p) A0(p, p) = 1.0 / (prior[p] * prior[p]);

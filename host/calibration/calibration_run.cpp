@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cdpr/host/io/atomic_file.hpp"
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 
 namespace cdpr::host {
@@ -80,21 +81,57 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
                static_cast<int>(plan_.poses.size()), plan_.candidates, plan_.feasible, plan_.refused, plan_.log_det,
                plan_.log_det_prior, settings_.random_sets, plan_.log_det_random_mean, plan_.log_det_random_max,
                settings_.step, plan_.step_time, settings_.record);
+  // The visiting order: each next pose the nearest (in position) to the last, from the start; each
+  // approach (shaped, the program's law and T) planned from where the last excitation leaves the
+  // winches, and a pose whose approach the check refuses is left out (said).
+  std::vector<CalibrationPose> order;
+  std::vector<bool> taken(plan_.poses.size(), false);
+  Vec6<double> at = s.start_pose;
   for (std::size_t k = 0; k < plan_.poses.size(); ++k) {
-    const CalibrationPose& p = plan_.poses[k];
+    int next = -1;
+    double best = 1e300;
+    for (std::size_t c = 0; c < plan_.poses.size(); ++c) {
+      const double d = (plan_.poses[c].approach.head<3>() - at.head<3>()).norm();
+      if (!taken[c] && d < best) {
+        best = d;
+        next = static_cast<int>(c);
+      }
+    }
+    taken[next] = true;
+    const CalibrationPose& p = plan_.poses[next];
     GoalSpec a;
     a.goal = p.approach;
     a.hold = settings_.settle;
-    a.tag = static_cast<int>(k);
-    goals.push_back(a);
     GoalSpec e;
     e.goal = p.pose;
     e.unshaped = true;
     e.T = plan_.step_time;
     e.hold = settings_.record;
-    e.tag = static_cast<int>(k);
+    PreparedMove ma, me;
+    Error refused = plan_goal_spec(s, request, "", 0, at, a, ma);
+    Vec6<double> after = p.approach;
+    EquilibriumAnalysis eq;
+    if (!refused && analyse_at_lengths(s.robot(), ma.move.report().tensions.held_lengths, ma.record.plan.goal, {},
+                                       eq) == Status::kOk)
+      after = eq.pose;
+    if (!refused) refused = plan_goal_spec(s, request, "", 0, after, e, me);
+    if (refused) {
+      std::fprintf(stderr, "calibration: a pose left out (%.3f %.3f %.3f): %s\n", p.pose[0], p.pose[1], p.pose[2],
+                   refused.message.c_str());
+      continue;
+    }
+    if (analyse_at_lengths(s.robot(), me.move.report().tensions.held_lengths, me.record.plan.goal, {}, eq) ==
+        Status::kOk)
+      at = eq.pose;
+    else
+      at = p.pose;
+    a.tag = e.tag = static_cast<int>(order.size());
+    goals.push_back(a);
     goals.push_back(e);
+    order.push_back(p);
   }
+  plan_.poses = std::move(order);
+  if (plan_.poses.empty()) return make_error(Status::kNoConvergence, "calibration: every pose was left out");
   return Error::ok();
 }
 

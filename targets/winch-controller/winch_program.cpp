@@ -226,6 +226,7 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   policy.log = true;
   policy.lines = &lines;
   policy.shutdown_while_off = lcm.shutdown_while_off();
+  policy.end_when_done = o.calibration.enabled;  // a calibration ends after its last record
   RunHooks plain;
   RunHooks* hooks = &plain;
 #ifdef CDPR_WITH_CALIBRATION

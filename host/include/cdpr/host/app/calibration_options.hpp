@@ -13,7 +13,7 @@ struct CalibrationOptions {
   int poses = 12;
   std::string out;
   std::string params = "com,inertia,offsets";
-  double step = 0.02, step_time = 0.0, settle = 1.0, record = 10.0, min_tension = 2.0;
+  double step = 0.01, step_time = 0.0, settle = 1.0, record = 10.0, min_tension = 2.0;
   int grid = 9;
 };
 
@@ -29,7 +29,7 @@ inline void add_calibration_options(CLI::App& app, CalibrationOptions& o) {
   g->add_option("--excitation-step", o.step, "m: the excitation's step along the controlled position coordinates")
       ->check(CLI::Range(1e-4, 0.2))
       ->capture_default_str();
-  g->add_option("--excitation-time", o.step_time, "s: its trapezoid (0: 0.3 x the shortest natural period)")
+  g->add_option("--excitation-time", o.step_time, "s: its trapezoid (0: the shortest natural period)")
       ->check(CLI::Range(0.0, 5.0))
       ->capture_default_str();
   g->add_option("--settle", o.settle, "s held before each excitation")->check(CLI::Range(0.0, 60.0))->capture_default_str();

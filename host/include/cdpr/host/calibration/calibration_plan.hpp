@@ -8,14 +8,16 @@
 // nothing new. The same log det for random sets of as many poses is reported beside it.
 //
 // The excitation, by the winches themselves: the platform is brought (shaped, no swing) to a point a
-// short step from the pose, held, then moved to the pose by an unshaped trapezoid (STD_T) of a
-// fraction of the shortest natural period. Its acceleration pulses are short against every period, so
-// the step leaves every mode ringing that the step direction couples to (a direction with a component
-// along every controlled position coordinate couples to all of them in general), and the move is
-// planned and checked as every move is: the tensions (elastic cables) stay above the margin over the
-// whole dry run and the cable speed and acceleration within the winch limits, or it is refused
-// before anything moves. After it the drives hold their positions and the free oscillation rings in
-// the cable tensions, which the drives report as their torque.
+// short step (1 cm) from the pose, held, then moved to the pose by an unshaped trapezoid (STD_T,
+// α = 0.5) as long as the shortest natural period. Its residual at frequency f is the step times
+// |sinc(πfαT) sinc(πf(1−α)T)|: 0.4 at the highest mode, more below it, so the step leaves
+// every mode ringing that its direction couples to (a direction along every controlled position
+// coordinate couples to all of them in general); a shorter step excites more evenly but its
+// acceleration (δ/(α(1−α)T²)) breaks the winch limits and, on elastic cables, the tensions. The move
+// is planned and checked as every move is: the tensions (elastic cables) stay above the margin over
+// the whole dry run and the cable speed and acceleration within the winch limits, or the pose is not
+// used. After it the drives hold their positions and the free oscillation rings in the cable
+// tensions, which the drives report as their torque.
 #pragma once
 
 #include <cstdint>
@@ -35,8 +37,8 @@ struct CalibrationSettings {
   int grid = 9;            // candidates per horizontal axis and height (the workspace region's grid)
   std::uint64_t seed = 1;  // the random pose sets reported beside the chosen ones
   int random_sets = 20;
-  double step = 0.02;       // m: the excitation's step (along every controlled position coordinate)
-  double step_time = 0.0;   // s: its trapezoid's duration (0: 0.3 × the shortest natural period)
+  double step = 0.01;       // m: the excitation's step (along every controlled position coordinate)
+  double step_time = 0.0;   // s: its trapezoid's duration (0: the shortest natural period)
   double settle = 1.0;      // s held before the step (the shaped approach leaves little to settle)
   double record = 10.0;     // s of free oscillation recorded after the step (the paper: 10 s)
   double min_tension = 2.0; // N: candidates with a cable below this are not visited
