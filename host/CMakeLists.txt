@@ -66,6 +66,7 @@ if(CDPR_BUILD_IDENTIFICATION)
   find_package(Ceres 2.1 REQUIRED)
   cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
                     identification/row_model.cpp identification/identification.cpp
+                    identification/nested_cross_validation.cpp
                     PUBLIC Ceres::ceres PRIVATE cdpr::host_io fmt::fmt nlohmann_json::nlohmann_json)
 endif()
 

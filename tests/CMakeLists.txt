@@ -3,11 +3,14 @@ find_package(nlohmann_json 3 REQUIRED)
 include(GoogleTest)
 
 # Shared test helpers: paths to the repository, the robot files and ../shared.
+# The shared data (the authors' experiments) lies beside the main checkout; a git worktree elsewhere
+# points at it with -DCDPR_SHARED_DIR=/abs/path. Tests that need it skip when it is absent.
+set(CDPR_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the shared data folder (../shared by default)")
 add_library(cdpr_test_support INTERFACE)
 target_include_directories(cdpr_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(cdpr_test_support INTERFACE
   CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  CDPR_SHARED_DIR="${CDPR_SHARED_DIR}")
 target_link_libraries(cdpr_test_support INTERFACE cdpr::core cdpr::host_config GTest::gtest GTest::gtest_main)
 
 function(cdpr_test name label)
@@ -43,7 +46,7 @@ target_link_libraries(test_atomic_file PRIVATE cdpr::host_io)
 # Eigen aborts on any allocation inside the library.
 add_executable(test_no_heap unit/no_heap_test.cpp)
 target_include_directories(test_no_heap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_definitions(test_no_heap PRIVATE CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDPR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(test_no_heap PRIVATE CDPR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDPR_SHARED_DIR="${CDPR_SHARED_DIR}")
 target_compile_options(test_no_heap PRIVATE -UNDEBUG -O2)
 target_link_libraries(test_no_heap PRIVATE cdpr_host_nomalloc GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_no_heap PROPERTIES LABELS unit)

@@ -326,6 +326,28 @@ void parameter_sigmas(ceres::Problem& problem, const std::vector<double*>& ptr, 
   }
 }
 
+// No tier to fit (a model selection may choose none): the robot file's values are the estimate; the
+// data's χ² at them is still reported.
+Error hold_everything(const Robot& robot, const std::vector<ExperimentRow>& rows, const ParameterLayout& L,
+                      const std::vector<std::vector<int>>& kept, const std::vector<Vec6<double>>& guesses,
+                      const IdentSettings& s, IdentResult& res) {
+  double cost = 0.0;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    RowCost c(robot, L, rows[r], kept[r], s, guesses[r]);
+    std::vector<double> e(c.num_residuals());
+    if (e.empty() || !c.Evaluate(nullptr, e.data(), nullptr)) continue;
+    res.residuals += c.num_residuals();
+    for (double v : e) cost += 0.5 * v * v;
+  }
+  res.termination = "NO_PARAMETERS";
+  res.converged = true;
+  res.initial_cost = res.final_cost = cost;
+  res.chi2_reduced = 2.0 * cost / std::max(1, res.residuals);
+  res.robot = robot;
+  res.offsets.assign(robot.n, 0.0);
+  return Error::ok();
+}
+
 }  // namespace
 
 Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const IdentSettings& s, IdentResult& res) {
@@ -339,6 +361,7 @@ Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const
   std::vector<std::vector<int>> kept;
   std::vector<Vec6<double>> guesses;
   if (Error e = initial_rows(robot, rows, L, p0, s, kept, guesses, res)) return e;
+  if (L.tiers.empty()) return hold_everything(robot, rows, L, kept, guesses, s, res);
   std::vector<std::vector<double>> blocks(L.tiers.size());
   std::vector<double*> ptr(L.tiers.size());
   for (std::size_t b = 0; b < L.tiers.size(); ++b) {
@@ -381,42 +404,36 @@ Error identify(const Robot& robot, const std::vector<ExperimentRow>& rows, const
   return Error::ok();
 }
 
-Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows,
-                                       const IdentSettings& s, int folds, unsigned seed) {
-  CrossValidation out;
-  const int n = static_cast<int>(rows.size());
-  if (folds < 2 || folds > n)
-    return make_error(Status::kInvalidArgument, fmt::format("--folds: between 2 and the number of rows ({})", n));
-  out.folds = folds;
-  out.seed = seed;
-  std::vector<int> order(n);
+std::vector<int> assign_folds(int rows, int folds, unsigned seed) {
+  std::vector<int> order(std::max(0, rows));
   std::iota(order.begin(), order.end(), 0);
   std::mt19937 rng(seed);
   std::shuffle(order.begin(), order.end(), rng);
-  out.fold_of.assign(n, 0);
-  for (int k = 0; k < n; ++k) out.fold_of[order[k]] = k % folds;
-  out.predicted.assign(n, {});
-  std::vector<std::vector<double>>& initial = out.initial;
-  initial.assign(n, {});
-  for (int f = 0; f < folds; ++f) {
-    std::vector<ExperimentRow> train;
-    for (int r = 0; r < n; ++r)
-      if (out.fold_of[r] != f) train.push_back(rows[r]);
-    IdentResult res;
-    const Error e = identify(robot, train, s, res);
-    if (e && e.status != Status::kNoConvergence)
-      return make_error(e.status, fmt::format("fold {}: {}", f + 1, e.message));
-    out.notes.push_back(fmt::format("fold {}: {} training rows, {} ({} iterations), cost {:.4g} -> {:.4g}", f + 1,
-                                    train.size(), res.termination, res.iterations, res.initial_cost, res.final_cost));
-    for (int r = 0; r < n; ++r)
-      if (out.fold_of[r] == f) {
-        out.predicted[r] = predict_row(res.robot, res.offsets, rows[r]);
-        initial[r] = predict_row(robot, {}, rows[r]);
-      }
-  }
+  std::vector<int> fold_of(order.size(), 0);
+  for (std::size_t k = 0; k < order.size(); ++k) fold_of[order[k]] = static_cast<int>(k) % std::max(1, folds);
+  return fold_of;
+}
+
+Error identify_fold(const Robot& robot, const std::vector<ExperimentRow>& train, const IdentSettings& s,
+                    FoldModel& model) {
+  IdentResult res;
+  const Error e = identify(robot, train, s, res);
+  if (e && e.status != Status::kNoConvergence) return e;
+  model.robot = res.robot;
+  model.offsets = res.offsets;
+  model.note = fmt::format("{} training rows, {} ({} iterations), cost {:.4g} -> {:.4g}", train.size(),
+                           res.termination, res.iterations, res.initial_cost, res.final_cost);
+  return Error::ok();
+}
+
+namespace {
+
+// Per architecture and overall: the held-out mean and max relative error (%) of out.predicted and
+// out.initial against every measured frequency both predict.
+void summarise_held_out(const std::vector<ExperimentRow>& rows, CrossValidation& out) {
   double sum_i = 0, sum_p = 0;
   int count = 0;
-  for (int r = 0; r < n; ++r) {
+  for (std::size_t r = 0; r < rows.size(); ++r) {
     const ExperimentRow& row = rows[r];
     auto it = std::find_if(out.architectures.begin(), out.architectures.end(),
                            [&](const ArchitectureError& a) { return a.cables == row.n_cables; });
@@ -425,7 +442,7 @@ Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<Exp
       it = out.architectures.end() - 1;
     }
     for (std::size_t q = 0; q < row.f_exp.size(); ++q) {
-      const double ei = 100.0 * std::fabs(initial[r][q] - row.f_exp[q]) / row.f_exp[q];
+      const double ei = 100.0 * std::fabs(out.initial[r][q] - row.f_exp[q]) / row.f_exp[q];
       const double ep = 100.0 * std::fabs(out.predicted[r][q] - row.f_exp[q]) / row.f_exp[q];
       if (!std::isfinite(ei) || !std::isfinite(ep)) continue;
       ++it->measured;
@@ -433,6 +450,8 @@ Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<Exp
       it->mean_identified += ep;
       it->max_initial = std::max(it->max_initial, ei);
       it->max_identified = std::max(it->max_identified, ep);
+      out.max_initial = std::max(out.max_initial, ei);
+      out.max_identified = std::max(out.max_identified, ep);
       sum_i += ei;
       sum_p += ep;
       ++count;
@@ -449,7 +468,46 @@ Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<Exp
     out.mean_initial = sum_i / count;
     out.mean_identified = sum_p / count;
   }
+}
+
+}  // namespace
+
+Result<CrossValidation> cross_validate_with(const Robot& robot, const std::vector<ExperimentRow>& rows, int folds,
+                                            unsigned seed, const FoldFit& fit) {
+  CrossValidation out;
+  const int n = static_cast<int>(rows.size());
+  if (folds < 2 || folds > n)
+    return make_error(Status::kInvalidArgument, fmt::format("folds: between 2 and the number of rows ({})", n));
+  out.folds = folds;
+  out.seed = seed;
+  out.fold_of = assign_folds(n, folds, seed);
+  out.predicted.assign(n, {});
+  out.initial.assign(n, {});
+  for (int r = 0; r < n; ++r) out.initial[r] = predict_row(robot, {}, rows[r]);
+  for (int f = 0; f < folds; ++f) {
+    std::vector<ExperimentRow> train;
+    std::vector<int> train_index;
+    for (int r = 0; r < n; ++r)
+      if (out.fold_of[r] != f) {
+        train.push_back(rows[r]);
+        train_index.push_back(r);
+      }
+    FoldModel model;
+    if (const Error e = fit(f, train, train_index, model))
+      return make_error(e.status, fmt::format("fold {}: {}", f + 1, e.message));
+    out.notes.push_back(fmt::format("fold {}: {}", f + 1, model.note));
+    for (int r = 0; r < n; ++r)
+      if (out.fold_of[r] == f) out.predicted[r] = predict_row(model.robot, model.offsets, rows[r]);
+  }
+  summarise_held_out(rows, out);
   return out;
+}
+
+Result<CrossValidation> cross_validate(const Robot& robot, const std::vector<ExperimentRow>& rows,
+                                       const IdentSettings& s, int folds, unsigned seed) {
+  return cross_validate_with(robot, rows, folds, seed,
+                             [&](int, const std::vector<ExperimentRow>& train, const std::vector<int>&,
+                                 FoldModel& model) { return identify_fold(robot, train, s, model); });
 }
 
 }  // namespace cdpr::host

@@ -1,6 +1,8 @@
 // `cdpr ident`: the robot's parameters from measured cable lengths and natural frequencies (Ceres),
 // the identified robot as a robot file (--out), and with --folds K the K-fold cross-validation of
-// the held-out frequencies beside the initial robot's.
+// the held-out frequencies beside the initial robot's. --select chooses the tiers (from --params) and
+// the prior scale by an inner cross-validation; --nested-folds K measures that whole procedure on
+// outer folds it never selected on.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/identification/experiment_rows.hpp"
 #include "cdpr/host/identification/identification.hpp"
+#include "cdpr/host/identification/nested_cross_validation.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::cli {
@@ -25,6 +28,12 @@ struct IdentOptions {
   int folds = 0, max_iterations = 50;
   unsigned seed = 1;
   bool force = false;
+  // Model selection (--select, --nested-folds).
+  bool select = false;
+  int nested_folds = 0, inner_folds = 4;
+  std::vector<double> prior_scales{0.25, 0.5, 1.0, 2.0, 4.0};
+  std::string criterion = "mean+max";
+  double min_gain = 0.01;
   Output output;
 };
 
@@ -35,7 +44,43 @@ struct IdentRun {
   host::IdentSettings settings;
   host::IdentResult result;
   host::CrossValidation cv;
+  host::SelectionSettings selection_settings;
+  host::ModelSelection selection;  // with --select or --nested-folds: what the fit written uses
+  host::NestedCrossValidation nested;
 };
+
+bool selecting(const IdentOptions& o) { return o.select || o.nested_folds > 0; }
+
+// --select: the tiers and prior scale of the fit chosen by the inner cross-validation of every row;
+// --nested-folds: the same procedure measured on outer folds.
+host::Error select_and_validate(const IdentOptions& o, IdentRun& x) {
+  const Robot& robot = x.file.robot;
+  host::SelectionSettings& sel = x.selection_settings;
+  sel.pool = x.settings.tiers;
+  sel.prior_scales = o.prior_scales;
+  sel.inner_folds = o.inner_folds;
+  sel.min_gain = o.min_gain;
+  host::Result<host::SelectionCriterion> c = host::parse_criterion(o.criterion);
+  if (!c) return c.error();
+  sel.criterion = *c;
+  host::IdentSettings quiet = x.settings;
+  quiet.progress = nullptr;
+  std::fprintf(stderr, "ident: selecting tiers and prior scale by %d-fold cross-validation of %zu rows\n",
+               o.inner_folds, x.rows.size());
+  host::Result<host::ModelSelection> chosen = host::select_model(robot, x.rows, quiet, sel, o.seed);
+  if (!chosen) return {chosen.error().status, "model selection: " + chosen.error().message};
+  x.selection = std::move(chosen).value();
+  x.settings.tiers = x.selection.tiers;
+  x.settings.prior_scale = x.selection.prior_scale;
+  if (o.nested_folds > 0) {
+    std::fprintf(stderr, "ident: nested cross-validation, %d outer folds\n", o.nested_folds);
+    host::Result<host::NestedCrossValidation> n =
+        host::nested_cross_validate(robot, x.rows, quiet, sel, o.nested_folds, o.seed);
+    if (!n) return {n.error().status, "nested cross-validation: " + n.error().message};
+    x.nested = std::move(n).value();
+  }
+  return host::Error::ok();
+}
 
 host::Error compute(const IdentOptions& o, IdentRun& x) {
   host::Result<host::RobotFile> file = host::load_robot_file(o.robot);
@@ -56,6 +101,8 @@ host::Error compute(const IdentOptions& o, IdentRun& x) {
   s.sigma_rel = o.sigma_rel;
   s.max_iterations = o.max_iterations;
   s.progress = [](int it, double cost) { std::fprintf(stderr, "ident: iteration %d, cost %.6g\n", it, cost); };
+  if (selecting(o))
+    if (const host::Error e = select_and_validate(o, x)) return {e.status, e.message + ": " + status_message(e.status)};
   if (const host::Error e = host::identify(robot, x.rows, s, x.result))
     return {e.status, e.message + ": " + status_message(e.status)};
   if (o.folds > 0) {
@@ -155,7 +202,45 @@ nlohmann::json cross_validation_json(const std::vector<host::ExperimentRow>& row
           {"architectures", a},
           {"mean_initial_pct", cv.mean_initial},
           {"mean_identified_pct", cv.mean_identified},
+          {"max_initial_pct", cv.max_initial},
+          {"max_identified_pct", cv.max_identified},
           {"notes", cv.notes}};
+}
+
+nlohmann::json tiers_json(const std::vector<host::Tier>& tiers) {
+  nlohmann::json t = nlohmann::json::array();
+  for (host::Tier tier : tiers) t.push_back(host::tier_name(tier));
+  return t;
+}
+
+nlohmann::json selection_json(const host::ModelSelection& m) {
+  nlohmann::json tried = nlohmann::json::array();
+  for (const host::CandidateScore& c : m.tried)
+    tried.push_back({{"tiers", tiers_json(c.tiers)},
+                     {"prior_scale", c.prior_scale},
+                     {"mean_pct", number_or_null(c.mean)},
+                     {"max_pct", number_or_null(c.max)},
+                     {"score", number_or_null(c.score)},
+                     {"note", c.note}});
+  return {{"tiers", tiers_json(m.tiers)}, {"prior_scale", m.prior_scale}, {"score", m.score}, {"tried", tried}};
+}
+
+nlohmann::json nested_json(const IdentOptions& o, const IdentRun& x) {
+  nlohmann::json j = cross_validation_json(x.rows, x.nested.outer);
+  j["inner_folds"] = o.inner_folds;
+  j["criterion"] = o.criterion;
+  nlohmann::json folds = nlohmann::json::array();
+  for (const host::OuterFold& f : x.nested.folds) {
+    nlohmann::json held = nlohmann::json::array();
+    for (int r : f.held_out) held.push_back(x.rows[r].row);
+    nlohmann::json s = selection_json(f.selection);
+    s["fold"] = f.fold + 1;
+    s["inner_rows"] = f.inner_rows.size();
+    s["held_out_rows"] = held;
+    folds.push_back(s);
+  }
+  j["selections"] = folds;
+  return j;
 }
 
 nlohmann::json ident_json(const IdentOptions& o, const IdentRun& x) {
@@ -187,6 +272,12 @@ nlohmann::json ident_json(const IdentOptions& o, const IdentRun& x) {
   j["length_offsets"] = r.offsets;
   if (!o.out.empty()) j["out"] = o.out;
   if (o.folds > 0) j["cross_validation"] = cross_validation_json(x.rows, x.cv);
+  if (selecting(o)) {
+    j["selection"] = selection_json(x.selection);
+    j["selection"]["criterion"] = o.criterion;
+    j["selection"]["inner_folds"] = o.inner_folds;
+  }
+  if (o.nested_folds > 0) j["nested_cross_validation"] = nested_json(o, x);
   return j;
 }
 
@@ -222,6 +313,24 @@ void print_ident_text(const IdentOptions& o, const IdentRun& x) {
           "  %d cables (%3d frequencies): initial mean %.2f %% max %.2f %% | identified mean %.2f %% max %.2f %%\n",
           e.cables, e.measured, e.mean_initial, e.max_initial, e.mean_identified, e.max_identified);
     std::printf("  all: initial %.2f %%, identified %.2f %%\n", cv.mean_initial, cv.mean_identified);
+  }
+  if (selecting(o))
+    std::printf("selected by %d-fold cross-validation (%s): tiers %s, prior scale %g (score %.3f)\n", o.inner_folds,
+                o.criterion.c_str(), host::tiers_label(x.selection.tiers).c_str(), x.selection.prior_scale,
+                x.selection.score);
+  if (o.nested_folds > 0) {
+    const host::CrossValidation& cv = x.nested.outer;
+    std::printf("nested cross-validation (%d outer folds, %d inner, seed %u), held-out |f_model - f_exp| / f_exp:\n",
+                cv.folds, o.inner_folds, cv.seed);
+    for (const host::OuterFold& f : x.nested.folds)
+      std::printf("  fold %d: %zu held out, chose %s at prior scale %g\n", f.fold + 1, f.held_out.size(),
+                  host::tiers_label(f.selection.tiers).c_str(), f.selection.prior_scale);
+    for (const host::ArchitectureError& e : cv.architectures)
+      std::printf(
+          "  %d cables (%3d frequencies): initial mean %.2f %% max %.2f %% | identified mean %.2f %% max %.2f %%\n",
+          e.cables, e.measured, e.mean_initial, e.max_initial, e.mean_identified, e.max_identified);
+    std::printf("  all: initial mean %.2f %% max %.2f %%, identified mean %.2f %% max %.2f %%\n", cv.mean_initial,
+                cv.max_initial, cv.mean_identified, cv.max_identified);
   }
   if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
 }
@@ -293,6 +402,27 @@ void add_ident_command(CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--folds", o->folds, "K-fold cross-validation of the held-out rows")->check(CLI::Range(2, 1000));
+  cmd->add_flag("--select", o->select,
+                "choose the tiers to fit (a subset of --params) and the prior scale by cross-validation "
+                "(--inner-folds) of the rows; a tier that does not lower the held-out criterion is not fitted");
+  cmd->add_option("--nested-folds", o->nested_folds,
+                  "nested cross-validation: on each of K outer folds the selection of --select runs on the "
+                  "training rows alone; the outer held-out rows measure it (implies --select for --out)")
+      ->check(CLI::Range(2, 1000));
+  cmd->add_option("--inner-folds", o->inner_folds, "the selection's cross-validation folds")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--prior-scales", o->prior_scales, "the selection's grid of --prior-scale values")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--criterion", o->criterion,
+                  "what the selection minimises over the inner held-out frequencies: mean, max, mean+max")
+      ->check(CLI::IsMember({"mean", "max", "mean+max"}))
+      ->capture_default_str();
+  cmd->add_option("--min-gain", o->min_gain, "a tier or scale is taken only if it lowers the criterion by this fraction")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "the folds' shuffle")->capture_default_str();
   cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")
       ->check(CLI::Range(1, 1000))
