@@ -159,6 +159,8 @@ cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cp
 target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)
 cdpr_test(test_identification integration integration/identification_test.cpp)
 target_link_libraries(test_identification PRIVATE cdpr::host_identification cdpr::host_estimation)
+cdpr_test(test_nested_cross_validation integration integration/nested_cross_validation_test.cpp)
+target_link_libraries(test_nested_cross_validation PRIVATE cdpr::host_identification)
 
 # The package as people install it: install tree, examples against it, the .deb, option combinations
 # (alone: it builds three more trees).

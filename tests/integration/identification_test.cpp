@@ -22,6 +22,7 @@
 #include "cdpr/host/identification/identification.hpp"
 #include "cdpr/host/identification/row_model.hpp"
 #include "calibrated_robot.hpp"
+#include "synthetic_experiments.hpp"
 #include "test_support.hpp"
 
 namespace cdpr::host {
@@ -46,41 +47,8 @@ bool parse_rows(const std::string& text, const Robot& robot, std::vector<Experim
     ASSERT_TRUE(assert_ok_error.is_ok()) << assert_ok_error.what(); \
   } while (0)
 
-const std::vector<std::vector<int>> kSubsets = {{0, 1, 2, 3}, {0, 1, 2}, {0, 2}};
-
-// Rows at random equilibria of `truth` (its subsets of cables), f_exp = the truth's frequencies + noise.
-std::string synthetic_experiments(const Robot& truth, int per_subset, double sigma_f, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::normal_distribution<double> g(0.0, 1.0);
-  json rows = json::array();
-  for (const auto& ids : kSubsets) {
-    Robot sub;
-    EXPECT_EQ(select_cables(truth, ids.data(), static_cast<int>(ids.size()), sub), Status::kOk);
-    CoordinateSplit split;
-    default_controlled_split(sub.n, split);
-    int made = 0;
-    for (int tries = 0; made < per_subset && tries < 50 * per_subset; ++tries) {
-      Vec6<double> target;
-      target << 0.6 + 1.2 * u(rng), -0.8 + 1.2 * u(rng), -0.8 + 0.6 * u(rng), 0, 0, 0.15 * (u(rng) - 0.5);
-      EquilibriumAnalysis a;
-      if (analyse_at_controlled(sub, split, target, AnalysisOptions{}, a) != Status::kOk || !a.modal.stable) continue;
-      if (a.tensions.minCoeff() < 8.0) continue;  // taut for the nominal robot too
-      json row;
-      row["exp"] = static_cast<int>(rows.size()) + 1;
-      json cables = json::array(), l = json::array(), f = json::array(), pose = json::array();
-      for (int id : ids) cables.push_back(truth.cables[id].name);
-      for (int i = 0; i < sub.n; ++i) l.push_back(a.lengths[i]);
-      for (int j = 0; j < a.modal.lambda; ++j) f.push_back(a.modal.frequencies_hz[j] + sigma_f * g(rng));
-      row["cables"] = cables;
-      row["l"] = l;
-      row["f_exp"] = f;
-      rows.push_back(row);
-      ++made;
-    }
-  }
-  return json{{"rows", rows}}.dump();
-}
+using test::kSubsets;
+using test::synthetic_experiments;
 
 Robot perturbed(const Robot& r) {
   Robot t = r;

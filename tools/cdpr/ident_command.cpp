@@ -33,7 +33,7 @@ struct IdentOptions {
   int nested_folds = 0, inner_folds = 4;
   std::vector<double> prior_scales{0.25, 0.5, 1.0, 2.0, 4.0};
   std::string criterion = "mean+max";
-  double min_gain = 0.01;
+  double min_gain = 0.05;
   Output output;
 };
 

@@ -36,8 +36,10 @@ struct SelectionSettings {
   int inner_folds = 4;
   SelectionCriterion criterion = SelectionCriterion::kMeanPlusMax;
   // A tier (or a prior scale other than the first tried, 1 when the grid has it) is taken only when
-  // it lowers the criterion by this fraction: differences within the folds' noise do not add parameters.
-  double min_gain = 0.01;
+  // it lowers the criterion by this fraction: differences within the folds' noise do not add
+  // parameters. 5 %: on rows from a robot whose com alone is off (5 mHz noise, 3 inner folds of 24
+  // rows), inertia fitted to the noise on top of the com still scored 3 % lower.
+  double min_gain = 0.05;
 };
 
 struct CandidateScore {
