@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -15,15 +16,18 @@ const char* criterion_name(SelectionCriterion c) {
       return "max";
     case SelectionCriterion::kMeanPlusMax:
       return "mean+max";
+    case SelectionCriterion::kArchitectureMeanPlusMax:
+      return "arch-mean+max";
   }
   return "?";
 }
 
 Result<SelectionCriterion> parse_criterion(const std::string& name) {
-  for (SelectionCriterion c : {SelectionCriterion::kMean, SelectionCriterion::kMax, SelectionCriterion::kMeanPlusMax})
+  for (SelectionCriterion c : {SelectionCriterion::kMean, SelectionCriterion::kMax, SelectionCriterion::kMeanPlusMax,
+                               SelectionCriterion::kArchitectureMeanPlusMax})
     if (name == criterion_name(c)) return c;
   return make_error(Status::kInvalidArgument,
-                    fmt::format("criterion '{}': one of mean, max, mean+max", name));
+                    fmt::format("criterion '{}': one of mean, max, mean+max, arch-mean+max", name));
 }
 
 std::string tiers_label(const std::vector<Tier>& tiers) {
@@ -35,16 +39,26 @@ std::string tiers_label(const std::vector<Tier>& tiers) {
 
 namespace {
 
-double criterion_value(SelectionCriterion c, double mean, double max) {
+double criterion_value(SelectionCriterion c, const CrossValidation& cv) {
   switch (c) {
     case SelectionCriterion::kMean:
-      return mean;
+      return cv.mean_identified;
     case SelectionCriterion::kMax:
-      return max;
+      return cv.max_identified;
     case SelectionCriterion::kMeanPlusMax:
-      return mean + max;
+      return cv.mean_identified + cv.max_identified;
+    case SelectionCriterion::kArchitectureMeanPlusMax: {
+      double sum = 0.0;
+      int count = 0;
+      for (const ArchitectureError& a : cv.architectures)
+        if (a.measured) {
+          sum += a.mean_identified + a.max_identified;
+          ++count;
+        }
+      return count ? sum / count : std::numeric_limits<double>::infinity();
+    }
   }
-  return mean + max;
+  return cv.mean_identified + cv.max_identified;
 }
 
 // One candidate through the inner folds (the same folds for every candidate: `seed` fixed, so the
@@ -68,7 +82,7 @@ CandidateScore score_candidate(const Robot& robot, const std::vector<ExperimentR
   fold_of = cv->fold_of;
   c.mean = cv->mean_identified;
   c.max = cv->max_identified;
-  c.score = criterion_value(sel.criterion, c.mean, c.max);
+  c.score = criterion_value(sel.criterion, *cv);
   return c;
 }
 

@@ -154,5 +154,51 @@ TEST(NestedCrossValidation, RowsFromAComOffRobotSelectTheComAlone) {
   for (int r : n->folds[0].held_out) EXPECT_EQ(n->outer.predicted[r], nb->outer.predicted[r]) << "row " << r;
 }
 
+// The authors' 98 experiments with their calibrated robot (../shared; skipped without it): 5 outer
+// folds (seed 1), 4 inner, the default pool and grid, mean+max. Per architecture the held-out mean
+// and max of the whole procedure beside the authors' model on the same rows (docs/identification.md
+// has the table). The bounds are the measured figures with a margin: a regression guard, not a goal
+// reached (see the docs: exp 4 and exp 40 lie against the trend every tier follows).
+TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture) {
+  const std::string dir = test::shared_path("data/unibo-experiments/");
+  std::ifstream cf(dir + "robot-calibrated.json"), ef(dir + "experiments.json");
+  if (!cf || !ef) GTEST_SKIP() << "no " << dir << " here (configure with -DCDPR_SHARED_DIR=...)";
+  const Robot robot = test::calibrated_robot(json::parse(cf));
+  std::stringstream es;
+  es << ef.rdbuf();
+  const std::vector<ExperimentRow> rows = rows_of(es.str(), robot);
+  ASSERT_EQ(rows.size(), 98u);
+  Result<NestedCrossValidation> n = nested_cross_validate(robot, rows, IdentSettings{}, SelectionSettings{}, 5, 1);
+  ASSERT_TRUE(n) << n.error().message;
+  for (const OuterFold& f : n->folds)
+    std::printf("real data, outer fold %d (%zu held out): chose %s at prior scale %g (inner score %.3f)\n",
+                f.fold + 1, f.held_out.size(), tiers_label(f.selection.tiers).c_str(), f.selection.prior_scale,
+                f.selection.score);
+  const CrossValidation& cv = n->outer;
+  struct Bound {
+    int cables;
+    double mean, max;  // the procedure's held-out figures may not exceed these
+  };
+  const std::vector<Bound> bounds = {
+      // measured: 4 cables 2.53 % / 6.24 %, 3 cables 1.67 % / 6.94 %, 2 cables 1.79 % / 5.38 %
+      {4, 2.70, 6.50},
+      {3, 1.85, 7.25},
+      {2, 1.95, 5.60}};
+  for (const ArchitectureError& a : cv.architectures) {
+    std::printf(
+        "real data, %d cables (%d frequencies), nested held out: authors' model mean %.2f %% max %.2f %%; "
+        "selected and identified mean %.2f %% max %.2f %%\n",
+        a.cables, a.measured, a.mean_initial, a.max_initial, a.mean_identified, a.max_identified);
+    for (const Bound& b : bounds)
+      if (b.cables == a.cables) {
+        EXPECT_LE(a.mean_identified, b.mean) << a.cables << " cables";
+        EXPECT_LE(a.max_identified, b.max) << a.cables << " cables";
+      }
+  }
+  std::printf("real data, all: authors' model mean %.2f %% max %.2f %%; selected and identified mean %.2f %% max %.2f %%\n",
+              cv.mean_initial, cv.max_initial, cv.mean_identified, cv.max_identified);
+  EXPECT_LT(cv.mean_identified, cv.mean_initial);
+}
+
 }  // namespace
 }  // namespace cdpr::host

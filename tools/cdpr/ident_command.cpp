@@ -417,8 +417,9 @@ void add_ident_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--criterion", o->criterion,
-                  "what the selection minimises over the inner held-out frequencies: mean, max, mean+max")
-      ->check(CLI::IsMember({"mean", "max", "mean+max"}))
+                  "what the selection minimises over the inner held-out frequencies: mean, max, mean+max, "
+                  "arch-mean+max (mean + max per architecture, averaged over them)")
+      ->check(CLI::IsMember({"mean", "max", "mean+max", "arch-mean+max"}))
       ->capture_default_str();
   cmd->add_option("--min-gain", o->min_gain, "a tier or scale is taken only if it lowers the criterion by this fraction")
       ->check(CLI::Range(0.0, 0.99))

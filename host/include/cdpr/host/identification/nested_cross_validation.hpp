@@ -25,9 +25,12 @@ namespace cdpr::host {
 //   kMax: the worst frequency alone (one row decides; ties between candidates are common).
 //   kMeanPlusMax: mean + max (the default): a candidate must not buy a lower mean with a worse worst
 //     row, and among those that leave the worst row alone the mean decides.
-enum class SelectionCriterion { kMean, kMax, kMeanPlusMax };
+//   kArchitectureMeanPlusMax: the same per architecture (number of cables), averaged over them: the
+//     worst row of every architecture counts, not only the worst overall. On the authors' rows it
+//     chose less and gained less (held-out mean 1.99 % against mean+max's 1.90 %, same maxima).
+enum class SelectionCriterion { kMean, kMax, kMeanPlusMax, kArchitectureMeanPlusMax };
 const char* criterion_name(SelectionCriterion c);
-// "mean", "max", "mean+max"; kInvalidArgument otherwise.
+// "mean", "max", "mean+max", "arch-mean+max"; kInvalidArgument otherwise.
 Result<SelectionCriterion> parse_criterion(const std::string& name);
 
 struct SelectionSettings {
