@@ -835,6 +835,35 @@ TEST(Cli, IdentCrossValidationAndWeightsAct) {
   EXPECT_EQ(nlohmann::json::parse(c.out)["cables"], 4);
 }
 
+// ident --nested-folds: the choice of every outer fold (made on its training rows: the held-out rows
+// are named and are not among them) and the figures in JSON; --select's choice is what the fit written
+// uses. The rows are from a robot whose centre of mass alone is off: com is chosen, gravity is not.
+TEST(Cli, IdentNestedFoldsReportsTheChoicePerFold) {
+  const std::string experiments = ident_experiments("nested_").first;
+  const CliRun r = cdpr("ident --robot " + robot("unibo-4cable") + " --experiments " + experiments +
+                        " --params com,gravity --nested-folds 3 --inner-folds 2 --prior-scales 1,4 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("nested_cross_validation")) << r.out;
+  const auto& n = j["nested_cross_validation"];
+  EXPECT_EQ(n["folds"], 3);
+  EXPECT_EQ(n["inner_folds"], 2);
+  EXPECT_EQ(n["criterion"], "mean+max");
+  ASSERT_EQ(n["selections"].size(), 3u);
+  for (const auto& f : n["selections"]) {
+    EXPECT_EQ(f["tiers"], nlohmann::json::array({"com"})) << f.dump();
+    EXPECT_EQ(f["inner_rows"].get<int>() + static_cast<int>(f["held_out_rows"].size()), 9);
+    for (const auto& row : f["held_out_rows"])
+      EXPECT_EQ(n["fold_of"][row.get<int>() - 1].get<int>() + 1, f["fold"].get<int>());
+  }
+  ASSERT_EQ(n["architectures"].size(), 3u);
+  EXPECT_LT(n["mean_identified_pct"].get<double>(), n["mean_initial_pct"].get<double>());
+  EXPECT_LT(n["max_identified_pct"].get<double>(), n["max_initial_pct"].get<double>());
+  EXPECT_EQ(j["selection"]["tiers"], nlohmann::json::array({"com"}));
+  ASSERT_EQ(j["parameters"].size(), 3u);  // the fit written: the com alone
+  EXPECT_EQ(j["parameters"][0]["name"], "com.x");
+}
+
 TEST(Cli, PlanTakesTheAttachedCables) {
   const CliRun r = cdpr("plan --robot " + robot("unibo-4cable") +
                         " --cables 1 2 3 --from 1.2 -0.4 -0.5 0 0 0 --to 1.5 -0.2 -0.5 0 0 0 --json");
