@@ -421,8 +421,8 @@ Error identify_fold(const Robot& robot, const std::vector<ExperimentRow>& train,
   if (e && e.status != Status::kNoConvergence) return e;
   model.robot = res.robot;
   model.offsets = res.offsets;
-  model.note = fmt::format("{} training rows, {} ({} iterations), cost {:.4g} -> {:.4g}", train.size(),
-                           res.termination, res.iterations, res.initial_cost, res.final_cost);
+  model.note = fmt::format("{} training rows, {} ({} iterations), cost {:.4g} -> {:.4g}", train.size(), res.termination,
+                           res.iterations, res.initial_cost, res.final_cost);
   return Error::ok();
 }
 

@@ -86,7 +86,9 @@ CandidateScore score_candidate(const Robot& robot, const std::vector<ExperimentR
   return c;
 }
 
-bool beats(double candidate, double current, double min_gain) { return candidate < current * (1.0 - min_gain); }
+bool beats(double candidate, double current, double min_gain) {
+  return candidate < current * (1.0 - min_gain);
+}
 
 }  // namespace
 
@@ -165,8 +167,8 @@ Result<NestedCrossValidation> nested_cross_validate(const Robot& robot, const st
     s.prior_scale = of.selection.prior_scale;
     s.progress = nullptr;
     if (const Error e = identify_fold(robot, train, s, model)) return e;
-    model.note = fmt::format("chose {} at prior scale {:g} (inner {} {:.3f}); {}", tiers_label(s.tiers),
-                             s.prior_scale, criterion_name(sel.criterion), of.selection.score, model.note);
+    model.note = fmt::format("chose {} at prior scale {:g} (inner {} {:.3f}); {}", tiers_label(s.tiers), s.prior_scale,
+                             criterion_name(sel.criterion), of.selection.score, model.note);
     out.folds.push_back(std::move(of));
     return Error::ok();
   };

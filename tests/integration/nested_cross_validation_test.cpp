@@ -94,7 +94,8 @@ TEST(NestedCrossValidation, TheFitNeverSeesTheRowsItsFoldHoldsOut) {
 // held-out rows corrupted change neither that fold's selection nor its fitted model.
 TEST(NestedCrossValidation, RowsFromAComOffRobotSelectTheComAlone) {
   const Robot nominal = test::load_robot("unibo-4cable");
-  const std::vector<ExperimentRow> rows = rows_of(test::synthetic_experiments(com_off(nominal), 12, 0.005, 41), nominal);
+  const std::vector<ExperimentRow> rows =
+      rows_of(test::synthetic_experiments(com_off(nominal), 12, 0.005, 41), nominal);
   ASSERT_GE(rows.size(), 20u);
   const IdentSettings s = synthetic_settings();
   const SelectionSettings sel = synthetic_selection();
@@ -171,9 +172,8 @@ TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture
   Result<NestedCrossValidation> n = nested_cross_validate(robot, rows, IdentSettings{}, SelectionSettings{}, 5, 1);
   ASSERT_TRUE(n) << n.error().message;
   for (const OuterFold& f : n->folds)
-    std::printf("real data, outer fold %d (%zu held out): chose %s at prior scale %g (inner score %.3f)\n",
-                f.fold + 1, f.held_out.size(), tiers_label(f.selection.tiers).c_str(), f.selection.prior_scale,
-                f.selection.score);
+    std::printf("real data, outer fold %d (%zu held out): chose %s at prior scale %g (inner score %.3f)\n", f.fold + 1,
+                f.held_out.size(), tiers_label(f.selection.tiers).c_str(), f.selection.prior_scale, f.selection.score);
   const CrossValidation& cv = n->outer;
   struct Bound {
     int cables;
@@ -195,8 +195,9 @@ TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture
         EXPECT_LE(a.max_identified, b.max) << a.cables << " cables";
       }
   }
-  std::printf("real data, all: authors' model mean %.2f %% max %.2f %%; selected and identified mean %.2f %% max %.2f %%\n",
-              cv.mean_initial, cv.max_initial, cv.mean_identified, cv.max_identified);
+  std::printf(
+      "real data, all: authors' model mean %.2f %% max %.2f %%; selected and identified mean %.2f %% max %.2f %%\n",
+      cv.mean_initial, cv.max_initial, cv.mean_identified, cv.max_identified);
   EXPECT_LT(cv.mean_identified, cv.mean_initial);
 }
 

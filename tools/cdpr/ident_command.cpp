@@ -49,7 +49,9 @@ struct IdentRun {
   host::NestedCrossValidation nested;
 };
 
-bool selecting(const IdentOptions& o) { return o.select || o.nested_folds > 0; }
+bool selecting(const IdentOptions& o) {
+  return o.select || o.nested_folds > 0;
+}
 
 // --select: the tiers and prior scale of the fit chosen by the inner cross-validation of every row;
 // --nested-folds: the same procedure measured on outer folds.
@@ -137,7 +139,7 @@ host::Error write_robot(const IdentOptions& o, const IdentRun& x, std::string& n
   return host::write_file_atomic(
       o.out, fmt::format("# identified by cdpr ident from {} ({} rows, params {}); length offsets added to each "
                          "winch's length_offset\n",
-                         o.experiments, x.rows.size(), o.params) +
+                         o.experiments, x.rows.size(), host::tiers_label(x.settings.tiers)) +
                  host::robot_to_yaml(x.result.robot, sim));
 }
 
@@ -421,7 +423,8 @@ void add_ident_command(CLI::App& app, int& exit_code) {
                   "arch-mean+max (mean + max per architecture, averaged over them)")
       ->check(CLI::IsMember({"mean", "max", "mean+max", "arch-mean+max"}))
       ->capture_default_str();
-  cmd->add_option("--min-gain", o->min_gain, "a tier or scale is taken only if it lowers the criterion by this fraction")
+  cmd->add_option("--min-gain", o->min_gain,
+                  "a tier or scale is taken only if it lowers the criterion by this fraction")
       ->check(CLI::Range(0.0, 0.99))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "the folds' shuffle")->capture_default_str();

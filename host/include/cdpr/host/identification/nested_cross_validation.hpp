@@ -68,8 +68,8 @@ Result<ModelSelection> select_model(const Robot& robot, const std::vector<Experi
                                     const IdentSettings& base, const SelectionSettings& selection, unsigned seed);
 
 struct OuterFold {
-  int fold = 0;                // 0-based
-  ModelSelection selection;    // made on `inner_rows` alone
+  int fold = 0;                 // 0-based
+  ModelSelection selection;     // made on `inner_rows` alone
   std::vector<int> inner_rows;  // positions (in the rows given) of the rows the selection saw
   std::vector<int> held_out;    // positions of the rows this fold predicts
 };
