@@ -285,8 +285,9 @@ nlohmann::json ident_json(const IdentOptions& o, const IdentRun& x) {
 
 void print_ident_text(const IdentOptions& o, const IdentRun& x) {
   const host::IdentResult& r = x.result;
-  std::printf("identified %s from %zu rows (%d frequency residuals, %d dropped as ambiguous), params %s\n",
-              x.file.robot.name, x.rows.size(), r.residuals, r.dropped, o.params.c_str());
+  std::printf("identified %s from %zu rows (%d frequency residuals, %d dropped as ambiguous), params %s%s\n",
+              x.file.robot.name, x.rows.size(), r.residuals, r.dropped, host::tiers_label(x.settings.tiers).c_str(),
+              selecting(o) ? (" (selected from " + o.params + ")").c_str() : "");
   std::printf("Ceres: %s after %d iterations, cost %.6g -> %.6g; reduced chi2 of the data %.3f (sigma_f %.3g Hz)\n",
               r.termination.c_str(), r.iterations, r.initial_cost, r.final_cost, r.chi2_reduced, x.settings.sigma_f);
   std::printf("  %-22s %14s %14s %12s\n", "parameter", "initial", "identified", "+-1 sigma");
