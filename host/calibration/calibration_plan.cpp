@@ -55,8 +55,8 @@ std::string check_calibration_settings(const CalibrationSettings& s) {
   return "";
 }
 
-Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& split,
-                                         const CalibrationSettings& s, const ExcitationCheck& check) {
+Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& split, const CalibrationSettings& s,
+                                         const ExcitationCheck& check) {
   if (const std::string why = check_calibration_settings(s); !why.empty())
     return make_error(Status::kInvalidArgument, "calibration: " + why);
   if (split.n != robot.n) return make_error(Status::kInvalidArgument, "calibration: the controlled coordinates");

@@ -5,8 +5,8 @@
 
 namespace cdpr::host {
 
-CalibrationRecorder::CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller,
-                                         int poses, LineSink* lines)
+CalibrationRecorder::CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller, int poses,
+                                         LineSink* lines)
     : setup_(setup), controller_(controller), lines_(lines), n_(setup.robot().n), poses_(poses) {
   stride_ = 1 + 2 * n_;
   double longest = 0.0;
@@ -66,7 +66,9 @@ void CalibrationRecorder::after_cycle(double t) {
   ++count_[pose];
 }
 
-bool CalibrationRecorder::may_submit(double t) { return !current_ || (completed_ >= 0 && t > window_end_); }
+bool CalibrationRecorder::may_submit(double t) {
+  return !current_ || (completed_ >= 0 && t > window_end_);
+}
 
 std::vector<PoseRecord> CalibrationRecorder::records() const {
   std::vector<PoseRecord> out;

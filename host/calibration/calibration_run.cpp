@@ -16,7 +16,9 @@ std::string stem_of(const std::string& out) {
   return out.size() > 5 && out.compare(out.size() - 5, 5, ".yaml") == 0 ? out.substr(0, out.size() - 5) : out;
 }
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 std::string csv_of(const std::vector<std::string>& names, const std::vector<double>& t, const Eigen::MatrixXd& y,
                    const char* fmt_value) {
@@ -161,13 +163,13 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
   std::vector<std::vector<double>> f_model;
   for (const PoseResult& p : res.poses)
     if (p.problem.empty()) f_model.push_back(p.f_before);
-  if (Error e = write_file_atomic(stem + ".rows.json",
-                                  rows_json(robot, res.rows, f_model,
-                                            "measured by the drives through the encoder zeros of " + robot_file_ +
-                                                (settings_.ea > 0.0
-                                                     ? fmt::format(", each + its elastic stretch T l/EA (EA {:g} N)",
-                                                                   settings_.ea)
-                                                     : std::string()))))
+  if (Error e = write_file_atomic(
+          stem + ".rows.json",
+          rows_json(
+              robot, res.rows, f_model,
+              "measured by the drives through the encoder zeros of " + robot_file_ +
+                  (settings_.ea > 0.0 ? fmt::format(", each + its elastic stretch T l/EA (EA {:g} N)", settings_.ea)
+                                      : std::string()))))
     return e;
   const bool identified = !res.ident_error || res.ident_error.status == Status::kNoConvergence;
   if (!identified) return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message);
@@ -216,10 +218,13 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
     std::fprintf(stderr, "%s\n", line.c_str());
   }
   nlohmann::json params = nlohmann::json::array();
-  std::fprintf(stderr, "calibration: %s after %d iterations, reduced chi2 %.3g; parameters (initial -> identified +- 1 sigma):\n",
-               res.ident.termination.c_str(), res.ident.iterations, res.ident.chi2_reduced);
+  std::fprintf(
+      stderr,
+      "calibration: %s after %d iterations, reduced chi2 %.3g; parameters (initial -> identified +- 1 sigma):\n",
+      res.ident.termination.c_str(), res.ident.iterations, res.ident.chi2_reduced);
   for (const ParameterEstimate& e : res.ident.parameters) {
-    params.push_back({{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", finite_or_null(e.sigma)}});
+    params.push_back(
+        {{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", finite_or_null(e.sigma)}});
     std::fprintf(stderr, "  %-14s %12.6g -> %12.6g +- %.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
   }
   report = nlohmann::json::object();
@@ -236,8 +241,11 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
                       {"log_det_random_mean", plan_.log_det_random_mean},
                       {"log_det_random_max", plan_.log_det_random_max},
                       {"random_sets", settings_.random_sets}};
-  report["excitation"] = {{"step_m", settings_.step}, {"time_s", plan_.step_time}, {"law", "std"},
-                          {"settle_s", settings_.settle}, {"record_s", settings_.record}};
+  report["excitation"] = {{"step_m", settings_.step},
+                          {"time_s", plan_.step_time},
+                          {"law", "std"},
+                          {"settle_s", settings_.settle},
+                          {"record_s", settings_.record}};
   report["poses"] = poses;
   report["parameters"] = params;
   report["length_offsets"] = res.ident.offsets;

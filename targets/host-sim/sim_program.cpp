@@ -335,7 +335,9 @@ int run_simulation(const ProgramOptions& options, const SimOptions& so) {
   if (o.calibration.enabled) {
     if (Error e = calibration.configure(o.calibration, o.robot_file)) return fail(e);
     o.torque = true;  // the drives measure: their torque in TPDO1
-    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) { return calibration.goals(s, request, goals); };
+    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) {
+      return calibration.goals(s, request, goals);
+    };
   }
 #endif
   request.hold_time = so.hold;

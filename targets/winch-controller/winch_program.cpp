@@ -177,7 +177,9 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   if (o.calibration.enabled) {
     if (Error e = calibration.configure(o.calibration, o.robot_file)) return exit_with(e, kExitConfig);
     o.torque = true;  // the drives measure: their torque in TPDO1 (the bus-load check counts it)
-    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) { return calibration.goals(s, request, goals); };
+    request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) {
+      return calibration.goals(s, request, goals);
+    };
   }
 #endif
   request.real_drives = !o.can_interface.empty();

@@ -78,8 +78,7 @@ Calibrated calibrate(const Truth& t, unsigned seed, int poses) {
   c.out = temp_path("identified" + std::to_string(seed) + ".yaml");
   const std::string json_path = temp_path("summary" + std::to_string(seed) + ".json");
   c.run = test::run_program(CDPR_SIM, "--robot " + kNominal + " --plant-robot " + t.file + kFrom +
-                                          " --calibrate --poses " + std::to_string(poses) +
-                                          " --out " + c.out +
+                                          " --calibrate --poses " + std::to_string(poses) + " --out " + c.out +
                                           " --json " + json_path + " --no-lcm --quiet");
   c.summary = read_json(json_path);
   return c;
@@ -114,12 +113,13 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
     EXPECT_LT(std::fabs(err), 1.5e-3) << axes[k] << " seed " << seed;
     EXPECT_LT(std::fabs(err), 3.0 * sigma_of(report, axes[k])) << axes[k] << " seed " << seed;
   }
-  std::printf("seed %u: CoM error %+.2f %+.2f %+.2f mm (sigma %.2f %.2f %.2f); inertia diagonal %+.2f %+.2f %+.2f %%; zeros",
-              seed, 1e3 * (r.com[0] - truth.robot.com[0]), 1e3 * (r.com[1] - truth.robot.com[1]),
-              1e3 * (r.com[2] - truth.robot.com[2]), 1e3 * sigma_of(report, "com.x"), 1e3 * sigma_of(report, "com.y"),
-              1e3 * sigma_of(report, "com.z"), 100 * (r.inertia_com(0, 0) / truth.robot.inertia_com(0, 0) - 1),
-              100 * (r.inertia_com(1, 1) / truth.robot.inertia_com(1, 1) - 1),
-              100 * (r.inertia_com(2, 2) / truth.robot.inertia_com(2, 2) - 1));
+  std::printf(
+      "seed %u: CoM error %+.2f %+.2f %+.2f mm (sigma %.2f %.2f %.2f); inertia diagonal %+.2f %+.2f %+.2f %%; zeros",
+      seed, 1e3 * (r.com[0] - truth.robot.com[0]), 1e3 * (r.com[1] - truth.robot.com[1]),
+      1e3 * (r.com[2] - truth.robot.com[2]), 1e3 * sigma_of(report, "com.x"), 1e3 * sigma_of(report, "com.y"),
+      1e3 * sigma_of(report, "com.z"), 100 * (r.inertia_com(0, 0) / truth.robot.inertia_com(0, 0) - 1),
+      100 * (r.inertia_com(1, 1) / truth.robot.inertia_com(1, 1) - 1),
+      100 * (r.inertia_com(2, 2) / truth.robot.inertia_com(2, 2) - 1));
   for (int i = 0; i < r.n; ++i)
     std::printf(" %+.2f (%.2f)", 1e3 * (r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset),
                 1e3 * sigma_of(report, "offset." + std::to_string(i + 1)));
@@ -156,7 +156,8 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
     const test::ProgramResult m = test::run_program(
         CDPR_SIM, "--robot " + model + " --plant-robot " + truth.file +
                       " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --max-cable-speed 2"
-                      " --shaper multi --T 3 --no-lcm --quiet --json " + path);
+                      " --shaper multi --T 3 --no-lcm --quiet --json " +
+                      path);
     EXPECT_EQ(m.exit_code, 0) << m.out;
     const json j = read_json(path);
     double worst = 0.0;
@@ -198,10 +199,10 @@ namespace {
 // frequency came out instead of writing a robot.
 TEST(CalibrationOnTheController, RecordsThroughTheSameRunner) {
   const std::string out = temp_path("controller.yaml");
-  const test::ProgramResult r = test::run_program(
-      CDPR_WINCH_CONTROLLER, "--robot " + kNominal + kFrom +
-                                 " --calibrate --poses 1 --settle 0 --record 2 --rate 250 --out " + out +
-                                 " --no-realtime --enable-on-start --no-lcm --quiet");
+  const test::ProgramResult r =
+      test::run_program(CDPR_WINCH_CONTROLLER, "--robot " + kNominal + kFrom +
+                                                   " --calibrate --poses 1 --settle 0 --record 2 --rate 250 --out " +
+                                                   out + " --no-realtime --enable-on-start --no-lcm --quiet");
   EXPECT_NE(r.out.find("calibration: 1 of 1 poses recorded"), std::string::npos) << r.out;
   std::ifstream csv(out.substr(0, out.size() - 5) + ".pose01.csv");
   std::string line;
@@ -210,7 +211,7 @@ TEST(CalibrationOnTheController, RecordsThroughTheSameRunner) {
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_GE(rows, 450) << "2 s at 250 Hz";  // less the first 0.2 s is written? no: every cycle
-  if (r.exit_code == 0)  // a robot file only when something was identified
+  if (r.exit_code == 0)                     // a robot file only when something was identified
     EXPECT_TRUE(host::load_robot_file(out).ok());
   else
     EXPECT_NE(r.out.find("no pose gave a frequency"), std::string::npos) << r.out;

@@ -32,7 +32,9 @@ inline void add_calibration_options(CLI::App& app, CalibrationOptions& o) {
   g->add_option("--excitation-time", o.step_time, "s: its trapezoid (0: the shortest natural period)")
       ->check(CLI::Range(0.0, 5.0))
       ->capture_default_str();
-  g->add_option("--settle", o.settle, "s held before each excitation")->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  g->add_option("--settle", o.settle, "s held before each excitation")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
   g->add_option("--record", o.record, "s of free oscillation recorded after each excitation")
       ->check(CLI::Range(2.0, 120.0))
       ->capture_default_str();

@@ -28,9 +28,9 @@ struct ProgramOptions {
   SimulatedDriveSettings drives;
   TelemetryOptions lcm;
   double max_speed = kDefaultMaxCableSpeed, max_accel = kDefaultMaxCableAccel;  // every move is checked against them
-  bool rigid_cables = false;  // judge tensions with rigid cables (the paper's model), not elastic ones
-  bool quiet = false;         // no event lines
-  bool torque = false;        // the drives' torque actual (0x6077) in their TPDO1
+  bool rigid_cables = false;       // judge tensions with rigid cables (the paper's model), not elastic ones
+  bool quiet = false;              // no event lines
+  bool torque = false;             // the drives' torque actual (0x6077) in their TPDO1
   CalibrationOptions calibration;  // --calibrate (added by the programs when the calibration is built)
 };
 

@@ -53,11 +53,11 @@ struct RunRequest {
 struct PreparedMove {
   control::CheckedMove move;
   PlanRecord record;
-  std::string law;      // as given (--law)
-  bool forced = false;  // refused by its check, run anyway (--force)
-  std::string refusal;  // why the real check refused it
-  double hold = -1.0;   // s after arrival before the next goal (< 0: the program's)
-  int tag = -1;         // GoalSpec::tag
+  std::string law;        // as given (--law)
+  bool forced = false;    // refused by its check, run anyway (--force)
+  std::string refusal;    // why the real check refused it
+  double hold = -1.0;     // s after arrival before the next goal (< 0: the program's)
+  int tag = -1;           // GoalSpec::tag
   bool unshaped = false;  // GoalSpec::unshaped (an excitation)
 };
 

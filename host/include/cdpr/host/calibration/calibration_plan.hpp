@@ -37,12 +37,12 @@ struct CalibrationSettings {
   int grid = 9;            // candidates per horizontal axis and height (the workspace region's grid)
   std::uint64_t seed = 1;  // the random pose sets reported beside the chosen ones
   int random_sets = 20;
-  double step = 0.01;       // m: the excitation's step (along every controlled position coordinate)
-  double step_time = 0.0;   // s: its trapezoid's duration (0: the shortest natural period)
-  double settle = 1.0;      // s held before the step (the shaped approach leaves little to settle)
-  double record = 10.0;     // s of free oscillation recorded after the step (the paper: 10 s)
-  double min_tension = 2.0; // N: candidates with a cable below this are not visited
-  IdentSettings ident;      // what is identified and how (tiers, σ, priors)
+  double step = 0.01;        // m: the excitation's step (along every controlled position coordinate)
+  double step_time = 0.0;    // s: its trapezoid's duration (0: the shortest natural period)
+  double settle = 1.0;       // s held before the step (the shaped approach leaves little to settle)
+  double record = 10.0;      // s of free oscillation recorded after the step (the paper: 10 s)
+  double min_tension = 2.0;  // N: candidates with a cable below this are not visited
+  IdentSettings ident;       // what is identified and how (tiers, σ, priors)
   // N, E·A of the cables (the robot file's sim section, as the tension prediction uses it); 0: rigid.
   // The drives measure unstretched lengths; the rigid model's are the stretched ones, l₀ (1 + T/EA).
   double ea = 0.0;
@@ -62,13 +62,13 @@ struct CalibrationPose {
 
 struct CalibrationPlan {
   std::vector<CalibrationPose> poses;
-  int candidates = 0;   // grid points tried
-  int feasible = 0;     // of them: stable, taut, and the excitation's start as well
-  int refused = 0;      // of the best ones: the excitation refused by the program's check
-  double log_det = 0.0;             // of the information matrix with the chosen poses
-  double log_det_prior = 0.0;       // with the priors alone
+  int candidates = 0;          // grid points tried
+  int feasible = 0;            // of them: stable, taut, and the excitation's start as well
+  int refused = 0;             // of the best ones: the excitation refused by the program's check
+  double log_det = 0.0;        // of the information matrix with the chosen poses
+  double log_det_prior = 0.0;  // with the priors alone
   double log_det_random_mean = 0.0, log_det_random_max = 0.0;  // random sets of as many feasible poses
-  double step_time = 0.0;           // s: the excitation's duration used
+  double step_time = 0.0;                                      // s: the excitation's duration used
 };
 
 // Whether the excitation from `from` to `to` (controlled coordinates), a trapezoid of T s, passes the

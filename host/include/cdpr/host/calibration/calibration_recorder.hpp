@@ -27,8 +27,7 @@ class CalibrationRecorder final : public RunHooks {
  public:
   // `setup`'s moves tagged with a calibration pose (GoalSpec::tag) are the calibration's: the shaped
   // approach and, unshaped, the excitation after which the record runs for the move's hold.
-  CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller, int poses,
-                      LineSink* lines);
+  CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller, int poses, LineSink* lines);
   void on_event(double t, const control::Event& e) override;
   void after_cycle(double t) override;
   bool may_submit(double t) override;
@@ -45,8 +44,8 @@ class CalibrationRecorder final : public RunHooks {
   const control::WinchController& controller_;
   LineSink* lines_;
   int n_ = 0, poses_ = 0, stride_ = 0, per_pose_ = 0;
-  std::vector<double> data_;   // poses × per_pose_ × stride_ (t, torques, lengths)
-  std::vector<int> count_;     // samples per pose
+  std::vector<double> data_;  // poses × per_pose_ × stride_ (t, torques, lengths)
+  std::vector<int> count_;    // samples per pose
   const PreparedMove* current_ = nullptr;
   double completed_ = -1.0, window_end_ = -1.0;
   bool recording_ = false;
