@@ -31,6 +31,85 @@ OscillationRecord decimate(const OscillationRecord& in, int factor) {
   return out;
 }
 
+// One pose: the measured lengths (stretched), the model there, the pencil on the torque channels,
+// the pairing; true with `row` filled when a frequency was found (else pr.problem says why).
+bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRecord& r, const CalibrationSettings& s,
+                  int row_number, PoseResult& pr, ExperimentRow& row) {
+  pr.pose = r.pose;
+  pr.lengths = r.lengths.colwise().mean().transpose();
+  pr.torque_permille = r.torque.colwise().mean().transpose();
+  pr.min_torque_permille = r.torque.size() ? r.torque.minCoeff() : 0.0;
+  const CalibrationPose& cp = plan.poses[r.pose];
+  EquilibriumAnalysis eq;
+  Status st = analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq);
+  if (st == Status::kOk && s.ea > 0.0) {
+    // The cables stretch under their tension by T l₀/EA (0.6 mm at 40 N over 1.5 m for EA = 1e5 N):
+    // the rigid model's lengths are the stretched ones, or the offsets would absorb the stretch.
+    for (int i = 0; i < robot.n; ++i) pr.lengths[i] *= 1.0 + eq.tensions[i] / s.ea;
+    st = analyse_at_lengths(robot, pr.lengths, eq.pose, AnalysisOptions{}, eq);
+  }
+  if (st != Status::kOk || !eq.modal.stable) {
+    pr.problem = "no stable equilibrium of the model at the measured lengths";
+    return false;
+  }
+  const int lambda = eq.modal.lambda;
+  const double f_lo = eq.modal.frequencies_hz.head(lambda).minCoeff(),
+               f_hi = eq.modal.frequencies_hz.head(lambda).maxCoeff();
+  OscillationRecord rec = torque_record(robot, r);
+  const double rate = rec.step() > 0 ? 1.0 / rec.step() : 0.0;
+  const int factor = std::max(1, static_cast<int>(std::floor(rate / std::max(50.0, 10.0 * f_hi))));
+  if (factor > 1) rec = decimate(rec, factor);
+  if (Error e = check_record(rec)) {
+    pr.problem = "the torque record: " + e.message;
+    return false;
+  }
+  PencilOptions po;
+  po.max_modes = std::min(6, lambda + 2);
+  po.min_frequency_hz = 0.5 * f_lo;
+  po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.step());
+  pr.estimate = estimate_pencil(rec, po);
+  pr.f_measured.assign(lambda, 0.0);
+  pr.f_sigma.assign(lambda, 0.0);
+  pr.f_before.assign(lambda, 0.0);
+  for (int j = 0; j < lambda; ++j) pr.f_before[j] = eq.modal.frequencies_hz[j];
+  if (!pr.estimate.ok()) {
+    pr.problem = "the pencil: " + pr.estimate.error;
+    return false;
+  }
+  // Each model mode takes the nearest estimated frequency within the window, each used once.
+  std::vector<bool> used(pr.estimate.modes.size(), false);
+  for (int j = 0; j < lambda; ++j) {
+    const double fm = pr.f_before[j];
+    int best = -1;
+    double gap = kPairWindow * fm;
+    for (std::size_t k = 0; k < pr.estimate.modes.size(); ++k) {
+      const double d = std::fabs(pr.estimate.modes[k].frequency_hz - fm);
+      if (!used[k] && d <= gap) {
+        gap = d;
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) continue;
+    used[best] = true;
+    pr.f_measured[j] = pr.estimate.modes[best].frequency_hz;
+    pr.f_sigma[j] = pr.estimate.modes[best].uncertainty_hz;
+  }
+  row.row = row_number;
+  row.exp = r.pose + 1;
+  row.n_cables = robot.n;
+  for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
+  row.lengths = pr.lengths;
+  for (int j = 0; j < lambda; ++j)
+    if (pr.f_measured[j] > 0.0) {
+      row.f_exp.push_back(pr.f_measured[j]);
+      row.mode.push_back(j);
+    }
+  row.has_guess = true;
+  row.pose = eq.pose;
+  if (row.f_exp.empty()) pr.problem = "no frequency of the pencil's is within 15 % of a model frequency";
+  return pr.problem.empty();
+}
+
 }  // namespace
 
 OscillationRecord torque_record(const Robot& robot, const PoseRecord& r) {
@@ -48,89 +127,11 @@ OscillationRecord torque_record(const Robot& robot, const PoseRecord& r) {
 Error analyse_calibration(const Robot& robot, const CalibrationPlan& plan, const std::vector<PoseRecord>& records,
                           const CalibrationSettings& s, CalibrationResult& out) {
   out = CalibrationResult{};
-  std::vector<std::vector<double>> f_model;
   for (const PoseRecord& r : records) {
     PoseResult pr;
-    pr.pose = r.pose;
-    pr.lengths = r.lengths.colwise().mean().transpose();
-    pr.torque_permille = r.torque.colwise().mean().transpose();
-    pr.min_torque_permille = r.torque.size() ? r.torque.minCoeff() : 0.0;
-    const CalibrationPose& cp = plan.poses[r.pose];
-    EquilibriumAnalysis eq;
-    Status st = analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq);
-    if (st == Status::kOk && s.ea > 0.0) {
-      // The cables stretch under their tension by T l₀/EA (0.6 mm at 40 N over 1.5 m for EA = 1e5 N):
-      // the rigid model's lengths are the stretched ones, or the offsets would absorb the stretch.
-      for (int i = 0; i < robot.n; ++i) pr.lengths[i] *= 1.0 + eq.tensions[i] / s.ea;
-      st = analyse_at_lengths(robot, pr.lengths, eq.pose, AnalysisOptions{}, eq);
-    }
-    if (st != Status::kOk || !eq.modal.stable) {
-      pr.problem = "no stable equilibrium of the model at the measured lengths";
-      out.poses.push_back(std::move(pr));
-      continue;
-    }
-    const int lambda = eq.modal.lambda;
-    const double f_lo = eq.modal.frequencies_hz.head(lambda).minCoeff(),
-                 f_hi = eq.modal.frequencies_hz.head(lambda).maxCoeff();
-    OscillationRecord rec = torque_record(robot, r);
-    const double rate = rec.step() > 0 ? 1.0 / rec.step() : 0.0;
-    const int factor = std::max(1, static_cast<int>(std::floor(rate / std::max(50.0, 10.0 * f_hi))));
-    if (factor > 1) rec = decimate(rec, factor);
-    if (Error e = check_record(rec)) {
-      pr.problem = "the torque record: " + e.message;
-      out.poses.push_back(std::move(pr));
-      continue;
-    }
-    PencilOptions po;
-    po.max_modes = std::min(6, lambda + 2);
-    po.min_frequency_hz = 0.5 * f_lo;
-    po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.step());
-    pr.estimate = estimate_pencil(rec, po);
-    pr.f_measured.assign(lambda, 0.0);
-    pr.f_sigma.assign(lambda, 0.0);
-    pr.f_before.assign(lambda, 0.0);
-    for (int j = 0; j < lambda; ++j) pr.f_before[j] = eq.modal.frequencies_hz[j];
-    if (!pr.estimate.ok()) {
-      pr.problem = "the pencil: " + pr.estimate.error;
-      out.poses.push_back(std::move(pr));
-      continue;
-    }
-    // Each model mode takes the nearest estimated frequency within the window, each used once.
-    std::vector<bool> used(pr.estimate.modes.size(), false);
-    for (int j = 0; j < lambda; ++j) {
-      const double fm = pr.f_before[j];
-      int best = -1;
-      double gap = kPairWindow * fm;
-      for (std::size_t k = 0; k < pr.estimate.modes.size(); ++k) {
-        const double d = std::fabs(pr.estimate.modes[k].frequency_hz - fm);
-        if (!used[k] && d <= gap) {
-          gap = d;
-          best = static_cast<int>(k);
-        }
-      }
-      if (best < 0) continue;
-      used[best] = true;
-      pr.f_measured[j] = pr.estimate.modes[best].frequency_hz;
-      pr.f_sigma[j] = pr.estimate.modes[best].uncertainty_hz;
-    }
     ExperimentRow row;
-    row.row = static_cast<int>(out.rows.size()) + 1;
-    row.exp = r.pose + 1;
-    row.n_cables = robot.n;
-    for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
-    row.lengths = pr.lengths;
-    for (int j = 0; j < lambda; ++j)
-      if (pr.f_measured[j] > 0.0) {
-        row.f_exp.push_back(pr.f_measured[j]);
-        row.mode.push_back(j);
-      }
-    row.has_guess = true;
-    row.pose = eq.pose;
-    if (row.f_exp.empty())
-      pr.problem = "no frequency of the pencil's is within 15 % of a model frequency";
-    else {
+    if (analyse_pose(robot, plan, r, s, static_cast<int>(out.rows.size()) + 1, pr, row)) {
       out.rows.push_back(row);
-      f_model.push_back(pr.f_before);
     }
     out.poses.push_back(std::move(pr));
   }

@@ -39,6 +39,62 @@ double log_det(const Eigen::MatrixXd& A) {
   return 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
 }
 
+// One candidate: its equilibrium and the excitation's start (both stable and taut), and the
+// information its frequencies carry about the parameters.
+bool evaluate_candidate(const Robot& robot, const CoordinateSplit& split, const Vec6<double>& target,
+                        const Vec6<double>& u, const CalibrationSettings& s, const ParameterLayout& layout,
+                        const std::vector<double>& flat, Candidate& c) {
+  EquilibriumAnalysis eq, start;
+  if (!taut_equilibrium(robot, split, target, s.min_tension, eq)) return false;
+  const Vec6<double> approach = eq.pose - s.step * u;
+  if (!taut_equilibrium(robot, split, approach, s.min_tension, start)) return false;
+  ExperimentRow row;
+  row.n_cables = robot.n;
+  for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
+  row.lengths = eq.lengths;
+  const int lambda = eq.modal.lambda;
+  for (int j = 0; j < lambda; ++j) {
+    row.f_exp.push_back(eq.modal.frequencies_hz[j]);
+    row.mode.push_back(j);
+  }
+  row.has_guess = true;
+  row.pose = eq.pose;
+  RowModel rm;
+  if (solve_row(robot, layout, flat.data(), row, eq.pose, rm) != Status::kOk) return false;
+  if (row_jacobian(robot, layout, flat.data(), row, rm) != Status::kOk) return false;
+  Eigen::MatrixXd J = rm.df;
+  for (int j = 0; j < lambda; ++j) {
+    const double sigma = s.ident.sigma_rel > 0.0 ? s.ident.sigma_rel * rm.f[j] : s.ident.sigma_f;
+    J.row(j) /= sigma;
+  }
+  if (!J.allFinite()) return false;
+  c.pose.pose = eq.pose;
+  c.pose.approach = start.pose;
+  c.pose.lengths = eq.lengths;
+  c.pose.frequencies = eq.modal.frequencies_hz.head(lambda);
+  c.info = J.transpose() * J;
+  return true;
+}
+
+// Random sets of as many poses, for comparison.
+void random_sets(const std::vector<Candidate>& cands, const Eigen::MatrixXd& A0, const CalibrationSettings& s,
+                 CalibrationPlan& plan) {
+  std::mt19937_64 rng(s.seed);
+  std::vector<int> index(cands.size());
+  double sum = 0.0, best_random = -1e300;
+  for (int r = 0; r < s.random_sets; ++r) {
+    for (std::size_t c = 0; c < index.size(); ++c) index[c] = static_cast<int>(c);
+    std::shuffle(index.begin(), index.end(), rng);
+    Eigen::MatrixXd B = A0;
+    for (int k = 0; k < s.poses; ++k) B += cands[index[k]].info;
+    const double ld = log_det(B);
+    sum += ld;
+    best_random = std::max(best_random, ld);
+  }
+  plan.log_det_random_mean = s.random_sets > 0 ? sum / s.random_sets : 0.0;
+  plan.log_det_random_max = s.random_sets > 0 ? best_random : 0.0;
+}
+
 }  // namespace
 
 std::string check_calibration_settings(const CalibrationSettings& s) {
@@ -90,37 +146,8 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
         target[0] = x;
         target[1] = y;
         target[2] = z;
-        EquilibriumAnalysis eq, start;
-        if (!taut_equilibrium(robot, split, target, s.min_tension, eq)) continue;
-        const Vec6<double> approach = eq.pose - s.step * u;
-        if (!taut_equilibrium(robot, split, approach, s.min_tension, start)) continue;
-        ExperimentRow row;
-        row.n_cables = robot.n;
-        for (int i = 0; i < robot.n; ++i) row.cables[i] = i;
-        row.lengths = eq.lengths;
-        const int lambda = eq.modal.lambda;
-        for (int j = 0; j < lambda; ++j) {
-          row.f_exp.push_back(eq.modal.frequencies_hz[j]);
-          row.mode.push_back(j);
-        }
-        row.has_guess = true;
-        row.pose = eq.pose;
-        RowModel rm;
-        if (solve_row(robot, layout, flat.data(), row, eq.pose, rm) != Status::kOk) continue;
-        if (row_jacobian(robot, layout, flat.data(), row, rm) != Status::kOk) continue;
-        Eigen::MatrixXd J = rm.df;
-        for (int j = 0; j < lambda; ++j) {
-          const double sigma = s.ident.sigma_rel > 0.0 ? s.ident.sigma_rel * rm.f[j] : s.ident.sigma_f;
-          J.row(j) /= sigma;
-        }
-        if (!J.allFinite()) continue;
         Candidate c;
-        c.pose.pose = eq.pose;
-        c.pose.approach = start.pose;
-        c.pose.lengths = eq.lengths;
-        c.pose.frequencies = eq.modal.frequencies_hz.head(lambda);
-        c.info = J.transpose() * J;
-        cands.push_back(std::move(c));
+        if (evaluate_candidate(robot, split, target, u, s, layout, flat, c)) cands.push_back(std::move(c));
       }
   plan.feasible = static_cast<int>(cands.size());
   if (plan.feasible < s.poses)
@@ -169,21 +196,7 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
     plan.poses.push_back(cands[best].pose);
   }
   plan.log_det = current;
-  // Random sets of as many poses, for comparison.
-  std::mt19937_64 rng(s.seed);
-  std::vector<int> index(cands.size());
-  double sum = 0.0, best_random = -1e300;
-  for (int r = 0; r < s.random_sets; ++r) {
-    for (std::size_t c = 0; c < index.size(); ++c) index[c] = static_cast<int>(c);
-    std::shuffle(index.begin(), index.end(), rng);
-    Eigen::MatrixXd B = A0;
-    for (int k = 0; k < s.poses; ++k) B += cands[index[k]].info;
-    const double ld = log_det(B);
-    sum += ld;
-    best_random = std::max(best_random, ld);
-  }
-  plan.log_det_random_mean = s.random_sets > 0 ? sum / s.random_sets : 0.0;
-  plan.log_det_random_max = s.random_sets > 0 ? best_random : 0.0;
+  random_sets(cands, A0, s, plan);
   return plan;
 }
 

@@ -143,6 +143,71 @@ CalibrationRecorder& CalibrationRun::start(const RunSetup& s, const control::Win
   return *recorder_;
 }
 
+// The report: printed (stderr) and as OUT.report.json holds it.
+nlohmann::json CalibrationRun::report_json(const CalibrationResult& res, std::size_t recorded) const {
+  const int n = static_cast<int>(res.poses.empty() ? 0 : res.poses.front().lengths.size());
+  nlohmann::json poses = nlohmann::json::array();
+  std::fprintf(stderr, "calibration: per pose, frequencies (Hz) measured | model before | model after\n");
+  for (const PoseResult& p : res.poses) {
+    const CalibrationPose& cp = plan_.poses[p.pose];
+    nlohmann::json j;
+    j["pose"] = p.pose + 1;
+    j["target"] = std::vector<double>(cp.pose.data(), cp.pose.data() + 6);
+    j["lengths"] = std::vector<double>(p.lengths.data(), p.lengths.data() + p.lengths.size());
+    j["torque_permille_mean"] = std::vector<double>(p.torque_permille.data(), p.torque_permille.data() + n);
+    j["min_torque_permille"] = p.min_torque_permille;
+    j["f_measured"] = p.f_measured;
+    j["f_sigma"] = p.f_sigma;
+    j["f_before"] = p.f_before;
+    j["f_after"] = p.f_after;
+    j["problem"] = p.problem;
+    j["pencil_modes"] = static_cast<int>(p.estimate.modes.size());
+    poses.push_back(j);
+    std::string line = fmt::format("  pose {:2d}:", p.pose + 1);
+    for (std::size_t m = 0; m < p.f_before.size(); ++m)
+      line += fmt::format("  {:.4f} | {:.4f} | {}", p.f_measured[m], p.f_before[m],
+                          m < p.f_after.size() ? fmt::format("{:.4f}", p.f_after[m]) : "-");
+    if (!p.problem.empty()) line += "  (" + p.problem + ")";
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  nlohmann::json params = nlohmann::json::array();
+  std::fprintf(
+      stderr,
+      "calibration: %s after %d iterations, reduced chi2 %.3g; parameters (initial -> identified +- 1 sigma):\n",
+      res.ident.termination.c_str(), res.ident.iterations, res.ident.chi2_reduced);
+  for (const ParameterEstimate& e : res.ident.parameters) {
+    params.push_back(
+        {{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", finite_or_null(e.sigma)}});
+    std::fprintf(stderr, "  %-14s %12.6g -> %12.6g +- %.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
+  }
+  nlohmann::json report = nlohmann::json::object();
+  report["robot_file"] = robot_file_;
+  report["out"] = options_.out;
+  report["poses_requested"] = settings_.poses;
+  report["poses_recorded"] = static_cast<int>(recorded);
+  report["rows"] = static_cast<int>(res.rows.size());
+  report["design"] = {{"candidates", plan_.candidates},
+                      {"feasible", plan_.feasible},
+                      {"refused", plan_.refused},
+                      {"log_det", plan_.log_det},
+                      {"log_det_prior", plan_.log_det_prior},
+                      {"log_det_random_mean", plan_.log_det_random_mean},
+                      {"log_det_random_max", plan_.log_det_random_max},
+                      {"random_sets", settings_.random_sets}};
+  report["excitation"] = {{"step_m", settings_.step},
+                          {"time_s", plan_.step_time},
+                          {"law", "std"},
+                          {"settle_s", settings_.settle},
+                          {"record_s", settings_.record}};
+  report["poses"] = poses;
+  report["parameters"] = params;
+  report["length_offsets"] = res.ident.offsets;
+  report["termination"] = res.ident.termination;
+  report["chi2_reduced"] = res.ident.chi2_reduced;
+  report["converged"] = res.ident.converged;
+  return report;
+}
+
 Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
   const Robot& robot = s.robot();
   const std::vector<PoseRecord> records = recorder_->records();
@@ -192,66 +257,7 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
            robot_to_yaml(res.ident.robot, s.file.has_sim ? &s.file.sim : nullptr);
   if (Error e = write_file_atomic(options_.out, text)) return e;
 
-  // The report.
-  nlohmann::json poses = nlohmann::json::array();
-  std::fprintf(stderr, "calibration: per pose, frequencies (Hz) measured | model before | model after\n");
-  for (const PoseResult& p : res.poses) {
-    const CalibrationPose& cp = plan_.poses[p.pose];
-    nlohmann::json j;
-    j["pose"] = p.pose + 1;
-    j["target"] = std::vector<double>(cp.pose.data(), cp.pose.data() + 6);
-    j["lengths"] = std::vector<double>(p.lengths.data(), p.lengths.data() + p.lengths.size());
-    j["torque_permille_mean"] = std::vector<double>(p.torque_permille.data(), p.torque_permille.data() + robot.n);
-    j["min_torque_permille"] = p.min_torque_permille;
-    j["f_measured"] = p.f_measured;
-    j["f_sigma"] = p.f_sigma;
-    j["f_before"] = p.f_before;
-    j["f_after"] = p.f_after;
-    j["problem"] = p.problem;
-    j["pencil_modes"] = static_cast<int>(p.estimate.modes.size());
-    poses.push_back(j);
-    std::string line = fmt::format("  pose {:2d}:", p.pose + 1);
-    for (std::size_t m = 0; m < p.f_before.size(); ++m)
-      line += fmt::format("  {:.4f} | {:.4f} | {}", p.f_measured[m], p.f_before[m],
-                          m < p.f_after.size() ? fmt::format("{:.4f}", p.f_after[m]) : "-");
-    if (!p.problem.empty()) line += "  (" + p.problem + ")";
-    std::fprintf(stderr, "%s\n", line.c_str());
-  }
-  nlohmann::json params = nlohmann::json::array();
-  std::fprintf(
-      stderr,
-      "calibration: %s after %d iterations, reduced chi2 %.3g; parameters (initial -> identified +- 1 sigma):\n",
-      res.ident.termination.c_str(), res.ident.iterations, res.ident.chi2_reduced);
-  for (const ParameterEstimate& e : res.ident.parameters) {
-    params.push_back(
-        {{"name", e.name}, {"initial", e.initial}, {"value", e.value}, {"sigma", finite_or_null(e.sigma)}});
-    std::fprintf(stderr, "  %-14s %12.6g -> %12.6g +- %.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
-  }
-  report = nlohmann::json::object();
-  report["robot_file"] = robot_file_;
-  report["out"] = options_.out;
-  report["poses_requested"] = settings_.poses;
-  report["poses_recorded"] = static_cast<int>(records.size());
-  report["rows"] = static_cast<int>(res.rows.size());
-  report["design"] = {{"candidates", plan_.candidates},
-                      {"feasible", plan_.feasible},
-                      {"refused", plan_.refused},
-                      {"log_det", plan_.log_det},
-                      {"log_det_prior", plan_.log_det_prior},
-                      {"log_det_random_mean", plan_.log_det_random_mean},
-                      {"log_det_random_max", plan_.log_det_random_max},
-                      {"random_sets", settings_.random_sets}};
-  report["excitation"] = {{"step_m", settings_.step},
-                          {"time_s", plan_.step_time},
-                          {"law", "std"},
-                          {"settle_s", settings_.settle},
-                          {"record_s", settings_.record}};
-  report["poses"] = poses;
-  report["parameters"] = params;
-  report["length_offsets"] = res.ident.offsets;
-  report["termination"] = res.ident.termination;
-  report["chi2_reduced"] = res.ident.chi2_reduced;
-  report["converged"] = res.ident.converged;
+  report = report_json(res, records.size());
   if (Error e = write_file_atomic(stem + ".report.json", report.dump(2) + "\n")) return e;
   std::fprintf(stderr, "calibration: wrote %s (and %s.rows.json, .experiments.json, .report.json, .poseNN.csv)\n",
                options_.out.c_str(), stem.c_str());

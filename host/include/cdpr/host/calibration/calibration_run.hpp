@@ -41,6 +41,8 @@ class CalibrationRun {
   Error finish(const RunSetup& s, nlohmann::json& report);
 
  private:
+  nlohmann::json report_json(const CalibrationResult& res, std::size_t recorded) const;
+
   CalibrationOptions options_;
   std::string robot_file_;
   CalibrationSettings settings_;
