@@ -22,7 +22,8 @@ function(cdpr_host_library name)
 endfunction()
 
 # Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
-cdpr_host_library(io SOURCES io/atomic_file.cpp)
+find_package(fmt REQUIRED)
+cdpr_host_library(io SOURCES io/atomic_file.cpp io/gnuplot_plot.cpp PRIVATE fmt::fmt)
 # Robot files (YAML).
 cdpr_host_library(config SOURCES config/robot_file.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.

@@ -8,7 +8,6 @@ add_executable(cdpr
   cdpr/cli_common.cpp
   cdpr/freq_command.cpp
   cdpr/path_command.cpp
-  cdpr/gnuplot_plot.cpp
   cdpr/plan_command.cpp
   cdpr/shaper_command.cpp
   cdpr/workspace_command.cpp

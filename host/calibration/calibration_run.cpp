@@ -1,11 +1,13 @@
 #include "cdpr/host/calibration/calibration_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include <fmt/format.h>
 
 #include "cdpr/host/io/atomic_file.hpp"
+#include "cdpr/host/io/gnuplot_plot.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 
@@ -31,6 +33,50 @@ std::string csv_of(const std::vector<std::string>& names, const std::vector<doub
     text += "\n";
   }
   return text;
+}
+
+// Per mode a panel: the frequencies measured at each pose beside the model's before and after; a last
+// panel the relative errors (%) before and after.
+bool write_report_png(const std::string& png, const CalibrationResult& res, std::string& error) {
+  std::size_t modes = 0;
+  for (const PoseResult& p : res.poses) modes = std::max(modes, p.f_before.size());
+  std::vector<PlotSpec> panels;
+  PlotSpec err{"model against measured: relative error", "pose", "%", {}, false, {}};
+  PlotSeries eb("before", {}, {}), ea("after (identified)", {}, {});
+  eb.points = ea.points = true;
+  const std::string kMeasured = "rgb 'black'", kBefore = "rgb '#d95f02'", kAfter = "rgb '#1b9e77'";
+  eb.color = kBefore;
+  ea.color = kAfter;
+  for (std::size_t m = 0; m < modes; ++m) {
+    PlotSpec spec{fmt::format("mode {}", m + 1), "pose", "Hz", {}, false, {}};
+    PlotSeries meas("measured (pencil on the torque)", {}, {}), before("model before", {}, {}),
+        after("model after", {}, {});
+    meas.points = before.points = after.points = true;
+    meas.color = kMeasured;
+    before.color = kBefore;
+    after.color = kAfter;
+    for (const PoseResult& p : res.poses) {
+      if (m >= p.f_measured.size() || !(p.f_measured[m] > 0.0)) continue;
+      const double x = p.pose + 1;
+      meas.x.push_back(x);
+      meas.y.push_back(p.f_measured[m]);
+      before.x.push_back(x);
+      before.y.push_back(p.f_before[m]);
+      eb.x.push_back(x);
+      eb.y.push_back(100.0 * std::fabs(p.f_before[m] - p.f_measured[m]) / p.f_measured[m]);
+      if (m < p.f_after.size() && p.f_after[m] > 0.0) {
+        after.x.push_back(x);
+        after.y.push_back(p.f_after[m]);
+        ea.x.push_back(x);
+        ea.y.push_back(100.0 * std::fabs(p.f_after[m] - p.f_measured[m]) / p.f_measured[m]);
+      }
+    }
+    spec.series = {meas, before, after};
+    panels.push_back(spec);
+  }
+  err.series = {eb, ea};
+  panels.push_back(err);
+  return write_png_panels(png, "calibration: natural frequencies per pose", panels, error);
 }
 
 }  // namespace
@@ -110,13 +156,13 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
     e.T = plan_.step_time;
     e.hold = settings_.record;
     PreparedMove ma, me;
-    Error refused = plan_goal_spec(s, request, "", 0, at, a, ma);
+    Error refused = plan_goal_spec(s, request, "the approach", 0, at, a, ma);
     Vec6<double> after = p.approach;
     EquilibriumAnalysis eq;
     if (!refused && analyse_at_lengths(s.robot(), ma.move.report().tensions.held_lengths, ma.record.plan.goal, {},
                                        eq) == Status::kOk)
       after = eq.pose;
-    if (!refused) refused = plan_goal_spec(s, request, "", 0, after, e, me);
+    if (!refused) refused = plan_goal_spec(s, request, "the excitation", 0, after, e, me);
     if (refused) {
       std::fprintf(stderr, "calibration: a pose left out (%.3f %.3f %.3f): %s\n", p.pose[0], p.pose[1], p.pose[2],
                    refused.message.c_str());
@@ -258,8 +304,14 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
   if (Error e = write_file_atomic(options_.out, text)) return e;
 
   report = report_json(res, records.size());
+  // The PNG beside it: a missing gnuplot is said, not a failed calibration (the JSON has it all).
+  std::string png_error;
+  if (write_report_png(stem + ".report.png", res, png_error))
+    report["png"] = stem + ".report.png";
+  else
+    std::fprintf(stderr, "warning: calibration: no %s.report.png: %s\n", stem.c_str(), png_error.c_str());
   if (Error e = write_file_atomic(stem + ".report.json", report.dump(2) + "\n")) return e;
-  std::fprintf(stderr, "calibration: wrote %s (and %s.rows.json, .experiments.json, .report.json, .poseNN.csv)\n",
+  std::fprintf(stderr, "calibration: wrote %s (and %s.rows.json, .experiments.json, .report.json/.png, .poseNN.csv)\n",
                options_.out.c_str(), stem.c_str());
   return Error::ok();
 }

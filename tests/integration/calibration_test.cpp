@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -146,6 +147,11 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header, "t,torque_1,torque_2,torque_3,torque_4");
+  // The PNG where gnuplot is installed (tools/scripts/setup.sh installs it), named in the report.
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    ASSERT_TRUE(report["png"].is_string());
+    EXPECT_GT(std::ifstream(report["png"].get<std::string>(), std::ios::binary | std::ios::ate).tellg(), 10000);
+  }
 
   // What it buys: the same move, shaped for each model (the non-robust multi-mode ZV shaper, which
   // nulls exactly the frequencies its model gives), in the true plant. T = 3 s: at 1.5 s the

@@ -1,4 +1,4 @@
-#include "gnuplot_plot.hpp"
+#include "cdpr/host/io/gnuplot_plot.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -9,7 +9,7 @@
 
 #include "cdpr/host/io/atomic_file.hpp"
 
-namespace cdpr::cli {
+namespace cdpr::host {
 namespace {
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -147,4 +147,4 @@ bool write_png_panels(const std::string& png, const std::string& title, const st
   return run_gnuplot(png, script, error);
 }
 
-}  // namespace cdpr::cli
+}  // namespace cdpr::host
