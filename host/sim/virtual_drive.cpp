@@ -53,6 +53,19 @@ VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config), 
   target_ = pending_target_ = config.initial_counts;
   from_ = config.initial_counts;
   refresh_pdos();
+  refresh_cached_objects();
+}
+
+void VirtualDrive::refresh_cached_objects() {
+  cached_.sync_cob = od(kSyncCobId, 0) & 0x7FF;
+  cached_.heartbeat_consumer = od(kHeartbeatConsumer, 1);
+  cached_.heartbeat_producer_ms = od(object::kHeartbeatProducer, 0);
+  // 0x60C2: value × 10^index s, set by the master to the SYNC period.
+  const std::uint32_t value = od(object::kInterpolationPeriod, 1);
+  const std::int8_t index = static_cast<std::int8_t>(od(object::kInterpolationPeriod, 2));
+  double seconds = value;
+  for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
+  cached_.interpolation_us = value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : 0;
 }
 
 double VirtualDrive::command_counts(std::uint64_t now) const {
@@ -79,11 +92,13 @@ bool VirtualDrive::write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t
   for (int i = 0; i < od_count_; ++i) {
     if (od_[i].key == k) {
       od_[i].value = value;
+      refresh_cached_objects();
       return true;
     }
   }
   if (od_count_ == kObjects) return false;
   od_[od_count_++] = Entry{k, value};
+  refresh_cached_objects();
   return true;
 }
 
@@ -216,7 +231,7 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
     return;
   }
   if (decode_heartbeat(f, other, other_state)) {
-    const std::uint32_t consumer = od(kHeartbeatConsumer, 1);
+    const std::uint32_t consumer = cached_.heartbeat_consumer;
     if (consumer != 0 && other == ((consumer >> 16) & 0x7F)) {
       master_seen_us_ = now;
       consuming_ = true;  // CiA 301: monitoring starts with the first heartbeat received
@@ -238,17 +253,13 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
     return;
   }
   if (nmt_ != NmtState::kOperational) return;
-  if (f.id() == (od(kSyncCobId, 0) & 0x7FF)) {
+  if (f.id() == cached_.sync_cob) {
     // CSP: the new target is reached by linear interpolation over the interpolation period
-    // (0x60C2: value x 10^index s, set by the master to the SYNC period), from where the command is.
+    // (0x60C2, set by the master to the SYNC period; unset: the time since the last SYNC), from
+    // where the command is.
     from_ = command_counts(now);
     target_ = pending_target_;
-    const std::uint32_t value = od(object::kInterpolationPeriod, 1);
-    const std::int8_t index = static_cast<std::int8_t>(od(object::kInterpolationPeriod, 2));
-    double seconds = value;
-    for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
-    period_us_ =
-        value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : (sync_us_ > 0 ? now - sync_us_ : 0);
+    period_us_ = cached_.interpolation_us > 0 ? cached_.interpolation_us : (sync_us_ > 0 ? now - sync_us_ : 0);
     segment_speed_ = period_us_ > 0 ? (target_ - from_) / (static_cast<double>(period_us_) * 1e-6) : 0.0;
     sync_us_ = now;
     if (!tpdo_silent_) {
@@ -280,7 +291,7 @@ void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx)
 // react as 0x6007 says (1 fault, 2 disable voltage, 3 quick stop; 0 nothing). Only while NMT
 // operational, as CiA 402 drives abort the connection.
 void VirtualDrive::supervise_master(std::uint64_t now, FrameBuffer& tx) {
-  const std::uint32_t consumer = od(kHeartbeatConsumer, 1);
+  const std::uint32_t consumer = cached_.heartbeat_consumer;
   const std::uint32_t ms = consumer & 0xFFFF;
   if (!consuming_ || ms == 0 || nmt_ != NmtState::kOperational || now - master_seen_us_ <= ms * 1000ull) return;
   consuming_ = false;  // re-armed by the next heartbeat
@@ -457,7 +468,7 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
         send_tpdo(p, tx);
   }
   was_operational_ = operational;
-  const std::uint32_t period_ms = od(object::kHeartbeatProducer, 0);
+  const std::uint32_t period_ms = cached_.heartbeat_producer_ms;
   if (period_ms > 0 && !heartbeat_stopped_ && now >= next_heartbeat_us_ && nmt_ != NmtState::kBootUp) {
     next_heartbeat_us_ = now + period_ms * 1000ull;
     send(heartbeat_frame(config_.node, nmt_), tx);

@@ -118,6 +118,10 @@ class VirtualDrive {
   bus::SdoResponse serve_sdo(const bus::SdoRequest& req);
   std::uint32_t check_mapping(std::uint16_t map, std::uint32_t count) const;
   bool write_od(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
+  // The objects every cycle or frame reads, looked up once per write instead of per frame (the
+  // dictionary is a linear table: 4 drives × every frame on the bus made it the simulation's
+  // largest single cost).
+  void refresh_cached_objects();
   void begin_fault(std::uint64_t now);       // the fault reaction 0x605E (fault reaction active)
   void begin_quick_stop(std::uint64_t now);  // the quick stop option 0x605A (quick stop active)
   void react(std::uint64_t now, double dt);  // one step of the ramp, then the state it ends in
@@ -127,6 +131,10 @@ class VirtualDrive {
   bus::DriveState state_ = bus::DriveState::kSwitchOnDisabled;
   Entry od_[kObjects];
   int od_count_ = 0;
+  struct CachedObjects {
+    std::uint32_t sync_cob = 0, heartbeat_consumer = 0, heartbeat_producer_ms = 0;
+    std::uint64_t interpolation_us = 0;  // 0x60C2 as µs (0: not set)
+  } cached_;
   Pdo rpdo_[2], tpdo_[2];
   double position_ = 0.0;
   double velocity_ = 0.0;       // counts/s, of the last step
