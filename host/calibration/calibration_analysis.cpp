@@ -4,17 +4,37 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/host/estimation/pencil_estimator.hpp"
+#include "cdpr/host/sim/plant.hpp"
 
 namespace cdpr::host {
 namespace {
 
 constexpr double kSkip = 0.2;         // s after the excitation's end: the cables' axial transient
 constexpr double kPairWindow = 0.15;  // a measured frequency pairs with a model one within ±15 %
+
+// The platform's natural frequencies on elastic cables (the plant model, linearised at its rest on
+// the unstretched lengths `l0`: the slowest 6 − n oscillatory pairs, damped as measured), ascending;
+// empty when the plant has no rest there.
+std::vector<double> elastic_frequencies(const Robot& robot, const PlantSettings& settings, const VecN<double>& l0,
+                                        const Vec6<double>& guess, int lambda) {
+  Plant plant;
+  std::string error;
+  if (plant.init(robot, settings, 1e-3, l0, guess, error) != Status::kOk) return {};
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(plant.linearised(l0.data()), false);
+  std::vector<double> f;
+  for (int k = 0; k < eig.eigenvalues().size(); ++k)
+    if (eig.eigenvalues()[k].imag() > 0.0) f.push_back(eig.eigenvalues()[k].imag() / (2.0 * kPi));
+  std::sort(f.begin(), f.end());
+  if (static_cast<int>(f.size()) < lambda) return {};
+  f.resize(lambda);
+  return f;
+}
 
 // Block means of `factor` samples: an anti-alias filter and a decimation in one (its first null at
 // the new rate, far above the platform's modes).
@@ -41,6 +61,7 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
   pr.min_torque_permille = r.torque.size() ? r.torque.minCoeff() : 0.0;
   const CalibrationPose& cp = plan.poses[r.pose];
   EquilibriumAnalysis eq;
+  const VecN<double> unstretched = pr.lengths;
   Status st = analyse_at_lengths(robot, pr.lengths, cp.pose, AnalysisOptions{}, eq);
   if (st == Status::kOk && s.ea > 0.0) {
     // The cables stretch under their tension by T l₀/EA (0.6 mm at 40 N over 1.5 m for EA = 1e5 N):
@@ -69,9 +90,19 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
   po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.step());
   pr.estimate = estimate_pencil(rec, po);
   pr.f_measured.assign(lambda, 0.0);
+  pr.f_raw.assign(lambda, 0.0);
   pr.f_sigma.assign(lambda, 0.0);
   pr.f_before.assign(lambda, 0.0);
+  pr.elastic_ratio.assign(lambda, 1.0);
   for (int j = 0; j < lambda; ++j) pr.f_before[j] = eq.modal.frequencies_hz[j];
+  if (s.ea > 0.0) {
+    const std::vector<double> fe = elastic_frequencies(robot, s.plant, unstretched, eq.pose, lambda);
+    if (fe.empty()) {
+      pr.problem = "the plant model has no rest on elastic cables at the measured lengths";
+      return false;
+    }
+    for (int j = 0; j < lambda; ++j) pr.elastic_ratio[j] = pr.f_before[j] / fe[j];
+  }
   if (!pr.estimate.ok()) {
     pr.problem = "the pencil: " + pr.estimate.error;
     return false;
@@ -79,7 +110,7 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
   // Each model mode takes the nearest estimated frequency within the window, each used once.
   std::vector<bool> used(pr.estimate.modes.size(), false);
   for (int j = 0; j < lambda; ++j) {
-    const double fm = pr.f_before[j];
+    const double fm = pr.f_before[j] / pr.elastic_ratio[j];  // the model's, on elastic cables
     int best = -1;
     double gap = kPairWindow * fm;
     for (std::size_t k = 0; k < pr.estimate.modes.size(); ++k) {
@@ -91,8 +122,9 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
     }
     if (best < 0) continue;
     used[best] = true;
-    pr.f_measured[j] = pr.estimate.modes[best].frequency_hz;
-    pr.f_sigma[j] = pr.estimate.modes[best].uncertainty_hz;
+    pr.f_raw[j] = pr.estimate.modes[best].frequency_hz;
+    pr.f_measured[j] = pr.f_raw[j] * pr.elastic_ratio[j];
+    pr.f_sigma[j] = pr.estimate.modes[best].uncertainty_hz * pr.elastic_ratio[j];
   }
   row.row = row_number;
   row.exp = r.pose + 1;

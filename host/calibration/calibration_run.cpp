@@ -106,6 +106,7 @@ Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& 
 Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::vector<GoalSpec>& goals) {
   if (!s.from_given) return make_error(Status::kInvalidArgument, "--calibrate needs --from (where the platform is)");
   settings_.ea = s.defaults.elasticity.ea;  // 0 with --rigid-cables
+  settings_.plant = s.plant;
   const ExcitationCheck check = [&](const Vec6<double>& from, const Vec6<double>& to, double T) {
     GoalSpec g;
     g.goal = to;
@@ -202,7 +203,9 @@ nlohmann::json CalibrationRun::report_json(const CalibrationResult& res, std::si
     j["lengths"] = std::vector<double>(p.lengths.data(), p.lengths.data() + p.lengths.size());
     j["torque_permille_mean"] = std::vector<double>(p.torque_permille.data(), p.torque_permille.data() + n);
     j["min_torque_permille"] = p.min_torque_permille;
-    j["f_measured"] = p.f_measured;
+    j["f_measured"] = p.f_measured;  // as the rigid model sees it (f_raw × elastic_ratio)
+    j["f_raw"] = p.f_raw;
+    j["elastic_ratio"] = p.elastic_ratio;
     j["f_sigma"] = p.f_sigma;
     j["f_before"] = p.f_before;
     j["f_after"] = p.f_after;

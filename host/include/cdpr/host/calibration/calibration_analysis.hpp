@@ -27,7 +27,9 @@ struct PoseResult {
   FrequencyEstimate estimate;    // the pencil on the torque channels
   // Per model mode (ascending): the measured frequency paired with it (0: none) and its 1σ, the
   // model's at the measured lengths before (the robot calibrated) and after (the identified one).
-  std::vector<double> f_measured, f_sigma, f_before, f_after;
+  // f_measured is what the fit takes: the pencil's frequency × elastic_ratio (f_rigid / f_elastic
+  // of the robot calibrated at these lengths; 1 with rigid cables), f_raw the pencil's own.
+  std::vector<double> f_measured, f_sigma, f_before, f_after, f_raw, elastic_ratio;
   double min_torque_permille = 0.0;  // the lowest torque sample of any drive (a slack cable reads ~0)
   std::string problem;               // why the pose gave no row ("" when it did)
 };

@@ -27,6 +27,7 @@
 
 #include "cdpr/host/error.hpp"
 #include "cdpr/host/identification/identification.hpp"
+#include "cdpr/host/sim/plant_settings.hpp"
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/model/robot.hpp"
 
@@ -46,6 +47,11 @@ struct CalibrationSettings {
   // N, E·A of the cables (the robot file's sim section, as the tension prediction uses it); 0: rigid.
   // The drives measure unstretched lengths; the rigid model's are the stretched ones, l₀ (1 + T/EA).
   double ea = 0.0;
+  // The cables and damping the plant model assumes (the robot file's sim section): the measured
+  // frequencies are those of a platform on elastic cables, a little below the rigid model's
+  // (I_zz came out 2.5-3.3 % high without this); each is re-expressed as the rigid model would see
+  // it, × f_rigid / f_elastic of the robot calibrated. Used when ea > 0.
+  PlantSettings plant;
   CalibrationSettings() { ident.tiers = {Tier::kCom, Tier::kInertia, Tier::kOffsets}; }
 };
 
