@@ -138,6 +138,17 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
     }
   row.has_guess = true;
   row.pose = eq.pose;
+  const bool torque_known =
+      static_cast<int>(s.rated_torques.size()) == robot.n &&
+      std::all_of(s.rated_torques.begin(), s.rated_torques.end(), [](double v) { return v > 0.0; });
+  if (torque_known) {
+    row.has_tensions = true;
+    row.tensions.resize(robot.n);
+    for (int i = 0; i < robot.n; ++i) {
+      const WinchParams& w = robot.cables[i].winch;
+      row.tensions[i] = pr.torque_permille[i] * 1e-3 * s.rated_torques[i] * w.gear_ratio / w.drum_radius;
+    }
+  }
   if (row.f_exp.empty()) pr.problem = "no frequency of the pencil's is within 15 % of a model frequency";
   return pr.problem.empty();
 }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cdpr/bus/cia402.hpp"
+
 namespace cdpr::host {
 
 CalibrationRecorder::CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller, int poses,
@@ -68,6 +70,13 @@ void CalibrationRecorder::after_cycle(double t) {
 
 bool CalibrationRecorder::may_submit(double t) {
   return !current_ || (completed_ >= 0 && t > window_end_);
+}
+
+std::vector<double> CalibrationRecorder::rated_torques() const {
+  std::vector<double> out(n_, 0.0);
+  for (int i = 0; i < n_; ++i)
+    out[i] = 1e-3 * controller_.master().configuration(i).read_value(bus::object::kRatedTorque, 0);  // mN·m
+  return out;
 }
 
 std::vector<PoseRecord> CalibrationRecorder::records() const {

@@ -251,6 +251,8 @@ nlohmann::json CalibrationRun::report_json(const CalibrationResult& res, std::si
   report["poses"] = poses;
   report["parameters"] = params;
   report["length_offsets"] = res.ident.offsets;
+  report["rated_torques"] = settings_.rated_torques;  // N·m, 0x6076 per drive (0: unknown: no tensions)
+  report["tensions_used"] = !res.rows.empty() && res.rows.front().has_tensions;
   report["termination"] = res.ident.termination;
   report["chi2_reduced"] = res.ident.chi2_reduced;
   report["converged"] = res.ident.converged;
@@ -271,6 +273,7 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
   }
   std::fprintf(stderr, "calibration: %d of %d poses recorded; estimating and identifying\n",
                static_cast<int>(records.size()), static_cast<int>(plan_.poses.size()));
+  settings_.rated_torques = recorder_->rated_torques();
   CalibrationResult res;
   if (Error e = analyse_calibration(robot, plan_, records, settings_, res)) return e;
   // The rows (measured: --robot's encoder zeros) and the same through OUT's.

@@ -139,6 +139,16 @@ Result<std::vector<DriveConfiguration>> master_configuration(const bus::MasterCo
         ack.index = req.index;
         ack.subindex = req.subindex;
         rx.push(bus::sdo_response_frame(node, ack));
+      } else if (bus::decode_sdo_request(f, node, req)) {
+        // An upload (the rated torque with --torque): what the master reads is no configuration
+        // (not in the DCF); answered "no such object", which the master takes as unknown.
+        bus::SdoResponse none;
+        none.abort = true;
+        none.write = false;
+        none.index = req.index;
+        none.subindex = req.subindex;
+        none.value = bus::kSdoAbortNoObject;
+        rx.push(bus::sdo_response_frame(node, none));
       }
     }
     if (master.state() == bus::MasterState::kFault)

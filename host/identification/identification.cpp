@@ -305,7 +305,9 @@ void observability(ceres::Problem& problem, const std::vector<ceres::ResidualBlo
 }
 
 // σ and correlations: the covariance of the whitened problem (data and priors), scaled by the
-// reduced χ² of the data.
+// reduced χ² of the data when it is above 1 (the stated σ_f too small), never below: a fit that
+// happens to land closer than σ_f says does not make the parameters known better than σ_f allows
+// (with χ² = 0.24 a calibration's CoM error stood at 2.9 of its shrunk σ).
 void parameter_sigmas(ceres::Problem& problem, const std::vector<double*>& ptr, const std::vector<double>& p0,
                       IdentResult& res) {
   const ParameterLayout& L = res.layout;
@@ -328,7 +330,7 @@ void parameter_sigmas(ceres::Problem& problem, const std::vector<double*>& ptr, 
         cov.block(L.offset[b], L.offset[a], L.size[b], L.size[a]) = blk.transpose();
       }
   }
-  const double scale = std::sqrt(std::max(res.chi2_reduced, 1e-12));
+  const double scale = std::sqrt(std::max(res.chi2_reduced, 1.0));
   res.correlation.resize(L.total, L.total);
   for (int i = 0; i < L.total; ++i) {
     res.parameters[i] = {L.names[i], p0[i], res.flat[i], std::sqrt(std::max(0.0, cov(i, i))) * scale};

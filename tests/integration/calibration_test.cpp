@@ -1,9 +1,9 @@
 // --calibrate as a user runs it (issue 21): cdpr-sim with the prototype as the model and a "true"
 // robot perturbed from it as the plant (CoM ~1 cm, inertia diagonal ±5-8 %, encoder zeros of a few
-// mm), measured through its own drives alone: the parameters recovered within their bounds and
-// their reported 3σ, no cable slack during the excitations, the design's information above random
-// poses, the files a user gets, and the next move, shaped with the identified robot in the true
-// plant, swinging less than with the nominal one.
+// mm), measured through its own drives alone (their torque: frequencies and static tensions): the parameters recovered
+// within their bounds and their reported 3σ, no cable slack during the excitations, the design's information above
+// random poses, the files a user gets, and the next move, shaped with the identified robot in the true plant, swinging
+// less than with the nominal one.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -135,9 +135,9 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
     const double err = r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset;
     const double sigma = sigma_of(report, "offset." + std::to_string(i + 1));
     EXPECT_LT(std::fabs(err), 3.0 * sigma) << "cable " << i + 1 << " seed " << seed;
-    // From frequencies alone a zero is known to 0.3-0.6 mm (1σ): found within 1.45 mm, not the issue's
-    // 1 mm (the drives' static torque as a tension measurement adds what is missing: docs/calibration.md).
-    EXPECT_LT(std::fabs(err), 2.0e-3) << "cable " << i + 1 << " seed " << seed;
+    // Within 1 mm: the frequencies alone left 1.45 mm (σ 0.3-0.6 mm); the drives' static torque as a
+    // measured tension (through the rated torque 0x6076 the master reads) brings it to 0.5 mm.
+    EXPECT_LT(std::fabs(err), 1.0e-3) << "cable " << i + 1 << " seed " << seed;
   }
   // The companions: the rows cdpr ident reads, the records cdpr estimate reads.
   const std::string stem = c.out.substr(0, c.out.size() - 5);
@@ -172,10 +172,11 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
   };
   // The floor: the same move shaped with the true robot itself (what no calibration can beat).
   const double nominal = residual(kNominal), identified = residual(c.out), floor = residual(truth.file);
-  std::printf("seed %u: residual in the true plant, nominal %.4f rad, identified %.4f rad (ratio %.2f), the true "
-              "robot's own %.4f rad; above it %.4f -> %.4f (ratio %.2f)\n",
-              seed, nominal, identified, identified / nominal, floor, nominal - floor, identified - floor,
-              (identified - floor) / (nominal - floor));
+  std::printf(
+      "seed %u: residual in the true plant, nominal %.4f rad, identified %.4f rad (ratio %.2f), the true "
+      "robot's own %.4f rad; above it %.4f -> %.4f (ratio %.2f)\n",
+      seed, nominal, identified, identified / nominal, floor, nominal - floor, identified - floor,
+      (identified - floor) / (nominal - floor));
   // Where the nominal robot's error shows in this move (its residual over twice the floor), the
   // identified one leaves at most 0.6x of it; always, at most 0.6x of what the nominal adds above the floor.
   if (nominal > 2.0 * floor) EXPECT_LE(identified, 0.6 * nominal);

@@ -6,6 +6,8 @@
 // rms it was given; and a master maps it into a TPDO and reads what the drive holds.
 #include <gtest/gtest.h>
 
+#include "cdpr/bus/sdo_configurator.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -144,6 +146,62 @@ TEST(DriveTorque, TheMasterMapsItAndReadsIt) {
   EXPECT_EQ(bus::bus_load(with, 0.7).bits_per_cycle - bus::bus_load(plain, 0.7).bits_per_cycle, 4 * 20);
   plain.packed = with.packed = true;
   EXPECT_EQ(bus::bus_load(with, 0.7).bits_per_cycle - bus::bus_load(plain, 0.7).bits_per_cycle, 4 * 20);
+}
+
+// What the per mille is of: with the torque mapped the master reads each drive's 0x6076 once at
+// bring-up (mN·m) and keeps it, so the torque can be read as a tension (the calibration does).
+TEST(DriveTorque, TheMasterReadsTheRatedTorqueItIsRelativeTo) {
+  host::DriveTorqueSettings t;
+  t.rated_torque = 3.5;
+  TorqueRig rig(t, true);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(rig.sim.controller().master().configuration(i).read_value(bus::object::kRatedTorque, 0), 3500u)
+        << "cable " << i + 1;
+  TorqueRig unmapped(t, false);
+  EXPECT_EQ(unmapped.sim.controller().master().configuration(0).read_value(bus::object::kRatedTorque, 0), 0u)
+      << "not mapped: not read";
+}
+
+// A drive without 0x6076 (a vendor's, or one whose EDS lacks it) answers the upload with an abort:
+// the value is unknown (0) and the bring-up goes on; an abort of a write is still the drive's fault.
+TEST(DriveTorque, ADriveWithoutTheRatedTorqueIsNoFault) {
+  bus::SdoConfigurator c;
+  c.clear(5);
+  ASSERT_TRUE(c.add(0x6060, 0, 8, 1));
+  ASSERT_TRUE(c.add_read(bus::object::kRatedTorque, 0));
+  bus::MasterContext m;
+  bus::FrameBuffer tx;
+  m.begin_cycle(1000, &tx);
+  m.enter(bus::MasterState::kConfiguring);
+  EXPECT_EQ(c.process(1000, 500000, 0, m), bus::SdoConfigurator::Step::kBusy);  // the write
+  bus::SdoResponse ok;
+  ok.index = 0x6060;
+  EXPECT_TRUE(c.on_response(ok, 0, m));
+  EXPECT_EQ(c.process(2000, 500000, 0, m), bus::SdoConfigurator::Step::kBusy);  // the upload
+  std::uint8_t node = 0;
+  bus::SdoRequest sent;
+  ASSERT_TRUE(bus::decode_sdo_request(tx.frames[tx.count - 1], node, sent));
+  EXPECT_FALSE(sent.write);
+  EXPECT_EQ(sent.index, bus::object::kRatedTorque);
+  bus::SdoResponse abort;
+  abort.abort = true;
+  abort.write = false;
+  abort.index = bus::object::kRatedTorque;
+  abort.value = bus::kSdoAbortNoObject;
+  EXPECT_TRUE(c.on_response(abort, 0, m));
+  EXPECT_TRUE(c.done());
+  EXPECT_EQ(m.state(), bus::MasterState::kConfiguring) << "no fault";
+  EXPECT_EQ(c.read_value(bus::object::kRatedTorque, 0), 0u);
+  // A write aborted is the drive's fault, as before.
+  bus::SdoConfigurator w;
+  w.clear(5);
+  ASSERT_TRUE(w.add(0x6060, 0, 8, 1));
+  (void)w.process(3000, 500000, 0, m);
+  bus::SdoResponse refused = abort;
+  refused.write = true;
+  refused.index = 0x6060;
+  EXPECT_TRUE(w.on_response(refused, 0, m));
+  EXPECT_EQ(m.fault().cause, bus::FaultCause::kSdoAbort);
 }
 
 TEST(DriveTorque, TheObjectsAreInTheDictionary) {

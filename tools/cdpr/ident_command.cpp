@@ -294,7 +294,8 @@ void print_ident_text(const IdentOptions& o, const IdentRun& x) {
   for (const host::ParameterEstimate& e : r.parameters)
     std::printf("  %-22s %14.6g %14.6g %12.3g\n", e.name.c_str(), e.initial, e.value, e.sigma);
   std::printf(
-      "sigma: from ceres::Covariance (DENSE_SVD) of the whitened residuals and priors, scaled by sqrt(reduced chi2)\n");
+      "sigma: from ceres::Covariance (DENSE_SVD) of the whitened residuals and priors, scaled by sqrt(reduced chi2) "
+      "when it is above 1\n");
   std::printf("singular values of the data Jacobian (columns scaled by the priors' sigma):");
   for (int i = 0; i < r.singular_values.size(); ++i) std::printf(" %.3g", r.singular_values[i]);
   std::printf("\nweakest direction: %s\n", r.weakest_direction.c_str());

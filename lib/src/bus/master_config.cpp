@@ -143,6 +143,8 @@ Status build_drive_configuration(const MasterConfig& config, int i, SdoConfigura
   ok = out.add(kQuickStopOption, 0, static_cast<std::uint16_t>(w.quick_stop_option), 2) && ok;
   ok = out.add(kFaultReactionOption, 0, static_cast<std::uint16_t>(w.fault_reaction), 2) && ok;
   ok = out.add(object::kHeartbeatProducer, 0, config.heartbeat_period_ms, 2) && ok;
+  // With the torque mapped: what it is relative to (its per mille of 0x6076, in mN·m), read once.
+  if (config.torque) ok = out.add_read(object::kRatedTorque, 0) && ok;
   return ok ? Status::kOk : Status::kCapacityExceeded;
 }
 

@@ -10,8 +10,20 @@ void SdoConfigurator::clear(std::uint8_t node) {
 
 bool SdoConfigurator::add(std::uint16_t index, std::uint8_t subindex, std::uint32_t value, std::uint8_t size) {
   if (count_ >= kMaxConfigSdos) return false;
-  writes_[count_++] = SdoWrite{index, subindex, value, size};
+  writes_[count_++] = SdoWrite{index, subindex, value, size, false};
   return true;
+}
+
+bool SdoConfigurator::add_read(std::uint16_t index, std::uint8_t subindex) {
+  if (count_ >= kMaxConfigSdos) return false;
+  writes_[count_++] = SdoWrite{index, subindex, 0, 4, true};
+  return true;
+}
+
+std::uint32_t SdoConfigurator::read_value(std::uint16_t index, std::uint8_t subindex) const {
+  for (int k = 0; k < count_ && k < next_; ++k)
+    if (writes_[k].read && writes_[k].index == index && writes_[k].subindex == subindex) return writes_[k].value;
+  return 0;
 }
 
 SdoConfigurator::Step SdoConfigurator::process(std::uint64_t now, std::uint32_t timeout_us, int drive,
@@ -24,10 +36,10 @@ SdoConfigurator::Step SdoConfigurator::process(std::uint64_t now, std::uint32_t 
   }
   const SdoWrite& w = writes_[next_];
   SdoRequest r;
-  r.write = true;
+  r.write = !w.read;
   r.index = w.index;
   r.subindex = w.subindex;
-  r.value = w.value;
+  r.value = w.read ? 0 : w.value;
   r.size = w.size;
   master.send(sdo_request_frame(node_, r));
   waiting_ = true;
@@ -37,9 +49,10 @@ SdoConfigurator::Step SdoConfigurator::process(std::uint64_t now, std::uint32_t 
 
 bool SdoConfigurator::on_response(const SdoResponse& r, int drive, MasterContext& master) {
   if (!waiting_) return false;
-  const SdoWrite& want = writes_[next_];
+  SdoWrite& want = writes_[next_];
   if (r.index != want.index || r.subindex != want.subindex) return false;
-  if (r.abort) {
+  if (want.read) want.value = r.abort ? 0 : r.value;  // a drive without the object: unknown, not a fault
+  if (r.abort && !want.read) {
     master.raise(FaultCause::kSdoAbort, drive, r.value);
     return true;
   }

@@ -1,6 +1,8 @@
 // One drive's configuration at bring-up (a CiA 301 SDO client reduced to what the master needs):
 // a fixed list of expedited downloads, sent one at a time, each answered before the next; an abort
-// or a silence longer than the timeout is a fault of that drive.
+// or a silence longer than the timeout is a fault of that drive. The list may also hold uploads of
+// what the master only wants to know (0x6076, the rated torque its 0x6077 is relative to): their
+// values are kept, and a drive that lacks the object (an abort) reads 0 instead of faulting.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,7 @@ struct SdoWrite {
   std::uint8_t subindex;
   std::uint32_t value;
   std::uint8_t size;  // bytes: 1, 2 or 4
+  bool read = false;  // an upload: `value` is what the drive answered (0 after an abort)
 };
 
 class SdoConfigurator {
@@ -25,6 +28,10 @@ class SdoConfigurator {
   void clear(std::uint8_t node);
   // Appends a write; false (and nothing added) when the list is full.
   bool add(std::uint16_t index, std::uint8_t subindex, std::uint32_t value, std::uint8_t size);
+  // Appends an upload; false when the list is full.
+  bool add_read(std::uint16_t index, std::uint8_t subindex);
+  // The value an upload of (index, subindex) read, 0 when it was not read (yet) or the drive lacks it.
+  std::uint32_t read_value(std::uint16_t index, std::uint8_t subindex) const;
   int count() const { return count_; }
   const SdoWrite& write(int k) const { return writes_[k]; }
   bool done() const { return next_ >= count_; }

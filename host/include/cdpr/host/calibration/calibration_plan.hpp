@@ -52,7 +52,15 @@ struct CalibrationSettings {
   // (I_zz came out 2.5-3.3 % high without this); each is re-expressed as the rigid model would see
   // it, × f_rigid / f_elastic of the robot calibrated. Used when ea > 0.
   PlantSettings plant;
-  CalibrationSettings() { ident.tiers = {Tier::kCom, Tier::kInertia, Tier::kOffsets}; }
+  // N·m per drive, its rated torque (0x6076, read by the master at bring-up): a drive holding still
+  // reports its cable's tension × drum radius / gear ratio in per mille of it (the winch's friction
+  // does not act at rest, its static part is in σ_tension), so each pose's mean torque is a measured
+  // tension. Empty or a 0 (a drive without 0x6076): the tensions are not used.
+  std::vector<double> rated_torques;
+  CalibrationSettings() {
+    ident.tiers = {Tier::kCom, Tier::kInertia, Tier::kOffsets};
+    ident.sigma_tension = 1.0;  // N: a winch's static friction at the cable, quantisation (0.1 N)
+  }
 };
 
 // What is wrong with the settings, or "".

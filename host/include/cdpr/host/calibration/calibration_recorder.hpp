@@ -36,6 +36,8 @@ class CalibrationRecorder final : public RunHooks {
   int recorded() const { return recorded_; }  // poses whose record is complete
   // The complete records (after the loop).
   std::vector<PoseRecord> records() const;
+  // N·m per drive: the rated torque (0x6076) the master read at bring-up, 0 where it is unknown.
+  std::vector<double> rated_torques() const;
 
  private:
   void say(double t, const char* text);

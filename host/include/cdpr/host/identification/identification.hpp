@@ -48,7 +48,7 @@ struct IdentResult {
   double initial_cost = 0.0, final_cost = 0.0;
   int residuals = 0;          // data residuals (priors apart)
   int dropped = 0;            // measured frequencies left out by the degenerate-pair guard
-  double chi2_reduced = 0.0;  // 2 × data cost / (data residuals − parameters): σ is scaled by its root
+  double chi2_reduced = 0.0;  // 2 × data cost / (data residuals − parameters): σ × its root when above 1
   ParameterLayout layout;
   std::vector<double> flat;  // the estimate
   std::vector<ParameterEstimate> parameters;
