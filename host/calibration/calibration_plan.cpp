@@ -101,6 +101,7 @@ std::string check_calibration_settings(const CalibrationSettings& s) {
   if (s.poses < 1 || s.poses > 200) return "poses: 1 to 200";
   if (s.grid < 2 || s.grid > 50) return "grid: 2 to 50 per axis";
   if (s.random_sets < 0 || s.random_sets > 10000) return "random sets: 0 to 10000";
+  if (s.spares < 0 || s.spares > 200) return "spares: 0 to 200";
   if (!std::isfinite(s.step) || !(s.step > 0.0) || s.step > 0.2) return "excitation step: (0, 0.2] m";
   if (!std::isfinite(s.step_time) || s.step_time < 0.0 || s.step_time > 5.0)
     return "excitation time: [0, 5] s (0: from the natural periods)";
@@ -169,7 +170,9 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
   Eigen::MatrixXd A = A0;
   std::vector<bool> used(cands.size(), false);
   double current = plan.log_det_prior;
-  while (static_cast<int>(plan.poses.size()) < s.poses) {
+  // Then as many spares, by the same rule, for the poses the visiting chain will leave out.
+  const int wanted = s.poses + s.spares;
+  while (static_cast<int>(plan.poses.size() + plan.spares.size()) < wanted) {
     int best = -1;
     double best_ld = -1e300;
     for (std::size_t c = 0; c < cands.size(); ++c) {
@@ -180,6 +183,7 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
         best = static_cast<int>(c);
       }
     }
+    if (best < 0 && static_cast<int>(plan.poses.size()) >= s.poses) break;  // fewer spares
     if (best < 0)
       return make_error(Status::kNoConvergence,
                         "calibration: only " + std::to_string(plan.poses.size()) + " poses of " +
@@ -193,9 +197,13 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
     A += cands[best].info;
     cands[best].pose.gain = best_ld - current;
     current = best_ld;
-    plan.poses.push_back(cands[best].pose);
+    if (static_cast<int>(plan.poses.size()) < s.poses) {
+      plan.poses.push_back(cands[best].pose);
+      plan.log_det = current;
+    } else {
+      plan.spares.push_back(cands[best].pose);
+    }
   }
-  plan.log_det = current;
   random_sets(cands, A0, s, plan);
   return plan;
 }

@@ -133,21 +133,16 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
   // The visiting order: each next pose the nearest (in position) to the last, from the start; each
   // approach (shaped, the program's law and T) planned from where the last excitation leaves the
   // winches, and a pose whose approach the check refuses is left out (said).
-  std::vector<CalibrationPose> order;
-  std::vector<bool> taken(plan_.poses.size(), false);
+  std::vector<CalibrationPose> order, pool = plan_.poses;
+  std::size_t spare = 0;
   Vec6<double> at = s.start_pose;
-  for (std::size_t k = 0; k < plan_.poses.size(); ++k) {
-    int next = -1;
-    double best = 1e300;
-    for (std::size_t c = 0; c < plan_.poses.size(); ++c) {
-      const double d = (plan_.poses[c].approach.head<3>() - at.head<3>()).norm();
-      if (!taken[c] && d < best) {
-        best = d;
-        next = static_cast<int>(c);
-      }
-    }
-    taken[next] = true;
-    const CalibrationPose& p = plan_.poses[next];
+  while (!pool.empty()) {
+    std::size_t next = 0;
+    for (std::size_t c = 1; c < pool.size(); ++c)
+      if ((pool[c].approach.head<3>() - at.head<3>()).norm() < (pool[next].approach.head<3>() - at.head<3>()).norm())
+        next = c;
+    const CalibrationPose p = pool[next];
+    pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(next));
     GoalSpec a;
     a.goal = p.approach;
     a.hold = settings_.settle;
@@ -165,8 +160,10 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
       after = eq.pose;
     if (!refused) refused = plan_goal_spec(s, request, "the excitation", 0, after, e, me);
     if (refused) {
-      std::fprintf(stderr, "calibration: a pose left out (%.3f %.3f %.3f): %s\n", p.pose[0], p.pose[1], p.pose[2],
-                   refused.message.c_str());
+      const bool replaced = spare < plan_.spares.size();
+      std::fprintf(stderr, "calibration: a pose left out (%.3f %.3f %.3f)%s: %s\n", p.pose[0], p.pose[1], p.pose[2],
+                   replaced ? ", the next spare instead" : "", refused.message.c_str());
+      if (replaced) pool.push_back(plan_.spares[spare++]);
       continue;
     }
     if (analyse_at_lengths(s.robot(), me.move.report().tensions.held_lengths, me.record.plan.goal, {}, eq) ==

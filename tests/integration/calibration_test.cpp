@@ -95,7 +95,9 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
   ASSERT_TRUE(c.summary.is_object()) << c.run.out;
   const json& report = c.summary["calibration"];
   ASSERT_TRUE(report.is_object()) << c.run.out;
-  EXPECT_GE(report["rows"].get<int>(), 16) << "poses without a frequency\n" << c.run.out;
+  // Every pose asked for is visited: one the visiting chain refuses is replaced by the next spare.
+  EXPECT_EQ(report["poses_recorded"].get<int>(), 20) << c.run.out;
+  EXPECT_GE(report["rows"].get<int>(), 18) << "poses without a frequency\n" << c.run.out;
   // The design: more information than random sets of as many poses.
   EXPECT_GT(report["design"]["log_det"].get<double>(), report["design"]["log_det_random_max"].get<double>());
   // The excitations never slackened a cable, and every move was accepted (winch limits, tensions).
