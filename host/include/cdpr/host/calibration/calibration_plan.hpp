@@ -38,7 +38,7 @@ struct CalibrationSettings {
   int grid = 9;            // candidates per horizontal axis and height (the workspace region's grid)
   std::uint64_t seed = 1;  // the random pose sets reported beside the chosen ones
   int random_sets = 20;
-  int spares = 6;          // chosen after the poses, for those the visiting order's checks leave out
+  int spares = 6;            // chosen after the poses, for those the visiting order's checks leave out
   double step = 0.01;        // m: the excitation's step (along every controlled position coordinate)
   double step_time = 0.0;    // s: its trapezoid's duration (0: the shortest natural period)
   double settle = 1.0;       // s held before the step (the shaped approach leaves little to settle)
@@ -78,11 +78,11 @@ struct CalibrationPose {
 struct CalibrationPlan {
   std::vector<CalibrationPose> poses;
   std::vector<CalibrationPose> spares;  // the next by information, in order (the design's log det is of `poses`)
-  int candidates = 0;          // grid points tried
-  int feasible = 0;            // of them: stable, taut, and the excitation's start as well
-  int refused = 0;             // of the best ones: the excitation refused by the program's check
-  double log_det = 0.0;        // of the information matrix with the chosen poses
-  double log_det_prior = 0.0;  // with the priors alone
+  int candidates = 0;                   // grid points tried
+  int feasible = 0;                     // of them: stable, taut, and the excitation's start as well
+  int refused = 0;                      // of the best ones: the excitation refused by the program's check
+  double log_det = 0.0;                 // of the information matrix with the chosen poses
+  double log_det_prior = 0.0;           // with the priors alone
   double log_det_random_mean = 0.0, log_det_random_max = 0.0;  // random sets of as many feasible poses
   double step_time = 0.0;                                      // s: the excitation's duration used
 };
