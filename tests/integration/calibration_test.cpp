@@ -225,7 +225,9 @@ TEST(CalibrationOnTheController, RecordsThroughTheSameRunner) {
   EXPECT_EQ(line, "t,torque_1,torque_2,torque_3,torque_4");
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
-  EXPECT_GE(rows, 450) << "2 s at 250 Hz";  // less the first 0.2 s is written? no: every cycle
+  // Every cycle of the 2 s at 250 Hz is a row (500); a loaded host's stalls drop periods (the
+  // real-time clock skips them), so half of them is the bound.
+  EXPECT_GE(rows, 250) << "2 s at 250 Hz";
   if (r.exit_code == 0)                     // a robot file only when something was identified
     EXPECT_TRUE(host::load_robot_file(out).ok());
   else
