@@ -228,7 +228,7 @@ TEST(CalibrationOnTheController, RecordsThroughTheSameRunner) {
   // Every cycle of the 2 s at 250 Hz is a row (500); a loaded host's stalls drop periods (the
   // real-time clock skips them), so half of them is the bound.
   EXPECT_GE(rows, 250) << "2 s at 250 Hz";
-  if (r.exit_code == 0)                     // a robot file only when something was identified
+  if (r.exit_code == 0)  // a robot file only when something was identified
     EXPECT_TRUE(host::load_robot_file(out).ok());
   else
     EXPECT_NE(r.out.find("no pose gave a frequency"), std::string::npos) << r.out;
