@@ -285,8 +285,11 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
                   (settings_.ea > 0.0 ? fmt::format(", each + its elastic stretch T l/EA (EA {:g} N)", settings_.ea)
                                       : std::string()))))
     return e;
-  const bool identified = !res.ident_error || res.ident_error.status == Status::kNoConvergence;
-  if (!identified) return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message);
+  // As `cdpr ident`: a fit that did not converge writes no robot (the rows and records are written:
+  // `cdpr ident` can take them up with other settings).
+  if (res.ident_error)
+    return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message +
+                                                  " (no robot file written; " + stem + ".rows.json holds the rows)");
   std::vector<ExperimentRow> moved = res.rows;
   for (ExperimentRow& row : moved)
     for (int c = 0; c < row.n_cables; ++c) row.lengths[c] += res.ident.offsets[row.cables[c]];

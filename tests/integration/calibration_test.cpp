@@ -202,6 +202,19 @@ TEST(CalibrationOptions, BadOnesAreRefusedBeforeAnythingMoves) {
   EXPECT_NE(r.exit_code, 0) << r.out;
 }
 
+// A user's 3-cable robot with few poses: its encoder zeros are weakly seen and Ceres stops at its
+// iteration limit. As `cdpr ident`, that writes no robot file (the rows are kept) and fails.
+TEST(CalibrationOptions, AFitThatDoesNotConvergeWritesNoRobot) {
+  const std::string out = temp_path("u3.yaml");
+  const test::ProgramResult r = test::run_program(
+      CDPR_SIM, "--robot " + test::source_path("tests/data/user_robots/user-3cable-b.yaml") +
+                    " --from 0.2 -0.5 0.8 0 0 0 --calibrate --poses 8 --out " + out + " --no-lcm --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("no robot file written"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::ifstream(out).good());
+  EXPECT_TRUE(read_json(out.substr(0, out.size() - 5) + ".rows.json")["rows"].is_array());
+}
+
 }  // namespace
 }  // namespace cdpr
 
