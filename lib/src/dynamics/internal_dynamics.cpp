@@ -36,37 +36,104 @@ Balance balance_terms(const Robot& robot, const Vec6<double>& zeta_dot, const Po
   return b;
 }
 
-// ζ_d prescribed: the full balance as one 6 × 6 system in [ζ̈_f; τ],
-//   [(M D)_f  Ξᵀ] [ζ̈_f; τ] = f − (M Ḋ + C D) ζ̇ − (M D)_d ζ̈_d,
-// whose first λ rows projected on Ξ⊥ are eq. (68) (Ξ⊥ᵀΞᵀ = 0), so ζ̈_f is the same. It needs no
-// free-motion basis (J_d⁻¹ J_f and Ξ⊥ᵀ M D): one elimination, and the tensions come with it.
-Status prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
-                           const VecN<double>& zd_ddot, bool with_tensions, const PoseKinematics<double>& kin,
-                           DynamicsOutput& out) {
-  const int n = robot.n, lambda = 6 - n;
-  const Balance c = balance_terms(robot, zeta_dot, kin);
-  Vec6<double> zd = Vec6<double>::Zero();  // ζ̈ with the free entries zero
-  for (int k = 0; k < n; ++k) zd[controlled.dependent_at(k)] = zd_ddot[k];
-  Vec6<double> D_zd;
-  D_zd << zd.head<3>(), kin.H * zd.tail<3>();
+// Column i of M D (D = blockdiag(I, H), eq. 3): M's own for a position, M's angular block times H's
+// column for an angle.
+Vec6<double> mass_times_twist_column(const Mat6<double>& M, const Mat3<double>& H, int i) {
+  if (i < 3) return M.col(i);
+  return M.rightCols<3>() * H.col(i - 3);
+}
+
+// ζ_d prescribed, the full balance as one 6 × 6 system in [ζ̈_f; τ],
+//   [(M D)_f  Ξᵀ] [ζ̈_f; τ] = f − (M Ḋ + C D) ζ̇ − (M D)_d ζ̈_d = b.
+// It holds wherever the balance is solvable, J_d singular or not: the route of last resort.
+Status prescribed_full_balance(const Mat6F<double>& A_f, const Vec6<double>& b, const VecN<double>& zd_ddot,
+                               bool with_tensions, const PoseKinematics<double>& kin, DynamicsOutput& out) {
+  const int n = kin.n, lambda = 6 - n;
   // Run-time sizes, as solve_small takes (it dispatches to the fixed 6 × 6 route).
-  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> b = c.bias - c.M * D_zd;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> A(6, 6);
-  for (int j = 0; j < lambda; ++j) {
-    const int i =
-        controlled.free_at(j);  // column i of M D: M's for a position, M's angular block times H's for an angle
-    if (i < 3)
-      A.col(j) = c.M.col(i);
-    else
-      A.col(j) = c.M.rightCols<3>() * kin.H.col(i - 3);
-  }
-  for (int i = 0; i < n; ++i) A.col(lambda + i) = kin.Xi.row(i).transpose();
+  A.leftCols(lambda) = A_f;
+  A.rightCols(n) = kin.Xi.transpose();
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rhs = b;
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x;
-  if (!solve_small(A, b, x)) return Status::kSingular;
+  if (!solve_small(A, rhs, x)) return Status::kSingular;
   out.free_acceleration = x.head(lambda);
   out.controlled_acceleration = zd_ddot;
   if (with_tensions) out.tensions = x.tail(n);
   return Status::kOk;
+}
+
+// ζ_d prescribed: the balance projected on Ξ⊥ = D J⊥ (Ξ Ξ⊥ = 0, eq. 21-23) leaves the λ × λ system
+//   Ξ⊥ᵀ (M D)_f ζ̈_f = Ξ⊥ᵀ b   (eq. 68 with ζ̈_d given),
+// and the tensions follow from Ξᵀτ = b − (M D)_f ζ̈_f. At the robot's N every matrix has its size at
+// compile time: J_d and M_f are at most 4 × 4 for 2-4 cables (Eigen's closed-form inverses), a
+// fraction of the 6 × 6 elimination of the full balance, which stays the route where J_d or M_f is
+// numerically singular.
+template <int N>
+Status prescribed_dynamics_n(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
+                             const VecN<double>& zd_ddot, bool with_tensions, const PoseKinematics<double>& kin,
+                             DynamicsOutput& out) {
+  constexpr int L = 6 - N;
+  using MatNL = Eigen::Matrix<double, N, L>;
+  using Mat6L = Eigen::Matrix<double, 6, L>;
+  const Balance c = balance_terms(robot, zeta_dot, kin);
+  Vec6<double> zd = Vec6<double>::Zero();  // ζ̈ with the free entries zero
+  for (int k = 0; k < N; ++k) zd[controlled.dependent_at(k)] = zd_ddot[k];
+  Vec6<double> D_zd;
+  D_zd << zd.head<3>(), kin.H * zd.tail<3>();
+  const Vec6<double> b = c.bias - c.M * D_zd;
+  Mat6L A_f;  // (M D)_f
+  for (int j = 0; j < L; ++j) A_f.col(j) = mass_times_twist_column(c.M, kin.H, controlled.free_at(j));
+  const Eigen::Matrix<double, N, 6> J = kin.J.template topRows<N>();
+  Eigen::Matrix<double, N, N> Jd;
+  MatNL Jf;
+  for (int k = 0; k < N; ++k) Jd.col(k) = J.col(controlled.dependent_at(k));
+  for (int j = 0; j < L; ++j) Jf.col(j) = J.col(controlled.free_at(j));
+  MatNL X;  // J_d⁻¹ J_f (eq. 21)
+  Eigen::Matrix<double, L, 1> zf_ddot;
+  bool projected = detail::solve_fixed_impl<N>(Jd, Jf, X);
+  if (projected) {
+    Mat6L J_perp = Mat6L::Zero();  // eq. (22)
+    for (int k = 0; k < N; ++k) J_perp.row(controlled.dependent_at(k)) = -X.row(k);
+    for (int j = 0; j < L; ++j) J_perp(controlled.free_at(j), j) = 1.0;
+    Mat6L Xi_perp;  // eq. (23)
+    Xi_perp.template topRows<3>() = J_perp.template topRows<3>();
+    Xi_perp.template bottomRows<3>() = kin.H * J_perp.template bottomRows<3>();
+    const Eigen::Matrix<double, L, L> Mf = Xi_perp.transpose() * A_f;
+    const Eigen::Matrix<double, L, 1> rhs = Xi_perp.transpose() * b;
+    projected = detail::solve_fixed_impl<L>(Mf, rhs, zf_ddot);
+  }
+  if (!projected) return prescribed_full_balance(Mat6F<double>(A_f), b, zd_ddot, with_tensions, kin, out);
+  if (with_tensions) {
+    // Ξᵀτ = w is consistent (Ξ⊥ᵀ w = 0): τ = (Ξ Ξᵀ)⁻¹ Ξ w.
+    const Eigen::Matrix<double, N, 6> Xi = kin.Xi.template topRows<N>();
+    const Vec6<double> w = b - A_f * zf_ddot;
+    const Eigen::Matrix<double, N, N> gram = Xi * Xi.transpose();
+    const Eigen::Matrix<double, N, 1> projected_w = Xi * w;
+    Eigen::Matrix<double, N, 1> tau;
+    if (!detail::solve_fixed_impl<N>(gram, projected_w, tau)) return Status::kSingular;
+    out.tensions = tau;
+  }
+  out.free_acceleration = zf_ddot;
+  out.controlled_acceleration = zd_ddot;
+  return Status::kOk;
+}
+
+Status prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
+                           const VecN<double>& zd_ddot, bool with_tensions, const PoseKinematics<double>& kin,
+                           DynamicsOutput& out) {
+  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
+  switch (robot.n) {
+    case 2:
+      return prescribed_dynamics_n<2>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
+    case 3:
+      return prescribed_dynamics_n<3>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
+    case 4:
+      return prescribed_dynamics_n<4>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
+    case 5:
+      return prescribed_dynamics_n<5>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
+    default:
+      return Status::kInvalidArgument;
+  }
 }
 
 }  // namespace

@@ -132,10 +132,9 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
       e.tensions = dyn.tensions;
     else
       e.tensions.resize(0);
-    if (dry_run_) {
-      e.R = kin_.R;
-      e.Xi = kin_.Xi;
-    }
+    e.R = kin_.R;
+    e.H = kin_.H;
+    if (dry_run_) e.Xi = kin_.Xi;
   }
   return Status::kOk;
 }
@@ -219,8 +218,9 @@ Status SetpointGenerator::step() {
 void SetpointGenerator::fill(Setpoint& out) const {
   out.t = t_;
   out.phase = phase_;
-  out.pose = pose_from_point(robot_.angles, now_.zeta, plan_.controlled_point);
-  out.pose_rate = pose_rate_from_point(robot_.angles, now_.zeta, now_.zeta_dot, plan_.controlled_point);
+  // now_'s kinematics (R, H at now_.zeta) carry the pose of P: no second trigonometry.
+  out.pose = pose_from_point(now_.R, now_.zeta, plan_.controlled_point);
+  out.pose_rate = pose_rate_from_point(now_.R, now_.H, now_.zeta_dot, plan_.controlled_point);
   out.lengths = now_.lengths;
   out.length_rates = now_.length_rates;
   out.tensions = now_.tensions;

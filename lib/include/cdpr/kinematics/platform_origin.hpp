@@ -29,20 +29,32 @@ Vec6<S> pose_of_point(AngleConvention angles, const Vec6<S>& pose, const Vec3<S>
   out.template head<3>() += rotation_matrix(angles, Vec3<S>(pose.template tail<3>())) * c;
   return out;
 }
+// With R = R(ε) at hand (the cycle's kinematics computed it at this pose): no trigonometry.
 template <class S>
-Vec6<S> pose_from_point(AngleConvention angles, const Vec6<S>& pose_c, const Vec3<S>& c) {
+Vec6<S> pose_from_point(const Mat3<S>& R, const Vec6<S>& pose_c, const Vec3<S>& c) {
   Vec6<S> out = pose_c;
-  out.template head<3>() -= rotation_matrix(angles, Vec3<S>(pose_c.template tail<3>())) * c;
+  out.template head<3>() -= R * c;
   return out;
 }
-// The pose rate of P from C's: ṗ_P = ṗ_C − ω × (R c), ω = H ε̇ (eq. 3).
+
+template <class S>
+Vec6<S> pose_from_point(AngleConvention angles, const Vec6<S>& pose_c, const Vec3<S>& c) {
+  return pose_from_point(rotation_matrix(angles, Vec3<S>(pose_c.template tail<3>())), pose_c, c);
+}
+
+// The pose rate of P from C's: ṗ_P = ṗ_C − ω × (R c), ω = H ε̇ (eq. 3); R and H at the pose.
+template <class S>
+Vec6<S> pose_rate_from_point(const Mat3<S>& R, const Mat3<S>& H, const Vec6<S>& rate_c, const Vec3<S>& c) {
+  const Vec3<S> omega = H * Vec3<S>(rate_c.template tail<3>());
+  Vec6<S> out = rate_c;
+  out.template head<3>() -= omega.cross(Vec3<S>(R * c));
+  return out;
+}
+
 template <class S>
 Vec6<S> pose_rate_from_point(AngleConvention angles, const Vec6<S>& pose_c, const Vec6<S>& rate_c, const Vec3<S>& c) {
-  const Vec3<S> eps = pose_c.template tail<3>();
-  const Vec3<S> omega = angular_velocity_map(angles, eps) * Vec3<S>(rate_c.template tail<3>());
-  Vec6<S> out = rate_c;
-  out.template head<3>() -= omega.cross(Vec3<S>(rotation_matrix(angles, eps) * c));
-  return out;
+  const AngleTrig<S> trig = angle_trig(Vec3<S>(pose_c.template tail<3>()));
+  return pose_rate_from_point(rotation_matrix(angles, trig), angular_velocity_map(angles, trig), rate_c, c);
 }
 
 }  // namespace cdpr

@@ -147,8 +147,9 @@ class SetpointGenerator {
     State dx;
     Vec6<double> zeta = Vec6<double>::Zero(), zeta_dot = Vec6<double>::Zero();
     VecN<double> lengths, length_rates, tensions;
-    Mat3<double> R = Mat3<double>::Identity();  // in the dry run: the pose's rotation and Ξ, for the
-    MatN6<double> Xi;                           //   cables' axial dynamics
+    Mat3<double> R = Mat3<double>::Identity();  // the pose's rotation and H (for the output's pose of P)
+    Mat3<double> H = Mat3<double>::Identity();
+    MatN6<double> Xi;  // in the dry run: Ξ, for the cables' axial dynamics
   };
   Status validate(const Robot& robot, const Plan& plan) const;
   void reset();
