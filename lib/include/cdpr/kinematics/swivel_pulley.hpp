@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "cdpr/capacity.hpp"
 #include "cdpr/model/robot.hpp"
@@ -41,6 +42,7 @@ enum class CableOutputs { kAll, kDirections };
 template <class S>
 Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const Vec3<S>& a_prime, CableGeometry<S>& out,
                                 CableOutputs outputs = CableOutputs::kAll) {
+  using std::atan;
   using std::atan2;
   using std::cos;
   using std::sin;
@@ -76,7 +78,13 @@ Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const 
   out.rho_norm = out.rho.norm();
   out.swivel_offset = s;
   if (outputs == CableOutputs::kAll) {
-    out.psi = S(2) * atan2(half_tangent, S(1));  // = 2 atan(·), in the form every autodiff type has
+    // ψ = 2 atan(·): in double through atan (a third of atan2's cost: the cycle's and the dry run's
+    // projection call it for every cable of every stage), in the autodiff types through the atan2
+    // they all have.
+    if constexpr (std::is_same_v<S, double>)
+      out.psi = 2.0 * atan(half_tangent);
+    else
+      out.psi = S(2) * atan2(half_tangent, S(1));
     out.length = out.rho_norm + r * (S(kPi) - out.psi);
   }
   return Status::kOk;
