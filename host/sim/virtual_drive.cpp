@@ -209,7 +209,19 @@ std::uint32_t VirtualDrive::check_mapping(std::uint16_t map, std::uint32_t count
   return bits > 64 ? kAbortPdoLength : 0;
 }
 
+// Whether a frame with this identifier can concern this drive (NMT, a heartbeat, its SDO, the SYNC,
+// its RPDOs). On a shared bus most frames are the other drives' PDOs: the branches below would each
+// refuse them; one comparison per candidate does it first.
+bool VirtualDrive::addressed(std::uint32_t id) const {
+  if (id == kNmtId || id == cached_.sync_cob || id == kSdoRxBase + config_.node) return true;
+  if (id > kHeartbeatBase && id <= kHeartbeatBase + 127) return true;
+  for (const Pdo& p : rpdo_)
+    if (p.enabled && id == p.cob) return true;
+  return false;
+}
+
 void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx) {
+  if (!addressed(f.id())) return;
   const std::uint8_t node = config_.node;
   NmtCommand cmd;
   std::uint8_t other = 0;

@@ -136,6 +136,65 @@ Status prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled
   }
 }
 
+// The lengths prescribed: eq. (68) on Ξ⊥ with ζ̈_d from the lengths' second derivative, at the
+// robot's N (every matrix of fixed size).
+template <int N>
+Status lengths_prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
+                                   const VecN<double>& prescribed, bool with_tensions,
+                                   const PoseKinematics<double>& kin, const Mat6F<double>& J_perp_dynamic,
+                                   const Mat6F<double>& Xi_perp_dynamic, DynamicsOutput& out) {
+  constexpr int L = 6 - N;
+  using VecNd = Eigen::Matrix<double, N, 1>;
+  using VecL = Eigen::Matrix<double, L, 1>;
+  const Balance c = balance_terms(robot, zeta_dot, kin);
+  const Mat6<double>& M = c.M;
+  const Eigen::Matrix<double, 6, L> J_perp = J_perp_dynamic, Xi_perp = Xi_perp_dynamic;
+  // M_P = Ξ⊥ᵀ M D (eq. 66, before Pᵀ); D = blockdiag(I, H).
+  const Eigen::Matrix<double, L, 6> XtM = Xi_perp.transpose() * M;
+  Eigen::Matrix<double, L, 6> MP;
+  MP.template leftCols<3>() = XtM.template leftCols<3>();
+  MP.template rightCols<3>() = XtM.template rightCols<3>() * kin.H;
+  Eigen::Matrix<double, L, L> Mf;
+  Eigen::Matrix<double, L, N> Md;
+  VecL rhs = Xi_perp.transpose() * c.bias;
+  for (int j = 0; j < L; ++j) Mf.col(j) = MP.col(controlled.free_at(j));
+  for (int k = 0; k < N; ++k) Md.col(k) = MP.col(controlled.dependent_at(k));
+  // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
+  const Eigen::Matrix<double, N, 6> Xi = kin.Xi.template topRows<N>();
+  VecNd Jdot_zdot;
+  for (int i = 0; i < N; ++i) Jdot_zdot[i] = unit_stiffness_form(kin.cables[i], c.v) + Xi.row(i).dot(c.D_dot_zeta_dot);
+  if (prescribed.size() == N) Jdot_zdot -= prescribed;
+  const Eigen::Matrix<double, N, 6> J = kin.J.template topRows<N>();
+  Eigen::Matrix<double, N, N> Jd;
+  for (int k = 0; k < N; ++k) Jd.col(k) = J.col(controlled.dependent_at(k));
+  VecNd drift;  // J_d⁻¹ (J̇ζ̇ − l̈)
+  if (!detail::solve_fixed_impl<N>(Jd, Jdot_zdot, drift)) return Status::kSingular;
+  Eigen::Matrix<double, N, L> X;
+  for (int k = 0; k < N; ++k)
+    for (int j = 0; j < L; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
+  Mf -= Md * X;
+  rhs += Md * drift;
+  VecL zf_ddot;
+  if (!detail::solve_fixed_impl<L>(Mf, rhs, zf_ddot)) return Status::kSingular;
+  const VecNd zd_ddot = -X * zf_ddot - drift;
+  if (with_tensions) {
+    Vec6<double> zeta_ddot;
+    for (int k = 0; k < N; ++k) zeta_ddot[controlled.dependent_at(k)] = zd_ddot[k];
+    for (int j = 0; j < L; ++j) zeta_ddot[controlled.free_at(j)] = zf_ddot[j];
+    Vec6<double> v_dot_part;  // D ζ̈
+    v_dot_part << zeta_ddot.head<3>(), kin.H * zeta_ddot.tail<3>();
+    const Vec6<double> wrench = c.bias - M * v_dot_part;  // = Ξᵀτ
+    const Eigen::Matrix<double, N, N> gram = Xi * Xi.transpose();
+    const VecNd projected = Xi * wrench;
+    VecNd tau;
+    if (!detail::solve_fixed_impl<N>(gram, projected, tau)) return Status::kSingular;
+    out.tensions = tau;
+  }
+  out.free_acceleration = zf_ddot;
+  out.controlled_acceleration = zd_ddot;
+  return Status::kOk;
+}
+
 }  // namespace
 
 Status internal_dynamics(const Robot& robot, const CoordinateSplit& controlled, ControlledMotion motion,
@@ -170,53 +229,23 @@ Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlle
   if (!zeta_dot.allFinite() || !prescribed.allFinite()) return Status::kNotFinite;
   if (motion == ControlledMotion::kPrescribed)
     return prescribed_dynamics(robot, controlled, zeta_dot, prescribed, with_tensions, kin, out);
-
-  // The lengths prescribed: eq. (68) on Ξ⊥ with ζ̈_d from the lengths' second derivative.
-  const Balance c = balance_terms(robot, zeta_dot, kin);
-  const Mat6<double>& M = c.M;
-  const Vec6<double>& v = c.v;
-  const Vec6<double>& D_dot_zeta_dot = c.D_dot_zeta_dot;
-  const Vec6<double>& bias = c.bias;
-
-  // M_P = Ξ⊥ᵀ M D (eq. 66, before Pᵀ); D = blockdiag(I, H).
-  using MatF6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxFree, 6>;
-  const MatF6 XtM = Xi_perp.transpose() * M;
-  MatF6 MP(lambda, 6);
-  MP.leftCols<3>() = XtM.leftCols<3>();
-  MP.rightCols<3>() = XtM.rightCols<3>() * kin.H;
-  MatFF<double> Mf(lambda, lambda);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxFree, kMaxCables> Md(lambda, n);
-  VecF<double> rhs = Xi_perp.transpose() * bias;
-  for (int j = 0; j < lambda; ++j) Mf.col(j) = MP.col(controlled.free_at(j));
-  for (int k = 0; k < n; ++k) Md.col(k) = MP.col(controlled.dependent_at(k));
-  // ζ̈_d = −X ζ̈_f − J_d⁻¹(J̇ζ̇ − l̈) with X = J_d⁻¹ J_f (= −(J⊥ rows of ζ_d)).
-  VecN<double> Jdot_zdot(n);
-  for (int i = 0; i < n; ++i) Jdot_zdot[i] = unit_stiffness_form(kin.cables[i], v) + kin.Xi.row(i).dot(D_dot_zeta_dot);
-  if (prescribed.size() == n) Jdot_zdot -= prescribed;
-  MatNN<double> Jd(n, n);
-  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(controlled.dependent_at(k));
-  VecN<double> drift;  // J_d⁻¹ (J̇ζ̇ − l̈)
-  if (!solve_small(Jd, Jdot_zdot, drift)) return Status::kSingular;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCables, kMaxFree> X(n, lambda);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < lambda; ++j) X(k, j) = -J_perp(controlled.dependent_at(k), j);
-  Mf -= Md * X;
-  rhs += Md * drift;
-  if (!solve_small(Mf, rhs, out.free_acceleration)) return Status::kSingular;
-  out.controlled_acceleration = -X * out.free_acceleration - drift;
-
-  if (with_tensions) {
-    Vec6<double> zeta_ddot;
-    for (int k = 0; k < n; ++k) zeta_ddot[controlled.dependent_at(k)] = out.controlled_acceleration[k];
-    for (int j = 0; j < lambda; ++j) zeta_ddot[controlled.free_at(j)] = out.free_acceleration[j];
-    Vec6<double> v_dot_part;  // D ζ̈
-    v_dot_part << zeta_ddot.head<3>(), kin.H * zeta_ddot.tail<3>();
-    const Vec6<double> wrench = bias - M * v_dot_part;  // = Ξᵀτ
-    const MatNN<double> gram = kin.Xi * kin.Xi.transpose();
-    const VecN<double> projected = kin.Xi * wrench;
-    if (!solve_small(gram, projected, out.tensions)) return Status::kSingular;
+  if (J_perp.cols() != lambda || Xi_perp.cols() != lambda) return Status::kInvalidArgument;
+  switch (n) {
+    case 2:
+      return lengths_prescribed_dynamics<2>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
+                                            Xi_perp, out);
+    case 3:
+      return lengths_prescribed_dynamics<3>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
+                                            Xi_perp, out);
+    case 4:
+      return lengths_prescribed_dynamics<4>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
+                                            Xi_perp, out);
+    case 5:
+      return lengths_prescribed_dynamics<5>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
+                                            Xi_perp, out);
+    default:
+      return Status::kInvalidArgument;
   }
-  return Status::kOk;
 }
 
 }  // namespace cdpr

@@ -37,26 +37,50 @@ Status default_controlled_split(int n, CoordinateSplit& split);
 // Refuses (kSingular) when even the best J_d is numerically singular.
 Status choose_split(const MatN6<double>& J, CoordinateSplit& split);
 
+namespace detail {
+// free_motion_basis at the robot's N: every matrix of fixed size (a fraction of the fixed-capacity
+// dynamic route's cost: the generator's projection calls it in every stage of an arrival and a hold).
+template <int N, class S>
+Status free_motion_basis_n(const PoseKinematics<S>& kin, const CoordinateSplit& split, Mat6F<S>& J_perp,
+                           Mat6F<S>& Xi_perp) {
+  constexpr int L = 6 - N;
+  const Eigen::Matrix<S, N, 6> J = kin.J.template topRows<N>();
+  Eigen::Matrix<S, N, N> Jd;
+  Eigen::Matrix<S, N, L> Jf;
+  for (int k = 0; k < N; ++k) Jd.col(k) = J.col(split.dependent_at(k));
+  for (int j = 0; j < L; ++j) Jf.col(j) = J.col(split.free_at(j));
+  Eigen::Matrix<S, N, L> X;
+  if (!solve_fixed_impl<N>(Jd, Jf, X)) return Status::kSingular;  // J_d⁻¹ J_f; rank(D_d) < n or a kinematic singularity
+  Eigen::Matrix<S, 6, L> jp = Eigen::Matrix<S, 6, L>::Zero();
+  for (int k = 0; k < N; ++k) jp.row(split.dependent_at(k)) = -X.row(k);
+  for (int j = 0; j < L; ++j) jp(split.free_at(j), j) = S(1);
+  J_perp = jp;
+  Xi_perp.resize(6, L);
+  Xi_perp.template topRows<3>() = jp.template topRows<3>();
+  Xi_perp.template bottomRows<3>() = kin.H * jp.template bottomRows<3>();
+  return Status::kOk;
+}
+}  // namespace detail
+
 // J⊥ = Pᵀ [−J_d⁻¹ J_f; I] (eq. 21-22) and Ξ⊥ = D J⊥ (eq. 23).
 template <class S>
 Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& split, Mat6F<S>& J_perp,
                          Mat6F<S>& Xi_perp) {
   const int n = kin.n;
   if (n == 0 || split.n != n) return Status::kInvalidArgument;
-  const int lambda = 6 - n;
-  MatNN<S> Jd(n, n);
-  MatNF<S> Jf(n, lambda);
-  for (int k = 0; k < n; ++k) Jd.col(k) = kin.J.col(split.dependent_at(k));
-  for (int j = 0; j < lambda; ++j) Jf.col(j) = kin.J.col(split.free_at(j));
-  MatNF<S> X;
-  if (!solve_small(Jd, Jf, X)) return Status::kSingular;  // J_d⁻¹ J_f; rank(D_d) < n or a kinematic singularity
-  J_perp.setZero(6, lambda);
-  for (int k = 0; k < n; ++k) J_perp.row(split.dependent_at(k)) = -X.row(k);
-  for (int j = 0; j < lambda; ++j) J_perp(split.free_at(j), j) = S(1);
-  Xi_perp.resize(6, lambda);
-  Xi_perp.template topRows<3>() = J_perp.template topRows<3>();
-  Xi_perp.template bottomRows<3>() = kin.H * J_perp.template bottomRows<3>();
-  return Status::kOk;
+  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
+  switch (n) {
+    case 2:
+      return detail::free_motion_basis_n<2>(kin, split, J_perp, Xi_perp);
+    case 3:
+      return detail::free_motion_basis_n<3>(kin, split, J_perp, Xi_perp);
+    case 4:
+      return detail::free_motion_basis_n<4>(kin, split, J_perp, Xi_perp);
+    case 5:
+      return detail::free_motion_basis_n<5>(kin, split, J_perp, Xi_perp);
+    default:
+      return Status::kInvalidArgument;
+  }
 }
 
 }  // namespace cdpr

@@ -111,6 +111,7 @@ class VirtualDrive {
   Pdo pdo_from_od(bool transmit, int k) const;
   void send(const bus::CanFrame& f, bus::FrameBuffer& tx);
   void send_tpdo(const Pdo& p, bus::FrameBuffer& tx);
+  bool addressed(std::uint32_t id) const;
   void handle(const bus::CanFrame& f, std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_master(std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_sync(std::uint64_t now, bus::FrameBuffer& tx);
