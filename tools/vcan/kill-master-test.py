@@ -186,6 +186,13 @@ def run_once(args):
     reactions = {int(m.group(1)): m for m in re.finditer(
         r"node (\d+): (fault reaction|quick stop option) (-?\d+) at [0-9.]+ s from (-?[0-9.]+) counts/s, at rest "
         r"([0-9.]+) ms later over (-?[0-9.]+) counts \(ramp ([0-9.]+) counts/s\^2\)", drive_text)}
+    # The kill must find the winches moving: the fastest drive at least 200 counts/s. In this move
+    # some cables barely change length (59-184 counts/s seen at the kill under a loaded host), so a
+    # drive's own ramp is checked against v/a and v^2/2a only when it was that fast itself: a ramp of
+    # a few ms from a crawl is a tick or two of a stalled VM, not a measure of the reaction.
+    speeds = [abs(float(m.group(4))) for m in reactions.values()]
+    check(bool(speeds) and max(speeds) > 200.0,
+          f"the winches were moving at the kill (fastest drive {max(speeds, default=0.0):.0f} counts/s)")
     for n in nodes:
         emcy = [t for t, ident, d in frames if ident == 0x80 + n and last_master is not None and t > last_master and any(d)]
         delay = (emcy[0] - last_master) * 1e3 if emcy else None
@@ -200,11 +207,18 @@ def run_once(args):
             abs(float(m.group(6))), float(m.group(7))
         check(kind == "fault reaction" and option == 2, f"node {n}: {kind} {option} (the configured 0x605E = 2: slow "
               "down on the quick-stop ramp)")
-        check(v > 200.0, f"node {n}: it was moving ({v:.0f} counts/s)")
-        if v > 0 and a > 0:
+        if v <= 200.0:
+            print(f"  --   node {n}: {v:.0f} counts/s at the kill, too slow for its ramp to be timed")
+        elif a > 0:
             t_expect, d_expect = v / a * 1e3, v * v / (2 * a)
-            # The drive runs every --tick-us (a few ticks late under a loaded VM): 15 % and 2 ms.
-            check(abs(ms - t_expect) <= 0.15 * t_expect + 2.0, f"node {n}: at rest {ms:.1f} ms later (v/a = {t_expect:.1f} ms)")
+            # The drive runs every --tick-us (a few ticks late under a loaded VM): 15 % and 2 ms, on a
+            # ramp of at least 50 ms. A stalled VM tick of 10 ms was seen on a 9 ms ramp; the distance,
+            # which such a stall hardly moves, is checked on every ramp.
+            if t_expect >= 50.0:
+                check(abs(ms - t_expect) <= 0.15 * t_expect + 2.0,
+                      f"node {n}: at rest {ms:.1f} ms later (v/a = {t_expect:.1f} ms)")
+            else:
+                print(f"  --   node {n}: at rest {ms:.1f} ms later (v/a = {t_expect:.1f} ms: too short to time)")
             check(abs(dist - d_expect) <= 0.15 * d_expect + 5.0,
                   f"node {n}: over {dist:.0f} counts (v^2/2a = {d_expect:.0f} counts)")
     if failures:
