@@ -18,6 +18,7 @@
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/model/rotation.hpp"
 #include "cdpr/statics/external_wrench.hpp"
+#include "cdpr/host/config/robot_file.hpp"
 #include "test_support.hpp"
 
 namespace cdpr {
@@ -36,7 +37,14 @@ struct State {
 class InternalDynamicsTest : public ::testing::TestWithParam<Case> {
  protected:
   void SetUp() override {
-    robot = test::load_robot(GetParam().robot);
+    const std::string name = GetParam().robot;  // a prototype's name, or a path under tests/data/
+    if (name.find('/') == std::string::npos) {
+      robot = test::load_robot(name);
+    } else {
+      const auto r = host::load_robot_file(test::source_path("tests/data/" + name));
+      ASSERT_TRUE(r) << r.error().message;
+      robot = r->robot;
+    }
     ASSERT_EQ(default_controlled_split(robot.n, split), Status::kOk);
   }
   // A state whose kinematics hold (every attachment outside its pulley).
@@ -50,6 +58,10 @@ class InternalDynamicsTest : public ::testing::TestWithParam<Case> {
     for (int k = 0; k < robot.n; ++k) s.zd_ddot[k] = a(rng);
     PoseKinematics<double> kin;
     return compute_pose_kinematics(robot, s.zeta, kin) == Status::kOk;
+  }
+  // ζ_d prescribed at s, with the tensions.
+  Status prescribed(const State& s, PoseKinematics<double>& kin, DynamicsOutput& d) const {
+    return internal_dynamics(robot, split, ControlledMotion::kPrescribed, s.zeta, s.zeta_dot, s.zd_ddot, true, kin, d);
   }
   Vec6<double> full_acceleration(const DynamicsOutput& out) const {
     Vec6<double> z;
@@ -94,9 +106,7 @@ TEST_P(InternalDynamicsTest, BothRoutesSatisfyTheNewtonEulerBalance) {
     if (!draw(rng, s)) continue;
     PoseKinematics<double> kin;
     DynamicsOutput d;
-    ASSERT_EQ(
-        internal_dynamics(robot, split, ControlledMotion::kPrescribed, s.zeta, s.zeta_dot, s.zd_ddot, true, kin, d),
-        Status::kOk);
+    ASSERT_EQ(prescribed(s, kin, d), Status::kOk);
     EXPECT_LT((d.controlled_acceleration - s.zd_ddot).norm(), 1e-15);  // as prescribed
     EXPECT_LT(balance_residual(s, full_acceleration(d), d.tensions), 1e-8) << "zeta_d prescribed, state " << trial;
     // The lengths held (l̈ = 0): a different ζ̈, the same balance.
@@ -118,9 +128,7 @@ TEST_P(InternalDynamicsTest, PrescribedCoordinatesAndPrescribedLengthsAgree) {
     if (!draw(rng, s)) continue;
     PoseKinematics<double> kin;
     DynamicsOutput d;
-    ASSERT_EQ(
-        internal_dynamics(robot, split, ControlledMotion::kPrescribed, s.zeta, s.zeta_dot, s.zd_ddot, true, kin, d),
-        Status::kOk);
+    ASSERT_EQ(prescribed(s, kin, d), Status::kOk);
     const Vec6<double> zeta_ddot = full_acceleration(d);
     // l̈ = J ζ̈ + J̇ ζ̇, J̇ = dJ/dt along ζ̇ by a central difference.
     constexpr double h = 1e-6;
@@ -166,17 +174,22 @@ TEST_P(InternalDynamicsTest, BadInputIsRefused) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, InternalDynamicsTest,
-                         ::testing::Values(Case{"unibo-2cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
-                                           Case{"unibo-3cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
-                                           Case{"unibo-4cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
-                                           Case{"camrig-5cable", {1.0, 0.8, 1.0}, {3.0, 2.2, 2.2}}),
-                         [](const auto& info) {
-                           std::string name = info.param.robot;
-                           for (char& ch : name)
-                             if (ch == '-') ch = '_';
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Robots, InternalDynamicsTest,
+    ::testing::Values(Case{"unibo-2cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
+                      Case{"unibo-3cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
+                      Case{"unibo-4cable", {0.5, -0.8, -0.8}, {1.8, 0.4, -0.1}},
+                      Case{"camrig-5cable", {1.0, 0.8, 1.0}, {3.0, 2.2, 2.2}},
+                      Case{"user_robots/user-3cable-b.yaml", {-0.5, -0.5, 0.3}, {0.5, 0.5, 1.5}},
+                      Case{"user_robots/user-5cable-camrig.yaml", {1.0, 0.8, 1.0}, {3.0, 2.2, 2.2}}),
+    [](const auto& info) {
+      std::string name = info.param.robot;
+      name = name.substr(name.find_last_of('/') + 1);
+      name = name.substr(0, name.find(".yaml"));
+      for (char& ch : name)
+        if (ch == '-' || ch == '.') ch = '_';
+      return name;
+    });
 
 }  // namespace
 }  // namespace cdpr

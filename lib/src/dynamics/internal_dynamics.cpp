@@ -1,5 +1,7 @@
 #include "cdpr/dynamics/internal_dynamics.hpp"
 
+#include <type_traits>
+
 #include "cdpr/statics/geometric_stiffness.hpp"
 #include "cdpr/dynamics/mass_matrix.hpp"
 #include "cdpr/model/skew.hpp"
@@ -34,6 +36,25 @@ Balance balance_terms(const Robot& robot, const Vec6<double>& zeta_dot, const Po
   const Vec6<double> f = external_wrench(robot, kin.R);
   b.bias = f - b.M * b.D_dot_zeta_dot - Cv;
   return b;
+}
+
+// Calls f(std::integral_constant<int, N>{}) at the robot's N: the one dispatch of both routes to their
+// fixed-size code.
+template <class F>
+Status at_cable_count(int n, F&& f) {
+  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
+  switch (n) {
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+    default:
+      return Status::kInvalidArgument;
+  }
 }
 
 // Column i of M D (D = blockdiag(I, H), eq. 3): M's own for a position, M's angular block times H's
@@ -121,19 +142,9 @@ Status prescribed_dynamics_n(const Robot& robot, const CoordinateSplit& controll
 Status prescribed_dynamics(const Robot& robot, const CoordinateSplit& controlled, const Vec6<double>& zeta_dot,
                            const VecN<double>& zd_ddot, bool with_tensions, const PoseKinematics<double>& kin,
                            DynamicsOutput& out) {
-  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
-  switch (robot.n) {
-    case 2:
-      return prescribed_dynamics_n<2>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
-    case 3:
-      return prescribed_dynamics_n<3>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
-    case 4:
-      return prescribed_dynamics_n<4>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
-    case 5:
-      return prescribed_dynamics_n<5>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
-    default:
-      return Status::kInvalidArgument;
-  }
+  return at_cable_count(robot.n, [&](auto N) {
+    return prescribed_dynamics_n<decltype(N)::value>(robot, controlled, zeta_dot, zd_ddot, with_tensions, kin, out);
+  });
 }
 
 // The lengths prescribed: eq. (68) on Ξ⊥ with ζ̈_d from the lengths' second derivative, at the
@@ -230,22 +241,10 @@ Status internal_dynamics_at(const Robot& robot, const CoordinateSplit& controlle
   if (motion == ControlledMotion::kPrescribed)
     return prescribed_dynamics(robot, controlled, zeta_dot, prescribed, with_tensions, kin, out);
   if (J_perp.cols() != lambda || Xi_perp.cols() != lambda) return Status::kInvalidArgument;
-  switch (n) {
-    case 2:
-      return lengths_prescribed_dynamics<2>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
-                                            Xi_perp, out);
-    case 3:
-      return lengths_prescribed_dynamics<3>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
-                                            Xi_perp, out);
-    case 4:
-      return lengths_prescribed_dynamics<4>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
-                                            Xi_perp, out);
-    case 5:
-      return lengths_prescribed_dynamics<5>(robot, controlled, zeta_dot, prescribed, with_tensions, kin, J_perp,
-                                            Xi_perp, out);
-    default:
-      return Status::kInvalidArgument;
-  }
+  return at_cable_count(n, [&](auto N) {
+    return lengths_prescribed_dynamics<decltype(N)::value>(robot, controlled, zeta_dot, prescribed, with_tensions, kin,
+                                                           J_perp, Xi_perp, out);
+  });
 }
 
 }  // namespace cdpr
