@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "cdpr/capacity.hpp"
 #include "cdpr/motion/planner.hpp"
@@ -195,6 +196,44 @@ TEST(ShapedLaw, JerkLimitedLawIsSmoothAndKeepsTheLimits) {
     EXPECT_NEAR(t, c, 1e-12);
   }
   EXPECT_EQ(corners.next(t), kNoStop);
+}
+
+// The piece cache against the sum over the impulses at random times and accelerations' times in the
+// same piece (the generator's queries): the band shaper's many impulses, a jerk limit, a stop.
+TEST(ShapedLaw, PieceCacheEqualsTheSumOverImpulses) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int variant = 0; variant < 4; ++variant) {
+    ShapedLaw law{{2.39, 0.25}, {}};
+    ASSERT_EQ(
+        design_band_shaper(variant % 2 ? ShaperKind::kBand : ShaperKind::kMulti, 0.69, 1.94, 0.02, 0.05, law.shaper),
+        Status::kOk);
+    if (variant >= 2) law.jerk_time = 0.1;
+    if (variant == 3) law.stop_at = 1.1;
+    LawCorners corners;
+    corners.init(law);
+    ShapedLawPiece piece;
+    double worst = 0.0;
+    double t = -0.2;
+    while (t < law.duration() + 0.5) {
+      const double step = 1e-4 + 3e-3 * unit(rng);
+      const double next = corners.next(t);
+      // the generator's two kinds of query: a stage inside the piece, and its end with ü from the next
+      const double accel_t = t + 0.5 * (next - t < step ? next - t : step);
+      const LawSample a = piece.sample(law, corners, t, accel_t), b = sample_shaped(law, t, accel_t);
+      worst = std::fmax(worst, std::fabs(a.u - b.u) + std::fabs(a.du - b.du) + std::fabs(a.ddu - b.ddu));
+      t = next - t < step ? next : t + step;
+    }
+    EXPECT_LT(worst, 1e-12) << "variant " << variant;
+    // An arbitrary query order (no monotone time) is answered exactly too.
+    for (int k = 0; k < 2000; ++k) {
+      const double q = law.duration() * (1.2 * unit(rng) - 0.1);
+      const LawSample a = piece.sample(law, corners, q, q), b = sample_shaped(law, q, q);
+      EXPECT_NEAR(a.u, b.u, 1e-12);
+      EXPECT_NEAR(a.du, b.du, 1e-11);
+      EXPECT_NEAR(a.ddu, b.ddu, 1e-10);
+    }
+  }
 }
 
 }  // namespace

@@ -1,12 +1,11 @@
 #include "cdpr/dynamics/internal_dynamics.hpp"
 
-#include <type_traits>
-
 #include "cdpr/statics/geometric_stiffness.hpp"
 #include "cdpr/dynamics/mass_matrix.hpp"
 #include "cdpr/model/skew.hpp"
 #include "cdpr/solver/dense_solve.hpp"
 #include "cdpr/statics/external_wrench.hpp"
+#include "cdpr/util/at_cable_count.hpp"
 
 namespace cdpr {
 
@@ -36,25 +35,6 @@ Balance balance_terms(const Robot& robot, const Vec6<double>& zeta_dot, const Po
   const Vec6<double> f = external_wrench(robot, kin.R);
   b.bias = f - b.M * b.D_dot_zeta_dot - Cv;
   return b;
-}
-
-// Calls f(std::integral_constant<int, N>{}) at the robot's N: the one dispatch of both routes to their
-// fixed-size code.
-template <class F>
-Status at_cable_count(int n, F&& f) {
-  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
-  switch (n) {
-    case 2:
-      return f(std::integral_constant<int, 2>{});
-    case 3:
-      return f(std::integral_constant<int, 3>{});
-    case 4:
-      return f(std::integral_constant<int, 4>{});
-    case 5:
-      return f(std::integral_constant<int, 5>{});
-    default:
-      return Status::kInvalidArgument;
-  }
 }
 
 // Column i of M D (D = blockdiag(I, H), eq. 3): M's own for a position, M's angular block times H's

@@ -24,7 +24,7 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
   }
   zd_ddot.setZero(n);
   if (phase == Phase::kMoving) {
-    const LawSample u = sample_shaped(plan_.motion, t, accel_t);
+    const LawSample u = law_piece_.sample(plan_.motion, corners_, t, accel_t);
     for (int k = 0; k < n; ++k) {
       const int i = c.dependent_at(k);
       const double span = goal_c_[i] - start_c_[i];
@@ -269,6 +269,7 @@ Status SetpointGenerator::arm(const Robot& robot, const Plan& plan) {
   plan_.motion.stop_at = kNoStop;
   h_ = plan.control_period / plan.substeps;
   corners_.init(plan_.motion);
+  law_piece_.reset();
   reset();
   const Status st = output_at_now();
   if (st != Status::kOk) phase_ = Phase::kIdle;
@@ -401,6 +402,7 @@ Status SetpointGenerator::stop() {
   if (stopping()) return Status::kOk;
   plan_.motion.stop_at = t_;
   corners_.init(plan_.motion);
+  law_piece_.reset();
   // The law's acceleration changes at t_: the cached first stage must be the new one.
   const Status st = output_at_now();
   if (st != Status::kOk) phase_ = Phase::kIdle;

@@ -1,5 +1,7 @@
 #include "cdpr/motion/shaped_law.hpp"
 
+#include <cmath>
+
 namespace cdpr {
 
 InputShaper unit_shaper() {
@@ -69,6 +71,54 @@ double LawCorners::next(double t) {
     }
   }
   return best;
+}
+
+void LawCorners::around(double t, double& lo, double& hi) const {
+  lo = -kNoStop;
+  hi = kNoStop;
+  if (!law_) return;
+  for (int i = 0; i < law_->shaper.count; ++i) {
+    for (int k = 0; k < base_count_; ++k) {
+      const double c = law_->shaper.impulses[i].t + base_[k];
+      if (c <= t) {
+        if (c > lo) lo = c;
+      } else if (c < hi) {
+        hi = c;
+      }
+    }
+  }
+}
+
+LawSample ShapedLawPiece::sample(const ShapedLaw& shaped, const LawCorners& corners, double t, double accel_t) {
+  if (!valid_ || !(accel_t >= lo_ && accel_t < hi_)) {
+    corners.around(accel_t, lo_, hi_);
+    // Inside the piece ü is linear: its slope from a second exact sample there (a finite piece's
+    // middle, or a second away in an unbounded one).
+    t0_ = accel_t;
+    double t_jerk = t0_ + 1.0;  // unbounded above
+    if (hi_ < kNoStop && lo_ > -kNoStop)
+      t_jerk = hi_ - t0_ > t0_ - lo_ ? 0.5 * (t0_ + hi_) : 0.5 * (lo_ + t0_);  // toward the farther end
+    else if (hi_ < kNoStop)
+      t_jerk = t0_ - 1.0;  // unbounded below
+    if (!(std::fabs(t_jerk - t0_) > 1e-9)) {
+      valid_ = false;  // a piece too short to fit: sampled exactly
+      return sample_shaped(shaped, t, accel_t);
+    }
+    const LawSample s0 = sample_shaped(shaped, t0_);
+    const double jerk = (sample_shaped(shaped, t_jerk).ddu - s0.ddu) / (t_jerk - t0_);
+    c_[0] = s0.u;
+    c_[1] = s0.du;
+    c_[2] = 0.5 * s0.ddu;
+    c_[3] = jerk / 6.0;
+    valid_ = true;
+  }
+  if (!(t >= lo_ && t <= hi_)) return sample_shaped(shaped, t, accel_t);  // t in another piece
+  const double tau = t - t0_, ta = accel_t - t0_;
+  LawSample s;
+  s.u = c_[0] + tau * (c_[1] + tau * (c_[2] + tau * c_[3]));
+  s.du = c_[1] + tau * (2.0 * c_[2] + tau * 3.0 * c_[3]);
+  s.ddu = 2.0 * c_[2] + ta * 6.0 * c_[3];
+  return s;
 }
 
 LawSample sample_shaped(const ShapedLaw& shaped, double t) {

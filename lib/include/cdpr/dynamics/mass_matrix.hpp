@@ -20,20 +20,24 @@ Mat6<S> mass_matrix(const RobotT<S>& robot, const Mat3<S>& R) {
   return M;
 }
 
-// M⁻¹ x in closed form: M = Aᵀ diag(m I, I_G) A with A = [I, −s̃′; 0, I], so for x = [f; n]
+// M⁻¹ X in closed form, column by column: M = Aᵀ diag(m I, I_G) A with A = [I, −s̃′; 0, I], so for
+// a column x = [f; n]
 //   u = n − s′ × f,  M⁻¹ x = [f/m + s′ × (I_G⁻¹ u); I_G⁻¹ u]
 // (I_G⁻¹ = R ᴾI_G⁻¹ Rᵀ). No factorisation of the 6 × 6 matrix: the elastic filter applies it to
-// every cable's ξ_i in every period of a dry run.
-template <class S>
-Vec6<S> mass_matrix_solve(const RobotT<S>& robot, const Mat3<S>& R, const Vec6<S>& x) {
+// every cable's ξ_i in every period of a dry run (one ᴾI_G⁻¹ for all of them).
+template <class S, int K>
+Eigen::Matrix<S, 6, K> mass_matrix_solve(const RobotT<S>& robot, const Mat3<S>& R, const Eigen::Matrix<S, 6, K>& X) {
   const Vec3<S> s = R * robot.com;
-  const Vec3<S> f = x.template head<3>();
-  const Vec3<S> u = x.template tail<3>() - s.cross(f);
   const Mat3<S> body_inverse = robot.inertia_com.inverse();  // SPD (validated): closed-form 3 × 3 inverse
-  const Vec3<S> w = R * (body_inverse * (R.transpose() * u));
-  Vec6<S> y;
-  y << f / robot.mass + s.cross(w), w;
-  return y;
+  const Mat3<S> world_inverse = R * body_inverse * R.transpose();
+  Eigen::Matrix<S, 6, K> Y;
+  for (int k = 0; k < K; ++k) {
+    const Vec3<S> f = X.col(k).template head<3>();
+    const Vec3<S> u = X.col(k).template tail<3>() - s.cross(f);
+    const Vec3<S> w = world_inverse * u;
+    Y.col(k) << f / robot.mass + s.cross(w), w;
+  }
+  return Y;
 }
 
 }  // namespace cdpr

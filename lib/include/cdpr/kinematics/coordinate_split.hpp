@@ -6,6 +6,7 @@
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/solver/dense_solve.hpp"
 #include "cdpr/status.hpp"
+#include "cdpr/util/at_cable_count.hpp"
 
 namespace cdpr {
 
@@ -68,19 +69,8 @@ Status free_motion_basis(const PoseKinematics<S>& kin, const CoordinateSplit& sp
                          Mat6F<S>& Xi_perp) {
   const int n = kin.n;
   if (n == 0 || split.n != n) return Status::kInvalidArgument;
-  static_assert(kMinCables == 2 && kMaxCables == 5, "one route per cable count");
-  switch (n) {
-    case 2:
-      return detail::free_motion_basis_n<2>(kin, split, J_perp, Xi_perp);
-    case 3:
-      return detail::free_motion_basis_n<3>(kin, split, J_perp, Xi_perp);
-    case 4:
-      return detail::free_motion_basis_n<4>(kin, split, J_perp, Xi_perp);
-    case 5:
-      return detail::free_motion_basis_n<5>(kin, split, J_perp, Xi_perp);
-    default:
-      return Status::kInvalidArgument;
-  }
+  return at_cable_count(
+      n, [&](auto N) { return detail::free_motion_basis_n<decltype(N)::value>(kin, split, J_perp, Xi_perp); });
 }
 
 }  // namespace cdpr

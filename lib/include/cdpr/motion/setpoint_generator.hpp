@@ -183,6 +183,7 @@ class SetpointGenerator {
   State x_;
   Evaluation now_;  // at (t_, x_): the output, and the first stage of the next step
   LawCorners corners_;
+  ShapedLawPiece law_piece_;  // the law on the current piece (re-fitted whenever the law changes)
   // The arrival ramp: from `arrival_lengths_` at `arrival_t0_`, each cable decelerates from its rate
   // to rest in the common `arrival_duration_`.
   double arrival_t0_ = 0.0, arrival_duration_ = 0.0;

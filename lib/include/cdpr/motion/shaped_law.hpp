@@ -45,12 +45,30 @@ class LawCorners {
  public:
   void init(const ShapedLaw& shaped);
   double next(double t);
+  // The corners on either side of t, whatever the queries before: lo ≤ t < hi (−∞, +∞ when none).
+  void around(double t, double& lo, double& hi) const;
 
  private:
   const ShapedLaw* law_ = nullptr;
   double base_[2 * kMaxLawCorners] = {};
   int base_count_ = 0;
   int index_[kMaxImpulses] = {};  // per impulse: its first corner not yet passed
+};
+
+// u_IS on the piece between two corners: there it is one cubic (a quadratic without a jerk limit),
+// fitted on entering the piece from exact samples and then evaluated in a dozen operations instead
+// of a sum over the impulses. The cycle samples the law three times a period; with the band shaper's
+// impulses that sum was most of the law's cost. Equal to sample_shaped to rounding.
+class ShapedLawPiece {
+ public:
+  void reset() { valid_ = false; }
+  // sample_shaped(shaped, t, accel_t) for the law `corners` was initialised with.
+  LawSample sample(const ShapedLaw& shaped, const LawCorners& corners, double t, double accel_t);
+
+ private:
+  bool valid_ = false;
+  double lo_ = 0.0, hi_ = 0.0, t0_ = 0.0;
+  double c_[4] = {};  // u(t0 + τ) = c0 + c1 τ + c2 τ² + c3 τ³
 };
 
 // Streamed references: y[k] = Σ A_i x[k − round(t_i/dt)]. Impulse times are rounded to the sample

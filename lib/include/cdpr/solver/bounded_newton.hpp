@@ -5,7 +5,11 @@
 //   int size() const;                                              // unknowns = equations
 //   Status evaluate(const VecU<S>& x, VecU<S>& r, MatUU<S>& J);    // residual and Jacobian
 //   void limit_step(const VecU<S>& x, VecU<S>& dx) const;          // e.g. cap angle steps
+// and may name its own storage (`using Vector = ...; using Matrix = ...;`, fixed-size for a size
+// known at compile time: the generator's projection runs in every stage of a dry run's hold).
 #pragma once
+
+#include <type_traits>
 
 #include "cdpr/capacity.hpp"
 #include "cdpr/solver/dense_solve.hpp"
@@ -45,11 +49,42 @@ bool newton_step(const MatUU<S>& J, const VecU<S>& r, VecU<S>& dx) {
   return true;
 }
 
+// The same step at a size fixed at compile time: the route solve_small takes at that size.
+template <class S, int N>
+bool newton_step(const Eigen::Matrix<S, N, N>& J, const Eigen::Matrix<S, N, 1>& r, Eigen::Matrix<S, N, 1>& dx) {
+  if (!detail::solve_fixed_impl<N>(J, r, dx)) return false;
+  dx = -dx;
+  return true;
+}
+
+namespace detail {
+// The problem's storage: its own Vector and Matrix when it names them, else the fixed-capacity ones.
+template <class S, class Problem, class = void>
+struct NewtonStorage {
+  using Vector = VecU<S>;
+  using Matrix = MatUU<S>;
+};
 template <class S, class Problem>
-Status bounded_newton(Problem& problem, VecU<S>& x, const NewtonOptions& options, NewtonReport& report) {
+struct NewtonStorage<S, Problem, std::void_t<typename Problem::Vector, typename Problem::Matrix>> {
+  using Vector = typename Problem::Vector;
+  using Matrix = typename Problem::Matrix;
+};
+}  // namespace detail
+
+template <class S, class Problem>
+Status bounded_newton(Problem& problem, typename detail::NewtonStorage<S, Problem>::Vector& x,
+                      const NewtonOptions& options, NewtonReport& report) {
+  using Vector = typename detail::NewtonStorage<S, Problem>::Vector;
+  using Matrix = typename detail::NewtonStorage<S, Problem>::Matrix;
   const int m = problem.size();
-  VecU<S> r(m), r_trial(m), dx(m), x_trial(m);
-  MatUU<S> J(m, m), J_trial(m, m);
+  Vector r, r_trial, dx, x_trial;
+  Matrix J, J_trial;
+  r.resize(m);
+  r_trial.resize(m);
+  dx.resize(m);
+  x_trial.resize(m);
+  J.resize(m, m);
+  J_trial.resize(m, m);
   Status st = problem.evaluate(x, r, J);
   if (st != Status::kOk) return st;
   bool polished = false;
