@@ -14,9 +14,20 @@ Status SetpointGenerator::pose_of(double t, double accel_t, Phase phase, const S
                                   Mat6F<double>& Xi_perp) {
   const CoordinateSplit& c = plan_.controlled;
   const int n = c.n, lambda = 6 - n;
-  // The warm start of the projection below: the last output pose carried along its rate to t (a
-  // first-order guess leaves Newton one step instead of two; the law's phase ignores it).
-  zeta = last_pose_ + (t - last_pose_t_) * last_pose_rate_;
+  // The warm start of the projection below (the law's phase ignores it): the last output pose carried
+  // to t along its rate and acceleration, then moved along J⊥ to this stage's ζ_f (an integrator's
+  // stage is off the trajectory by O(h²) in ζ_f). Its residual, O(h³) in time and O(Δζ_f²), is
+  // within Newton's tolerance in most stages of an arrival and a hold: no Newton step, one
+  // kinematics instead of two. (Without J⊥ yet, the first-order guess: one step.)
+  const double dt = t - last_pose_t_;
+  const bool second_order = last_J_perp_.cols() == lambda;
+  zeta = last_pose_ + dt * last_pose_rate_;
+  if (second_order) {
+    zeta += (0.5 * dt * dt) * last_pose_accel_;
+    VecF<double> to_stage(lambda);
+    for (int j = 0; j < lambda; ++j) to_stage[j] = x.zf[j] - zeta[c.free_at(j)];
+    zeta += last_J_perp_ * to_stage;
+  }
   zeta_dot.setZero();
   for (int j = 0; j < lambda; ++j) {
     zeta[c.free_at(j)] = x.zf[j];
@@ -88,6 +99,7 @@ Status SetpointGenerator::arrive() {
   last_pose_ = zeta;
   last_pose_rate_ = zeta_dot;
   last_pose_t_ = t_;
+  last_J_perp_.resize(6, 0);  // the law's acceleration ends here: the first guess is first-order
   phase_ = arrival_duration_ > 0.0 ? Phase::kArriving : Phase::kHolding;
   return Status::kOk;
 }
@@ -124,6 +136,11 @@ Status SetpointGenerator::evaluate(double t, double accel_t, Phase phase, const 
       last_pose_ = e.zeta;
       last_pose_rate_ = e.zeta_dot;
       last_pose_t_ = t;
+      for (int j = 0; j < dyn.free_acceleration.size(); ++j)
+        last_pose_accel_[plan_.controlled.free_at(j)] = dyn.free_acceleration[j];
+      for (int k = 0; k < dyn.controlled_acceleration.size(); ++k)
+        last_pose_accel_[plan_.controlled.dependent_at(k)] = dyn.controlled_acceleration[k];
+      last_J_perp_ = J_perp;
     } else {
       e.lengths = kin_.lengths;
       e.length_rates = kin_.J * e.zeta_dot;
@@ -250,6 +267,8 @@ void SetpointGenerator::reset() {
   phase_ = Phase::kMoving;
   last_pose_ = start_c_;
   last_pose_rate_.setZero();
+  last_pose_accel_.setZero();
+  last_J_perp_.resize(6, 0);
   last_pose_t_ = 0.0;
   diverged_coordinate_ = -1;
   diverged_time_ = 0.0;

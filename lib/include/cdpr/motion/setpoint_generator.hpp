@@ -188,8 +188,11 @@ class SetpointGenerator {
   // to rest in the common `arrival_duration_`.
   double arrival_t0_ = 0.0, arrival_duration_ = 0.0;
   VecN<double> arrival_lengths_, arrival_rates_;
-  // Warm start for the prescribed-lengths projection: the last output pose, its rate and time.
+  // Warm start for the prescribed-lengths projection: the last output pose, its rate, acceleration
+  // and time, and J⊥ there (no columns: none yet; the acceleration is then not used either).
   Vec6<double> last_pose_ = Vec6<double>::Zero(), last_pose_rate_ = Vec6<double>::Zero();
+  Vec6<double> last_pose_accel_ = Vec6<double>::Zero();
+  Mat6F<double> last_J_perp_;
   double last_pose_t_ = 0.0;
   PoseKinematics<double> kin_;
 };
