@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cdpr/control/move_check.hpp"
 #include "cdpr/motion/band_shaper.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "bench_robots.hpp"
@@ -131,6 +132,40 @@ void BM_DryRun(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(gen->start(robot, plan));
 }
 BENCHMARK(BM_DryRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// A goal's latency to its first setpoint, as the programs take one (host/app/run_setup.cpp): Section
+// VI's move planned (frequencies, band shaper, law), checked (the dry run and the winch limits over
+// every setpoint), armed and its first setpoint computed. Rigid (arg 0) and elastic cables (arg 1).
+void BM_GoalToFirstSetpoint(benchmark::State& state) {
+  const Robot robot = test::bench_robot(4);
+  MoveRequest r;
+  r.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
+  r.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0);
+  default_controlled_split(4, r.controlled);
+  r.frequency_angle_law = AngleLaw::kHoldMean;
+  if (state.range(0) == 1) r.elasticity = CableElasticity{1e5, 0.05};
+  control::StepLimits limits;  // the prototype's winches are not the limit of this move
+  limits.n = 4;
+  limits.period = r.control_period;
+  for (int i = 0; i < 4; ++i) limits.cable[i] = bus::WinchLimits{2.0, 20.0};
+  auto plan = std::make_unique<Plan>();
+  auto gen = std::make_unique<SetpointGenerator>();
+  auto move = std::make_unique<control::CheckedMove>();
+  for (auto _ : state) {
+    PlanReport report;
+    Setpoint first;
+    Status st = plan_move(robot, r, *plan, report);
+    if (st == Status::kOk) st = control::check_move(robot, limits, *plan, *move);
+    if (st == Status::kOk) st = gen->arm(robot, move->plan());
+    if (st == Status::kOk) st = gen->update(0.0, first);
+    if (st != Status::kOk) {
+      state.SkipWithError(status_message(st));
+      return;
+    }
+    benchmark::DoNotOptimize(first);
+  }
+}
+BENCHMARK(BM_GoalToFirstSetpoint)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cdpr
