@@ -112,16 +112,22 @@ void BM_JerkLimitedLawSample(benchmark::State& state) {
 }
 BENCHMARK(BM_JerkLimitedLawSample)->ComputeStatistics("max", worst);
 
-// The dry run of Section VI's shaped move (2.39 s and a 2 s hold at 1 kHz) with rigid cables
-// (arg 0) and with the elastic tension filter (arg 1, EA 1e5 N): what a move's acceptance costs.
-void BM_DryRun(benchmark::State& state) {
-  const Robot robot = test::bench_robot(4);
+// Section VI's move (the paper's prototype, 4 cables), with elastic cables (EA 1e5 N) or rigid ones.
+MoveRequest section6_request(bool elastic) {
   MoveRequest r;
   r.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
   r.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0);
   default_controlled_split(4, r.controlled);
   r.frequency_angle_law = AngleLaw::kHoldMean;
-  if (state.range(0) == 1) r.elasticity = CableElasticity{1e5, 0.05};
+  if (elastic) r.elasticity = CableElasticity{1e5, 0.05};
+  return r;
+}
+
+// The dry run of Section VI's shaped move (2.39 s and a 2 s hold at 1 kHz) with rigid cables
+// (arg 0) and with the elastic tension filter (arg 1, EA 1e5 N): what a move's acceptance costs.
+void BM_DryRun(benchmark::State& state) {
+  const Robot robot = test::bench_robot(4);
+  const MoveRequest r = section6_request(state.range(0) == 1);
   Plan plan;
   PlanReport report;
   if (plan_move(robot, r, plan, report) != Status::kOk) {
@@ -138,12 +144,7 @@ BENCHMARK(BM_DryRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 // every setpoint), armed and its first setpoint computed. Rigid (arg 0) and elastic cables (arg 1).
 void BM_GoalToFirstSetpoint(benchmark::State& state) {
   const Robot robot = test::bench_robot(4);
-  MoveRequest r;
-  r.from = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
-  r.to = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0);
-  default_controlled_split(4, r.controlled);
-  r.frequency_angle_law = AngleLaw::kHoldMean;
-  if (state.range(0) == 1) r.elasticity = CableElasticity{1e5, 0.05};
+  const MoveRequest r = section6_request(state.range(0) == 1);
   control::StepLimits limits;  // the prototype's winches are not the limit of this move
   limits.n = 4;
   limits.period = r.control_period;

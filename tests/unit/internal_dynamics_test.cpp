@@ -94,19 +94,31 @@ class InternalDynamicsTest : public ::testing::TestWithParam<Case> {
     return (inertial - (f - cables)).norm() / (f.norm() + cables.norm());
   }
 
+  // f(trial, s, kin, d) for 200 seeded random states, d the dynamics with ζ_d prescribed there and
+  // kin its kinematics.
+  template <class F>
+  void for_each_state(unsigned seed, F f) {
+    std::mt19937 rng(seed);
+    int checked = 0;
+    for (int trial = 0; trial < 400 && checked < 200; ++trial) {
+      State s;
+      if (!draw(rng, s)) continue;
+      PoseKinematics<double> kin;
+      DynamicsOutput d;
+      ASSERT_EQ(prescribed(s, kin, d), Status::kOk);
+      f(trial, s, kin, d);
+      if (HasFatalFailure()) return;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 200);
+  }
+
   Robot robot;
   CoordinateSplit split;
 };
 
 TEST_P(InternalDynamicsTest, BothRoutesSatisfyTheNewtonEulerBalance) {
-  std::mt19937 rng(23);
-  int checked = 0;
-  for (int trial = 0; trial < 400 && checked < 200; ++trial) {
-    State s;
-    if (!draw(rng, s)) continue;
-    PoseKinematics<double> kin;
-    DynamicsOutput d;
-    ASSERT_EQ(prescribed(s, kin, d), Status::kOk);
+  for_each_state(23, [&](int trial, const State& s, PoseKinematics<double>& kin, const DynamicsOutput& d) {
     EXPECT_LT((d.controlled_acceleration - s.zd_ddot).norm(), 1e-15);  // as prescribed
     EXPECT_LT(balance_residual(s, full_acceleration(d), d.tensions), 1e-8) << "zeta_d prescribed, state " << trial;
     // The lengths held (l̈ = 0): a different ζ̈, the same balance.
@@ -115,20 +127,11 @@ TEST_P(InternalDynamicsTest, BothRoutesSatisfyTheNewtonEulerBalance) {
                                 true, kin, held),
               Status::kOk);
     EXPECT_LT(balance_residual(s, full_acceleration(held), held.tensions), 1e-8) << "lengths held, state " << trial;
-    ++checked;
-  }
-  EXPECT_EQ(checked, 200);
+  });
 }
 
 TEST_P(InternalDynamicsTest, PrescribedCoordinatesAndPrescribedLengthsAgree) {
-  std::mt19937 rng(29);
-  int checked = 0;
-  for (int trial = 0; trial < 400 && checked < 200; ++trial) {
-    State s;
-    if (!draw(rng, s)) continue;
-    PoseKinematics<double> kin;
-    DynamicsOutput d;
-    ASSERT_EQ(prescribed(s, kin, d), Status::kOk);
+  for_each_state(29, [&](int trial, const State& s, PoseKinematics<double>& kin, const DynamicsOutput& d) {
     const Vec6<double> zeta_ddot = full_acceleration(d);
     // l̈ = J ζ̈ + J̇ ζ̇, J̇ = dJ/dt along ζ̇ by a central difference.
     constexpr double h = 1e-6;
@@ -143,9 +146,7 @@ TEST_P(InternalDynamicsTest, PrescribedCoordinatesAndPrescribedLengthsAgree) {
     const double scale = 1.0 + zeta_ddot.norm();
     EXPECT_LT((full_acceleration(l) - zeta_ddot).norm() / scale, 1e-6) << "state " << trial;
     EXPECT_LT((l.tensions - d.tensions).norm() / (1.0 + d.tensions.norm()), 1e-6) << "state " << trial;
-    ++checked;
-  }
-  EXPECT_EQ(checked, 200);
+  });
 }
 
 // Bad input changes nothing and says why.
