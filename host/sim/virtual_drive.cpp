@@ -56,6 +56,19 @@ VirtualDrive::VirtualDrive(const VirtualDriveConfig& config) : config_(config), 
   refresh_cached_objects();
 }
 
+void VirtualDrive::refresh_filter() {
+  for (std::uint32_t& w : filter_) w = 0;
+  auto accept = [this](std::uint32_t id) {
+    if (id < 2048) filter_[id / 32] |= 1u << (id % 32);
+  };
+  accept(kNmtId);
+  accept(cached_.sync_cob);
+  accept(kSdoRxBase + config_.node);
+  for (std::uint32_t id = kHeartbeatBase + 1; id <= kHeartbeatBase + 127; ++id) accept(id);
+  for (const Pdo& p : rpdo_)
+    if (p.enabled) accept(p.cob);
+}
+
 void VirtualDrive::refresh_cached_objects() {
   cached_.sync_cob = od(kSyncCobId, 0) & 0x7FF;
   cached_.heartbeat_consumer = od(kHeartbeatConsumer, 1);
@@ -66,6 +79,7 @@ void VirtualDrive::refresh_cached_objects() {
   double seconds = value;
   for (int k = 0; k < (index < 0 ? -index : index); ++k) seconds = index < 0 ? seconds / 10.0 : seconds * 10.0;
   cached_.interpolation_us = value > 0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e6)) : 0;
+  refresh_filter();
 }
 
 double VirtualDrive::command_counts(std::uint64_t now) const {
@@ -123,6 +137,7 @@ void VirtualDrive::refresh_pdos() {
     rpdo_[k] = pdo_from_od(false, k);
     tpdo_[k] = pdo_from_od(true, k);
   }
+  refresh_filter();
 }
 
 void VirtualDrive::send(const CanFrame& f, FrameBuffer& tx) {
@@ -138,7 +153,7 @@ void VirtualDrive::send_tpdo(const Pdo& p, FrameBuffer& tx) {
       last_sent_statusword_ = static_cast<std::uint16_t>(values[j]);  // only a PDO that carries it counts
     }
     if (index == object::kPositionActual) values[j] = static_cast<std::uint32_t>(position());
-    if (index == object::kTorqueActual) values[j] = static_cast<std::uint16_t>(torque_permille_);
+    if (index == object::kTorqueActual) values[j] = static_cast<std::uint16_t>(torque_reading());
   }
   CanFrame f;
   if (encode_pdo(p.cob, p.mapping, values, f)) send(f, tx);
@@ -164,7 +179,7 @@ SdoResponse VirtualDrive::serve_sdo(const SdoRequest& req) {
     resp.value = req.index == object::kStatusword       ? statusword_of(state_)
                  : req.index == object::kPositionActual ? static_cast<std::uint32_t>(position())
                  : req.index == kModesDisplay           ? od(object::kModesOfOperation, 0)
-                 : req.index == object::kTorqueActual   ? static_cast<std::uint16_t>(torque_permille_)
+                 : req.index == object::kTorqueActual   ? static_cast<std::uint16_t>(torque_reading())
                  : req.index == object::kRatedTorque
                      ? static_cast<std::uint32_t>(std::lround(config_.rated_torque * 1e3))
                      : od(req.index, req.subindex);
@@ -213,15 +228,10 @@ std::uint32_t VirtualDrive::check_mapping(std::uint16_t map, std::uint32_t count
 // its RPDOs). On a shared bus most frames are the other drives' PDOs: the branches below would each
 // refuse them; one comparison per candidate does it first.
 bool VirtualDrive::addressed(std::uint32_t id) const {
-  if (id == kNmtId || id == cached_.sync_cob || id == kSdoRxBase + config_.node) return true;
-  if (id > kHeartbeatBase && id <= kHeartbeatBase + 127) return true;
-  for (const Pdo& p : rpdo_)
-    if (p.enabled && id == p.cob) return true;
-  return false;
+  return id < 2048 && (filter_[id / 32] >> (id % 32) & 1u) != 0;
 }
 
 void VirtualDrive::handle(const CanFrame& f, std::uint64_t now, FrameBuffer& tx) {
-  if (!addressed(f.id())) return;
   const std::uint8_t node = config_.node;
   NmtCommand cmd;
   std::uint8_t other = 0;
@@ -414,10 +424,17 @@ void VirtualDrive::sense_torque() {
   const double coulomb = omega_in > 0.0 ? config_.coulomb_friction : omega_in < 0.0 ? -config_.coulomb_friction : 0.0;
   sensed_tension_ = tension_;
   motor_torque_ = powered ? tension_ * config_.torque_per_newton + coulomb + config_.viscous_friction * omega_in : 0.0;
+  torque_sampled_ = false;
+}
+
+std::int16_t VirtualDrive::torque_reading() const {
+  if (torque_sampled_) return torque_permille_;
   double permille = 1000.0 * motor_torque_ / config_.rated_torque;
-  if (config_.torque_noise > 0.0) permille += config_.torque_noise * std::normal_distribution<double>(0.0, 1.0)(noise_);
+  if (config_.torque_noise > 0.0) permille += config_.torque_noise * gauss_(noise_);
   permille = std::fmax(-32767.0, std::fmin(32767.0, std::round(permille)));
   torque_permille_ = static_cast<std::int16_t>(permille);
+  torque_sampled_ = true;
+  return torque_permille_;
 }
 
 void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, FrameBuffer& tx) {
@@ -430,7 +447,8 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
     boot_pending_ = true;
     consuming_ = false;
   }
-  for (int k = 0; k < rx_count; ++k) handle(rx[k], now, tx);
+  for (int k = 0; k < rx_count; ++k)
+    if (addressed(rx[k].id())) handle(rx[k], now, tx);
   if (boot_pending_) {
     boot_pending_ = false;
     send(heartbeat_frame(config_.node, NmtState::kBootUp), tx);

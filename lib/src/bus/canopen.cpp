@@ -153,15 +153,30 @@ std::uint32_t PdoMapping::mapping_word(int k) const {
 
 bool encode_pdo(std::uint32_t cob_id, const PdoMapping& m, const std::uint32_t* values, CanFrame& out) {
   if (m.count < 0 || m.count > 8 || m.bytes() > 8) return false;
-  std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  CanFrame f;
+  f.can_id = cob_id & kCanSffMask;
   int at = 0;
   for (int k = 0; k < m.count; ++k) {
-    const int n = m.entries[k].bits / 8;
-    if (n != 1 && n != 2 && n != 4) return false;
-    for (int i = 0; i < n; ++i) b[at + i] = static_cast<std::uint8_t>(values[k] >> (8 * i));
-    at += n;
+    // Whole bytes, little-endian (the sizes the mapping check admits: 8, 16 and 32 bits).
+    switch (m.entries[k].bits) {
+      case 8:
+        f.data[at] = static_cast<std::uint8_t>(values[k]);
+        at += 1;
+        break;
+      case 16:
+        put_u16(f.data + at, static_cast<std::uint16_t>(values[k]));
+        at += 2;
+        break;
+      case 32:
+        put_u32(f.data + at, values[k]);
+        at += 4;
+        break;
+      default:
+        return false;
+    }
   }
-  out = make_frame(cob_id, b, at);
+  f.len = static_cast<std::uint8_t>(at);
+  out = f;
   return true;
 }
 
@@ -169,12 +184,22 @@ bool decode_pdo(const CanFrame& f, const PdoMapping& m, std::uint32_t* values) {
   if (f.is_error() || f.is_remote() || f.len != m.bytes()) return false;
   int at = 0;
   for (int k = 0; k < m.count; ++k) {
-    const int n = m.entries[k].bits / 8;
-    if (n != 1 && n != 2 && n != 4) return false;
-    std::uint32_t v = 0;
-    for (int i = 0; i < n; ++i) v |= static_cast<std::uint32_t>(f.data[at + i]) << (8 * i);
-    values[k] = v;
-    at += n;
+    switch (m.entries[k].bits) {
+      case 8:
+        values[k] = f.data[at];
+        at += 1;
+        break;
+      case 16:
+        values[k] = get_u16(f.data + at);
+        at += 2;
+        break;
+      case 32:
+        values[k] = get_u32(f.data + at);
+        at += 4;
+        break;
+      default:
+        return false;
+    }
   }
   return true;
 }

@@ -90,7 +90,7 @@ class VirtualDrive {
   void set_cable_tension(double newtons) { tension_ = newtons; }
   double sensed_tension() const { return sensed_tension_; }  // N: what the last 0x6077 was computed from
   // 0x6077 as the drive reports it: per mille of 0x6076, positive winding the cable in (holding it).
-  std::int16_t torque_actual() const { return torque_permille_; }
+  std::int16_t torque_actual() const { return torque_reading(); }
   double motor_torque() const { return motor_torque_; }  // N·m, before the noise and the rounding
   const DriveReaction& last_reaction() const { return reaction_; }
   std::uint32_t object(std::uint16_t index, std::uint8_t sub) const { return od(index, sub); }
@@ -112,6 +112,9 @@ class VirtualDrive {
   void send(const bus::CanFrame& f, bus::FrameBuffer& tx);
   void send_tpdo(const Pdo& p, bus::FrameBuffer& tx);
   bool addressed(std::uint32_t id) const;
+  // The COB-IDs this drive consumes, one bit each of the 11-bit space: every frame on the bus is
+  // offered to every drive (4 drives × ~10 frames a period), and most are another drive's.
+  void refresh_filter();
   void handle(const bus::CanFrame& f, std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_master(std::uint64_t now, bus::FrameBuffer& tx);
   void supervise_sync(std::uint64_t now, bus::FrameBuffer& tx);
@@ -137,6 +140,7 @@ class VirtualDrive {
     std::uint64_t interpolation_us = 0;  // 0x60C2 as µs (0: not set)
   } cached_;
   Pdo rpdo_[2], tpdo_[2];
+  std::uint32_t filter_[2048 / 32] = {};
   double position_ = 0.0;
   double velocity_ = 0.0;       // counts/s, of the last step
   double segment_speed_ = 0.0;  // counts/s of the last SYNC's interpolation segment
@@ -153,9 +157,15 @@ class VirtualDrive {
   int pending_emcy_ = -1;
   std::uint16_t last_sent_statusword_ = 0xFFFF;
   double tension_ = 0.0, sensed_tension_ = 0.0, motor_torque_ = 0.0;
-  std::int16_t torque_permille_ = 0;
-  std::mt19937 noise_;  // seeded by the node: every run the same
+  // The cycle's 0x6077 reading is sampled (noise drawn, rounded) when first observed: by a TPDO, an
+  // SDO upload or torque_actual(). Drawing it every cycle, mapped or not, cost a simulated period
+  // about 5 % of its instructions; a reading nobody takes needs no noise.
+  mutable std::int16_t torque_permille_ = 0;
+  mutable bool torque_sampled_ = false;
+  mutable std::mt19937 noise_;  // seeded by the node: every run the same
+  mutable std::normal_distribution<double> gauss_{0.0, 1.0};
   void sense_torque();
+  std::int16_t torque_reading() const;
   bool was_operational_ = false;
   int quick_stops_ = 0;
   int master_lost_ = 0;
