@@ -87,15 +87,20 @@ Plant::State Plant::displaced(const State& x, const Eigen::Matrix<double, 12, 1>
 }
 
 Vec6<double> Plant::pose_of(const State& x) const {
-  const Mat3<double> R = x.q.toRotationMatrix();
+  return pose_at(x, x.q.toRotationMatrix());
+}
+
+Vec6<double> Plant::pose_at(const State& x, const Mat3<double>& R) const {
   Vec6<double> z;
   z.head<3>() = x.r - R * robot_->com;
   z.tail<3>() = angles_from_rotation(robot_->angles, R);
   return z;
 }
 
+// The end state's geometry holds R (the same product of the same quaternion): the pose every cycle
+// (the workspace statistics) needs no second one.
 Vec6<double> Plant::pose() const {
-  return pose_of(x_);
+  return at_x_valid_ ? pose_at(x_, at_x_.R) : pose_of(x_);
 }
 
 void Plant::set_state(const Vec6<double>& pose, const Vec6<double>& twist) {

@@ -17,7 +17,7 @@ class RingBuffer {
   // False (and nothing stored) when full.
   bool push(const T& value) {
     if (count_ == Capacity) return false;
-    items_[(head_ + count_) % Capacity] = value;
+    items_[wrap(head_ + count_)] = value;
     ++count_;
     return true;
   }
@@ -25,19 +25,22 @@ class RingBuffer {
   bool pop(T& out) {
     if (count_ == 0) return false;
     out = items_[head_];
-    head_ = (head_ + 1) % Capacity;
+    head_ = wrap(head_ + 1);
     --count_;
     return true;
   }
   const T& front() const { return items_[head_]; }
   // The k-th element from the front (0 ≤ k < size()).
-  const T& at(int k) const { return items_[(head_ + k) % Capacity]; }
+  const T& at(int k) const { return items_[wrap(head_ + k)]; }
   void clear() {
     head_ = 0;
     count_ = 0;
   }
 
  private:
+  // i in [0, 2 Capacity): one compare instead of a signed division (the simulated bus moves every
+  // frame through one of these per endpoint).
+  static int wrap(int i) { return i >= Capacity ? i - Capacity : i; }
   T items_[Capacity] = {};
   int head_ = 0;
   int count_ = 0;

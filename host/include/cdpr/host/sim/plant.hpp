@@ -107,6 +107,7 @@ class Plant {
   void choose_step(const double* l0, double control_period);
   void bind(const Robot& robot, const PlantSettings& settings);  // the robot, settings and what follows from them
   Vec6<double> pose_of(const State& x) const;
+  Vec6<double> pose_at(const State& x, const Mat3<double>& R) const;  // R: x.q as a matrix
 
   const Robot* robot_ = nullptr;
   PlantSettings settings_;
