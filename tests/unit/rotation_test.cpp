@@ -1,6 +1,8 @@
 // R(ε), H(ε) (eq. 3) and the change of parametrisation, for both conventions.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "cdpr/model/rotation.hpp"
@@ -94,5 +96,32 @@ TEST_P(RotationTest, RateOfTheAngularVelocityMapMatchesFiniteDifferences) {
     EXPECT_LT((angular_velocity_map_rate(GetParam(), e, rate) - fd).norm(), 1e-8);
   }
 }
+
+// The atan2 of the angles' extraction against the library's, in every quadrant, on the axes, at
+// signed zeros, at magnitudes far apart and at the values that are not finite.
+bool within_two_ulp(double got, double want) {
+  if (std::isnan(want)) return std::isnan(got);
+  if (got == want) return std::signbit(got) == std::signbit(want);  // ±0 and ±π keep their sign
+  const double ulp = std::nextafter(std::fabs(want), std::numeric_limits<double>::infinity()) - std::fabs(want);
+  return std::fabs(got - want) <= 2.0 * ulp;
+}
+
+TEST(Rotation, AngleAtan2IsTheLibrarysWithinTwoUlp) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), exponent(-30.0, 30.0);
+  for (int k = 0; k < 200000; ++k) {
+    const double y = unit(rng) * std::pow(10.0, k % 2 ? exponent(rng) : 0.0);
+    const double x = unit(rng) * std::pow(10.0, k % 3 ? 0.0 : exponent(rng));
+    ASSERT_TRUE(within_two_ulp(angle_atan2(y, x), std::atan2(y, x)))
+        << "y " << y << " x " << x << ": " << angle_atan2(y, x) << " against " << std::atan2(y, x);
+  }
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double specials[] = {0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 1e300, -1e300, inf, -inf, nan};
+  for (double y : specials)
+    for (double x : specials)
+      EXPECT_TRUE(within_two_ulp(angle_atan2(y, x), std::atan2(y, x)))
+          << "y " << y << " x " << x << ": " << angle_atan2(y, x) << " against " << std::atan2(y, x);
+}
+
 }  // namespace
 }  // namespace cdpr
