@@ -11,12 +11,17 @@ namespace cdpr {
 template <class S>
 Mat6<S> mass_matrix(const RobotT<S>& robot, const Mat3<S>& R) {
   const S m = robot.mass;
-  const Mat3<S> s = skew(Vec3<S>(R * robot.com));
+  const Vec3<S> s = R * robot.com;
+  const Mat3<S> ms = m * skew(s);
+  const Mat3<S> RI = R * robot.inertia_com;
+  // −m s̃′ s̃′ = m (‖s′‖² I − s′ s′ᵀ): the outer product instead of a second 3 × 3 product.
+  Mat3<S> I_P = RI * R.transpose() - (m * s) * s.transpose();
+  I_P.diagonal().array() += m * s.squaredNorm();
   Mat6<S> M;
   M.template topLeftCorner<3, 3>() = m * Mat3<S>::Identity();
-  M.template topRightCorner<3, 3>() = -m * s;
-  M.template bottomLeftCorner<3, 3>() = m * s;
-  M.template bottomRightCorner<3, 3>() = R * robot.inertia_com * R.transpose() - m * s * s;
+  M.template topRightCorner<3, 3>() = -ms;
+  M.template bottomLeftCorner<3, 3>() = ms;
+  M.template bottomRightCorner<3, 3>() = I_P;
   return M;
 }
 
