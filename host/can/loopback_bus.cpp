@@ -17,12 +17,8 @@ class LoopbackBus::Endpoint : public CanPort {
     return true;
   }
   int receive(bus::FrameBuffer& out) override {
-    int moved = 0;
-    bus::CanFrame f;
-    while (out.count < bus::kMaxFramesPerCycle && queue_.pop(f)) {
-      out.push(f);
-      ++moved;
-    }
+    const int moved = queue_.pop_into(out.frames + out.count, bus::kMaxFramesPerCycle - out.count);
+    out.count += moved;
     return moved;
   }
   const char* name() const override { return "loopback"; }

@@ -35,7 +35,8 @@ void Plant::cable_tensions(const State& x, const Geometry& g, const double* l0, 
     const double rate = g.t[i].dot(v_a) - (l0_rate ? l0_rate[i] : 0.0);  // d(l − l₀)/dt, l̇ by eq. 4-5
     const double k = settings_.ea / l0[i];
     const double c = 2.0 * settings_.cable_damping * std::sqrt(k * m);
-    tau[i] = std::fmax(0.0, k * (g.length[i] - l0[i]) + c * rate);  // cables only pull
+    const double pull = k * (g.length[i] - l0[i]) + c * rate;
+    tau[i] = pull > 0.0 ? pull : 0.0;  // cables only pull (a NaN pull is none, as fmax made it)
   }
 }
 
@@ -43,8 +44,10 @@ void Plant::rates(const State& x, const Geometry& g, const double* tau, Rate& dx
   const Robot& robot = *robot_;
   const double m = robot.mass;
   Vec3<double> F = m * robot.gravity + robot.wrench.force - settings_.linear_damping * x.v;
-  const Vec3<double> q_point = x.r - g.R * robot.com + g.R * robot.wrench.point;
-  Vec3<double> M = (q_point - x.r).cross(robot.wrench.force) + robot.wrench.moment - settings_.angular_damping * x.w;
+  Vec3<double> M = robot.wrench.moment - settings_.angular_damping * x.w;
+  // G→Q = R(ᴾq′ − ᴾs′); without a force (the usual robot) nothing to add.
+  if (!robot.wrench.force.isZero(0.0))
+    M += Vec3<double>(g.R * (robot.wrench.point - robot.com)).cross(robot.wrench.force);
   for (int i = 0; i < robot.n; ++i) {
     const Vec3<double> pull = -tau[i] * g.t[i];  // towards the pulley
     F += pull;

@@ -2,6 +2,7 @@
 // power-of-two capacity and an odd one (the index wraps by a compare, not a division).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <random>
 
@@ -22,6 +23,16 @@ void against_a_deque(unsigned seed) {
       ASSERT_EQ(pushed, static_cast<int>(model.size()) < Capacity) << "op " << op;
       if (pushed) model.push_back(next);
       ++next;
+    } else if (rng() % 4 == 0) {  // a bulk pop of 0-4, across the wrap when it falls there
+      int out[4] = {-1, -1, -1, -1};
+      const int max = static_cast<int>(rng() % 5);
+      const int took = ring.pop_into(out, max);
+      ASSERT_EQ(took, std::min<int>(max, static_cast<int>(model.size()))) << "op " << op;
+      for (int k = 0; k < took; ++k) {
+        EXPECT_EQ(out[k], model.front()) << "op " << op;
+        model.pop_front();
+      }
+      for (int k = took; k < 4; ++k) EXPECT_EQ(out[k], -1) << "op " << op << ": written beyond what was taken";
     } else {
       int out = -1;
       const bool popped = ring.pop(out);

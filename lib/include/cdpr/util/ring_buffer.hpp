@@ -29,6 +29,17 @@ class RingBuffer {
     --count_;
     return true;
   }
+  // Moves up to `max` elements from the front into out[0..), in at most two contiguous runs;
+  // returns how many.
+  int pop_into(T* out, int max) {
+    const int take = max < count_ ? (max > 0 ? max : 0) : count_;
+    const int first = take < Capacity - head_ ? take : Capacity - head_;
+    for (int k = 0; k < first; ++k) out[k] = items_[head_ + k];
+    for (int k = first; k < take; ++k) out[k] = items_[k - first];
+    head_ = wrap(head_ + take);
+    count_ -= take;
+    return take;
+  }
   const T& front() const { return items_[head_]; }
   // The k-th element from the front (0 ≤ k < size()).
   const T& at(int k) const { return items_[wrap(head_ + k)]; }
