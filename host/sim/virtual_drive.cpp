@@ -225,8 +225,8 @@ std::uint32_t VirtualDrive::check_mapping(std::uint16_t map, std::uint32_t count
 }
 
 // Whether a frame with this identifier can concern this drive (NMT, a heartbeat, its SDO, the SYNC,
-// its RPDOs). On a shared bus most frames are the other drives' PDOs: the branches below would each
-// refuse them; one comparison per candidate does it first.
+// its RPDOs). On a shared bus most frames are the other drives' PDOs: one bit of the filter
+// (refresh_filter) refuses them before handle() and its decoders see them.
 bool VirtualDrive::addressed(std::uint32_t id) const {
   return id < 2048 && (filter_[id / 32] >> (id % 32) & 1u) != 0;
 }
