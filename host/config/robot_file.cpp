@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "authors_robot.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::host {
@@ -341,7 +342,16 @@ Error file_error(const std::string& file, const std::string& key, const std::str
 Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& origin) {
   RobotFile result;
   try {
-    const YAML::Node root = YAML::Load(text);
+    YAML::Node root = YAML::Load(text);
+    if (is_authors_robot(root)) {
+      YAML::Node ours;
+      AuthorsRobotError e;
+      if (!authors_robot_node(root, ours, e)) return file_error(origin, e.key, e.reason);
+      root = ours;
+      result.warnings.push_back(
+          "read as the authors' calibrated-robot JSON (IRMA-LAB/cdpr_matlab's conversion): cables named by their "
+          "id, no winch entries (the simulated drives' defaults: real drives need a robot file with winch entries)");
+    }
     g_warnings = &result.warnings;
     g_missing_winch = false;
     result.robot = parse_robot(root);

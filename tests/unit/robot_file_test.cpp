@@ -327,3 +327,70 @@ TEST(RobotFile, NamesWithControlCharactersAreRefused) {
 }
 
 }  // namespace cdpr
+
+namespace cdpr {
+namespace {
+
+// The authors' calibrated-robot JSON (IRMA-LAB/cdpr_matlab's conversion, as in
+// ../shared/data/unibo-experiments/robot-calibrated.json), two cables of it. Its frequencies against
+// the authors' own are checked on the real file in test_experiments (AuthorsExperiments).
+const char* kAuthorsRobot = R"({"name": "GRAB", "g": 9.80665, "gravity_dir": [0.6, 0, -0.8], "mass": 8.0,
+  "inertia_G_local": [[0.13, 0.0, 0.0], [0.0, 0.18, 0.0], [0.0, 0.0, 0.26]], "com_local": [0.001, -0.002, 0.2],
+  "rotation": "RxRyRz", "pulley_convention": {"swivel_axis": "z", "entry_sign": 1}, "_doc": {"source": "x"},
+  "cables": [{"id": 1, "d": [0.2, -1.3, 0.5], "r": 0.0225, "a_local": [-0.14, -0.22, 0.26],
+              "x": [0, 1, 0], "y": [0, 0, -1], "z": [-1, 0, 0]},
+             {"id": 3, "d": [2.1, 0.97, 0.56], "r": 0.0226, "a_local": [0.14, 0.22, 0.27],
+              "x": [0, -1, 0], "y": [0, 0, -1], "z": [1, 0, 0]}]})";
+
+TEST(RobotFile, TheAuthorsCalibratedRobotFormatIsRead) {
+  const host::Result<host::RobotFile> r = host::parse_robot_yaml(kAuthorsRobot, "<authors>");
+  ASSERT_TRUE(r) << r.error().message;
+  const Robot& robot = r->robot;
+  EXPECT_STREQ(robot.name, "GRAB");
+  ASSERT_EQ(robot.n, 2);
+  EXPECT_EQ(robot.angles, AngleConvention::kXyz);
+  EXPECT_EQ(robot.gravity, Vec3<double>(9.80665 * 0.6, 0.0, 9.80665 * -0.8));
+  EXPECT_EQ(robot.mass, 8.0);
+  EXPECT_EQ(robot.inertia_com(1, 1), 0.18);
+  EXPECT_EQ(robot.com, Vec3<double>(0.001, -0.002, 0.2));
+  EXPECT_STREQ(robot.cables[1].name, "3");
+  EXPECT_EQ(robot.cables[1].d, Vec3<double>(2.1, 0.97, 0.56));
+  EXPECT_EQ(robot.cables[1].radius, 0.0226);
+  EXPECT_EQ(robot.cables[1].z, Vec3<double>(1, 0, 0));
+  EXPECT_EQ(robot.cables[0].attachment, Vec3<double>(-0.14, -0.22, 0.26));
+  EXPECT_FALSE(r->winch_given);
+  bool said = false;
+  for (const std::string& w : r->warnings) said = said || w.find("authors' calibrated-robot JSON") != std::string::npos;
+  EXPECT_TRUE(said) << "the format it was read as is said";
+}
+
+TEST(RobotFile, TheAuthorsFormatRefusesWhatItCannotRead) {
+  const std::string good = kAuthorsRobot;
+  struct Case {
+    std::string from, to, key, reason;
+  };
+  const Case cases[] = {
+      {"\"_doc\"", "\"colour\"", "colour", "unknown key"},
+      {"\"r\": 0.0226", "\"r\": 0.0226, \"radius\": 1", "cables[1].radius", "unknown key"},
+      {"RxRyRz", "RyRxRz", "rotation", "RxRyRz (xyz) or RzRyRx (zyx)"},
+      {"\"swivel_axis\": \"z\"", "\"swivel_axis\": \"y\"", "pulley_convention", "only {swivel_axis: z"},
+      {"\"g\": 9.80665, ", "", "gravity_dir", "g (a number)"},
+      {"\"mass\": 8.0,", "", "platform.mass", "missing"},
+      {"\"mass\": 8.0", "\"mass\": -8.0", "", "mass"},
+  };
+  for (const Case& c : cases) {
+    std::string text = good;
+    const size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    const host::Result<host::RobotFile> r = host::parse_robot_yaml(text, "<authors>");
+    ASSERT_FALSE(r) << c.from << " -> " << c.to;
+    EXPECT_EQ(r.error().status, Status::kInvalidRobot);
+    const std::string& m = r.error().message;
+    EXPECT_NE(m.find("<authors>: " + c.key), std::string::npos) << m;
+    EXPECT_NE(m.find(c.reason), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace cdpr
