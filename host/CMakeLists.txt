@@ -25,7 +25,7 @@ endfunction()
 find_package(fmt REQUIRED)
 cdpr_host_library(io SOURCES io/atomic_file.cpp io/gnuplot_plot.cpp PRIVATE fmt::fmt)
 # Robot files (YAML).
-cdpr_host_library(config SOURCES config/robot_file.cpp config/authors_robot.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
+cdpr_host_library(config SOURCES config/robot_file.cpp config/authors_robot.cpp config/yaml_keys.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
 cdpr_host_library(sim SOURCES sim/plant.cpp)
 # CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
@@ -88,7 +88,7 @@ set_target_properties(cdpr_host PROPERTIES EXPORT_NAME host)
 
 # The host parts the no-heap test compiles with Eigen's allocation check (tests only).
 if(CDPR_BUILD_TESTS)
-  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp config/authors_robot.cpp io/atomic_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
+  add_library(cdpr_host_nomalloc STATIC EXCLUDE_FROM_ALL config/robot_file.cpp config/authors_robot.cpp config/yaml_keys.cpp io/atomic_file.cpp can/loopback_bus.cpp can/bus_cycle.cpp
               sim/virtual_drive.cpp sim/virtual_drive_objects.cpp
               sim/drive_simulator.cpp)
   target_include_directories(cdpr_host_nomalloc PUBLIC ${PROJECT_SOURCE_DIR}/host/include)

@@ -12,82 +12,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "authors_robot.hpp"
+#include "yaml_keys.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 
 namespace cdpr::host {
 namespace {
 
-// Thrown inside this file only, turned into an Error at the API boundary.
-struct KeyError {
-  std::string key;
-  std::string reason;
-};
-
-std::string join(const std::string& prefix, const std::string& key) {
-  return prefix.empty() ? key : prefix + "." + key;
-}
-
-void require_map(const YAML::Node& node, const std::string& key) {
-  if (!node.IsMap()) throw KeyError{key, "expected a mapping"};
-}
-
-// Edit distance (insertions, deletions, substitutions), for the nearest known key of a misspelt one.
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// Unknown keys and keys given twice are refused. A map's lookup by key finds one of two equal keys
-// (yaml-cpp the first, PyYAML the last: `mass: 8` then `mass: 800` means what the reader decides), so
-// duplicates are found by iterating the pairs, which yaml-cpp keeps both of.
-void check_keys(const YAML::Node& node, const std::string& prefix, std::initializer_list<const char*> allowed) {
-  std::vector<std::pair<std::string, int>> seen;  // key, 1-based line
-  for (const auto& item : node) {
-    const std::string k = item.first.as<std::string>();
-    bool known = false;
-    const char* nearest = nullptr;
-    size_t best = 3;  // suggest only within two edits
-    for (const char* a : allowed) {
-      known = known || k == a;
-      const size_t d = edit_distance(k, a);
-      if (d < best) best = d, nearest = a;
-    }
-    if (!known)
-      throw KeyError{join(prefix, k),
-                     nearest ? "unknown key (did you mean '" + std::string(nearest) + "'?)" : "unknown key"};
-    const int line = item.first.Mark().line + 1;
-    for (const auto& [key, first] : seen)
-      if (key == k)
-        throw KeyError{join(prefix, k), "given twice (lines " + std::to_string(first) + " and " + std::to_string(line) +
-                                            "): keep one (readers disagree on which counts)"};
-    seen.emplace_back(k, line);
-  }
-}
-
-YAML::Node required(const YAML::Node& node, const std::string& prefix, const char* key) {
-  const YAML::Node child = node[key];
-  if (!child) throw KeyError{join(prefix, key), "missing"};
-  return child;
-}
-
-double number(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) throw KeyError{key, "expected a number"};
-  try {
-    return node.as<double>();
-  } catch (const YAML::Exception&) {
-    throw KeyError{key, "expected a number, got '" + node.Scalar() + "'"};
-  }
-}
+using namespace yaml_keys;
 
 int integer(const YAML::Node& node, const std::string& key) {
   if (!node.IsScalar()) throw KeyError{key, "expected an integer"};
@@ -344,10 +275,7 @@ Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& o
   try {
     YAML::Node root = YAML::Load(text);
     if (is_authors_robot(root)) {
-      YAML::Node ours;
-      AuthorsRobotError e;
-      if (!authors_robot_node(root, ours, e)) return file_error(origin, e.key, e.reason);
-      root = ours;
+      root = authors_robot_node(root);
       result.warnings.push_back(
           "read as the authors' calibrated-robot JSON (IRMA-LAB/cdpr_matlab's conversion): cables named by their "
           "id, no winch entries (the simulated drives' defaults: real drives need a robot file with winch entries)");

@@ -22,7 +22,7 @@ case "$target" in
     max_len=256; what="the CANopen decoders and DriveMaster" ;;
   robot_file)
     clang++ "${flags[@]}" "$src/tests/fuzz/robot_file_fuzz.cpp" "$src/host/config/robot_file.cpp" \
-      "$src/host/config/authors_robot.cpp" "$src/host/io/atomic_file.cpp" \
+      "$src/host/config/authors_robot.cpp" "$src/host/config/yaml_keys.cpp" "$src/host/io/atomic_file.cpp" \
       "$lib/model/robot_validation.cpp" "$lib/bus/winch_map.cpp" "$lib/winch/winch_params.cpp" "$lib/status.cpp" -lyaml-cpp -o "$out/fuzzer"
     for f in "$src"/tests/fuzz/corpus-robot-file/* "$src"/tests/data/bad_robots/*.yaml "$src"/targets/robots/*.yaml \
              "$src"/tests/data/user_robots/*.yaml; do
