@@ -8,8 +8,13 @@
 // the camera rig whose plan prescribes G (the controlled point), so the arrival and holding phases and the
 // prescribed-lengths projection are all in the streams.
 //
-// The references were written by the code before the cycle work of issue 23. To rewrite them after a
-// deliberate change of the model: CDPR_WRITE_SETPOINT_REFERENCE=1 build/tests/test_setpoint_stream
+// The references were written by the code before the cycle work of issue 23, and rewritten when the
+// integration became Adams–Bashforth 4 (one evaluation per step instead of Bogacki–Shampine's three):
+// Section VI's stream then moved by 1.84e-9 m in the lengths and 1.9e-8 rad in the poses (the camera
+// rig's by 1.0e-8 m, 7.6e-8 rad), the old integration's own error: ConvergesAtFourthOrder... below
+// measures both against a converged stream, the old one 9 to 10 times farther from it.
+// To rewrite them after a deliberate change of the model:
+// CDPR_WRITE_SETPOINT_REFERENCE=1 build/tests/test_setpoint_stream
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -144,11 +149,8 @@ void compare(const std::vector<double>& got, const std::vector<double>& want, do
   }
 }
 
-class SetpointStream : public ::testing::TestWithParam<Case> {};
-
-TEST_P(SetpointStream, EqualsTheRecordedReference) {
-  const Case& c = GetParam();
-  const Robot robot = robot_of(c);
+// The case's move as the planner plans it (Section VI's law, shaped, a 0.6 s hold).
+Plan plan_of(const Case& c, const Robot& robot) {
   MoveRequest r;
   r.from = c.from;
   r.to = c.to;
@@ -158,24 +160,41 @@ TEST_P(SetpointStream, EqualsTheRecordedReference) {
   if (c.ea > 0.0) r.elasticity = CableElasticity{c.ea, 0.05};
   Plan plan;
   PlanReport report;
-  ASSERT_EQ(plan_move(robot, r, plan, report), Status::kOk);
+  EXPECT_EQ(plan_move(robot, r, plan, report), Status::kOk);
+  return plan;
+}
+
+// The cycle: the plan armed and streamed as the controller does (update every period), with the stop
+// where the case asks for one.
+std::vector<Row> cycle_stream(const Case& c, const Robot& robot, const Plan& plan, SetpointGenerator& gen) {
+  Recorder cycle;
+  if (gen.arm(robot, plan) != Status::kOk) return {};
+  const int periods = static_cast<int>(std::ceil((plan.motion.duration() + plan.hold_time) / plan.control_period));
+  for (int k = 0; k <= periods; ++k) {
+    if (c.stop_at >= 0.0 && std::fabs(k * plan.control_period - c.stop_at) < 1e-9 && gen.stop() != Status::kOk)
+      return {};
+    Setpoint s;
+    if (gen.update(k * plan.control_period, s) != Status::kOk) return {};
+    cycle.observe(s);
+  }
+  return cycle.rows;
+}
+
+class SetpointStream : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SetpointStream, EqualsTheRecordedReference) {
+  const Case& c = GetParam();
+  const Robot robot = robot_of(c);
+  const Plan plan = plan_of(c, robot);
 
   // The dry run, every setpoint it streams (a stop is the cycle's: the dry run has none).
   Recorder dry;
   auto gen = std::make_unique<SetpointGenerator>();
   TensionPrediction p;
   ASSERT_EQ(gen->start(robot, plan, &p, &dry), Status::kOk);
-  // The cycle: the plan streamed again, with the stop where the case asks for one.
   Recorder cycle;
-  const int periods = static_cast<int>(std::ceil((plan.motion.duration() + plan.hold_time) / plan.control_period));
-  for (int k = 0; k <= periods; ++k) {
-    if (c.stop_at >= 0.0 && std::fabs(k * plan.control_period - c.stop_at) < 1e-9) {
-      ASSERT_EQ(gen->stop(), Status::kOk);
-    }
-    Setpoint s;
-    ASSERT_EQ(gen->update(k * plan.control_period, s), Status::kOk) << k;
-    cycle.observe(s);
-  }
+  cycle.rows = cycle_stream(c, robot, plan, *gen);
+  ASSERT_FALSE(cycle.rows.empty());
 
   // One file per case, the dry run's stream; a stopped move's cycle differs from it and has its own.
   const std::string path = reference_path(c);
@@ -224,6 +243,45 @@ TEST_P(SetpointStream, EqualsTheRecordedReference) {
     EXPECT_LE(tensions.value, 1e-6) << check.file << " at t = " << tensions.t;
     EXPECT_LE(elastic.value, 1e-6) << check.file << " at t = " << elastic.t;
   }
+}
+
+// The integration's own error: the stream at the planned step against the same plan integrated with
+// steps 2 and 16 times shorter (where both integrators agree to 1e-12). The setpoints (the lengths
+// the drives are sent) are within 1e-9 m of that converged stream on the prototypes' moves and within
+// 3e-9 m on the camera rig's (its controlled point's zero dynamics are 2.5 times faster); the poses
+// within 2e-8 rad. And the error falls as the fourth power of the step, the order of the
+// Adams-Bashforth steps that make up the stream (error ratio 16 from h to h/2; between 11 and 22 allows
+// for the third-order start-up steps after each corner and the reference's own error).
+TEST_P(SetpointStream, ConvergesAtFourthOrderToTheFinelyIntegratedStream) {
+  const Case& c = GetParam();
+  const Robot robot = robot_of(c);
+  const Plan plan = plan_of(c, robot);
+  auto gen = std::make_unique<SetpointGenerator>();
+  std::vector<Row> streams[3];
+  const int factors[3] = {1, 2, 16};
+  for (int k = 0; k < 3; ++k) {
+    Plan finer = plan;
+    finer.substeps = plan.substeps * factors[k];
+    streams[k] = cycle_stream(c, robot, finer, *gen);
+    ASSERT_GT(streams[k].size(), 1000u) << factors[k];
+  }
+  ASSERT_EQ(streams[0].size(), streams[2].size());
+  ASSERT_EQ(streams[1].size(), streams[2].size());
+  Worst pose[2], lengths[2];
+  for (int k = 0; k < 2; ++k) {
+    for (size_t q = 0; q < streams[2].size(); ++q) {
+      compare(streams[k][q].pose, streams[2][q].pose, streams[2][q].t, pose[k]);
+      compare(streams[k][q].lengths, streams[2][q].lengths, streams[2][q].t, lengths[k]);
+    }
+  }
+  std::printf("%s: against 16 steps per step: lengths %.2e m (at h/2 %.2e), poses %.2e (at h/2 %.2e)\n", c.name,
+              lengths[0].value, lengths[1].value, pose[0].value, pose[1].value);
+  const bool prototype = std::string(c.robot).find('/') == std::string::npos;
+  EXPECT_LE(lengths[0].value, prototype ? 1e-9 : 3e-9) << "at t = " << lengths[0].t;
+  EXPECT_LE(pose[0].value, 2e-8) << "at t = " << pose[0].t;
+  const double order_ratio = lengths[0].value / lengths[1].value;
+  EXPECT_GT(order_ratio, 11.0);
+  EXPECT_LT(order_ratio, 22.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -185,6 +185,26 @@ Status SetpointGenerator::piece(double b) {
     return diverged(y, t + 0.75 * h, st);
   x_.zf += h * ((2.0 / 9.0) * k1.zf + (1.0 / 3.0) * k2.dx.zf + (4.0 / 9.0) * k3.dx.zf);
   x_.zf_dot += h * ((2.0 / 9.0) * k1.zf_dot + (1.0 / 3.0) * k2.dx.zf_dot + (4.0 / 9.0) * k3.dx.zf_dot);
+  return finish_piece(b);
+}
+
+// One Adams–Bashforth step of order 4 from (t_, x_) to b = t_ + h: the derivatives at the last four
+// grid points (now_ and the history), no new stage; the evaluation at the new state becomes now_.
+Status SetpointGenerator::adams_piece(double b) {
+  const double h = b - t_;
+  const State& f0 = now_.dx;
+  const State& f1 = history_[0];
+  const State& f2 = history_[1];
+  const State& f3 = history_[2];
+  const double c0 = h * (55.0 / 24.0), c1 = h * (-59.0 / 24.0), c2 = h * (37.0 / 24.0), c3 = h * (-9.0 / 24.0);
+  x_.zf += c0 * f0.zf + c1 * f1.zf + c2 * f2.zf + c3 * f3.zf;
+  x_.zf_dot += c0 * f0.zf_dot + c1 * f1.zf_dot + c2 * f2.zf_dot + c3 * f3.zf_dot;
+  return finish_piece(b);
+}
+
+// After either step: the new time, the runaway check, the phase changes, the output at the new state.
+Status SetpointGenerator::finish_piece(double b) {
+  Status st = Status::kOk;
   t_ = b;
   if (runaway(x_) >= 0) return diverged(x_, t_, Status::kDiverged);
   // At the end of the law the winches ramp to rest, then hold.
@@ -217,17 +237,32 @@ Status SetpointGenerator::diverged(const State& x, double t, Status otherwise) {
 }
 
 // One step of the grid, cut at the law's corners inside it (at most kMaxPiecesPerStep pieces;
-// corners closer than 1 ns to the end are not worth a cut).
+// corners closer than 1 ns to the end are not worth a cut). A whole step on a smooth stretch of the
+// law whose last three grid derivatives are on the same stretch is an Adams–Bashforth step; any
+// other piece (the first three after a start, a corner, a phase change) is a Bogacki–Shampine one.
 Status SetpointGenerator::step() {
   const double end = t_ + h_;
   for (int k = 1; k <= kMaxPiecesPerStep; ++k) {
     double b = end;
-    if (k < kMaxPiecesPerStep) {
-      const double corner = next_corner(t_);
-      if (corner < end - 1e-9) b = corner;
+    const double corner = next_corner(t_);
+    if (k < kMaxPiecesPerStep && corner < end - 1e-9) b = corner;
+    // The derivative at the piece's start joins the history only if the piece is a whole step
+    // and the law stays smooth through its end (a corner at the end starts a new stretch).
+    const bool whole = k == 1 && b == end;
+    const bool smooth = whole && corner > end + 1e-9;
+    const Phase before = phase_;
+    const State f0 = now_.dx;
+    const Status st = whole && history_count_ >= 3 ? adams_piece(b) : piece(b);
+    if (st != Status::kOk) return st;
+    if (smooth && phase_ == before) {
+      history_[2] = history_[1];
+      history_[1] = history_[0];
+      history_[0] = f0;
+      if (history_count_ < 3) ++history_count_;
+    } else {
+      history_count_ = 0;
     }
-    const Status st = piece(b);
-    if (st != Status::kOk || b == end) return st;
+    if (b == end) return st;
   }
   return Status::kOk;
 }
@@ -272,6 +307,7 @@ void SetpointGenerator::reset() {
   last_pose_t_ = 0.0;
   diverged_coordinate_ = -1;
   diverged_time_ = 0.0;
+  history_count_ = 0;
   x_.zf.resize(lambda);
   x_.zf_dot = VecF<double>::Zero(lambda);
   for (int j = 0; j < lambda; ++j) x_.zf[j] = start_c_[plan_.controlled.free_at(j)];
@@ -422,6 +458,7 @@ Status SetpointGenerator::stop() {
   plan_.motion.stop_at = t_;
   corners_.init(plan_.motion);
   law_piece_.reset();
+  history_count_ = 0;  // the derivatives before t_ belong to the law without the stop
   // The law's acceleration changes at t_: the cached first stage must be the new one.
   const Status st = output_at_now();
   if (st != Status::kOk) phase_ = Phase::kIdle;

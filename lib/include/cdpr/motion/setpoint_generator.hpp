@@ -8,13 +8,17 @@
 // velocity step, and hold those lengths (kHolding); the generator predicts the free motion at the
 // prescribed lengths throughout (what the platform really does), so its residual is the physical one.
 //
-// Integration: Bogacki–Shampine 3(2), whose last stage is the derivative at the new state ("first
-// same as last"). That evaluation is also the cycle's output (pose, lengths, rates, tensions), so a
-// step costs three evaluations of the model and no separate inverse kinematics. The law's
-// acceleration ζ̈_d jumps at its corners (LawCorners); a step is cut there, so each piece sees a
-// constant ζ̈_d and the method keeps its order (a fixed step straddling a jump errs by O(h): at
-// 1 kHz that moved Section VI's predicted residual by 4 %). Third order at h·ω ≈ 0.01 (1 kHz, 1-3 Hz
-// modes) is far below anything measurable; the planner picks substeps that keep h·ω_max ≤ 0.05.
+// Integration: Adams–Bashforth of order 4, started by Bogacki–Shampine 3(2). A step costs one
+// evaluation of the model, at the new state, and that evaluation is also the cycle's output (pose,
+// lengths, rates, tensions): no separate inverse kinematics. The law's acceleration ζ̈_d jumps at its
+// corners (LawCorners); a step is cut there, so each piece sees a smooth ζ̈_d and the method keeps
+// its order (a fixed step straddling a jump errs by O(h): at 1 kHz that moved Section VI's predicted
+// residual by 4 %). A multistep formula needs the derivatives at the last grid points on the same
+// smooth stretch: after a start, a corner, a phase change or a stop the next three steps are
+// Bogacki–Shampine ones (three evaluations, its last stage the derivative at the new state, "first
+// same as last"). At h·ω ≈ 0.014 (1 kHz, 2.2 Hz) the stream is within 2e-10 m of the converged one
+// on Section VI's move (Bogacki–Shampine alone: 1.9e-9 m, at three times the evaluations); the
+// planner picks substeps that keep h·ω_max ≤ 0.05, well inside both methods' stability regions.
 //
 // start() runs the whole plan once through update() itself, on the control-period grid (the move
 // plus a hold window), predicting the tensions and the residual, and handing every setpoint to an
@@ -48,7 +52,7 @@ struct Plan {
   Vec3<double> controlled_point = Vec3<double>::Zero();
   ShapedLaw motion;                   // u_IS(t), duration = T + ΔT
   double control_period = 1e-3;       // s
-  int substeps = 1;                   // RK4 steps per control period
+  int substeps = 1;                   // integration steps per control period
   double hold_time = 2.0;             // s predicted after arrival, lengths held
   double min_tension = 1.0;           // N; below it start() refuses the plan
   double arrival_deceleration = 2.0;  // m/s²: the winches' ramp to rest at arrival (0: a step)
@@ -162,6 +166,8 @@ class SetpointGenerator {
   double accel_time_after(double t);  // inside the piece that starts at t
   Status output_at_now();
   Status piece(double b);
+  Status adams_piece(double b);
+  Status finish_piece(double b);
   int runaway(const State& x) const;  // the index j of a free coordinate that has run away, or -1
   Status diverged(const State& x, double t, Status otherwise);
   Status step();
@@ -182,6 +188,10 @@ class SetpointGenerator {
   bool dry_run_ = false;  // tensions at every output state
   State x_;
   Evaluation now_;  // at (t_, x_): the output, and the first stage of the next step
+  // The derivatives at the last three grid points before t_ (newest first), all on the law's current
+  // smooth stretch: `history_count_` of them are valid.
+  State history_[3];
+  int history_count_ = 0;
   LawCorners corners_;
   ShapedLawPiece law_piece_;  // the law on the current piece (re-fitted whenever the law changes)
   // The arrival ramp: from `arrival_lengths_` at `arrival_t0_`, each cable decelerates from its rate
