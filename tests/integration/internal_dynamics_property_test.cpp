@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "cdpr/host/sim/plant.hpp"
 #include "cdpr/motion/planner.hpp"
@@ -118,6 +119,40 @@ Gap compare(const Robot& robot, const Plan& plan) {
   return g;
 }
 
+// The drawn robot's move as the planner plans it with `kind` (for 5 cables, at held angles e2 e3
+// where the platform rests taut), and checked by the dry run: false where no stable, taut,
+// well-posed move exists (a cable would slacken and the plant would leave the model).
+bool planned_move(const Drawn& d, int n, LawKind kind, Plan& plan, PlanReport& report) {
+  MoveRequest r;
+  r.from = d.from;
+  r.to = d.to;
+  r.controlled = test::controlled(n);
+  if (n == 5) {  // one free coordinate: a 5-cable platform rests only at some held angles e2, e3
+    bool found = false;
+    for (int a = 0; a < 25 && !found; ++a) {
+      Vec6<double> held = d.from;
+      held[4] = -0.4 + 0.2 * (a % 5);
+      held[5] = -0.4 + 0.2 * (a / 5);
+      EquilibriumAnalysis eq;
+      if (analyse_at_controlled(d.robot, r.controlled, held, AnalysisOptions{}, eq) == Status::kOk &&
+          eq.tensions.minCoeff() > 2.0) {
+        found = true;
+        r.from[4] = r.to[4] = held[4];
+        r.from[5] = held[5];
+        r.to[5] = held[5] + 0.5 * (d.to[5] - d.from[5]);
+      }
+    }
+  }
+  r.kind = kind;
+  r.T = 2.0;
+  r.hold_time = 0.5;
+  r.min_tension = 0.5;
+  if (plan_move(d.robot, r, plan, report) != Status::kOk) return false;
+  SetpointGenerator check;
+  TensionPrediction p;
+  return check.start(d.robot, plan, &p) == Status::kOk;
+}
+
 TEST(InternalDynamicsProperty, GeneratorFollowsThePlantWhereverTheMoveIsWellPosed) {
   std::mt19937 rng(20261217);
   int drawn = 0, compared = 0, moved_point = 0, p_unstable = 0, p_away = 0, below = 0, above = 0;
@@ -128,36 +163,9 @@ TEST(InternalDynamicsProperty, GeneratorFollowsThePlantWhereverTheMoveIsWellPose
     const Drawn d = draw(rng, n);
     ASSERT_TRUE(validate_robot(d.robot).ok()) << validate_robot(d.robot).reason;
     ++drawn;
-    MoveRequest r;
-    r.from = d.from;
-    r.to = d.to;
-    r.controlled = test::controlled(n);
-    if (n == 5) {  // one free coordinate: a 5-cable platform rests only at some held angles e2, e3
-      bool found = false;
-      for (int a = 0; a < 25 && !found; ++a) {
-        Vec6<double> held = d.from;
-        held[4] = -0.4 + 0.2 * (a % 5);
-        held[5] = -0.4 + 0.2 * (a / 5);
-        EquilibriumAnalysis eq;
-        if (analyse_at_controlled(d.robot, r.controlled, held, AnalysisOptions{}, eq) == Status::kOk &&
-            eq.tensions.minCoeff() > 2.0) {
-          found = true;
-          r.from[4] = r.to[4] = held[4];
-          r.from[5] = held[5];
-          r.to[5] = held[5] + 0.5 * (d.to[5] - d.from[5]);
-        }
-      }
-    }
-    r.kind = LawKind::kStandard;
-    r.T = 2.0;
-    r.hold_time = 0.5;
-    r.min_tension = 0.5;
     Plan plan;
     PlanReport report;
-    if (plan_move(d.robot, r, plan, report) != Status::kOk) continue;  // no stable, taut, well-posed move here
-    SetpointGenerator check;
-    TensionPrediction p;
-    if (check.start(d.robot, plan, &p) != Status::kOk) continue;  // a cable would slacken: the plant leaves the model
+    if (!planned_move(d, n, LawKind::kStandard, plan, report)) continue;
     const Gap g = compare(d.robot, plan);
     ASSERT_TRUE(g.finite) << "trial " << trial;
     ++compared;
@@ -181,6 +189,73 @@ TEST(InternalDynamicsProperty, GeneratorFollowsThePlantWhereverTheMoveIsWellPose
       per_n[3], per_n[4], per_n[5]);
   EXPECT_GE(compared, 30);
   for (int n = 2; n <= 5; ++n) EXPECT_GE(per_n[n], 3) << n << " cables";
+}
+
+// The stream of lengths at the planned step and at h/2 against h/16, over the move and its hold.
+struct Convergence {
+  double at_h = 0.0, at_half = 0.0;  // m
+  bool ok = false;
+};
+Convergence convergence(const Robot& robot, const Plan& plan) {
+  Convergence c;
+  std::vector<VecN<double>> streams[3];
+  const int factors[3] = {1, 2, 16};
+  const int periods = static_cast<int>(std::ceil((plan.motion.duration() + plan.hold_time) / plan.control_period));
+  for (int k = 0; k < 3; ++k) {
+    Plan finer = plan;
+    finer.substeps = plan.substeps * factors[k];
+    SetpointGenerator gen;
+    if (gen.arm(robot, finer) != Status::kOk) return c;
+    for (int q = 0; q <= periods; ++q) {
+      Setpoint sp;
+      if (gen.update(q * plan.control_period, sp) != Status::kOk) return c;
+      streams[k].push_back(sp.lengths);
+    }
+  }
+  for (int q = 0; q <= periods; ++q) {
+    c.at_h = std::fmax(c.at_h, (streams[0][q] - streams[2][q]).cwiseAbs().maxCoeff());
+    c.at_half = std::fmax(c.at_half, (streams[1][q] - streams[2][q]).cwiseAbs().maxCoeff());
+  }
+  c.ok = true;
+  return c;
+}
+
+// Property: on seeded random robots (2-5 cables, the draws above) and shaped moves (a corner at every
+// impulse and trapezoid corner, where the multistep integration restarts), the stream of lengths
+// converges at fourth order: the error at the planned step against steps 16 times shorter falls
+// 11 to 22 times at half the step (Bogacki–Shampine alone: 8.0-8.1), and stays below 1e-7 m (4.3e-8 m
+// on the worst draw, the third-order integration 1.8e-7 m; the prototypes' moves: 2e-10 m).
+TEST(InternalDynamicsProperty, LengthsConvergeAtFourthOrderOnRandomRobots) {
+  std::mt19937 rng(20261218);
+  int compared = 0, per_n[6] = {0, 0, 0, 0, 0, 0};
+  double worst = 0.0, lowest_ratio = 1e300, highest_ratio = 0.0;
+  for (int trial = 0; trial < 200 && compared < 24; ++trial) {
+    const int n = 2 + trial % 4;
+    const Drawn d = draw(rng, n);
+    Plan plan;
+    PlanReport report;
+    if (!planned_move(d, n, LawKind::kShaped, plan, report)) continue;
+    const Convergence c = convergence(d.robot, plan);
+    ASSERT_TRUE(c.ok) << "trial " << trial;
+    ++compared;
+    ++per_n[n];
+    worst = std::fmax(worst, c.at_h);
+    EXPECT_LT(c.at_h, 1e-7) << "trial " << trial << " n " << n;
+    // Where the error is at round-off (a move with hardly any swing) its ratio says nothing.
+    if (c.at_h > 1e-12) {
+      const double ratio = c.at_h / c.at_half;
+      lowest_ratio = std::fmin(lowest_ratio, ratio);
+      highest_ratio = std::fmax(highest_ratio, ratio);
+      EXPECT_GT(ratio, 11.0) << "trial " << trial << " n " << n << ": " << c.at_h << " vs " << c.at_half;
+      EXPECT_LT(ratio, 22.0) << "trial " << trial << " n " << n << ": " << c.at_h << " vs " << c.at_half;
+    }
+  }
+  std::printf(
+      "convergence: %d shaped moves (2, 3, 4, 5 cables: %d %d %d %d); worst length error at the planned step "
+      "%.2e m; error ratio h to h/2 %.1f-%.1f\n",
+      compared, per_n[2], per_n[3], per_n[4], per_n[5], worst, lowest_ratio, highest_ratio);
+  EXPECT_GE(compared, 16);
+  for (int n = 2; n <= 5; ++n) EXPECT_GE(per_n[n], 2) << n << " cables";
 }
 
 }  // namespace

@@ -62,14 +62,18 @@ Status swivel_pulley_kinematics(const CableT<S>& cable, const Vec3<S>& a, const 
   out.a = a;
   out.a_prime = a_prime;
   // σ itself is not needed by any equation (swivel_angle() gives it): cos σ, sin σ come from px, py.
-  const S cs = px / s, ss = py / s;
+  // Two divisions instead of six (a division's latency is a dozen multiplications'; the plant
+  // evaluates this for every cable at every RK4 stage).
+  const S inv_s = S(1) / s;
+  const S cs = px * inv_s, ss = py * inv_s;
   out.u = cs * cable.x + ss * cable.y;
   out.w = cable.z.cross(out.u);
-  const S q = h / s;
-  const S half_tangent = q + sqrt(outside) / s;  // tan(ψ/2) = q + sqrt(1 − 2r/s + q²), sqrt(·) = sqrt(outside)/s
+  // tan(ψ/2) = q + sqrt(1 − 2r/s + q²) with q = h/s, and sqrt(·) = sqrt(outside)/s.
+  const S half_tangent = (h + sqrt(outside)) * inv_s;
   // cos ψ and sin ψ from the half-angle tangent: no trigonometric call.
   const S tt = half_tangent * half_tangent;
-  const S cp = (S(1) - tt) / (S(1) + tt), sp = S(2) * half_tangent / (S(1) + tt);
+  const S inv_1tt = S(1) / (S(1) + tt);
+  const S cp = (S(1) - tt) * inv_1tt, sp = S(2) * half_tangent * inv_1tt;
   out.sin_psi = sp;
   out.n = cp * out.u + sp * cable.z;
   out.t = sp * out.u - cp * cable.z;
