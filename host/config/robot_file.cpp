@@ -20,15 +20,6 @@ namespace {
 
 using namespace yaml_keys;
 
-int integer(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) throw KeyError{key, "expected an integer"};
-  try {
-    return node.as<int>();
-  } catch (const YAML::Exception&) {
-    throw KeyError{key, "expected an integer, got '" + node.Scalar() + "'"};
-  }
-}
-
 Vec3<double> vec3(const YAML::Node& node, const std::string& key) {
   if (!node.IsSequence() || node.size() != 3)
     throw KeyError{key, "expected a list of 3 numbers" +

@@ -66,13 +66,25 @@ YAML::Node required(const YAML::Node& node, const std::string& prefix, const cha
   return child;
 }
 
-double number(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) throw KeyError{key, "expected a number"};
+namespace {
+// A scalar as T, or the key refused naming what it should have been ("a number", "an integer").
+template <class T>
+T scalar_as(const YAML::Node& node, const std::string& key, const char* what) {
+  if (!node.IsScalar()) throw KeyError{key, std::string("expected ") + what};
   try {
-    return node.as<double>();
+    return node.as<T>();
   } catch (const YAML::Exception&) {
-    throw KeyError{key, "expected a number, got '" + node.Scalar() + "'"};
+    throw KeyError{key, std::string("expected ") + what + ", got '" + node.Scalar() + "'"};
   }
+}
+}  // namespace
+
+double number(const YAML::Node& node, const std::string& key) {
+  return scalar_as<double>(node, key, "a number");
+}
+
+int integer(const YAML::Node& node, const std::string& key) {
+  return scalar_as<int>(node, key, "an integer");
 }
 
 }  // namespace cdpr::host::yaml_keys

@@ -20,5 +20,6 @@ void require_map(const YAML::Node& node, const std::string& key);
 void check_keys(const YAML::Node& node, const std::string& prefix, std::initializer_list<const char*> allowed);
 YAML::Node required(const YAML::Node& node, const std::string& prefix, const char* key);
 double number(const YAML::Node& node, const std::string& key);
+int integer(const YAML::Node& node, const std::string& key);
 
 }  // namespace cdpr::host::yaml_keys
