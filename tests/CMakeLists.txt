@@ -27,6 +27,7 @@ cdpr_test(test_internal_dynamics unit unit/internal_dynamics_test.cpp)
 cdpr_test(test_statics unit unit/statics_test.cpp)
 cdpr_test(test_stiffness unit unit/stiffness_test.cpp)
 cdpr_test(test_modal unit unit/modal_test.cpp)
+cdpr_test(test_cable_elasticity unit unit/cable_elasticity_test.cpp)
 cdpr_test(test_input_shaper unit unit/input_shaper_test.cpp)
 # The band shaper against an independent LP solver: GLPK (libglpk-dev, in tools/scripts/setup.sh).
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)

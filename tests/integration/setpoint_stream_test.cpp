@@ -241,7 +241,9 @@ TEST_P(SetpointStream, EqualsTheRecordedReference) {
     EXPECT_LE(lengths.value, 1e-9) << check.file << " at t = " << lengths.t;
     EXPECT_LE(rates.value, 1e-9) << check.file << " at t = " << rates.t;
     EXPECT_LE(tensions.value, 1e-6) << check.file << " at t = " << tensions.t;
-    EXPECT_LE(elastic.value, 1e-6) << check.file << " at t = " << elastic.t;
+    // The elastic tensions were recorded with the axial modes decomposed by Eigen's solver every period
+    // and libm's sincos and exp; the filter now carries both from period to period (to 8.6e-10 N).
+    EXPECT_LE(elastic.value, 1e-8) << check.file << " at t = " << elastic.t;
   }
 }
 

@@ -15,7 +15,8 @@
 // In y = K^{1/2} z the system is ÿ + D ẏ + B y = B r, r = K^{-1/2} (τ_r + C ẇ) + K^{1/2} w, with
 // B = K^{1/2} A K^{1/2} symmetric positive definite: its eigenvectors are the axial modes, ω_j² its
 // eigenvalues (about 9-50 Hz for the prototype at EA = 1e5 N). Each control period the modes are taken
-// at the period's end and each modal oscillator is advanced exactly (closed form, stable at any ω h)
+// at the period's end (the last period's carried there by Jacobi rotations, to rounding; from scratch
+// when two frequencies come close) and each modal oscillator is advanced exactly (closed form, stable at any ω h)
 // under the forcing over the period (linear in τ_r, quadratic in w); the damping is taken modal
 // (ζ_j from the diagonal of the projected damping: ζ_c for one cable and a point mass). Not modelled:
 // a lag of the drives' position loops, and the elastic sag of the free motions (second order).
@@ -77,9 +78,23 @@ class ElasticTensionFilter {
  private:
   const Robot* robot_ = nullptr;
   CableElasticity e_;
-  ElasticSample prev_;
+  // What the next period needs of the last sample (its forcing's start; not the pose).
+  struct Start {
+    VecN<double> tensions, lengths, rates, commanded;
+  };
+  Start prev_;
   VecN<double> z_, z_dot_;  // m, m/s: the departure from the rigid motion, as cable lengths
   AxialModes modes_;
+  MatNN<double> modes_v_;  // the modes at the last sample (eigenvectors of B, columns): the next one's start
+  // Each mode's cos, sin (ω_d h) and exp(−ζ ω h) over the last period, carried to the next by the
+  // angle-addition formulas while the modes are tracked (libm's sincos and exp were a quarter of the
+  // filter's time; the modes change by about 1e-4 per period).
+  struct Carry {
+    double angle[kMaxCables] = {}, cs[kMaxCables] = {}, sn[kMaxCables] = {};
+    double rate[kMaxCables] = {}, decay[kMaxCables] = {};  // ζ ω h and exp(−ζ ω h)
+    int periods = -1;                                      // since libm's values (−1: none to carry)
+  };
+  Carry carry_;
 };
 
 }  // namespace cdpr

@@ -25,24 +25,19 @@ Mat6<S> mass_matrix(const RobotT<S>& robot, const Mat3<S>& R) {
   return M;
 }
 
-// M⁻¹ X in closed form, column by column: M = Aᵀ diag(m I, I_G) A with A = [I, −s̃′; 0, I], so for
-// a column x = [f; n]
-//   u = n − s′ × f,  M⁻¹ x = [f/m + s′ × (I_G⁻¹ u); I_G⁻¹ u]
-// (I_G⁻¹ = R ᴾI_G⁻¹ Rᵀ). No factorisation of the 6 × 6 matrix: the elastic filter applies it to
-// every cable's ξ_i in every period of a dry run (one ᴾI_G⁻¹ for all of them).
-template <class S, int K>
-Eigen::Matrix<S, 6, K> mass_matrix_solve(const RobotT<S>& robot, const Mat3<S>& R, const Eigen::Matrix<S, 6, K>& X) {
+// The inverse mass the cables see, Ξ M⁻¹ Ξᵀ (the elastic filter's A, dynamics/cable_elasticity.hpp),
+// in closed form: M = Aᵀ diag(m I, I_G) A with A = [I, −s̃′; 0, I], so for rows ξ_i = [f_i, n_i] of Ξ
+//   (Ξ M⁻¹ Ξᵀ)_ij = f_i · f_j / m + u_iᵀ I_G⁻¹ u_j,  u_i = n_i − s′ × f_i,
+// and I_G⁻¹ = R ᴾI_G⁻¹ Rᵀ: u in the body frame (uᵀ R) meets the body inertia's inverse. No
+// factorisation of the 6 × 6 matrix: the elastic filter needs it in every period of a dry run.
+template <class S, int N>
+Eigen::Matrix<S, N, N> cable_inverse_mass(const RobotT<S>& robot, const Mat3<S>& R, const Eigen::Matrix<S, N, 6>& Xi) {
   const Vec3<S> s = R * robot.com;
   const Mat3<S> body_inverse = robot.inertia_com.inverse();  // SPD (validated): closed-form 3 × 3 inverse
-  const Mat3<S> world_inverse = R * body_inverse * R.transpose();
-  Eigen::Matrix<S, 6, K> Y;
-  for (int k = 0; k < K; ++k) {
-    const Vec3<S> f = X.col(k).template head<3>();
-    const Vec3<S> u = X.col(k).template tail<3>() - s.cross(f);
-    const Vec3<S> w = world_inverse * u;
-    Y.col(k) << f / robot.mass + s.cross(w), w;
-  }
-  return Y;
+  const Eigen::Matrix<S, N, 3> F = Xi.template leftCols<3>();
+  // Rows u_iᵀ = n_iᵀ + f_iᵀ s̃′ (= (n_i − s′ × f_i)ᵀ), then in the body frame.
+  const Eigen::Matrix<S, N, 3> U = (Xi.template rightCols<3>() + F * skew(s)) * R;
+  return F * F.transpose() / robot.mass + U * body_inverse * U.transpose();
 }
 
 }  // namespace cdpr
