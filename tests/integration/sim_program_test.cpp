@@ -256,6 +256,14 @@ TEST(CdprSim, OptionsAct) {
   const json smooth = sim_json(kBase + " --jerk-time 0.1");
   EXPECT_NEAR(smooth["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>() + 0.1, 1e-9);
 
+  // --damping designs the shapers for a damped mode (as cdpr plan --damping): another band shaper.
+  const json band = sim_json(kBase + " --shaper band --tolerance 0.1 --force");
+  const json damped = sim_json(kBase + " --shaper band --tolerance 0.1 --damping 0.1 --force");
+  ASSERT_FALSE(band.is_null());
+  ASSERT_FALSE(damped.is_null());
+  EXPECT_GT(std::fabs(damped["moves"][0]["duration"].get<double>() - band["moves"][0]["duration"].get<double>()), 1e-3);
+  EXPECT_NE(sim(kBase + " --damping 0.95").exit_code, 0);  // beyond the shapers' design range
+
   const json zv = sim_json(kBase + " --shaper zv --force");  // its cable 2 dips below 1 N on elastic cables
   EXPECT_LT(zv["moves"][0]["duration"].get<double>(), base["moves"][0]["duration"].get<double>());
 

@@ -321,9 +321,7 @@ void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
   if (r.best >= 0) {
     const Candidate& b = all[r.best];
     j["best"]["plan_command"] = command_line(o, b, "cdpr plan");
-    j["best"]["sim_command"] = b.family.zeta == 0.0 && o.controlled.empty()
-                                   ? nlohmann::json(command_line(o, b, "cdpr-sim"))
-                                   : nlohmann::json();
+    j["best"]["sim_command"] = o.controlled.empty() ? nlohmann::json(command_line(o, b, "cdpr-sim")) : nlohmann::json();
   }
   j["winch_limits"] = {{"max_cable_speed", o.max_speed}, {"max_cable_accel", o.max_accel}};
   j["residual_definition"] = kResidualDefinition;
@@ -351,8 +349,7 @@ void print_text(const TuneOptions& o, const Robot& robot, const MoveRequest& req
         "--max-cable-accel, the programs' check)\n",
         b.peak_speed, b.peak_accel, o.max_speed, o.max_accel);
     std::printf("  as a plan:  %s\n", command_line(o, b, "cdpr plan").c_str());
-    if (b.family.zeta == 0.0 && o.controlled.empty())
-      std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
+    if (o.controlled.empty()) std::printf("  to run it:  %s\n", command_line(o, b, "cdpr-sim").c_str());
   } else {
     std::printf("no candidate keeps the residual below %g: relax --max-residual or raise --T-max\n", o.max_residual);
   }

@@ -55,6 +55,7 @@ struct MoveDefaults {
   double T = 1.5, alpha = 0.2;
   double jerk_time = 0.0;   // s: a jerk-limited base law (0: the trapezoid)
   double tolerance = 0.05;  // residual tolerance of the band and EI shapers
+  double damping = 0.0;     // the damping ratio the shapers are designed for (as cdpr plan --damping)
   double min_tension = 1.0, hold_time = 2.0;
   double control_period = 1e-3;
   AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
@@ -72,6 +73,7 @@ struct MoveDefaults {
     req.alpha = alpha;
     req.jerk_time = jerk_time;
     req.v_tol = tolerance;
+    req.zeta = damping;
     req.min_tension = min_tension;
     req.hold_time = hold_time;
     req.control_period = control_period;

@@ -15,6 +15,7 @@ inline constexpr double kMinT = 0.05, kMaxT = 60.0;         // s, the trapezoid'
 inline constexpr double kMinAlpha = 1e-6, kMaxAlpha = 0.5;  // the acceleration fraction
 inline constexpr double kMaxJerkTime = 10.0;                // s
 inline constexpr double kMinTolerance = 1e-6, kMaxTolerance = 0.99;
+inline constexpr double kMaxDamping = 0.9;        // the damping ratio a shaper is designed for (as cdpr tune)
 inline constexpr double kMaxCoordinate = 1000.0;  // m or rad: beyond any robot
 // The dry run's periods (motion, shaper and hold at the control rate): 100 s at 1 kHz.
 inline constexpr double kMaxDryRunSteps = 100000.0;

@@ -1,5 +1,5 @@
 // The options that shape every move a program plans (cdpr-sim, winch-controller), declared once:
-// --law, --shaper, --tolerance, --T, --alpha, --jerk-time. They fill MoveDefaults, the one request
+// --law, --shaper, --tolerance, --damping, --T, --alpha, --jerk-time. They fill MoveDefaults, the one request
 // builder the programs and the LCM listener share.
 #pragma once
 
@@ -16,7 +16,7 @@ namespace cdpr::host {
 
 struct MoveOptions {
   std::string law = "is", shaper = "multi";
-  double T = 1.5, alpha = 0.2, tolerance = 0.05, jerk_time = 0.0;
+  double T = 1.5, alpha = 0.2, tolerance = 0.05, damping = 0.0, jerk_time = 0.0;
 
   // Into the programs' MoveDefaults (the options are checked by CLI11 already).
   void apply(MoveDefaults& d) const {
@@ -25,6 +25,7 @@ struct MoveOptions {
     d.T = T;
     d.alpha = alpha;
     d.tolerance = tolerance;
+    d.damping = damping;
     d.jerk_time = jerk_time;
   }
 };
@@ -42,6 +43,9 @@ inline void add_move_options(CLI::App& app, MoveOptions& o) {
   app.add_option("--shaper", o.shaper, "shaper kind")->check(CLI::IsMember(kinds))->capture_default_str();
   app.add_option("--tolerance", o.tolerance, "residual tolerance of the band and EI shapers")
       ->check(finite_range(bounds::kMinTolerance, bounds::kMaxTolerance))
+      ->capture_default_str();
+  app.add_option("--damping", o.damping, "damping ratio the shapers are designed for (as cdpr plan --damping)")
+      ->check(finite_range(0.0, bounds::kMaxDamping))
       ->capture_default_str();
   app.add_option("--T", o.T, "trapezoid duration of each move (s)")
       ->check(finite_range(bounds::kMinT, bounds::kMaxT))
