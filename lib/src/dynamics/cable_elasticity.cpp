@@ -77,13 +77,14 @@ bool track_modes(const MatK<N>& B, MatK<N>& V, VecK<N>& lambda) {
 // Householder and QR sweeps cost as much or more.)
 template <int N>
 Status decompose(const Robot& robot, const CableElasticity& e, const Mat3<double>& R, const MatN6<double>& Xi,
-                 const VecN<double>& l0, bool& warm, VecK<N>& sqrt_k, MatK<N>& V, AxialModes& out) {
+                 const VecN<double>& l0, bool& warm, VecK<N>& sqrt_k, VecK<N>& inv_sqrt_k, MatK<N>& V,
+                 AxialModes& out) {
   out.n = 0;
   if (Xi.rows() != N || l0.size() != N) return Status::kInvalidArgument;
   const VecK<N> l = l0;
   if (!(l.minCoeff() > 0.0)) return Status::kInvalidArgument;  // the callers checked it finite
   sqrt_k = (e.ea * l.cwiseInverse()).cwiseSqrt();              // k_i = EA / l0_i
-  const VecK<N> inv_sqrt_k = sqrt_k.cwiseInverse();
+  inv_sqrt_k = sqrt_k.cwiseInverse();
   // B = K^{1/2} Ξ M⁻¹ Ξᵀ K^{1/2}, symmetrised.
   MatK<N> B = sqrt_k.asDiagonal() * cable_inverse_mass<double, N>(robot, R, Xi) * sqrt_k.asDiagonal();
   B = (0.5 * (B + B.transpose())).eval();
@@ -155,9 +156,9 @@ template <int N, class Start, class Carry>
 Status advance(const Robot& robot, const CableElasticity& e, const Start& prev, const ElasticSample& next, double h,
                MatK<N>& V, VecN<double>& z, VecN<double>& z_dot, VecN<double>& tensions, AxialModes& modes,
                Carry& carry) {
-  VecK<N> sqrt_k;
+  VecK<N> sqrt_k, inv_sqrt_k;
   bool tracked = true;
-  const Status st = decompose<N>(robot, e, next.R, next.Xi, next.commanded, tracked, sqrt_k, V, modes);
+  const Status st = decompose<N>(robot, e, next.R, next.Xi, next.commanded, tracked, sqrt_k, inv_sqrt_k, V, modes);
   if (st != Status::kOk) return st;
   const bool carry_on = tracked && carry.periods >= 0 && carry.periods < kCarryPeriods;
   // The forcing r(t) = K^{-1/2} τ_r + K^{1/2} w + K^{-1/2} C ẇ = a + b t + c t² over the period, in
@@ -165,7 +166,6 @@ Status advance(const Robot& robot, const CableElasticity& e, const Start& prev, 
   // them plus ½ L̈ h² θ(1 − θ) (the drive's chord against the generator's curve, L̈ = ΔL̇ / h).
   // (Reciprocals once: a division costs several multiplications.)
   const double g = 2.0 * e.damping * std::sqrt(robot.mass), inv_h = 1.0 / h;
-  const VecK<N> inv_sqrt_k = sqrt_k.cwiseInverse();
   VecK<N> ra, rb, rc, w_dot_end;
   for (int i = 0; i < N; ++i) {
     const double w0 = prev.commanded[i] - prev.lengths[i], w1 = next.commanded[i] - next.lengths[i];
@@ -222,10 +222,10 @@ Status axial_modes(const Robot& robot, const CableElasticity& e, const Mat3<doub
   if (validate_elasticity(e) != Status::kOk || e.rigid()) return Status::kInvalidArgument;
   if (!Xi.allFinite() || !l0.allFinite() || !R.allFinite()) return Status::kNotFinite;
   return at_cable_count(robot.n, [&](auto N) {
-    VecK<decltype(N)::value> sqrt_k;
+    VecK<decltype(N)::value> sqrt_k, inv_sqrt_k;
     MatK<decltype(N)::value> V;
     bool warm = false;
-    return decompose<decltype(N)::value>(robot, e, R, Xi, l0, warm, sqrt_k, V, out);
+    return decompose<decltype(N)::value>(robot, e, R, Xi, l0, warm, sqrt_k, inv_sqrt_k, V, out);
   });
 }
 
@@ -234,11 +234,11 @@ Status ElasticTensionFilter::reset(const Robot& robot, const CableElasticity& e,
   if (validate_elasticity(e) != Status::kOk || e.rigid() || !sample_ok(first, robot.n)) return Status::kInvalidArgument;
   if (!sample_finite(first, robot.n)) return Status::kNotFinite;
   const Status st = at_cable_count(robot.n, [&](auto N) {
-    VecK<decltype(N)::value> sqrt_k;
+    VecK<decltype(N)::value> sqrt_k, inv_sqrt_k;
     MatK<decltype(N)::value> V;
     bool warm = false;
-    const Status decomposed =
-        decompose<decltype(N)::value>(robot, e, first.R, first.Xi, first.commanded, warm, sqrt_k, V, modes_);
+    const Status decomposed = decompose<decltype(N)::value>(robot, e, first.R, first.Xi, first.commanded, warm, sqrt_k,
+                                                            inv_sqrt_k, V, modes_);
     if (decomposed != Status::kOk) return decomposed;
     modes_v_ = V;
     // At rest on τ_r: K (z − w) = τ_r.
@@ -250,7 +250,7 @@ Status ElasticTensionFilter::reset(const Robot& robot, const CableElasticity& e,
   if (st != Status::kOk) return st;
   robot_ = &robot;
   e_ = e;
-  prev_ = Start{first.tensions, first.lengths, first.rates, first.commanded};
+  prev_ = Start::of(first);
   z_dot_ = VecN<double>::Zero(robot.n);
   carry_ = Carry{};
   return Status::kOk;
@@ -273,10 +273,7 @@ Status ElasticTensionFilter::step(double h, const ElasticSample& next, VecN<doub
   if (st != Status::kOk) return st;  // the filter is left as it was
   z_ = z;
   z_dot_ = z_dot;
-  prev_.tensions = next.tensions;
-  prev_.lengths = next.lengths;
-  prev_.rates = next.rates;
-  prev_.commanded = next.commanded;
+  prev_ = Start::of(next);
   modes_ = modes;
   return Status::kOk;
 }

@@ -81,6 +81,7 @@ class ElasticTensionFilter {
   // What the next period needs of the last sample (its forcing's start; not the pose).
   struct Start {
     VecN<double> tensions, lengths, rates, commanded;
+    static Start of(const ElasticSample& s) { return Start{s.tensions, s.lengths, s.rates, s.commanded}; }
   };
   Start prev_;
   VecN<double> z_, z_dot_;  // m, m/s: the departure from the rigid motion, as cable lengths
@@ -88,7 +89,7 @@ class ElasticTensionFilter {
   MatNN<double> modes_v_;  // the modes at the last sample (eigenvectors of B, columns): the next one's start
   // Each mode's cos, sin (ω_d h) and exp(−ζ ω h) over the last period, carried to the next by the
   // angle-addition formulas while the modes are tracked (libm's sincos and exp were a quarter of the
-  // filter's time; the modes change by about 1e-4 per period).
+  // filter's time; the modes change by about 4e-4 rad per period on Section VI's move).
   struct Carry {
     double angle[kMaxCables] = {}, cs[kMaxCables] = {}, sn[kMaxCables] = {};
     double rate[kMaxCables] = {}, decay[kMaxCables] = {};  // ζ ω h and exp(−ζ ω h)
