@@ -74,19 +74,17 @@ BENCHMARK(BM_SetpointUpdate)->DenseRange(2, 5)->ComputeStatistics("max", worst);
 
 // The band shaper's design, as a controller would redesign it when a goal arrives: Section VI's
 // band (ratio 1.9, ζ 0.02), the user's 3-cable band (2.8), a ratio-3 band at 2 %, 1-4 Hz (4) and
-// 0.5-5 Hz (10), at 5 % unless said. Targets: ≤ 1 ms for ratios ≤ 3, ≤ 10 ms for ratio 10.
+// 0.5-5 Hz (10), at 5 % unless said, and 0.5-5 Hz at 2 % (the costliest tolerance the tests try).
+// Targets: ≤ 1 ms for ratios ≤ 3, ≤ 10 ms for ratio 10.
 void BM_BandShaperDesign(benchmark::State& state) {
-  static constexpr double kBands[][4] = {{1.19, 2.21, 0.02, 0.05},
-                                         {0.69, 1.94, 0.0, 0.05},
-                                         {1.0, 3.0, 0.0, 0.02},
-                                         {1.0, 4.0, 0.0, 0.05},
-                                         {0.5, 5.0, 0.0, 0.05}};
+  static constexpr double kBands[][4] = {{1.19, 2.21, 0.02, 0.05}, {0.69, 1.94, 0.0, 0.05}, {1.0, 3.0, 0.0, 0.02},
+                                         {1.0, 4.0, 0.0, 0.05},    {0.5, 5.0, 0.0, 0.05},   {0.5, 5.0, 0.0, 0.02}};
   const double* b = kBands[state.range(0)];
   state.SetLabel(std::to_string(b[0]).substr(0, 4) + "-" + std::to_string(b[1]).substr(0, 4) + " Hz");
   InputShaper s;
   for (auto _ : state) benchmark::DoNotOptimize(band_shaper(b[0], b[1], b[2], b[3], s));
 }
-BENCHMARK(BM_BandShaperDesign)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
+BENCHMARK(BM_BandShaperDesign)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
 
 // Section VI's shaped law (eq. 70's shaper), sampled every millisecond over its duration, repeatedly.
 void sample_along(benchmark::State& state, double jerk_time) {

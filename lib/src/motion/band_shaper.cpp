@@ -16,7 +16,6 @@
 #include <complex>
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 
 #include "cdpr/capacity.hpp"
 
@@ -40,6 +39,7 @@ constexpr int kMaxDurations = 40;    // durations per design
 constexpr int kMaxPivots = 400;      // per simplex call
 constexpr double kEps = 1e-9;        // pivot and reduced-cost threshold
 constexpr double kBracket = 4e-3;    // relative width at which the duration search stops
+constexpr double kFirstStep = 0.03;  // relative step from the first guess (doubles until bracketed)
 constexpr double kMinGain = 1e-9;    // a cut or time that moves the LP less is not added (degenerate)
 constexpr double kMargin = 2e-4;     // design tolerance V_tol (1 − kMargin): the dense check's room
 
@@ -54,7 +54,8 @@ struct Cut {
 
 // The payoff c(t; ω, θ) at duration T.
 double payoff(const Problem& p, const Cut& c, double t, double T) {
-  return std::exp(-p.zeta * c.w * (T - t)) * std::cos(p.root * c.w * t - c.theta);
+  const double c_undamped = std::cos(p.root * c.w * t - c.theta);
+  return p.zeta == 0.0 ? c_undamped : std::exp(-p.zeta * c.w * (T - t)) * c_undamped;
 }
 
 // A peak of a scan: where (ω or t), the value there, and (for frequencies) the phase of V.
@@ -90,6 +91,9 @@ struct Lp {
   int m = 0, n = 0;
   Cut cuts[kMaxCuts];
   double times[kMaxTimes] = {};
+  // The payoffs c(t_j; cut p) at T, each computed once when its cut or time enters: the basis
+  // products of `read` take them from here.
+  Eigen::Matrix<double, kMaxCuts, kMaxTimes, Eigen::RowMajor> pay;
   double T = 1.0;
   const Problem* pb = nullptr;
 
@@ -100,7 +104,8 @@ struct Lp {
     for (int j = kSlack; j < kSlack + m; ++j) dst[j] -= f * src[j];
     dst[kRhs] -= f * src[kRhs];
   }
-  // A Gauss-Jordan pivot as rank-1 updates of the used blocks (Eigen, vectorised).
+  // A Gauss-Jordan pivot as rank-1 updates of the used blocks, row by row (rows whose multiplier
+  // is zero skipped; per-row loops measured cheaper than Eigen's outer product on these short rows).
   void pivot(int r, int c) {
     const double inv = 1.0 / tab(r, c);
     tab.row(r).head(n) *= inv;
@@ -109,9 +114,15 @@ struct Lp {
     Eigen::Matrix<double, kMaxCuts, 1> f = tab.col(c);
     f(r) = 0.0;
     const Eigen::Matrix<double, 1, kWidth> row = tab.row(r);
-    tab.topLeftCorner(m, n).noalias() -= f.head(m) * row.head(n);
-    tab.block(0, kSlack, m, m).noalias() -= f.head(m) * row.segment(kSlack, m);
-    tab.col(kRhs).head(m).noalias() -= f.head(m) * row(kRhs);
+    const double* src = row.data();
+    for (int i = 0; i < m; ++i) {
+      const double fi = f(i);
+      if (fi == 0.0) continue;
+      double* dst = &tab(i, 0);
+      for (int j = 0; j < n; ++j) dst[j] -= fi * src[j];
+      for (int j = kSlack; j < kSlack + m; ++j) dst[j] -= fi * src[j];
+      dst[kRhs] -= fi * src[kRhs];
+    }
     const double zc = z(c);
     z.head(n) -= zc * row.head(n);
     z.segment(kSlack, m) -= zc * row.segment(kSlack, m);
@@ -181,7 +192,7 @@ void Lp::add_cut(const Cut& cut) {
   z(kSlack + p) = 0.0;
   ++m;
   double* row = &tab(r, 0);
-  for (int j = 0; j < n; ++j) row[j] = kShift + payoff(*pb, cut, times[j], T);
+  for (int j = 0; j < n; ++j) row[j] = kShift + (pay(p, j) = payoff(*pb, cut, times[j], T));
   for (int j = kSlack; j < kSlack + m; ++j) row[j] = 0.0;
   row[kSlack + p] = 1.0;
   row[kRhs] = 1.0;
@@ -194,7 +205,7 @@ void Lp::add_cut(const Cut& cut) {
 void Lp::add_time(double t) {
   const int j = n;
   double a[kMaxCuts];
-  for (int p = 0; p < m; ++p) a[p] = kShift + payoff(*pb, cuts[p], t, T);
+  for (int p = 0; p < m; ++p) a[p] = kShift + (pay(p, j) = payoff(*pb, cuts[p], t, T));
   double zc = -1.0;
   for (int p = 0; p < m; ++p) zc += z(kSlack + p) * a[p];
   for (int i = 0; i < m; ++i) {
@@ -225,6 +236,7 @@ bool Lp::evict_cut() {
   for (int i = 0; i < last; ++i) tab(i, kSlack + p) = tab(i, kSlack + last);
   z(kSlack + p) = z(kSlack + last);
   cuts[p] = cuts[last];
+  pay.row(p).head(n) = pay.row(last).head(n);
   for (int i = 0; i < last; ++i)
     if (basis[i] == kSlack + last) basis[i] = kSlack + p;
   m = last;
@@ -241,6 +253,7 @@ bool Lp::evict_time() {
   for (int i = 0; i < m; ++i) tab(i, c) = tab(i, last);
   z(c) = z(last);
   times[c] = times[last];
+  pay.col(c).head(m) = pay.col(last).head(m);
   for (int i = 0; i < m; ++i)
     if (basis[i] == last) basis[i] = c;
   n = last;
@@ -270,8 +283,11 @@ void Lp::rebuild(double T_new, bool keep_all) {
   primal();
 }
 
-// The solution read back through an Eigen LU of the basis (the tableau picks the basis, the LU
-// gives clean values): the impulses A (times, amplitudes), the cut mixture q, the LP value.
+// The solution read back from the tableau, cleaned by one step of iterative refinement against
+// the basis itself (from the cached payoffs, the tableau's slack block as B⁻¹): the impulses A
+// (times, amplitudes), the cut mixture q, the LP value. Why not a fresh LU of the basis each round:
+// it cost a third of the design, and the refinement squares the tableau's error, which is what
+// the LU removed.
 struct Solution {
   int count = 0;
   double t[kMaxCuts] = {}, a[kMaxCuts] = {};
@@ -287,38 +303,48 @@ void read(const Lp& lp, Solution& s) {
     s.value = -1.0;  // every cut is new
     return;
   }
-  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCuts, kMaxCuts>;
-  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCuts, 1>;
   const int m = lp.m;
-  Mat B = Mat::Zero(m, m);
-  Vec cost = Vec::Zero(m);
-  for (int r = 0; r < m; ++r) {
+  // B's column r: the payoffs (+ K) of its basic time, or the unit vector of its basic slack.
+  double x[kMaxCuts], y[kMaxCuts], rx[kMaxCuts], ry[kMaxCuts];
+  for (int r = 0; r < m; ++r) x[r] = lp.tab(r, kRhs), rx[r] = 1.0;
+  for (int p = 0; p < m; ++p) y[p] = lp.z(kSlack + p);
+  for (int r = 0; r < m; ++r) {  // rx = 1 − B x, ry = c_B − Bᵀ y
     const int c = lp.basis[r];
     if (c >= kSlack) {
-      B(c - kSlack, r) = 1.0;
+      rx[c - kSlack] -= x[r];
+      ry[r] = -y[c - kSlack];
       continue;
     }
-    for (int p = 0; p < m; ++p) B(p, r) = kShift + payoff(*lp.pb, lp.cuts[p], lp.times[c], lp.T);
-    cost(r) = 1.0;
+    double d = 1.0;
+    for (int p = 0; p < m; ++p) {
+      const double b = kShift + lp.pay(p, c);
+      rx[p] -= b * x[r];
+      d -= b * y[p];
+    }
+    ry[r] = d;
   }
-  const Eigen::PartialPivLU<Mat> lu(B);
-  const Vec x = lu.solve(Vec::Ones(m));
-  const Vec y = lu.transpose().solve(cost);
+  for (int i = 0; i < m; ++i) {  // x += B⁻¹ rx, y += B⁻ᵀ ry
+    const double* inv = &lp.tab(i, kSlack);
+    double dx = 0.0;
+    for (int p = 0; p < m; ++p) dx += inv[p] * rx[p], y[p] += inv[p] * ry[i];
+    x[i] += dx;
+  }
   double sx = 0.0, sy = 0.0;
   for (int r = 0; r < m; ++r)
-    if (lp.basis[r] < kSlack && x(r) > 0.0) {
+    if (lp.basis[r] < kSlack && x[r] > 0.0) {
       s.t[s.count] = lp.times[lp.basis[r]];
-      s.a[s.count++] = x(r);
-      sx += x(r);
+      s.a[s.count++] = x[r];
+      sx += x[r];
     }
   for (int p = 0; p < m; ++p) {
-    s.q[p] = y(p) > 0.0 ? y(p) : 0.0;
+    s.q[p] = y[p] > 0.0 ? y[p] : 0.0;
     sy += s.q[p];
   }
   for (int k = 0; k < s.count; ++k) s.a[k] /= sx;
   for (int p = 0; p < m; ++p) s.q[p] = sy > 0.0 ? s.q[p] / sy : 0.0;
   s.value = sx > 0.0 ? 1.0 / sx - kShift : 1.0;
-  // The tableau's objective is Σx too: a disagreement means its rounding has worn it.
+  // The tableau's objective is Σx too: a disagreement means its rounding has worn it (more than
+  // one refinement step can clean).
   s.worn = !(std::fabs(lp.z(kRhs) - sx) <= 1e-7 * sx) || !(sx > 0.0);
 }
 
@@ -327,9 +353,10 @@ int scan_points(double phase_span, double phase_step) {
   return g < 3 ? 3 : (g > kMaxScan ? kMaxScan : g);
 }
 
-// e^z (one exp and one sincos: std::exp of a complex goes through the slower cexp).
+// e^z (one exp and one sincos: std::exp of a complex goes through the slower cexp; no exp for
+// the undamped design, where every real part is 0).
 Complex cexp(const Complex& z) {
-  const double m = std::exp(z.real());
+  const double m = z.real() == 0.0 ? 1.0 : std::exp(z.real());
   return Complex(m * std::cos(z.imag()), m * std::sin(z.imag()));
 }
 
@@ -591,6 +618,18 @@ Outcome evaluate(Lp& lp, double T, InputShaper& shaper, int& rounds) {
   return out;
 }
 
+// The first duration tried: a fit of the shortest T·f_min to designs over ratios 1.2-10,
+// tolerances 2-10 % and dampings 0-0.1 (log T f_min, quadratic in log ratio and log 1/V_tol,
+// linear in ζ; within 2.5 % rms, 10 % at worst). Outside that range it only starts the bracket.
+double first_guess(double f_min, double f_max, double zeta, double v_tol) {
+  const double L = std::fmin(std::log(f_max / f_min), std::log(10.0));
+  const double u = std::fmin(std::fmax(std::log(1.0 / v_tol), std::log(10.0)), std::log(50.0));
+  const double z = std::fmin(zeta, 0.1);
+  const double log_tf = -1.3653 + L * (0.4273 - 0.1198 * L + 0.0156 * u) + u * (0.4652 - 0.0368 * u) +
+                        z * (-0.7666 - 0.5591 * L + 0.0578 * u);
+  return std::exp(log_tf) / f_min;
+}
+
 }  // namespace
 
 Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputShaper& out, BandShaperReport* report) {
@@ -607,10 +646,10 @@ Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputS
   Lp lp;
   lp.pb = &p;
   BandShaperReport rep;
-  // The shortest duration: a bracket by geometric steps, then regula falsi (Illinois) on the
-  // bounds minus the tolerance, each end kept by its verdict.
-  // The start: about the shortest at 5 % (T f_min grows from 0.96 at ratio 1.9 to 1.16 at 10).
-  double lo = 0.0, hi = 0.0, g_lo = 1.0 - p.tol, g_hi = 0.0, T = (0.9 + 0.12 * std::log(f_max / f_min)) / f_min;
+  // The shortest duration: a bracket by geometric steps from a first guess, then regula falsi
+  // (Illinois) on the bounds minus the tolerance, each end kept by its verdict.
+  double lo = 0.0, hi = 0.0, g_lo = 1.0 - p.tol, g_hi = 0.0, T = first_guess(f_min, f_max, zeta, v_tol);
+  double step = kFirstStep;
   int side = 0;
   InputShaper best, trial;
   for (int e = 0; e < kMaxDurations; ++e) {
@@ -632,13 +671,10 @@ Status band_shaper(double f_min, double f_max, double zeta, double v_tol, InputS
       if (side == -1) g_hi *= 0.5;
       side = -1;
     }
-    if (hi == 0.0) {
-      if (T > 12.0 / f_min) break;
-      T *= 1.12;
-      continue;
-    }
-    if (lo == 0.0) {
-      T *= 0.9;
+    if (hi == 0.0 || lo == 0.0) {  // not bracketed yet: a step twice the last, the same way
+      if (hi == 0.0 && T > 12.0 / f_min) break;
+      T = hi == 0.0 ? T * (1.0 + step) : T / (1.0 + step);
+      step *= 2.0;
       continue;
     }
     if (hi / lo - 1.0 <= kBracket) break;

@@ -6,12 +6,14 @@
 // times t (the shaper) and cuts (f, θ) (the residual's projection Re(e^{−iθ} V(f)) ≤ r, whose
 // envelope over θ is |V(f)|). It is solved in continuous time and frequency by a double oracle
 // (row and column generation): a small fixed-capacity LP (dense simplex tableau, bounded pivots,
-// Eigen LU for the basis solves) over the times and cuts found so far, then each side's best reply
+// its solution cleaned by one refinement step against the basis) over the times and cuts found so
+// far, then each side's best reply
 // on a fine scan refined by Newton steps (the worst frequency of the shaper, the best time against
 // the cut mixture). The shaper's worst residual is an upper bound on the game value, the cut
 // mixture's best time a lower bound: a duration is decided feasible (upper ≤ V_tol) or infeasible
 // (lower > V_tol, a certificate that no positive shaper that short exists), and the shortest
-// duration is bracketed by regula falsi on those decisions. Why not an LP over a fixed time grid:
+// duration is bracketed, from a fitted first guess, by regula falsi on those decisions. Why not an
+// LP over a fixed time grid:
 // its size grows with the band (hundreds of columns, as the GLPK check in the tests uses), while
 // the optimum needs only a dozen impulses; generating them keeps the LP small (≤ kMaxCuts rows)
 // and the times exact, not rounded to a grid.
