@@ -103,44 +103,45 @@ Result<ModelSelection> select_model(const Robot& robot, const std::vector<Experi
                       fmt::format("model selection: inner folds between 2 and the number of rows ({})", n));
   if (!(sel.min_gain >= 0.0 && sel.min_gain < 1.0))
     return make_error(Status::kInvalidArgument, "model selection: min_gain in [0, 1)");
-  // The scale the tiers are chosen at: 1 (the priors as stated) when the grid has it.
-  const double start = std::find(sel.prior_scales.begin(), sel.prior_scales.end(), 1.0) != sel.prior_scales.end()
-                           ? 1.0
-                           : sel.prior_scales.front();
+  // Nothing fitted: the reference every tier must beat (its prior scale is moot; reported as 1, the
+  // priors as stated, when the grid has it).
+  const double none_scale = std::find(sel.prior_scales.begin(), sel.prior_scales.end(), 1.0) != sel.prior_scales.end()
+                                ? 1.0
+                                : sel.prior_scales.front();
   ModelSelection out;
-  out.prior_scale = start;
-  // Nothing fitted: the reference every tier must beat.
-  CandidateScore current = score_candidate(robot, rows, base, sel, seed, {}, start, out.fold_of);
+  CandidateScore current = score_candidate(robot, rows, base, sel, seed, {}, none_scale, out.fold_of);
   out.tried.push_back(current);
   if (!std::isfinite(current.score))
     return make_error(Status::kInvalidArgument, "model selection: the robot file itself fails: " + current.note);
-  // Forward selection over the pool.
+  // Forward selection over the pool, each candidate set at every prior scale of the grid (the scale
+  // applies to the whole set, so the last round has tried every scale of the chosen set too). Why
+  // jointly: tiers chosen at scale 1 and only then tightened were all-or-nothing on the real rows
+  // (inertia at scale 1 moved the worst held-out row from 6.10 % to 6.94 %, nothing fitted left the
+  // mean where it was), while inertia under a tight prior lowers every architecture's held-out mean.
   for (;;) {
     CandidateScore best;
     for (Tier t : sel.pool) {
       if (std::find(current.tiers.begin(), current.tiers.end(), t) != current.tiers.end()) continue;
       std::vector<Tier> tiers = current.tiers;
       tiers.push_back(t);
-      std::vector<int> unused;
-      CandidateScore c = score_candidate(robot, rows, base, sel, seed, tiers, start, unused);
-      out.tried.push_back(c);
-      if (c.score < best.score) best = c;
+      for (double p : sel.prior_scales) {
+        std::vector<int> unused;
+        CandidateScore c = score_candidate(robot, rows, base, sel, seed, tiers, p, unused);
+        out.tried.push_back(c);
+        if (c.score < best.score) best = c;
+      }
     }
     if (!beats(best.score, current.score, sel.min_gain)) break;
     current = best;
   }
-  // The priors' width on the chosen set (nothing to widen when nothing is fitted).
-  if (!current.tiers.empty()) {
-    CandidateScore best = current;
-    for (double p : sel.prior_scales) {
-      if (p == start) continue;
-      std::vector<int> unused;
-      CandidateScore c = score_candidate(robot, rows, base, sel, seed, current.tiers, p, unused);
-      out.tried.push_back(c);
-      if (beats(c.score, current.score, sel.min_gain) && c.score < best.score) best = c;
-    }
-    current = best;
-  }
+  // The prior scale of the chosen set: the tightest the best does not beat by min_gain (a looser prior
+  // is taken, like a tier, only for a gain above the folds' noise; the rule of one standard error).
+  CandidateScore tightest = current;
+  for (const CandidateScore& c : out.tried)
+    if (c.tiers == current.tiers && c.prior_scale < tightest.prior_scale &&
+        !beats(current.score, c.score, sel.min_gain))
+      tightest = c;
+  current = tightest;
   out.tiers = current.tiers;
   out.prior_scale = current.prior_scale;
   out.score = current.score;

@@ -155,11 +155,32 @@ TEST(NestedCrossValidation, RowsFromAComOffRobotSelectTheComAlone) {
   for (int r : n->folds[0].held_out) EXPECT_EQ(n->outer.predicted[r], nb->outer.predicted[r]) << "row " << r;
 }
 
+// The same rows with the default grid of prior scales (0.01-4) and its tightest rule: still the com
+// alone, at a prior wide enough for the com to come back (a scale that held it near the file's value
+// would score far worse than the best and is not within the rule's reach).
+TEST(NestedCrossValidation, TheDefaultGridStillSelectsTheComAloneAndLetsItMove) {
+  const Robot nominal = test::load_robot("unibo-4cable");
+  const std::vector<ExperimentRow> rows =
+      rows_of(test::synthetic_experiments(com_off(nominal), 12, 0.005, 41), nominal);
+  SelectionSettings sel = synthetic_selection();
+  sel.prior_scales = SelectionSettings{}.prior_scales;
+  Result<ModelSelection> m = select_model(nominal, rows, synthetic_settings(), sel, 7);
+  ASSERT_TRUE(m) << m.error().message;
+  std::printf("default grid: %s at prior scale %g\n", tiers_label(m->tiers).c_str(), m->prior_scale);
+  ASSERT_EQ(m->tiers, std::vector<Tier>{Tier::kCom});
+  IdentSettings chosen = synthetic_settings();
+  chosen.tiers = m->tiers;
+  chosen.prior_scale = m->prior_scale;
+  IdentResult fit;
+  ASSERT_TRUE(identify(nominal, rows, chosen, fit).is_ok());
+  EXPECT_LT((fit.robot.com - com_off(nominal).com).norm(), 0.25 * (nominal.com - com_off(nominal).com).norm());
+}
+
 // The authors' 98 experiments with their calibrated robot (../shared; skipped without it): 5 outer
 // folds (seed 1), 4 inner, the default pool and grid, mean+max. Per architecture the held-out mean
 // and max of the whole procedure beside the authors' model on the same rows (docs/identification.md
-// has the table). The bounds are the measured figures with a margin: a regression guard, not a goal
-// reached (see the docs: exp 4 and exp 40 lie against the trend every tier follows).
+// has the table). The bounds are the measured figures with a margin. The worst row overall must be
+// no worse than the authors' model's (the 2-cable rows' own worst is not: 5.68 against 5.38 %).
 TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture) {
   const std::string dir = test::shared_path("data/unibo-experiments/");
   std::ifstream cf(dir + "robot-calibrated.json"), ef(dir + "experiments.json");
@@ -180,10 +201,12 @@ TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture
     double mean, max;  // the procedure's held-out figures may not exceed these
   };
   const std::vector<Bound> bounds = {
-      // measured: 4 cables 2.53 % / 6.24 %, 3 cables 1.67 % / 6.94 %, 2 cables 1.79 % / 5.38 %
-      {4, 2.70, 6.50},
-      {3, 1.85, 7.25},
-      {2, 1.95, 5.60}};
+      // measured: 4 cables 2.26 % / 5.72 %, 3 cables 1.68 % / 5.52 %, 2 cables 1.64 % / 5.68 % (the
+      // authors' model: 2.66 / 6.24, 1.87 / 6.10, 1.86 / 5.38); seeds 2 and 3 give the same within
+      // 0.3 % (docs/identification.md)
+      {4, 2.40, 6.00},
+      {3, 1.80, 5.90},
+      {2, 1.80, 5.90}};
   for (const ArchitectureError& a : cv.architectures) {
     std::printf(
         "real data, %d cables (%d frequencies), nested held out: authors' model mean %.2f %% max %.2f %%; "
@@ -199,6 +222,9 @@ TEST(NestedCrossValidation, OnTheRealExperimentsTheHeldOutFiguresPerArchitecture
       "real data, all: authors' model mean %.2f %% max %.2f %%; selected and identified mean %.2f %% max %.2f %%\n",
       cv.mean_initial, cv.max_initial, cv.mean_identified, cv.max_identified);
   EXPECT_LT(cv.mean_identified, cv.mean_initial);
+  // The worst held-out row of the whole procedure is no worse than the authors' model's worst.
+  EXPECT_LE(cv.max_identified, cv.max_initial);
+  for (const ArchitectureError& a : cv.architectures) EXPECT_LT(a.mean_identified, a.mean_initial) << a.cables;
 }
 
 }  // namespace

@@ -31,9 +31,9 @@ struct IdentOptions {
   // Model selection (--select, --nested-folds).
   bool select = false;
   int nested_folds = 0, inner_folds = 4;
-  std::vector<double> prior_scales{0.25, 0.5, 1.0, 2.0, 4.0};
+  std::vector<double> prior_scales = host::SelectionSettings{}.prior_scales;
   std::string criterion = "mean+max";
-  double min_gain = 0.05;
+  double min_gain = host::SelectionSettings{}.min_gain;
   Output output;
 };
 

@@ -2,9 +2,11 @@
 //   select_model: which tiers to fit, and how tight the priors (IdentSettings::prior_scale), chosen by
 //     a K-fold cross-validation of the given rows alone. Forward selection from nothing fitted (the
 //     robot file, i.e. every parameter at its prior): each round tries every tier of the pool not yet
-//     chosen, keeps the one whose inner held-out criterion is lowest, and only if it beats the current
-//     choice by `min_gain` (a tier the held-out rows do not support is not fitted: its parameters stay
-//     at the robot file's values). Then the prior scales of the grid on the chosen set.
+//     chosen at every prior scale of the grid, keeps the pair whose inner held-out criterion is
+//     lowest, and only if it beats the current choice by `min_gain` (a tier the held-out rows do not
+//     support is not fitted: its parameters stay at the robot file's values). The scale of the chosen
+//     set is then the tightest that the best does not beat by `min_gain` (one standard error's rule:
+//     a wider prior, like a tier, must earn more than the folds' noise).
 //   nested_cross_validate: outer folds hold rows out; on each outer training set select_model runs
 //     its own inner folds (the outer held-out rows are not in the rows it is given), the chosen model
 //     is fitted on the whole outer training set and predicts the outer held-out rows. The error it
@@ -35,12 +37,14 @@ Result<SelectionCriterion> parse_criterion(const std::string& name);
 
 struct SelectionSettings {
   std::vector<Tier> pool{Tier::kCom, Tier::kInertia, Tier::kGravity, Tier::kOffsets};  // tiers it may fit
-  std::vector<double> prior_scales{0.25, 0.5, 1.0, 2.0, 4.0};
+  // Log-spaced over 2.6 decades: on the real rows the inner folds choose inertia at 0.01 (its prior
+  // 0.3 % of the Cholesky factor), where at 0.25-4 it moved the worst held-out row from 6.10 to 6.94 %.
+  std::vector<double> prior_scales{0.01, 0.02, 0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0};
   int inner_folds = 4;
   SelectionCriterion criterion = SelectionCriterion::kMeanPlusMax;
-  // A tier (or a prior scale other than the first tried, 1 when the grid has it) is taken only when
-  // it lowers the criterion by this fraction: differences within the folds' noise do not add
-  // parameters. 5 %: on rows from a robot whose com alone is off (5 mHz noise, 3 inner folds of 24
+  // A tier (or a prior wider than the tightest within the best's reach) is taken only when it lowers
+  // the criterion by this fraction: differences within the folds' noise do not add parameters or
+  // freedom. 5 %: on rows from a robot whose com alone is off (5 mHz noise, 3 inner folds of 24
   // rows), inertia fitted to the noise on top of the com still scored 3 % lower.
   double min_gain = 0.05;
 };
