@@ -156,8 +156,8 @@ TEST(NestedCrossValidation, RowsFromAComOffRobotSelectTheComAlone) {
 }
 
 // The same rows with the default grid of prior scales (0.01-4) and its tightest rule: still the com
-// alone, at a prior wide enough for the com to come back (a scale that held it near the file's value
-// would score far worse than the best and is not within the rule's reach).
+// alone, and the com comes back to within 1 mm (a scale that held it near the file's value would score
+// far worse than the best and is not within the rule's reach).
 TEST(NestedCrossValidation, TheDefaultGridStillSelectsTheComAloneAndLetsItMove) {
   const Robot nominal = test::load_robot("unibo-4cable");
   const std::vector<ExperimentRow> rows =
@@ -173,7 +173,11 @@ TEST(NestedCrossValidation, TheDefaultGridStillSelectsTheComAloneAndLetsItMove) 
   chosen.prior_scale = m->prior_scale;
   IdentResult fit;
   ASSERT_TRUE(identify(nominal, rows, chosen, fit).is_ok());
-  EXPECT_LT((fit.robot.com - com_off(nominal).com).norm(), 0.25 * (nominal.com - com_off(nominal).com).norm());
+  std::printf("com off by %.1f mm, identified %.2f mm from the truth\n",
+              1e3 * (nominal.com - com_off(nominal).com).norm(), 1e3 * (fit.robot.com - com_off(nominal).com).norm());
+  // Measured 0.40 mm from the truth at scale 0.05 (its prior σ 1 mm, the offset 14 mm): the data, not
+  // the tight prior, decide where the com goes.
+  EXPECT_LT((fit.robot.com - com_off(nominal).com).norm(), 1e-3);
 }
 
 // The authors' 98 experiments with their calibrated robot (../shared; skipped without it): 5 outer
