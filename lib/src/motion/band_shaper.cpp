@@ -620,7 +620,9 @@ Outcome evaluate(Lp& lp, double T, InputShaper& shaper, int& rounds) {
 
 // The first duration tried: a fit of the shortest T·f_min to designs over ratios 1.2-10,
 // tolerances 2-10 % and dampings 0-0.1 (log T f_min, quadratic in log ratio and log 1/V_tol,
-// linear in ζ; within 2.5 % rms, 10 % at worst). Outside that range it only starts the bracket.
+// linear in ζ; within 2.5 % rms, 10 % at worst), its constant raised by 2 % (−1.3851 + ln 1.02): a
+// first duration just short of the shortest is the costliest to decide, one just long of it is
+// cheap. Outside that range it only starts the bracket.
 double first_guess(double f_min, double f_max, double zeta, double v_tol) {
   const double L = std::fmin(std::log(f_max / f_min), std::log(10.0));
   const double u = std::fmin(std::fmax(std::log(1.0 / v_tol), std::log(10.0)), std::log(50.0));
