@@ -57,18 +57,13 @@ struct Recorder : SetpointObserver {
   }
 };
 
-// The sample the dry run gives the filter at a setpoint (setpoint_generator.cpp, elastic_sample).
-ElasticSample sample_at(const Robot& robot, const Setpoint& s) {
+// The sample the dry run gives the filter at a setpoint (the generator's own elastic_sample, R and
+// Ξ from the setpoint's pose).
+ElasticSample sample_at(const Robot& robot, const CableElasticity& e, const Setpoint& s) {
   PoseKinematics<double> kin;
   EXPECT_EQ(compute_pose_kinematics(robot, s.pose, kin), Status::kOk);
   ElasticSample out;
-  out.R = kin.R;
-  out.Xi = kin.Xi;
-  out.tensions = s.tensions;
-  out.lengths = s.lengths;
-  out.rates = s.length_rates;
-  out.commanded.resize(robot.n);
-  for (int i = 0; i < robot.n; ++i) out.commanded[i] = robot.cables[i].winch.quantized(s.lengths[i]);
+  elastic_sample(robot, e, kin.R, kin.Xi, s.tensions, s, out);
   return out;
 }
 
@@ -104,9 +99,9 @@ TEST_P(ElasticFilterModes, AreEigensSolversAtEverySample) {
   ASSERT_GT(dry.rows.size(), 1000u);
 
   ElasticTensionFilter filter;
-  ASSERT_EQ(filter.reset(robot, plan.elasticity, sample_at(robot, dry.rows[0])), Status::kOk);
+  ASSERT_EQ(filter.reset(robot, plan.elasticity, sample_at(robot, plan.elasticity, dry.rows[0])), Status::kOk);
   for (size_t k = 1; k < dry.rows.size(); ++k) {
-    const ElasticSample s = sample_at(robot, dry.rows[k]);
+    const ElasticSample s = sample_at(robot, plan.elasticity, dry.rows[k]);
     VecN<double> tensions;
     ASSERT_EQ(filter.step(plan.control_period, s, tensions), Status::kOk) << c.name << " at " << k;
     AxialModes want;
@@ -116,7 +111,7 @@ TEST_P(ElasticFilterModes, AreEigensSolversAtEverySample) {
   }
 
   // A sample far from the last: the pose at the move's middle, after its end.
-  const ElasticSample far = sample_at(robot, dry.rows[dry.rows.size() / 2]);
+  const ElasticSample far = sample_at(robot, plan.elasticity, dry.rows[dry.rows.size() / 2]);
   VecN<double> tensions;
   ASSERT_EQ(filter.step(plan.control_period, far, tensions), Status::kOk);
   AxialModes want;

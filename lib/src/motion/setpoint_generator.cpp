@@ -331,8 +331,6 @@ Status SetpointGenerator::arm(const Robot& robot, const Plan& plan) {
   return st;
 }
 
-namespace {
-// A dry-run setpoint as the cables' axial dynamics see it: the lengths the drives are sent (whole counts).
 void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<double>& R, const MatN6<double>& Xi,
                     const VecN<double>& tensions, const Setpoint& s, ElasticSample& out) {
   out.R = R;
@@ -344,6 +342,8 @@ void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<dou
   for (int i = 0; i < robot.n; ++i)
     out.commanded[i] = e.csp_drives ? robot.cables[i].winch.quantized(s.lengths[i]) : s.lengths[i];
 }
+
+namespace {
 
 void track_min(const VecN<double>& tensions, double t, VecN<double>& low, double* at) {
   for (int i = 0; i < tensions.size(); ++i) {

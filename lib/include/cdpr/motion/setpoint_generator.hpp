@@ -101,6 +101,12 @@ struct TensionPrediction {
   double diverged_time = 0.0;    //   and when (s)
 };
 
+// A setpoint as the cables' axial dynamics see it (the elastic filter's sample, the dry run's and
+// its tests' one mapping): R and Ξ at its pose, `tensions` the rigid ones, and the lengths the drives
+// are sent (whole encoder counts with CSP drives).
+void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<double>& R, const MatN6<double>& Xi,
+                    const VecN<double>& tensions, const Setpoint& s, ElasticSample& out);
+
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
 // kOk ends the dry run, and start() returns it. (Not pure virtual: an abstract class would make the
 // firmware reference __cxa_pure_virtual.)
