@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   }
   cdpr::SetpointGenerator generator;
   cdpr::TensionPrediction prediction;
-  st = generator.start(robot, plan, &prediction);  // the dry run: refuses a plan that slackens a cable
+  st = generator.check_and_arm(robot, plan, &prediction);  // the dry run: refuses a plan that slackens a cable
   if (st != cdpr::Status::kOk) {
     std::fprintf(stderr, "start: %s\n", cdpr::status_name(st));
     return 1;
@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   cdpr::Setpoint sp;
   for (int k = 0; k < 100000; ++k) {  // bounded: the plan holds after T + ΔT
     const double t = k * plan.control_period;
-    if (generator.update(t, sp) != cdpr::Status::kOk) return 1;
+    if (generator.process(t, sp) != cdpr::Status::kOk) return 1;
     if (k % 100 == 0) {
       std::printf("t %.2f s:", t);
       for (int i = 0; i < robot.n; ++i) std::printf(" l%d %.4f", i + 1, sp.lengths[i]);

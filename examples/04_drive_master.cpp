@@ -31,10 +31,10 @@ int main() {
     maps.push_back(config.drive[i].winch);
   }
   host::DriveSimulator sim;
-  std::string error;
-  if (!sim.init(
-          drives, maps, [&] { return loopback.attach(); }, error)) {
-    std::fprintf(stderr, "drives: %s\n", error.c_str());
+  const host::Error e =
+      sim.init(drives, maps, [&]() -> host::Result<std::unique_ptr<host::CanPort>> { return loopback.attach(); });
+  if (e) {
+    std::fprintf(stderr, "drives: %s\n", e.message.c_str());
     return 1;
   }
   bus::DriveMaster master;
@@ -43,7 +43,7 @@ int main() {
   std::uint64_t now = 1000;
   double start[n] = {};
   bool ramping = false;
-  int step = 0;  // ms into the ramp
+  int ramp_ms = 0;  // ms into the ramp
   for (int cycle = 0; cycle < 4000; ++cycle, now += 1000) {
     rx.clear();
     port->receive(rx);
@@ -64,12 +64,12 @@ int main() {
       ramping = true;
     }
     // Every cable pays out 0.1 m/s for a second, then holds.
-    if (step < 1000) ++step;
-    const double s = 0.1 * step * 1e-3;
+    if (ramp_ms < 1000) ++ramp_ms;
+    const double s = 0.1 * ramp_ms * 1e-3;
     double target[n];
     for (int i = 0; i < n; ++i) target[i] = start[i] + s;
     master.set_target_lengths(target, n);
-    if (step == 1000 && cycle % 500 == 0) {
+    if (ramp_ms == 1000 && cycle % 500 == 0) {
       std::printf("t %.3f s:", now * 1e-6);
       for (int i = 0; i < n; ++i) std::printf(" %.4f", master.actual_length(i));
       std::printf(" m\n");

@@ -23,7 +23,7 @@ endfunction()
 
 # Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
 find_package(fmt REQUIRED)
-cdpr_host_library(io SOURCES io/atomic_file.cpp io/gnuplot_plot.cpp PRIVATE fmt::fmt)
+cdpr_host_library(io SOURCES io/atomic_file.cpp io/gnuplot_plot.cpp io/bounded_file.cpp PRIVATE fmt::fmt)
 # Robot files (YAML).
 cdpr_host_library(config SOURCES config/robot_file.cpp config/authors_robot.cpp config/yaml_keys.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
 # The simulated robot: the 6-DoF plant on elastic cables.
@@ -45,9 +45,9 @@ add_subdirectory(lcm)
 # Authenticated commands: key files, the MAC, nonces and counters (libsodium).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
-cdpr_host_library(auth SOURCES auth/command_auth.cpp PUBLIC cdpr::lcm_types PRIVATE PkgConfig::SODIUM)
+cdpr_host_library(auth SOURCES auth/command_auth.cpp auth/identity.cpp auth/operators.cpp PUBLIC cdpr::lcm_types cdpr::host_io PRIVATE PkgConfig::SODIUM yaml-cpp)
 # The programs' runner: shared options, prepare_run, the loop with its clocks (winch-controller, cdpr-sim).
-cdpr_host_library(app SOURCES app/program_options.cpp app/run_setup.cpp app/runner.cpp app/hardware_loop.cpp
+cdpr_host_library(app SOURCES app/program_options.cpp app/run_setup.cpp app/runner.cpp app/bus_loop.cpp
                   app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_canopen cdpr::host_lcm cdpr::host_bus cdpr::host_sim CLI11::CLI11)
 
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
@@ -66,7 +66,7 @@ if(CDPR_BUILD_IDENTIFICATION)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(Ceres 2.1 REQUIRED)
   cdpr_host_library(identification SOURCES identification/experiment_rows.cpp identification/parameters.cpp
-                    identification/row_model.cpp identification/identification.cpp
+                    identification/row_model.cpp identification/identification.cpp identification/cross_validation.cpp
                     identification/nested_cross_validation.cpp
                     PUBLIC Ceres::ceres PRIVATE cdpr::host_io fmt::fmt nlohmann_json::nlohmann_json)
 endif()

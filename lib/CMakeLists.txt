@@ -23,6 +23,7 @@ set(CDPR_CORE_SOURCES
   src/motion/band_shaper.cpp
   src/motion/shaped_law.cpp
   src/motion/setpoint_generator.cpp
+  src/motion/dry_run.cpp
   src/motion/planner.cpp
   src/motion/law_kind.cpp
   src/bus/canopen.cpp
@@ -35,7 +36,7 @@ set(CDPR_CORE_SOURCES
   src/bus/heartbeat.cpp
   src/bus/cia402_drive.cpp
   src/bus/drive_master.cpp
-  src/control/step_supervisor.cpp
+  src/control/setpoint_supervisor.cpp
   src/control/move_check.cpp
   src/control/winch_controller.cpp)
 if(NOT DEFINED CDPR_WERROR)

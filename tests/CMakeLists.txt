@@ -37,6 +37,10 @@ cdpr_test(test_latency_histogram unit unit/latency_histogram_test.cpp)
 cdpr_test(test_ring_buffer unit unit/ring_buffer_test.cpp)
 target_include_directories(test_band_shaper PRIVATE ${GLPK_INCLUDE_DIR})
 target_link_libraries(test_band_shaper PRIVATE ${GLPK_LIBRARY})
+# Its LP solver on its own (solver/dense_simplex.hpp), against GLPK too.
+cdpr_test(test_dense_simplex unit unit/dense_simplex_test.cpp)
+target_include_directories(test_dense_simplex PRIVATE ${GLPK_INCLUDE_DIR})
+target_link_libraries(test_dense_simplex PRIVATE ${GLPK_LIBRARY})
 cdpr_test(test_motion_law unit unit/motion_law_test.cpp)
 cdpr_test(test_bus_codec unit unit/bus_codec_test.cpp)
 cdpr_test(test_robot_file unit unit/robot_file_test.cpp)
@@ -71,6 +75,9 @@ cdpr_test(test_lcm integration integration/lcm_test.cpp)
 target_link_libraries(test_lcm PRIVATE cdpr::host_simulation cdpr::host_lcm)
 cdpr_test(test_controller integration integration/controller_test.cpp)
 target_link_libraries(test_controller PRIVATE cdpr::host_bus)
+# The programs' loop directly (run_loop with a fake control loop and a simulated clock).
+cdpr_test(test_runner integration integration/runner_test.cpp)
+target_link_libraries(test_runner PRIVATE cdpr::host_app)
 cdpr_test(test_winch_controller integration integration/winch_controller_test.cpp)
 target_compile_definitions(test_winch_controller PRIVATE CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>"
                            CDPR_SIM="$<TARGET_FILE:cdpr-sim>")
@@ -97,6 +104,14 @@ add_dependencies(test_files cdpr cdpr-sim winch-controller)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 
+# Issue 36: every program's exit status against the one table (host/exit_code.hpp, docs/cli.md).
+cdpr_test(test_exit_codes integration integration/exit_codes_test.cpp)
+target_include_directories(test_exit_codes PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
+target_compile_definitions(test_exit_codes PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>" CDPR_SIM="$<TARGET_FILE:cdpr-sim>"
+                           CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>" CDPR_DRIVES="$<TARGET_FILE:cdpr-drives>"
+                           CDPR_COMMAND="$<TARGET_FILE:cdpr-command>")
+add_dependencies(test_exit_codes cdpr cdpr-sim winch-controller cdpr-drives cdpr-command)
+
 add_subdirectory(bench)
 
 # LCM as people use it: between processes (a private network namespace), lcm-spy on Java 17 (a
@@ -105,6 +120,16 @@ add_test(NAME lcm_processes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/processes_te
 add_test(NAME lcm_spy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/spy_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME lcm_log_tool COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/log_tool_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(lcm_processes lcm_spy lcm_log_tool PROPERTIES LABELS lcm TIMEOUT 300)
+# Foxglove (tools/foxglove, docs/foxglove.md), with the project venv's SDK: the bridge's pulley
+# kinematics against the C++ ones, the main job's logs as MCAP read back against the LCM logs, the
+# live bridge against cdpr-sim and winch-controller in a network namespace (its rates measured:
+# run alone).
+add_test(NAME foxglove_geometry COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/geometry_test.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME foxglove_mcap COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/mcap_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME foxglove_live COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/live_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(foxglove_geometry foxglove_mcap foxglove_live PROPERTIES LABELS lcm TIMEOUT 300)
+set_tests_properties(foxglove_live PROPERTIES RUN_SERIAL TRUE)
 # The README's walkthrough, run as written (docs label).
 add_test(NAME readme_walkthrough COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_walkthrough_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(readme_walkthrough PROPERTIES LABELS integration TIMEOUT 300)
@@ -167,6 +192,14 @@ cdpr_test(test_estimation unit unit/estimation_test.cpp)
 target_link_libraries(test_estimation PRIVATE cdpr::host_estimation)
 cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cpp)
 target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)
+# The audit log of commands (issue 41).
+cdpr_test(test_audit_log unit unit/audit_log_test.cpp)
+target_link_libraries(test_audit_log PRIVATE cdpr::host_lcm)
+cdpr_test(test_command_answer unit unit/command_answer_test.cpp)
+target_link_libraries(test_command_answer PRIVATE cdpr::host_lcm)
+# Crafted files refused before they cost more than their caps (issue 41).
+cdpr_test(test_crafted_files unit unit/crafted_files_test.cpp)
+target_link_libraries(test_crafted_files PRIVATE cdpr::host_canopen cdpr::host_identification)
 cdpr_test(test_identification integration integration/identification_test.cpp)
 target_link_libraries(test_identification PRIVATE cdpr::host_identification cdpr::host_estimation)
 cdpr_test(test_nested_cross_validation integration integration/nested_cross_validation_test.cpp)
@@ -203,6 +236,9 @@ add_executable(command_probe lcm/command_probe.cpp)
 target_link_libraries(command_probe PRIVATE cdpr::host_auth cdpr::lcm_types CLI11::CLI11)
 add_test(NAME lcm_command_security COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/command_security_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(lcm_command_security PROPERTIES LABELS lcm TIMEOUT 300)
+# Commands under attack (issue 41): stale, fake and relayed nonces, two robots sharing a key, a replayed answer.
+add_test(NAME lcm_command_attacks COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/command_attacks_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_command_attacks PROPERTIES LABELS lcm TIMEOUT 300)
 
 # The internal dynamics as zero dynamics of the controlled point (issue 24): the user's camera rig,
 # the point chosen instead of P, the static invariance under a move of P; and the property test of

@@ -12,7 +12,7 @@
 #include <sys/mman.h>
 
 #include "cdpr/host/app/run_setup.hpp"
-#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/app/memory_lock.hpp"
 
 namespace cdpr::host {
 namespace {
@@ -58,14 +58,15 @@ void say(const RunPolicy& policy, double t, const char* text) {
 }
 
 // "<cause>: <what>" into a fixed buffer (the control thread: no heap).
-void say2(const RunPolicy& policy, double t, const char* cause, const char* what) {
+void say_because(const RunPolicy& policy, double t, const char* cause, const char* what) {
   char b[160];
   std::snprintf(b, sizeof b, "%s: %s", cause, what);
   say(policy, t, b);
 }
 
-// The way out, decided after each cycle; true when the run is over.
-struct WayOut {
+// How the run ends (a stop along the path, then the drives disabled), decided after each period;
+// decide() is true when the run is over.
+struct ShutdownSequence {
   const RunPolicy& policy;
   bool exiting = false, shut = false;
   int drain = 0;
@@ -90,17 +91,17 @@ struct WayOut {
       exiting = true;
       out.exit_cause = stop ? "signal" : finished ? (policy.duration > 0 ? "duration reached" : "goals done") : "fault";
       if (ctl.state() == ControllerState::kMoving) {
-        say2(policy, t, out.exit_cause, "stopping the move along its path first");
+        say_because(policy, t, out.exit_cause, "stopping the move along its path first");
         if (ctl.stop_move() != Status::kOk) say(policy, t, "the stop was refused: disabling at once");
       }
     }
     if (exiting && !shut && ctl.state() != ControllerState::kMoving && ctl.state() != ControllerState::kStopping) {
       shut = true;
       if (ctl.state() == ControllerState::kOff) {
-        say2(policy, t, out.exit_cause, "the drives were never enabled");
+        say_because(policy, t, out.exit_cause, "the drives were never enabled");
         return true;
       }
-      say2(policy, t, out.exit_cause, "disabling the drives");
+      say_because(policy, t, out.exit_cause, "disabling the drives");
       if (ctl.shutdown() != Status::kOk) return true;  // never brought up
     }
     if (shut && ctl.state() == ControllerState::kShutdown && ++drain >= policy.shutdown_cycles) return true;
@@ -177,10 +178,10 @@ RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const con
   const int n = ctl.limits().n;
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t next = 0;
-  WayOut way{policy};
+  ShutdownSequence way{policy};
   for (;; clock.next()) {
     const double t = clock.seconds();
-    if (const Status st = loop.cycle(clock.now_us(), clock.late()); st != Status::kOk) {
+    if (const Status st = loop.process(clock.now_us(), clock.late()); st != Status::kOk) {
       out.cycle_status = st;
       out.failed_at = t;
       out.trouble = true;
@@ -193,7 +194,7 @@ RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const con
     if (track_following(ctl, n, out.peak_following)) ++out.enabled_cycles;
     if (ctl.state() == ControllerState::kFault) out.fault = true;
     ++out.cycles;
-    hooks.after_cycle(t);
+    hooks.after_process(t);
     if (policy.log && ctl.dropped_events() > 0 && out.cycles % 1000 == 0) {
       char b[80];
       std::snprintf(b, sizeof b, "%u events were dropped (queue full)", ctl.dropped_events());
@@ -203,8 +204,10 @@ RunOutcome run_loop(ControlLoop& loop, Clock& clock, const std::vector<const con
     const bool idle = ctl.state() == ControllerState::kHolding && !ctl.move_pending();
     if (!way.exiting && idle && next < moves.size() && hooks.may_submit(t) && ctl.submit(*moves[next]) == Status::kOk)
       hooks.submitted(next++, t);
+    // Done: every goal submitted and the last one over (holding, none pending: a goal submitted in
+    // this period starts in the next).
     const bool done = policy.end_when_done && !moves.empty() && next == moves.size() &&
-                      ctl.state() == ControllerState::kHolding && hooks.may_submit(t);
+                      ctl.state() == ControllerState::kHolding && !ctl.move_pending() && hooks.may_submit(t);
     if (way.decide(ctl, t, stop, done || (policy.end_without_goals && moves.empty()), out)) break;
   }
   out.late = clock.late();

@@ -24,8 +24,7 @@ constexpr double kPairWindow = 0.15;  // a measured frequency pairs with a model
 std::vector<double> elastic_frequencies(const Robot& robot, const PlantSettings& settings, const VecN<double>& l0,
                                         const Vec6<double>& guess, int lambda) {
   Plant plant;
-  std::string error;
-  if (plant.init(robot, settings, 1e-3, l0, guess, error) != Status::kOk) return {};
+  if (plant.init(robot, settings, 1e-3, l0, guess)) return {};
   const Eigen::EigenSolver<Eigen::MatrixXd> eig(plant.linearised(l0.data()), false);
   std::vector<double> f;
   for (int k = 0; k < eig.eigenvalues().size(); ++k)
@@ -77,7 +76,7 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
   const double f_lo = eq.modal.frequencies_hz.head(lambda).minCoeff(),
                f_hi = eq.modal.frequencies_hz.head(lambda).maxCoeff();
   OscillationRecord rec = torque_record(robot, r);
-  const double rate = rec.step() > 0 ? 1.0 / rec.step() : 0.0;
+  const double rate = rec.sample_period() > 0 ? 1.0 / rec.sample_period() : 0.0;
   const int factor = std::max(1, static_cast<int>(std::floor(rate / std::max(50.0, 10.0 * f_hi))));
   if (factor > 1) rec = decimate(rec, factor);
   if (Error e = check_record(rec)) {
@@ -87,7 +86,7 @@ bool analyse_pose(const Robot& robot, const CalibrationPlan& plan, const PoseRec
   PencilOptions po;
   po.max_modes = std::min(6, lambda + 2);
   po.min_frequency_hz = 0.5 * f_lo;
-  po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.step());
+  po.max_frequency_hz = std::min(2.0 * f_hi, 0.45 / rec.sample_period());
   pr.estimate = estimate_pencil(rec, po);
   pr.f_measured.assign(lambda, 0.0);
   pr.f_raw.assign(lambda, 0.0);

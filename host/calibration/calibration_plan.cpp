@@ -97,25 +97,25 @@ void random_sets(const std::vector<Candidate>& cands, const Eigen::MatrixXd& A0,
 
 }  // namespace
 
-std::string check_calibration_settings(const CalibrationSettings& s) {
-  if (s.poses < 1 || s.poses > 200) return "poses: 1 to 200";
-  if (s.grid < 2 || s.grid > 50) return "grid: 2 to 50 per axis";
-  if (s.random_sets < 0 || s.random_sets > 10000) return "random sets: 0 to 10000";
-  if (s.spares < 0 || s.spares > 200) return "spares: 0 to 200";
-  if (!std::isfinite(s.step) || !(s.step > 0.0) || s.step > 0.2) return "excitation step: (0, 0.2] m";
+Error check_calibration_settings(const CalibrationSettings& s) {
+  const auto bad = [](const char* what) { return make_error(Status::kInvalidArgument, what); };
+  if (s.poses < 1 || s.poses > 200) return bad("poses: 1 to 200");
+  if (s.grid < 2 || s.grid > 50) return bad("grid: 2 to 50 per axis");
+  if (s.random_sets < 0 || s.random_sets > 10000) return bad("random sets: 0 to 10000");
+  if (s.spares < 0 || s.spares > 200) return bad("spares: 0 to 200");
+  if (!std::isfinite(s.step) || !(s.step > 0.0) || s.step > 0.2) return bad("excitation step: (0, 0.2] m");
   if (!std::isfinite(s.step_time) || s.step_time < 0.0 || s.step_time > 5.0)
-    return "excitation time: [0, 5] s (0: from the natural periods)";
-  if (!std::isfinite(s.settle) || s.settle < 0.0 || s.settle > 60.0) return "settle: [0, 60] s";
-  if (!std::isfinite(s.record) || s.record < 2.0 || s.record > 120.0) return "record: [2, 120] s";
-  if (!std::isfinite(s.min_tension) || s.min_tension < 0.0) return "minimum tension: >= 0 N";
-  if (s.ident.tiers.empty()) return "no parameters to identify";
-  return "";
+    return bad("excitation time: [0, 5] s (0: from the natural periods)");
+  if (!std::isfinite(s.settle) || s.settle < 0.0 || s.settle > 60.0) return bad("settle: [0, 60] s");
+  if (!std::isfinite(s.record) || s.record < 2.0 || s.record > 120.0) return bad("record: [2, 120] s");
+  if (!std::isfinite(s.min_tension) || s.min_tension < 0.0) return bad("minimum tension: >= 0 N");
+  if (s.ident.tiers.empty()) return bad("no parameters to identify");
+  return Error::ok();
 }
 
 Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& split, const CalibrationSettings& s,
                                          const ExcitationCheck& check) {
-  if (const std::string why = check_calibration_settings(s); !why.empty())
-    return make_error(Status::kInvalidArgument, "calibration: " + why);
+  if (const Error e = check_calibration_settings(s)) return make_error(e.status, "calibration: " + e.message);
   if (split.n != robot.n) return make_error(Status::kInvalidArgument, "calibration: the controlled coordinates");
   // The step: along every controlled position coordinate at once.
   Vec6<double> u = Vec6<double>::Zero();

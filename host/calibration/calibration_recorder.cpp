@@ -46,7 +46,7 @@ void CalibrationRecorder::on_event(double t, const control::Event& e) {
   if (recording_) count_[current_->tag] = 0;
 }
 
-void CalibrationRecorder::after_cycle(double t) {
+void CalibrationRecorder::after_process(double t) {
   if (!recording_) return;
   const int pose = current_->tag;
   if (t > window_end_ || count_[pose] >= per_pose_) {

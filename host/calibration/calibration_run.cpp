@@ -37,7 +37,7 @@ std::string csv_of(const std::vector<std::string>& names, const std::vector<doub
 
 // Per mode a panel: the frequencies measured at each pose beside the model's before and after; a last
 // panel the relative errors (%) before and after.
-bool write_report_png(const std::string& png, const CalibrationResult& res, std::string& error) {
+Error write_report_png(const std::string& png, const CalibrationResult& res) {
   std::size_t modes = 0;
   for (const PoseResult& p : res.poses) modes = std::max(modes, p.f_before.size());
   std::vector<PlotSpec> panels;
@@ -76,7 +76,7 @@ bool write_report_png(const std::string& png, const CalibrationResult& res, std:
   }
   err.series = {eb, ea};
   panels.push_back(err);
-  return write_png_panels(png, "calibration: natural frequencies per pose", panels, error);
+  return write_png_panels(png, "calibration: natural frequencies per pose", panels);
 }
 
 }  // namespace
@@ -98,8 +98,7 @@ Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& 
   settings_.min_tension = o.min_tension;
   settings_.ident.tiers = *tiers;
   settings_.ident.sigma_f = 0.005;  // Hz: the rigid model against elastic cables, not the pencil's σ
-  if (const std::string why = check_calibration_settings(settings_); !why.empty())
-    return make_error(Status::kInvalidArgument, "--calibrate: " + why);
+  if (const Error e = check_calibration_settings(settings_)) return make_error(e.status, "--calibrate: " + e.message);
   return Error::ok();
 }
 
@@ -311,11 +310,10 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
 
   report = report_json(res, records.size());
   // The PNG beside it: a missing gnuplot is said, not a failed calibration (the JSON has it all).
-  std::string png_error;
-  if (write_report_png(stem + ".report.png", res, png_error))
-    report["png"] = stem + ".report.png";
+  if (const Error png = write_report_png(stem + ".report.png", res))
+    std::fprintf(stderr, "warning: calibration: no %s.report.png: %s\n", stem.c_str(), png.message.c_str());
   else
-    std::fprintf(stderr, "warning: calibration: no %s.report.png: %s\n", stem.c_str(), png_error.c_str());
+    report["png"] = stem + ".report.png";
   if (Error e = write_file_atomic(stem + ".report.json", report.dump(2) + "\n")) return e;
   std::fprintf(stderr, "calibration: wrote %s (and %s.rows.json, .experiments.json, .report.json/.png, .poseNN.csv)\n",
                options_.out.c_str(), stem.c_str());

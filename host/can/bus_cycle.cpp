@@ -8,7 +8,7 @@ Status run_bus_cycle(control::WinchController& controller, CanPort& port, std::u
   port.receive(rx);
   tx.clear();
   const control::ControllerState before = controller.state();
-  const Status st = controller.step(now_us, rx.frames, rx.count, tx);
+  const Status st = controller.process(now_us, rx.frames, rx.count, tx);
   // A fault in this step: frames still queued from earlier cycles are stale; the quick stop is not.
   if (controller.state() == control::ControllerState::kFault && before != control::ControllerState::kFault)
     port.discard_pending();

@@ -25,26 +25,26 @@ bool SocketCanPort::kernel_supports_can() {
   return true;
 }
 
-std::unique_ptr<SocketCanPort> SocketCanPort::open(const std::string& interface, std::string& error) {
+Result<std::unique_ptr<SocketCanPort>> SocketCanPort::open(const std::string& interface) {
   const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) {
-    error = std::string("socket(PF_CAN): ") + std::strerror(errno) + " (this kernel has no SocketCAN)";
-    return nullptr;
-  }
+  if (fd < 0)  // the kernel's configuration, not a passing state: no retry helps
+    return make_error(Status::kInvalidArgument,
+                      std::string("socket(PF_CAN): ") + std::strerror(errno) + " (this kernel has no SocketCAN)");
   ifreq ifr{};
   std::strncpy(ifr.ifr_name, interface.c_str(), IFNAMSIZ - 1);
-  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
-    error = interface + ": " + std::strerror(errno);
+  if (ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {  // ENODEV: not there yet (an adapter plugged in later)
+    Error e = make_error(errno == ENODEV ? Status::kUnavailable : Status::kInvalidArgument,
+                         interface + ": " + std::strerror(errno));
     close(fd);
-    return nullptr;
+    return e;
   }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;
   if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0) {
-    error = "bind " + interface + ": " + std::strerror(errno);
+    Error e = make_error(Status::kIoError, "bind " + interface + ": " + std::strerror(errno));
     close(fd);
-    return nullptr;
+    return e;
   }
   const can_err_mask_t errors = CAN_ERR_MASK;  // every error class, bus-off included
   setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errors, sizeof(errors));

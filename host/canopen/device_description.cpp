@@ -7,10 +7,11 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <unordered_set>
 
 #include <fmt/format.h>
+
+#include "cdpr/host/io/bounded_file.hpp"
 
 namespace cdpr::host::canopen {
 
@@ -21,26 +22,42 @@ std::string lower(std::string s) {
   return s;
 }
 
+// Linear in the file: each section's name and each key of the current section are looked up in a
+// hash set (they were searched in lists: 40 000 sections took 59 s), and the counts are capped while
+// parsing, so a crafted file is refused before it costs more than the cap's worth.
 struct ParseState {
-  DeviceDescription* d;
+  DeviceDescription* d = nullptr;
   std::string error;
+  std::unordered_set<std::string> sections;  // lower case
+  std::unordered_set<std::string> keys;      // of the current section, lower case
+  std::string current;                       // the current section, lower case
+  std::size_t entries = 0;
 };
 
 int on_key(void* user, const char* section, const char* name, const char* value) {
   auto* st = static_cast<ParseState*>(user);
   std::vector<IniSection>& sections = st->d->sections;
-  if (sections.empty() || lower(sections.back().name) != lower(section)) {
-    for (const IniSection& s : sections) {
-      if (lower(s.name) == lower(section)) {
-        st->error = fmt::format("section [{}] appears twice", section);
-        return 0;
-      }
+  const std::string sec = lower(section);
+  if (sections.empty() || st->current != sec) {
+    if (!st->sections.insert(sec).second) {
+      st->error = fmt::format("section [{}] appears twice", section);
+      return 0;
+    }
+    if (sections.size() >= kMaxEdsSections) {
+      st->error = fmt::format("more than {} sections (a device description has a few thousand)", kMaxEdsSections);
+      return 0;
     }
     sections.push_back(IniSection{section, {}});
+    st->current = sec;
+    st->keys.clear();
   }
   IniSection& s = sections.back();
-  if (s.find(name) != nullptr) {
+  if (!st->keys.insert(lower(name)).second) {
     st->error = fmt::format("[{}] {} is given twice", section, name);
+    return 0;
+  }
+  if (++st->entries > kMaxEdsKeys) {
+    st->error = fmt::format("more than {} keys (a device description has some tens of thousands)", kMaxEdsKeys);
     return 0;
   }
   s.keys.emplace_back(name, value);
@@ -145,20 +162,26 @@ bool DeviceDescription::dummy_supported(std::uint16_t index) const {
 }
 
 std::string DeviceDescription::object_name(std::uint16_t index) const {
-  const std::string want = lower(fmt::format("{:04X}", index));
-  for (const IniSection& s : sections)
-    if (lower(s.name) == want)
-      if (const std::string* v = s.find("ParameterName")) return *v;
-  return "";
+  const auto it = object_names.find(index);
+  return it == object_names.end() ? "" : it->second;
 }
 
 Result<DeviceDescription> parse_device_description(const std::string& text, const std::string& origin) {
   DeviceDescription d;
   d.origin = origin;
-  ParseState st{&d, ""};
+  ParseState st;
+  st.d = &d;
   const int rc = ini_parse_string(text.c_str(), on_key, &st);
   if (!st.error.empty()) return make_error(Status::kInvalidArgument, origin + ": " + st.error);
   if (rc != 0) return make_error(Status::kInvalidArgument, fmt::format("{}: line {}: not INI syntax", origin, rc));
+  for (const IniSection& s : d.sections) {  // the objects' names first (a sub-entry may come before its object)
+    std::uint16_t index = 0;
+    std::uint8_t sub = 0;
+    bool is_sub = false;
+    if (!object_section(s.name, index, is_sub, sub) || is_sub) continue;
+    const std::string* v = s.find("ParameterName");
+    d.object_names[index] = v ? *v : "";
+  }
   for (const IniSection& s : d.sections) {
     std::uint16_t index = 0;
     std::uint8_t sub = 0;
@@ -167,9 +190,7 @@ Result<DeviceDescription> parse_device_description(const std::string& text, cons
     unsigned long long type = 0;
     const std::string* object_type = s.find("ObjectType");
     if (is_sub) {
-      bool found = false;
-      for (const IniSection& o : d.sections) found = found || lower(o.name) == lower(fmt::format("{:04X}", index));
-      if (!found)
+      if (d.object_names.count(index) == 0)
         return make_error(Status::kInvalidArgument,
                           fmt::format("{}: [{}] has no object [{:04X}]", origin, s.name, index));
     } else {
@@ -204,11 +225,10 @@ Result<DeviceDescription> parse_device_description(const std::string& text, cons
 }
 
 Result<DeviceDescription> load_device_description(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error(Status::kInvalidArgument, fmt::format("{}: cannot read ({})", path, std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_device_description(text.str(), path);
+  // A regular file of at most kMaxEdsBytes, refused before it is read (eds: /dev/zero read 2.1 GB).
+  auto text = read_bounded_file(path, FileRules::input(kMaxEdsBytes), "a CiA 306 device description");
+  if (!text) return text.error();
+  return parse_device_description(*text, path);
 }
 
 std::string device_description_text(const DeviceDescription& d) {

@@ -198,8 +198,8 @@ PlantSettings parse_sim(const YAML::Node& node) {
     if (t["viscous_friction"]) q.viscous_friction = number(t["viscous_friction"], "sim.drives.viscous_friction");
     if (t["torque_noise"]) q.torque_noise = number(t["torque_noise"], "sim.drives.torque_noise");
   }
-  const std::string problem = check_plant_settings(s);
-  if (!problem.empty()) {
+  if (const Error e = check_plant_settings(s)) {  // "key: reason"
+    const std::string& problem = e.message;
     const size_t colon = problem.find(':');
     throw KeyError{"sim." + problem.substr(0, colon), problem.substr(colon + 2)};
   }

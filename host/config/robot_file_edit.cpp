@@ -18,39 +18,34 @@ struct Edit {
 
 // The node of `file` at the path of (before, after), two documents of one shape (robot_to_yaml's).
 // Keys are looked up by name, sequence items by index: the file's own layout (flow or block) does not matter.
-bool collect(const YAML::Node& before, const YAML::Node& after, const YAML::Node& file, const std::string& text,
-             const std::string& key, std::vector<Edit>& edits, std::string& why) {
+Error collect(const YAML::Node& before, const YAML::Node& after, const YAML::Node& file, const std::string& text,
+              const std::string& key, std::vector<Edit>& edits) {
   if (after.IsScalar()) {
-    if (before.IsScalar() && before.Scalar() == after.Scalar()) return true;
-    if (!file || !file.IsScalar()) {
-      why = key + " changed but the file does not give it";
-      return false;
-    }
+    if (before.IsScalar() && before.Scalar() == after.Scalar()) return Error::ok();
+    if (!file || !file.IsScalar())
+      return make_error(Status::kInvalidRobot, key + " changed but the file does not give it");
     const YAML::Mark m = file.Mark();
     const std::string& was = file.Scalar();
-    if (m.pos < 0 || text.compare(static_cast<std::size_t>(m.pos), was.size(), was) != 0) {
-      why = key + " is not written as a plain number";
-      return false;
-    }
+    if (m.pos < 0 || text.compare(static_cast<std::size_t>(m.pos), was.size(), was) != 0)
+      return make_error(Status::kInvalidRobot, key + " is not written as a plain number");
     edits.push_back({static_cast<std::size_t>(m.pos), was.size(), after.Scalar()});
-    return true;
+    return Error::ok();
   }
   if (after.IsSequence()) {
     for (std::size_t i = 0; i < after.size(); ++i) {
       const YAML::Node f = file && file.IsSequence() && i < file.size() ? file[i] : YAML::Node();
-      if (!collect(before[i], after[i], f, text, key + "[" + std::to_string(i) + "]", edits, why)) return false;
+      if (Error e = collect(before[i], after[i], f, text, key + "[" + std::to_string(i) + "]", edits)) return e;
     }
-    return true;
+    return Error::ok();
   }
   if (after.IsMap()) {
     for (const auto& item : after) {
       const std::string k = item.first.Scalar();
       const YAML::Node f = file && file.IsMap() ? file[k] : YAML::Node();
-      if (!collect(before[k], item.second, f, text, key.empty() ? k : key + "." + k, edits, why)) return false;
+      if (Error e = collect(before[k], item.second, f, text, key.empty() ? k : key + "." + k, edits)) return e;
     }
-    return true;
   }
-  return true;
+  return Error::ok();
 }
 
 }  // namespace
@@ -59,12 +54,11 @@ Result<std::string> update_robot_yaml(const std::string& original_text, const Ro
                                       const Robot& updated) {
   const PlantSettings* sim = original.has_sim ? &original.sim : nullptr;
   std::vector<Edit> edits;
-  std::string why;
   try {
     const YAML::Node file = YAML::Load(original_text);
     const YAML::Node before = YAML::Load(robot_to_yaml(original.robot, sim));
     const YAML::Node after = YAML::Load(robot_to_yaml(updated, sim));
-    if (!collect(before, after, file, original_text, "", edits, why)) return make_error(Status::kInvalidRobot, why);
+    if (Error e = collect(before, after, file, original_text, "", edits)) return e;
   } catch (const YAML::Exception& e) {
     return make_error(Status::kInvalidRobot, std::string("not valid YAML: ") + e.what());
   }

@@ -92,7 +92,7 @@ FrequencyEstimate estimate_fft(const OscillationRecord& record, const FftOptions
     return e;
   }
   const int n = record.samples();
-  const double dt = record.step();
+  const double dt = record.sample_period();
   const double rate = 1.0 / dt;
   const double duration = n * dt;
   const int padded = static_cast<int>(std::lround(o.padding * n));

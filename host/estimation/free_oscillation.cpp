@@ -72,8 +72,10 @@ Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, con
   const int per_sample = std::max(1, static_cast<int>(std::ceil((1.0 / s.rate) / 1e-3 - 1e-9)));
   const double period = 1.0 / (s.rate * per_sample);
   Plant plant;
-  st = plant.init(robot, s.plant, period, lengths, out.model.pose, error);
-  if (st != Status::kOk) return st;
+  if (const Error e = plant.init(robot, s.plant, period, lengths, out.model.pose)) {
+    error = e.message;
+    return e.status;
+  }
   out.rest = plant.pose();
 
   // The release: every mode excited, with random signs and sizes between 1/2 and 1 of the others
@@ -117,12 +119,12 @@ Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, con
   std::normal_distribution<double> noise(0.0, 1.0);
   out.min_tension = plant.tensions().head(robot.n).minCoeff();
   const int slack_before = plant.slack_count();
-  const double h = plant.step();
+  const double h = plant.step_size();
   for (int k = 0; k < samples; ++k) {
     if (k > 0)
       for (int p = 0; p < per_sample; ++p)
         for (int sub = 0; sub < plant.substeps(); ++sub) {
-          st = plant.advance(lengths.data(), h);
+          st = plant.integrate(lengths.data(), h);
           if (st != Status::kOk) {
             error = fmt::format("the plant at {:.3f} s", plant.time());
             return st;

@@ -147,7 +147,7 @@ Error check_record(const OscillationRecord& r) {
       return bad(
           fmt::format("row {}: the time {:.9g} s does not increase (row {}: {:.9g} s)", k + 1, r.t[k], k, r.t[k - 1]));
   // A uniform rate: motion-capture exports are; the estimators need it (resample otherwise).
-  const double h = r.step();
+  const double h = r.sample_period();
   for (int k = 1; k < n; ++k)
     if (std::fabs((r.t[k] - r.t[k - 1]) - h) > 0.01 * h)
       return bad(

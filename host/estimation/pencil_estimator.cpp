@@ -161,7 +161,7 @@ FrequencyEstimate estimate_pencil(const OscillationRecord& record, const PencilO
     return failed(
         e, {Status::kInvalidArgument, "pencil options: 1 <= max_modes <= 20, max_pencil >= 8, order_threshold > 1"});
   const int n = record.samples(), channels = record.channels();
-  const double dt = record.step();
+  const double dt = record.sample_period();
   const double duration = n * dt;
   Eigen::VectorXd t(n);
   for (int i = 0; i < n; ++i) t[i] = record.t[i] - record.t[0];

@@ -160,17 +160,30 @@ Result<ExperimentRow> parse_row(const json& r, int k, const Robot& robot, const 
 
 }  // namespace
 
+namespace {
+struct TooManyRows {};  // thrown by the parser's callback: the cap, applied while parsing
+}  // namespace
+
 Result<std::vector<ExperimentRow>> parse_experiments(const std::string& text, const Robot& robot) {
   json doc;
-  // The row being read when the parser fails: an object opened at depth 2 is one of "rows" (the
-  // callback sees each before the lexer reaches its numbers).
+  // The row being read when the parser fails: an element opened at depth 2 inside "rows" is one of
+  // its rows (the callback sees each before the lexer reaches its numbers). The row cap is applied
+  // here, while parsing: 2.7 million empty rows in 8 MB were parsed whole before the cap refused them.
   int reading_row = 0;
-  const json::parser_callback_t count_rows = [&reading_row](int depth, json::parse_event_t event, json&) {
-    if (event == json::parse_event_t::object_start && depth == 2) ++reading_row;
+  bool in_rows = false;
+  const json::parser_callback_t count_rows = [&](int depth, json::parse_event_t event, json& parsed) {
+    using E = json::parse_event_t;
+    if (depth == 1 && event == E::key) in_rows = parsed == "rows";
+    if (in_rows && depth == 2 && (event == E::object_start || event == E::array_start || event == E::value) &&
+        ++reading_row > static_cast<int>(kMaxExperimentRows))
+      throw TooManyRows{};
     return true;
   };
   try {
     doc = json::parse(text, count_rows);
+  } catch (const TooManyRows&) {
+    return bad(fmt::format("more than {} rows: at most {} are read (refused while parsing)", kMaxExperimentRows,
+                           kMaxExperimentRows));
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     const std::string at = reading_row > 0 ? fmt::format("row {}: ", reading_row) : std::string();
     return bad(fmt::format("{}not JSON: {}", at, e.what()));

@@ -30,40 +30,31 @@ bool whole_png(const std::string& path) {
 
 // Runs a gnuplot script (its first line the terminal) that renders to a temporary name beside the
 // PNG, checks the PNG is whole, then renames it over `png` (host/io: never a torn or stale plot).
-bool run_gnuplot(const std::string& png, std::string script, std::string& error) {
+Error run_gnuplot(const std::string& png, std::string script) {
   const std::string tmp = host::temporary_sibling(png) + ".png";
   const std::size_t eol = script.find('\n') + 1;
   script.insert(eol, "set output " + quoted(tmp) + "\n");
   script += "unset output\n";
   const std::string script_path = host::temporary_sibling(png) + ".gp";
-  if (const host::Error e = host::write_file_atomic(script_path, script)) {
-    error = e.message;
-    return false;
-  }
+  if (Error e = host::write_file_atomic(script_path, script)) return e;
   const int rc = std::system(("gnuplot " + quoted(script_path) + " 2>&1").c_str());
   std::remove(script_path.c_str());
   if (rc != 0 || !whole_png(tmp)) {
     std::remove(tmp.c_str());
-    error = rc != 0 ? fmt::format("gnuplot failed writing {} (exit {})", png, rc)
-                    : png + ": gnuplot wrote no whole PNG (a full disk?)";
-    return false;
+    return make_error(Status::kIoError, rc != 0 ? fmt::format("gnuplot failed writing {} (exit {})", png, rc)
+                                                : png + ": gnuplot wrote no whole PNG (a full disk?)");
   }
-  if (const host::Error e = host::commit_file(tmp, png)) {
-    error = e.message;
-    return false;
-  }
-  return true;
+  return host::commit_file(tmp, png);
 }
 
-bool have_gnuplot(std::string& error) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return true;
-  error = "gnuplot is not installed (apt-get install gnuplot-nox)";
-  return false;
+Error have_gnuplot() {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return Error::ok();
+  return make_error(Status::kUnavailable, "gnuplot is not installed (apt-get install gnuplot-nox)");
 }
 }  // namespace
 
-bool write_png_map(const std::string& png, const MapSpec& spec, std::string& error) {
-  if (!have_gnuplot(error)) return false;
+Error write_png_map(const std::string& png, const MapSpec& spec) {
+  if (Error e = have_gnuplot()) return e;
   const size_t n = spec.panels.size();
   std::string script = fmt::format("set terminal pngcairo size {},560 enhanced font 'DejaVu Sans,10'\n", 80 + 480 * n);
   script += "set palette defined (0 '#b2182b', 0.5 '#fddbc7', 1 '#2166ac')\nset size ratio -1\nset grid\n";
@@ -88,7 +79,7 @@ bool write_png_map(const std::string& png, const MapSpec& spec, std::string& err
     script += "plot " + plot + "\n";
   }
   script += "unset multiplot\n";
-  return run_gnuplot(png, script, error);
+  return run_gnuplot(png, script);
 }
 
 namespace {
@@ -127,24 +118,23 @@ std::string panel_script(const PlotSpec& spec, const std::string& tag) {
 }
 }  // namespace
 
-bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error) {
-  if (!have_gnuplot(error)) return false;
+Error write_png_plot(const std::string& png, const PlotSpec& spec) {
+  if (Error e = have_gnuplot()) return e;
   std::string script = "set terminal pngcairo size 1000,600 enhanced font 'DejaVu Sans,11'\n";
   script += "set grid\nset key outside right\n";
   script += panel_script(spec, "d");
-  return run_gnuplot(png, script, error);
+  return run_gnuplot(png, script);
 }
 
-bool write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels,
-                      std::string& error) {
-  if (!have_gnuplot(error)) return false;
+Error write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels) {
+  if (Error e = have_gnuplot()) return e;
   std::string script =
       fmt::format("set terminal pngcairo size 1100,{} enhanced font 'DejaVu Sans,10'\n", 60 + 260 * panels.size());
   script += "set grid\nset key outside right\n";
   script += fmt::format("set multiplot layout {},1 title {}\n", panels.size(), quoted(title));
   for (size_t k = 0; k < panels.size(); ++k) script += panel_script(panels[k], fmt::format("p{}_", k));
   script += "unset multiplot\n";
-  return run_gnuplot(png, script, error);
+  return run_gnuplot(png, script);
 }
 
 }  // namespace cdpr::host

@@ -42,7 +42,9 @@ set(CDPR_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "the generated Python types
 if(CDPR_BUILD_JAVA)
   find_package(Java 11 REQUIRED COMPONENTS Development)
   include(UseJava)
-  add_jar(cdpr_lcm_types_jar SOURCES ${java_sources} INCLUDE_JARS /usr/share/java/lcm.jar OUTPUT_NAME cdpr-lcm-types)
+  # With lcm-spy's signature check (tools/lcm/spy: a SpyPlugin, found on the class path).
+  add_jar(cdpr_lcm_types_jar SOURCES ${java_sources} ${PROJECT_SOURCE_DIR}/tools/lcm/spy/cdpr/spy/SignaturePlugin.java
+          INCLUDE_JARS /usr/share/java/lcm.jar OUTPUT_NAME cdpr-lcm-types)
   add_dependencies(cdpr_lcm_types_jar cdpr_lcm_generate)
   get_target_property(CDPR_LCM_JAR cdpr_lcm_types_jar JAR_FILE)
   set(CDPR_LCM_JAR ${CDPR_LCM_JAR} CACHE INTERNAL "the types jar for lcm-spy")
@@ -51,5 +53,5 @@ endif()
 # The telemetry bridge: records from the control thread through a lock-free ring to a publisher
 # thread (LCM and/or its own log), commands from LCM to the control thread, and the observer that
 # turns a control loop's plain samples into both.
-cdpr_host_library(lcm SOURCES telemetry.cpp command_listener.cpp lcm_observer.cpp
+cdpr_host_library(lcm SOURCES telemetry.cpp telemetry_publisher.cpp telemetry_files.cpp modal_message.cpp command_decode.cpp command_listener.cpp command_keys.cpp command_planner.cpp lcm_observer.cpp audit_log.cpp
                   PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth cdpr::host_io Threads::Threads)

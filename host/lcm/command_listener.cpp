@@ -7,141 +7,24 @@
 #include <cstdio>
 #include <cstring>
 
+#include <signal.h>
+
 #include "cdpr/command_t.hpp"
 #include "cdpr/nonce_t.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
+#include "cdpr/host/auth/operators.hpp"
+#include "cdpr/host/config/workspace_region.hpp"
 #include "cdpr/host/control/event_text.hpp"
 #include "cdpr/host/lcm/move_bounds.hpp"
 
 namespace cdpr::host {
-namespace {}  // namespace
-
-namespace {
-
-// lcm-gen 1.3.1 decodes a string of declared length L as assign(p, L − 1) after checking only
-// L ≤ what is left: L ≤ 0 throws std::length_error out of decode() (the fuzzer found it), which
-// would end the program from a single malformed datagram. The layout (the strings' lengths) is
-// walked first, on the raw bytes (auth::command_layout), and must end exactly with the MAC.
-bool well_formed(const void* data, int size) {
-  if (size > auth::kMaxCommandBytes) return false;
-  const auth::Layout l = auth::command_layout(static_cast<const std::uint8_t*>(data), size);
-  return l.ok && l.end == size;
-}
-
-// Text from the wire, echoed into events and the journal: at most 24 bytes, anything but printable
-// ASCII as \xNN (no escape sequences, no line breaks), and "..." when cut.
-std::string echo(const std::string& s) {
-  std::string out;
-  const std::size_t n = s.size() < 24 ? s.size() : 24;
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f && c != '\\' && c != '\'') {
-      out += static_cast<char>(c);
-    } else {
-      char b[5];
-      std::snprintf(b, sizeof b, "\\x%02x", c);
-      out += b;
-    }
-  }
-  if (s.size() > n) out += "... (" + std::to_string(s.size()) + " bytes)";
-  return out;
-}
-
-// A number of a goal against its bound, named: "" when inside.
-std::string out_of_bounds(const char* name, double v, double lo, double hi, const char* unit) {
-  if (v >= lo && v <= hi) return "";
-  char b[160];
-  std::snprintf(b, sizeof b, "%s = %g%s is outside its bound [%g, %g]%s", name, v, unit, lo, hi, unit);
-  return b;
-}
-
-}  // namespace
-
-Status decode_command(const void* data, int size, int cables, const MoveDefaults& defaults, cdpr::command_t& cmd,
-                      MoveRequest& req, std::string& why) {
-  if (size < 0 || !data || !well_formed(data, size) || cmd.decode(data, 0, size) < 0) {
-    why = "a malformed message (not a cdpr.command_t of this version)";
-    return Status::kInvalidArgument;
-  }
-  if (cmd.command != cdpr::command_t::MOVE) {
-    if (cmd.command < cdpr::command_t::STOP || cmd.command > cdpr::command_t::ENABLE) {
-      why = "unknown command " + std::to_string(cmd.command);
-      return Status::kInvalidArgument;
-    }
-    return Status::kOk;
-  }
-  Vec6<double> goal;
-  for (int k = 0; k < 6; ++k) goal[k] = cmd.goal[k];
-  if (!goal.allFinite() || !std::isfinite(cmd.T) || !std::isfinite(cmd.alpha)) {
-    why = "the goal or the law's parameters are not finite numbers";
-    return Status::kNotFinite;
-  }
-  // The program's controlled coordinates (--controlled), else the robot's default.
-  CoordinateSplit controlled = defaults.controlled;
-  if (controlled.n != cables && default_controlled_split(cables, controlled) != Status::kOk) {
-    why = "no controlled coordinates for " + std::to_string(cables) + " cables";
-    return Status::kInvalidArgument;
-  }
-  req = defaults.request(Vec6<double>::Zero(), goal, controlled);
-  if (!cmd.law.empty() && !parse_law_kind(cmd.law.c_str(), req.kind)) {
-    why = "unknown law '" + echo(cmd.law) + "' (std, is, std-long)";
-    return Status::kInvalidArgument;
-  }
-  if (!cmd.shaper.empty() && !parse_shaper_kind(cmd.shaper.c_str(), req.shaper)) {
-    std::string kinds;
-    for (ShaperKind k : kShaperKinds) kinds += std::string(kinds.empty() ? "" : ", ") + shaper_kind_name(k);
-    why = "unknown shaper '" + echo(cmd.shaper) + "' (" + kinds + ")";
-    return Status::kInvalidArgument;
-  }
-  // 0 = the program's default; anything else within the bounds (each named when not).
-  namespace b = bounds;
-  if (cmd.T != 0.0) req.T = cmd.T;
-  if (cmd.alpha != 0.0) req.alpha = cmd.alpha;
-  for (int k = 0; k < 6; ++k) {
-    const char* names[6] = {"goal x", "goal y", "goal z", "goal e1", "goal e2", "goal e3"};
-    why = out_of_bounds(names[k], goal[k], -b::kMaxCoordinate, b::kMaxCoordinate, "");
-    if (!why.empty()) return Status::kOutOfRange;
-  }
-  why = out_of_bounds("T", req.T, b::kMinT, b::kMaxT, " s");
-  if (why.empty()) why = out_of_bounds("alpha", req.alpha, b::kMinAlpha, b::kMaxAlpha, "");
-  if (why.empty()) why = out_of_bounds("jerk time", req.jerk_time, 0.0, std::fmin(b::kMaxJerkTime, req.T), " s");
-  if (why.empty()) why = out_of_bounds("tolerance", req.v_tol, b::kMinTolerance, b::kMaxTolerance, "");
-  return why.empty() ? Status::kOk : Status::kOutOfRange;
-}
-
 std::string CommandSecurity::describe() const {
   if (insecure)
     return "commands: INSECURE (--insecure-commands: anyone who reaches the LCM port can command the robot)";
   if (keys.empty()) return "commands over LCM: none taken (no --command-key; --insecure-commands to take any)";
   return "commands: authenticated (" + std::to_string(keys.size()) + (keys.size() == 1 ? " key" : " keys") + ")";
-}
-
-std::string outside_reach(const Robot& robot, const Vec6<double>& goal) {
-  Vec3<double> lo = robot.cables[0].d, hi = robot.cables[0].d;
-  for (int i = 1; i < robot.n; ++i) {
-    lo = lo.cwiseMin(robot.cables[i].d);
-    hi = hi.cwiseMax(robot.cables[i].d);
-  }
-  const Vec3<double> span = hi - lo;
-  const double size = span.maxCoeff();
-  const double low[3] = {lo.x() - 0.5 * span.x(), lo.y() - 0.5 * span.y(), lo.z() - 2.0 * size};
-  const double high[3] = {hi.x() + 0.5 * span.x(), hi.y() + 0.5 * span.y(), hi.z() + 0.5 * span.z()};
-  char b[200];
-  for (int k = 0; k < 3; ++k)
-    if (!(goal[k] >= low[k] && goal[k] <= high[k])) {
-      std::snprintf(b, sizeof b, "goal %s = %g m is outside the robot's reach [%.3f, %.3f] m (its pulleys' box)",
-                    coordinate_name(k), goal[k], low[k], high[k]);
-      return b;
-    }
-  for (int k = 3; k < 6; ++k)
-    if (!(std::fabs(goal[k]) <= 0.5 * kPi)) {
-      std::snprintf(b, sizeof b, "goal %s = %g rad is outside the robot's reach [-pi/2, pi/2]", coordinate_name(k),
-                    goal[k]);
-      return b;
-    }
-  return "";
 }
 
 namespace {
@@ -150,14 +33,14 @@ std::uint64_t steady_us() {
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
           .count());
 }
-constexpr int kRefusalEventsPerSecond = 10;
+constexpr int kRefusalEventsPerSecond = 10, kAnsweredRefusalsPerSecond = 100;
 }  // namespace
 
 CommandListener::~CommandListener() {
   stop();
 }
 
-Error CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+Error CommandListener::start(Telemetry& telemetry, const Robot& robot, const control::SetpointLimits& limits,
                              const MoveDefaults& defaults) {
   if (!telemetry.lcm()) {
     return make_error(Status::kInvalidArgument, "commands need LCM (no --lcm-url)");
@@ -168,32 +51,51 @@ Error CommandListener::start(Telemetry& telemetry, const Robot& robot, const con
   defaults_ = defaults;
   if (!security_set_) {  // from the program's options
     security_ = CommandSecurity{};
-    for (const std::string& f : telemetry.config().command_keys) {
-      auto key = auth::load_key(f);
-      if (!key.ok()) {
-        return make_error(key.error().status, "--command-key: " + key.error().message);
-      }
-      security_.keys.push_back(*key);
-    }
+    auto keys = load_configured_keys(telemetry.config());
+    if (!keys) return keys.error();
+    security_.keys = *keys;
     security_.insecure =
         telemetry.config().insecure_commands || (telemetry.config().insecure_without_key && security_.keys.empty());
   }
   std::printf("%s\n", security_.describe().c_str());
+  for (const auth::Key& k : security_.keys)
+    std::printf("  operator %s (sender %016llx): %s\n", k.name.c_str(), static_cast<unsigned long long>(k.id),
+                auth::permissions_text(k.may).c_str());
   std::fflush(stdout);
-  verifier_ = std::make_unique<auth::Verifier>(telemetry.prefix() + "COMMAND");
+  if (Error e = audit_.open(telemetry.config().audit_path)) return e;
+  telemetry.set_audit(&audit_);
+  if (!security_.insecure && !security_set_) install_reload_signal();  // (insecure: SIGHUP still ends it)
+  auth::Signer* signer = telemetry.signer();
+  if (!signer)
+    return make_error(Status::kInvalidArgument, "commands need the program's identity (telemetry not started)");
+  std::printf("identity: ed25519:%s%s\n", auth::hex(signer->public_key()).c_str(),
+              telemetry.identity_ephemeral()
+                  ? " (a new one at every start, no --identity: operators cannot pin it across restarts)"
+                  : "");
+  std::fflush(stdout);
+  command_channel_ = telemetry.prefix() + "COMMAND";
+  stop_channel_ = telemetry.prefix() + "STOP";
+  verifier_ = std::make_unique<auth::Verifier>(command_channel_, signer->public_key());
   for (const auth::Key& k : security_.keys) {
     const Error e = verifier_->add_key(k);
     if (e) {
       return make_error(e.status, "--command-key: " + e.message);
     }
   }
-  subscription_ = telemetry.lcm()->subscribe(telemetry.prefix() + "COMMAND", &CommandListener::on_message, this);
-  if (!subscription_) {
-    return make_error(Status::kInvalidArgument, "LCM: cannot subscribe to " + telemetry.prefix() + "COMMAND");
+  telemetry.set_answers(&book_);
+  // Two lanes, each its own LCM subscription with its own queue (LCM drops a datagram only when the
+  // queue of its channel is full): COMMAND takes everything, STOP only STOP, QUICK_STOP and SHUTDOWN
+  // (cdpr-command sends those there), so a flood on COMMAND never fills the stop lane. The handler
+  // costs about a microsecond a bad datagram (no planning, one MAC at most), so neither fills
+  // unless the thread is starved: each holds 4096.
+  subscription_ = telemetry.lcm()->subscribe(command_channel_, &CommandListener::on_message, this);
+  stop_subscription_ = telemetry.lcm()->subscribe(stop_channel_, &CommandListener::on_message, this);
+  if (!subscription_ || !stop_subscription_) {
+    return make_error(Status::kInvalidArgument,
+                      "LCM: cannot subscribe to " + command_channel_ + " and " + stop_channel_);
   }
-  // Room for a burst: the handler takes microseconds a datagram (it never plans), so a flood does
-  // not fill it unless the thread is starved; a full queue drops the newest.
-  subscription_->setQueueCapacity(256);
+  subscription_->setQueueCapacity(kLaneCapacity);
+  stop_subscription_->setQueueCapacity(kLaneCapacity);
   running_ = true;
   next_tick_us_ = 0;  // the first nonce at once
   planner_ = std::thread([this] { plan_loop(); });
@@ -211,7 +113,10 @@ void CommandListener::stop() {
   thread_.join();
   planner_.join();  // at most the one bounded plan in progress
   if (telemetry_ && telemetry_->lcm() && subscription_) telemetry_->lcm()->unsubscribe(subscription_);
-  subscription_ = nullptr;
+  if (telemetry_ && telemetry_->lcm() && stop_subscription_) telemetry_->lcm()->unsubscribe(stop_subscription_);
+  if (telemetry_) telemetry_->set_answers(nullptr);
+  if (telemetry_) telemetry_->set_audit(nullptr);
+  subscription_ = stop_subscription_ = nullptr;
   // Said in every summary: how commands were taken, and what was refused.
   std::printf("%s; commands received %llu, refused %llu (%s), %llu refusals not shown one by one\n",
               security_.describe().c_str(), static_cast<unsigned long long>(received()),
@@ -224,31 +129,39 @@ void CommandListener::run() {
   run_at_normal_priority("cdpr-commands");  // never the control thread's SCHED_FIFO
   while (running_.load()) {
     telemetry_->lcm()->handleTimeout(20);  // one datagram at most, then the clock
+    if (reload_requested().exchange(false)) reload();
     const std::uint64_t now = steady_us();
     if (now >= next_tick_us_) {
       next_tick_us_ = now + 1000000;
-      tick(read_snapshot().utime);
+      every_second(read_snapshot().utime);
     }
   }
 }
 
-void CommandListener::tick(std::uint64_t utime) {
+void CommandListener::every_second(std::uint64_t utime) {
   verifier_->rotate();
+  auth::Signer& signer = *telemetry_->signer();
+  signer.set_nonce(verifier_->nonce());  // every signed message says the nonce current when signed
   cdpr::nonce_t n{};
   n.utime = static_cast<std::int64_t>(utime);
-  n.nonce = verifier_->nonce();
+  n.current = verifier_->nonce();
   n.previous = verifier_->previous_nonce();
   n.authenticated = !security_.insecure;
+  std::memcpy(n.identity, signer.public_key().data(), sizeof n.identity);
   nonce_buffer_.resize(static_cast<std::size_t>(n.getEncodedSize()));
   n.encode(nonce_buffer_.data(), 0, static_cast<int>(nonce_buffer_.size()));
-  telemetry_->lcm()->publish(telemetry_->prefix() + "NONCE", nonce_buffer_.data(),
-                             static_cast<unsigned>(nonce_buffer_.size()));
+  const std::string channel = telemetry_->prefix() + "NONCE";
+  signer.sign(channel, nonce_buffer_.data(), static_cast<int>(nonce_buffer_.size()));
+  telemetry_->lcm()->publish(channel, nonce_buffer_.data(), static_cast<unsigned>(nonce_buffer_.size()));
   std::uint64_t suppressed = 0;
   {
     std::lock_guard<std::mutex> lock(refuse_mutex_);
     suppressed = window_suppressed_;
     window_suppressed_ = 0;
   }
+  if (suppressed > 0)
+    audit_.write(std::to_string(suppressed) + " more datagrams refused within the last second, not shown one by one (" +
+                 refusal_counts() + ")");
   if (suppressed > 0)
     telemetry_->publish_refusal(utime,
                                 "command refused: " + std::to_string(suppressed) +
@@ -301,6 +214,10 @@ CommandListener::Snapshot CommandListener::read_snapshot() const {
 }
 
 void CommandListener::deliver(control::WinchController& c) {
+  // What was handed so far, read before the latches: a command handed after this is not counted
+  // as delivered in this step even if its latch is taken now (it is never bound to an answer too
+  // early; at worst to none).
+  const std::uint32_t handed = handed_.load(std::memory_order_acquire);
   // The latched commands first, every step: a stop is never behind a move or another command.
   const unsigned f = latched_.exchange(0, std::memory_order_acq_rel);
   const bool stopping = (f & (kLatchStop | kLatchQuickStop | kLatchShutdown)) != 0;
@@ -323,30 +240,85 @@ void CommandListener::deliver(control::WinchController& c) {
     }
     mailbox_.store(0, std::memory_order_release);
   }
+  delivered_ = handed;
+}
+
+void CommandListener::hand(const AnswerTo& to) {
+  const std::uint32_t serial = book_.add(to);
+  std::uint32_t was = handed_.load(std::memory_order_relaxed);
+  while (was < serial && !handed_.compare_exchange_weak(was, serial, std::memory_order_acq_rel)) {
+  }
 }
 
 // ---- the listener's thread -------------------------------------------------------------------------
 
-void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status status) {
+void CommandListener::refuse(std::uint64_t utime, const std::string& why, Status status, const Claim& to) {
   refused_.fetch_add(1);
   {
     std::lock_guard<std::mutex> lock(refuse_mutex_);
     const std::uint64_t now = steady_us();
     if (now - window_start_us_ >= 1000000) {
       window_start_us_ = now;
-      window_events_ = 0;
+      window_events_ = window_answered_ = 0;
     }
-    if (window_events_ >= kRefusalEventsPerSecond) {
+    // The rate limit: 10 a second; a known sender's refusal (its client retries on a stale nonce or
+    // an old counter) has a budget of its own, 100 a second, so that a flood of unknown senders
+    // cannot silence it, nor a flood forged with a known sender's id cost more than 100 signatures
+    // a second.
+    const bool within = window_events_ < kRefusalEventsPerSecond;
+    const bool answered = to.answered_always && window_answered_ < kAnsweredRefusalsPerSecond;
+    if (!within && !answered) {
       ++window_suppressed_;
       suppressed_total_.fetch_add(1);
       return;
     }
-    ++window_events_;
+    if (within) {
+      ++window_events_;
+    } else {
+      ++window_answered_;
+    }
   }
-  telemetry_->publish_refusal(utime, "command refused: " + why, status);
+  if (!to.quiet) audit_line(to, "refused: " + why);
+  telemetry_->publish_refusal(utime, "command refused: " + why, status, to.to);
 }
 
-void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+namespace {
+
+// The command a datagram claims to be (sender, counter, command), read from its raw bytes before
+// it is trusted: a refusal names it, so that the sender's client knows the refusal is its own.
+AnswerTo claimed(const void* data, int size) {
+  AnswerTo to;
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  const auth::Layout l = auth::command_layout(b, size);
+  if (!l.ok || size < l.counter + 8) return to;
+  auto be64 = [b](int at) {
+    std::uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v = (v << 8) | b[at + k];
+    return static_cast<std::int64_t>(v);
+  };
+  to.sender = be64(l.sender);
+  to.counter = be64(l.counter);
+  to.command = static_cast<std::int8_t>(b[16]);  // after the fingerprint and utime
+  return to;
+}
+
+std::int64_t claimed_nonce(const void* data, int size) {
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  const auth::Layout l = auth::command_layout(b, size);
+  if (!l.ok || size < l.nonce + 8) return -1;
+  std::uint64_t v = 0;
+  for (int k = 0; k < 8; ++k) v = (v << 8) | b[l.nonce + k];
+  return static_cast<std::int64_t>(v);
+}
+
+bool stop_like(std::int8_t command) {
+  return command == cdpr::command_t::STOP || command == cdpr::command_t::QUICK_STOP ||
+         command == cdpr::command_t::SHUTDOWN;
+}
+
+}  // namespace
+
+void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   received_.fetch_add(1);
   const Snapshot now = read_snapshot();
   const int size = rbuf->data_size > 1u << 30 ? 1 << 30 : static_cast<int>(rbuf->data_size);
@@ -355,63 +327,66 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     refuse(now.utime,
            "oversized datagram (" + std::to_string(size) + " bytes; a command is at most " +
                std::to_string(auth::kMaxCommandBytes) + ")",
-           Status::kRefused);
+           Status::kRefused, {});
     return;
   }
+  Claim to;
+  to.to = claimed(rbuf->data, size);
+  const auth::Key* who = nullptr;
   if (!security_.insecure) {
-    const auth::Check check = verifier_->verify(rbuf->data, size);
+    const auth::Check check = verifier_->verify_on(channel, rbuf->data, size, &who);
+    to.who = who ? who->name : "";
     if (check != auth::Check::kOk) {
-      refuse(now.utime, std::string("not authenticated: ") + auth::check_name(check) + "; nothing moves",
-             Status::kRefused);
+      to.to.check = static_cast<std::int8_t>(check);
+      // A known sender's stale nonce or old counter: answered whatever the rate (its client retries
+      // once, with the nonce this answer carries or above the floor it names).
+      to.answered_always = who && (check == auth::Check::kStaleNonce || check == auth::Check::kReplayedCounter);
+      if (check == auth::Check::kReplayedCounter) to.to.counter_floor = verifier_->last_counter(to.to.sender);
+      // A nonce of 0 asks for the current one (cdpr-command's first stop, before any NONCE is heard):
+      // answered, not an audit line.
+      to.quiet = check == auth::Check::kStaleNonce && claimed_nonce(rbuf->data, size) == 0;
+      refuse(now.utime,
+             to.quiet ? std::string("no nonce given: the current one is in this answer; nothing moves")
+                      : std::string("not authenticated: ") + auth::check_name(check) + "; nothing moves",
+             Status::kRefused, to);
       return;
     }
+    to.answered_always = true;  // authenticated: every answer is published
   }
   cdpr::command_t cmd;
   MoveRequest req;
-  std::string why;
-  const Status decoded = decode_command(rbuf->data, size, robot_->n, defaults_, cmd, req, why);
-  if (decoded != Status::kOk) {
-    if (decoded == Status::kOutOfRange) bounded_.fetch_add(1);
-    refuse(now.utime, why, decoded);
+  if (const Error e = decode_command(rbuf->data, size, robot_->n, defaults_, cmd, req)) {
+    if (e.status == Status::kOutOfRange) bounded_.fetch_add(1);
+    refuse(now.utime, e.message, e.status, to);
+    return;
+  }
+  if (channel == stop_channel_ && !stop_like(cmd.command)) {
+    refuse(now.utime, "only STOP, QUICK_STOP and SHUTDOWN are taken on " + stop_channel_, Status::kRefused, to);
+    return;
+  }
+  const unsigned needs = auth::permission_for(cmd.command);
+  if (who && needs != 0 && (who->may & needs) == 0) {  // a stop needs no permission
+    refuse(now.utime,
+           "not permitted: " + who->name + " may " + auth::permissions_text(who->may) + ", not " +
+               auth::permission_name(needs),
+           Status::kRefused, to);
     return;
   }
   if (cmd.command != cdpr::command_t::MOVE) {
-    const unsigned bit = cmd.command == cdpr::command_t::STOP         ? kLatchStop
-                         : cmd.command == cdpr::command_t::QUICK_STOP ? kLatchQuickStop
-                         : cmd.command == cdpr::command_t::SHUTDOWN   ? kLatchShutdown
-                         : cmd.command == cdpr::command_t::ENABLE     ? kLatchEnable
-                                                                      : kLatchReset;
-    if (bit == kLatchEnable) {
-      if (now.state != control::ControllerState::kOff) {
-        refuse(now.utime,
-               std::string("enable: the drives are already brought up (") + control::controller_state_name(now.state) +
-                   ")",
-               Status::kWrongState);
-        return;
-      }
-      telemetry_->publish_note(now.utime, "ENABLE command: bringing the drives up and enabling them");
-      latched_.fetch_or(bit, std::memory_order_acq_rel);
-      return;
-    }
-    if (bit == kLatchReset && now.state != control::ControllerState::kFault) {
-      not_in_fault_.fetch_add(1);
-      refuse(now.utime, "reset: the controller is not in a fault", Status::kWrongState);
-      return;
-    }
-    if (bit != kLatchReset) stops_.fetch_add(1, std::memory_order_acq_rel);
-    latched_.fetch_or(bit, std::memory_order_acq_rel);
+    take_latched(cmd, now, to);
     return;
   }
-  const std::string reach = outside_reach(*robot_, req.to);
-  if (!reach.empty()) {
+  if (const Error e = within_reach(*robot_, req.to)) {
     bounded_.fetch_add(1);
-    refuse(now.utime, reach, Status::kOutOfRange);
+    refuse(now.utime, e.message, e.status, to);
     return;
   }
   {  // to the planner, never planned here
     std::lock_guard<std::mutex> lock(plan_mutex_);
     if (!(goal_waiting_ || planning_ || mailbox_.load() != 0)) {
+      audit_line(to, "taken: the goal goes to the planner");
       goal_ = req;
+      goal_answer_ = to;
       goal_stops_ = stops_.load(std::memory_order_acquire);
       goal_waiting_ = true;
       plan_cv_.notify_one();
@@ -419,98 +394,41 @@ void CommandListener::on_message(const lcm::ReceiveBuffer* rbuf, const std::stri
     }
   }
   busy_.fetch_add(1);
-  refuse(now.utime, "busy: another goal is being planned or waits to start", Status::kWrongState);
+  refuse(now.utime, "busy: another goal is being planned or waits to start", Status::kWrongState, to);
 }
 
-// ---- the planner's thread --------------------------------------------------------------------------
-
-void CommandListener::plan_loop() {
-  run_at_normal_priority("cdpr-planner");
-  std::unique_lock<std::mutex> lock(plan_mutex_);
-  for (;;) {
-    plan_cv_.wait(lock, [this] { return goal_waiting_ || !running_.load(); });
-    if (!running_.load()) return;
-    const MoveRequest req = goal_;
-    const std::uint32_t stops = goal_stops_;
-    goal_waiting_ = false;
-    planning_ = true;
-    lock.unlock();
-    plan_goal(req, stops);
-    lock.lock();
-    planning_ = false;
-  }
-}
-
-void CommandListener::plan_goal(const MoveRequest& request, std::uint32_t stops_before) {
-  MoveRequest req = request;
-  const Snapshot now = read_snapshot();
-  if (now.state != control::ControllerState::kHolding || now.pending) {
-    refuse(now.utime,
-           std::string("the controller is ") + control::controller_state_name(now.state) +
-               (now.pending ? " with a move pending" : "") + ": a goal is taken only when holding",
-           Status::kWrongState);
+// STOP, QUICK_STOP, SHUTDOWN, RESET, ENABLE: latched bits the control thread reads before every step.
+void CommandListener::take_latched(const cdpr::command_t& cmd, const Snapshot& now, const Claim& to) {
+  const unsigned bit = cmd.command == cdpr::command_t::STOP         ? kLatchStop
+                       : cmd.command == cdpr::command_t::QUICK_STOP ? kLatchQuickStop
+                       : cmd.command == cdpr::command_t::SHUTDOWN   ? kLatchShutdown
+                       : cmd.command == cdpr::command_t::ENABLE     ? kLatchEnable
+                                                                    : kLatchReset;
+  if (bit == kLatchEnable) {
+    if (now.state != control::ControllerState::kOff) {
+      refuse(
+          now.utime,
+          std::string("enable: the drives are already brought up (") + control::controller_state_name(now.state) + ")",
+          Status::kWrongState, to);
+      return;
+    }
+    audit_line(to, "taken: bringing the drives up");
+    telemetry_->publish_note(now.utime, "ENABLE command: bringing the drives up and enabling them", to.to);
+    latched_.fetch_or(bit, std::memory_order_acq_rel);
     return;
   }
-  // From the equilibrium at the winches' lengths (the last streamed pose is the guess).
-  VecN<double> lengths(now.n);
-  for (int i = 0; i < now.n; ++i) lengths[i] = now.lengths[i];
-  Vec6<double> guess;
-  for (int k = 0; k < 6; ++k) guess[k] = now.pose[k];
-  EquilibriumAnalysis here;
-  Status st = guess.norm() > 0.0 ? analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here)
-                                 : Status::kNoConvergence;
-  if (st != Status::kOk &&
-      hanging_pose_guess(*robot_, lengths, guess) == Status::kOk)  // no pose known: from the lengths alone
-    st = analyse_at_lengths(*robot_, lengths, guess, AnalysisOptions{}, here);
-  if (st != Status::kOk) {
-    refuse(now.utime, std::string("no equilibrium at the winches' lengths to start from: ") + status_message(st), st);
+  if (bit == kLatchReset && now.state != control::ControllerState::kFault) {
+    not_in_fault_.fetch_add(1);
+    refuse(now.utime, "reset: the controller is not in a fault", Status::kWrongState, to);
     return;
   }
-  req.from = here.pose;
-  if (null_move(req.from, req.to, req.controlled)) {
-    refuse(now.utime, "nothing to do: the goal's controlled coordinates are where the platform is",
-           Status::kInvalidArgument);
-    return;
-  }
-  PlanRecord record;
-  record.utime = now.utime;
-  record.law = req.kind;
-  record.shaper = req.shaper;
-  st = plan_move(*robot_, req, record.plan, record.report);
-  if (st != Status::kOk) {
-    const char* where[3] = {"the start", "the goal", "a point of the path"};
-    refuse(now.utime,
-           std::string("no plan: ") + (record.report.failed_end >= 0 ? where[record.report.failed_end] : "the law") +
-               " is not a stable equilibrium with taut cables (" + status_message(st) + ")",
-           st);
-    return;
-  }
-  // The dry run's cost is its period count: bounded before it runs.
-  const double periods = (record.plan.motion.duration() + record.plan.hold_time) / record.plan.control_period;
-  if (!(periods <= bounds::kMaxDryRunSteps)) {
-    bounded_.fetch_add(1);
-    char b[160];
-    std::snprintf(b, sizeof b, "the dry run's period count %.0f is beyond its bound %.0f (a shorter T or shaper)",
-                  periods, bounds::kMaxDryRunSteps);
-    refuse(now.utime, b, Status::kOutOfRange);
-    return;
-  }
-  control::CheckedMove move;
-  control::check_move(*robot_, limits_, record.plan, move);
-  record.check = move.report();
-  record.text = move.accepted() ? "accepted" : "refused: " + refusal_text(*robot_, move.report());
-  telemetry_->publish_plan(record);
-  if (!move.accepted()) {
-    refuse(now.utime, "the move is " + record.text, move.report().status);
-    return;
-  }
-  if (stops_.load(std::memory_order_acquire) != stops_before) {
-    refuse(now.utime, "a stop arrived while the goal was planned: the plan is dropped", Status::kWrongState);
-    return;
-  }
-  move_ = move;
-  move_law_ = req.kind;
-  mailbox_.store(1, std::memory_order_release);
+  audit_line(to, "taken: latched for the next cycle");
+  if (bit == kLatchShutdown && now.state == control::ControllerState::kOff)  // the controller cannot take it
+    telemetry_->publish_note(now.utime, "shutdown command: the drives were never enabled; the program ends", to.to);
+  else
+    hand(to.to);  // the controller's own event answers it
+  if (bit != kLatchReset) stops_.fetch_add(1, std::memory_order_acq_rel);
+  latched_.fetch_or(bit, std::memory_order_acq_rel);
 }
 
 }  // namespace cdpr::host

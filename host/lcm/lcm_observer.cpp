@@ -2,13 +2,14 @@
 
 namespace cdpr::host {
 
-void LcmObserver::before_step(control::WinchController& controller) {
+void LcmObserver::before_process(control::WinchController& controller) {
   if (commands_) commands_->deliver(controller);
 }
 
-void LcmObserver::after_step(const CycleSample& s) {
+void LcmObserver::after_process(const CycleSample& s) {
   if (telemetry_) {
-    for (int k = 0; k < s.event_count; ++k) telemetry_->push_event(s.events[k]);
+    const std::uint32_t delivered = commands_ ? commands_->delivered() : 0;
+    for (int k = 0; k < s.event_count; ++k) telemetry_->push_event(s.events[k], delivered);
     if (s.plant) {
       const PlantSample& p = *s.plant;
       cdpr::plant_t pm{};
@@ -27,7 +28,7 @@ void LcmObserver::after_step(const CycleSample& s) {
       pm.energy = p.energy;
       telemetry_->push_plant(pm);
     }
-    telemetry_->after_step(s.now_us, *s.controller, s.cycle, s.late_cycles);
+    telemetry_->after_process(s.now_us, *s.controller, s.cycle, s.late_cycles);
   }
   if (commands_) commands_->observe(s.now_us, *s.controller);
 }

@@ -4,44 +4,34 @@
 
 namespace cdpr::host {
 
-bool DriveSimulator::init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
-                          const PortFactory& open, std::string& error) {
+Error DriveSimulator::init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
+                           const PortFactory& open) {
   drives_.clear();
   ports_.clear();
   maps_.clear();
-  if (drives.size() != maps.size()) {
-    error = "one winch map per drive is needed";
-    return false;
-  }
+  if (drives.size() != maps.size()) return make_error(Status::kInvalidArgument, "one winch map per drive is needed");
   drives_.reserve(drives.size());
   for (size_t i = 0; i < drives.size(); ++i) {
-    auto port = open();
-    if (!port) {
-      error = "drive " + std::to_string(i + 1) + ": its port cannot be opened";
-      return false;
-    }
+    Result<std::unique_ptr<CanPort>> port = open();
+    if (!port) return make_error(port.error().status, "drive " + std::to_string(i + 1) + ": " + port.error().message);
     drives_.emplace_back(drives[i]);
-    ports_.push_back(std::move(port));
+    ports_.push_back(std::move(port).value());
     maps_.push_back(maps[i]);
   }
-  return true;
+  return Error::ok();
 }
 
-bool DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const PortFactory& open, std::string& error,
-                          const SimulatedDriveSettings& settings) {
-  if (lengths.size() != robot.n) {
-    error = "one initial length per cable is needed";
-    return false;
-  }
+Error DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const PortFactory& open,
+                           const SimulatedDriveSettings& settings) {
+  if (lengths.size() != robot.n) return make_error(Status::kInvalidArgument, "one initial length per cable is needed");
   std::vector<VirtualDriveConfig> drives;
   std::vector<bus::WinchMap> maps;
   for (int i = 0; i < robot.n; ++i) {
     bus::WinchMap map{robot.cables[i].winch, {}};
     std::int32_t counts = 0;
-    if (map.to_counts(lengths[i], counts) != Status::kOk) {
-      error = std::string("cable ") + robot.cables[i].name + ": its length has no drive counts (winch settings)";
-      return false;
-    }
+    if (map.to_counts(lengths[i], counts) != Status::kOk)
+      return make_error(Status::kOutOfRange, std::string("cable ") + robot.cables[i].name +
+                                                 ": its length has no drive counts (winch settings)");
     VirtualDriveConfig dc;
     dc.node = static_cast<std::uint8_t>(robot.cables[i].winch.node_id);
     dc.initial_counts = counts;
@@ -58,7 +48,7 @@ bool DriveSimulator::init(const Robot& robot, const VecN<double>& lengths, const
     drives.push_back(dc);
     maps.push_back(map);
   }
-  return init(drives, maps, open, error);
+  return init(drives, maps, open);
 }
 
 void DriveSimulator::process(std::uint64_t now_us) {

@@ -168,7 +168,7 @@ void Plant::bind(const Robot& robot, const PlantSettings& settings) {
 // The rest of the elastic cables: Newton on the net wrench at rest over the 6 pose coordinates
 // (r_G, rotation vector), central-difference Jacobian. It starts a little below the guess (the
 // rigid equilibrium, where the cables are not yet stretched) so that every cable pulls.
-Status Plant::rest(const double* l0, const Vec6<double>& guess, State& x, std::string& error) const {
+Error Plant::rest(const double* l0, const Vec6<double>& guess, State& x) const {
   const Robot& robot = *robot_;
   const Mat3<double> R0 = rotation_matrix(robot.angles, Vec3<double>(guess.tail<3>()));
   x.q = Eigen::Quaterniond(R0);
@@ -226,15 +226,12 @@ Status Plant::rest(const double* l0, const Vec6<double>& guess, State& x, std::s
     x = trial;
     st = residual(x, r);
   }
-  if (st != Status::kOk) {
-    error = std::string("no rest of the elastic cables near the start pose: ") + status_message(st);
-    return st;
-  }
-  if (!converged) {
-    error = "no rest of the elastic cables near the start pose (Newton did not converge)";
-    return Status::kNoConvergence;
-  }
-  return Status::kOk;
+  if (st != Status::kOk)
+    return make_error(st, std::string("no rest of the elastic cables near the start pose: ") + status_message(st));
+  if (!converged)
+    return make_error(Status::kNoConvergence,
+                      "no rest of the elastic cables near the start pose (Newton did not converge)");
+  return Error::ok();
 }
 
 // The step from the stiffest mode of the linearised system at the rest.
@@ -248,44 +245,38 @@ void Plant::choose_step(const double* l0, double control_period) {
   h_ = control_period / substeps_;
 }
 
-Status Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
-                   const VecN<double>& unstretched, const Vec6<double>& guess, std::string& error) {
-  error = check_plant_settings(settings);
-  if (!error.empty()) return Status::kInvalidArgument;
-  if (!(control_period > 0.0) || unstretched.size() != robot.n || !unstretched.allFinite()) {
-    error = "a control period > 0 and one unstretched length per cable are needed";
-    return Status::kInvalidArgument;
-  }
+Error Plant::init(const Robot& robot, const PlantSettings& settings, double control_period,
+                  const VecN<double>& unstretched, const Vec6<double>& guess) {
+  if (Error e = check_plant_settings(settings)) return e;
+  if (!(control_period > 0.0) || unstretched.size() != robot.n || !unstretched.allFinite())
+    return make_error(Status::kInvalidArgument, "a control period > 0 and one unstretched length per cable are needed");
   for (int i = 0; i < robot.n; ++i)
-    if (!(unstretched[i] > 0.0)) {
-      error = std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive";
-      return Status::kInvalidArgument;
-    }
+    if (!(unstretched[i] > 0.0))
+      return make_error(Status::kInvalidArgument,
+                        std::string("cable ") + robot.cables[i].name + ": the unstretched length must be positive");
   bind(robot, settings);
   const double* l0 = unstretched.data();
   State x;
-  if (const Status st = rest(l0, guess, x, error); st != Status::kOk) return st;
+  if (Error e = rest(l0, guess, x)) return e;
   x_ = x;
   tensions_.resize(robot.n);
   lengths_.resize(robot.n);
   Rate d;
   forces(x_, l0, nullptr, d, tensions_.data(), lengths_.data());
   for (int i = 0; i < robot.n; ++i) {
-    if (!(tensions_[i] > 0.0)) {
-      error = std::string("cable ") + robot.cables[i].name + " is slack at the start";
-      return Status::kSlackCable;
-    }
+    if (!(tensions_[i] > 0.0))
+      return make_error(Status::kSlackCable, std::string("cable ") + robot.cables[i].name + " is slack at the start");
     slack_[i] = false;
   }
   choose_step(l0, control_period);
   time_ = 0.0;
   slack_count_ = 0;
-  return Status::kOk;
+  return Error::ok();
 }
 
 // flatten: the four stages' geometry, tensions and rates inlined into the step (9 % of its
 // instructions; the simulation's results are bit-identical).
-__attribute__((flatten)) Status Plant::advance(const double* from, const double* to, double h) {
+__attribute__((flatten)) Status Plant::integrate(const double* from, const double* to, double h) {
   auto add = [](const State& x, const Rate& d, double dt) {
     State y = x;
     y.r += dt * d.r;

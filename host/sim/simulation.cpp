@@ -48,29 +48,27 @@ Error Simulation::init(const Robot& robot, const SimulationConfig& config, const
   if (const Status st = controller_->init(robot, config.controller); st != Status::kOk)
     return make_error(st, std::string("controller configuration: ") + status_message(st) +
                               " (drive node ids 1..127, distinct; positive limits; the robot's winches)");
-  std::string error;
   DriveSimulator::PortFactory open;
   if (config.can_interface.empty()) {
-    open = [this] { return loopback_.attach(); };
+    open = [this]() -> Result<std::unique_ptr<CanPort>> { return std::unique_ptr<CanPort>(loopback_.attach()); };
   } else {
-    open = [this, &error]() -> std::unique_ptr<CanPort> {
-      std::string e;
-      auto p = SocketCanPort::open(config_.can_interface, e);
-      if (!p) error = e;
-      return p;
+    open = [this]() -> Result<std::unique_ptr<CanPort>> {
+      Result<std::unique_ptr<SocketCanPort>> p = SocketCanPort::open(config_.can_interface);
+      if (!p) return p.error();
+      return std::unique_ptr<CanPort>(std::move(p).value());
     };
   }
-  port_ = open();
-  if (!port_) return make_error(Status::kInvalidArgument, error);
+  Result<std::unique_ptr<CanPort>> port = open();
+  if (!port) return port.error();
+  port_ = std::move(port).value();
   const Robot& world = config.plant_robot != nullptr ? *config.plant_robot : robot;
   VecN<double> true_lengths = lengths;
   if (Error e = lengths_in(world, robot, lengths, true_lengths)) return e;
   SimulatedDriveSettings drive_settings = config.drives;
   drive_settings.torque = config.plant.drives;  // the plant's drives sense its tensions
-  if (!drives_.init(world, true_lengths, open, error, drive_settings))
-    return make_error(Status::kInvalidArgument, error);
-  if (const Status st = plant_.init(world, config.plant, period(), true_lengths, start, error); st != Status::kOk)
-    return make_error(st, "plant: " + error);
+  if (Error e = drives_.init(world, true_lengths, open, drive_settings)) return e;
+  if (Error e = plant_.init(world, config.plant, period(), true_lengths, start))
+    return make_error(e.status, "plant: " + e.message);
   for (int i = 0; i < robot.n; ++i) {
     l0_[i] = drives_.length(i);
     drives_.drive(i).set_cable_tension(plant_.tensions()[i]);  // at rest on its cables
@@ -91,7 +89,7 @@ void Simulation::reset_stats() {
 Status Simulation::advance_plant() {
   const int n = robot_->n;
   const int substeps = plant_.substeps();
-  const double h = plant_.step();
+  const double h = plant_.step_size();
   Status st = Status::kOk;
   for (int s = 0; s < substeps && st == Status::kOk; ++s) {
     drives_.process(now_ + static_cast<std::uint64_t>(std::llround(s * h * 1e6)));
@@ -99,7 +97,7 @@ Status Simulation::advance_plant() {
       l0_before_[i] = l0_[i];
       l0_[i] = drives_.length(i);
     }
-    st = plant_.advance(l0_before_, l0_, h);
+    st = plant_.integrate(l0_before_, l0_, h);
     for (int i = 0; i < n && st == Status::kOk; ++i) {
       stats_.min_tension[i] = std::fmin(stats_.min_tension[i], plant_.tensions()[i]);
       if (plant_.slack(i)) stats_.slack_time[i] += h;
@@ -124,10 +122,10 @@ void Simulation::sample_plant() {
   p.energy = plant_.energy(l0_);
 }
 
-Status Simulation::cycle(std::uint64_t now_us, std::uint64_t late_cycles) {
+Status Simulation::process(std::uint64_t now_us, std::uint64_t late_cycles) {
   now_ = now_us;
   const bool socketcan = !config_.can_interface.empty();
-  if (observer_) observer_->before_step(*controller_);
+  if (observer_) observer_->before_process(*controller_);
   Status plant = Status::kOk;
   // The step fails only on a controller never initialised; a fault is an event.
   const Status step = run_bus_cycle(*controller_, *port_, now_, rx_, tx_, [&](std::uint64_t) {
@@ -142,22 +140,14 @@ Status Simulation::cycle(std::uint64_t now_us, std::uint64_t late_cycles) {
   stats_.low = stats_.low.cwiseMin(pose);
   stats_.high = stats_.high.cwiseMax(pose);
 
-  event_count_ = 0;
-  control::Event e;
-  while (event_count_ < kEvents && controller_->pop_event(e)) events_[event_count_++] = e;
+  events_.collect(*controller_);
   if (observer_) {
-    CycleSample sample;
-    sample.now_us = now_;
-    sample.cycle = cycle_;
-    sample.late_cycles = late_cycles;
-    sample.controller = controller_.get();
-    sample.events = events_;
-    sample.event_count = event_count_;
+    CycleSample sample = events_.sample(now_, cycle_, late_cycles, *controller_);
     if (observer_->wants_plant(cycle_)) {
       sample_plant();
       sample.plant = &plant_sample_;
     }
-    observer_->after_step(sample);
+    observer_->after_process(sample);
   }
   now_ += config_.controller.master.sync_period_us;
   ++cycle_;

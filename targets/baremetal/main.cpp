@@ -1,6 +1,6 @@
 // The firmware's use of the library on the target: IK, equilibrium from cable lengths and the
 // natural frequencies there; then a move planned and checked (check_move: the dry run with the winch
-// limits) and the control cycle itself (WinchController::step: setpoints, supervision, the CiA 402
+// limits) and the control cycle itself (WinchController::process: setpoints, supervision, the CiA 402
 // master), so the linked image holds the whole path. No drives answer on a bare board, so the cycle
 // ends in a boot timeout: what matters here is what links. The robot is compiled in (a board has no
 // file system): the paper's 4-cable prototype, Tables 1-2 (as targets/robots/unibo-4cable.yaml).
@@ -75,7 +75,7 @@ int main() {
   cdpr::bus::FrameBuffer tx;
   for (std::uint64_t k = 1; k <= 3000; ++k) {
     tx.clear();
-    g_controller.step(k * 1000, nullptr, 0, tx);  // a board would hand tx to its CAN controller here
+    g_controller.process(k * 1000, nullptr, 0, tx);  // a board would hand tx to its CAN controller here
     if (g_controller.state() == cdpr::control::ControllerState::kHolding) g_controller.submit(g_move);
   }
   cdpr::control::Event e;

@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/app/command_line.hpp"
 #include "cdpr/host/can/socketcan_port.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/sim/drive_options.hpp"
@@ -88,27 +89,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(50.0, 5000.0))
       ->capture_default_str();
   cdpr::host::add_simulated_drive_options(app, settings);
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
 
   const auto loaded = cdpr::host::load_robot_file(robot_file);
   if (!loaded) {
     std::fprintf(stderr, "error: %s\n", loaded.error().message.c_str());
-    return 2;
+    return cdpr::host::exit_status(cdpr::host::ExitCode::kBadConfiguration);
   }
   const cdpr::Robot& robot = loaded->robot;
   cdpr::VecN<double> lengths;
-  if (!start_lengths(robot, from, lengths)) return 2;
+  if (!start_lengths(robot, from, lengths)) return cdpr::host::exit_status(cdpr::host::ExitCode::kBadConfiguration);
   cdpr::host::DriveSimulator drives;
-  std::string error;
-  auto open = [&]() -> std::unique_ptr<cdpr::host::CanPort> {
-    std::string why;
-    auto port = cdpr::host::SocketCanPort::open(can_interface, why);
-    if (!port) error = why;
-    return port;
+  auto open = [&]() -> cdpr::host::Result<std::unique_ptr<cdpr::host::CanPort>> {
+    auto port = cdpr::host::SocketCanPort::open(can_interface);
+    if (!port) return port.error();
+    return std::unique_ptr<cdpr::host::CanPort>(std::move(port).value());
   };
-  if (!drives.init(robot, lengths, open, error, settings)) {
-    std::fprintf(stderr, "error: %s\n", error.c_str());
-    return 2;
+  if (const cdpr::host::Error e = drives.init(robot, lengths, open, settings)) {
+    std::fprintf(stderr, "error: %s\n", e.message.c_str());
+    return cdpr::host::exit_status(e.status);
   }
   std::string nodes;
   for (int i = 0; i < robot.n; ++i) nodes += (i ? "," : "") + std::to_string(robot.cables[i].winch.node_id);

@@ -12,6 +12,7 @@
 // run time; 2 refused before any motion, or bad options.
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/app/command_line.hpp"
 #include "cdpr/host/app/program_options.hpp"
 #include "sim_program.hpp"
 
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
 #ifdef CDPR_WITH_CALIBRATION
   cdpr::host::add_calibration_options(app, options.calibration);
 #endif
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
   sim.ea_given = app.count("--ea") > 0;
   sim.damping_given = app.count("--cable-damping") > 0;
   return cdpr::host::run_simulation(options, sim);

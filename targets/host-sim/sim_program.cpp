@@ -16,6 +16,7 @@
 #include "cdpr/host/app/lcm_session.hpp"
 #include "cdpr/host/app/run_setup.hpp"
 #include "cdpr/host/app/runner.hpp"
+#include "cdpr/host/exit_code.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/host/sim/simulation.hpp"
 #ifdef CDPR_WITH_CALIBRATION
@@ -67,8 +68,8 @@ class MoveRecorder final : public RunHooks {
       window_end_ = t + (current_->prepared->hold >= 0 ? current_->prepared->hold : hold_);
     }
   }
-  void after_cycle(double t) override {
-    if (also_) also_->after_cycle(t);
+  void after_process(double t) override {
+    if (also_) also_->after_process(t);
     if (!current_) return;
     const int n = setup_.robot().n;
     if (current_->completed >= 0 && t <= window_end_) {
@@ -271,7 +272,7 @@ Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, 
                   {"linear_damping", ps.linear_damping},
                   {"angular_damping", ps.angular_damping},
                   {"omega_max", plant.omega_max()},
-                  {"step", plant.step()},
+                  {"step", plant.step_size()},
                   {"substeps", plant.substeps()}};
   out["period_us"] = s.config.master.sync_period_us;
   if (s.config.master.torque) {  // --torque: each drive's 0x6077 as the master last read it
@@ -304,9 +305,10 @@ Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, 
   return Error::ok();
 }
 
+// A simulation that cannot start as asked (host/exit_code.hpp: 2, or 3 for a bus not up yet).
 int fail(const Error& e) {
   std::fprintf(stderr, "error: %s\n", e.message.c_str());
-  return 2;
+  return exit_status(e.status, When::kStarting);
 }
 
 void print_setup(const ProgramOptions& o, const Robots& robots, const Plant& plant) {
@@ -318,8 +320,8 @@ void print_setup(const ProgramOptions& o, const Robots& robots, const Plant& pla
   std::printf(
       "plant: EA %.3g N, cable damping %.3f, platform damping %.3g N s/m, %.3g N m s/rad; stiffest mode %.1f Hz, "
       "RK4 step %.1f us (%d per control period)\n",
-      p.ea, p.cable_damping, p.linear_damping, p.angular_damping, plant.omega_max() / (2 * kPi), plant.step() * 1e6,
-      plant.substeps());
+      p.ea, p.cable_damping, p.linear_damping, p.angular_damping, plant.omega_max() / (2 * kPi),
+      plant.step_size() * 1e6, plant.substeps());
   std::printf("bus: %s; LCM: %s; log: %s\n", o.can_interface.empty() ? "in-process loopback" : o.can_interface.c_str(),
               o.lcm.no_lcm ? "off" : (o.lcm.url + ", channels " + o.lcm.prefix + "*").c_str(),
               o.lcm.log_path.empty() ? "none" : o.lcm.log_path.c_str());
@@ -350,8 +352,8 @@ int run_simulation(const ProgramOptions& options, const SimOptions& so) {
       p.linear_damping = so.platform_damping[0];
       p.angular_damping = so.platform_damping[1];
     }
-    const std::string problem = check_plant_settings(p);
-    return problem.empty() ? Error::ok() : make_error(Status::kInvalidArgument, "plant: " + problem);
+    if (const Error e = check_plant_settings(p)) return make_error(e.status, "plant: " + e.message);
+    return Error::ok();
   };
   if (Error e = refuse_output_onto_input({"--json", so.json_path},
                                          {{"--robot", o.robot_file}, {"--plant-robot", so.plant_robot_file}}, false))
@@ -422,10 +424,10 @@ int run_simulation(const ProgramOptions& options, const SimOptions& so) {
   for (const Error& e : {lcm.telemetry().output_error(), written})
     if (e) {
       std::fprintf(stderr, "error: %s\n", e.message.c_str());
-      return 1;
+      return exit_status(e.status);
     }
   // A slack cable is a result of the simulation (in the summary), not a failure of the program.
-  return r.trouble || calibration_failed ? 1 : 0;
+  return exit_status(r.trouble || calibration_failed ? ExitCode::kRefused : ExitCode::kDone);
 }
 
 }  // namespace cdpr::host

@@ -17,6 +17,7 @@
 // retried in-process first: 0.5, 1, 2, 4 s).
 #include <CLI/CLI.hpp>
 
+#include "cdpr/host/app/command_line.hpp"
 #include "cdpr/host/app/program_options.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 #include "winch_program.hpp"
@@ -57,6 +58,6 @@ int main(int argc, char** argv) {
 #ifdef CDPR_WITH_CALIBRATION
   cdpr::host::add_calibration_options(app, options.calibration);
 #endif
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
   return cdpr::host::run_winch_controller(options, winch);
 }

@@ -6,10 +6,11 @@
 #include <thread>
 
 #include "cdpr/bus/bus_load.hpp"
-#include "cdpr/host/app/hardware_loop.hpp"
+#include "cdpr/host/app/bus_loop.hpp"
 #include "cdpr/host/app/lcm_session.hpp"
 #include "cdpr/host/app/run_setup.hpp"
 #include "cdpr/host/app/runner.hpp"
+#include "cdpr/host/exit_code.hpp"
 #ifdef CDPR_WITH_CALIBRATION
 #include "cdpr/host/calibration/calibration_run.hpp"
 #endif
@@ -17,30 +18,28 @@
 namespace cdpr::host {
 namespace {
 
-// The exit status, for systemd (the unit: RestartPreventExitStatus=2, Restart=on-failure).
-constexpr int kExitClean = 0, kExitFault = 1, kExitConfig = 2, kExitTransient = 3;
-
-int exit_with(const Error& e, int code) {
+// The exit status (host/exit_code.hpp), for systemd (the unit: RestartPreventExitStatus=2,
+// Restart=on-failure): `e` met while starting or while running.
+int exit_with(const Error& e, When when) {
   std::fprintf(stderr, "error: %s\n", e.message.c_str());
-  const char* what = code == kExitConfig      ? "bad configuration: fix the robot file or the options (no restart)"
-                     : code == kExitTransient ? "transient: not there yet, retried; a restart may fix it"
-                                              : "a fault: a restart leaves the drives disabled until ENABLE";
-  std::fprintf(stderr, "exit %d: %s\n", code, what);
-  return code;
+  const ExitCode code = exit_code_of(e.status, when);
+  std::fprintf(stderr, "exit %d: %s%s\n", exit_status(code), exit_code_meaning(code),
+               code == ExitCode::kRefused ? " (a restart leaves the drives disabled until ENABLE)" : "");
+  return exit_status(code);
 }
 
 // 0 a commanded shutdown (whatever was refused before) or a clean end; 1 a fault (an operator's quick
 // stop included) or a refusal at run time.
 int exit_code(const RunOutcome& r) {
-  const int code = r.commanded_shutdown && r.cycle_status == Status::kOk ? kExitClean
-                   : r.trouble || r.fault                                ? kExitFault
-                                                                         : kExitClean;
-  std::fprintf(stderr, "exit %d: %s%s\n", code,
-               r.commanded_shutdown ? "shutdown command"
-               : code == kExitFault ? "after a fault or a refusal at run time"
-                                    : r.exit_cause,
-               code == kExitFault ? " (a restart leaves the drives disabled until ENABLE)" : "");
-  return code;
+  const ExitCode code = r.commanded_shutdown && r.cycle_status == Status::kOk ? ExitCode::kDone
+                        : r.trouble || r.fault                                ? ExitCode::kRefused
+                                                                              : ExitCode::kDone;
+  std::fprintf(stderr, "exit %d: %s%s\n", exit_status(code),
+               r.commanded_shutdown         ? "shutdown command"
+               : code == ExitCode::kRefused ? "after a fault or a refusal at run time"
+                                            : r.exit_cause,
+               code == ExitCode::kRefused ? " (a restart leaves the drives disabled until ENABLE)" : "");
+  return exit_status(code);
 }
 
 // Transient causes (kUnavailable: the CAN interface or the network not up yet) are retried here
@@ -68,7 +67,7 @@ Error check_enable_path(const ProgramOptions& o, const WinchOptions& w) {
     return make_error(
         Status::kInvalidArgument,
         "--no-lcm: no ENABLE command can come, so the drives would never be enabled: add --enable-on-start");
-  if (o.lcm.command_keys.empty() && !o.lcm.insecure_commands)
+  if (o.lcm.command_keys.empty() && o.lcm.operators_path.empty() && !o.lcm.insecure_commands)
     return make_error(Status::kInvalidArgument,
                       "no --command-key: no ENABLE command can be taken, so the drives would never be enabled: add "
                       "--command-key FILE or --enable-on-start");
@@ -175,7 +174,7 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
 #ifdef CDPR_WITH_CALIBRATION
   CalibrationRun calibration;
   if (o.calibration.enabled) {
-    if (Error e = calibration.configure(o.calibration, o.robot_file)) return exit_with(e, kExitConfig);
+    if (Error e = calibration.configure(o.calibration, o.robot_file)) return exit_with(e, When::kStarting);
     o.torque = true;  // the drives measure: their torque in TPDO1 (the bus-load check counts it)
     request.goals = [&](const RunSetup& s, std::vector<GoalSpec>& goals) {
       return calibration.goals(s, request, goals);
@@ -188,14 +187,14 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
     return check_bus(w, robot, o.rate, config, bus_load);
   };
   auto setup = prepare_run(o, request);
-  if (!setup) return exit_with(setup.error(), kExitConfig);
+  if (!setup) return exit_with(setup.error(), When::kStarting);
   const RunSetup& s = **setup;
-  if (Error e = check_enable_path(o, w)) return exit_with(e, kExitConfig);
+  if (Error e = check_enable_path(o, w)) return exit_with(e, When::kStarting);
   log_line(0, "control period " + std::to_string(s.config.master.sync_period_us) + " us");
-  HardwareLoop loop;
+  BusLoop loop;
   if (Error e =
           with_retries([&] { return loop.init(s.robot(), s.config, o.can_interface, s.start_lengths, o.drives); }))
-    return exit_with(e, e.status == Status::kUnavailable ? kExitTransient : kExitConfig);
+    return exit_with(e, When::kStarting);
   log_line(0, loop.simulated()
                   ? "bus: in-process loopback with " + std::to_string(s.robot().n) + " simulated CiA 402 drives"
                   : "bus: SocketCAN " + o.can_interface);
@@ -204,8 +203,7 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   LcmSession lcm;
   TelemetryConfig tc;
   tc.bus_load = bus_load;
-  if (Error e = with_retries([&] { return lcm.start(s, o.lcm, o.quiet, tc); }))
-    return exit_with(e, e.status == Status::kUnavailable ? kExitTransient : kExitConfig);
+  if (Error e = with_retries([&] { return lcm.start(s, o.lcm, o.quiet, tc); })) return exit_with(e, When::kStarting);
   if (lcm.commands())
     log_line(0, "LCM: " + o.lcm.url + ", channels " + o.lcm.prefix + "* (commands on " + o.lcm.prefix + "COMMAND)");
   if (!w.no_realtime) enter_real_time(w.cpu);
@@ -214,10 +212,12 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   if (w.enable_on_start) {
     log_line(0, "drives: enabling them now (--enable-on-start)");
     if (const Status st = loop.controller().start(); st != Status::kOk)
-      return exit_with(make_error(st, std::string("the controller did not start: ") + status_message(st)), kExitFault);
+      return exit_with(make_error(st, std::string("the controller did not start: ") + status_message(st)),
+                       When::kRunning);
   } else {
     log_line(0,
-             "drives: disabled until an authenticated ENABLE command (cdpr-command --key FILE enable); a restart "
+             "drives: disabled until an authenticated ENABLE command (cdpr-command --key FILE --controller ID.pub "
+             "enable); a restart "
              "never enables them");
   }
   RealTimeClock clock(s.config.master.sync_period_us);
@@ -240,7 +240,7 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
     if (loop.drives().drive(i).state() != bus::DriveState::kSwitchOnDisabled &&
         loop.drives().drive(i).state() != bus::DriveState::kNotReadyToSwitchOn) {
       log_line(0, "warning: a simulated drive is still enabled");
-      return kExitFault;
+      return exit_status(ExitCode::kRefused);
     }
   summarise(s, loop.controller(), r, lcm);
   print_latency(clock.latency());
@@ -248,11 +248,11 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   // After the drives are disabled, outside the control loop: the estimation and the identification.
   if (o.calibration.enabled && !r.trouble) {
     nlohmann::json report;
-    if (Error e = calibration.finish(s, report)) return exit_with(e, kExitFault);
+    if (Error e = calibration.finish(s, report)) return exit_with(e, When::kRunning);
   }
 #endif
   // A log or CSV not written whole (a full disk, EIO) is a failed run, whatever the robot did.
-  if (Error e = lcm.telemetry().output_error()) return exit_with(e, kExitFault);
+  if (Error e = lcm.telemetry().output_error()) return exit_with(e, When::kRunning);
   return exit_code(r);
 }
 

@@ -17,7 +17,7 @@ void BM_DriveMasterProcess(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   test::BusRig rig;
   rig.build(n);
-  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) rig.cycle();
+  for (int k = 0; k < 3000 && rig.master.state() != bus::MasterState::kOperational; ++k) rig.process();
   if (rig.master.state() != bus::MasterState::kOperational) {
     state.SkipWithError("bring-up failed");
     return;

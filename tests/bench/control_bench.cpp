@@ -1,7 +1,7 @@
-// Speed of the control cycle: one WinchController::step for n = 2..5 while a move streams (setpoint,
+// Speed of the control cycle: one WinchController::process for n = 2..5 while a move streams (setpoint,
 // supervision, the drive master), and the whole simulated cycle around it (loopback bus, simulated
 // drives). Instruction counts: run under callgrind with
-//   --toggle-collect='cdpr::control::WinchController::step*'
+//   --toggle-collect='cdpr::control::WinchController::process*'
 // and divide by the calls (tools/perf/ir-per-call.py); see README, "Speed".
 #include <benchmark/benchmark.h>
 
@@ -47,7 +47,7 @@ void run(benchmark::State& state, bool whole_cycle) {
     const MoveRequest r = rig.request(rig.pose_now(), towards_b ? s.b : s.a);
     towards_b = !towards_b;
     if (rig.check(r, move) != Status::kOk || rig.controller->submit(move) != Status::kOk) return false;
-    rig.cycle();  // the move starts
+    rig.process();  // the move starts
     return rig.controller->state() == control::ControllerState::kMoving;
   };
   if (!next_move()) {
@@ -61,10 +61,10 @@ void run(benchmark::State& state, bool whole_cycle) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     if (whole_cycle) {
-      rig.cycle();
+      rig.process();
     } else {
       rig.tx.clear();
-      benchmark::DoNotOptimize(rig.controller->step(rig.now, rig.rx.frames, rig.rx.count, rig.tx));
+      benchmark::DoNotOptimize(rig.controller->process(rig.now, rig.rx.frames, rig.rx.count, rig.tx));
     }
     const auto t1 = std::chrono::steady_clock::now();
     state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());

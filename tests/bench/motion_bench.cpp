@@ -52,7 +52,7 @@ void BM_SetpointUpdate(benchmark::State& state) {
   PlanReport report;
   Status st = plan_move(robot, r, plan, report);
   auto gen = std::make_unique<SetpointGenerator>();
-  if (st == Status::kOk) st = gen->start(robot, plan);
+  if (st == Status::kOk) st = gen->check_and_arm(robot, plan);
   if (st != Status::kOk) {
     state.SkipWithError(status_name(st));
     return;
@@ -63,11 +63,11 @@ void BM_SetpointUpdate(benchmark::State& state) {
   for (auto _ : state) {
     if (++k > cycles) {  // restart the move outside the timing
       state.PauseTiming();
-      gen->start(robot, plan);
+      gen->check_and_arm(robot, plan);
       k = 1;
       state.ResumeTiming();
     }
-    benchmark::DoNotOptimize(gen->update(k * 1e-3, s));
+    benchmark::DoNotOptimize(gen->process(k * 1e-3, s));
   }
 }
 BENCHMARK(BM_SetpointUpdate)->DenseRange(2, 5)->ComputeStatistics("max", worst);
@@ -133,7 +133,7 @@ void BM_DryRun(benchmark::State& state) {
     return;
   }
   auto gen = std::make_unique<SetpointGenerator>();
-  for (auto _ : state) benchmark::DoNotOptimize(gen->start(robot, plan));
+  for (auto _ : state) benchmark::DoNotOptimize(gen->check_and_arm(robot, plan));
 }
 BENCHMARK(BM_DryRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -143,7 +143,7 @@ BENCHMARK(BM_DryRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_GoalToFirstSetpoint(benchmark::State& state) {
   const Robot robot = test::bench_robot(4);
   const MoveRequest r = section6_request(state.range(0) == 1);
-  control::StepLimits limits;  // the prototype's winches are not the limit of this move
+  control::SetpointLimits limits;  // the prototype's winches are not the limit of this move
   limits.n = 4;
   limits.period = r.control_period;
   for (int i = 0; i < 4; ++i) limits.cable[i] = bus::WinchLimits{2.0, 20.0};
@@ -156,7 +156,7 @@ void BM_GoalToFirstSetpoint(benchmark::State& state) {
     Status st = plan_move(robot, r, *plan, report);
     if (st == Status::kOk) st = control::check_move(robot, limits, *plan, *move);
     if (st == Status::kOk) st = gen->arm(robot, move->plan());
-    if (st == Status::kOk) st = gen->update(0.0, first);
+    if (st == Status::kOk) st = gen->process(0.0, first);
     if (st != Status::kOk) {
       state.SkipWithError(status_message(st));
       return;

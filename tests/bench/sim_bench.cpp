@@ -2,7 +2,7 @@
 //  - BM_SimulationCycle/EA: one lock-step cycle (controller, loopback bus, simulated drives, the
 //    plant's RK4 substeps) while Section VI's shaped move shuttles, for three cable stiffnesses
 //    (the substeps grow with sqrt(EA)); 1 ms divided by the time is the speed over real time.
-//  - BM_TelemetryPush: what the control thread pays to report one cycle (after_step: SETPOINT,
+//  - BM_TelemetryPush: what the control thread pays to report one cycle (after_process: SETPOINT,
 //    DRIVES, BUS; push_plant; every cycle, the worst case), the publisher thread running on memq.
 #include <benchmark/benchmark.h>
 
@@ -35,7 +35,7 @@ struct SimRig {
       return false;
     if (sim.init(robot, sc, start.pose, start.lengths)) return false;
     at = start.pose;
-    for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
+    for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.process();
     return sim.controller().state() == control::ControllerState::kHolding;
   }
   // The next move of the shuttle, planned and submitted (outside any timing).
@@ -54,7 +54,7 @@ struct SimRig {
     at = next.pose;
     towards_b = !towards_b;
     if (sim.controller().submit(move) != Status::kOk) return false;
-    sim.cycle();  // the move starts, or is refused (then the shuttle is broken)
+    sim.process();  // the move starts, or is refused (then the shuttle is broken)
     return sim.controller().state() == control::ControllerState::kMoving;
   }
 };
@@ -71,7 +71,7 @@ void BM_SimulationCycle(benchmark::State& state) {
       break;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(rig.sim.cycle());
+    benchmark::DoNotOptimize(rig.sim.process());
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   state.counters["substeps"] = rig.sim.plant().substeps();
@@ -100,11 +100,11 @@ void BM_TelemetryPush(benchmark::State& state) {
       state.SkipWithError("a move was refused");
       break;
     }
-    rig.sim.cycle();  // untimed: the controller moves on
+    rig.sim.process();  // untimed: the controller moves on
     const auto t0 = std::chrono::steady_clock::now();
     plant.utime = static_cast<std::int64_t>(now);
     telemetry.push_plant(plant);
-    telemetry.after_step(now, rig.sim.controller(), cycle++);
+    telemetry.after_process(now, rig.sim.controller(), cycle++);
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     now += 1000;
   }

@@ -14,7 +14,7 @@
 
 #include "cdpr/command_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
-#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/lcm/command_decode.hpp"
 #include "cdpr/host/lcm/move_bounds.hpp"
 
 namespace {
@@ -29,13 +29,20 @@ cdpr::host::auth::Key fuzz_key() {
   return k;
 }
 
+// The controller the seeds are signed for (a fixed identity: the MAC binds it).
+cdpr::host::auth::PublicKey fuzz_controller() {
+  cdpr::host::auth::PublicKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0x30 + i);
+  return k;
+}
+
 }  // namespace
 
 #ifndef CDPR_WRITE_SEEDS
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using cdpr::host::auth::Check;
   static const cdpr::host::auth::Key key = fuzz_key();
-  cdpr::host::auth::Verifier verifier(kChannel, kNonce);
+  cdpr::host::auth::Verifier verifier(kChannel, fuzz_controller(), kNonce);
   if (verifier.add_key(key)) std::abort();
   const Check first = verifier.verify(data, static_cast<int>(size));
   if (first == Check::kOk) {
@@ -47,10 +54,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int cables = 2; cables <= 5; cables += 3) {
     cdpr::command_t cmd;
     cdpr::MoveRequest req;
-    std::string why;
-    const cdpr::Status st = cdpr::host::decode_command(data, static_cast<int>(size), cables, defaults, cmd, req, why);
-    if (st != cdpr::Status::kOk) {
-      if (why.empty()) std::abort();  // a refusal names its reason
+    const cdpr::host::Error e = cdpr::host::decode_command(data, static_cast<int>(size), cables, defaults, cmd, req);
+    if (e) {
+      if (e.message.empty()) std::abort();  // a refusal names its reason
       continue;
     }
     namespace b = cdpr::host::bounds;
@@ -85,7 +91,8 @@ int main(int argc, char** argv) {
     for (int s = 0; s < 2; ++s) {
       std::vector<std::uint8_t> buf;
       if (s == 0) {
-        buf = cdpr::host::auth::sign(key, kChannel, static_cast<std::int64_t>(i + 1), kNonce, seeds[i]);
+        buf = cdpr::host::auth::sign(key, fuzz_controller(), kChannel, static_cast<std::int64_t>(i + 1), kNonce,
+                                     seeds[i]);
       } else {
         cdpr::command_t plain = seeds[i];
         plain.sender = plain.counter = plain.nonce = 0;

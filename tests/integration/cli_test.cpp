@@ -424,7 +424,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   const CliRun none = cdpr("tune --robot " + user + move +
                            " --max-residual 1e-9 --alpha 0.5 --shapers zvd --T-steps 3 --jobs 1 --json");
   EXPECT_NE(none.exit_code, 0);
-  EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kNotFound");
+  EXPECT_EQ(nlohmann::json::parse(none.out)["status"], "kRefused");
 }
 
 // freq says how each cable runs over its pulley (swivel angle, wrapped arc, exit point, the world
@@ -494,7 +494,7 @@ TEST(Cli, FailuresExitNonZeroWithStatusAndError) {
       {"freq --robot " + robot("unibo-4cable") + " --pose 4 3 -0.5 0 0 0 --json", "kSlackCable"},
       {"freq --robot " + bad + " --pose 1 0 0 0 0 0 --json", "kInvalidRobot"},
       {"freq --robot " + robot("unibo-4cable") + " --lengths 1 2 3 --json", "kInvalidArgument"},
-      {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 nan 0 0 0 --json", "kInvalidArgument"},
+      {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 nan 0 0 0 --json", "kNotFinite"},
       {"freq --robot " + robot("unibo-4cable") + " --pose 1 0 -0.3 0 0 0 --controlled x y y e3 --json",
        "kInvalidArgument"},
       {"path --robot " + robot("unibo-4cable") + " --from 1 0 -0.3 0 0 0 --to 5 4 -0.3 0 0 0 --json", "kSlackCable"},

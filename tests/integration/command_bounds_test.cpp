@@ -19,6 +19,12 @@
 namespace cdpr {
 namespace {
 
+// The decoder's Error as the test reads it: its status, and its message in `why`.
+Status status_of(const host::Error& e, std::string& why) {
+  why = e.message;
+  return e.status;
+}
+
 const Vec6<double> kStart = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
 const Vec6<double> kGoal = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
 
@@ -26,7 +32,7 @@ TEST(GeneratorBounds, AHugeDurationIsOutOfRangeNotAnOverflowOrAnEmptyDryRun) {
   const Robot robot = test::load_robot("unibo-4cable");
   EquilibriumAnalysis start;
   ASSERT_EQ(analyse_at_controlled(robot, test::controlled(4), kStart, AnalysisOptions{}, start), Status::kOk);
-  control::StepLimits limits;
+  control::SetpointLimits limits;
   limits.n = 4;
   for (int i = 0; i < 4; ++i) limits.cable[i] = bus::WinchLimits{2.0, 10.0};
   for (double T : {1e17, 1e308}) {
@@ -61,8 +67,9 @@ std::string refusal(const cdpr::command_t& c, Status expected) {
   cdpr::command_t out;
   MoveRequest req;
   std::string why;
-  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, host::MoveDefaults{}, out, req, why),
-            expected)
+  EXPECT_EQ(
+      status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, host::MoveDefaults{}, out, req), why),
+      expected)
       << why;
   return why;
 }
@@ -100,11 +107,13 @@ TEST(CommandBounds, AGoalHoldsTheProgramsControlledCoordinates) {
   cdpr::command_t out;
   MoveRequest req;
   std::string why;
-  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, d, out, req, why), Status::kOk) << why;
+  ASSERT_EQ(status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, d, out, req), why), Status::kOk)
+      << why;
   EXPECT_EQ(req.controlled.dependent_at(3), 3);  // e1 held
   EXPECT_EQ(req.controlled.free_at(1), 5);       // e3 free
-  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, host::MoveDefaults{}, out, req, why),
-            Status::kOk);
+  ASSERT_EQ(
+      status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, host::MoveDefaults{}, out, req), why),
+      Status::kOk);
   EXPECT_EQ(req.controlled.dependent_at(3), 5);  // the default: x y z e3
 }
 

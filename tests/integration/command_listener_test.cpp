@@ -52,13 +52,12 @@ struct Heard {
     if (e->code == 100) refusals.push_back(e->text);
     events.push_back(*e);
   }
-  // The texts of the events from the `from`th on that answer `command` as cdpr-command --wait takes
-  // them (it hears only what comes after it sent the command).
-  std::vector<std::string> answers(std::int8_t command, std::size_t from) {
+  // The texts of the events that answer the command (sender, counter), as cdpr-command --wait takes them.
+  std::vector<std::string> answers(std::int64_t sender, std::int64_t counter) {
     std::lock_guard<std::mutex> lock(mutex);
     std::vector<std::string> out;
-    for (std::size_t k = from; k < events.size(); ++k)
-      if (host::answers_command(command, events[k])) out.push_back(events[k].name + ": " + events[k].text);
+    for (const auto& e : events)
+      if (e.command != 0 && e.sender == sender && e.counter == counter) out.push_back(e.name + ": " + e.text);
     return out;
   }
   std::size_t mark() {
@@ -73,7 +72,7 @@ struct Heard {
   }
   void on_nonce(const lcm::ReceiveBuffer*, const std::string&, const cdpr::nonce_t* n) {
     std::lock_guard<std::mutex> lock(mutex);
-    nonce = n->nonce;
+    nonce = n->current;
     ++nonces;
   }
   int count(const std::string& words) {
@@ -132,7 +131,7 @@ struct Rig {
   }
   void run(double seconds) {
     const long cycles = static_cast<long>(std::lround(seconds / sim.period()));
-    for (long k = 0; k < cycles; ++k) ASSERT_EQ(sim.cycle(), Status::kOk);
+    for (long k = 0; k < cycles; ++k) ASSERT_EQ(sim.process(), Status::kOk);
   }
   template <class F>
   bool wait_for(F done, int ms = 4000) {
@@ -154,7 +153,8 @@ struct Rig {
     return heard.nonce;
   }
   std::vector<std::uint8_t> sign(cdpr::command_t c, const host::auth::Key& k, const std::string& channel = "") {
-    return host::auth::sign(k, channel.empty() ? telemetry.prefix() + "COMMAND" : channel, ++counter, nonce(), c);
+    return host::auth::sign(k, telemetry.signer()->public_key(),
+                            channel.empty() ? telemetry.prefix() + "COMMAND" : channel, ++counter, nonce(), c);
   }
   void publish(const std::vector<std::uint8_t>& bytes) {
     telemetry.lcm()->publish(telemetry.prefix() + "COMMAND", bytes.data(), static_cast<unsigned>(bytes.size()));
@@ -203,16 +203,16 @@ TEST(CommandAuth, OnlyASignedFreshCommandMovesAndEachForgeryNamesItsCheck) {
   same_id.id = rig.key.id;
   bad.push_back(rig.sign(move_to(kGoal), same_id));                        // a forger who knows the sender id
   bad.push_back(std::vector<std::uint8_t>(good.begin(), good.end() - 8));  // truncated MAC
-  bad.push_back(rig.sign(move_to(kGoal), rig.key, "CDPR_SIM_COMMAND"));    // the simulation's
+  bad.push_back(rig.sign(move_to(kGoal), rig.key, "CDPR_SIM_COMMAND"));    // the simulation's channel
   for (const auto& b : bad) rig.publish(b);
   ASSERT_TRUE(rig.handled(bad.size()));
   rig.run(0.5);
   EXPECT_EQ(rig.sim.controller().state(), ControllerState::kHolding) << "a refused command moved the robot";
   rig.settle();
   EXPECT_EQ(rig.heard.count("not authenticated: unknown sender"), 2) << rig.heard.all();
-  EXPECT_EQ(rig.heard.count("not authenticated: bad MAC"), 1) << rig.heard.all();
+  // (another channel's MAC is a bad MAC: no second MAC is computed to say which channel it was for)
+  EXPECT_EQ(rig.heard.count("not authenticated: bad MAC"), 2) << rig.heard.all();
   EXPECT_EQ(rig.heard.count("not authenticated: truncated MAC"), 1) << rig.heard.all();
-  EXPECT_EQ(rig.heard.count("not authenticated: wrong channel prefix"), 1) << rig.heard.all();
   EXPECT_EQ(rig.commands.refused_by(host::auth::Check::kUnknownSender), 2u);
   // The good one moves; the same datagram again (same nonce and counter) is a replay.
   rig.publish(good);
@@ -280,8 +280,8 @@ TEST(StopPath, AQuickStopInAFloodOfResetsActsAtTheNextCycle) {
   rig.publish(rig.sign(command(cdpr::command_t::QUICK_STOP), rig.key));
   for (int k = 0; k < 100; ++k) rig.publish(rig.sign(command(cdpr::command_t::RESET), rig.key));
   ASSERT_TRUE(rig.handled(before + 201));
-  ASSERT_EQ(rig.sim.cycle(), Status::kOk);  // one cycle: the latched quick stop acts in it
-  ASSERT_EQ(rig.sim.cycle(), Status::kOk);
+  ASSERT_EQ(rig.sim.process(), Status::kOk);  // one cycle: the latched quick stop acts in it
+  ASSERT_EQ(rig.sim.process(), Status::kOk);
   EXPECT_EQ(rig.sim.controller().state(), ControllerState::kFault);
   rig.run(3.0);
   EXPECT_EQ(rig.sim.controller().moves_completed(), 0u) << "the move completed despite the quick stop";
@@ -309,48 +309,48 @@ TEST(StopPath, AGoalOfT1e9IsRefusedNamingTAndAStopAndAShutdownAfterItAct) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
 }
 
-// cdpr-command --wait printed "no answer" (exit 1) for a STOP and a SHUTDOWN that were carried out:
-// it took only a move's events and refusals. Each command's answer is the controller's event for it.
-TEST(StopPath, AStopAndAShutdownAreAnsweredByTheControllersEventsForThem) {
+// cdpr-command --wait printed "no answer" (exit 1) for a STOP and a SHUTDOWN that were carried out,
+// and took any refusal as its answer: each command's answer is the controller's event for it, naming
+// the command (sender, counter), and no other event names it.
+TEST(StopPath, EachCommandIsAnsweredByTheControllersEventForItNamingIt) {
   Rig rig;
   rig.build_secure();
-  rig.settle();
-  std::size_t sent = rig.heard.mark();
+  const std::int64_t me = rig.key.id;
   rig.publish(rig.sign(move_to(kGoal), rig.key));
+  const std::int64_t move = rig.counter;
   ASSERT_TRUE(rig.run_until(ControllerState::kMoving)) << rig.heard.all();
   rig.settle();
-  EXPECT_EQ(rig.heard.answers(cdpr::command_t::MOVE, sent).size(), 1u) << rig.heard.names();
-  EXPECT_TRUE(rig.heard.answers(cdpr::command_t::STOP, sent).empty()) << "a move's start is no stop's answer";
+  const std::vector<std::string> started = rig.heard.answers(me, move);
+  ASSERT_EQ(started.size(), 1u) << rig.heard.names();
+  EXPECT_NE(started[0].find("move started"), std::string::npos) << started[0];
   rig.run(0.3);
-  rig.settle();
-  sent = rig.heard.mark();
   rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
+  const std::int64_t stop = rig.counter;
   ASSERT_TRUE(rig.run_until(ControllerState::kMoving, true));
   rig.settle();
-  const std::vector<std::string> stop = rig.heard.answers(cdpr::command_t::STOP, sent);
-  ASSERT_EQ(stop.size(), 1u) << rig.heard.names();
-  EXPECT_NE(stop[0].find("shaped stop along the path"), std::string::npos) << stop[0];
-  EXPECT_TRUE(rig.heard.answers(cdpr::command_t::SHUTDOWN, sent).empty()) << rig.heard.names();
+  const std::vector<std::string> stopped = rig.heard.answers(me, stop);
+  ASSERT_EQ(stopped.size(), 1u) << rig.heard.names();
+  EXPECT_NE(stopped[0].find("shaped stop along the path"), std::string::npos) << stopped[0];
+  EXPECT_EQ(rig.heard.answers(me, move).size(), 1u) << "a stop's event answered the move too";
   rig.run(3.0);
   ASSERT_EQ(rig.sim.controller().state(), ControllerState::kHolding);
   // A STOP while holding is refused by the controller's gate: that refusal is its answer.
-  rig.settle();
-  sent = rig.heard.mark();
   rig.publish(rig.sign(command(cdpr::command_t::STOP), rig.key));
+  const std::int64_t idle_stop = rig.counter;
   ASSERT_TRUE(rig.handled(3));
   rig.run(0.05);
   rig.settle();
-  const std::vector<std::string> refused = rig.heard.answers(cdpr::command_t::STOP, sent);
+  const std::vector<std::string> refused = rig.heard.answers(me, idle_stop);
   ASSERT_EQ(refused.size(), 1u) << rig.heard.names();
   EXPECT_NE(refused[0].find("command refused: stop"), std::string::npos) << refused[0];
-  sent = rig.heard.mark();
   rig.publish(rig.sign(command(cdpr::command_t::SHUTDOWN), rig.key));
+  const std::int64_t shutdown = rig.counter;
   ASSERT_TRUE(rig.run_until(ControllerState::kShutdown));
   rig.run(0.05);
   rig.settle();
-  const std::vector<std::string> shutdown = rig.heard.answers(cdpr::command_t::SHUTDOWN, sent);
-  ASSERT_EQ(shutdown.size(), 1u) << rig.heard.names();
-  EXPECT_NE(shutdown[0].find("drives disabled"), std::string::npos) << shutdown[0];
+  const std::vector<std::string> off = rig.heard.answers(me, shutdown);
+  ASSERT_EQ(off.size(), 1u) << rig.heard.names();
+  EXPECT_NE(off[0].find("drives disabled"), std::string::npos) << off[0];
 }
 
 TEST(StopPath, AGoalArrivingWhileAnotherIsPlannedIsRefusedAsBusy) {

@@ -89,16 +89,16 @@ TEST_P(EachRobot, AMoveIsAcceptedStreamedAsCheckedAndCompleted) {
   // The stream is the dry run itself: replay it with a fresh generator and compare every setpoint.
   auto replay = std::make_unique<SetpointGenerator>();
   ASSERT_EQ(replay->arm(rig.robot, move.plan()), Status::kOk);
-  rig.cycle();
+  rig.process();
   ASSERT_EQ(rig.controller->state(), ControllerState::kMoving);
   long k = 0;
   double worst = 0.0;
   while (rig.controller->state() == ControllerState::kMoving && k < 20000) {
     Setpoint expected;
-    ASSERT_EQ(replay->update(static_cast<double>(k) * rig.controller->period(), expected), Status::kOk);
+    ASSERT_EQ(replay->process(static_cast<double>(k) * rig.controller->period(), expected), Status::kOk);
     for (int i = 0; i < rig.robot.n; ++i)
       worst = std::fmax(worst, std::fabs(expected.lengths[i] - rig.controller->commanded_lengths()[i]));
-    rig.cycle();
+    rig.process();
     ++k;
   }
   EXPECT_EQ(worst, 0.0);  // bit for bit
@@ -108,7 +108,7 @@ TEST_P(EachRobot, AMoveIsAcceptedStreamedAsCheckedAndCompleted) {
   EXPECT_EQ(rig.count(EventCode::kMoveCompleted), 1);
   EXPECT_EQ(rig.count(EventCode::kFault), 0);
   // The winches hold where the dry run said they would, and the drives got there.
-  for (int i = 0; i < 20; ++i) rig.cycle();
+  for (int i = 0; i < 20; ++i) rig.process();
   for (int i = 0; i < rig.robot.n; ++i) {
     EXPECT_NEAR(rig.controller->commanded_lengths()[i], move.report().tensions.held_lengths[i], 1e-12);
     EXPECT_NEAR(rig.drives.length(i), move.report().tensions.held_lengths[i], 1e-4);
@@ -129,7 +129,7 @@ TEST_P(EachRobot, ASequenceOfMovesStartsEachWhereTheLastLeftTheWinches) {
     control::CheckedMove move;
     ASSERT_EQ(rig.check(rig.request(rig.pose_now(), goals[m]), move), Status::kOk) << m;
     ASSERT_EQ(rig.controller->submit(move), Status::kOk) << m;
-    rig.cycle();
+    rig.process();
     ASSERT_EQ(rig.controller->state(), ControllerState::kMoving) << m;  // accepted: at its start lengths
     ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 20000)) << m;
   }
@@ -153,7 +153,7 @@ struct Section6 : ::testing::Test {
   void expect_refused_by_the_controller(const control::CheckedMove& move) {
     const VecN<double> before = rig.controller->commanded_lengths();
     EXPECT_EQ(rig.controller->submit(move), Status::kRefused);
-    for (int k = 0; k < 50; ++k) rig.cycle();
+    for (int k = 0; k < 50; ++k) rig.process();
     EXPECT_EQ(rig.controller->state(), ControllerState::kHolding);
     const control::Event* e = rig.last(EventCode::kCommandRefused);
     ASSERT_NE(e, nullptr);
@@ -204,7 +204,7 @@ TEST_F(Section6, AMoveFromOtherLengthsIsRefusedAtItsStartNamingTheCable) {
   control::CheckedMove move;  // accepted, but planned from somewhere else
   ASSERT_EQ(rig.check(rig.request(test::pose(0.46, -0.72, -0.37, 0, 0, 0.12), kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.controller->state(), ControllerState::kHolding);
   const control::Event* e = rig.last(EventCode::kMoveRefused);
   ASSERT_NE(e, nullptr);
@@ -220,18 +220,18 @@ TEST_F(Section6, AMoveCheckedAgainstOtherLimitsOrWhileMovingIsRefused) {
   Plan plan;
   PlanReport report;
   ASSERT_EQ(plan_move(rig.robot, rig.request(rig.start_pose, kRobots[0].to), plan, report), Status::kOk);
-  control::StepLimits generous = rig.controller->limits();
+  control::SetpointLimits generous = rig.controller->limits();
   for (int i = 0; i < 4; ++i) generous.cable[i].max_accel = 100.0;
   ASSERT_EQ(control::check_move(rig.robot, generous, plan, move), Status::kOk);
   EXPECT_EQ(rig.controller->submit(move), Status::kInvalidArgument);
   ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
   EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);  // one pending already
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.controller->submit(move), Status::kWrongState);  // moving
   EXPECT_EQ(rig.controller->reset_fault(), Status::kWrongState);
   EXPECT_EQ(rig.controller->start(), Status::kWrongState);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.count(EventCode::kCommandRefused), 5);
 }
 
@@ -242,11 +242,11 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
   control::CheckedMove move;
   ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
-  while (rig.controller->move_time() < 0.8) rig.cycle();
+  while (rig.controller->move_time() < 0.8) rig.process();
   rig.drives.drive(2).inject_emergency(0x7121);  // motor blocked, on cable 3
   int cycles = 0;
   while (rig.controller->state() == ControllerState::kMoving && cycles < 50) {
-    rig.cycle();
+    rig.process();
     ++cycles;
   }
   ASSERT_EQ(rig.controller->state(), ControllerState::kFault);
@@ -261,7 +261,7 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
   const control::Event* a = rig.last(EventCode::kMoveAborted);
   ASSERT_NE(a, nullptr);
   EXPECT_NEAR(a->at, 0.8, 0.01);
-  rig.cycle();
+  rig.process();
   for (int i = 0; i < 4; ++i)
     if (i != 2) {
       EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kQuickStopActive) << i;
@@ -275,7 +275,7 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
   ASSERT_EQ(rig.controller->reset_fault(), Status::kOk);
   int reacting = 0;
   for (; reacting < 1000 && rig.drives.drive(2).state() == bus::DriveState::kFaultReactionActive; ++reacting) {
-    rig.cycle();
+    rig.process();
     EXPECT_NE(rig.controller->state(), ControllerState::kHolding);
   }
   EXPECT_GT(reacting, 10);  // the ramp's time (v/a), and the reset waited for it
@@ -285,7 +285,7 @@ TEST_F(Section6, ADriveFaultMidMoveQuickStopsEveryDriveInThatCycleAndAbortsTheMo
       if (rig.drives.drive(i).speed_counts_per_s() != 0.0) return true;
     return false;
   };
-  for (int k = 0; k < 1000 && moving(); ++k) rig.cycle();
+  for (int k = 0; k < 1000 && moving(); ++k) rig.process();
   std::int32_t stood[4];
   for (int i = 0; i < 4; ++i) stood[i] = rig.drives.drive(i).position();
   ASSERT_TRUE(rig.run_until(ControllerState::kHolding, 2000));
@@ -303,9 +303,9 @@ TEST_F(Section6, QuickStopIsTheDrivesOwnAndLatches) {
   control::CheckedMove move;
   ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
-  while (rig.controller->move_time() < 0.5) rig.cycle();
+  while (rig.controller->move_time() < 0.5) rig.process();
   ASSERT_EQ(rig.controller->quick_stop(), Status::kOk);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.controller->state(), ControllerState::kFault);
   EXPECT_TRUE(rig.quick_stopped_all());
   EXPECT_EQ(rig.count(EventCode::kQuickStop), 1);
@@ -318,9 +318,9 @@ TEST_F(Section6, AStopDuringAMoveIsShapedAndEndsAtRestShortOfTheGoal) {
   control::CheckedMove move;
   ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
-  while (rig.controller->move_time() < 0.9) rig.cycle();
+  while (rig.controller->move_time() < 0.9) rig.process();
   ASSERT_EQ(rig.controller->stop_move(), Status::kOk);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.controller->state(), ControllerState::kStopping);
   const control::Event* s = rig.last(EventCode::kStopStarted);
   ASSERT_NE(s, nullptr);
@@ -341,7 +341,7 @@ TEST_F(Section6, ShutdownDisablesEveryDrive) {
   bring_up();
   ASSERT_EQ(rig.controller->shutdown(), Status::kOk);
   ASSERT_TRUE(rig.run_until(ControllerState::kShutdown, 10));
-  rig.cycle();
+  rig.process();
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(rig.drives.drive(i).state(), bus::DriveState::kSwitchOnDisabled);
     EXPECT_EQ(rig.drives.drive(i).nmt(), bus::NmtState::kStopped);
@@ -362,14 +362,14 @@ TEST_F(Section6, TheDrivesStopWithinTheirConsumerTimeWhenTheControllerDiesMidMov
   control::CheckedMove move;
   ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
   ASSERT_EQ(rig.controller->submit(move), Status::kOk);
-  while (rig.controller->move_time() < 0.7) rig.cycle();
+  while (rig.controller->move_time() < 0.7) rig.process();
   // The controller dies mid-move: no more steps, no more frames; the drives live on.
   rig.controller_alive = false;
   const std::uint64_t died = rig.now;
   std::uint64_t faulted = 0;
   std::int32_t frozen[4] = {};
   for (int k = 0; k < 1000; ++k) {
-    rig.cycle();
+    rig.process();
     bool all = true;
     for (int i = 0; i < 4; ++i) all = all && rig.drives.drive(i).state() == bus::DriveState::kFault;
     if (all && !faulted) {
@@ -400,14 +400,14 @@ TEST_F(Section6, TheDrivesStopWithinTheirConsumerTimeWhenTheControllerDiesMidMov
 // At rest no SYNC loss is a reason to stop: the heartbeat's consumer time is what notices.
 TEST_F(Section6, AtRestTheDrivesFaultAtTheirConsumerTimeWhenTheMastersHeartbeatStops) {
   bring_up();
-  for (int k = 0; k < 100; ++k) rig.cycle();
+  for (int k = 0; k < 100; ++k) rig.process();
   rig.controller_alive = false;
   const std::uint64_t died = rig.now;
   std::uint64_t faulted = 0;
   std::int32_t stood[4] = {};
   for (int i = 0; i < 4; ++i) stood[i] = rig.drives.drive(i).position();
   for (int k = 0; k < 1000 && !faulted; ++k) {
-    rig.cycle();
+    rig.process();
     bool all = true;
     for (int i = 0; i < 4; ++i) all = all && rig.drives.drive(i).state() == bus::DriveState::kFault;
     if (all) faulted = rig.now;
@@ -429,12 +429,12 @@ TEST_F(Section6, AtRestTheDrivesFaultAtTheirConsumerTimeWhenTheMastersHeartbeatS
 
 // ---- the per-cycle limit check --------------------------------------------------------------------
 
-TEST(StepSupervisor, ChecksEveryStepAndNamesTheFirstCableOverALimit) {
-  control::StepLimits limits;
+TEST(SetpointSupervisor, ChecksEveryStepAndNamesTheFirstCableOverALimit) {
+  control::SetpointLimits limits;
   limits.n = 3;
   limits.period = 1e-3;
   for (int i = 0; i < 3; ++i) limits.cable[i] = bus::WinchLimits{0.5, 5.0};
-  control::StepSupervisor s;
+  control::SetpointSupervisor s;
   ASSERT_EQ(s.init(limits), Status::kOk);
   double l[3] = {1.0, 2.0, 3.0};
   s.reset(l);
@@ -460,7 +460,7 @@ TEST(StepSupervisor, ChecksEveryStepAndNamesTheFirstCableOverALimit) {
   EXPECT_EQ(v.limit, 0.5);
   double nan[3] = {l[0], std::nan(""), l[2]};
   EXPECT_EQ(s.check(nan, 0.101, v), Status::kNotFinite);
-  control::StepLimits bad = limits;
+  control::SetpointLimits bad = limits;
   bad.cable[1].max_accel = 0.0;
   EXPECT_EQ(s.init(bad), Status::kInvalidArgument);
 }

@@ -43,7 +43,7 @@ TEST(DriveMaster, StreamsTargetsAndReadsPositionsBack) {
     double l[4];
     for (int i = 0; i < 4; ++i) l[i] = start[i] + 0.05 * std::sin(2 * kPi * 0.5 * k * 1e-3) * (i % 2 ? 1 : -1);
     ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
-    rig.cycle();
+    rig.process();
   }
   for (int i = 0; i < 4; ++i) {
     const double target = rig.config.drive[i].winch.to_length(rig.master.drive(i).target_counts);
@@ -51,7 +51,7 @@ TEST(DriveMaster, StreamsTargetsAndReadsPositionsBack) {
   }
   EXPECT_EQ(rig.master.state(), MasterState::kOperational);
   // A length the counts cannot hold, or NaN, is refused and the targets stay (speed and acceleration
-  // are the controller's to supervise: control/step_supervisor.hpp).
+  // are the controller's to supervise: control/setpoint_supervisor.hpp).
   std::int32_t before[4];
   for (int i = 0; i < 4; ++i) before[i] = rig.master.drive(i).target_counts;
   double bad[4];
@@ -75,11 +75,11 @@ TEST(DriveMaster, EveryCycleSendsItsTargetsWithOneSync) {
   std::uint64_t k = 0;
   // The clock the master sees: the cycle's scheduled time plus how late it woke, from the bring-up
   // on (the SYNCs start in whichever cycle the enabling begins).
-  const auto jittered_cycle = [&] {
+  const auto jittered_process = [&] {
     rig.now = t0 + (++k) * rig.config.sync_period_us + late(rng);
-    rig.cycle();
+    rig.process();
   };
-  while (rig.master.state() != MasterState::kOperational && k < 2000) jittered_cycle();
+  while (rig.master.state() != MasterState::kOperational && k < 2000) jittered_process();
   ASSERT_EQ(rig.master.state(), MasterState::kOperational);
   double start[4];
   for (int i = 0; i < 4; ++i) start[i] = rig.master.actual_length(i);
@@ -87,7 +87,7 @@ TEST(DriveMaster, EveryCycleSendsItsTargetsWithOneSync) {
     double l[4];
     for (int i = 0; i < 4; ++i) l[i] = start[i] + 1e-5 * c;  // a new target every cycle
     ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
-    jittered_cycle();
+    jittered_process();
     int syncs = 0, targets = 0;
     bool sync_last = false;
     for (int f = 0; f < rig.last_tx.count; ++f) {
@@ -114,11 +114,11 @@ class FaultInjection : public ::testing::TestWithParam<Injection> {};
 TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
   LoopbackRig rig(4);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
-  for (int k = 0; k < 20; ++k) rig.cycle();
+  for (int k = 0; k < 20; ++k) rig.process();
   GetParam().inject(rig);
   int cycles = 0;
   while (rig.master.state() == MasterState::kOperational && cycles < 1000) {
-    rig.cycle();
+    rig.process();
     ++cycles;
   }
   ASSERT_EQ(rig.master.state(), MasterState::kFault);
@@ -126,7 +126,7 @@ TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
   EXPECT_TRUE(rig.quick_stopped_all());
   EXPECT_EQ(rig.master.fault().cause, GetParam().cause) << bus::fault_cause_name(rig.master.fault().cause);
   EXPECT_EQ(rig.master.fault().drive, 2);  // node 3, the one at fault
-  rig.cycle();
+  rig.process();
   // Every drive still listening got it; a rebooted one is pre-operational and disabled anyway.
   for (int di = 0; di < rig.count(); ++di) {
     const auto& d = rig.drive(di);
@@ -139,7 +139,7 @@ TEST_P(FaultInjection, QuickStopsEveryDriveInTheSameCycleAndLatches) {
   // Latched: streaming is refused until an explicit reset.
   double l[4] = {1, 1, 1, 1};
   EXPECT_EQ(rig.master.set_target_lengths(l, 4), Status::kWrongState);
-  for (int k = 0; k < 50; ++k) rig.cycle();
+  for (int k = 0; k < 50; ++k) rig.process();
   EXPECT_EQ(rig.master.state(), MasterState::kFault);
 }
 
@@ -158,7 +158,7 @@ INSTANTIATE_TEST_SUITE_P(
                     for (int k = 0; k < 1000; ++k) {  // keep moving: the frozen drive falls behind
                       for (int i = 0; i < 4; ++i) l[i] += 0.0009;
                       if (r.master.set_target_lengths(l, 4) != Status::kOk) break;
-                      r.cycle();
+                      r.process();
                     }
                   }},
         Injection{"tpdo", FaultCause::kMissedTpdo, [](LoopbackRig& r) { r.drive(2).silence_tpdo(true); }}),
@@ -171,7 +171,7 @@ TEST(DriveMaster, ResetAfterAFaultReEnablesWithoutAJump) {
   ASSERT_TRUE(rig.run_until(MasterState::kFault, 20));
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kEmergency);
   EXPECT_EQ(rig.master.fault().detail, 0x2310u);
-  for (int k = 0; k < 10; ++k) rig.cycle();
+  for (int k = 0; k < 10; ++k) rig.process();
   ASSERT_EQ(rig.master.reset_fault(), Status::kOk);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 500)) << bus::fault_cause_name(rig.master.fault().cause);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drive(i).position());
@@ -189,8 +189,8 @@ TEST(DriveMaster, ShutdownDisablesAndStops) {
   LoopbackRig rig(3);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
   ASSERT_EQ(rig.master.shutdown(), Status::kOk);
-  rig.cycle();
-  rig.cycle();
+  rig.process();
+  rig.process();
   EXPECT_EQ(rig.master.state(), MasterState::kStopped);
   for (int di = 0; di < rig.count(); ++di) {
     const auto& d = rig.drive(di);
@@ -213,7 +213,7 @@ TEST(DriveMaster, MalformedFramesAreIgnoredAndCounted) {
   bus::CanFrame err = bus::make_frame(0x000, b, 8);
   err.can_id |= bus::kCanErrFlag;
   noise->send(err);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.master.state(), MasterState::kOperational);
   EXPECT_GE(rig.master.counters().ignored_frames, 3u);
   EXPECT_EQ(rig.master.counters().error_frames, 1u);  // an error frame without bus-off: counted, not a fault
@@ -228,7 +228,7 @@ TEST(DriveMaster, BusOffIsAFaultOfTheWholeBus) {
   bus::CanFrame busoff = bus::make_frame(0, b, 8);
   busoff.can_id = bus::kCanErrFlag | bus::kCanErrBusOff;
   controller->send(busoff);
-  rig.cycle();
+  rig.process();
   EXPECT_EQ(rig.master.state(), MasterState::kFault);
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kBusOff);
   EXPECT_EQ(rig.master.fault().drive, -1);
@@ -248,7 +248,7 @@ TEST(DriveMasterPacked, BringsUpStreamsAndSupervisesWithTheLeanLayout) {
   for (int k = 0; k < 300; ++k) {
     for (int i = 0; i < 4; ++i) l[i] += (i % 2 ? 3e-4 : -3e-4);
     ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
-    rig.cycle();
+    rig.process();
     // Each SYNC cycle: two 8-byte target frames and the SYNC; every 50th the master's heartbeat;
     // nothing else from the master.
     int rpdo = 0, sync = 0, heartbeat = 0, other = 0;
@@ -293,7 +293,7 @@ TEST(DriveMasterPacked, OddDriveCountSendsAHalfEmptyLastFrame) {
   double l[3];
   for (int i = 0; i < 3; ++i) l[i] = rig.master.actual_length(i) + 1e-4;
   ASSERT_EQ(rig.master.set_target_lengths(l, 3), Status::kOk);
-  for (int k = 0; k < 50; ++k) rig.cycle();
+  for (int k = 0; k < 50; ++k) rig.process();
   for (int i = 0; i < 3; ++i) EXPECT_EQ(rig.drive(i).target(), rig.master.drive(i).target_counts);
 }
 
@@ -308,8 +308,8 @@ TEST(DriveMaster, ExtremePositionsAreAFollowingErrorNotAnOverflow) {
   bus::put_u16(b, 0x0027);
   bus::put_u32(b + 2, 0x80000000u);  // INT32_MIN
   liar->send(bus::make_frame(bus::kTpdo1Base + 1, b, 6));
-  rig.cycle();
-  rig.cycle();
+  rig.process();
+  rig.process();
   EXPECT_EQ(rig.master.state(), MasterState::kFault);
   EXPECT_EQ(rig.master.fault().cause, FaultCause::kFollowingError);
   EXPECT_EQ(rig.master.fault().drive, 0);

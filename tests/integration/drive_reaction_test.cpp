@@ -37,7 +37,7 @@ struct ReactionRig : test::BusRig {
       double l[kDrives];
       for (int i = 0; i < kDrives; ++i) l[i] = start[i] + (i % 2 ? 1.0 : -1.0) * kSpeed * k * 1e-3;
       ASSERT_EQ(master.set_target_lengths(l, kDrives), Status::kOk);
-      cycle();
+      process();
     }
   }
   bool all_still() {
@@ -66,7 +66,7 @@ TEST(DriveReactions, AKilledMasterLeavesEveryDriveSlowingDownOnTheQuickStopRamp)
   rig.move(400);
   rig.master_alive = false;
   const std::uint64_t died = rig.now;
-  for (int k = 0; k < 400; ++k) rig.cycle();  // past the consumer time (200 ms)
+  for (int k = 0; k < 400; ++k) rig.process();  // past the consumer time (200 ms)
   for (int i = 0; i < kDrives; ++i) {
     const host::DriveReaction& r = rig.drive(i).last_reaction();
     ASSERT_TRUE(r.happened) << i;
@@ -94,9 +94,9 @@ TEST(DriveReactions, AKilledMasterLeavesEveryDriveSlowingDownOnTheQuickStopRamp)
 TEST(DriveReactions, AtRestTheConsumerTimeDecides) {
   ReactionRig rig(6, 2);
   ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
-  for (int k = 0; k < 100; ++k) rig.cycle();
+  for (int k = 0; k < 100; ++k) rig.process();
   rig.master_alive = false;
-  for (int k = 0; k < 400; ++k) rig.cycle();
+  for (int k = 0; k < 400; ++k) rig.process();
   for (int i = 0; i < kDrives; ++i) {
     EXPECT_EQ(rig.drive(i).sync_losses(), 0) << i;
     EXPECT_EQ(rig.drive(i).master_heartbeats_lost(), 1) << i;
@@ -111,14 +111,14 @@ TEST(DriveReactions, AFaultMidMoveSlowsDownOnTheRampByV2Over2A) {
   rig.move(400);
   rig.drive(2).inject_emergency(0x2310);  // CiA 301: continuous over-current
   const std::uint64_t t0 = rig.now;
-  rig.cycle();
+  rig.process();
   const host::DriveReaction& r = rig.drive(2).last_reaction();
   ASSERT_TRUE(r.happened);
   EXPECT_TRUE(r.fault);
   const double v = kSpeed * rig.counts_per_metre(2), a = kAccel * rig.counts_per_metre(2);
   EXPECT_NEAR(std::fabs(r.speed_counts_per_s), v, 1000.0);  // whole counts: ±1 count per 1 ms period
   EXPECT_EQ(rig.drive(2).state(), DriveState::kFaultReactionActive);
-  for (int k = 0; k < 1000 && rig.drive(2).speed_counts_per_s() != 0.0; ++k) rig.cycle();
+  for (int k = 0; k < 1000 && rig.drive(2).speed_counts_per_s() != 0.0; ++k) rig.process();
   EXPECT_EQ(rig.drive(2).state(), DriveState::kFault);
   const double stop_s = (static_cast<double>(r.stopped_us) - static_cast<double>(t0)) * 1e-6;
   const double speed = std::fabs(r.speed_counts_per_s);
@@ -134,7 +134,7 @@ TEST(DriveReactions, FaultReactionZeroDisablesAtOnce) {
   ReactionRig rig(6, 0);
   rig.move(400);
   rig.drive(1).inject_emergency(0x2310);
-  rig.cycle();
+  rig.process();
   const host::DriveReaction& r = rig.drive(1).last_reaction();
   ASSERT_TRUE(r.happened);
   EXPECT_EQ(r.option, 0);
@@ -150,7 +150,7 @@ TEST(DriveReactions, QuickStopOptionsSixAndTwo) {
     ReactionRig rig(option, 2);
     rig.move(400);
     ASSERT_EQ(rig.master.quick_stop(0), Status::kOk);
-    for (int k = 0; k < 1000 && (!rig.drive(0).last_reaction().happened || !rig.all_still()); ++k) rig.cycle();
+    for (int k = 0; k < 1000 && (!rig.drive(0).last_reaction().happened || !rig.all_still()); ++k) rig.process();
     for (int i = 0; i < kDrives; ++i) {
       const host::DriveReaction& r = rig.drive(i).last_reaction();
       ASSERT_TRUE(r.happened) << option << " " << i;

@@ -38,7 +38,7 @@ struct TorqueRig {
     EXPECT_EQ(analyse_at_controlled(robot, test::controlled(4), kFrom, {}, start), Status::kOk);
     start_pose = start.pose;
     EXPECT_FALSE(sim.init(robot, sc, start.pose, start.lengths));
-    for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
+    for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.process();
     EXPECT_EQ(sim.controller().state(), control::ControllerState::kHolding);
   }
   // The per mille the tension alone gives (r / gear at the motor).
@@ -66,7 +66,7 @@ TEST(DriveTorque, AtRestTheDrivesReportTheTensionsTheyHold) {
   host::DriveTorqueSettings t;
   t.torque_noise = 0.0;
   TorqueRig rig(t);
-  for (int k = 0; k < 500; ++k) rig.sim.cycle();  // settled on its elastic cables
+  for (int k = 0; k < 500; ++k) rig.sim.process();  // settled on its elastic cables
   for (int i = 0; i < 4; ++i) {
     const host::VirtualDrive& d = rig.sim.drives().drive(i);
     EXPECT_GT(rig.sim.plant().tensions()[i], 5.0) << "cable " << i + 1;
@@ -86,7 +86,7 @@ TEST(DriveTorque, MovingTheFrictionShowsWithTheMotionsSign) {
   ASSERT_TRUE(rig.start_move());
   int winding_in = 0, paying_out = 0;
   for (int k = 0; k < 2000; ++k) {
-    ASSERT_EQ(rig.sim.cycle(), Status::kOk);
+    ASSERT_EQ(rig.sim.process(), Status::kOk);
     for (int i = 0; i < 4; ++i) {
       const host::VirtualDrive& d = rig.sim.drives().drive(i);
       const double v = d.speed_counts_per_s();
@@ -111,11 +111,11 @@ TEST(DriveTorque, TheNoiseHasItsRmsAndTheValuesArePerMille) {
   t.torque_noise = 3.0;
   t.coulomb_friction = 0.0;
   TorqueRig rig(t);
-  for (int k = 0; k < 300; ++k) rig.sim.cycle();
+  for (int k = 0; k < 300; ++k) rig.sim.process();
   double sum = 0.0, sum2 = 0.0;
   const int samples = 4000;
   for (int k = 0; k < samples; ++k) {
-    rig.sim.cycle();
+    rig.sim.process();
     const double e = rig.sim.drives().drive(0).torque_actual() - rig.ideal(0, t);
     sum += e;
     sum2 += e * e;
@@ -132,14 +132,14 @@ TEST(DriveTorque, TheMasterMapsItAndReadsIt) {
   host::DriveTorqueSettings t;
   t.torque_noise = 0.0;
   TorqueRig rig(t, true);
-  for (int k = 0; k < 500; ++k) rig.sim.cycle();
+  for (int k = 0; k < 500; ++k) rig.sim.process();
   for (int i = 0; i < 4; ++i) {
     const bus::DriveStatus& seen = rig.sim.controller().master().drive(i);
     EXPECT_EQ(seen.torque_permille, rig.sim.drives().drive(i).torque_actual()) << "cable " << i + 1;
     EXPECT_GT(seen.torque_permille, 50) << "cable " << i + 1;
   }
   TorqueRig unmapped(t, false);
-  for (int k = 0; k < 100; ++k) unmapped.sim.cycle();
+  for (int k = 0; k < 100; ++k) unmapped.sim.process();
   EXPECT_EQ(unmapped.sim.controller().master().drive(0).torque_permille, 0) << "not mapped, not read";
   bus::BusConfig plain{4, 1000.0, 1e6, false, 10.0, 20.0, false}, with = plain;
   with.torque = true;
@@ -173,11 +173,11 @@ TEST(DriveTorque, ADriveWithoutTheRatedTorqueIsNoFault) {
   bus::FrameBuffer tx;
   m.begin_cycle(1000, &tx);
   m.enter(bus::MasterState::kConfiguring);
-  EXPECT_EQ(c.process(1000, 500000, 0, m), bus::SdoConfigurator::Step::kBusy);  // the write
+  EXPECT_EQ(c.process(1000, 500000, 0, m), bus::SdoConfigurator::Progress::kBusy);  // the write
   bus::SdoResponse ok;
   ok.index = 0x6060;
   EXPECT_TRUE(c.on_response(ok, 0, m));
-  EXPECT_EQ(c.process(2000, 500000, 0, m), bus::SdoConfigurator::Step::kBusy);  // the upload
+  EXPECT_EQ(c.process(2000, 500000, 0, m), bus::SdoConfigurator::Progress::kBusy);  // the upload
   std::uint8_t node = 0;
   bus::SdoRequest sent;
   ASSERT_TRUE(bus::decode_sdo_request(tx.frames[tx.count - 1], node, sent));

@@ -62,8 +62,8 @@ TEST(ElasticTension, AxialModesAreThePlantsFastModes) {
     ps.cable_damping = 0.0;
     ps.linear_damping = ps.angular_damping = 0.0;
     host::Plant plant;
-    std::string error;
-    ASSERT_EQ(plant.init(robot, ps, 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
+    const host::Error init_error = plant.init(robot, ps, 1e-3, eq.lengths, eq.pose);
+    ASSERT_FALSE(init_error) << init_error.message;
     const Eigen::EigenSolver<Eigen::MatrixXd> eig(plant.linearised(eq.lengths.data()), false);
     std::vector<double> w;
     for (int k = 0; k < 12; ++k)
@@ -99,7 +99,7 @@ TEST(ElasticTension, RigidLimitIsTodaysPrediction) {
     ASSERT_EQ(plan_move(robot, r, plan, report), Status::kOk);
     SetpointGenerator gen;
     TensionPrediction p;
-    ASSERT_EQ(gen.start(robot, plan, &p), Status::kOk);
+    ASSERT_EQ(gen.check_and_arm(robot, plan, &p), Status::kOk);
     ASSERT_TRUE(p.elastic);
     const double error = (p.min_tension - p.rigid_min_tension).cwiseAbs().maxCoeff();
     std::printf("EA %.0e N, smooth drives: minimum tensions within %.4f N of the rigid ones\n", ea, error);
@@ -113,7 +113,7 @@ TEST(ElasticTension, RigidLimitIsTodaysPrediction) {
   ASSERT_EQ(plan_move(robot, section6(robot, LawKind::kShaped, CableElasticity{}), plan, report), Status::kOk);
   SetpointGenerator gen;
   TensionPrediction p;
-  ASSERT_EQ(gen.start(robot, plan, &p), Status::kOk);
+  ASSERT_EQ(gen.check_and_arm(robot, plan, &p), Status::kOk);
   EXPECT_FALSE(p.elastic);
   EXPECT_EQ(p.min_tension, p.rigid_min_tension);
   EXPECT_NEAR(p.min_tension[1], 11.51, 0.01);  // Section VI, STD_T-IS, cable 2
@@ -136,7 +136,7 @@ bool run_in_plant(const Robot& robot, const Vec6<double>& from, const MoveReques
   if (analyse_at_controlled(robot, request.controlled, from, {}, start) != Status::kOk) return false;
   host::Simulation sim;
   if (sim.init(robot, sc, start.pose, start.lengths)) return false;
-  for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.cycle();
+  for (int k = 0; k < 3000 && sim.controller().state() != control::ControllerState::kHolding; ++k) sim.process();
   if (sim.controller().state() != control::ControllerState::kHolding) return false;
   MoveRequest r = request;
   r.from = start.pose;
@@ -155,7 +155,7 @@ bool run_in_plant(const Robot& robot, const Vec6<double>& from, const MoveReques
   sim.reset_stats();
   const long cycles = static_cast<long>((plan.motion.duration() + plan.hold_time) / sim.period()) + 50;
   for (long k = 0; k < cycles; ++k)
-    if (sim.cycle() != Status::kOk) return false;
+    if (sim.process() != Status::kOk) return false;
   out.plant_min = sim.stats().min_tension;
   for (int i = 0; i < robot.n; ++i) out.slack_time[i] = sim.stats().slack_time[i];
   return true;

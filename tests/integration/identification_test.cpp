@@ -19,6 +19,7 @@
 #include "cdpr/kinematics/coordinate_split.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/estimation/oscillation_campaign.hpp"
+#include "cdpr/host/identification/cross_validation.hpp"
 #include "cdpr/host/identification/identification.hpp"
 #include "cdpr/host/identification/row_model.hpp"
 #include "calibrated_robot.hpp"

@@ -90,20 +90,20 @@ Gap compare(const Robot& robot, const Plan& plan) {
   s.linear_damping = 0.0;
   s.angular_damping = 0.0;
   Setpoint sp;
-  EXPECT_EQ(gen.update(0.0, sp), Status::kOk);
+  EXPECT_EQ(gen.process(0.0, sp), Status::kOk);
   host::Plant plant;
-  std::string error;
-  EXPECT_EQ(plant.init(robot, s, plan.control_period, sp.lengths, sp.pose, error), Status::kOk) << error;
+  const host::Error init_error = plant.init(robot, s, plan.control_period, sp.lengths, sp.pose);
+  EXPECT_FALSE(init_error) << init_error.message;
   const Vec6<double> rest = plant.pose();
   const double end = plan.motion.duration() + 1.0;
   VecN<double> prev = sp.lengths;
   for (int k = 1; k * plan.control_period <= end; ++k) {
-    if (gen.update(k * plan.control_period, sp) != Status::kOk) return Gap{1e300, 0.0, false};
+    if (gen.process(k * plan.control_period, sp) != Status::kOk) return Gap{1e300, 0.0, false};
     const int m = plant.substeps();
     for (int q = 0; q < m; ++q) {
       VecN<double> a = prev + (sp.lengths - prev) * (double(q) / m),
                    b = prev + (sp.lengths - prev) * (double(q + 1) / m);
-      if (plant.advance(a.data(), b.data(), plan.control_period / m) != Status::kOk) return Gap{1e300, 0.0, false};
+      if (plant.integrate(a.data(), b.data(), plan.control_period / m) != Status::kOk) return Gap{1e300, 0.0, false};
     }
     prev = sp.lengths;
     const Vec6<double> pose = plant.pose();
@@ -150,7 +150,7 @@ bool planned_move(const Drawn& d, int n, LawKind kind, Plan& plan, PlanReport& r
   if (plan_move(d.robot, r, plan, report) != Status::kOk) return false;
   SetpointGenerator check;
   TensionPrediction p;
-  return check.start(d.robot, plan, &p) == Status::kOk;
+  return check.check_and_arm(d.robot, plan, &p) == Status::kOk;
 }
 
 TEST(InternalDynamicsProperty, GeneratorFollowsThePlantWhereverTheMoveIsWellPosed) {
@@ -208,7 +208,7 @@ Convergence convergence(const Robot& robot, const Plan& plan) {
     if (gen.arm(robot, finer) != Status::kOk) return c;
     for (int q = 0; q <= periods; ++q) {
       Setpoint sp;
-      if (gen.update(q * plan.control_period, sp) != Status::kOk) return c;
+      if (gen.process(q * plan.control_period, sp) != Status::kOk) return c;
       streams[k].push_back(sp.lengths);
     }
   }

@@ -59,6 +59,12 @@ void operator delete[](void* p, std::size_t) noexcept {
 namespace cdpr {
 namespace {
 
+// The decoder's Error as the test reads it: its status, and its message in `why`.
+Status status_of(const host::Error& e, std::string& why) {
+  why = e.message;
+  return e.status;
+}
+
 const Vec6<double> kStart = test::pose(0.36, -0.82, -0.37, -0.35, 0.51, 0.12);
 const Vec6<double> kGoal = test::pose(1.82, 0.55, -0.37, 0.38, -0.25, 0.0);
 
@@ -175,7 +181,7 @@ struct MemqRig {
   }
   void run(double seconds) {
     const long cycles = static_cast<long>(std::lround(seconds / sim.period()));
-    for (long k = 0; k < cycles; ++k) ASSERT_EQ(sim.cycle(), Status::kOk);
+    for (long k = 0; k < cycles; ++k) ASSERT_EQ(sim.process(), Status::kOk);
   }
   // Waits (wall clock) until `done` or a few seconds pass.
   template <class F>
@@ -367,7 +373,7 @@ TEST(LcmMemq, NoHeapInTheControlThreadWithLcmOn) {
   }));
   t_allocations = 0;
   t_counting = true;
-  for (int k = 0; k < 5000; ++k) rig.sim.cycle();  // the move, its arrival, holding; at 1 kHz
+  for (int k = 0; k < 5000; ++k) rig.sim.process();  // the move, its arrival, holding; at 1 kHz
   t_counting = false;
   EXPECT_EQ(rig.sim.controller().moves_completed(), 1u);
   EXPECT_EQ(t_allocations, 0);
@@ -398,32 +404,36 @@ TEST(CommandDecoder, RefusesMalformedDatagramsWithTheReason) {
   MoveRequest req;
   std::string why;
   std::vector<std::uint8_t> b = encode(good);
-  ASSERT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kOk) << why;
+  ASSERT_EQ(status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req), why),
+            Status::kOk)
+      << why;
   EXPECT_EQ(req.kind, LawKind::kStandard);
   EXPECT_DOUBLE_EQ(req.T, 2.0);
   EXPECT_DOUBLE_EQ(req.to[0], 1.8);
   // The law's length field (after fingerprint, utime, command, goal: byte 65) set to 0.
   std::vector<std::uint8_t> zero = b;
   zero[65] = zero[66] = zero[67] = zero[68] = 0;
-  EXPECT_EQ(host::decode_command(zero.data(), static_cast<int>(zero.size()), 4, defaults, out, req, why),
+  EXPECT_EQ(status_of(host::decode_command(zero.data(), static_cast<int>(zero.size()), 4, defaults, out, req), why),
             Status::kInvalidArgument);
   EXPECT_NE(why.find("malformed"), std::string::npos) << why;
   std::vector<std::uint8_t> negative = b;
   negative[65] = 0xff;
-  EXPECT_EQ(host::decode_command(negative.data(), static_cast<int>(negative.size()), 4, defaults, out, req, why),
-            Status::kInvalidArgument);
-  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()) - 3, 4, defaults, out, req, why),
+  EXPECT_EQ(
+      status_of(host::decode_command(negative.data(), static_cast<int>(negative.size()), 4, defaults, out, req), why),
+      Status::kInvalidArgument);
+  EXPECT_EQ(status_of(host::decode_command(b.data(), static_cast<int>(b.size()) - 3, 4, defaults, out, req), why),
             Status::kInvalidArgument);
   cdpr::command_t bad_law = good;
   bad_law.law = "fast";
   b = encode(bad_law);
-  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why),
+  EXPECT_EQ(status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req), why),
             Status::kInvalidArgument);
   EXPECT_NE(why.find("unknown law 'fast'"), std::string::npos) << why;
   cdpr::command_t nan_goal = good;
   nan_goal.goal[2] = std::nan("");
   b = encode(nan_goal);
-  EXPECT_EQ(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req, why), Status::kNotFinite);
+  EXPECT_EQ(status_of(host::decode_command(b.data(), static_cast<int>(b.size()), 4, defaults, out, req), why),
+            Status::kNotFinite);
 }
 
 }  // namespace cdpr

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cdpr/host/identification/cross_validation.hpp"
 #include "cdpr/host/identification/identification.hpp"
 #include "cdpr/host/identification/nested_cross_validation.hpp"
 #include "calibrated_robot.hpp"

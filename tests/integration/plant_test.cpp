@@ -53,14 +53,14 @@ TEST(Plant, RungeKuttaOrderOnTheStateAndTheEnergy) {
   double h0 = 0.0;
   auto run = [&](double h, double duration, Vec6<double>& pose_out, double& drift) {
     host::Plant plant;
-    std::string error;
-    EXPECT_EQ(plant.init(robot, undamped(1e5), 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
-    if (h0 == 0.0) h0 = plant.step();
+    const host::Error init_error = plant.init(robot, undamped(1e5), 1e-3, eq.lengths, eq.pose);
+    EXPECT_FALSE(init_error) << init_error.message;
+    if (h0 == 0.0) h0 = plant.step_size();
     plant.set_state(plant.pose(), kick);
-    plant.advance(eq.lengths.data(), 0.0);  // outputs at the new state
+    plant.integrate(eq.lengths.data(), 0.0);  // outputs at the new state
     const double e0 = plant.energy(eq.lengths.data());
     const int steps = h > 0.0 ? static_cast<int>(std::round(duration / h)) : 0;
-    for (int s = 0; s < steps; ++s) EXPECT_EQ(plant.advance(eq.lengths.data(), h), Status::kOk);
+    for (int s = 0; s < steps; ++s) EXPECT_EQ(plant.integrate(eq.lengths.data(), h), Status::kOk);
     pose_out = plant.pose();
     drift = std::fabs(plant.energy(eq.lengths.data()) - e0);
   };
@@ -91,8 +91,8 @@ TEST(Plant, RestTendsToTheModelsEquilibriumAsTheCablesStiffen) {
     double previous = 0.0;
     for (double ea : {1e5, 1e6, 1e7}) {
       host::Plant plant;
-      std::string error;
-      ASSERT_EQ(plant.init(robot, host::PlantSettings{ea}, 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
+      const host::Error init_error = plant.init(robot, host::PlantSettings{ea}, 1e-3, eq.lengths, eq.pose);
+      ASSERT_FALSE(init_error) << init_error.message;
       const Vec6<double> d = plant.pose() - eq.pose;
       const double err = d.norm();
       // The elastic rest carries the rigid tensions (within O(1/k)).
@@ -115,13 +115,13 @@ TEST(Plant, DampedItSettlesAtItsRest) {
   s.linear_damping = 40.0;
   s.angular_damping = 1.0;
   host::Plant plant;
-  std::string error;
-  ASSERT_EQ(plant.init(robot, s, 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
+  const host::Error init_error = plant.init(robot, s, 1e-3, eq.lengths, eq.pose);
+  ASSERT_FALSE(init_error) << init_error.message;
   const Vec6<double> rest = plant.pose();
   Vec6<double> away = rest;
   away[3] += 0.05;  // 3° about x
   plant.set_state(away, Vec6<double>::Zero());
-  for (int k = 0; k < 20000; ++k) ASSERT_EQ(plant.advance(eq.lengths.data(), plant.step()), Status::kOk);
+  for (int k = 0; k < 20000; ++k) ASSERT_EQ(plant.integrate(eq.lengths.data(), plant.step_size()), Status::kOk);
   EXPECT_LT((plant.pose() - rest).norm(), 1e-6);
   EXPECT_LT(plant.twist().norm(), 1e-6);
 }
@@ -134,8 +134,8 @@ TEST(Plant, SlowEigenvaluesOfTheLinearisedPlantAreTheModelsFrequencies) {
     const EquilibriumAnalysis eq = rigid(robot, c.pose);
     for (double ea : {1e5, 1e7}) {
       host::Plant plant;
-      std::string error;
-      ASSERT_EQ(plant.init(robot, undamped(ea), 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
+      const host::Error init_error = plant.init(robot, undamped(ea), 1e-3, eq.lengths, eq.pose);
+      ASSERT_FALSE(init_error) << init_error.message;
       const Eigen::EigenSolver<Eigen::MatrixXd> eig(plant.linearised(eq.lengths.data()), false);
       std::vector<double> f;
       for (int k = 0; k < 12; ++k)
@@ -168,8 +168,8 @@ TEST(Plant, AFreeOscillationAtHeldLengthsRingsAtTheModelsFrequencies) {
     for (double ea : {1e5, 1e7}) {
       for (int mode = 0; mode < eq.modal.lambda; ++mode) {
         host::Plant plant;
-        std::string error;
-        ASSERT_EQ(plant.init(robot, undamped(ea), 1e-3, eq.lengths, eq.pose, error), Status::kOk) << error;
+        const host::Error init_error = plant.init(robot, undamped(ea), 1e-3, eq.lengths, eq.pose);
+        ASSERT_FALSE(init_error) << init_error.message;
         const Vec6<double> rest = plant.pose();
         const VecF<double> gamma = eq.modal.modes.col(mode);
         const double amplitude = 2e-3 / gamma.cwiseAbs().maxCoeff();  // small: the linear regime
@@ -177,12 +177,12 @@ TEST(Plant, AFreeOscillationAtHeldLengthsRingsAtTheModelsFrequencies) {
         plant.set_state(Vec6<double>(rest + eq.free_motion.J_perp * gamma * amplitude), Vec6<double>::Zero());
         const VecF<double> weight = eq.free_motion.M_perp * gamma;
         const double f = eq.modal.frequencies_hz[mode];
-        const double h = plant.step();
+        const double h = plant.step_size();
         const int steps = static_cast<int>(12.0 / f / h);
         double previous = 0.0, first = -1.0, last = -1.0;
         int crossings = 0;
         for (int k = 1; k <= steps; ++k) {
-          ASSERT_EQ(plant.advance(eq.lengths.data(), h), Status::kOk);
+          ASSERT_EQ(plant.integrate(eq.lengths.data(), h), Status::kOk);
           const Vec6<double> p = plant.pose();
           double y = 0.0;
           for (int j = 0; j < eq.modal.lambda; ++j) y += weight[j] * (p[split.free_at(j)] - rest[split.free_at(j)]);
@@ -209,20 +209,22 @@ TEST(Plant, BadSettingsAreRefusedByName) {
   const Robot robot = test::load_robot("unibo-4cable");
   const EquilibriumAnalysis eq = rigid(robot, kCases[0].pose);
   host::Plant plant;
-  std::string error;
   host::PlantSettings s;
   s.ea = -1.0;
-  EXPECT_EQ(plant.init(robot, s, 1e-3, eq.lengths, eq.pose, error), Status::kInvalidArgument);
-  EXPECT_NE(error.find("ea"), std::string::npos) << error;
+  host::Error e = plant.init(robot, s, 1e-3, eq.lengths, eq.pose);
+  EXPECT_EQ(e.status, Status::kInvalidArgument);
+  EXPECT_NE(e.message.find("ea"), std::string::npos) << e.message;
   s = host::PlantSettings{};
   s.cable_damping = 1.5;
-  EXPECT_EQ(plant.init(robot, s, 1e-3, eq.lengths, eq.pose, error), Status::kInvalidArgument);
-  EXPECT_NE(error.find("cable_damping"), std::string::npos) << error;
+  e = plant.init(robot, s, 1e-3, eq.lengths, eq.pose);
+  EXPECT_EQ(e.status, Status::kInvalidArgument);
+  EXPECT_NE(e.message.find("cable_damping"), std::string::npos) << e.message;
   s = host::PlantSettings{};
   VecN<double> short_lengths = eq.lengths;
   short_lengths[0] = -1.0;
-  EXPECT_EQ(plant.init(robot, s, 1e-3, short_lengths, eq.pose, error), Status::kInvalidArgument);
-  EXPECT_NE(error.find("cable 1"), std::string::npos) << error;
+  e = plant.init(robot, s, 1e-3, short_lengths, eq.pose);
+  EXPECT_EQ(e.status, Status::kInvalidArgument);
+  EXPECT_NE(e.message.find("cable 1"), std::string::npos) << e.message;
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ TEST_P(FreeOscillation, HeldLengthsOscillateAtTheModalFrequencies) {
     plan.hold_time = 0.0;
     plan.min_tension = -1e9;
     auto gen = std::make_unique<SetpointGenerator>();
-    ASSERT_EQ(gen->start(robot, plan), Status::kOk);
+    ASSERT_EQ(gen->check_and_arm(robot, plan), Status::kOk);
     const VecF<double> weight = eq.free_motion.M_perp * gamma;  // modal coordinate y = γᵀM Δζ_f
     double previous = 0, first = -1, last = -1;
     int crossings = 0;
@@ -72,7 +72,7 @@ TEST_P(FreeOscillation, HeldLengthsOscillateAtTheModalFrequencies) {
     const int steps = static_cast<int>(12.0 / f * 1000);  // 12 periods at 1 kHz
     for (int k = 1; k <= steps; ++k) {
       Setpoint s;
-      ASSERT_EQ(gen->update(k * 1e-3, s), Status::kOk);
+      ASSERT_EQ(gen->process(k * 1e-3, s), Status::kOk);
       double y = 0;
       for (int j = 0; j < lambda; ++j)
         y += weight[j] * (s.pose[controlled.free_at(j)] - eq.pose[controlled.free_at(j)]);
@@ -112,7 +112,7 @@ TEST(SetpointGenerator, PaperSection6ThreeLaws) {
     EXPECT_NEAR(report.f_min, 1.19, 0.03);
     EXPECT_NEAR(report.f_max, 2.21, 0.03);
     auto gen = std::make_unique<SetpointGenerator>();
-    started[k] = gen->start(robot, plan, &p[k]);
+    started[k] = gen->check_and_arm(robot, plan, &p[k]);
     residual[k][0] = p[k].residual_amplitude[0];
     residual[k][1] = p[k].residual_amplitude[1];
     std::printf("law %d: duration %.3f s, residual e1 %.4f e2 %.4f rad, min tension", k, plan.motion.duration(),
@@ -145,14 +145,14 @@ TEST(SetpointGenerator, StreamIsConsistentAndEndsAtTheGoal) {
   ASSERT_EQ(plan_move(robot, section6(LawKind::kShaped), plan, report), Status::kOk);
   plan.stream_tensions = true;
   auto gen = std::make_unique<SetpointGenerator>();
-  ASSERT_EQ(gen->start(robot, plan), Status::kOk);
+  ASSERT_EQ(gen->check_and_arm(robot, plan), Status::kOk);
   Setpoint previous;
-  ASSERT_EQ(gen->update(0.0, previous), Status::kOk);
+  ASSERT_EQ(gen->process(0.0, previous), Status::kOk);
   EXPECT_LT((previous.pose - plan.start).cwiseAbs().maxCoeff(), 1e-12);
   const int steps = static_cast<int>((plan.motion.duration() + 1.0) * 1000);
   for (int k = 1; k <= steps; ++k) {
     Setpoint s;
-    ASSERT_EQ(gen->update(k * 1e-3, s), Status::kOk);
+    ASSERT_EQ(gen->process(k * 1e-3, s), Status::kOk);
     // Lengths are the IK of the pose while moving; their rates integrate to their change.
     if (s.phase == Phase::kMoving && previous.phase == Phase::kMoving) {
       const VecN<double> mid = 0.5 * (s.length_rates + previous.length_rates);
@@ -163,18 +163,18 @@ TEST(SetpointGenerator, StreamIsConsistentAndEndsAtTheGoal) {
   }
   EXPECT_EQ(previous.phase, Phase::kHolding);
   for (int k : {0, 1, 2, 5}) EXPECT_NEAR(previous.pose[k], plan.goal[k], 5e-3);
-  // Off-grid times from a real clock are fine (each update lands on the nearest step)...
+  // Off-grid times from a real clock are fine (each process() lands on the nearest step)...
   auto jittery = std::make_unique<SetpointGenerator>();
-  ASSERT_EQ(jittery->start(robot, plan), Status::kOk);
+  ASSERT_EQ(jittery->check_and_arm(robot, plan), Status::kOk);
   for (int k = 1; k < 500; ++k) {
     Setpoint j;
-    ASSERT_EQ(jittery->update(k * 1e-3 + ((k * 7919) % 13) * 3e-5, j), Status::kOk) << k;
+    ASSERT_EQ(jittery->process(k * 1e-3 + ((k * 7919) % 13) * 3e-5, j), Status::kOk) << k;
   }
   // ...but time does not run backwards, and jumps beyond the bounded step count are refused.
   Setpoint s;
-  EXPECT_EQ(gen->update(0.5, s), Status::kTimeJump);
+  EXPECT_EQ(gen->process(0.5, s), Status::kTimeJump);
   EXPECT_EQ(gen->phase(), Phase::kIdle);
-  ASSERT_EQ(jittery->update(0.5 + kMaxStepsPerUpdate * 1.1e-3, s), Status::kTimeJump);  // too far at once
+  ASSERT_EQ(jittery->process(0.5 + kMaxStepsPerPeriod * 1.1e-3, s), Status::kTimeJump);  // too far at once
 }
 
 TEST(SetpointGenerator, BadInputIsRefusedBeforeAnyMotion) {
@@ -199,14 +199,14 @@ TEST(SetpointGenerator, BadInputIsRefusedBeforeAnyMotion) {
   auto gen = std::make_unique<SetpointGenerator>();
   Plan broken = plan;
   broken.control_period = 0.0;
-  EXPECT_EQ(gen->start(robot, broken), Status::kInvalidArgument);
+  EXPECT_EQ(gen->check_and_arm(robot, broken), Status::kInvalidArgument);
   broken = plan;
   broken.goal[0] = std::nan("");
-  EXPECT_EQ(gen->start(robot, broken), Status::kNotFinite);
+  EXPECT_EQ(gen->check_and_arm(robot, broken), Status::kNotFinite);
   Setpoint s;
-  EXPECT_EQ(gen->update(0.0, s), Status::kWrongState);  // not started
-  ASSERT_EQ(gen->start(robot, plan), Status::kOk);
-  EXPECT_EQ(gen->update(std::nan(""), s), Status::kNotFinite);
+  EXPECT_EQ(gen->process(0.0, s), Status::kWrongState);  // not started
+  ASSERT_EQ(gen->check_and_arm(robot, plan), Status::kOk);
+  EXPECT_EQ(gen->process(std::nan(""), s), Status::kNotFinite);
 }
 
 }  // namespace

@@ -174,7 +174,7 @@ std::vector<Row> cycle_stream(const Case& c, const Robot& robot, const Plan& pla
     if (c.stop_at >= 0.0 && std::fabs(k * plan.control_period - c.stop_at) < 1e-9 && gen.stop() != Status::kOk)
       return {};
     Setpoint s;
-    if (gen.update(k * plan.control_period, s) != Status::kOk) return {};
+    if (gen.process(k * plan.control_period, s) != Status::kOk) return {};
     cycle.observe(s);
   }
   return cycle.rows;
@@ -191,7 +191,7 @@ TEST_P(SetpointStream, EqualsTheRecordedReference) {
   Recorder dry;
   auto gen = std::make_unique<SetpointGenerator>();
   TensionPrediction p;
-  ASSERT_EQ(gen->start(robot, plan, &p, &dry), Status::kOk);
+  ASSERT_EQ(gen->check_and_arm(robot, plan, &p, &dry), Status::kOk);
   Recorder cycle;
   cycle.rows = cycle_stream(c, robot, plan, *gen);
   ASSERT_FALSE(cycle.rows.empty());

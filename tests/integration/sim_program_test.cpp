@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -207,16 +209,64 @@ TEST(CdprSim, AGoalWhereThePlatformIsIsNothingToDo) {
   EXPECT_EQ(r.out.find("move 1 ("), std::string::npos) << r.out;
 }
 
-// The simulation is deterministic: the same options give the same log, byte for byte (the log is
-// stamped with simulated time, and the publisher never drops when it is not paced).
+// One event of an LCM log file (28-byte big-endian header, the channel, the data).
+struct LogEvent {
+  std::string channel, data;
+  std::uint64_t utime = 0;
+};
+std::vector<LogEvent> log_events(const std::string& bytes) {
+  std::vector<LogEvent> out;
+  const auto be = [&](std::size_t at, int n) {
+    std::uint64_t v = 0;
+    for (int k = 0; k < n; ++k) v = (v << 8) | static_cast<unsigned char>(bytes[at + k]);
+    return v;
+  };
+  for (std::size_t i = 0; i + 28 <= bytes.size();) {
+    const std::size_t cl = be(i + 20, 4), dl = be(i + 24, 4);
+    if (i + 28 + cl + dl > bytes.size()) break;
+    out.push_back({bytes.substr(i + 28, cl), bytes.substr(i + 28 + cl, dl), be(i + 12, 8)});
+    i += 28 + cl + dl;
+  }
+  return out;
+}
+
+// The simulation is deterministic: the same options give the same log (stamped with simulated
+// time, the publisher never drops when it is not paced), message for message and byte for byte
+// but where a run must differ: the signed messages (EVENTS, PLAN, NONCE) end with the run's random
+// id, their sequence, the command nonce (random at every start, so that no command outlives a
+// restart) and the signature over them. Those four are compared as what they must be: the same
+// sequence, a different run.
 TEST(CdprSim, LogIsRepeatable) {
   const std::string a = temp_path("a.lcm"), b = temp_path("b.lcm");
   ASSERT_EQ(sim(kBase + " --log " + a).exit_code, 0);
   ASSERT_EQ(sim(kBase + " --log " + b).exit_code, 0);
   const std::string la = read_file(a), lb = read_file(b);
   EXPECT_GT(la.size(), 100000u);
-  EXPECT_TRUE(la == lb) << "the logs differ";
   EXPECT_NE(la.find("CDPR_SIM_PLANT"), std::string::npos);
+  const std::vector<LogEvent> ea = log_events(la), eb = log_events(lb);
+  ASSERT_EQ(ea.size(), eb.size());
+  constexpr std::size_t kSignedTail = 8 + 8 + 8 + 64;  // run, sequence, nonce, signature
+  int signed_messages = 0;
+  for (std::size_t k = 0; k < ea.size(); ++k) {
+    const LogEvent &x = ea[k], &y = eb[k];
+    ASSERT_EQ(x.channel, y.channel) << "event " << k;
+    ASSERT_EQ(x.utime, y.utime) << "event " << k;
+    ASSERT_EQ(x.data.size(), y.data.size()) << x.channel << " event " << k;
+    const bool is_signed =
+        x.channel == "CDPR_SIM_EVENTS" || x.channel == "CDPR_SIM_PLAN" || x.channel == "CDPR_SIM_NONCE";
+    if (!is_signed) {
+      EXPECT_TRUE(x.data == y.data) << x.channel << " event " << k << " differs";
+      continue;
+    }
+    ++signed_messages;
+    ASSERT_GT(x.data.size(), kSignedTail);
+    const std::size_t body = x.data.size() - kSignedTail;
+    EXPECT_TRUE(x.data.compare(0, body, y.data, 0, body) == 0)
+        << x.channel << " event " << k << ": its content differs";
+    EXPECT_EQ(x.data.substr(body + 8, 8), y.data.substr(body + 8, 8)) << "the sequence of " << x.channel << " " << k;
+    EXPECT_NE(x.data.substr(body, 8), y.data.substr(body, 8)) << "two runs with one run id";
+  }
+  EXPECT_GT(signed_messages, 0);
 }
 
 // Options act: each changes what the summary reports.

@@ -89,7 +89,7 @@ TEST(ZeroDynamics, KeptPIsRefusedAndItsIntegrationDivergesByName) {
   plan.controlled_point.setZero();  // what the planner did before: P prescribed
   SetpointGenerator gen;
   TensionPrediction p;
-  EXPECT_EQ(gen.start(rig, plan, &p), Status::kDiverged);
+  EXPECT_EQ(gen.check_and_arm(rig, plan, &p), Status::kDiverged);
   EXPECT_TRUE(p.diverged_coordinate == 3 || p.diverged_coordinate == 4) << p.diverged_coordinate;
   EXPECT_GT(p.diverged_time, 0.0);
   EXPECT_LT(p.diverged_time, 0.5);
@@ -109,7 +109,7 @@ TEST(ZeroDynamics, CamrigPlansWithTheCentreOfMassAndReportsPsPoses) {
     EXPECT_TRUE(report.zero_dynamics.stable);
     SetpointGenerator gen;
     TensionPrediction p;
-    const Status st = gen.start(rig, plan, &p);
+    const Status st = gen.check_and_arm(rig, plan, &p);
     EXPECT_TRUE(st == Status::kOk || st == Status::kSlackCable) << status_name(st);
     EXPECT_TRUE(p.min_tension.allFinite());
     EXPECT_TRUE(p.residual_amplitude.allFinite());
@@ -118,10 +118,10 @@ TEST(ZeroDynamics, CamrigPlansWithTheCentreOfMassAndReportsPsPoses) {
     if (kind == LawKind::kShaped) {
       EXPECT_EQ(st, Status::kOk);
       Setpoint s;
-      ASSERT_EQ(gen.update(0.0, s), Status::kOk);
+      ASSERT_EQ(gen.process(0.0, s), Status::kOk);
       EXPECT_LT((s.pose - plan.start).norm(), 1e-9);
       for (int k = 1; k * plan.control_period <= plan.motion.duration() + 1.0; ++k)
-        ASSERT_EQ(gen.update(k * plan.control_period, s), Status::kOk);
+        ASSERT_EQ(gen.process(k * plan.control_period, s), Status::kOk);
       EXPECT_LT((s.pose.head<3>() - plan.goal.head<3>()).norm(), 0.02);
     }
   }
@@ -256,7 +256,7 @@ TEST(Tools, TuneObeysTheWinchLimitsAndPrintsRunnableCommands) {
     EXPECT_LE(slow["best"]["peak_cable_speed"].get<double>(), 0.8 * fast + 1e-9);
     EXPECT_GT(slow["best"]["duration"].get<double>(), free["best"]["duration"].get<double>());
   } else {
-    EXPECT_EQ(slow["status"], "kNotFound");
+    EXPECT_EQ(slow["status"], "kRefused");
   }
 }
 

@@ -5,6 +5,7 @@
 // Prints "latency_ms X" (exit 0), or "no event" (exit 1). With --capture FILE it also writes the
 // command's bytes (a recording for a replay).
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -12,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include "cdpr/host/app/command_line.hpp"
 #include "cdpr/command_t.hpp"
 #include "cdpr/event_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
@@ -26,6 +28,7 @@ struct Heard {
   bool got = false, have_nonce = false;
   Clock::time_point at;
   std::int64_t nonce = 0;
+  cdpr::host::auth::PublicKey controller{};
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const cdpr::event_t* e) {
     if (!got && !expect.empty() && (e->name == expect || e->text.find(expect) != std::string::npos)) {
       got = true;
@@ -33,7 +36,8 @@ struct Heard {
     }
   }
   void on_nonce(const lcm::ReceiveBuffer*, const std::string&, const cdpr::nonce_t* n) {
-    nonce = n->nonce;
+    nonce = n->current;  // (a probe: it trusts the first nonce and takes the identity it names)
+    std::memcpy(controller.data(), n->identity, controller.size());
     have_nonce = true;
   }
 };
@@ -66,7 +70,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000));
   app.add_option("--rate", rate, "the flood's rate (Hz)")->check(CLI::Range(1.0, 100000.0));
   app.add_option("--capture", capture, "write the command's bytes here");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
   lcm::LCM lcm(url);
   if (!lcm.good()) return 3;
   Heard heard;
@@ -96,7 +100,7 @@ int main(int argc, char** argv) {
     c.command = what;
     for (int k = 0; k < 6; ++k) c.goal[k] = goal[static_cast<size_t>(k)];
     c.T = what == cdpr::command_t::MOVE ? T : 0.0;
-    if (!key_file.empty()) return cdpr::host::auth::sign(key, channel, ++counter, heard.nonce, c);
+    if (!key_file.empty()) return cdpr::host::auth::sign(key, heard.controller, channel, ++counter, heard.nonce, c);
     std::vector<std::uint8_t> b(static_cast<size_t>(c.getEncodedSize()));
     c.encode(b.data(), 0, static_cast<int>(b.size()));
     return b;

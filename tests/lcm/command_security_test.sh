@@ -55,19 +55,22 @@ rc=0
 fail() { echo "FAIL: $*"; rc=1; }
 "$build/tools/cdpr" keygen --out "$work/operator.key" >/dev/null
 "$build/tools/cdpr" keygen --out "$work/other.key" >/dev/null
+"$build/tools/cdpr" keygen --controller --out "$work/ctl.id" >/dev/null
+"$build/tools/cdpr" keygen --controller --out "$work/sim.id" >/dev/null
+pin=(--controller "$work/ctl.id.pub")
 [ "$(stat -c %a "$work/operator.key")" = 600 ] || fail "keygen: the key file is not mode 0600"
 
 # A winch-controller on CDPR_ with the operator's key; waits until its nonce is heard.
 start_wc() {  # OUT [extra options]
   local out=$1; shift
   "$build/targets/winch-controller/winch-controller" --robot "$robot" "${from[@]}" --duration 40 --lcm-url "$url" --enable-on-start \
-    --command-key "$work/operator.key" "$@" > "$out" 2>&1 &
+    --command-key "$work/operator.key" --identity "$work/ctl.id" "$@" > "$out" 2>&1 &
   wc=$!
   for _ in $(seq 40); do grep -q "commands: authenticated" "$out" && break; sleep 0.25; done
   sleep 1.5  # the drives up, the first nonce out
 }
 refusals() { grep -c "command refused: not authenticated: $1" "$2" || true; }
-moves_started() { grep -c "move started" "$1" || true; }
+moves_started() { grep -v "^audit: " "$1" | grep -c "move started" || true; }
 
 # ---- every number from a command line checked, the option named -------------------------------------
 for bad in "--duration nan" "--duration inf" "--duration -1" "--duration 1e30" "--T 1e9" "--rate nan"; do
@@ -86,12 +89,14 @@ lan python3 "$raw" replay "$work/move.bin" --channel CDPR_COMMAND --to 239.255.7
 lan python3 "$raw" replay "$work/move.bin" --channel CDPR_COMMAND --to 10.77.0.1
 lan python3 "$raw" replay "$work/move.bin" --channel CDPR_COMMAND --to 10.77.0.1 --truncate 8
 # Forged on the LAN (no key), and the LAN never hears a nonce (ttl=0 keeps it on the host).
-lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ quick-stop
-lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ reset
-lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ --key "$work/operator.key" --nonce-wait 1.5 stop > /dev/null 2>&1 \
+# (--wait 0: the LAN never hears the answers either)
+lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ --wait 0 quick-stop > /dev/null
+lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ --wait 0 reset > /dev/null
+lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ --key "$work/operator.key" "${pin[@]}" --nonce-wait 1.5 stop > /dev/null 2>&1 \
   && fail "the LAN peer heard the controller's nonce"
-# A local user with another key.
-"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/other.key" shutdown
+# A local user with another key: refused, and told so (exit 1, never 0).
+s=0; "$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/other.key" "${pin[@]}" shutdown > "$work/other.out" || s=$?
+[ $s = 1 ] || fail "another key's shutdown exited $s, not 1: $(cat "$work/other.out")"
 sleep 2.5  # the move (2.4 s) completes
 # ---- a flood of signed RESETs with a QUICK_STOP in it, mid-move --------------------------------------
 "$probe" --lcm-url "$url" --key "$work/operator.key" --send move --goal 0.36 -0.82 -0.37 -0.35 0.51 0.12 \
@@ -108,7 +113,7 @@ sleep 0.5
 "$probe" --lcm-url "$url" --key "$work/operator.key" --send stop --expect "stop" > "$work/stop.out" || fail "STOP after T = 1e9 ignored"
 sleep 2
 t0=$(date +%s%N)
-"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" shutdown
+"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" "${pin[@]}" shutdown > /dev/null
 wait $wc; wc_rc=$?
 t_shutdown=$(( ($(date +%s%N) - t0) / 1000000 ))
 [ $wc_rc = 0 ] || fail "winch-controller exited $wc_rc after the shutdown command"
@@ -130,20 +135,21 @@ echo "  run 1: $(grep '; commands received' "$out" | tail -1)"
 # ---- after a restart, and on the other prefix -------------------------------------------------------
 start_wc "$work/wc2.out" --no-realtime
 "$build/targets/host-sim/cdpr-sim" --robot "$robot" "${from[@]}" --realtime --duration 30 --lcm-url "$url" --quiet \
-  --command-key "$work/operator.key" > "$work/sim.out" 2>&1 &
+  --command-key "$work/operator.key" --identity "$work/sim.id" > "$work/sim.out" 2>&1 &
 sim=$!
 sleep 2
 # (multicast: with cdpr-sim bound to the port too, a unicast datagram reaches one socket only)
 lan python3 "$raw" replay "$work/move.bin" --channel CDPR_COMMAND --to 239.255.76.67
 lan python3 "$raw" replay "$work/move.bin" --channel CDPR_SIM_COMMAND --to 239.255.76.67
 sleep 1
-"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" shutdown
-"$cmd" --lcm-url "$url" --prefix CDPR_SIM_ --key "$work/operator.key" shutdown
+"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" "${pin[@]}" shutdown > /dev/null
+"$cmd" --lcm-url "$url" --prefix CDPR_SIM_ --key "$work/operator.key" --controller "$work/sim.id.pub" shutdown > /dev/null
 wait $wc || fail "winch-controller (run 2) exited $?"
 wait $sim || fail "cdpr-sim exited $?"
 [ "$(refusals "stale nonce" "$work/wc2.out")" = 1 ] || fail "the replay after a restart was not refused as a stale nonce"
 [ "$(moves_started "$work/wc2.out")" = 0 ] || fail "a replay moved the restarted controller"
-grep -q "wrong channel prefix" "$work/sim.out" || fail "the controller's command replayed to the simulation was not refused as the wrong prefix"
+# (the controller's nonce is not the simulation's: refused before any MAC)
+grep -q "not authenticated: stale nonce" "$work/sim.out" || fail "the controller's command replayed to the simulation was not refused"
 grep -q '"moves_completed": 0\|0 moves' "$work/sim.out" || true
 
 # ---- a fragment bomb under mlockall, then a 10 kHz junk flood ---------------------------------------
@@ -155,7 +161,7 @@ grep -q "memory locked" "$work/wc3.out" || fail "winch-controller did not lock i
 kb() { awk -v k="$1:" '$1 == k { print $2 }' "/proc/$wc/status"; }
 "$probe" --lcm-url "$url" --key "$work/operator.key" --send stop --expect "command refused" > "$work/base.out" || true
 base_ms=$("$probe" --lcm-url "$url" --key "$work/operator.key" --send quick-stop --expect "quick stop" | awk '/latency_ms/ { print $2 }')
-"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" reset
+"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" "${pin[@]}" reset > /dev/null
 sleep 0.5
 lck0=$(kb VmLck); rss0=$(kb VmRSS)
 lan python3 "$raw" fragments --channel CDPR_COMMAND --to 239.255.76.67 --count 20 --claim 268435456 > "$work/bomb.out" &
@@ -173,7 +179,7 @@ wait $bomb
 junk0=$(refusals malformed "$work/wc3.out")
 lan python3 "$raw" junk --channel CDPR_COMMAND --to 239.255.76.67 --count 10000 --rate 10000 > "$work/junk.out"
 sleep 1.5
-"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" shutdown
+"$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" "${pin[@]}" shutdown > /dev/null || true
 wait $wc || true
 lines=$(( $(refusals malformed "$work/wc3.out") - junk0 + $(grep -c "more commands refused within" "$work/wc3.out" || true) ))
 echo "  fragment bomb: $(cat "$work/bomb.out"); locked $lck0 -> max $lck_max kB, RSS $rss0 -> max $rss_max kB"
@@ -196,19 +202,30 @@ grep -h '^build/tools/lcm/cdpr-command ' "$top/README.md" "$top"/docs/*.md > "$w
 [ -s "$work/lines" ] || fail "no cdpr-command line found in the README or docs"
 while read -r line; do
   args=${line#build/tools/lcm/cdpr-command }
-  if [[ "$args" == *" | "* ]]; then  # "stop | quick-stop | reset | shutdown": each alternative
+  if [[ "$args" == *" | "* ]]; then  # "enable | stop | quick-stop | reset | shutdown": each alternative
+    # Each answered: carried out (0) or refused (1: an enable when up, a reset outside a fault), never
+    # no answer. A quick stop and a shutdown end the simulation: they come last, the shutdown to a
+    # simulation of its own.
     for a in ${args//|/ }; do
-      [ "$a" = shutdown ] && continue  # last, below
-      "$cmd" --lcm-url "$url" $a > /dev/null || fail "documented: cdpr-command $a exited $?"
+      case "$a" in quick-stop | shutdown) continue ;; esac
+      s=0; "$cmd" --lcm-url "$url" $a > "$work/doc.out" || s=$?
+      [ $s -le 1 ] || fail "documented: cdpr-command $a exited $s: $(cat "$work/doc.out")"
       sleep 0.3
     done
-    "$cmd" --lcm-url "$url" shutdown || fail "documented: cdpr-command shutdown exited $?"
+    s=0; "$cmd" --lcm-url "$url" quick-stop > "$work/doc.out" || s=$?
+    [ $s = 0 ] || fail "documented: cdpr-command quick-stop exited $s: $(cat "$work/doc.out")"
+    wait $sim || true  # (a quick stop is a fault: the simulation ends there)
+    "$build/targets/host-sim/cdpr-sim" --robot "$robot" "${from[@]}" --realtime --duration 30 --lcm-url "$url" --quiet \
+      > "$work/sim3.out" 2>&1 &
+    sim=$!
+    sleep 2
+    "$cmd" --lcm-url "$url" shutdown > "$work/doc.out" || fail "documented: cdpr-command shutdown exited $?: $(cat "$work/doc.out")"
   else
     out=$("$cmd" --lcm-url "$url" $args) || fail "documented: cdpr-command $args exited $?: $out"
     case "$out" in *"move started"*) ;; *) fail "documented: cdpr-command $args: no move started: $out" ;; esac
     sleep 3.5
   fi
 done < "$work/lines"
-wait $sim || true  # (the documented quick stop is a fault: the simulation ends there)
+wait $sim || true
 [ $rc = 0 ] && echo "command security: PASS" || echo "command security: FAIL"
 exit $rc

@@ -39,6 +39,50 @@ tool --laws "$work/laws.png" "$work/run.lcm:first" "$work/run.lcm:again" > /dev/
 for png in run laws; do
   [ "$(head -c 8 "$work/$png.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$png.png is not a PNG"
 done
+# Signatures (issue 41): a run with an identity; every EVENTS and PLAN message signed by it, none by
+# another identity, and one altered byte makes one message not signed by it.
+"$build/tools/cdpr" keygen --controller --out "$work/id" > /dev/null
+"$build/tools/cdpr" keygen --controller --out "$work/other.id" > /dev/null
+"$build/targets/host-sim/cdpr-sim" --robot "$top/targets/robots/unibo-4cable.yaml" \
+  --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --to 1.82 0.55 -0.37 0.38 -0.25 0 --max-cable-speed 2 \
+  --no-lcm --identity "$work/id" --log "$work/signed.lcm" --quiet > "$work/sim2.out" 2>&1 || fail "cdpr-sim --identity"
+sig=$(tool "$work/signed.lcm" --summary --controller "$work/id.pub") || fail "summary --controller: $sig"
+echo "$sig" | grep signatures | sed 's/^/  /'
+for c in EVENTS PLAN; do
+  grep -Eq "CDPR_SIM_$c +signatures: [1-9][0-9]* signed by the controller, 0 unsigned, 0 not signed" <<<"$sig" ||
+    fail "$c not all signed by the run's identity: $(grep "_$c " <<<"$sig")"
+done
+sig=$(tool "$work/signed.lcm" --summary --controller "$work/other.id.pub")
+grep -Eq "CDPR_SIM_EVENTS +signatures: 0 signed by the controller, 0 unsigned, [1-9][0-9]* not signed" <<<"$sig" ||
+  fail "another identity's check passed: $(grep "_EVENTS " <<<"$sig")"
+"$python" - "$work/signed.lcm" "$work/altered.lcm" <<'ALTER'
+import struct, sys
+blob = bytearray(open(sys.argv[1], "rb").read())
+at = 0
+while at < len(blob):
+    _, _, _, cl, dl = struct.unpack_from(">IqqII", blob, at)
+    channel = bytes(blob[at + 28:at + 28 + cl])
+    if channel.endswith(b"_EVENTS"):
+        blob[at + 28 + cl + 20] ^= 1  # a byte of the first event's body
+        break
+    at += 28 + cl + dl
+open(sys.argv[2], "wb").write(blob)
+ALTER
+sig=$(tool "$work/altered.lcm" --summary --controller "$work/id.pub")
+grep -Eq "CDPR_SIM_EVENTS +signatures: [1-9][0-9]* signed by the controller, 0 unsigned, 1 not signed" <<<"$sig" ||
+  fail "an altered event was not found: $(grep "_EVENTS " <<<"$sig")"
+# lcm-spy's signature check (tools/lcm/spy) says the same of the same log.
+jar="$build/host/lcm/cdpr-lcm-types.jar"
+if [ -f "$jar" ]; then
+  for log in signed altered; do
+    spy=$(java -cp "/usr/share/java/lcm.jar:$jar" cdpr.spy.SignaturePlugin --controller "$work/id.pub" --log "$work/$log.lcm") ||
+      fail "the spy's signature check on $log.lcm"
+    mine=$(tool "$work/$log.lcm" --summary --controller "$work/id.pub" | grep signatures)
+    [ "$spy" = "$mine" ] || fail "lcm-spy's and lcm_log.py's signature checks differ on $log.lcm: '$spy' / '$mine'"
+  done
+else
+  echo "NOT CHECKED: lcm-spy's signature check (no types jar: CDPR_BUILD_JAVA off)"
+fi
 # Refusals: the reason, a non-zero exit, nothing written.
 size=$(stat -c %s "$work/run.lcm")
 head -c $((size - 10)) "$work/run.lcm" > "$work/cut.lcm"

@@ -64,27 +64,28 @@ status=$("$python" -c "import json, sys; print(json.load(open(sys.argv[1]))['sta
 # operator's key, run on its simulated drives, then a SHUTDOWN command ends it long before its
 # --duration.
 "$build/tools/cdpr" keygen --out "$work/operator.key" > /dev/null
+"$build/tools/cdpr" keygen --controller --out "$work/ctl.id" > /dev/null
 "$build/targets/winch-controller/winch-controller" --robot "$top/targets/robots/unibo-4cable.yaml" \
   --from 0.36 -0.82 -0.37 -0.35 0.51 0.12 --no-realtime --duration 30 --lcm-url "$url" \
-  --command-key "$work/operator.key" > "$work/wc.out" 2>&1 &
+  --command-key "$work/operator.key" --identity "$work/ctl.id" > "$work/wc.out" 2>&1 &
 wc=$!
 # The drives wait for an authenticated ENABLE (no --enable-on-start): sent first.
 enabled="no answer"
 for _ in 1 2 3 4 5 6; do
   sleep 1
-  enabled=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --wait 1 enable) && break
+  enabled=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --controller "$work/ctl.id.pub" --wait 1 enable) && break
 done
 echo "$enabled" | sed 's/^/  winch-controller enable: /'
 case "$enabled" in *"ENABLE command"*) ;; *) echo "FAIL: winch-controller did not take the ENABLE command"; rc=1 ;; esac
 wc_goal="no answer"
 for _ in 1 2 3 4 5 6; do
   sleep 1
-  wc_goal=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --wait 2 move 1.82 0.55 -0.37 0.38 -0.25 0) && break
+  wc_goal=$("$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --controller "$work/ctl.id.pub" --wait 2 move 1.82 0.55 -0.37 0.38 -0.25 0) && break
 done
 echo "$wc_goal" | sed 's/^/  winch-controller goal: /'
 case "$wc_goal" in *"move started"*) ;; *) echo "FAIL: winch-controller did not start the goal sent over LCM"; rc=1 ;; esac
 sleep 3.5  # the move (2.4 s) completes
-"$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" shutdown
+"$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --controller "$work/ctl.id.pub" shutdown
 started=$(date +%s)
 wait $wc; wc_rc=$?
 sed 's/^/  winch-controller: /' "$work/wc.out" | grep -E "move complete|shutdown|stopped"

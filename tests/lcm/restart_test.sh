@@ -32,12 +32,13 @@ fail() { echo "FAIL: $*"; rc=1; }
 has() { grep -q -- "$1" "$2"; }
 "$build/tools/cdpr" keygen --out "$work/operator.key" > /dev/null
 "$build/tools/cdpr" keygen --out "$work/other.key" > /dev/null
-send() { "$cmd" --lcm-url "$url" --prefix CDPR_ "$@"; }
+"$build/tools/cdpr" keygen --controller --out "$work/ctl.id" > /dev/null
+send() { "$cmd" --lcm-url "$url" --prefix CDPR_ --controller "$work/ctl.id.pub" "$@"; }
 
 start_wc() {  # OUT [extra options]
   local out=$1; shift
   "$wc_bin" --robot "$robot" "${from[@]}" --no-realtime --duration 30 --lcm-url "$url" \
-    --command-key "$work/operator.key" "$@" > "$out" 2>&1 &
+    --command-key "$work/operator.key" --identity "$work/ctl.id" "$@" > "$out" 2>&1 &
   wc=$!
   for _ in $(seq 40); do has "commands: authenticated" "$out" && break; sleep 0.25; done
   sleep 1.2  # the first nonce out

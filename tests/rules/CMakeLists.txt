@@ -24,3 +24,15 @@ set_tests_properties(rules_includes rules_includes_self_test PROPERTIES LABELS u
 add_test(NAME rules_doc_links COMMAND ${rules}/doc_links_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME rules_doc_links_self_test COMMAND ${rules}/doc_links_check.py --self-test)
 set_tests_properties(rules_doc_links rules_doc_links_self_test PROPERTIES LABELS unit)
+
+# One verb for one period: every periodic type of lib/ and host/ advances by process(now, ...), and no
+# header declares step/cycle/update/advance/tick (the list of periodic types is in the script).
+add_test(NAME rules_period_verb COMMAND ${rules}/period_verb_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_period_verb_self_test COMMAND ${rules}/period_verb_check.py --self-test ${rules})
+set_tests_properties(rules_period_verb rules_period_verb_self_test PROPERTIES LABELS unit)
+
+# One way to fail above lib/: no std::string& error out-parameters, no statuses spelt as strings, no
+# check returning "" for success (today's exceptions in error_convention_allowlist.txt, which may only shrink).
+add_test(NAME rules_error_convention COMMAND ${rules}/error_convention_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_error_convention_self_test COMMAND ${rules}/error_convention_check.py --self-test ${rules})
+set_tests_properties(rules_error_convention rules_error_convention_self_test PROPERTIES LABELS unit)

@@ -26,9 +26,11 @@ struct BusRig {
   bool master_alive = true;  // false: the controller died (no more process() calls, no frames)
 
   // `open` makes one port per participant (default: the loopback bus).
-  void build(int n, std::function<std::unique_ptr<host::CanPort>()> open = nullptr, bool packed = false) {
-    if (!open) open = [this] { return loopback.attach(); };
-    master_port = open();
+  void build(int n, host::DriveSimulator::PortFactory open = nullptr, bool packed = false) {
+    if (!open) open = [this]() -> host::Result<std::unique_ptr<host::CanPort>> { return loopback.attach(); };
+    host::Result<std::unique_ptr<host::CanPort>> port = open();
+    ASSERT_TRUE(port) << port.error().message;
+    master_port = std::move(port).value();
     config.drives = n;
     config.packed = packed;
     std::vector<host::VirtualDriveConfig> dcs;
@@ -44,14 +46,14 @@ struct BusRig {
       dcs.push_back(dc);
       maps.push_back(config.drive[i].winch);
     }
-    std::string error;
-    ASSERT_TRUE(drives.init(dcs, maps, open, error)) << error;
+    const host::Error e = drives.init(dcs, maps, open);
+    ASSERT_FALSE(e) << e.message;
     ASSERT_EQ(master.init(config), Status::kOk);
     ASSERT_EQ(master.start(), Status::kOk);
   }
   host::VirtualDrive& drive(int i) { return drives.drive(i); }
   int count() const { return drives.count(); }
-  void cycle() {
+  void process() {
     rx.clear();
     master_port->receive(rx);
     last_tx.clear();
@@ -63,7 +65,7 @@ struct BusRig {
   bool run_until(bus::MasterState s, int max_cycles) {
     for (int k = 0; k < max_cycles; ++k) {
       if (master.state() == s) return true;
-      cycle();
+      process();
     }
     return master.state() == s;
   }

@@ -42,15 +42,14 @@ struct ControllerRig {
     ASSERT_EQ(analyse_at_controlled(robot, controlled(robot.n), pose, AnalysisOptions{}, eq), Status::kOk);
     start_pose = eq.pose;
     port = loopback.attach();
-    std::string error;
-    ASSERT_TRUE(drives.init(
-        robot, eq.lengths, [this] { return loopback.attach(); }, error))
-        << error;
+    const host::Error e = drives.init(
+        robot, eq.lengths, [this]() -> host::Result<std::unique_ptr<host::CanPort>> { return loopback.attach(); });
+    ASSERT_FALSE(e) << e.message;
     ASSERT_EQ(controller->start(), Status::kOk);
   }
   // One cycle as the programs run it; a dead controller (controller_alive false) neither steps nor sends,
   // and dead drives do not process.
-  void cycle() {
+  void process() {
     const auto behind = [this](std::uint64_t t) {
       if (drives_alive) drives.process(t);
     };
@@ -68,7 +67,7 @@ struct ControllerRig {
     ++cycles;
   }
   bool run_until(control::ControllerState s, int max_cycles) {
-    for (int k = 0; k < max_cycles && controller->state() != s; ++k) cycle();
+    for (int k = 0; k < max_cycles && controller->state() != s; ++k) process();
     return controller->state() == s;
   }
   // Submits a checked move and runs until the controller holds again (the move done or refused).
@@ -77,7 +76,7 @@ struct ControllerRig {
     for (int k = 0;
          k < max_cycles && (controller->move_pending() || controller->state() != control::ControllerState::kHolding);
          ++k)
-      cycle();
+      process();
     return controller->state() == control::ControllerState::kHolding && !controller->move_pending();
   }
   int count(control::EventCode code) const {

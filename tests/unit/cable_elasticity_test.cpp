@@ -94,7 +94,7 @@ TEST_P(ElasticFilterModes, AreEigensSolversAtEverySample) {
   Recorder dry;
   auto gen = std::make_unique<SetpointGenerator>();
   TensionPrediction p;
-  const Status started = gen->start(robot, plan, &p, &dry);
+  const Status started = gen->check_and_arm(robot, plan, &p, &dry);
   ASSERT_TRUE(started == Status::kOk || started == Status::kSlackCable) << status_message(started);
   ASSERT_GT(dry.rows.size(), 1000u);
 
@@ -103,7 +103,7 @@ TEST_P(ElasticFilterModes, AreEigensSolversAtEverySample) {
   for (size_t k = 1; k < dry.rows.size(); ++k) {
     const ElasticSample s = sample_at(robot, plan.elasticity, dry.rows[k]);
     VecN<double> tensions;
-    ASSERT_EQ(filter.step(plan.control_period, s, tensions), Status::kOk) << c.name << " at " << k;
+    ASSERT_EQ(filter.process(plan.control_period, s, tensions), Status::kOk) << c.name << " at " << k;
     AxialModes want;
     ASSERT_EQ(axial_modes(robot, plan.elasticity, s.R, s.Xi, s.commanded, want), Status::kOk);
     expect_same_modes(filter.modes(), want, std::string(c.name) + " at t = " + std::to_string(dry.rows[k].t));
@@ -113,7 +113,7 @@ TEST_P(ElasticFilterModes, AreEigensSolversAtEverySample) {
   // A sample far from the last: the pose at the move's middle, after its end.
   const ElasticSample far = sample_at(robot, plan.elasticity, dry.rows[dry.rows.size() / 2]);
   VecN<double> tensions;
-  ASSERT_EQ(filter.step(plan.control_period, far, tensions), Status::kOk);
+  ASSERT_EQ(filter.process(plan.control_period, far, tensions), Status::kOk);
   AxialModes want;
   ASSERT_EQ(axial_modes(robot, plan.elasticity, far.R, far.Xi, far.commanded, want), Status::kOk);
   expect_same_modes(filter.modes(), want, std::string(c.name) + " after a jump");

@@ -151,7 +151,7 @@ TEST(NoHeap, ModelCallsDoNotAllocate) {
   }
 }
 
-// The control path of the motion module: planning, the dry run in start() and every update().
+// The control path of the motion module: planning, the dry run in start() and every process().
 TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
   const Robot robot = test::load_robot("unibo-4cable");
   MoveRequest request;
@@ -171,15 +171,15 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
     NoHeap guard;
     planned = plan_move(robot, request, plan, report);
     plan.stream_tensions = true;
-    started = generator.start(robot, plan);
+    started = generator.check_and_arm(robot, plan);
     // The dry run with elastic cables: the axial-dynamics filter at every period.
     static Plan elastic;
     elastic = plan;
     elastic.elasticity = CableElasticity{1e5, 0.05};
-    elastic_started = generator.start(robot, elastic);
-    started_again = generator.start(robot, plan);
+    elastic_started = generator.check_and_arm(robot, elastic);
+    started_again = generator.check_and_arm(robot, plan);
     for (int k = 0; k <= 2600 && updated == Status::kOk; k += 7) {
-      updated = generator.update(k * 1e-3, setpoint);
+      updated = generator.process(k * 1e-3, setpoint);
       ++updates;
     }
     allocations = g_allocations;
@@ -194,9 +194,9 @@ TEST(NoHeap, PlanningAndSetpointUpdatesDoNotAllocate) {
 }
 
 // The whole simulated cycle, as winch-controller and the host simulation run it (host::run_bus_cycle): the loopback
-// port, WinchController::step (setpoints, supervision, the drive master), the simulated drives, the event queue. Over
-// more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one allocation, and Eigen forbidden to
-// allocate throughout. The planning between moves runs inside the guard too (it is heap-free as well).
+// port, WinchController::process (setpoints, supervision, the drive master), the simulated drives, the event queue.
+// Over more than 100 000 cycles with moves, a fault mid-move, a reset and a stop: not one allocation, and Eigen
+// forbidden to allocate throughout. The planning between moves runs inside the guard too (it is heap-free as well).
 TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   const Robot robot = test::load_robot("unibo-4cable");
   static control::ControllerConfig config;
@@ -210,10 +210,9 @@ TEST(NoHeap, TheWholeSimulatedCycleDoesNotAllocate) {
   static host::LoopbackBus loopback;
   static std::unique_ptr<host::CanPort> port = loopback.attach();
   static host::DriveSimulator drives;
-  std::string error;
-  ASSERT_TRUE(drives.init(
-      robot, start.lengths, [] { return loopback.attach(); }, error))
-      << error;
+  const host::Error e = drives.init(robot, start.lengths,
+                                    []() -> host::Result<std::unique_ptr<host::CanPort>> { return loopback.attach(); });
+  ASSERT_FALSE(e) << e.message;
   ASSERT_EQ(controller.start(), Status::kOk);
 
   static bus::FrameBuffer rx, tx;

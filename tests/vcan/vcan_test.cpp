@@ -33,11 +33,14 @@ int receive_all(host::CanPort& port, std::vector<bus::CanFrame>& out) {
   }
 }
 
-std::unique_ptr<host::CanPort> open_port() {
-  std::string error;
-  auto p = host::SocketCanPort::open(interface_name(), error);
-  EXPECT_TRUE(p) << error;
-  return p;
+std::unique_ptr<host::SocketCanPort> open_socket() {
+  host::Result<std::unique_ptr<host::SocketCanPort>> p = host::SocketCanPort::open(interface_name());
+  EXPECT_TRUE(p) << p.error().message;
+  return p ? std::move(p).value() : nullptr;
+}
+
+host::Result<std::unique_ptr<host::CanPort>> open_port() {
+  return std::unique_ptr<host::CanPort>(open_socket());
 }
 
 TEST(Vcan, WhereThisRuns) {
@@ -47,11 +50,10 @@ TEST(Vcan, WhereThisRuns) {
 }
 
 TEST(Vcan, FramesArriveInOrderAndFast) {
-  std::string error;
-  auto a = host::SocketCanPort::open(interface_name(), error);
-  ASSERT_TRUE(a) << error;
-  auto b = host::SocketCanPort::open(interface_name(), error);
-  ASSERT_TRUE(b) << error;
+  auto a = open_socket();
+  ASSERT_TRUE(a);
+  auto b = open_socket();
+  ASSERT_TRUE(b);
   const int n = 20000;
   int received = 0, expected = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -90,10 +92,9 @@ TEST(Vcan, FramesArriveInOrderAndFast) {
 }
 
 TEST(Vcan, FiltersAndErrorFrames) {
-  std::string error;
-  auto a = host::SocketCanPort::open(interface_name(), error);
-  auto b = host::SocketCanPort::open(interface_name(), error);
-  ASSERT_TRUE(a && b) << error;
+  auto a = open_socket();
+  auto b = open_socket();
+  ASSERT_TRUE(a && b);
   ASSERT_TRUE(b->set_filters({{0x180, 0x780}}));  // TPDO1 range only
   std::uint8_t d[2] = {1, 2};
   a->send(bus::make_frame(0x181, d, 2));
@@ -117,10 +118,9 @@ TEST(Vcan, FiltersAndErrorFrames) {
 // answers writes with ENOBUFS: the port must defer those frames, keep their order and lose none.
 TEST(VcanThrottled, EnobufsIsDeferredInOrderNotLost) {
   if (!std::getenv("CDPR_VCAN_THROTTLED")) GTEST_SKIP() << "needs the runner's throttled vcan0 (tc tbf)";
-  std::string error;
-  auto a = host::SocketCanPort::open(interface_name(), error);
-  auto b = host::SocketCanPort::open(interface_name(), error);
-  ASSERT_TRUE(a && b) << error;
+  auto a = open_socket();
+  auto b = open_socket();
+  ASSERT_TRUE(a && b);
   // Bursts of 200 frames (within the port's deferral bound), each drained before the next, as a
   // cycle that overruns the bus for a moment would produce.
   const int bursts = 10, burst = 200, n = bursts * burst;
@@ -157,12 +157,12 @@ TEST(VcanThrottled, EnobufsIsDeferredInOrderNotLost) {
 struct VcanRig : test::BusRig {
   explicit VcanRig(int n) { build(n, open_port); }
   // Each cycle frames cross the kernel: give them time to arrive.
-  void kernel_cycle() {
-    cycle();
+  void kernel_process() {
+    process();
     static_cast<host::SocketCanPort*>(master_port.get())->wait_readable(1);
   }
   void bring_up() {
-    for (int k = 0; k < 3000 && master.state() != bus::MasterState::kOperational; ++k) kernel_cycle();
+    for (int k = 0; k < 3000 && master.state() != bus::MasterState::kOperational; ++k) kernel_process();
     ASSERT_EQ(master.state(), bus::MasterState::kOperational)
         << bus::master_state_name(master.state()) << ": " << bus::fault_cause_name(master.fault().cause);
   }
@@ -171,17 +171,17 @@ struct VcanRig : test::BusRig {
 TEST(Vcan, DriveMasterBringUpStreamAndShutdown) {
   VcanRig rig(4);
   rig.bring_up();
-  auto cycle = [&] { rig.kernel_cycle(); };
+  auto process = [&] { rig.kernel_process(); };
   double l[4];
   for (int i = 0; i < 4; ++i) l[i] = rig.master.actual_length(i);
   for (int k = 0; k < 300; ++k) {
     for (double& x : l) x += 2e-4;
     ASSERT_EQ(rig.master.set_target_lengths(l, 4), Status::kOk);
-    cycle();
+    process();
   }
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(rig.master.actual_length(i), l[i], 5e-3);
   ASSERT_EQ(rig.master.shutdown(), Status::kOk);
-  for (int k = 0; k < 5; ++k) cycle();
+  for (int k = 0; k < 5; ++k) process();
   EXPECT_EQ(rig.master.state(), bus::MasterState::kStopped);
   for (int di = 0; di < rig.count(); ++di) EXPECT_EQ(rig.drive(di).state(), bus::DriveState::kSwitchOnDisabled);
 }
@@ -190,14 +190,14 @@ TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
   VcanRig rig(4);
   rig.bring_up();
   rig.drive(2).inject_emergency(0x8611);
-  for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) rig.kernel_cycle();
+  for (int k = 0; k < 50 && rig.master.state() == bus::MasterState::kOperational; ++k) rig.kernel_process();
   ASSERT_EQ(rig.master.state(), bus::MasterState::kFault);
   EXPECT_TRUE(rig.quick_stopped_all());
   EXPECT_EQ(rig.master.fault().cause, bus::FaultCause::kEmergency);
   EXPECT_EQ(rig.master.fault().drive, 2);
   // No stale targets after the fault: the master streams no RPDO1 while latched.
   for (int k = 0; k < 5; ++k) {
-    rig.cycle();
+    rig.process();
     for (int f = 0; f < rig.last_tx.count; ++f) {
       const std::uint32_t id = rig.last_tx.frames[f].id();
       EXPECT_FALSE(id > bus::kRpdo1Base && id <= bus::kRpdo1Base + 127);
@@ -210,12 +210,12 @@ TEST(Vcan, FaultQuickStopsEveryDriveInTheSameCycle) {
 TEST(Vcan, DrivesFaultWhenTheMasterFallsSilent) {
   VcanRig rig(4);
   rig.bring_up();
-  for (int k = 0; k < 100; ++k) rig.cycle();
+  for (int k = 0; k < 100; ++k) rig.process();
   rig.master_alive = false;
   const std::uint64_t died = rig.now;
   std::uint64_t faulted = 0;
   for (int k = 0; k < 600 && !faulted; ++k) {
-    rig.cycle();
+    rig.process();
     usleep(200);  // let the frames cross the kernel as in real time
     bool all = true;
     for (int i = 0; i < 4; ++i) all = all && rig.drive(i).state() == bus::DriveState::kFault;

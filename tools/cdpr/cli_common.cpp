@@ -12,10 +12,9 @@
 
 #include "cdpr/host/config/controlled_coordinates.hpp"
 #include "cdpr/host/config/robot_file.hpp"
+#include "cdpr/host/exit_code.hpp"
 
 namespace cdpr::cli {
-
-namespace {}
 
 int fail(const Output& out, const host::Error& error) {
   const char* status = status_name(error.status);
@@ -24,66 +23,42 @@ int fail(const Output& out, const host::Error& error) {
   } else {
     std::fprintf(stderr, "error: %s (%s)\n", error.message.c_str(), status);
   }
-  return error.status == Status::kIoError ? 1 : 2;  // a file not written is a failure at run time, not bad input
+  return host::exit_status(error.status);
 }
 
-int fail(const Output& out, const std::string& status, const std::string& error) {
-  if (out.json) {
-    std::printf("%s\n", nlohmann::json{{"status", status}, {"error", error}}.dump(2).c_str());
-  } else {
-    std::fprintf(stderr, "error: %s (%s)\n", error.c_str(), status.c_str());
-  }
-  return 2;
-}
-
-bool load_robot(const std::string& path, Robot& robot, std::string& error) {
-  CableElasticity unused;
-  return load_robot(path, robot, unused, error);
-}
-
-bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error) {
+host::Error load_robot(const std::string& path, Robot& robot, CableElasticity* cables) {
   const host::Result<host::RobotFile> r = host::load_robot_file(path);
-  if (!r) {
-    error = r.error().message;
-    return false;
-  }
+  if (!r) return r.error();
   robot = r->robot;
-  cables = host::cable_elasticity(r->sim);
+  if (cables) *cables = host::cable_elasticity(r->sim);
   for (const std::string& w : r->warnings) std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), w.c_str());
-  return true;
+  return host::Error::ok();
 }
 
-bool apply_cables(Robot& robot, const std::vector<std::string>& names, std::string& error) {
-  if (names.empty()) return true;
+host::Error apply_cables(Robot& robot, const std::vector<std::string>& names) {
+  if (names.empty()) return host::Error::ok();
   std::string have;
   for (int i = 0; i < robot.n; ++i) have += std::string(i ? ", " : "") + robot.cables[i].name;
   int idx[kMaxCables];
-  if (names.size() < 2 || static_cast<int>(names.size()) > robot.n) {
-    error = fmt::format("--cables: give 2 to {} of the robot's cables ({}), got {}", robot.n, have, names.size());
-    return false;
-  }
+  if (names.size() < 2 || static_cast<int>(names.size()) > robot.n)
+    return invalid(
+        fmt::format("--cables: give 2 to {} of the robot's cables ({}), got {}", robot.n, have, names.size()));
   for (std::size_t k = 0; k < names.size(); ++k) {
     idx[k] = -1;
     for (int i = 0; i < robot.n; ++i)
       if (names[k] == robot.cables[i].name) idx[k] = i;
-    if (idx[k] < 0) {
-      error = fmt::format("--cables: the robot has no cable '{}' (it has {})", names[k], have);
-      return false;
-    }
+    if (idx[k] < 0) return invalid(fmt::format("--cables: the robot has no cable '{}' (it has {})", names[k], have));
   }
   Robot sub;
-  if (select_cables(robot, idx, static_cast<int>(names.size()), sub) != Status::kOk) {
-    error = "--cables: a cable is named twice";
-    return false;
-  }
+  if (select_cables(robot, idx, static_cast<int>(names.size()), sub) != Status::kOk)
+    return invalid("--cables: a cable is named twice");
   std::snprintf(sub.name, kNameCapacity, "%.*s-%zuc", kNameCapacity - 5, robot.name, names.size());
   const RobotError e = validate_robot(sub);
-  if (!e.ok()) {
-    error = fmt::format("--cables: the robot with these cables is not valid: {}: {}", e.key, e.reason);
-    return false;
-  }
+  if (!e.ok())
+    return host::make_error(Status::kInvalidRobot,
+                            fmt::format("--cables: the robot with these cables is not valid: {}: {}", e.key, e.reason));
   robot = sub;
-  return true;
+  return host::Error::ok();
 }
 
 void add_cables_option(CLI::App* cmd, std::vector<std::string>& names) {
@@ -92,30 +67,21 @@ void add_cables_option(CLI::App* cmd, std::vector<std::string>& names) {
       ->type_name("NAME ..");
 }
 
-bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error) {
-  if (v.size() != 6) {
-    error = fmt::format("a pose has 6 numbers (x y z e1 e2 e3), got {}", v.size());
-    return false;
-  }
+host::Error to_pose(const std::vector<double>& v, const std::string& option, Vec6<double>& pose) {
+  if (v.size() != 6) return invalid(fmt::format("{}: a pose has 6 numbers (x y z e1 e2 e3), got {}", option, v.size()));
   for (int k = 0; k < 6; ++k) {
-    if (!std::isfinite(v[k])) {
-      error = fmt::format("pose coordinate {} is not finite", coordinate_name(k));
-      return false;
-    }
+    if (!std::isfinite(v[k]))
+      return not_finite(fmt::format("{}: pose coordinate {} is not finite", option, coordinate_name(k)));
     pose[k] = v[k];
   }
-  return true;
+  return host::Error::ok();
 }
 
-bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
-                      std::string& error) {
-  const host::Result<CoordinateSplit> r = host::controlled_split(robot, names);  // the programs' reading too
-  if (!r) {
-    error = r.error().message;
-    return false;
-  }
+host::Error controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split) {
+  host::Result<CoordinateSplit> r = host::controlled_split(robot, names);  // the programs' reading too
+  if (!r) return r.error();
   split = *r;
-  return true;
+  return host::Error::ok();
 }
 
 namespace {

@@ -13,6 +13,7 @@
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/host/config/controlled_coordinates.hpp"
 #include "cdpr/host/error.hpp"
+#include "cdpr/host/exit_code.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/motion/planner.hpp"
 
@@ -23,33 +24,42 @@ struct Output {
 };
 
 // The one way a subcommand fails: prints {"status": the error's status name, "error": its message}
-// (JSON, on stdout) or "error: <message> (<status>)" (text, on stderr) and returns the exit code:
-// 1 for kIoError (an output not written: a full disk, EIO), 2 otherwise (a refused input).
+// (JSON, on stdout) or "error: <message> (<status>)" (text, on stderr) and returns the exit status
+// the one table gives for that status (host/exit_code.hpp: 1 a refusal or an output not written,
+// 2 a bad input or option, 3 transient).
 int fail(const Output& out, const host::Error& error);
-// The same with the status as its name (kept until the last callers pass an Error).
-int fail(const Output& out, const std::string& status, const std::string& error);
 // A lib Status met at `context`: fails with the message "<context>: <what the status means>".
+// The same as an Error, for a helper that hands it up.
+inline host::Error status_error(Status status, const std::string& context) {
+  return host::Error{status, context + ": " + status_message(status)};
+}
 inline int fail(const Output& out, Status status, const std::string& context) {
-  return fail(out, host::Error{status, context + ": " + status_message(status)});
+  return fail(out, status_error(status, context));
+}
+// A refused input or option (kInvalidArgument) and a number that is not finite (kNotFinite).
+inline host::Error invalid(std::string message) {
+  return host::make_error(Status::kInvalidArgument, std::move(message));
+}
+inline host::Error not_finite(std::string message) {
+  return host::make_error(Status::kNotFinite, std::move(message));
 }
 
-// Loads and validates; on failure fills `error` with "file: key: reason".
-bool load_robot(const std::string& path, Robot& robot, std::string& error);
-// The same, with the cables' elasticity from the file's `sim` section (the plant's defaults without one).
-bool load_robot(const std::string& path, Robot& robot, CableElasticity& cables, std::string& error);
+// Loads and validates (the loader's error: "file: key: reason"); warnings go to stderr. With
+// `cables`, the cables' elasticity from the file's `sim` section (the plant's defaults without one).
+host::Error load_robot(const std::string& path, Robot& robot, CableElasticity* cables = nullptr);
 
 // `--cables NAME ...`: keeps the robot file's cables with these names, in this order (empty: all).
-// On failure `error` names the cable the robot lacks (and lists the ones it has).
-bool apply_cables(Robot& robot, const std::vector<std::string>& names, std::string& error);
+// The error names the cable the robot lacks (and lists the ones it has).
+host::Error apply_cables(Robot& robot, const std::vector<std::string>& names);
 // The option itself, for freq, path, plan.
 void add_cables_option(CLI::App* cmd, std::vector<std::string>& names);
 
-// Six numbers → pose; NaN/Inf refused.
-bool to_pose(const std::vector<double>& v, Vec6<double>& pose, std::string& error);
+// Six numbers of `option` → pose; NaN/Inf refused ("--from: pose coordinate e2 is not finite").
+host::Error to_pose(const std::vector<double>& v, const std::string& option, Vec6<double>& pose);
 
-// "x y z e1 e2 e3" names or indices 0..5 → the controlled split (defaults per n when empty).
-bool controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split,
-                      std::string& error);
+// "x y z e1 e2 e3" names or indices 0..5 → the controlled split (defaults per n when empty): the
+// programs' reading (host::controlled_split).
+host::Error controlled_split(const Robot& robot, const std::vector<std::string>& names, CoordinateSplit& split);
 
 // A pose's values for free coordinates are not held (only where the equilibrium search starts): a
 // warning for each non-zero one given with `option` ("--pose", "--from", ...): the programs' too.

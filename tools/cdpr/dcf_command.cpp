@@ -33,17 +33,16 @@ struct DcfOptions {
 
 int run_dcf(const DcfOptions& o) {
   const Result<host::RobotFile> loaded = host::load_robot_file(o.robot);
-  if (!loaded) return fail(o.output, "kInvalidRobot", loaded.error().message);
+  if (!loaded) return fail(o.output, loaded.error());
   const host::RobotFile& r = *loaded;
   const bus::MasterConfig config =
       host::canopen::master_config_for(r.robot, o.rate, o.packed, bus::WinchLimits{o.max_speed, o.max_accel});
   auto configs = host::canopen::master_configuration(config);
-  if (!configs) return fail(o.output, status_name(configs.error().status), configs.error().message);
+  if (!configs) return fail(o.output, configs.error());
   auto checked = host::canopen::check_robot_drives(r, *configs);
-  if (!checked) return fail(o.output, status_name(checked.error().status), checked.error().message);
+  if (!checked) return fail(o.output, checked.error());
   if (::mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
-    return fail(o.output, "kInvalidArgument",
-                fmt::format("{}: cannot create the directory ({})", o.out, std::strerror(errno)));
+    return fail(o.output, invalid(fmt::format("{}: cannot create the directory ({})", o.out, std::strerror(errno))));
   nlohmann::json files = nlohmann::json::array();
   bool builtin_used = false;
   for (std::size_t i = 0; i < configs->size(); ++i) {
@@ -52,8 +51,7 @@ int run_dcf(const DcfOptions& o) {
     const std::string name = fmt::format("{}-{}.dcf", r.robot.name, cable);
     const std::string text = host::canopen::drive_dcf(checked->eds[i], c, name, "cable " + cable, r.robot.name,
                                                       static_cast<std::uint32_t>(o.bitrate / 1000));
-    if (host::Error e = host::canopen::write_file_atomically(o.out + "/" + name, text))
-      return fail(o.output, status_name(e.status), e.message);
+    if (host::Error e = host::canopen::write_file_atomically(o.out + "/" + name, text)) return fail(o.output, e);
     builtin_used = builtin_used || checked->eds_file[i].empty();
     files.push_back({{"file", o.out + "/" + name},
                      {"cable", cable},
@@ -67,7 +65,7 @@ int run_dcf(const DcfOptions& o) {
   if (builtin_used) {
     const std::string eds = o.out + "/" + host::canopen::kVirtualDriveEdsName;
     if (host::Error e = host::canopen::write_file_atomically(eds, host::canopen::virtual_drive_eds()))
-      return fail(o.output, status_name(e.status), e.message);
+      return fail(o.output, e);
     if (!o.output.json) std::printf("%s: the simulated drive's EDS\n", eds.c_str());
   }
   if (o.output.json)

@@ -83,7 +83,8 @@ int run_estimate(const EstimateOptions& o) {
     return 0;
   }
   std::printf("%s: %d samples at %.6g Hz over %.4g s, %d channel(s); method %s\n", o.csv.c_str(), record.samples(),
-              1.0 / record.step(), (record.samples() - 1) * record.step(), record.channels(), e.method.c_str());
+              1.0 / record.sample_period(), (record.samples() - 1) * record.sample_period(), record.channels(),
+              e.method.c_str());
   std::printf("  mode  frequency (Hz)   +-1 sigma (Hz)   damping ratio   amplitude   largest in\n");
   for (std::size_t k = 0; k < e.modes.size(); ++k) {
     const host::EstimatedMode& m = e.modes[k];
@@ -145,13 +146,13 @@ int run_experiment(const ExperimentOptions& o) {
     for (int i = 0; i < robot.n; ++i) lengths[i] = o.lengths[i];
     if (!lengths.allFinite()) return fail(o.out, {Status::kNotFinite, "a cable length is not finite"});
     if (!o.guess.empty()) {
-      if (!to_pose(o.guess, guess, error)) return fail(o.out, {Status::kInvalidArgument, "--guess: " + error});
+      if (const host::Error e = to_pose(o.guess, "--guess", guess)) return fail(o.out, e);
     } else if (hanging_pose_guess(robot, lengths, guess) != Status::kOk) {
       return fail(o.out, {Status::kInvalidArgument, "no initial guess from these lengths"});
     }
   } else {
     Vec6<double> pose;
-    if (!to_pose(o.pose, pose, error)) return fail(o.out, {Status::kInvalidArgument, "--pose: " + error});
+    if (const host::Error e = to_pose(o.pose, "--pose", pose)) return fail(o.out, e);
     CoordinateSplit split;
     default_controlled_split(robot.n, split);
     EquilibriumAnalysis a;
@@ -345,8 +346,7 @@ int run_campaign_command(const CampaignOptions& o) {
     g.pencil.color = "rgb '#d62728'";
     g.fft.color = "rgb '#1f77b4'";
     fig.series = {g.model, g.pencil, g.fft};
-    std::string error;
-    if (!write_png_plot(o.plot, fig, error)) return fail(o.out, {Status::kInvalidArgument, "--plot: " + error});
+    if (const host::Error e = write_png_plot(o.plot, fig)) return fail(o.out, e);
     if (!o.out.json) std::printf("wrote %s\n", o.plot.c_str());
   }
   if (o.out.json) {

@@ -59,18 +59,17 @@ std::vector<std::string> equilibrium_warnings(const Robot& robot, const Equilibr
 
 int run(const FreqOptions& o) {
   Robot robot;
-  std::string error;
-  if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
-  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
+  if (const host::Error e = load_robot(o.robot, robot)) return fail(o.out, e);
+  if (const host::Error e = apply_cables(robot, o.cables)) return fail(o.out, e);
   EquilibriumAnalysis a;
   Status st;
   if (!o.lengths.empty()) {
     if (static_cast<int>(o.lengths.size()) != robot.n)
-      return fail(o.out, "kInvalidArgument",
-                  fmt::format("--lengths needs n = {} lengths for {}, got {}", robot.n, robot.name, o.lengths.size()));
+      return fail(o.out, invalid(fmt::format("--lengths needs n = {} lengths for {}, got {}", robot.n, robot.name,
+                                             o.lengths.size())));
     VecN<double> l(robot.n);
     for (int i = 0; i < robot.n; ++i) l[i] = o.lengths[i];
-    if (!l.allFinite()) return fail(o.out, "kNotFinite", "a cable length is not finite");
+    if (!l.allFinite()) return fail(o.out, not_finite("a cable length is not finite"));
     // Lengths no pose can have: two cables whose pulleys are farther apart than the cables, the
     // pulleys' rims and the attachments' spread on the platform can span.
     for (int i = 0; i < robot.n; ++i)
@@ -80,15 +79,15 @@ int run(const FreqOptions& o) {
         const double apart = (a.d - b.d).norm();
         const double reach = l[i] + l[k] + (a.attachment - b.attachment).norm() + 2.0 * (a.radius + b.radius);
         if (apart > reach)
-          return fail(
-              o.out, "kInvalidArgument",
-              fmt::format("--lengths: cables {} and {} cannot both reach the platform: their pulleys are {:.3f} m "
+          return fail(o.out,
+                      invalid(fmt::format(
+                          "--lengths: cables {} and {} cannot both reach the platform: their pulleys are {:.3f} m "
                           "apart, but {:.3f} + {:.3f} m of cable and the platform span at most {:.3f} m",
-                          a.name, b.name, apart, l[i], l[k], reach));
+                          a.name, b.name, apart, l[i], l[k], reach)));
       }
     Vec6<double> guess;
     if (!o.guess.empty()) {
-      if (!to_pose(o.guess, guess, error)) return fail(o.out, "kInvalidArgument", "--guess: " + error);
+      if (const host::Error e = to_pose(o.guess, "--guess", guess)) return fail(o.out, e);
     } else {
       const Status g = hanging_pose_guess(robot, l, guess);
       if (g != Status::kOk) return fail(o.out, g, "initial guess from the lengths");
@@ -96,9 +95,9 @@ int run(const FreqOptions& o) {
     st = analyse_at_lengths(robot, l, guess, AnalysisOptions{}, a);
   } else {
     Vec6<double> pose;
-    if (!to_pose(o.pose, pose, error)) return fail(o.out, "kInvalidArgument", "--pose: " + error);
+    if (const host::Error e = to_pose(o.pose, "--pose", pose)) return fail(o.out, e);
     CoordinateSplit controlled;
-    if (!controlled_split(robot, o.controlled, controlled, error)) return fail(o.out, "kInvalidArgument", error);
+    if (const host::Error e = controlled_split(robot, o.controlled, controlled)) return fail(o.out, e);
     for (const std::string& w : free_value_warnings(controlled, "--pose", o.pose))
       std::fprintf(stderr, "warning: %s\n", w.c_str());
     st = analyse_at_controlled(robot, controlled, pose, AnalysisOptions{}, a);
@@ -108,7 +107,7 @@ int run(const FreqOptions& o) {
     if (o.lengths.empty()) {  // a pose: how far it is from one where the cables are taut
       Vec6<double> pose;
       CoordinateSplit controlled;
-      if (to_pose(o.pose, pose, error) && controlled_split(robot, o.controlled, controlled, error))
+      if (!to_pose(o.pose, "--pose", pose) && !controlled_split(robot, o.controlled, controlled))
         where += ": " + slack_hint(robot, controlled, pose, a);
     } else {
       where += ": with these lengths no pose keeps every cable taut (one is too long for the others)";
@@ -158,7 +157,7 @@ void add_freq_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, cmd, &exit_code] {
     if (o->pose.empty() && o->lengths.empty()) {
-      exit_code = fail(o->out, "kInvalidArgument", "give --pose or --lengths");
+      exit_code = fail(o->out, invalid("give --pose or --lengths"));
       return;
     }
     exit_code = run(*o);

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "cdpr/host/app/command_line.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 #include "commands.hpp"
 
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   cdpr::cli::add_check_command(app, exit_code);
   cdpr::cli::add_keygen_command(app, exit_code);
   cdpr::cli::add_dcf_command(app, exit_code);
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
   // What went to stdout (--json, the text) must have arrived: a full disk or a closed pipe is exit 1.
   if (const cdpr::host::Error e = cdpr::host::flush_stdout()) {
     std::fprintf(stderr, "error: %s\n", e.message.c_str());

@@ -28,14 +28,13 @@ struct PathOptions {
 
 int run(const PathOptions& o) {
   Robot robot;
-  std::string error;
-  if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
-  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
+  if (const host::Error e = load_robot(o.robot, robot)) return fail(o.out, e);
+  if (const host::Error e = apply_cables(robot, o.cables)) return fail(o.out, e);
   Vec6<double> from, to;
-  if (!to_pose(o.from, from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
-  if (!to_pose(o.to, to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
+  if (const host::Error e = to_pose(o.from, "--from", from)) return fail(o.out, e);
+  if (const host::Error e = to_pose(o.to, "--to", to)) return fail(o.out, e);
   CoordinateSplit controlled;
-  if (!controlled_split(robot, o.controlled, controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  if (const host::Error e = controlled_split(robot, o.controlled, controlled)) return fail(o.out, e);
   const AngleLaw law = o.angle_law == "linear" ? AngleLaw::kLinear : AngleLaw::kHoldMean;
 
   std::vector<PathSample> samples(o.samples);
@@ -79,7 +78,7 @@ int run(const PathOptions& o) {
     }
     for (double f : {result.f_min, result.f_max})
       spec.series.push_back(PlotSeries{fmt::format("{:.3f} Hz", f), {0.0, 1.0}, {f, f}, true});
-    if (!write_png_plot(o.plot, spec, error)) return fail(o.out, "kPlotFailed", error);
+    if (const host::Error e = write_png_plot(o.plot, spec)) return fail(o.out, e);
   }
 
   if (o.out.json) {

@@ -194,7 +194,7 @@ host::Error write_csv(const std::string& path, const Robot& robot, const std::ve
   return host::write_file_atomic(path, csv.str());
 }
 
-bool write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs, std::string& error) {
+host::Error write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs) {
   const int lambda = 6 - robot.n;
   // One panel per free coordinate (every law, its arrival marked), then one of the tensions per law
   // (every cable, the minimum as a line): what a person checks before running a move.
@@ -249,7 +249,7 @@ bool write_plot(const PlanOptions& o, const Robot& robot, const std::vector<LawR
   }
   const std::string title = fmt::format("{}: the move with T = {:.3g} s, alpha = {:.2g} (simulated internal dynamics)",
                                         robot.name, runs.front().plan.motion.law.T, o.alpha);
-  return write_png_panels(o.plot, title, panels, error);
+  return write_png_panels(o.plot, title, panels);
 }
 
 void print_json(const PlanOptions& o, const Robot& robot, const std::vector<LawRun>& runs, const Comparison& comparison,
@@ -259,7 +259,7 @@ void print_json(const PlanOptions& o, const Robot& robot, const std::vector<LawR
   // Refused: the laws' common status (kSlackCable, kDiverged), or kRefused when they differ.
   std::string overall = status_name(runs.front().status);
   for (const LawRun& r : runs)
-    if (r.status != runs.front().status) overall = "kRefused";
+    if (r.status != runs.front().status) overall = status_name(Status::kRefused);
   j["status"] = refused ? overall : "ok";
   if (refused) j["error"] = "every law is refused (see laws[].status and laws[].error)";
   j["robot"] = robot.name;
@@ -391,30 +391,29 @@ std::string analysis_failure(const Robot& robot, const MoveRequest& req, const P
   return text;
 }
 
-// The request from the options: -1 when it is complete, else the exit code of the refusal.
-int prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
-  std::string error;
-  if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
-  if (!apply_cables(robot, o.cables, error)) return fail(o.out, "kInvalidArgument", error);
+// The request from the options, or why not.
+host::Error prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
+  if (host::Error e = load_robot(o.robot, robot, &req.elasticity)) return e;
+  if (host::Error e = apply_cables(robot, o.cables)) return e;
   if (o.ea >= 0.0) req.elasticity.ea = o.ea;
   if (o.rigid_cables) req.elasticity.ea = 0.0;
   if (validate_elasticity(req.elasticity) != Status::kOk)
-    return fail(o.out, "kInvalidArgument", "--ea: the cables' axial stiffness E*A must be a positive number (N)");
-  if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
-  if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
-  if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+    return invalid("--ea: the cables' axial stiffness E*A must be a positive number (N)");
+  if (host::Error e = to_pose(o.from, "--from", req.from)) return e;
+  if (host::Error e = to_pose(o.to, "--to", req.to)) return e;
+  if (host::Error e = controlled_split(robot, o.controlled, req.controlled)) return e;
   if (!(o.alpha > 0.0 && o.alpha <= 0.5))
-    return fail(o.out, "kInvalidArgument",
-                fmt::format("--alpha {:g} is outside (0, 0.5]: the acceleration and deceleration "
-                            "phases each take alpha T",
-                            o.alpha));
-  if (!(o.T > 0.0)) return fail(o.out, "kInvalidArgument", fmt::format("--T {:g}: the duration must be positive", o.T));
+    return invalid(
+        fmt::format("--alpha {:g} is outside (0, 0.5]: the acceleration and deceleration "
+                    "phases each take alpha T",
+                    o.alpha));
+  if (!(o.T > 0.0)) return invalid(fmt::format("--T {:g}: the duration must be positive", o.T));
   req.T = o.T;
   req.alpha = o.alpha;
   req.jerk_time = o.jerk_time;
   if (!o.v_max.empty() || !o.a_max.empty()) {
     if (static_cast<int>(o.v_max.size()) != robot.n || static_cast<int>(o.a_max.size()) != robot.n)
-      return fail(o.out, "kInvalidArgument", fmt::format("--vmax and --amax need n = {} values each", robot.n));
+      return invalid(fmt::format("--vmax and --amax need n = {} values each", robot.n));
     req.use_limits = true;
     for (int k = 0; k < robot.n; ++k) {
       req.v_max[k] = o.v_max[k];
@@ -422,7 +421,7 @@ int prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
     }
   }
   if (!parse_shaper_kind(o.shaper.c_str(), req.shaper))
-    return fail(o.out, "kInvalidArgument", "--shaper: unknown kind '" + o.shaper + "' (" + shaper_kind_list() + ")");
+    return invalid("--shaper: unknown kind '" + o.shaper + "' (" + shaper_kind_list() + ")");
   req.zeta = o.zeta;
   req.v_tol = o.v_tol;
   req.frequency_angle_law = o.freq_angle_law == "linear" ? AngleLaw::kLinear : AngleLaw::kHoldMean;
@@ -430,32 +429,32 @@ int prepare(const PlanOptions& o, Robot& robot, MoveRequest& req) {
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
   req.point_choice = o.keep_point ? PointChoice::kAsGiven : PointChoice::kStable;
-  return -1;
+  return host::Error::ok();
 }
 
 // One dry run per law: it predicts the tensions and the residual, and the trace is recorded as it
 // goes (also for a law it refuses: the curve a person wants to see).
-int run_laws(const PlanOptions& o, const Robot& robot, MoveRequest& req, const MoveAnalysis& analysis,
-             std::vector<LawRun>& runs) {
+host::Error run_laws(const PlanOptions& o, const Robot& robot, MoveRequest& req, const MoveAnalysis& analysis,
+                     std::vector<LawRun>& runs) {
   for (const std::string& law : o.laws) {
     LawRun r;
     r.name = law;
     req.kind = law == "std" ? LawKind::kStandard : law == "is" ? LawKind::kShaped : LawKind::kStandardLong;
     const Status st = plan_law(req, analysis, r.plan, r.report);
-    if (st != Status::kOk) return fail(o.out, st, fmt::format("planning {} (the law)", law));
+    if (st != Status::kOk) return status_error(st, fmt::format("planning {} (the law)", law));
     r.plan.stream_tensions = true;
     Trace trace(r.trace, 0.01);
     auto gen = std::make_unique<SetpointGenerator>();
-    r.status = gen->start(robot, r.plan, &r.prediction, &trace);
+    r.status = gen->check_and_arm(robot, r.plan, &r.prediction, &trace);
     runs.push_back(std::move(r));
   }
-  return -1;
+  return host::Error::ok();
 }
 
 int run(const PlanOptions& o) {
   Robot robot;
   MoveRequest req;
-  if (const int code = prepare(o, robot, req); code >= 0) return code;
+  if (const host::Error e = prepare(o, robot, req)) return fail(o.out, e);
   for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
     for (const std::string& w : free_value_warnings(req.controlled, name, pose))
       std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -482,11 +481,11 @@ int run(const PlanOptions& o) {
   const Status st = analyse_move(robot, req, analysis, analysed);
   if (st != Status::kOk) return fail(o.out, st, analysis_failure(robot, req, analysed, st));
   std::vector<LawRun> runs;
-  if (const int code = run_laws(o, robot, req, analysis, runs); code >= 0) return code;
+  if (const host::Error e = run_laws(o, robot, req, analysis, runs)) return fail(o.out, e);
   if (!o.csv.empty())
     if (const host::Error e = write_csv(o.csv, robot, runs)) return fail(o.out, e);
-  std::string error;
-  if (!o.plot.empty() && !write_plot(o, robot, runs, error)) return fail(o.out, "kPlotFailed", error);
+  if (!o.plot.empty())
+    if (const host::Error e = write_plot(o, robot, runs)) return fail(o.out, e);
   // A refused law is a result of the comparison; the command fails only when nothing is executable.
   bool refused = true;
   for (const LawRun& r : runs) refused = refused && r.status != Status::kOk;
@@ -496,7 +495,7 @@ int run(const PlanOptions& o) {
     print_json(o, robot, runs, comparison, analysed, point, refused);
   else
     print_text(o, robot, req, runs, comparison, point);
-  return refused ? 3 : 0;
+  return host::exit_status(refused ? Status::kRefused : Status::kOk);
 }
 
 }  // namespace

@@ -20,18 +20,18 @@ struct ShaperOptions {
 };
 
 int run(const ShaperOptions& o) {
-  if (o.freqs.empty() && o.band.empty()) return fail(o.out, "kInvalidArgument", "give --freqs or --band");
+  if (o.freqs.empty() && o.band.empty()) return fail(o.out, invalid("give --freqs or --band"));
   std::vector<double> f = o.freqs.empty() ? o.band : o.freqs;
   std::sort(f.begin(), f.end());
   const std::string type = !o.type.empty() ? o.type : (o.band.empty() ? (f.size() >= 2 ? "multi" : "zv") : "band");
   ShaperKind t;
   if (!parse_shaper_kind(type.c_str(), t))
-    return fail(o.out, "kInvalidArgument", "--type: unknown kind '" + type + "' (" + shaper_kind_list() + ")");
+    return fail(o.out, invalid("--type: unknown kind '" + type + "' (" + shaper_kind_list() + ")"));
   InputShaper s;
   Status st = Status::kOk;
   if (!is_single_mode(t)) {
     if (t == ShaperKind::kMulti && f.size() < 2)
-      return fail(o.out, "kInvalidArgument", "multi needs at least two frequencies (f_min, f_max)");
+      return fail(o.out, invalid("multi needs at least two frequencies (f_min, f_max)"));
     st = design_band_shaper(t, f.front(), f.back(), o.zeta, o.v_tol, s);
   } else {
     // One shaper per frequency, convolved: every listed mode is cancelled.

@@ -69,7 +69,7 @@ struct Candidate {
 };
 
 // One candidate: the law from the analysed move, its dry run.
-Candidate judge(const Robot& robot, const control::StepLimits& limits, const MoveRequest& base,
+Candidate judge(const Robot& robot, const control::SetpointLimits& limits, const MoveRequest& base,
                 const MoveAnalysis& analysis, const Family& f, double T) {
   Candidate c;
   c.family = f;
@@ -146,47 +146,44 @@ std::string command_line(const TuneOptions& o, const Candidate& b, const std::st
   return c;
 }
 
-// The request and the winch limits from the options: -1 when complete, else the refusal's exit code.
-int prepare(const TuneOptions& o, Robot& robot, MoveRequest& req, control::StepLimits& limits) {
-  std::string error;
-  if (!load_robot(o.robot, robot, req.elasticity, error)) return fail(o.out, "kInvalidRobot", error);
+// The request and the winch limits from the options, or why not.
+host::Error prepare(const TuneOptions& o, Robot& robot, MoveRequest& req, control::SetpointLimits& limits) {
+  if (host::Error e = load_robot(o.robot, robot, &req.elasticity)) return e;
   if (o.rigid_cables) req.elasticity.ea = 0.0;
-  if (!to_pose(o.from, req.from, error)) return fail(o.out, "kInvalidArgument", "--from: " + error);
-  if (!to_pose(o.to, req.to, error)) return fail(o.out, "kInvalidArgument", "--to: " + error);
-  if (!controlled_split(robot, o.controlled, req.controlled, error)) return fail(o.out, "kInvalidArgument", error);
+  if (host::Error e = to_pose(o.from, "--from", req.from)) return e;
+  if (host::Error e = to_pose(o.to, "--to", req.to)) return e;
+  if (host::Error e = controlled_split(robot, o.controlled, req.controlled)) return e;
   for (const auto& [name, pose] : {std::pair{"--from", o.from}, std::pair{"--to", o.to}})
     for (const std::string& w : free_value_warnings(req.controlled, name, pose))
       std::fprintf(stderr, "warning: %s\n", w.c_str());
   limits.n = robot.n;
   limits.period = 1.0 / o.rate;
   for (int i = 0; i < robot.n; ++i) limits.cable[i] = bus::WinchLimits{o.max_speed, o.max_accel};
-  if (!(o.t_max > o.t_min)) return fail(o.out, "kInvalidArgument", "--T-min must be below --T-max");
+  if (!(o.t_max > o.t_min)) return invalid("--T-min must be below --T-max");
   for (double a : o.alphas)
-    if (!(a > 0.0 && a <= 0.5))
-      return fail(o.out, "kInvalidArgument", fmt::format("--alpha: {} is outside (0, 0.5]", a));
+    if (!(a > 0.0 && a <= 0.5)) return invalid(fmt::format("--alpha: {} is outside (0, 0.5]", a));
   req.frequency_angle_law = AngleLaw::kHoldMean;
   req.control_period = 1.0 / o.rate;
   req.hold_time = o.hold;
   req.min_tension = o.min_tension;
-  return -1;
+  return host::Error::ok();
 }
 
-// The families: unshaped, and each shaper kind (band and EI at each tolerance). -1 when every
-// name is known, else the refusal's exit code.
-int make_families(const TuneOptions& o, std::vector<Family>& families) {
+// The families: unshaped, and each shaper kind (band and EI at each tolerance), or the unknown name.
+host::Error make_families(const TuneOptions& o, std::vector<Family>& families) {
   for (double alpha : o.alphas)
     for (double jt : o.jerk_times) {
       if (o.unshaped) families.push_back(Family{LawKind::kStandard, ShaperKind::kMulti, 0.05, alpha, jt});
       for (const std::string& name : o.shapers) {
         ShaperKind k;
         if (!parse_shaper_kind(name.c_str(), k))
-          return fail(o.out, "kInvalidArgument", "--shapers: unknown kind '" + name + "' (" + shaper_kind_list() + ")");
+          return invalid("--shapers: unknown kind '" + name + "' (" + shaper_kind_list() + ")");
         const bool tolerant = k == ShaperKind::kBand || k == ShaperKind::kEi;
         for (double tol : tolerant ? o.tolerances : std::vector<double>{0.05})
           for (double zeta : o.dampings) families.push_back(Family{LawKind::kShaped, k, tol, alpha, jt, zeta});
       }
     }
-  return -1;
+  return host::Error::ok();
 }
 
 // What the search found: every judged candidate, the best, the accepted ones by duration and the
@@ -262,7 +259,7 @@ void pick_best_and_front(double max_residual, TuneResult& r) {
 }
 
 // The accepted candidates, the front and the bound as a PNG.
-bool write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r, std::string& error) {
+host::Error write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
   const std::vector<Candidate>& all = r.all;
   PlotSpec spec;
   spec.title =
@@ -287,7 +284,7 @@ bool write_plot(const TuneOptions& o, const Robot& robot, const TuneResult& r, s
   bound.x = {x0, x1};
   bound.y = {o.max_residual, o.max_residual};
   spec.series = {cloud, pareto, bound};
-  return write_png_plot(o.plot, spec, error);
+  return write_png_plot(o.plot, spec);
 }
 
 nlohmann::json candidate_json(const Candidate& c) {
@@ -309,7 +306,7 @@ nlohmann::json candidate_json(const Candidate& c) {
 void print_json(const TuneOptions& o, const Robot& robot, const TuneResult& r) {
   const std::vector<Candidate>& all = r.all;
   nlohmann::json j;
-  j["status"] = r.best >= 0 ? "ok" : "kNotFound";
+  j["status"] = r.best >= 0 ? "ok" : status_name(Status::kRefused);
   if (r.best < 0)
     j["error"] =
         "no candidate keeps the tensions and the residual within bounds: relax --max-residual or raise --T-max";
@@ -364,8 +361,8 @@ void print_text(const TuneOptions& o, const Robot& robot, const MoveRequest& req
 int run(const TuneOptions& o) {
   Robot robot;
   MoveRequest req;
-  control::StepLimits limits;
-  if (const int code = prepare(o, robot, req, limits); code >= 0) return code;
+  control::SetpointLimits limits;
+  if (const host::Error e = prepare(o, robot, req, limits)) return fail(o.out, e);
   MoveAnalysis analysis;
   PlanReport analysed;
   if (const Status st = analyse_move(robot, req, analysis, analysed); st != Status::kOk)
@@ -376,18 +373,18 @@ int run(const TuneOptions& o) {
   if (analysed.point != ControlledPoint::kOrigin && !o.out.json)
     std::printf("%s\n", controlled_point_text(robot, req.controlled, analysed, req.point_choice).c_str());
   std::vector<Family> families;
-  if (const int code = make_families(o, families); code >= 0) return code;
+  if (const host::Error e = make_families(o, families)) return fail(o.out, e);
   TuneResult result;
   result.all =
       search(o, families, [&](size_t f, double T) { return judge(robot, limits, req, analysis, families[f], T); });
   pick_best_and_front(o.max_residual, result);
-  std::string error;
-  if (!o.plot.empty() && !write_plot(o, robot, result, error)) return fail(o.out, "kPlotFailed", error);
+  if (!o.plot.empty())
+    if (const host::Error e = write_plot(o, robot, result)) return fail(o.out, e);
   if (o.out.json)
     print_json(o, robot, result);
   else
     print_text(o, robot, req, analysis, result);
-  return result.best >= 0 ? 0 : 3;
+  return host::exit_status(result.best >= 0 ? Status::kOk : Status::kRefused);
 }
 
 }  // namespace

@@ -85,8 +85,8 @@ struct Grid {
   }
 };
 
-bool write_map(const WorkspaceOptions& o, const Robot& robot, const Grid& grid, const std::vector<Slice>& slices,
-               std::string& error) {
+host::Error write_map(const WorkspaceOptions& o, const Robot& robot, const Grid& grid,
+                      const std::vector<Slice>& slices) {
   const char* second = grid.plane ? "z" : "y";
   MapSpec spec;
   spec.title = fmt::format("{}: static workspace (every cable above {:.3g} N, stable); colour: lowest tension [N]",
@@ -105,7 +105,7 @@ bool write_map(const WorkspaceOptions& o, const Robot& robot, const Grid& grid, 
     }
     spec.panels.push_back(panel);
   }
-  return write_png_map(o.plot, spec, error);
+  return write_png_map(o.plot, spec);
 }
 
 // Where the map is singular, why: the cable lines that meet in one point there.
@@ -235,10 +235,9 @@ void print_text(const WorkspaceOptions& o, const Robot& robot, const Grid& grid,
   if (!o.plot.empty()) std::printf("\nplot written to %s\n", o.plot.c_str());
 }
 
-// -1 when the grid is set up, else the exit code of the refusal.
-int make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
-  std::string error;
-  if (!controlled_split(robot, o.controlled, grid.split, error)) return fail(o.out, "kInvalidArgument", error);
+// The grid of the options, or why not.
+host::Error make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
+  if (host::Error e = controlled_split(robot, o.controlled, grid.split)) return e;
   grid.xr = o.x;
   grid.yr = o.y;
   grid.zs = o.z;
@@ -246,16 +245,15 @@ int make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
   host::default_workspace_ranges(robot, grid.xr, grid.yr, grid.zs);
   grid.plane = robot.n == 2;  // controlled x, z: one map over the x-z plane
   if (grid.plane && grid.zs.size() != 2)
-    return fail(o.out, "kInvalidArgument", "--z: a 2-cable robot's map is over x and z: give the range ZMIN ZMAX");
+    return invalid("--z: a 2-cable robot's map is over x and z: give the range ZMIN ZMAX");
   for (int k = 0; k < robot.n; ++k)
     if (grid.split.dependent_at(k) >= 3) grid.held_angles.push_back(grid.split.dependent_at(k));
   if (!o.angles.empty() && o.angles.size() != grid.held_angles.size())
-    return fail(o.out, "kInvalidArgument",
-                fmt::format("--angles: this robot holds {} controlled angle(s), got {}", grid.held_angles.size(),
-                            o.angles.size()));
+    return invalid(fmt::format("--angles: this robot holds {} controlled angle(s), got {}", grid.held_angles.size(),
+                               o.angles.size()));
   for (const auto* range : {&grid.xr, &grid.yr, &grid.zs})
     for (double v : *range)
-      if (!std::isfinite(v)) return fail(o.out, "kNotFinite", "--x, --y or --z: a value is not finite");
+      if (!std::isfinite(v)) return not_finite("--x, --y or --z: a value is not finite");
   // The held angles: as given (0 by default), or every combination on a grid of ±range.
   std::vector<double> values{0.0};
   if (o.search_angles) {
@@ -275,7 +273,7 @@ int make_grid(const WorkspaceOptions& o, const Robot& robot, Grid& grid) {
       grid.angle_sets = next;
     }
   }
-  return -1;
+  return host::Error::ok();
 }
 
 // The best point over the held angles tried: feasible with the largest lowest tension, else the
@@ -321,12 +319,12 @@ std::vector<Slice> map_slices(const Robot& robot, const Grid& grid, double margi
 
 int run(const WorkspaceOptions& o) {
   Robot robot;
-  std::string error;
-  if (!load_robot(o.robot, robot, error)) return fail(o.out, "kInvalidRobot", error);
+  if (const host::Error e = load_robot(o.robot, robot)) return fail(o.out, e);
   Grid grid;
-  if (const int code = make_grid(o, robot, grid); code >= 0) return code;
+  if (const host::Error e = make_grid(o, robot, grid)) return fail(o.out, e);
   const std::vector<Slice> slices = map_slices(robot, grid, o.margin);
-  if (!o.plot.empty() && !write_map(o, robot, grid, slices, error)) return fail(o.out, "kPlotFailed", error);
+  if (!o.plot.empty())
+    if (const host::Error e = write_map(o, robot, grid, slices)) return fail(o.out, e);
   const std::string singular = singular_diagnosis(robot, slices);
   if (o.out.json)
     print_json(o, robot, grid, slices, singular);

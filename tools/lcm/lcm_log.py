@@ -4,6 +4,10 @@
   lcm_log.py LOG --csv DIR            one CSV per channel (DIR/<CHANNEL>.csv), a header row, time first
   lcm_log.py LOG --plot PNG [--title]  the free coordinates and the tensions of the PLANT channel
   lcm_log.py LOG --summary             channels, message counts, rates, the time span
+  lcm_log.py LOG --mcap OUT --robot R  an MCAP file for Foxglove: every channel, and the robot in 3D
+                                       (tools/lcm/mcap_export.py; docs/foxglove.md)
+  lcm_log.py LOG --summary --controller PUB   and each signed message checked against the controller's
+                                       identity (its FILE.pub, or ed25519:HEX): signed, unsigned, forged
   lcm_log.py --laws PNG LOG:LABEL ...  the analogue of the paper's Fig. 7: one row per log (a law), the
                                        plant's free coordinates and its tensions (the minimum marked)
 
@@ -19,6 +23,9 @@ import importlib
 import os
 import struct
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cdpr_signed  # noqa: E402  (beside this file)
 
 SYNC = 0xEDA1DA01
 HEADER = struct.Struct(">IqqII")  # sync, event number, utime, channel length, data length
@@ -89,8 +96,8 @@ def fields(msg):
         if isinstance(value, (list, tuple)):
             for k, v in enumerate(value):
                 out.append((f"{name}_{k}", v))
-        elif isinstance(value, bytes):
-            out.append((name, value.decode("utf-8", "replace")))
+        elif isinstance(value, bytes):  # a byte array (a key, a signature): hex, never raw bytes in a cell
+            out.append((name, value.hex()))
         else:
             out.append((name, value))
     return out
@@ -124,10 +131,13 @@ def to_csv(path, types, out_dir):
     return counts
 
 
-def summary(path, types):
+def summary(path, types, controller=None):
     stats = {}
+    tally = cdpr_signed.Tally(controller) if controller else None
     for _, utime, channel, data in read_events(path):
         cls = types.get(data[:8])
+        if tally and cdpr_signed.is_signed(cls):
+            tally.add(channel, data)
         s = stats.setdefault(channel, [0, utime, utime, cls.__name__ if cls else "?"])
         s[0] += 1
         s[1] = min(s[1], utime)
@@ -136,6 +146,8 @@ def summary(path, types):
         span = (last - first) * 1e-6
         rate = (count - 1) / span if span > 0 else 0.0
         print(f"{channel:24s} {type_name:12s} {count:7d} messages  {first * 1e-6:9.3f}-{last * 1e-6:9.3f} s  {rate:8.1f} Hz")
+    for line in tally.lines() if tally else []:
+        print(line)
     return stats
 
 
@@ -253,7 +265,14 @@ def main():
     ap.add_argument("--free", nargs="+", default=["e1", "e2"], help="free coordinates to plot (default e1 e2)")
     ap.add_argument("--title", default="")
     ap.add_argument("--summary", action="store_true")
+    ap.add_argument("--mcap", metavar="OUT", help="write an MCAP file for Foxglove (needs --robot)")
+    ap.add_argument("--robot", help="--mcap: the robot file the program ran (draws the frame, pulleys, cables)")
+    ap.add_argument("--overwrite", action="store_true", help="--mcap: replace an existing OUT")
+    ap.add_argument("--controller", help="check signatures against this identity (FILE.pub or ed25519:HEX)")
     args = ap.parse_args()
+    if args.mcap:
+        import mcap_export
+        mcap_export.ensure_sdk()
     types = load_types(find_types_dir(args.types))
     if args.laws:
         if len(args.laws) < 2:
@@ -266,17 +285,24 @@ def main():
         return
     if not args.log:
         sys.exit("error: give a LOG (or --laws)")
-    if not (args.csv or args.plot or args.summary):
+    if not (args.csv or args.plot or args.summary or args.mcap):
         args.summary = True
+    if args.mcap and not args.robot:
+        sys.exit("error: --mcap needs --robot FILE (the robot the program ran)")
     try:
+        controller = cdpr_signed.load_public_identity(args.controller) if args.controller else None
         if args.summary:
-            summary(args.log, types)
+            summary(args.log, types, controller)
         if args.csv:
             counts = to_csv(args.log, types, args.csv)
             print(f"{sum(counts.values())} messages into {len(counts)} CSV files in {args.csv}")
         if args.plot:
             samples = plot(args.log, types, args.plot, args.title, args.free)
             print(f"plot of {samples} plant samples written to {args.plot}")
+        if args.mcap:
+            counts = mcap_export.export(args.log, args.mcap, args.robot, types, read_events, args.overwrite)
+            print(f"{sum(counts.values())} messages on {len(counts)} topics written to {args.mcap} "
+                  f"({counts.get('/scene', 0)} scene updates)")
     except (OSError, ValueError) as e:
         sys.exit(f"error: {e}")
 

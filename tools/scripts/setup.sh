@@ -14,10 +14,10 @@ packages=(
   clang libfuzzer-14-dev libclang-rt-14-dev clang-format-14 iproute2
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
   libinih-dev python3-venv
-  python3-matplotlib python3-numpy xvfb
+  python3-matplotlib python3-numpy python3-cryptography xvfb
   libsodium-dev
   libglpk-dev glpk-utils
-  systemd adduser stress-ng
+  systemd adduser stress-ng faketime
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -30,13 +30,21 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-# The interop tests' peer, an independent CANopen stack (python-canopen with python-can, from PyPI),
-# in a project-local virtual environment: nothing is installed system-wide.
+# A project-local virtual environment with pinned PyPI packages (nothing installed system-wide): the
+# interop tests' peer, an independent CANopen stack (python-canopen with python-can), and the
+# Foxglove bridge's (tools/foxglove): Foxglove's SDK, LCM's Python bindings, the MCAP reader with its
+# protobuf decoder, a WebSocket client, and matplotlib for the comparison picture.
 venv="$top/.venv"
-if ! "$venv/bin/python" -c 'import canopen, can, sys; sys.exit(canopen.__version__ != "2.4.1")' 2>/dev/null; then
-  echo "installing python-canopen 2.4.1 and python-can into $venv"
+pins=(canopen==2.4.1 python-can==4.6.1
+  foxglove-sdk==0.30.3 lcm==1.5.3 mcap==1.6.0 mcap-protobuf-support==0.6.0 protobuf==7.37.1
+  websockets==17.4 matplotlib==3.10.9)
+have_pins='import sys
+from importlib.metadata import version
+sys.exit(any(version(n) != v for n, v in (p.split("==") for p in sys.argv[1:])))'
+if ! "$venv/bin/python" -c "$have_pins" "${pins[@]}" 2>/dev/null; then
+  echo "installing ${pins[*]} into $venv"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install -q --disable-pip-version-check canopen==2.4.1 python-can==4.6.1
+  "$venv/bin/pip" install -q --disable-pip-version-check "${pins[@]}"
 fi
 cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
 cmake --build "$build" -j"$(nproc)"

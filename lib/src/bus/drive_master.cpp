@@ -222,10 +222,10 @@ void DriveMaster::process_configuring(std::uint64_t now) {
   const int n = config_.drives;
   bool done = true;
   for (int i = 0; i < n; ++i) {
-    const SdoConfigurator::Step step = sdo_[i].process(now, config_.sdo_timeout_us, i, master_);
-    if (step == SdoConfigurator::Step::kDone) continue;
+    const SdoConfigurator::Progress step = sdo_[i].process(now, config_.sdo_timeout_us, i, master_);
+    if (step == SdoConfigurator::Progress::kDone) continue;
     done = false;
-    if (step == SdoConfigurator::Step::kTimedOut) break;
+    if (step == SdoConfigurator::Progress::kTimedOut) break;
   }
   if (!done || master_.state() != MasterState::kConfiguring) return;
   master_.send(nmt_frame(NmtCommand::kStart, 0));

@@ -26,13 +26,13 @@ std::uint32_t SdoConfigurator::read_value(std::uint16_t index, std::uint8_t subi
   return 0;
 }
 
-SdoConfigurator::Step SdoConfigurator::process(std::uint64_t now, std::uint32_t timeout_us, int drive,
-                                               MasterContext& master) {
-  if (done()) return Step::kDone;
+SdoConfigurator::Progress SdoConfigurator::process(std::uint64_t now, std::uint32_t timeout_us, int drive,
+                                                   MasterContext& master) {
+  if (done()) return Progress::kDone;
   if (waiting_) {
-    if (now - sent_us_ <= timeout_us) return Step::kBusy;
+    if (now - sent_us_ <= timeout_us) return Progress::kBusy;
     master.raise(FaultCause::kSdoTimeout, drive, writes_[next_].index);
-    return Step::kTimedOut;
+    return Progress::kTimedOut;
   }
   const SdoWrite& w = writes_[next_];
   SdoRequest r;
@@ -44,7 +44,7 @@ SdoConfigurator::Step SdoConfigurator::process(std::uint64_t now, std::uint32_t 
   master.send(sdo_request_frame(node_, r));
   waiting_ = true;
   sent_us_ = now;
-  return Step::kBusy;
+  return Progress::kBusy;
 }
 
 bool SdoConfigurator::on_response(const SdoResponse& r, int drive, MasterContext& master) {

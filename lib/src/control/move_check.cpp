@@ -9,7 +9,7 @@ namespace {
 // after a first violation (recorded), so the report also has the tensions of the whole move.
 class LimitObserver final : public SetpointObserver {
  public:
-  explicit LimitObserver(StepSupervisor& supervisor) : supervisor_(supervisor) {}
+  explicit LimitObserver(SetpointSupervisor& supervisor) : supervisor_(supervisor) {}
   Status observe(const Setpoint& s) override {
     if (first_) {
       supervisor_.reset(s.lengths.data());
@@ -26,18 +26,18 @@ class LimitObserver final : public SetpointObserver {
   LimitViolation violation;
 
  private:
-  StepSupervisor& supervisor_;
+  SetpointSupervisor& supervisor_;
   bool first_ = true;
 };
 
 }  // namespace
 
-Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out) {
+Status check_move(const Robot& robot, const SetpointLimits& limits, const Plan& plan, CheckedMove& out) {
   out.plan_ = plan;
   out.limits_ = limits;
   out.report_ = MoveReport{};
   MoveReport& r = out.report_;
-  StepSupervisor supervisor;
+  SetpointSupervisor supervisor;
   if (limits.n != robot.n || std::fabs(plan.control_period - limits.period) > 1e-12 * limits.period ||
       supervisor.init(limits) != Status::kOk) {
     r.status = Status::kInvalidArgument;
@@ -45,7 +45,7 @@ Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan
   }
   LimitObserver observer(supervisor);
   SetpointGenerator generator;
-  const Status dry_run = generator.start(robot, plan, &r.tensions, &observer);
+  const Status dry_run = generator.check_and_arm(robot, plan, &r.tensions, &observer);
   r.violation = observer.violation;
   r.peaks = supervisor.peaks();
   // A winch that cannot follow comes first; then the tensions; then any other failure of the run.
@@ -53,7 +53,7 @@ Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan
   return r.status;
 }
 
-bool same_limits(const StepLimits& a, const StepLimits& b) {
+bool same_limits(const SetpointLimits& a, const SetpointLimits& b) {
   if (a.n != b.n || a.period != b.period) return false;
   for (int i = 0; i < a.n; ++i)
     if (a.cable[i].max_speed != b.cable[i].max_speed || a.cable[i].max_accel != b.cable[i].max_accel) return false;

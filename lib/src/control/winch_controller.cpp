@@ -99,7 +99,7 @@ Status WinchController::init(const Robot& robot, const ControllerConfig& config)
     if (!same_winch(robot.cables[i].winch, config.master.drive[i].winch.params)) return Status::kWinchMismatch;
   Status st = master_.init(config.master);
   if (st != Status::kOk) return st;
-  StepLimits limits;
+  SetpointLimits limits;
   limits.n = robot.n;
   limits.period = config.master.sync_period_us * 1e-6;
   for (int i = 0; i < robot.n; ++i) limits.cable[i] = config.master.drive[i].winch.limits;
@@ -253,7 +253,7 @@ void WinchController::begin_move() {
   }
   Setpoint first;
   Status st = generator_.arm(*robot_, pending_);
-  if (st == Status::kOk) st = generator_.update(0.0, first);
+  if (st == Status::kOk) st = generator_.process(0.0, first);
   if (st == Status::kOk) st = master_.set_target_lengths(first.lengths.data(), n);
   if (st != Status::kOk) {
     e.status = st;
@@ -275,7 +275,7 @@ void WinchController::advance_move() {
   ++move_cycle_;
   const double t = move_time();
   Setpoint s;
-  Status st = generator_.update(t, s);
+  Status st = generator_.process(t, s);
   if (st != Status::kOk) {
     fault(st, -1, t, 0.0);
     return;
@@ -353,7 +353,7 @@ void WinchController::watch_master(bus::MasterState before) {
   }
 }
 
-Status WinchController::step(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx) {
+Status WinchController::process(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx) {
   if (!robot_) return Status::kWrongState;
   now_us_ = now_us;
   const bool moving = state_ == ControllerState::kMoving || state_ == ControllerState::kStopping;

@@ -153,9 +153,9 @@ void mode_trig(Carry& carry, int j, double angle, double rate, bool carry_on) {
 // One period h of the modal oscillators from `prev` to `next` (z, ż in and out; the tensions at next;
 // V: the modes at prev in, at next out).
 template <int N, class Start, class Carry>
-Status advance(const Robot& robot, const CableElasticity& e, const Start& prev, const ElasticSample& next, double h,
-               MatK<N>& V, VecN<double>& z, VecN<double>& z_dot, VecN<double>& tensions, AxialModes& modes,
-               Carry& carry) {
+Status propagate_modes(const Robot& robot, const CableElasticity& e, const Start& prev, const ElasticSample& next,
+                       double h, MatK<N>& V, VecN<double>& z, VecN<double>& z_dot, VecN<double>& tensions,
+                       AxialModes& modes, Carry& carry) {
   VecK<N> sqrt_k, inv_sqrt_k;
   bool tracked = true;
   const Status st = decompose<N>(robot, e, next.R, next.Xi, next.commanded, tracked, sqrt_k, inv_sqrt_k, V, modes);
@@ -256,7 +256,7 @@ Status ElasticTensionFilter::reset(const Robot& robot, const CableElasticity& e,
   return Status::kOk;
 }
 
-Status ElasticTensionFilter::step(double h, const ElasticSample& next, VecN<double>& tensions) {
+Status ElasticTensionFilter::process(double h, const ElasticSample& next, VecN<double>& tensions) {
   if (!robot_) return Status::kWrongState;
   const int n = robot_->n;
   if (!(h > 0.0) || !std::isfinite(h) || !sample_ok(next, n)) return Status::kInvalidArgument;
@@ -266,7 +266,7 @@ Status ElasticTensionFilter::step(double h, const ElasticSample& next, VecN<doub
   const Status st = at_cable_count(n, [&](auto N) {
     MatK<decltype(N)::value> V = modes_v_;
     const Status advanced =
-        advance<decltype(N)::value>(*robot_, e_, prev_, next, h, V, z, z_dot, tensions, modes, carry_);
+        propagate_modes<decltype(N)::value>(*robot_, e_, prev_, next, h, V, z, z_dot, tensions, modes, carry_);
     if (advanced == Status::kOk) modes_v_ = V;
     return advanced;
   });

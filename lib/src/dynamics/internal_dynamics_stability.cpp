@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "cdpr/dynamics/internal_dynamics.hpp"
+#include "cdpr/solver/real_eigenvalues.hpp"
 
 namespace cdpr {
 namespace {
@@ -15,37 +16,6 @@ constexpr double kStep = 1e-5;
 // An eigenvalue counts as real when its imaginary part is below this fraction of its size (the
 // differences leave ~1e-10 of it).
 constexpr double kRealFraction = 1e-6;
-
-// The eigenvalues of a small real matrix from its real Schur form (the heap-free path of
-// modal_analysis: Hessenberg, then Schur from it, no vectors).
-Status eigenvalues(const MatFF<double>& A, double* re, double* im) {
-  const int lambda = static_cast<int>(A.rows());
-  const Eigen::HessenbergDecomposition<MatFF<double>> hessenberg(A);
-  const MatFF<double> H = hessenberg.matrixH();
-  const MatFF<double> identity = MatFF<double>::Identity(lambda, lambda);
-  Eigen::RealSchur<MatFF<double>> schur(lambda);
-  schur.computeFromHessenberg(H, identity, false);
-  if (schur.info() != Eigen::Success) return Status::kEigenFailure;
-  const MatFF<double>& T = schur.matrixT();
-  for (int i = 0; i < lambda;) {
-    if (i + 1 < lambda && T(i + 1, i) != 0.0) {
-      const double mean = 0.5 * (T(i, i) + T(i + 1, i + 1));
-      const double half = 0.5 * (T(i, i) - T(i + 1, i + 1));
-      const double disc = half * half + T(i, i + 1) * T(i + 1, i);
-      const double root = std::sqrt(std::fabs(disc));
-      re[i] = disc >= 0.0 ? mean + root : mean;
-      re[i + 1] = disc >= 0.0 ? mean - root : mean;
-      im[i] = disc >= 0.0 ? 0.0 : root;
-      im[i + 1] = disc >= 0.0 ? 0.0 : -root;
-      i += 2;
-    } else {
-      re[i] = T(i, i);
-      im[i] = 0.0;
-      ++i;
-    }
-  }
-  return Status::kOk;
-}
 
 }  // namespace
 
@@ -74,7 +44,7 @@ Status zero_dynamics_at_rest(const Robot& robot, const CoordinateSplit& controll
   }
   if (!A.allFinite()) return Status::kNotFinite;
   double re[kMaxFree], im[kMaxFree];
-  const Status st = eigenvalues(A, re, im);
+  const Status st = real_eigenvalues(A, re, im);
   if (st != Status::kOk) return st;
   // Ascending by real part (at most 4: insertion).
   for (int i = 1; i < lambda; ++i)

@@ -5,6 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include "cdpr/solver/real_eigenvalues.hpp"
+
 namespace cdpr {
 namespace {
 
@@ -13,7 +15,7 @@ constexpr double kSymmetryTolerance = 1e-10;  // relative, decides the symmetric
 constexpr double kRealTolerance = 1e-9;       // relative imaginary part still called real
 
 // Only heap-free Eigen paths (see solver/dense_solve.hpp): the two-sided Jacobi SVD of square
-// matrices, the Hessenberg reduction and the real Schur form computed from it.
+// matrices, and solver/real_eigenvalues.hpp for a non-symmetric K⊥.
 using Svd = Eigen::JacobiSVD<MatFF<double>, Eigen::NoQRPreconditioner>;
 
 // Insertion sort of the first `n` indices by `key` (n ≤ 4).
@@ -66,30 +68,8 @@ Status modal_analysis(const MatFF<double>& M_perp, const MatFF<double>& K_perp, 
     for (int j = 0; j < lambda; ++j) values[j] = eig.singularValues()[j] - c;
     vectors = eig.matrixU();
   } else {
-    // Real Schur form T of A (A = Q T Qᵀ): its 1×1 and 2×2 diagonal blocks carry the eigenvalues.
-    const Eigen::HessenbergDecomposition<MatFF<double>> hessenberg(A);
-    const MatFF<double> H = hessenberg.matrixH();
-    const MatFF<double> identity = MatFF<double>::Identity(lambda, lambda);
-    Eigen::RealSchur<MatFF<double>> schur(lambda);
-    schur.computeFromHessenberg(H, identity, false);
-    if (schur.info() != Eigen::Success) return Status::kEigenFailure;
-    const MatFF<double>& T = schur.matrixT();
-    for (int i = 0; i < lambda;) {
-      if (i + 1 < lambda && T(i + 1, i) != 0.0) {
-        const double mean = 0.5 * (T(i, i) + T(i + 1, i + 1));
-        const double half = 0.5 * (T(i, i) - T(i + 1, i + 1));
-        const double disc = half * half + T(i, i + 1) * T(i + 1, i);
-        const double root = std::sqrt(std::fabs(disc));
-        values[i] = disc >= 0.0 ? mean + root : mean;
-        values[i + 1] = disc >= 0.0 ? mean - root : mean;
-        imaginary[i] = disc >= 0.0 ? 0.0 : root;
-        imaginary[i + 1] = disc >= 0.0 ? 0.0 : -root;
-        i += 2;
-      } else {
-        values[i] = T(i, i);
-        ++i;
-      }
-    }
+    // The eigenvalues from the real Schur form of A (A = Q T Qᵀ).
+    if (const Status st = real_eigenvalues(A, values, imaginary); st != Status::kOk) return st;
     // Each mode: the null vector of A − ω²I, the right singular vector of its smallest singular
     // value. (For a complex pair, an unstable case, it is the nearest real direction.)
     for (int j = 0; j < lambda; ++j) {

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "cdpr/capacity.hpp"
+#include "cdpr/solver/dense_simplex.hpp"
 
 namespace cdpr {
 namespace {
@@ -25,11 +26,8 @@ namespace {
 using Complex = std::complex<double>;
 
 constexpr double kTwoPi = 2.0 * kPi;
-constexpr int kMaxCuts = 40;                // LP rows: the cuts (ω, θ) held at once
-constexpr int kMaxTimes = 48;               // LP columns: the impulse times held at once
-constexpr int kSlack = kMaxTimes;           // first slack column of the tableau
-constexpr int kRhs = kMaxTimes + kMaxCuts;  // right-hand side column
-constexpr int kWidth = kRhs + 1;
+constexpr int kMaxCuts = 40;         // LP rows: the cuts (ω, θ) held at once
+constexpr int kMaxTimes = 48;        // LP columns: the impulse times held at once
 constexpr double kShift = 2.0;       // K: payoff entries c + K in [1, 3]
 constexpr double kScanPhase = 0.25;  // rad of phase change per scan step (Newton refines the peaks)
 constexpr int kMaxScan = 640;        // scan points (ratio 10, T = 12 / f_min fits)
@@ -82,13 +80,10 @@ struct PeakList {
   }
 };
 
-// The LP of the game as a dense simplex tableau over fixed capacity: rows are tableau rows (one
-// basic variable each), columns [0, n) the times, [kSlack, kSlack + m) the cuts' slacks.
+// The LP of the game (solver/dense_simplex.hpp): rows the cuts, columns the impulse times, and
+// beside them what the band shaper needs of each: the cuts (ω, θ), the times, and the payoffs.
 struct Lp {
-  Eigen::Matrix<double, kMaxCuts, kWidth, Eigen::RowMajor> tab;
-  Eigen::Matrix<double, 1, kWidth> z;  // reduced costs; z at the slacks: the duals y
-  int basis[kMaxCuts] = {};
-  int m = 0, n = 0;
+  DenseSimplex<kMaxCuts, kMaxTimes> lp;
   Cut cuts[kMaxCuts];
   double times[kMaxTimes] = {};
   // The payoffs c(t_j; cut p) at T, each computed once when its cut or time enters: the basis
@@ -97,168 +92,52 @@ struct Lp {
   double T = 1.0;
   const Problem* pb = nullptr;
 
-  int column(int k) const { return k < n ? k : kSlack + (k - n); }  // k ∈ [0, n + m)
-  // dst −= f · src over the columns in use (dst, src: rows of the tableau or z).
-  void combine(double* dst, const double* src, double f) const {
-    for (int j = 0; j < n; ++j) dst[j] -= f * src[j];
-    for (int j = kSlack; j < kSlack + m; ++j) dst[j] -= f * src[j];
-    dst[kRhs] -= f * src[kRhs];
+  int m() const { return lp.rows(); }
+  int n() const { return lp.cols(); }
+  bool primal() { return lp.solve_primal(kMaxPivots); }
+  bool dual() { return lp.solve_dual(kMaxPivots); }
+  // A new row (cut) with its slack basic: (c + K) x ≤ 1.
+  void add_cut(const Cut& cut) {
+    const int p = m();
+    double row[kMaxTimes];
+    for (int j = 0; j < n(); ++j) row[j] = kShift + (pay(p, j) = payoff(*pb, cut, times[j], T));
+    cuts[p] = cut;
+    lp.add_row(row, 1.0);
   }
-  // A Gauss-Jordan pivot as rank-1 updates of the used blocks, row by row (rows whose multiplier
-  // is zero skipped; per-row loops measured cheaper than Eigen's outer product on these short rows).
-  void pivot(int r, int c) {
-    const double inv = 1.0 / tab(r, c);
-    tab.row(r).head(n) *= inv;
-    tab.row(r).segment(kSlack, m) *= inv;
-    tab(r, kRhs) *= inv;
-    Eigen::Matrix<double, kMaxCuts, 1> f = tab.col(c);
-    f(r) = 0.0;
-    const Eigen::Matrix<double, 1, kWidth> row = tab.row(r);
-    const double* src = row.data();
-    for (int i = 0; i < m; ++i) {
-      const double fi = f(i);
-      if (fi == 0.0) continue;
-      double* dst = &tab(i, 0);
-      for (int j = 0; j < n; ++j) dst[j] -= fi * src[j];
-      for (int j = kSlack; j < kSlack + m; ++j) dst[j] -= fi * src[j];
-      dst[kRhs] -= fi * src[kRhs];
-    }
-    const double zc = z(c);
-    z.head(n) -= zc * row.head(n);
-    z.segment(kSlack, m) -= zc * row.segment(kSlack, m);
-    z(kRhs) -= zc * row(kRhs);
-    basis[r] = c;
+  // A new column (time), objective coefficient 1 (max Σx).
+  void add_time(double t) {
+    const int j = n();
+    double a[kMaxCuts];
+    for (int p = 0; p < m(); ++p) a[p] = kShift + (pay(p, j) = payoff(*pb, cuts[p], t, T));
+    times[j] = t;
+    lp.add_column(a, 1.0);
   }
-  bool is_basic(int c) const {
-    for (int i = 0; i < m; ++i)
-      if (basis[i] == c) return true;
-    return false;
+  // Drops the least binding cut (its slack basic and largest); false if none. The last cut takes
+  // its place, as the last row takes its place in the tableau.
+  bool evict_cut() {
+    const int last = m() - 1, p = lp.evict_row();
+    if (p < 0) return false;
+    cuts[p] = cuts[last];
+    pay.row(p).head(n()) = pay.row(last).head(n());
+    return true;
   }
-  // Primal simplex (Dantzig's rule, smallest ratio); false if the pivot bound is reached.
-  bool primal() {
-    for (int it = 0; it < kMaxPivots; ++it) {
-      int c = -1;
-      double best = -kEps;
-      for (int k = 0; k < n + m; ++k)
-        if (z(column(k)) < best) best = z(column(k)), c = column(k);
-      if (c < 0) return true;
-      int r = -1;
-      double ratio = 0.0;
-      for (int i = 0; i < m; ++i)
-        if (tab(i, c) > kEps && (r < 0 || tab(i, kRhs) / tab(i, c) < ratio)) r = i, ratio = tab(i, kRhs) / tab(i, c);
-      if (r < 0) return false;  // unbounded: cannot happen, every entry is ≥ 1
-      pivot(r, c);
-    }
-    return false;
+  // Drops the nonbasic time with the largest reduced cost; false if every time is basic.
+  bool evict_time() {
+    const int last = n() - 1, c = lp.evict_column();
+    if (c < 0) return false;
+    times[c] = times[last];
+    pay.col(c).head(m()) = pay.col(last).head(m());
+    return true;
   }
-  // Dual simplex: the most negative right-hand side leaves; false if the pivot bound is reached.
-  bool dual() {
-    for (int it = 0; it < kMaxPivots; ++it) {
-      int r = -1;
-      for (int i = 0; i < m; ++i)
-        if (tab(i, kRhs) < -kEps && (r < 0 || tab(i, kRhs) < tab(r, kRhs))) r = i;
-      if (r < 0) return true;
-      int c = -1;
-      double ratio = 0.0;
-      for (int k = 0; k < n + m; ++k) {
-        const int j = column(k);
-        const double a = tab(r, j);
-        if (a < -kEps && (c < 0 || z(j) / -a < ratio)) c = j, ratio = z(j) / -a;
-      }
-      if (c < 0) return false;  // primal infeasible: cannot happen, x = 0 is feasible
-      pivot(r, c);
-    }
-    return false;
-  }
-  void add_cut(const Cut& cut);
-  void add_time(double t);
-  bool evict_cut();
-  bool evict_time();
   void rebuild(double T_new, bool keep_all = false);
   bool has_cut(const Cut& c) const {
-    for (int p = 0; p < m; ++p)
+    for (int p = 0; p < m(); ++p)
       if (std::fabs(cuts[p].w - c.w) <= 1e-9 * c.w &&
           std::fabs(std::remainder(cuts[p].theta - c.theta, kTwoPi)) <= 1e-9)
         return true;
     return false;
   }
 };
-
-// A new row (cut) with its slack basic, expressed in the current basis.
-void Lp::add_cut(const Cut& cut) {
-  const int r = m, p = m;
-  cuts[p] = cut;
-  for (int i = 0; i < m; ++i) tab(i, kSlack + p) = 0.0;
-  z(kSlack + p) = 0.0;
-  ++m;
-  double* row = &tab(r, 0);
-  for (int j = 0; j < n; ++j) row[j] = kShift + (pay(p, j) = payoff(*pb, cut, times[j], T));
-  for (int j = kSlack; j < kSlack + m; ++j) row[j] = 0.0;
-  row[kSlack + p] = 1.0;
-  row[kRhs] = 1.0;
-  for (int i = 0; i < r; ++i)
-    if (basis[i] < kSlack && row[basis[i]] != 0.0) combine(row, &tab(i, 0), row[basis[i]]);
-  basis[r] = kSlack + p;
-}
-
-// A new column (time): B⁻¹ a from the slack block (which holds B⁻¹), its reduced cost y·a − 1.
-void Lp::add_time(double t) {
-  const int j = n;
-  double a[kMaxCuts];
-  for (int p = 0; p < m; ++p) a[p] = kShift + (pay(p, j) = payoff(*pb, cuts[p], t, T));
-  double zc = -1.0;
-  for (int p = 0; p < m; ++p) zc += z(kSlack + p) * a[p];
-  for (int i = 0; i < m; ++i) {
-    double s = 0.0;
-    for (int p = 0; p < m; ++p) s += tab(i, kSlack + p) * a[p];
-    tab(i, j) = s;
-  }
-  z(j) = zc;
-  times[j] = t;
-  ++n;
-}
-
-// Drops the cut whose slack is basic with the largest value (the least binding); false if none.
-bool Lp::evict_cut() {
-  int r = -1;
-  for (int i = 0; i < m; ++i)
-    if (basis[i] >= kSlack && (r < 0 || tab(i, kRhs) > tab(r, kRhs))) r = i;
-  if (r < 0) return false;
-  const int p = basis[r] - kSlack, last = m - 1;
-  // Remove the tableau row r (its basic slack appears in no other row) ...
-  if (r != last) {
-    for (int j = 0; j < n; ++j) tab(r, j) = tab(last, j);
-    for (int j = kSlack; j < kSlack + m; ++j) tab(r, j) = tab(last, j);
-    tab(r, kRhs) = tab(last, kRhs);
-    basis[r] = basis[last];
-  }
-  // ... and the slack column p: the last slack takes its place.
-  for (int i = 0; i < last; ++i) tab(i, kSlack + p) = tab(i, kSlack + last);
-  z(kSlack + p) = z(kSlack + last);
-  cuts[p] = cuts[last];
-  pay.row(p).head(n) = pay.row(last).head(n);
-  for (int i = 0; i < last; ++i)
-    if (basis[i] == kSlack + last) basis[i] = kSlack + p;
-  m = last;
-  return true;
-}
-
-// Drops the nonbasic time with the largest reduced cost; false if every time is basic.
-bool Lp::evict_time() {
-  int c = -1;
-  for (int j = 0; j < n; ++j)
-    if (!is_basic(j) && (c < 0 || z(j) > z(c))) c = j;
-  if (c < 0) return false;
-  const int last = n - 1;
-  for (int i = 0; i < m; ++i) tab(i, c) = tab(i, last);
-  z(c) = z(last);
-  times[c] = times[last];
-  pay.col(c).head(m) = pay.col(last).head(m);
-  for (int i = 0; i < m; ++i)
-    if (basis[i] == last) basis[i] = c;
-  n = last;
-  return true;
-}
 
 // The LP at a new duration from the times in the support (scaled with T) and the binding cuts
 // of the last solution (or all of them: a fresh tableau at the same T, when rounding has worn the
@@ -267,17 +146,16 @@ void Lp::rebuild(double T_new, bool keep_all) {
   Cut keep_cuts[kMaxCuts];
   double keep_times[kMaxTimes];
   int kc = 0, kt = 0;
-  for (int p = 0; p < m; ++p)
-    if (keep_all || z(kSlack + p) > kEps) keep_cuts[kc++] = cuts[p];
-  for (int j = 0; j < n; ++j)
-    if (keep_all || is_basic(j)) keep_times[kt++] = times[j] * (T_new / T);
+  for (int p = 0; p < m(); ++p)
+    if (keep_all || lp.dual(p) > kEps) keep_cuts[kc++] = cuts[p];
+  for (int j = 0; j < n(); ++j)
+    if (keep_all || lp.is_basic(j)) keep_times[kt++] = times[j] * (T_new / T);
   if (kt < 2) {  // a first duration: the ends and two inner times
     kt = 0;
     for (int k = 0; k < 4; ++k) keep_times[kt++] = T_new * k / 3.0;
   }
   T = T_new;
-  m = n = 0;
-  z.setZero();
+  lp.clear();
   for (int p = 0; p < kc; ++p) add_cut(keep_cuts[p]);
   for (int j = 0; j < kt; ++j) add_time(keep_times[j]);
   primal();
@@ -296,20 +174,22 @@ struct Solution {
   bool worn = false;  // the tableau no longer agrees with its basis
 };
 
-void read(const Lp& lp, Solution& s) {
+void read(const Lp& L, Solution& s) {
+  const auto& lp = L.lp;
+  const int m = L.m(), n = L.n();
   s.count = 0;
-  if (lp.m == 0) {  // no cut yet: equal impulses at the times held
-    for (int j = 0; j < lp.n; ++j) s.t[s.count] = lp.times[j], s.a[s.count++] = 1.0 / lp.n;
+  if (m == 0) {  // no cut yet: equal impulses at the times held
+    for (int j = 0; j < n; ++j) s.t[s.count] = L.times[j], s.a[s.count++] = 1.0 / n;
     s.value = -1.0;  // every cut is new
     return;
   }
-  const int m = lp.m;
+  constexpr int kSlack = DenseSimplex<kMaxCuts, kMaxTimes>::kSlack;
   // B's column r: the payoffs (+ K) of its basic time, or the unit vector of its basic slack.
   double x[kMaxCuts], y[kMaxCuts], rx[kMaxCuts], ry[kMaxCuts];
-  for (int r = 0; r < m; ++r) x[r] = lp.tab(r, kRhs), rx[r] = 1.0;
-  for (int p = 0; p < m; ++p) y[p] = lp.z(kSlack + p);
+  for (int r = 0; r < m; ++r) x[r] = lp.value(r), rx[r] = 1.0;
+  for (int p = 0; p < m; ++p) y[p] = lp.dual(p);
   for (int r = 0; r < m; ++r) {  // rx = 1 − B x, ry = c_B − Bᵀ y
-    const int c = lp.basis[r];
+    const int c = lp.basis(r);
     if (c >= kSlack) {
       rx[c - kSlack] -= x[r];
       ry[r] = -y[c - kSlack];
@@ -317,22 +197,22 @@ void read(const Lp& lp, Solution& s) {
     }
     double d = 1.0;
     for (int p = 0; p < m; ++p) {
-      const double b = kShift + lp.pay(p, c);
+      const double b = kShift + L.pay(p, c);
       rx[p] -= b * x[r];
       d -= b * y[p];
     }
     ry[r] = d;
   }
   for (int i = 0; i < m; ++i) {  // x += B⁻¹ rx, y += B⁻ᵀ ry
-    const double* inv = &lp.tab(i, kSlack);
+    const double* inv = lp.inverse_row(i);
     double dx = 0.0;
     for (int p = 0; p < m; ++p) dx += inv[p] * rx[p], y[p] += inv[p] * ry[i];
     x[i] += dx;
   }
   double sx = 0.0, sy = 0.0;
   for (int r = 0; r < m; ++r)
-    if (lp.basis[r] < kSlack && x[r] > 0.0) {
-      s.t[s.count] = lp.times[lp.basis[r]];
+    if (lp.basis(r) < kSlack && x[r] > 0.0) {
+      s.t[s.count] = L.times[lp.basis(r)];
       s.a[s.count++] = x[r];
       sx += x[r];
     }
@@ -345,7 +225,7 @@ void read(const Lp& lp, Solution& s) {
   s.value = sx > 0.0 ? 1.0 / sx - kShift : 1.0;
   // The tableau's objective is Σx too: a disagreement means its rounding has worn it (more than
   // one refinement step can clean).
-  s.worn = !(std::fabs(lp.z(kRhs) - sx) <= 1e-7 * sx) || !(sx > 0.0);
+  s.worn = !(std::fabs(lp.objective() - sx) <= 1e-7 * sx) || !(sx > 0.0);
 }
 
 int scan_points(double phase_span, double phase_step) {
@@ -455,7 +335,7 @@ void frequency_reply(const Problem& p, const double* t, const double* a, int k, 
 void mixture_at(const Lp& lp, const double* q, double t, double* h) {
   h[0] = h[1] = h[2] = 0.0;
   const Problem& p = *lp.pb;
-  for (int c = 0; c < lp.m; ++c) {
+  for (int c = 0; c < lp.m(); ++c) {
     if (q[c] <= 0.0) continue;
     const Cut& cut = lp.cuts[c];
     const Complex sigma(p.zeta * cut.w, p.root * cut.w);
@@ -475,7 +355,7 @@ void time_reply(const Lp& lp, const double* q, PeakList& peaks, double& lower) {
   const double dt = lp.T / (g - 1);
   double tr[kMaxCuts], ti[kMaxCuts], rr[kMaxCuts], ri[kMaxCuts];  // terms and their ratios
   int active = 0;
-  for (int c = 0; c < lp.m; ++c) {
+  for (int c = 0; c < lp.m(); ++c) {
     if (q[c] <= 0.0) continue;
     const Cut& cut = lp.cuts[c];
     const Complex sigma(p.zeta * cut.w, p.root * cut.w);
@@ -583,7 +463,7 @@ Outcome evaluate(Lp& lp, double T, InputShaper& shaper, int& rounds) {
     PeakList cuts, times;
     double upper = 0.0, lower = -1.0;
     frequency_reply(p, sol.t, sol.a, sol.count, lp.T, kScanPhase, cuts, upper);
-    if (lp.m > 0) time_reply(lp, sol.q, times, lower);
+    if (lp.m() > 0) time_reply(lp, sol.q, times, lower);
     out.upper = upper;
     out.lower = lower > out.lower ? lower : out.lower;
     // Near the tolerance a coarse scan can miss a peak: look again, finer, before deciding.
@@ -601,14 +481,14 @@ Outcome evaluate(Lp& lp, double T, InputShaper& shaper, int& rounds) {
     for (int k = 0; k < cuts.count; ++k) {
       const Cut cut{cuts.p[k].at, cuts.p[k].theta};
       if (!(cuts.p[k].value > sol.value + kMinGain) || lp.has_cut(cut)) continue;
-      if (lp.m == kMaxCuts && !lp.evict_cut()) break;
+      if (lp.m() == kMaxCuts && !lp.evict_cut()) break;
       lp.add_cut(cut);
       ++added;
     }
     lp.dual();
     for (int k = 0; k < times.count; ++k) {
       if (!(times.p[k].value < sol.value - kMinGain)) continue;
-      if (lp.n == kMaxTimes && !lp.evict_time()) break;
+      if (lp.n() == kMaxTimes && !lp.evict_time()) break;
       lp.add_time(times.p[k].at);
       ++added;
     }

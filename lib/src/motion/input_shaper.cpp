@@ -1,5 +1,7 @@
 #include "cdpr/motion/input_shaper.hpp"
 
+#include "cdpr/name_lookup.hpp"
+
 #include <cmath>
 
 #include "cdpr/capacity.hpp"
@@ -60,16 +62,7 @@ const char* shaper_kind_name(ShaperKind kind) {
 }
 
 bool parse_shaper_kind(const char* name, ShaperKind& kind) {
-  for (ShaperKind k : kShaperKinds) {
-    const char* a = shaper_kind_name(k);
-    const char* b = name;
-    while (*a && *a == *b) ++a, ++b;
-    if (*a == 0 && *b == 0) {
-      kind = k;
-      return true;
-    }
-  }
-  return false;
+  return find_by_name(name, kShaperKinds, shaper_kind_name, kind);
 }
 
 bool is_single_mode(ShaperKind kind) {

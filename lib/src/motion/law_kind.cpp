@@ -1,5 +1,7 @@
 #include "cdpr/motion/planner.hpp"
 
+#include "cdpr/name_lookup.hpp"
+
 namespace cdpr {
 
 const char* law_kind_name(LawKind kind) {
@@ -27,16 +29,7 @@ const char* law_kind_title(LawKind kind) {
 }
 
 bool parse_law_kind(const char* name, LawKind& kind) {
-  for (LawKind k : kLawKinds) {
-    const char* a = law_kind_name(k);
-    const char* b = name;
-    while (*a && *a == *b) ++a, ++b;
-    if (*a == 0 && *b == 0) {
-      kind = k;
-      return true;
-    }
-  }
-  return false;
+  return find_by_name(name, kLawKinds, law_kind_name, kind);
 }
 
 }  // namespace cdpr

@@ -17,7 +17,7 @@
 // Supervision: an EMCY, a statusword fault, a heartbeat timeout, an unexpected boot-up, a
 // following error or missed TPDOs quick-stop every drive in the same cycle and latch a fault naming
 // the drive and the cause, until reset_fault(); quick_stop() does the same on the controller's word.
-// Speed and acceleration limits are the controller's (control/step_supervisor.hpp): the master
+// Speed and acceleration limits are the controller's (control/setpoint_supervisor.hpp): the master
 // converts lengths to counts.
 #pragma once
 

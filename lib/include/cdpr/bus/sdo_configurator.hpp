@@ -36,10 +36,10 @@ class SdoConfigurator {
   const SdoWrite& write(int k) const { return writes_[k]; }
   bool done() const { return next_ >= count_; }
 
-  enum class Step { kDone, kBusy, kTimedOut };
+  enum class Progress { kDone, kBusy, kTimedOut };
   // Sends the next write when none is in flight; kTimedOut (with kSdoTimeout raised for `drive`)
   // when the one in flight has waited longer than `timeout_us`.
-  Step process(std::uint64_t now, std::uint32_t timeout_us, int drive, MasterContext& master);
+  Progress process(std::uint64_t now, std::uint32_t timeout_us, int drive, MasterContext& master);
   // A response of this drive's server: false when it is not the one awaited (nothing changes); an
   // abort raises kSdoAbort for `drive`, a confirmation moves on to the next write.
   bool on_response(const SdoResponse& r, int drive, MasterContext& master);

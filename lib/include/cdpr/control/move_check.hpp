@@ -1,10 +1,10 @@
 // A move judged before any motion, outside the cycle (it takes tens of milliseconds): the plan's
-// dry run (SetpointGenerator::start: tensions over the move and a hold window) with the controller's
-// own winch-limit check (StepSupervisor) over every setpoint the cycle would stream. The controller
+// dry run (SetpointGenerator::check_and_arm: tensions over the move and a hold window) with the controller's
+// own winch-limit check (SetpointSupervisor) over every setpoint the cycle would stream. The controller
 // takes only a CheckedMove, and only an accepted one.
 #pragma once
 
-#include "cdpr/control/step_supervisor.hpp"
+#include "cdpr/control/setpoint_supervisor.hpp"
 #include "cdpr/motion/setpoint_generator.hpp"
 
 namespace cdpr::control {
@@ -23,20 +23,20 @@ class CheckedMove {
   bool accepted() const { return report_.status == Status::kOk; }
   const Plan& plan() const { return plan_; }
   const MoveReport& report() const { return report_; }
-  const StepLimits& limits() const { return limits_; }  // what it was checked against
+  const SetpointLimits& limits() const { return limits_; }  // what it was checked against
 
  private:
-  friend Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out);
+  friend Status check_move(const Robot& robot, const SetpointLimits& limits, const Plan& plan, CheckedMove& out);
   Plan plan_;
   MoveReport report_;
-  StepLimits limits_;
+  SetpointLimits limits_;
 };
 
 // Whether two sets of limits are the same (a move checked against one is valid under the other).
-bool same_limits(const StepLimits& a, const StepLimits& b);
+bool same_limits(const SetpointLimits& a, const SetpointLimits& b);
 
 // Judges `plan` for `robot` under `limits` (the controller's: WinchController::limits()); returns and
 // records the verdict. The plan's control period must be the limits' period (kInvalidArgument).
-Status check_move(const Robot& robot, const StepLimits& limits, const Plan& plan, CheckedMove& out);
+Status check_move(const Robot& robot, const SetpointLimits& limits, const Plan& plan, CheckedMove& out);
 
 }  // namespace cdpr::control

@@ -1,6 +1,6 @@
 // The control cycle as one component: the CiA 402 drive master, the setpoint generator and the
-// winch-limit supervisor, one step() per SYNC period with the time passed in (CANopenNode style):
-//   step(now, received frames) → frames to send, events.
+// winch-limit supervisor, one process() per SYNC period with the time passed in (CANopenNode style):
+//   process(now, received frames) → frames to send, events.
 // Nothing in it reads a clock, allocates, throws or prints. winch-controller (real drives or
 // simulated ones), the host simulation and the tests all run this same cycle.
 //
@@ -16,7 +16,7 @@
 // start lengths (the target steps to the plan's start, by at most that much).
 //
 // Supervision in every step: each setpoint's speed and acceleration against the winch limits
-// (StepSupervisor, the same check check_move() ran before motion), the generator's health, and the
+// (SetpointSupervisor, the same check check_move() ran before motion), the generator's health, and the
 // master's own (following error, EMCY, statusword, heartbeats, TPDOs, bus-off). On any fault every
 // drive is quick-stopped in that same step, the move is aborted and both are reported as events.
 #pragma once
@@ -26,7 +26,7 @@
 #include "cdpr/bus/drive_master.hpp"
 #include "cdpr/control/event.hpp"
 #include "cdpr/control/move_check.hpp"
-#include "cdpr/control/step_supervisor.hpp"
+#include "cdpr/control/setpoint_supervisor.hpp"
 #include "cdpr/motion/setpoint_generator.hpp"
 
 namespace cdpr::control {
@@ -56,7 +56,7 @@ class WinchController {
   Status init(const Robot& robot, const ControllerConfig& config);
 
   // The limits and period a move is checked against (check_move(robot, limits(), plan, move)).
-  const StepLimits& limits() const { return supervisor_.limits(); }
+  const SetpointLimits& limits() const { return supervisor_.limits(); }
   double period() const { return supervisor_.limits().period; }
 
   // Commands. kWrongState when the state cannot take them now; a refusal is also an event.
@@ -70,7 +70,7 @@ class WinchController {
   Status shutdown();
 
   // One cycle: `rx` the frames received since the last step, `tx` gets the frames to send.
-  Status step(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx);
+  Status process(std::uint64_t now_us, const bus::CanFrame* rx, int rx_count, bus::FrameBuffer& tx);
 
   ControllerState state() const { return state_; }
   bool move_pending() const { return move_pending_; }  // submitted, starts (or is refused) next step
@@ -100,7 +100,7 @@ class WinchController {
   ControllerConfig config_;
   bus::DriveMaster master_;
   SetpointGenerator generator_;
-  StepSupervisor supervisor_;
+  SetpointSupervisor supervisor_;
   EventQueue events_;
   ControllerState state_ = ControllerState::kOff;
   std::uint64_t now_us_ = 0;

@@ -72,7 +72,7 @@ class ElasticTensionFilter {
   Status reset(const Robot& robot, const CableElasticity& e, const ElasticSample& first);
   // Advances one period h to `next`; `tensions` receives the elastic tensions there (may go
   // negative: a slack cable, where the linear model stops being the plant's).
-  Status step(double h, const ElasticSample& next, VecN<double>& tensions);
+  Status process(double h, const ElasticSample& next, VecN<double>& tensions);
   const AxialModes& modes() const { return modes_; }  // at the last sample
 
  private:

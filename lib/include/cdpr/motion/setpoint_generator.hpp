@@ -20,12 +20,12 @@
 // on Section VI's move (Bogacki–Shampine alone: 1.9e-9 m, at three times the evaluations); the
 // planner picks substeps that keep h·ω_max ≤ 0.05, well inside both methods' stability regions.
 //
-// start() runs the whole plan once through update() itself, on the control-period grid (the move
+// check_and_arm() runs the whole plan once through process() itself, on the control-period grid (the move
 // plus a hold window), predicting the tensions and the residual, and handing every setpoint to an
 // optional observer (the controller's limit checks see exactly what the cycle will stream); it
 // refuses a plan whose tension falls below the minimum, naming the cable and the time. arm() starts
-// a plan without the dry run (one already checked). update(t) is the per-cycle call: fixed
-// allocation, at most kMaxStepsPerUpdate steps. stop() turns the move into a shaped stop.
+// a plan without the dry run (one already checked). process(t) is the per-period call: fixed
+// allocation, at most kMaxStepsPerPeriod steps. stop() turns the move into a shaped stop.
 #pragma once
 
 #include "cdpr/capacity.hpp"
@@ -39,7 +39,7 @@
 
 namespace cdpr {
 
-inline constexpr int kMaxStepsPerUpdate = 64;
+inline constexpr int kMaxStepsPerPeriod = 64;
 inline constexpr int kMaxPiecesPerStep = 4;  // a step is cut at up to 3 corners of the law
 
 struct Plan {
@@ -54,12 +54,12 @@ struct Plan {
   double control_period = 1e-3;       // s
   int substeps = 1;                   // integration steps per control period
   double hold_time = 2.0;             // s predicted after arrival, lengths held
-  double min_tension = 1.0;           // N; below it start() refuses the plan
+  double min_tension = 1.0;           // N; below it check_and_arm() refuses the plan
   double arrival_deceleration = 2.0;  // m/s²: the winches' ramp to rest at arrival (0: a step)
   bool stream_tensions = false;       // compute τ in every update (costs one more evaluation)
   // The cables' elasticity the dry run's tension prediction assumes (rigid: the internal dynamics'
   // tensions, the paper's model; elastic: those filtered through the cables' axial dynamics,
-  // dynamics/cable_elasticity.hpp, which is what start() then judges the plan by).
+  // dynamics/cable_elasticity.hpp, which is what check_and_arm() then judges the plan by).
   CableElasticity elasticity;
 };
 
@@ -108,7 +108,7 @@ void elastic_sample(const Robot& robot, const CableElasticity& e, const Mat3<dou
                     const VecN<double>& tensions, const Setpoint& s, ElasticSample& out);
 
 // Sees every setpoint of a dry run, in order, as the cycle would stream them. A status other than
-// kOk ends the dry run, and start() returns it. (Not pure virtual: an abstract class would make the
+// kOk ends the dry run, and check_and_arm() returns it. (Not pure virtual: an abstract class would make the
 // firmware reference __cxa_pure_virtual.)
 class SetpointObserver {
  public:
@@ -123,16 +123,16 @@ class SetpointGenerator {
   // Validates the plan, predicts tensions and residuals over the move and the hold window, and arms
   // the generator at t = 0. kSlackCable when a predicted tension drops below plan.min_tension
   // (prediction names the cable and the time); the generator then stays idle. The dry run is the
-  // stream itself: update(k · control_period) for k = 0, 1, ...; `observer` sees each setpoint.
-  Status start(const Robot& robot, const Plan& plan, TensionPrediction* prediction = nullptr,
-               SetpointObserver* observer = nullptr);
+  // stream itself: process(k · control_period) for k = 0, 1, ...; `observer` sees each setpoint.
+  Status check_and_arm(const Robot& robot, const Plan& plan, TensionPrediction* prediction = nullptr,
+                       SetpointObserver* observer = nullptr);
 
-  // Arms a plan at t = 0 without the dry run (for a plan start() has already accepted).
+  // Arms a plan at t = 0 without the dry run (for a plan check_and_arm() has already accepted).
   Status arm(const Robot& robot, const Plan& plan);
 
-  // Advances to the step at or just before t (t must not decrease; at most kMaxStepsPerUpdate steps)
+  // Advances to the step at or just before t (t must not decrease; at most kMaxStepsPerPeriod steps)
   // and returns the setpoint there. On any error the generator stops (idle) and `out` is untouched.
-  Status update(double t, Setpoint& out);
+  Status process(double t, Setpoint& out);
 
   // A shaped stop along the path, from the time of the last update: the base law decelerates at its
   // own acceleration and the shaper spreads the deceleration over ΔT, as it spread the start (see
@@ -176,7 +176,7 @@ class SetpointGenerator {
   Status finish_piece(double b);
   int runaway(const State& x) const;  // the index j of a free coordinate that has run away, or -1
   Status diverged(const State& x, double t, Status otherwise);
-  Status step();
+  Status integrate_step();
   void fill(Setpoint& out) const;
   Status arrive();  // at the end of the law: the ramp from the cable rates there to rest
   void arrival_at(double t, double accel_t, VecN<double>& lengths, VecN<double>& rates, VecN<double>& accel) const;
@@ -189,7 +189,7 @@ class SetpointGenerator {
   double diverged_time_ = 0.0;
   Phase phase_ = Phase::kIdle;
   double t_ = 0.0;             // integration time, on the step grid
-  double last_request_ = 0.0;  // the t of the last update(t), which must not decrease
+  double last_request_ = 0.0;  // the t of the last process(t), which must not decrease
   double h_ = 1e-3;
   bool dry_run_ = false;  // tensions at every output state
   State x_;

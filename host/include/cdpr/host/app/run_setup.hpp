@@ -15,8 +15,8 @@
 #include "cdpr/host/app/program_options.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/error.hpp"
-#include "cdpr/host/lcm/command_listener.hpp"
-#include "cdpr/host/lcm/telemetry.hpp"
+#include "cdpr/host/control/move_defaults.hpp"
+#include "cdpr/host/control/plan_record.hpp"
 
 namespace cdpr::host {
 
@@ -65,7 +65,7 @@ struct RunSetup {
   RobotFile file;       // the robot (its address is stable: the controller keeps it), the sim section
   PlantSettings plant;  // the sim section after the program's options
   control::ControllerConfig config;
-  control::StepLimits limits;  // what every move (and a command's) is checked against
+  control::SetpointLimits limits;  // what every move (and a command's) is checked against
   CoordinateSplit controlled;
   bool from_given = false;
   Vec6<double> start_pose = Vec6<double>::Zero();  // the equilibrium at --from (zero without it)

@@ -74,7 +74,7 @@ class RunHooks {
     (void)t;
     (void)e;
   }
-  virtual void after_cycle(double t) { (void)t; }
+  virtual void after_process(double t) { (void)t; }
   // Whether the next goal may go now (the simulation: once the last one's window after arrival is over).
   virtual bool may_submit(double t) {
     (void)t;

@@ -64,8 +64,8 @@ struct CalibrationSettings {
   }
 };
 
-// What is wrong with the settings, or "".
-std::string check_calibration_settings(const CalibrationSettings& s);
+// What is wrong with the settings (kInvalidArgument, naming the setting and its range).
+Error check_calibration_settings(const CalibrationSettings& s);
 
 struct CalibrationPose {
   Vec6<double> pose = Vec6<double>::Zero();      // the equilibrium visited (the model's)

@@ -29,7 +29,7 @@ class CalibrationRecorder final : public RunHooks {
   // approach and, unshaped, the excitation after which the record runs for the move's hold.
   CalibrationRecorder(const RunSetup& setup, const control::WinchController& controller, int poses, LineSink* lines);
   void on_event(double t, const control::Event& e) override;
-  void after_cycle(double t) override;
+  void after_process(double t) override;
   bool may_submit(double t) override;
   void submitted(std::size_t k, double t) override;
 

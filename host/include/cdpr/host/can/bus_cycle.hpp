@@ -1,6 +1,6 @@
 // The one control cycle, as winch-controller, the host simulation, the test rig, the no-heap test and
 // the control benchmark run it:
-//   receive what came since the last cycle → WinchController::step → on a fault new in this step,
+//   receive what came since the last cycle → WinchController::process → on a fault new in this step,
 //   drop the frames still queued from earlier cycles (stale; the quick stop just produced is not) →
 //   send → whatever is behind the port (simulated drives, the plant) runs up to `now`.
 // No heap, no lock; the frame buffers are the caller's (kept between cycles, for inspection).

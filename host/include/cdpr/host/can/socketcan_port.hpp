@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cdpr/host/can/can_port.hpp"
+#include "cdpr/host/error.hpp"
 
 namespace cdpr::host {
 
@@ -24,8 +25,9 @@ struct SocketCanStats {
 
 class SocketCanPort : public CanPort {
  public:
-  // Opens and binds `interface`; nullptr with `error` set when that fails (no PF_CAN, no interface).
-  static std::unique_ptr<SocketCanPort> open(const std::string& interface, std::string& error);
+  // Opens and binds `interface`: kUnavailable when the interface is not there (yet), kInvalidArgument
+  // when the kernel has no SocketCAN or the name is bad, kIoError when it cannot be bound.
+  static Result<std::unique_ptr<SocketCanPort>> open(const std::string& interface);
   ~SocketCanPort() override;
   bool send(const bus::CanFrame& frame) override;
   int receive(bus::FrameBuffer& out) override;

@@ -34,10 +34,17 @@ struct OdEntry {
   int bytes() const;  // of the data type; 0 when it is not a basic type of at most 4 bytes
 };
 
+// What a device description may hold: a vendor's EDS is some tens to hundreds of KB, a few thousand
+// sections; more is refused while reading (the size before a byte is read), naming the cap.
+inline constexpr long kMaxEdsBytes = 4L << 20;
+inline constexpr std::size_t kMaxEdsSections = 20000;
+inline constexpr std::size_t kMaxEdsKeys = 200000;
+
 struct DeviceDescription {
   std::string origin;  // the file, for messages
   std::vector<IniSection> sections;
-  std::map<std::uint32_t, OdEntry> entries;  // key index << 8 | subindex
+  std::map<std::uint32_t, OdEntry> entries;           // key index << 8 | subindex
+  std::map<std::uint16_t, std::string> object_names;  // [XXXX]'s ParameterName, per object
   const OdEntry* find(std::uint16_t index, std::uint8_t subindex) const;
   bool has_object(std::uint16_t index) const;
   bool dummy_supported(std::uint16_t index) const;     // [DummyUsage] Dummy000X=1
@@ -45,7 +52,9 @@ struct DeviceDescription {
 };
 
 // Reads an EDS or DCF: an INI syntax error, a missing or malformed ObjectType/DataType/AccessType
-// of an object, or a sub-entry without its object is an error naming the file, line or section.
+// of an object, a sub-entry without its object, or more than a cap is an error naming the file,
+// line or section. Linear in the file's size. load_device_description reads only a regular file of
+// at most kMaxEdsBytes (a FIFO, a device, /dev/zero are refused at once).
 Result<DeviceDescription> parse_device_description(const std::string& text, const std::string& origin);
 Result<DeviceDescription> load_device_description(const std::string& path);
 

@@ -2,8 +2,10 @@
 // default and the calibration searches for poses, from the pulleys alone.
 #pragma once
 
+#include <string>
 #include <vector>
 
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 
 namespace cdpr::host {
@@ -13,5 +15,10 @@ namespace cdpr::host {
 // range). Ranges already given (non-empty) are kept.
 void default_workspace_ranges(const Robot& robot, std::vector<double>& x, std::vector<double>& y,
                               std::vector<double>& z);
+
+// Whether a goal's position is within the robot's reach: inside the box of the pulleys' exit points,
+// widened by half its size and down to twice its height below the lowest (a platform hangs below
+// its pulleys), and its angles within +-pi/2: kOutOfRange naming the bound it breaks.
+Error within_reach(const Robot& robot, const Vec6<double>& goal);
 
 }  // namespace cdpr::host

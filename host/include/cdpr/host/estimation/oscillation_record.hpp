@@ -20,7 +20,9 @@ struct OscillationRecord {
   int samples() const { return static_cast<int>(t.size()); }
   int channels() const { return static_cast<int>(y.cols()); }
   // The mean sampling interval (s); 0 for fewer than two samples.
-  double step() const { return t.size() < 2 ? 0.0 : (t.back() - t.front()) / static_cast<double>(t.size() - 1); }
+  double sample_period() const {
+    return t.size() < 2 ? 0.0 : (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  }
 };
 
 // The fewest samples an estimator accepts.

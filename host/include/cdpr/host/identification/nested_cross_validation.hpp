@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cdpr/host/error.hpp"
+#include "cdpr/host/identification/cross_validation.hpp"
 #include "cdpr/host/identification/identification.hpp"
 
 namespace cdpr::host {

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "cdpr/host/error.hpp"
+
 namespace cdpr::host {
 
 struct PlotSeries {
@@ -33,12 +35,11 @@ struct PlotSpec {
   std::vector<VerticalMark> marks;
 };
 
-// Writes `png`; on failure (no gnuplot, gnuplot error) returns false with `error` set.
-bool write_png_plot(const std::string& png, const PlotSpec& spec, std::string& error);
+// Writes `png` whole (or not at all): kUnavailable without gnuplot, kIoError when it fails.
+Error write_png_plot(const std::string& png, const PlotSpec& spec);
 
 // Panels stacked vertically under one title (each PlotSpec's title heads its panel).
-bool write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels,
-                      std::string& error);
+Error write_png_panels(const std::string& png, const std::string& title, const std::vector<PlotSpec>& panels);
 
 // Maps side by side: points inside a region coloured by a value, points outside in grey.
 struct MapPoint {
@@ -52,6 +53,6 @@ struct MapSpec {
   std::string title, x_label, y_label;
   std::vector<MapPanel> panels;
 };
-bool write_png_map(const std::string& png, const MapSpec& spec, std::string& error);
+Error write_png_map(const std::string& png, const MapSpec& spec);
 
 }  // namespace cdpr::host

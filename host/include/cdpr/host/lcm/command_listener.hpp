@@ -37,70 +37,18 @@
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
-#include <sys/mman.h>
 
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cdpr/command_t.hpp"
 #include "cdpr/host/auth/command_auth.hpp"
+#include "cdpr/host/control/move_defaults.hpp"
+#include "cdpr/host/lcm/audit_log.hpp"
+#include "cdpr/host/lcm/command_decode.hpp"
+#include "cdpr/host/lcm/command_answer.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 
 namespace cdpr::host {
-
-// How a program plans its goals, whether they come from its options or over LCM: one request for
-// both, so a goal sent as a command is planned exactly as the same goal given on the command line.
-struct MoveDefaults {
-  LawKind law = LawKind::kShaped;
-  ShaperKind shaper = ShaperKind::kMulti;
-  double T = 1.5, alpha = 0.2;
-  double jerk_time = 0.0;   // s: a jerk-limited base law (0: the trapezoid)
-  double tolerance = 0.05;  // residual tolerance of the band and EI shapers
-  double damping = 0.0;     // the damping ratio the shapers are designed for (as cdpr plan --damping)
-  double min_tension = 1.0, hold_time = 2.0;
-  double control_period = 1e-3;
-  AngleLaw frequency_angle_law = AngleLaw::kHoldMean;  // the authors' sampling (Section VI)
-  CableElasticity elasticity;  // the cables the tension prediction assumes (the plant's, from the robot file)
-  CoordinateSplit controlled;  // a goal's controlled coordinates (--controlled); n = 0: the robot's default
-
-  MoveRequest request(const Vec6<double>& from, const Vec6<double>& to, const CoordinateSplit& controlled) const {
-    MoveRequest req;
-    req.from = from;
-    req.to = to;
-    req.controlled = controlled;
-    req.kind = law;
-    req.shaper = shaper;
-    req.T = T;
-    req.alpha = alpha;
-    req.jerk_time = jerk_time;
-    req.v_tol = tolerance;
-    req.zeta = damping;
-    req.min_tension = min_tension;
-    req.hold_time = hold_time;
-    req.control_period = control_period;
-    req.frequency_angle_law = frequency_angle_law;
-    req.elasticity = elasticity;
-    return req;
-  }
-};
-
-// A COMMAND message's bytes → the command, and for a goal its request (the defaults with the message's
-// law, shaper, T, alpha). kInvalidArgument / kNotFinite with `why` for a malformed message, an unknown
-// command, law or shaper, a goal that is not finite. No planning (and no state): the listener does
-// that next; the LCM fuzzer calls this alone.
-Status decode_command(const void* data, int size, int cables, const MoveDefaults& defaults, cdpr::command_t& cmd,
-                      MoveRequest& req, std::string& why);
-
-// mlockall for a real-time program that also listens to LCM: locks what is mapped now (the cycle's
-// memory, allocated before, and a prefaulted stack), not what is allocated later. MCL_FUTURE would
-// fault in and lock every reassembly buffer LCM 1.3.1 mallocs for a first fragment on a subscribed
-// channel, of the size the datagram claims (up to 256 MiB, ~0.1 s of the LCM thread each): twenty
-// such datagrams took 246 MB of locked memory and delayed a SHUTDOWN 2.2 s. Without MCL_FUTURE the
-// claimed buffer is an untouched mapping: only the bytes that arrive become resident.
-inline int lock_current_memory() {
-  volatile unsigned char stack[512 * 1024];
-  for (std::size_t i = 0; i < sizeof stack; i += 4096) stack[i] = 0;
-  return mlockall(MCL_CURRENT);
-}
 
 // How commands are authenticated (before CommandListener::start).
 struct CommandSecurity {
@@ -112,11 +60,6 @@ struct CommandSecurity {
   // over LCM: none (no --command-key)".
   std::string describe() const;
 };
-
-// Whether a goal's position is within the robot's reach: inside the box of the pulleys' exit points,
-// widened by half its size and down to twice its height below the lowest (a platform hangs below
-// its pulleys), and its angles within +-pi/2. "" when inside, else the bound it breaks.
-std::string outside_reach(const Robot& robot, const Vec6<double>& goal);
 
 class CommandListener {
  public:
@@ -136,7 +79,7 @@ class CommandListener {
   // Subscribes to prefix + COMMAND on the telemetry's LCM and starts handling (its own thread) and
   // planning (a worker).
   // An Error when there is no LCM, the key cannot be read or the subscription fails.
-  Error start(Telemetry& telemetry, const Robot& robot, const control::StepLimits& limits,
+  Error start(Telemetry& telemetry, const Robot& robot, const control::SetpointLimits& limits,
               const MoveDefaults& defaults);
   // Ends both threads (planning is bounded: at most one dry run of kMaxDryRunSteps).
   void stop();
@@ -144,6 +87,9 @@ class CommandListener {
   // ---- the control thread ----------------------------------------------------------------------------
   void observe(std::uint64_t utime, const control::WinchController& c);
   void deliver(control::WinchController& c);
+  // (The control thread) the last command serial deliver() took: the step's events answer commands
+  // up to it (Telemetry::push_event, AnswerBook).
+  std::uint32_t delivered() const { return delivered_; }
 
   // (The control thread) the move deliver() submitted last and its law, for the program's own record
   // of the moves that came over LCM (cdpr-sim's summary); null before the first. A copy, made when it
@@ -166,12 +112,28 @@ class CommandListener {
   std::string refusal_counts() const;
 
  private:
+  // The command a datagram claims to be, and whether its refusal is published whatever the rate
+  // limit (a known sender's: its client needs the answer).
+  struct Claim {
+    AnswerTo to;
+    bool answered_always = false;
+    std::string who;     // the operator's name when the sender is a known key
+    bool quiet = false;  // no audit line (a request for the nonce)
+  };
+  struct Snapshot;
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  void refuse(std::uint64_t utime, const std::string& why, Status status);
+  void take_latched(const cdpr::command_t& cmd, const Snapshot& now, const Claim& to);
+  void refuse(std::uint64_t utime, const std::string& why, Status status, const Claim& to);
+  void hand(const AnswerTo& to);  // books a command handed to the cycle (its answer comes from the controller)
+  void audit_line(const Claim& to, const std::string& what);
+  void reload();
+  static std::atomic<bool>& reload_requested();  // set by SIGHUP
+  static void install_reload_signal();
+  static Result<std::vector<auth::Key>> load_configured_keys(const TelemetryConfig& config);
   void run();
-  void tick(std::uint64_t utime);  // once a second: a new nonce, NONCE, the suppressed refusals
+  void every_second(std::uint64_t utime);  // once a second: a new nonce, NONCE, the suppressed refusals
   void plan_loop();
-  void plan_goal(const MoveRequest& request, std::uint32_t stops_before);
+  void plan_goal(const MoveRequest& request, std::uint32_t stops_before, const Claim& to);
 
   // What the planner needs from the cycle, written by observe() under a sequence counter.
   struct Snapshot {
@@ -189,9 +151,16 @@ class CommandListener {
   std::unique_ptr<auth::Verifier> verifier_;
   Telemetry* telemetry_ = nullptr;
   const Robot* robot_ = nullptr;
-  control::StepLimits limits_;
+  control::SetpointLimits limits_;
   MoveDefaults defaults_;
   lcm::Subscription* subscription_ = nullptr;
+  lcm::Subscription* stop_subscription_ = nullptr;  // the stop lane (prefix + STOP)
+  std::string command_channel_, stop_channel_;
+  static constexpr int kLaneCapacity = 4096;
+  AnswerBook book_;
+  AuditLog audit_;
+  std::atomic<std::uint32_t> handed_{0};  // the last serial handed to the cycle
+  std::uint32_t delivered_ = 0;           // (control thread) the last serial deliver() took
   std::thread thread_, planner_;
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> received_{0}, refused_{0}, submitted_{0}, suppressed_total_{0}, busy_{0}, bounded_{0},
@@ -216,6 +185,7 @@ class CommandListener {
   std::condition_variable plan_cv_;
   bool goal_waiting_ = false, planning_ = false;
   MoveRequest goal_;
+  Claim goal_answer_;
   std::uint32_t goal_stops_ = 0;
   // The mailbox: 0 empty, 1 a move waiting for the cycle.
   std::atomic<int> mailbox_{0};
@@ -224,7 +194,7 @@ class CommandListener {
 
   // The rate limit of refusal events (LCM thread): a window of one second.
   std::uint64_t window_start_us_ = 0, next_tick_us_ = 0;
-  int window_events_ = 0;
+  int window_events_ = 0, window_answered_ = 0;
   std::uint64_t window_suppressed_ = 0;
   std::mutex refuse_mutex_;  // refusals come from the LCM thread and the planner
   std::vector<std::uint8_t> nonce_buffer_;

@@ -14,8 +14,8 @@ class LcmObserver final : public CycleObserver {
  public:
   // Either may be null (no telemetry, no commands); both must outlive the loop's use of this.
   LcmObserver(Telemetry* telemetry, CommandListener* commands) : telemetry_(telemetry), commands_(commands) {}
-  void before_step(control::WinchController& controller) override;
-  void after_step(const CycleSample& sample) override;
+  void before_process(control::WinchController& controller) override;
+  void after_process(const CycleSample& sample) override;
   bool wants_plant(std::uint64_t cycle) const override { return telemetry_ && telemetry_->telemetry_cycle(cycle); }
 
  private:

@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cdpr/host/lcm/command_listener.hpp"
+#include "cdpr/host/control/move_defaults.hpp"
 #include "cdpr/host/lcm/move_bounds.hpp"
 #include "cdpr/host/lcm/telemetry.hpp"
 

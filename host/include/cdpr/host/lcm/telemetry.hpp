@@ -42,8 +42,12 @@
 #include "cdpr/plan_t.hpp"
 #include "cdpr/plant_t.hpp"
 #include "cdpr/setpoint_t.hpp"
+#include "cdpr/host/auth/identity.hpp"
 #include "cdpr/host/error.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
+#include "cdpr/host/lcm/audit_log.hpp"
+#include "cdpr/host/control/plan_record.hpp"
+#include "cdpr/host/lcm/command_answer.hpp"
 #include "cdpr/host/lcm/spsc_ring.hpp"
 
 namespace cdpr::host {
@@ -85,17 +89,13 @@ struct TelemetryConfig {
   // key means insecure (a simulation).
   std::vector<std::string> command_keys;
   bool insecure_commands = false, insecure_without_key = false;
-};
-
-// A checked move for the PLAN channel (what was asked, and the verdict).
-struct PlanRecord {
-  std::uint64_t utime = 0;
-  LawKind law = LawKind::kShaped;
-  ShaperKind shaper = ShaperKind::kMulti;
-  Plan plan;
-  PlanReport report;
-  control::MoveReport check;
-  std::string text;  // the verdict in words ("accepted", or why not)
+  // The program's identity (--identity FILE, cdpr keygen --controller): it signs NONCE, EVENTS and
+  // PLAN, and commands are bound to it. "" = a new one at every start (said at start: operators
+  // cannot pin it across restarts).
+  std::string identity_path;
+  // Who may command it and what each may do (--operators FILE, reloaded on SIGHUP with the
+  // --command-key files), and where every command is recorded (--audit FILE; "" the journal only).
+  std::string operators_path, audit_path;
 };
 
 class Telemetry {
@@ -113,24 +113,33 @@ class Telemetry {
 
   // ---- the control thread (no heap, no lock) -----------------------------------------------------
   // After each step: SETPOINT and DRIVES at the telemetry rate, BUS at 1 Hz. `cycle` counts steps.
-  void after_step(std::uint64_t utime, const control::WinchController& controller, std::uint64_t cycle,
-                  std::uint64_t late_cycles = 0);
+  void after_process(std::uint64_t utime, const control::WinchController& controller, std::uint64_t cycle,
+                     std::uint64_t late_cycles = 0);
   // The real-time clock's latency record, summarised into BUS (null: none, a simulated clock).
   void set_cycle_latency(const control::CycleLatency* latency) { latency_ = latency; }
   // Whether this cycle is one of the telemetry rate's (for the simulation's PLANT record).
   bool telemetry_cycle(std::uint64_t cycle) const { return cycle % decimation_ == 0; }
   void push_plant(const cdpr::plant_t& plant);
-  void push_event(const control::Event& event);
+  // `delivered`: the last command serial the cycle took before this event (CommandListener::delivered()).
+  void push_event(const control::Event& event, std::uint32_t delivered = 0);
   // A line of the program's (the runner's way out, ...): printed and published (EVENTS, code 101) by
   // the publisher thread, so that a stalled stdout never stalls the cycle. Truncated to kLineBytes.
   void push_line(std::uint64_t utime, const char* text);
 
   // ---- other threads --------------------------------------------------------------------------------
   void publish_plan(const PlanRecord& plan);
-  // A refusal by the program (not the controller): an EVENTS message with code 100.
-  void publish_refusal(std::uint64_t utime, const std::string& text, Status status);
+  // A refusal by the program (not the controller): an EVENTS message with code 100, naming the
+  // command it answers.
+  void publish_refusal(std::uint64_t utime, const std::string& text, Status status, const AnswerTo& to = {});
   // A note of the program (a command taken, ...): an EVENTS message with code 101, and a line.
-  void publish_note(std::uint64_t utime, const std::string& text);
+  void publish_note(std::uint64_t utime, const std::string& text, const AnswerTo& to = {});
+  // The commands the controller's events answer (the CommandListener's book); null: none.
+  void set_answers(AnswerBook* book) { answers_ = book; }
+  // Where the controller's answers to commands are recorded too (the listener's audit log); null: none.
+  void set_audit(AuditLog* audit) { audit_ = audit; }
+  // What signs NONCE, EVENTS and PLAN (made at start from identity_path, or a new identity).
+  auth::Signer* signer() { return signer_.get(); }
+  bool identity_ephemeral() const { return identity_ephemeral_; }
   // Blocks until everything queued so far is published (a deterministic order before a run starts).
   void flush();
 
@@ -149,7 +158,11 @@ class Telemetry {
     std::uint64_t utime = 0;
     char text[kLineBytes] = {};
   };
-  using Record = std::variant<cdpr::setpoint_t, cdpr::drives_t, cdpr::plant_t, cdpr::bus_t, control::Event, Line>;
+  struct TaggedEvent {
+    control::Event event;
+    std::uint32_t delivered = 0;
+  };
+  using Record = std::variant<cdpr::setpoint_t, cdpr::drives_t, cdpr::plant_t, cdpr::bus_t, TaggedEvent, Line>;
   static constexpr std::size_t kRing = 8192;
   void push(const Record& r);
   void run();
@@ -158,11 +171,16 @@ class Telemetry {
   void handle(const Record& r);
   void modal_at(const cdpr::setpoint_t& s);
   void publish_side();
+  void publish_event(const TaggedEvent& e);
 
   TelemetryConfig config_;
   const Robot* robot_ = nullptr;
   const control::CycleLatency* latency_ = nullptr;
   std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<auth::Signer> signer_;
+  bool identity_ephemeral_ = true;
+  AnswerBook* answers_ = nullptr;
+  AuditLog* audit_ = nullptr;
   // The log and the CSV: whole records, flushed at least once a second (host/io).
   StreamFile log_, csv_;
   std::string record_;  // one record being formatted (the publisher thread's)

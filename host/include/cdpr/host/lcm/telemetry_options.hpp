@@ -1,6 +1,6 @@
 // The LCM options of every program that publishes telemetry (cdpr-sim, winch-controller), declared
 // once: --lcm-url, --no-lcm, --prefix, --log, --telemetry-rate, --csv, and how commands over LCM are
-// authenticated: --command-key FILE (repeatable), --insecure-commands (winch-controller takes no
+// authenticated: --command-key FILE (repeatable), --identity FILE, --insecure-commands (winch-controller takes no
 // command without one of them; a simulation without a key defaults to insecure).
 #pragma once
 
@@ -23,6 +23,7 @@ struct TelemetryOptions {
   bool overwrite = false;  // --overwrite: replace an existing --log / --csv
   double rate_hz = 100.0;
   std::vector<std::string> command_keys;
+  std::string identity_path, operators_path, audit_path;
   bool insecure_commands = false;
   bool simulation = false;  // no key: insecure (cdpr-sim)
 
@@ -41,6 +42,9 @@ struct TelemetryOptions {
     tc.overwrite = overwrite;
     tc.telemetry_rate_hz = rate_hz;
     tc.command_keys = command_keys;
+    tc.identity_path = identity_path;
+    tc.operators_path = operators_path;
+    tc.audit_path = audit_path;
     tc.insecure_commands = insecure_commands;
     tc.insecure_without_key = simulation;
   }
@@ -66,7 +70,19 @@ inline void add_telemetry_options(CLI::App& app, TelemetryOptions& o, const char
       app.add_flag("--insecure-commands", o.insecure_commands,
                    o.simulation ? "take unauthenticated LCM commands (the default without --command-key)"
                                 : "take unauthenticated LCM commands: anyone who reaches the LCM port moves the robot");
+  auto* operators = app.add_option("--operators", o.operators_path,
+                                   "who may command, and what each may do (a YAML list of {key: FILE, may: [move, "
+                                   "reset, shutdown, enable]}; stop always); reloaded on SIGHUP with the --command-key "
+                                   "files (a key gone is revoked)");
   key->excludes(insecure);
+  operators->excludes(insecure);
+  app.add_option("--audit", o.audit_path,
+                 "record every command (who, what, when, taken or refused and why) in this file too (rotated at 4 "
+                 "MiB, 4 kept); always in the journal");
+  app.add_option("--identity", o.identity_path,
+                 "the program's identity (cdpr keygen --controller --out FILE): signs NONCE, EVENTS and PLAN, and "
+                 "commands are bound to it; operators pin its FILE.pub (cdpr-command --controller). Without it: a new "
+                 "one at every start");
 }
 
 }  // namespace cdpr::host

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cdpr/host/can/can_port.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/bus/winch_map.hpp"
 #include "cdpr/host/sim/plant_settings.hpp"
 #include "cdpr/model/robot.hpp"
@@ -26,14 +27,14 @@ struct SimulatedDriveSettings {
 
 class DriveSimulator {
  public:
-  using PortFactory = std::function<std::unique_ptr<CanPort>()>;
+  using PortFactory = std::function<Result<std::unique_ptr<CanPort>>()>;
   // One drive per cable of `robot`, at the counts of `lengths` (its winch map), each on a port made
-  // by `open`. False with `error` set when a port cannot be opened or a length has no counts.
-  bool init(const Robot& robot, const VecN<double>& lengths, const PortFactory& open, std::string& error,
-            const SimulatedDriveSettings& settings = {});
+  // by `open`; the port's error, or kOutOfRange when a length has no drive counts.
+  Error init(const Robot& robot, const VecN<double>& lengths, const PortFactory& open,
+             const SimulatedDriveSettings& settings = {});
   // The same from explicit drives: one per entry, with the winch map its length() uses.
-  bool init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
-            const PortFactory& open, std::string& error);
+  Error init(const std::vector<VirtualDriveConfig>& drives, const std::vector<bus::WinchMap>& maps,
+             const PortFactory& open);
   void process(std::uint64_t now_us);
 
   int count() const { return static_cast<int>(drives_.size()); }

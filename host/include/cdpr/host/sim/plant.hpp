@@ -12,7 +12,7 @@
 //
 // Fixed-step RK4 with h chosen from the stiffest mode of the linearised elastic system
 // (ω_max·h ≤ step_phase); slack events counted with cable and time. Host code (it uses Eigen's
-// dynamic solvers at set-up), but advance() does not allocate.
+// dynamic solvers at set-up), but integrate() does not allocate.
 // (τ = max(0, k(l − l₀) + c(l̇ − l̇₀)): with l̇ in place of the stretch rate a winch paying out at
 // 0.7 m/s put 500 N of damping on a stiff cable; a slow move at EA = 1e7 N showed it.)
 #pragma once
@@ -25,6 +25,7 @@
 #include "cdpr/capacity.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/status.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/host/sim/plant_settings.hpp"
 
 namespace cdpr::host {
@@ -39,21 +40,21 @@ class Plant {
   static constexpr int kMaxSlackEvents = 1024;
   // The plant at rest in the static equilibrium of the elastic cables at `unstretched` lengths, found
   // by Newton from `guess` (a pose near it: the rigid equilibrium). The step is chosen so that
-  // substeps() steps fit one control period with ω_max·h ≤ step_phase. kInvalidArgument (and
-  // `error` says which) for bad settings; kNoConvergence/kSlackCable when there is no such rest.
-  Status init(const Robot& robot, const PlantSettings& settings, double control_period, const VecN<double>& unstretched,
-              const Vec6<double>& guess, std::string& error);
+  // substeps() steps fit one control period with ω_max·h ≤ step_phase. kInvalidArgument (naming
+  // which) for bad settings; kNoConvergence/kSlackCable when there is no such rest.
+  Error init(const Robot& robot, const PlantSettings& settings, double control_period, const VecN<double>& unstretched,
+             const Vec6<double>& guess);
 
-  // One RK4 step of h (normally step()) while the cables' unstretched lengths go linearly from
+  // One RK4 step of h (normally step_size()) while the cables' unstretched lengths go linearly from
   // `from` to `to` (the drives' positions at the step's ends; the same array: held).
-  Status advance(const double* from, const double* to, double h);
-  Status advance(const double* held, double h) { return advance(held, held, h); }
+  Status integrate(const double* from, const double* to, double h);
+  Status integrate(const double* held, double h) { return integrate(held, held, h); }
 
   // Puts the platform at `pose` (robot convention) moving with `twist` [v_P; ω]: a displacement
-  // before a release, for free-oscillation experiments. The outputs follow at the next advance().
+  // before a release, for free-oscillation experiments. The outputs follow at the next integrate().
   void set_state(const Vec6<double>& pose, const Vec6<double>& twist);
 
-  double step() const { return h_; }
+  double step_size() const { return h_; }
   int substeps() const { return substeps_; }
   double omega_max() const { return omega_max_; }  // rad/s, the stiffest linearised mode
   double time() const { return time_; }
@@ -103,7 +104,7 @@ class Plant {
                 double* lengths) const;
   State displaced(const State& x, const Eigen::Matrix<double, 12, 1>& d) const;
   // The rest of the elastic cables near `guess` (Newton), and the step from the stiffest mode there.
-  Status rest(const double* l0, const Vec6<double>& guess, State& x, std::string& error) const;
+  Error rest(const double* l0, const Vec6<double>& guess, State& x) const;
   void choose_step(const double* l0, double control_period);
   void bind(const Robot& robot, const PlantSettings& settings);  // the robot, settings and what follows from them
   Vec6<double> pose_of(const State& x) const;

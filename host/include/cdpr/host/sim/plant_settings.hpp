@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cdpr/dynamics/cable_elasticity.hpp"
+#include "cdpr/host/error.hpp"
 
 namespace cdpr::host {
 
@@ -44,24 +45,26 @@ inline CableElasticity cable_elasticity(const PlantSettings& s) {
 }
 
 // What is wrong with a set of plant settings ("key: reason"), or "" when nothing is.
-inline std::string check_plant_settings(const PlantSettings& s) {
-  if (!std::isfinite(s.ea) || !(s.ea > 0.0)) return "ea: the cables' axial stiffness E*A must be positive (N)";
+inline Error check_plant_settings(const PlantSettings& s) {
+  const auto bad = [](const char* key_reason) { return make_error(Status::kInvalidArgument, key_reason); };
+  if (!std::isfinite(s.ea) || !(s.ea > 0.0)) return bad("ea: the cables' axial stiffness E*A must be positive (N)");
   if (!std::isfinite(s.cable_damping) || s.cable_damping < 0.0 || s.cable_damping >= 1.0)
-    return "cable_damping: a damping ratio in [0, 1)";
-  if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return "platform_damping.linear: >= 0 (N s/m)";
-  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0) return "platform_damping.angular: >= 0 (N m s/rad)";
+    return bad("cable_damping: a damping ratio in [0, 1)");
+  if (!std::isfinite(s.linear_damping) || s.linear_damping < 0.0) return bad("platform_damping.linear: >= 0 (N s/m)");
+  if (!std::isfinite(s.angular_damping) || s.angular_damping < 0.0)
+    return bad("platform_damping.angular: >= 0 (N m s/rad)");
   if (!std::isfinite(s.step_phase) || !(s.step_phase > 0.0) || s.step_phase > 1.0)
-    return "step_phase: omega_max * h in (0, 1]";
+    return bad("step_phase: omega_max * h in (0, 1]");
   const DriveTorqueSettings& d = s.drives;
   if (!std::isfinite(d.rated_torque) || !(d.rated_torque > 0.0) || d.rated_torque > 1e4)
-    return "drives.rated_torque: the motors' rated torque, in (0, 1e4] N m";
+    return bad("drives.rated_torque: the motors' rated torque, in (0, 1e4] N m");
   if (!std::isfinite(d.coulomb_friction) || d.coulomb_friction < 0.0 || d.coulomb_friction > d.rated_torque)
-    return "drives.coulomb_friction: >= 0 and at most the rated torque (N m at the motor)";
+    return bad("drives.coulomb_friction: >= 0 and at most the rated torque (N m at the motor)");
   if (!std::isfinite(d.viscous_friction) || d.viscous_friction < 0.0)
-    return "drives.viscous_friction: >= 0 (N m s/rad at the motor)";
+    return bad("drives.viscous_friction: >= 0 (N m s/rad at the motor)");
   if (!std::isfinite(d.torque_noise) || d.torque_noise < 0.0 || d.torque_noise > 100.0)
-    return "drives.torque_noise: in [0, 100] per mille of the rated torque";
-  return "";
+    return bad("drives.torque_noise: in [0, 100] per mille of the rated torque");
+  return Error::ok();
 }
 
 }  // namespace cdpr::host

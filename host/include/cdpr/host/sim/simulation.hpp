@@ -5,7 +5,7 @@
 // SocketCAN interface (controller and drives then on separate sockets of, say, vcan0); the drives
 // interpolate their CSP targets and the plant reads their positions at every substep, linear within
 // each. Statistics since reset_stats(): per cable the minimum tension and the slack time, per pose
-// coordinate the range, and the slack events. Set-up allocates; cycle() does not. It knows no
+// coordinate the range, and the slack events. Set-up allocates; process() does not. It knows no
 // telemetry: whoever listens is a CycleObserver (host/lcm's LcmObserver for LCM).
 #pragma once
 
@@ -58,9 +58,9 @@ class Simulation final : public ControlLoop {
   void set_observer(CycleObserver* observer) override { observer_ = observer; }
   // One control period at the simulation's own clock (now_us()); kOk, or the plant's failure (it left
   // the workspace).
-  Status cycle() { return cycle(now_, 0); }
+  Status process() { return process(now_, 0); }
   // The same at `now_us` (a runner's simulated clock; the next cycle's clock is now_us + the period).
-  Status cycle(std::uint64_t now_us, std::uint64_t late_cycles) override;
+  Status process(std::uint64_t now_us, std::uint64_t late_cycles) override;
 
   control::WinchController& controller() override { return *controller_; }
   const control::WinchController& controller() const { return *controller_; }
@@ -72,7 +72,7 @@ class Simulation final : public ControlLoop {
   std::uint64_t cycles() const { return cycle_; }
   double period() const { return config_.controller.master.sync_period_us * 1e-6; }
   // The events of the last cycle (popped from the controller; also handed to the observer).
-  int event_count() const override { return event_count_; }
+  int event_count() const override { return events_.count(); }
   const control::Event& event(int k) const override { return events_[k]; }
 
   void reset_stats();
@@ -94,9 +94,7 @@ class Simulation final : public ControlLoop {
   double l0_[kMaxCables] = {}, l0_before_[kMaxCables] = {};
   std::uint64_t now_ = 1000, cycle_ = 0;
   int seen_slack_ = 0;
-  static constexpr int kEvents = control::kEventCapacity;
-  control::Event events_[kEvents];
-  int event_count_ = 0;
+  PeriodEvents events_;
   PlantSample plant_sample_;
   SimulationStats stats_;
 };

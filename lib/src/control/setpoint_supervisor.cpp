@@ -1,10 +1,10 @@
-#include "cdpr/control/step_supervisor.hpp"
+#include "cdpr/control/setpoint_supervisor.hpp"
 
 #include <cmath>
 
 namespace cdpr::control {
 
-Status StepSupervisor::init(const StepLimits& limits) {
+Status SetpointSupervisor::init(const SetpointLimits& limits) {
   if (limits.n < kMinCables || limits.n > kMaxCables || !(limits.period > 0.0)) return Status::kInvalidArgument;
   for (int i = 0; i < limits.n; ++i)
     if (!(limits.cable[i].max_speed > 0.0) || !(limits.cable[i].max_accel > 0.0)) return Status::kInvalidArgument;
@@ -14,7 +14,7 @@ Status StepSupervisor::init(const StepLimits& limits) {
   return Status::kOk;
 }
 
-void StepSupervisor::reset(const double* lengths) {
+void SetpointSupervisor::reset(const double* lengths) {
   for (int i = 0; i < limits_.n; ++i) {
     length_[i] = lengths[i];
     rate_[i] = 0.0;
@@ -22,7 +22,7 @@ void StepSupervisor::reset(const double* lengths) {
   peaks_ = StepPeaks{};
 }
 
-Status StepSupervisor::check(const double* lengths, double at, LimitViolation& violation) {
+Status SetpointSupervisor::check(const double* lengths, double at, LimitViolation& violation) {
   double rate[kMaxCables], accel[kMaxCables];
   for (int i = 0; i < limits_.n; ++i) {
     const bus::WinchLimits& w = limits_.cable[i];
@@ -40,14 +40,14 @@ Status StepSupervisor::check(const double* lengths, double at, LimitViolation& v
   return Status::kOk;
 }
 
-void StepSupervisor::accept(const double* lengths, double at) {
+void SetpointSupervisor::accept(const double* lengths, double at) {
   double rate[kMaxCables], accel[kMaxCables];
   for (int i = 0; i < limits_.n; ++i)  // the verdict is ignored: rate and acceleration are what it measured
     limits_.cable[i].check_step(rate_[i], length_[i], lengths[i], limits_.period, rate[i], accel[i]);
   commit(lengths, rate, accel, at);
 }
 
-void StepSupervisor::commit(const double* lengths, const double* rate, const double* accel, double at) {
+void SetpointSupervisor::commit(const double* lengths, const double* rate, const double* accel, double at) {
   for (int i = 0; i < limits_.n; ++i) {
     length_[i] = lengths[i];
     rate_[i] = rate[i];

@@ -1,7 +1,7 @@
 // winch-controller's control loop: the controller on a CAN port (SocketCAN, or the in-process
 // loopback bus with one simulated CiA 402 drive per cable behind it). One cycle: the observer's
 // commands, the one bus cycle (host/can/bus_cycle.hpp), the simulated drives if any, the events, a
-// sample to the observer. Set-up allocates; cycle() does not.
+// sample to the observer. Set-up allocates; process() does not.
 // With the loopback, the simulated drives live in this process: a stall of the process (a loaded
 // host, SIGSTOP) stalls their world with the controller, it is no SYNC loss a drive on a real bus
 // would see. So that world's clock, the controller's and the drives', advances by at most two
@@ -19,10 +19,10 @@
 
 namespace cdpr::host {
 
-class HardwareLoop final : public ControlLoop {
+class BusLoop final : public ControlLoop {
  public:
-  HardwareLoop();
-  ~HardwareLoop() override;
+  BusLoop();
+  ~BusLoop() override;
   // The controller configured (not started); the port: SocketCAN `can_interface`, or with "" the
   // loopback bus and simulated drives at the counts of `lengths`.
   Error init(const Robot& robot, const control::ControllerConfig& config, const std::string& can_interface,
@@ -30,9 +30,9 @@ class HardwareLoop final : public ControlLoop {
   bool simulated() const { return simulated_; }
   const DriveSimulator& drives() const { return drives_; }
 
-  Status cycle(std::uint64_t now_us, std::uint64_t late_cycles) override;
+  Status process(std::uint64_t now_us, std::uint64_t late_cycles) override;
   control::WinchController& controller() override { return *controller_; }
-  int event_count() const override { return event_count_; }
+  int event_count() const override { return events_.count(); }
   const control::Event& event(int k) const override { return events_[k]; }
   void set_observer(CycleObserver* observer) override { observer_ = observer; }
 
@@ -49,9 +49,7 @@ class HardwareLoop final : public ControlLoop {
   CycleObserver* observer_ = nullptr;
   bus::FrameBuffer rx_, tx_;
   std::uint64_t cycle_ = 0;
-  static constexpr int kEvents = control::kEventCapacity;
-  control::Event events_[kEvents];
-  int event_count_ = 0;
+  PeriodEvents events_;
 };
 
 }  // namespace cdpr::host

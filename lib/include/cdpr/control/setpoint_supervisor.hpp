@@ -9,7 +9,7 @@
 
 namespace cdpr::control {
 
-struct StepLimits {
+struct SetpointLimits {
   int n = 0;             // cables
   double period = 1e-3;  // s between setpoints (the control period)
   bus::WinchLimits cable[kMaxCables];
@@ -30,10 +30,10 @@ struct StepPeaks {
   double accel[kMaxCables] = {}, accel_at[kMaxCables] = {};
 };
 
-class StepSupervisor {
+class SetpointSupervisor {
  public:
   // kInvalidArgument for n outside 2..5, a period ≤ 0 or limits that are not positive.
-  Status init(const StepLimits& limits);
+  Status init(const SetpointLimits& limits);
   // At rest at `lengths` (n values): the next check measures from here, and the peaks restart.
   void reset(const double* lengths);
   // The next setpoint, `at` s into the move: kOk advances the state; otherwise `violation` names the
@@ -42,12 +42,12 @@ class StepSupervisor {
   // Takes the step whatever the limits say (a dry run measuring the peaks past a violation).
   void accept(const double* lengths, double at);
 
-  const StepLimits& limits() const { return limits_; }
+  const SetpointLimits& limits() const { return limits_; }
   const StepPeaks& peaks() const { return peaks_; }
 
  private:
   void commit(const double* lengths, const double* rate, const double* accel, double at);
-  StepLimits limits_;
+  SetpointLimits limits_;
   double length_[kMaxCables] = {}, rate_[kMaxCables] = {};
   StepPeaks peaks_;
 };

@@ -1,4 +1,4 @@
-#include "cdpr/host/app/hardware_loop.hpp"
+#include "cdpr/host/app/bus_loop.hpp"
 
 #include <algorithm>
 
@@ -43,31 +43,32 @@ Error interface_ready(const std::string& name) {
 
 }  // namespace
 
-HardwareLoop::HardwareLoop() : controller_(std::make_unique<control::WinchController>()) {}
-HardwareLoop::~HardwareLoop() = default;
+BusLoop::BusLoop() : controller_(std::make_unique<control::WinchController>()) {}
+BusLoop::~BusLoop() = default;
 
-Error HardwareLoop::init(const Robot& robot, const control::ControllerConfig& config, const std::string& can_interface,
-                         const VecN<double>& lengths, const SimulatedDriveSettings& drives) {
+Error BusLoop::init(const Robot& robot, const control::ControllerConfig& config, const std::string& can_interface,
+                    const VecN<double>& lengths, const SimulatedDriveSettings& drives) {
   if (const Status st = controller_->init(robot, config); st != Status::kOk)
     return make_error(st, std::string("invalid drive configuration: ") + status_message(st));
-  std::string error;
   period_us_ = config.master.sync_period_us;
   clock_started_ = false;
   if (can_interface.empty()) {
     port_ = loopback_.attach();
-    if (!drives_.init(
-            robot, lengths, [this] { return loopback_.attach(); }, error, drives))
-      return make_error(Status::kInvalidArgument, error);
+    const DriveSimulator::PortFactory attach = [this]() -> Result<std::unique_ptr<CanPort>> {
+      return std::unique_ptr<CanPort>(loopback_.attach());
+    };
+    if (Error e = drives_.init(robot, lengths, attach, drives)) return e;
     simulated_ = true;
     return Error::ok();
   }
   if (Error e = interface_ready(can_interface)) return e;
-  port_ = SocketCanPort::open(can_interface, error);
-  if (!port_) return make_error(Status::kInvalidArgument, error);
+  Result<std::unique_ptr<SocketCanPort>> port = SocketCanPort::open(can_interface);
+  if (!port) return port.error();
+  port_ = std::move(port).value();
   return Error::ok();
 }
 
-std::uint64_t HardwareLoop::world_time(std::uint64_t now_us) {
+std::uint64_t BusLoop::world_time(std::uint64_t now_us) {
   if (!simulated_) return now_us;
   if (!clock_started_) {
     clock_started_ = true;
@@ -79,26 +80,15 @@ std::uint64_t HardwareLoop::world_time(std::uint64_t now_us) {
   return world_us_;
 }
 
-Status HardwareLoop::cycle(std::uint64_t real_now_us, std::uint64_t late_cycles) {
+Status BusLoop::process(std::uint64_t real_now_us, std::uint64_t late_cycles) {
   const std::uint64_t now_us = world_time(real_now_us);
-  if (observer_) observer_->before_step(*controller_);
+  if (observer_) observer_->before_process(*controller_);
   // The step fails only on a controller never initialised; a fault is an event.
   const Status st = run_bus_cycle(*controller_, *port_, now_us, rx_, tx_, [this](std::uint64_t now) {
     if (simulated_) drives_.process(now);
   });
-  event_count_ = 0;
-  control::Event e;
-  while (event_count_ < kEvents && controller_->pop_event(e)) events_[event_count_++] = e;
-  if (observer_) {
-    CycleSample sample;
-    sample.now_us = now_us;
-    sample.cycle = cycle_;
-    sample.late_cycles = late_cycles;
-    sample.controller = controller_.get();
-    sample.events = events_;
-    sample.event_count = event_count_;
-    observer_->after_step(sample);
-  }
+  events_.collect(*controller_);
+  if (observer_) observer_->after_process(events_.sample(now_us, cycle_, late_cycles, *controller_));
   ++cycle_;
   return st;
 }
