@@ -58,6 +58,7 @@ if(CDPR_BUILD_ESTIMATION)
   cdpr_host_library(estimation SOURCES estimation/oscillation_record.cpp estimation/fft_estimator.cpp
                     estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
                     estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
+                    estimation/mocap_export.cpp estimation/marker_repair.cpp estimation/record_import.cpp
                     PUBLIC cdpr::host_sim Ceres::ceres PRIVATE cdpr::host_io fmt::fmt)
 endif()
 # Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).

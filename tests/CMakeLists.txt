@@ -190,6 +190,8 @@ set_tests_properties(fuzz_bus_decoders fuzz_robot_file fuzz_lcm_command PROPERTI
 # Frequency estimation (synthetic records) and free-oscillation experiments on the plant (Section V).
 cdpr_test(test_estimation unit unit/estimation_test.cpp)
 target_link_libraries(test_estimation PRIVATE cdpr::host_estimation)
+cdpr_test(test_mocap_export unit unit/mocap_export_test.cpp)
+target_link_libraries(test_mocap_export PRIVATE cdpr::host_estimation)
 cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cpp)
 target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)
 # The audit log of commands (issue 41).

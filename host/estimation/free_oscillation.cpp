@@ -11,11 +11,11 @@
 #include "cdpr/host/sim/plant.hpp"
 
 namespace cdpr::host {
-namespace {
-
 Vec3<double> marker_position(const Robot& robot, const Vec6<double>& pose, const Vec3<double>& m) {
   return pose.head<3>() + rotation_matrix(robot.angles, Vec3<double>(pose.tail<3>())) * m;
 }
+
+namespace {
 
 // The markers' coordinates for a pose displacement δζ at `pose`, to first order (central differences).
 Eigen::VectorXd marker_displacement(const Robot& robot, const Vec6<double>& pose, const Vec6<double>& d,
@@ -42,39 +42,34 @@ std::vector<Vec3<double>> default_markers(const Robot& robot) {
           centre + Vec3<double>(-0.5 * r, -0.866 * r, 0), centre + Vec3<double>(0, 0, -r)};
 }
 
-Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, const Vec6<double>& guess,
-                            const FreeOscillationSettings& s, FreeOscillationExperiment& out, std::string& error) {
+Result<FreeOscillationExperiment> run_free_oscillation(const Robot& robot, const VecN<double>& lengths,
+                                                       const Vec6<double>& guess, const FreeOscillationSettings& s) {
   if (!(s.duration > 0.0) || !(s.rate > 0.0) || !(s.noise >= 0.0) || !(s.displacement > 0.0) ||
       !std::isfinite(s.duration * s.rate * s.noise * s.displacement)) {
-    error = "free oscillation: duration, rate and displacement must be positive, noise non-negative";
-    return Status::kInvalidArgument;
+    return make_error(Status::kInvalidArgument,
+                      "free oscillation: duration, rate and displacement must be positive, noise non-negative");
   }
   if (s.duration * s.rate + 1 > 1e7) {
-    error = "free oscillation: more than 1e7 samples";
-    return Status::kInvalidArgument;
+    return make_error(Status::kInvalidArgument, "free oscillation: more than 1e7 samples");
   }
   const std::vector<Vec3<double>> markers = s.markers.empty() ? default_markers(robot) : s.markers;
   if (markers.empty() || markers.size() > 64) {
-    error = "free oscillation: 1 to 64 markers";
-    return Status::kInvalidArgument;
+    return make_error(Status::kInvalidArgument, "free oscillation: 1 to 64 markers");
   }
-  out = FreeOscillationExperiment{};
+  FreeOscillationExperiment out;
   Status st = analyse_at_lengths(robot, lengths, guess, AnalysisOptions{}, out.model);
   if (st != Status::kOk) {
-    error = "the rigid model's equilibrium at these lengths";
-    return st;
+    return make_error(st, "the rigid model's equilibrium at these lengths");
   }
   if (!out.model.modal.stable) {
-    error = "the rigid model's equilibrium at these lengths is unstable";
-    return Status::kUnstable;
+    return make_error(Status::kUnstable, "the rigid model's equilibrium at these lengths is unstable");
   }
   // Whole control periods of at most 1 ms per sample.
   const int per_sample = std::max(1, static_cast<int>(std::ceil((1.0 / s.rate) / 1e-3 - 1e-9)));
   const double period = 1.0 / (s.rate * per_sample);
   Plant plant;
   if (const Error e = plant.init(robot, s.plant, period, lengths, out.model.pose)) {
-    error = e.message;
-    return e.status;
+    return make_error(e.status, e.message);
   }
   out.rest = plant.pose();
 
@@ -102,8 +97,8 @@ Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, con
     Vec6<double> on = out.released;
     const VecN<double> stretched = plant.lengths();
     if (solve_dependent_coordinates(robot, stretched, out.model.free_motion.split, on, kin) != Status::kOk) {
-      error = "the displaced pose is not reachable at the rest's cable lengths (try a smaller displacement)";
-      return Status::kNoConvergence;
+      return make_error(Status::kNoConvergence,
+                        "the displaced pose is not reachable at the rest's cable lengths (try a smaller displacement)");
     }
     out.released = on;
   }
@@ -126,8 +121,7 @@ Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, con
         for (int sub = 0; sub < plant.substeps(); ++sub) {
           st = plant.integrate(lengths.data(), h);
           if (st != Status::kOk) {
-            error = fmt::format("the plant at {:.3f} s", plant.time());
-            return st;
+            return make_error(st, fmt::format("the plant at {:.3f} s", plant.time()));
           }
           out.min_tension = std::min(out.min_tension, plant.tensions().head(robot.n).minCoeff());
         }
@@ -139,7 +133,7 @@ Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, con
     }
   }
   out.slack_events = plant.slack_count() - slack_before;
-  return Status::kOk;
+  return out;
 }
 
 }  // namespace cdpr::host

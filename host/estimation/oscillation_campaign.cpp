@@ -104,9 +104,9 @@ Error run_case(const Robot& robot, const CampaignSettings& s, const Chosen& chos
   c.close_pair = static_cast<int>(k) == close;
   FreeOscillationSettings es = s.experiment;
   es.seed = s.seed * 1000003ULL + k;
-  std::string error;
-  const Status st = run_free_oscillation(robot, c.lengths, chosen[k].second.pose, es, c.experiment, error);
-  if (st != Status::kOk) return make_error(st, fmt::format("campaign equilibrium {}: {}", k + 1, error));
+  Result<FreeOscillationExperiment> x = run_free_oscillation(robot, c.lengths, chosen[k].second.pose, es);
+  if (!x) return make_error(x.error().status, fmt::format("campaign equilibrium {}: {}", k + 1, x.error().message));
+  c.experiment = std::move(x).value();
   const int lambda = c.experiment.model.modal.lambda;
   PencilOptions po;
   po.max_modes = lambda + 2;  // room for what the model does not have

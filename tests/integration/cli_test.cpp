@@ -553,6 +553,42 @@ TEST(Cli, ExperimentThenEstimateRecoversTheModelsFrequencies) {
   EXPECT_NE(t.out.find("damping ratio"), std::string::npos) << t.out;
 }
 
+// The same experiment as a Vicon Nexus trajectories export with the cameras' gaps and label swaps:
+// estimate detects the format, undoes the swaps, fills the short gaps, says so, and finds the modes.
+TEST(Cli, ANexusExportWithGapsAndSwapsIsReadAndRepaired) {
+  const std::string csv = testing::TempDir() + "cdpr_experiment_nexus.csv";
+  std::remove(csv.c_str());
+  const CliRun x =
+      cdpr("experiment --robot " + robot("unibo-4cable") +
+           " --pose 1.2 -0.1 -0.5 0 0 0 --ea 1e8 --format nexus-tab --gaps 30 --swaps 4 --csv " + csv + " --json");
+  ASSERT_EQ(x.exit_code, 0) << x.out;
+  const auto jx = nlohmann::json::parse(x.out);
+  {
+    std::ifstream f(csv);
+    std::string first;
+    std::getline(f, first);
+    EXPECT_EQ(first, "Trajectories");
+  }
+  const CliRun e = cdpr("estimate --csv " + csv + " --max-modes 2 --json");
+  ASSERT_EQ(e.exit_code, 0) << e.out;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["format"], "nexus");
+  EXPECT_EQ(j["repair"]["swaps"], 4);
+  int filled = 0;
+  for (const auto& m : j["repair"]["markers"]) {
+    EXPECT_FALSE(m["dropped"].get<bool>()) << m["why"];
+    filled += m["gaps_filled"].get<int>();
+  }
+  EXPECT_GE(filled, 20);  // 30 gaps, a few may merge
+  ASSERT_EQ(j["frequencies_hz"].size(), 2u);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(j["frequencies_hz"][k].get<double>() / jx["frequencies_hz"][k].get<double>(), 1.0, 2e-3);
+  const CliRun t = cdpr("estimate --csv " + csv);
+  ASSERT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("(nexus export)"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("4 swap(s) undone"), std::string::npos) << t.out;
+}
+
 TEST(Cli, EstimateRefusesABadRecordNamingTheRow) {
   const std::string csv = testing::TempDir() + "cdpr_bad_record.csv";
   {

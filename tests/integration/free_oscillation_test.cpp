@@ -102,12 +102,12 @@ TEST(FreeOscillation, BadSettingsAreRefused) {
   const Robot robot = test::load_robot("unibo-2cable");
   FreeOscillationSettings s;
   s.rate = -1;
-  FreeOscillationExperiment e;
-  std::string error;
   VecN<double> l(2);
   l << 1.2, 1.2;
-  EXPECT_EQ(run_free_oscillation(robot, l, Vec6<double>::Zero(), s, e, error), Status::kInvalidArgument);
-  EXPECT_NE(error.find("rate"), std::string::npos) << error;
+  const Result<FreeOscillationExperiment> e = run_free_oscillation(robot, l, Vec6<double>::Zero(), s);
+  ASSERT_FALSE(e);
+  EXPECT_EQ(e.error().status, Status::kInvalidArgument);
+  EXPECT_NE(e.error().message.find("rate"), std::string::npos) << e.error().message;
 }
 
 }  // namespace

@@ -18,8 +18,11 @@
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/estimation/fft_estimator.hpp"
 #include "cdpr/host/estimation/free_oscillation.hpp"
+#include "cdpr/host/estimation/marker_repair.hpp"
+#include "cdpr/host/estimation/mocap_export.hpp"
 #include "cdpr/host/estimation/oscillation_campaign.hpp"
 #include "cdpr/host/estimation/pencil_estimator.hpp"
+#include "cdpr/host/estimation/record_import.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 #include "gnuplot_plot.hpp"
 
@@ -30,8 +33,27 @@ namespace {
 struct EstimateOptions {
   std::string csv, method = "pencil";
   int max_modes = 6;
+  double max_gap = 0.1;  // s: the longest marker gap filled
   Output out;
 };
+
+nlohmann::json repair_json(const host::MarkerRepairReport& r) {
+  nlohmann::json markers = nlohmann::json::array();
+  for (const host::MarkerRepairReport::Marker& m : r.markers)
+    markers.push_back({{"name", m.name},
+                       {"unseen_frames", m.unseen},
+                       {"longest_gap_frames", m.longest_gap},
+                       {"gaps_filled", m.gaps_filled},
+                       {"frames_filled", m.frames_filled},
+                       {"swaps", m.swaps},
+                       {"dropped", m.dropped},
+                       {"why", m.why}});
+  return {{"markers", markers},
+          {"swaps", r.swaps},
+          {"max_gap_frames", r.max_gap_frames},
+          {"first_frame", r.first_frame + 1},
+          {"last_frame", r.last_frame + 1}};
+}
 
 nlohmann::json estimate_json(const host::FrequencyEstimate& e, const std::vector<std::string>& channels) {
   nlohmann::json j;
@@ -64,9 +86,11 @@ nlohmann::json estimate_json(const host::FrequencyEstimate& e, const std::vector
 }
 
 int run_estimate(const EstimateOptions& o) {
-  host::Result<host::OscillationRecord> read = host::read_record_csv(o.csv);
+  host::MarkerRepairOptions ro;
+  ro.max_gap = o.max_gap;
+  host::Result<host::ImportedRecord> read = host::read_oscillation_file(o.csv, ro);
   if (!read) return fail(o.out, read.error());
-  const host::OscillationRecord& record = *read;
+  const host::OscillationRecord& record = read->record;
   host::FrequencyEstimate e;
   if (o.method == "fft") {
     host::FftOptions fo;
@@ -79,12 +103,17 @@ int run_estimate(const EstimateOptions& o) {
   }
   if (!e.ok()) return fail(o.out, {e.status, o.csv + ": " + e.error});
   if (o.out.json) {
-    std::printf("%s\n", estimate_json(e, record.names).dump(2).c_str());
+    nlohmann::json j = estimate_json(e, record.names);
+    j["format"] = read->format;
+    if (read->format != "record") j["repair"] = repair_json(read->repair);
+    std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("%s: %d samples at %.6g Hz over %.4g s, %d channel(s); method %s\n", o.csv.c_str(), record.samples(),
+  std::printf("%s (%s): %d samples at %.6g Hz over %.4g s, %d channel(s); method %s\n", o.csv.c_str(),
+              read->format == "record" ? "t + channels" : (read->format + " export").c_str(), record.samples(),
               1.0 / record.sample_period(), (record.samples() - 1) * record.sample_period(), record.channels(),
               e.method.c_str());
+  std::printf("%s", host::repair_summary(read->repair).c_str());
   std::printf("  mode  frequency (Hz)   +-1 sigma (Hz)   damping ratio   amplitude   largest in\n");
   for (std::size_t k = 0; k < e.modes.size(); ++k) {
     const host::EstimatedMode& m = e.modes[k];
@@ -105,21 +134,19 @@ int run_estimate(const EstimateOptions& o) {
 
 // -------------------------------------------------------------------------------------------- experiment
 struct ExperimentOptions {
-  std::string robot, csv;
+  std::string robot, csv, format = "csv";
+  int gaps = 0, swaps = 0;  // the Nexus export's dropouts
   std::vector<double> pose, lengths, guess;
   double duration = 10.0, rate = 100.0, noise_mm = 0.1, displacement_mm = 1.0, ea = 0.0;
   std::uint64_t seed = 1;
   Output out;
 };
 
-bool experiment_settings(const std::string& robot_path, double ea, double duration, double rate, double noise_mm,
-                         double displacement_mm, std::uint64_t seed, Robot& robot, host::FreeOscillationSettings& s,
-                         std::string& error) {
+host::Error experiment_settings(const std::string& robot_path, double ea, double duration, double rate, double noise_mm,
+                                double displacement_mm, std::uint64_t seed, Robot& robot,
+                                host::FreeOscillationSettings& s) {
   const host::Result<host::RobotFile> r = host::load_robot_file(robot_path);
-  if (!r) {
-    error = r.error().message;
-    return false;
-  }
+  if (!r) return {Status::kInvalidRobot, r.error().message};
   robot = r->robot;
   s.plant = r->sim;
   if (ea > 0.0) s.plant.ea = ea;
@@ -128,15 +155,29 @@ bool experiment_settings(const std::string& robot_path, double ea, double durati
   s.noise = 1e-3 * noise_mm;
   s.displacement = 1e-3 * displacement_mm;
   s.seed = seed;
-  return true;
+  return host::Error::ok();
+}
+
+// The record as asked: the plain CSV, or a Nexus trajectories export with the camera's dropouts.
+host::Error write_experiment_record(const ExperimentOptions& o, const host::OscillationRecord& record) {
+  if (o.format == "csv") return host::write_record_csv(o.csv, record);
+  host::Result<host::MarkerTrack> track = host::marker_track_from_record(record);
+  if (!track) return track.error();
+  for (std::size_t m = 0; m < track->markers.size(); ++m) track->markers[m] = fmt::format("platform:points{}", m + 1);
+  host::DropoutSettings d;
+  d.gaps = o.gaps;
+  d.swaps = o.swaps;
+  d.seed = o.seed + 7919;
+  host::add_dropouts(*track, d);
+  return host::write_file_atomic(o.csv, host::format_nexus_trajectories(*track, o.format == "nexus-tab" ? '\t' : ','));
 }
 
 int run_experiment(const ExperimentOptions& o) {
   Robot robot;
   host::FreeOscillationSettings s;
-  std::string error;
-  if (!experiment_settings(o.robot, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s, error))
-    return fail(o.out, {Status::kInvalidRobot, error});
+  if (const host::Error e =
+          experiment_settings(o.robot, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s))
+    return fail(o.out, e);
   VecN<double> lengths(robot.n);
   Vec6<double> guess;
   if (!o.lengths.empty()) {
@@ -161,10 +202,10 @@ int run_experiment(const ExperimentOptions& o) {
     lengths = a.lengths;
     guess = a.pose;
   }
-  host::FreeOscillationExperiment x;
-  const Status st = host::run_free_oscillation(robot, lengths, guess, s, x, error);
-  if (st != Status::kOk) return fail(o.out, st, error);
-  if (const host::Error e = host::write_record_csv(o.csv, x.record)) return fail(o.out, e);
+  host::Result<host::FreeOscillationExperiment> ran = host::run_free_oscillation(robot, lengths, guess, s);
+  if (!ran) return fail(o.out, ran.error());
+  const host::FreeOscillationExperiment& x = *ran;
+  if (const host::Error e = write_experiment_record(o, x.record)) return fail(o.out, e);
   const int lambda = x.model.modal.lambda;
   if (o.out.json) {
     nlohmann::json j = analysis_json(robot, x.model);
@@ -302,10 +343,9 @@ host::Error run_robot_campaign(const CampaignOptions& o, const std::string& path
                                nlohmann::json& jr) {
   Robot robot;
   host::CampaignSettings s;
-  std::string error;
-  if (!experiment_settings(path, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed, robot, s.experiment,
-                           error))
-    return {Status::kInvalidRobot, error};
+  if (const host::Error e = experiment_settings(path, o.ea, o.duration, o.rate, o.noise_mm, o.displacement_mm, o.seed,
+                                                robot, s.experiment))
+    return e;
   s.equilibria = o.equilibria;
   s.seed = o.seed;
   host::Result<host::CampaignResult> ran = host::run_campaign(robot, s);
@@ -380,9 +420,14 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<EstimateOptions>();
   CLI::App* cmd =
       app.add_subcommand("estimate", "natural frequencies, damping and mode shapes from an oscillation record (CSV)");
-  cmd->add_option("--csv", o->csv, "the record: header row, time (s) in the first column, channels after")
+  cmd->add_option("--csv", o->csv,
+                  "the record: a Vicon Nexus trajectories export, an OptiTrack Motive CSV, a Qualisys TSV, or a "
+                  "header row with time (s) in the first column and channels after (detected)")
       ->required()
       ->check(CLI::ExistingFile);
+  cmd->add_option("--max-gap", o->max_gap, "the longest run of unseen marker frames filled (s); longer ones never")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cmd->add_option("--method", o->method, "pencil (matrix pencil + Ceres fit) or fft (the paper's eq. 56-59)")
       ->check(CLI::IsMember({"pencil", "fft"}))
       ->capture_default_str();
@@ -403,6 +448,12 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   pose->excludes(lengths);
   ex->add_option("--guess", x->guess, "initial pose for --lengths")->expected(6)->needs(lengths);
   ex->add_option("--csv", x->csv, "the record to write")->required();
+  ex->add_option("--format", x->format, "csv (t, m1_x, ...) or a Vicon Nexus trajectories export (nexus, nexus-tab)")
+      ->check(CLI::IsMember({"csv", "nexus", "nexus-tab"}))
+      ->capture_default_str();
+  ex->add_option("--gaps", x->gaps, "nexus: runs of 1-5 frames in which a random marker is not seen")
+      ->check(CLI::Range(0, 100000));
+  ex->add_option("--swaps", x->swaps, "nexus: one-frame label swaps of two markers")->check(CLI::Range(0, 100000));
   add_record_options(ex, x->duration, x->rate, x->noise_mm, x->displacement_mm, x->ea, x->seed);
   ex->add_flag("--json", x->out.json, "machine-readable output");
   ex->callback([x, &exit_code] {

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
+#include "cdpr/host/error.hpp"
 #include "cdpr/model/robot.hpp"
 #include "cdpr/host/estimation/oscillation_record.hpp"
 #include "cdpr/host/sim/plant_settings.hpp"
@@ -44,9 +45,12 @@ struct FreeOscillationExperiment {
 // attachments' radius from it, below and around (the paper tracked 5).
 std::vector<Vec3<double>> default_markers(const Robot& robot);
 
-// kInvalidArgument (with `error`) for bad settings; the model's or the plant's status otherwise.
-Status run_free_oscillation(const Robot& robot, const VecN<double>& lengths, const Vec6<double>& guess,
-                            const FreeOscillationSettings& settings, FreeOscillationExperiment& out,
-                            std::string& error);
+// A platform-fixed marker's world position at `pose` (robot convention).
+Vec3<double> marker_position(const Robot& robot, const Vec6<double>& pose, const Vec3<double>& marker);
+
+// kInvalidArgument for bad settings; the model's or the plant's status otherwise (the message says which).
+Result<FreeOscillationExperiment> run_free_oscillation(const Robot& robot, const VecN<double>& lengths,
+                                                       const Vec6<double>& guess,
+                                                       const FreeOscillationSettings& settings);
 
 }  // namespace cdpr::host
