@@ -136,7 +136,16 @@ set_tests_properties(readme_walkthrough PROPERTIES LABELS integration TIMEOUT 30
 
 # lib/ cross-built for a Cortex-M7 with -fno-exceptions -fno-rtti: no heap, exception or I/O symbol.
 add_test(NAME baremetal_build_check COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/check.sh ${CMAKE_BINARY_DIR}/baremetal)
-set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 900)
+set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 900 RESOURCE_LOCK baremetal_tree)
+# The paper's move on QEMU's Cortex-M7 board against the same program built natively (paper_move_host):
+# identical frames, lengths within 1e-9 m (targets/baremetal/qemu_move_test.sh; skipped without qemu-system-arm).
+add_executable(paper_move_host ${PROJECT_SOURCE_DIR}/targets/baremetal/paper_move.cpp
+               ${PROJECT_SOURCE_DIR}/targets/baremetal/trace.cpp ${PROJECT_SOURCE_DIR}/targets/baremetal/board_host.cpp)
+target_link_libraries(paper_move_host PRIVATE cdpr::core cdpr::host_bus)
+add_test(NAME baremetal_qemu_move COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/qemu_move_test.sh
+         ${CMAKE_BINARY_DIR}/baremetal $<TARGET_FILE:paper_move_host> ${CMAKE_BINARY_DIR}/baremetal-qemu)
+set_tests_properties(baremetal_qemu_move PROPERTIES LABELS baremetal TIMEOUT 900 SKIP_RETURN_CODE 77 DEPENDS baremetal_build_check
+                     RESOURCE_LOCK baremetal_tree)
 
 # An independent CANopen stack (python-canopen 2.4.1, in the project's .venv) reads the project's
 # EDS and DCFs (natively), and talks to its programs on vcan0 (natively or in the VM).

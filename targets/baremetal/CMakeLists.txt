@@ -25,3 +25,14 @@ add_executable(cdpr_baremetal.elf main.cpp startup.cpp)
 target_link_libraries(cdpr_baremetal.elf PRIVATE cdpr::core)
 target_compile_options(cdpr_baremetal.elf PRIVATE -Wall -Wextra -Werror -fstack-usage)
 target_link_options(cdpr_baremetal.elf PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/cortex-m7.ld -Wl,-Map=cdpr_baremetal.map)
+
+# The paper's move on the emulated MPS2 AN500 (QEMU's Cortex-M7 board, qemu_move_test.sh): paper_move.cpp,
+# the program the host build compiles natively too, with the board's semihosting, SysTick and painted
+# stack, and host/sim's simulated drives (fixed-size and heap-free: the same drive model as the host's).
+add_executable(cdpr_paper_move_mps2.elf paper_move.cpp trace.cpp board_mps2.cpp startup_mps2.cpp
+               ../../host/sim/virtual_drive.cpp ../../host/sim/virtual_drive_objects.cpp)
+target_include_directories(cdpr_paper_move_mps2.elf PRIVATE ../../host/include)
+target_link_libraries(cdpr_paper_move_mps2.elf PRIVATE cdpr::core)
+target_compile_options(cdpr_paper_move_mps2.elf PRIVATE -Wall -Wextra -Werror -fstack-usage)
+target_link_options(cdpr_paper_move_mps2.elf PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2-an500.ld
+                    -Wl,-Map=cdpr_paper_move_mps2.map)

@@ -3,37 +3,13 @@
 // limits) and the control cycle itself (WinchController::process: setpoints, supervision, the CiA 402
 // master), so the linked image holds the whole path. No drives answer on a bare board, so the cycle
 // ends in a boot timeout: what matters here is what links. The robot is compiled in (a board has no
-// file system): the paper's 4-cable prototype, Tables 1-2 (as targets/robots/unibo-4cable.yaml).
+// file system): the paper's 4-cable prototype (paper_robot.hpp). paper_move.cpp runs the
+// whole cycle against simulated drives on an emulated board (qemu_move_test.sh).
 #include "cdpr/control/winch_controller.hpp"
 #include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cdpr/motion/planner.hpp"
-
-namespace {
-
-cdpr::Robot paper_robot() {
-  using V = cdpr::Vec3<double>;
-  cdpr::Robot r;
-  r.n = 4;
-  r.mass = 8.0;
-  r.inertia_com << 0.1338, 0.0059, 0.0021, 0.0059, 0.1814, -0.0055, 0.0021, -0.0055, 0.2602;
-  r.com = V(0.002, -0.002, 0.200);
-  const V d[4] = {V(0.219, -1.316, 0.527), V(2.295, -1.158, 0.521), V(2.153, 0.973, 0.560), V(0.0532, 0.796, 0.532)};
-  const V a[4] = {V(-0.144, -0.219, 0.264), V(0.115, -0.233, 0.270), V(0.142, 0.220, 0.266), V(-0.120, 0.236, 0.266)};
-  const V x[4] = {V(0, 1, 0), V(-1, 0, 0), V(0, -1, 0), V(1, 0, 0)};
-  for (int i = 0; i < 4; ++i) {
-    r.cables[i].d = d[i];
-    r.cables[i].attachment = a[i];
-    r.cables[i].x = x[i];
-    r.cables[i].y = V(0, 0, -1);
-    r.cables[i].z = x[i].cross(r.cables[i].y);
-    r.cables[i].radius = 0.025;
-    r.cables[i].winch.node_id = i + 1;
-  }
-  return r;
-}
-
-}  // namespace
+#include "paper_robot.hpp"
 
 // Results where a debugger (or a test harness) can read them.
 volatile double g_frequencies_hz[cdpr::kMaxFree];
@@ -47,7 +23,7 @@ cdpr::control::CheckedMove g_move;
 cdpr::Plan g_plan;
 
 int main() {
-  const cdpr::Robot robot = paper_robot();
+  const cdpr::Robot robot = cdpr::firmware::paper_robot();
   if (!cdpr::validate_robot(robot).ok()) return 1;
   cdpr::Vec6<double> pose;
   pose << 1.08, -0.17, -0.10, 0.0, 0.0, 0.07;

@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libceres-dev
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi binutils-arm-none-eabi
   gnuplot-nox
-  qemu-system-x86 busybox-static cpio can-utils xz-utils python3
+  qemu-system-x86 qemu-system-arm busybox-static cpio can-utils xz-utils python3
   clang libfuzzer-14-dev libclang-rt-14-dev clang-format-14 iproute2
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless libjchart2d-java
   libinih-dev python3-venv
