@@ -5,7 +5,8 @@ chip") plus a margin of about 25 %, so that a regression above the margin fails;
 leaves its limit standing (lower it by hand, with the new measurement). Also fails when a figure is
 missing or zero (the board did not measure). Budget: a 400 MHz Cortex-M7 at 1 kHz has 400 000 cycles a
 period; these limits keep WinchController::process under a fifth of it even at one cycle per instruction.
-Usage: check_figures.py TARGET_REPORT"""
+--self-test: the figures as measured pass, each one above its limit fails, a missing one fails.
+Usage: check_figures.py TARGET_REPORT | --self-test"""
 import re
 import sys
 
@@ -35,14 +36,34 @@ def figures(path):
     return got
 
 
-def main():
-    got = figures(sys.argv[1])
+def held(got, say=print):
     ok = True
     for name, (limit, measured) in LIMITS.items():
         value = got.get(name, 0)
         verdict = "ok" if 0 < value <= limit else "FAIL"
         ok &= verdict == "ok"
-        print(f"  {name:15s} {value:8d}  (limit {limit}, measured {measured} when set): {verdict}")
+        say(f"  {name:15s} {value:8d}  (limit {limit}, measured {measured} when set): {verdict}")
+    return ok
+
+
+def self_test():
+    measured = {name: m for name, (_, m) in LIMITS.items()}
+    quiet = lambda _: None
+    if not held(measured, quiet):
+        print("FAIL: self-test: the measured figures fail their own limits")
+        return 1
+    for name, (limit, _) in LIMITS.items():
+        if held(dict(measured, **{name: limit + 1}), quiet) or held({k: v for k, v in measured.items() if k != name}, quiet):
+            print(f"FAIL: self-test: {name} above its limit, or missing, passed")
+            return 1
+    print("figures self-test: each figure above its limit, or missing, fails")
+    return 0
+
+
+def main():
+    if sys.argv[1] == "--self-test":
+        return self_test()
+    ok = held(figures(sys.argv[1]))
     print(f"chip figures: {'within their limits' if ok else 'FAIL'}")
     return 0 if ok else 1
 

@@ -4,7 +4,11 @@ chip's. Every frame ("M" master, "D" drives) and event line must be identical, i
 commanded lengths ("L", m) within 1e-9 m; quantities ("Q") within 1e-9 relative. Lines starting
 with '#' are for people and not compared. Prints what it compared and the largest differences;
 exit status 1 on the first mismatch (which it prints with its line number).
-Usage: compare_runs.py HOST_REPORT TARGET_REPORT"""
+--self-test: the comparison must fail on the target report with one frame's byte changed, and with
+one commanded length moved by 2e-9 m.
+Usage: compare_runs.py [--self-test] HOST_REPORT TARGET_REPORT"""
+import contextlib
+import io
 import struct
 import sys
 
@@ -45,7 +49,36 @@ def compare(host, target):
     return len(host) == len(target), counts, worst, differing
 
 
+def self_test(host, target):
+    def changed(kind, edit):
+        out = [(n, list(t)) for n, t in target]
+        k = next(i for i, (_, t) in enumerate(out) if t[0] == kind and edit(t))
+        return out, out[k][0]
+    def flip_byte(t):
+        if t[3] == "0":
+            return False
+        t[4] = t[4][:-1] + ("0" if t[4][-1] != "0" else "1")
+        return True
+    def move_length(t):
+        x = value(t[2])
+        if x == 0.0:
+            return False
+        t[2] = struct.pack(">d", x + 2e-9).hex()
+        return True
+    for what, edit, kind in (("a frame's byte", flip_byte, "M"), ("a length by 2e-9 m", move_length, "L")):
+        bad, line = changed(kind, edit)
+        with contextlib.redirect_stdout(io.StringIO()):  # the mismatch it prints is expected
+            caught = not compare(host, bad)[0]
+        if not caught:
+            print(f"FAIL: self-test: {what} changed (target line {line}) was not caught")
+            return 1
+    print("compare self-test: a changed frame byte and a length moved by 2e-9 m are caught")
+    return 0
+
+
 def main():
+    if sys.argv[1] == "--self-test":
+        return self_test(lines(sys.argv[2]), lines(sys.argv[3]))
     ok, counts, worst, differing = compare(lines(sys.argv[1]), lines(sys.argv[2]))
     print(f"compared: {counts.get('M', 0)} master frames, {counts.get('D', 0)} drive frames, "
           f"{counts.get('E', 0)} events: {'identical' if ok else 'NOT identical'}; "

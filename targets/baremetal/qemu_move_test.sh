@@ -38,5 +38,7 @@ fi
 "$host_program" >"$out/host.txt" || { echo "FAIL: the host run exited with $?"; exit 1; }
 grep -q '^# arrived' "$out/target.txt" || { echo "FAIL: the emulated run did not arrive"; exit 1; }
 python3 "$here/compare_runs.py" "$out/host.txt" "$out/target.txt"
+python3 "$here/compare_runs.py" --self-test "$out/host.txt" "$out/target.txt" | sed 's/^/  /'
 python3 "$here/check_figures.py" "$out/target.txt"
+python3 "$here/check_figures.py" --self-test | sed 's/^/  /'
 echo "qemu move: PASS"
