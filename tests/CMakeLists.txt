@@ -266,3 +266,9 @@ set_tests_properties(lcm_restart PROPERTIES LABELS lcm TIMEOUT 300)
 # Only the control thread is SCHED_FIFO; a stdout nobody reads never stalls the cycle (issue 20).
 add_test(NAME lcm_blocked_stdout COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lcm/blocked_stdout_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(lcm_blocked_stdout PROPERTIES LABELS lcm TIMEOUT 120)
+# Issue 40's fault table in the VM (tests/vcan/bus_faults.cmake): off until its rows pass in the TCG VM on
+# the CI machine (on a host loaded to 19 the VM stalled the master into heartbeat faults before any injection).
+option(CDPR_BUS_FAULT_TESTS "the fault table's rows as vcan tests (one VM boot)" OFF)
+if(CDPR_BUS_FAULT_TESTS)
+  include(vcan/bus_faults.cmake)
+endif()

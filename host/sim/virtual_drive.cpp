@@ -441,11 +441,20 @@ void VirtualDrive::process(std::uint64_t now, const CanFrame* rx, int rx_count, 
   const double dt = last_us_ == 0 ? 0.0 : (now - last_us_) * 1e-6;
   last_us_ = now;
   if (reboot_pending_) {
+    // A power cycle: what the master wrote is gone (objects at their factory values, the
+    // reactions 0x605A/0x605E/0x6085 and the heartbeat consumer among them), the motor stands.
     reboot_pending_ = false;
     state_ = DriveState::kSwitchOnDisabled;
     nmt_ = NmtState::kPreOperational;
     boot_pending_ = true;
     consuming_ = false;
+    od_count_ = 0;
+    velocity_ = segment_speed_ = 0.0;
+    target_ = pending_target_ = static_cast<std::int32_t>(position_);
+    from_ = position_;
+    period_us_ = sync_us_ = 0;
+    refresh_pdos();
+    refresh_cached_objects();
   }
   for (int k = 0; k < rx_count; ++k)
     if (addressed(rx[k].id())) handle(rx[k], now, tx);

@@ -4,13 +4,21 @@
 // each on its own SocketCAN socket, answering NMT, SDO (the objects of cdpr-virtual-drive.eds),
 // SYNC, PDOs and heartbeats; started at the counts of the cable lengths of --from's equilibrium (as
 // winch-controller takes --from; zero counts without).
+// With --faults-on-stdin, faults of the drives themselves come as lines on stdin (the bus's own
+// faults are tools/vcan/bus_faults.cpp's): "emcy NODE CODE" (an EMCY, then the fault reaction),
+// "reboot NODE" (a power cycle: boot-up, pre-operational, factory objects), "heartbeat NODE off|on",
+// "tpdo NODE off|on", "freeze NODE on|off" (the motor stops following: a following error).
 // Runs until SIGINT/SIGTERM or --duration. Exit status: 0 stopped; 2 bad options or file, or the
 // interface cannot be opened.
+#include <poll.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -69,6 +77,51 @@ bool start_lengths(const cdpr::Robot& robot, const std::vector<double>& from, cd
   return true;
 }
 
+// One fault command (see the top of the file) for the drive of its node; said on stdout.
+void inject(cdpr::host::DriveSimulator& drives, const cdpr::Robot& robot, const std::string& line,
+            std::uint64_t since_start_us) {
+  std::istringstream in(line);
+  std::string verb, arg;
+  int node = 0;
+  if (!(in >> verb >> node)) return;
+  in >> arg;
+  int i = 0;
+  while (i < robot.n && robot.cables[i].winch.node_id != node) ++i;
+  const bool on = arg == "on";
+  if (i == robot.n) {
+    std::printf("cdpr-drives: no drive of node %d: %s\n", node, line.c_str());
+  } else {
+    cdpr::host::VirtualDrive& d = drives.drive(i);
+    if (verb == "emcy")
+      d.inject_emergency(static_cast<std::uint16_t>(std::stoul(arg.empty() ? "0x1000" : arg, nullptr, 0)));
+    else if (verb == "reboot")
+      d.reboot();
+    else if (verb == "heartbeat")
+      d.stop_heartbeat(!on);
+    else if (verb == "tpdo")
+      d.silence_tpdo(!on);
+    else if (verb == "freeze")
+      d.freeze_position(on);
+    else
+      verb = "unknown command";
+    std::printf("cdpr-drives: %.3f s: %s (node %d)\n", since_start_us * 1e-6, line.c_str(), node);
+  }
+  std::fflush(stdout);
+}
+
+// The lines that have arrived on stdin, without waiting; false once stdin is closed.
+bool read_commands(std::string& buffer, std::vector<std::string>& lines) {
+  pollfd p{0, POLLIN, 0};
+  if (poll(&p, 1, 0) <= 0 || !(p.revents & (POLLIN | POLLHUP))) return true;
+  char chunk[256];
+  const ssize_t n = read(0, chunk, sizeof chunk);
+  if (n <= 0) return false;
+  buffer.append(chunk, static_cast<size_t>(n));
+  for (size_t nl; (nl = buffer.find('\n')) != std::string::npos; buffer.erase(0, nl + 1))
+    lines.push_back(buffer.substr(0, nl));
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,6 +141,10 @@ int main(int argc, char** argv) {
   app.add_option("--tick-us", tick_us, "how often the drives run (us)")
       ->check(CLI::Range(50.0, 5000.0))
       ->capture_default_str();
+  bool faults_on_stdin = false;
+  app.add_flag(
+      "--faults-on-stdin", faults_on_stdin,
+      "read fault commands from stdin: emcy NODE CODE, reboot NODE, heartbeat|tpdo NODE off|on, freeze NODE on|off");
   cdpr::host::add_simulated_drive_options(app, settings);
   if (const int rc = cdpr::host::parse_command_line(app, argc, argv); rc >= 0) return rc;
 
@@ -119,7 +176,14 @@ int main(int argc, char** argv) {
   const std::uint64_t start = monotonic_us();
   std::uint64_t next = start;
   std::vector<std::uint64_t> reported(static_cast<size_t>(drives.count()), 0);
+  std::string command_buffer;
+  std::vector<std::string> commands;
   while (!g_stop && (duration <= 0.0 || monotonic_us() - start < duration * 1e6)) {
+    if (faults_on_stdin) {
+      faults_on_stdin = read_commands(command_buffer, commands);
+      for (const std::string& c : commands) inject(drives, robot, c, monotonic_us() - start);
+      commands.clear();
+    }
     drives.process(monotonic_us());
     for (int i = 0; i < drives.count(); ++i) {
       const cdpr::host::DriveReaction& r = drives.drive(i).last_reaction();

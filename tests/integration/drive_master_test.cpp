@@ -177,6 +177,76 @@ TEST(DriveMaster, ResetAfterAFaultReEnablesWithoutAJump) {
   for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drive(i).position());
 }
 
+// A drive that reboots mid-move (a brown-out) comes back pre-operational with its objects at their
+// factory values: its quick-stop ramp, reactions and heartbeat consumer are not the ones the master
+// wrote. It is never enabled again on those: the master stays faulted until the operator's reset,
+// and the reset is a whole bring-up (NMT reset communication, every SDO write again, NMT start)
+// before any enabling controlword reaches it.
+TEST(DriveMaster, RebootedDriveIsReconfiguredBeforeItIsEnabledAgain) {
+  LoopbackRig rig(4);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  for (int k = 0; k < 20; ++k) rig.process();
+  const auto configured = [&](int i) {
+    const host::VirtualDrive& d = rig.drive(i);
+    bus::SdoConfigurator written;
+    if (bus::build_drive_configuration(rig.config, i, written) != Status::kOk) return false;
+    int same = 0, writes = 0;
+    for (int k = 0; k < written.count(); ++k) {
+      const bus::SdoWrite& w = written.write(k);
+      bool last = !w.read;  // a PDO's COB-ID is written twice (disabled while mapped): its last value counts
+      for (int j = k + 1; j < written.count() && last; ++j)
+        last = written.write(j).index != w.index || written.write(j).subindex != w.subindex;
+      if (!last) continue;
+      ++writes;
+      same += d.object(w.index, w.subindex) == w.value;
+    }
+    return writes > 10 && same == writes;
+  };
+  ASSERT_TRUE(configured(2));
+  rig.drive(2).reboot();
+  ASSERT_TRUE(rig.run_until(MasterState::kFault, 20));
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kUnexpectedBootUp);
+  EXPECT_EQ(rig.master.fault().drive, 2);
+  EXPECT_TRUE(rig.master.needs_reconfiguration());
+  EXPECT_FALSE(configured(2));                  // factory values: 0x605E, 0x6085, 0x1016 ... lost
+  for (int k = 0; k < 500; ++k) rig.process();  // no reset: nothing is enabled again
+  EXPECT_EQ(rig.master.state(), MasterState::kFault);
+  EXPECT_EQ(rig.drive(2).state(), bus::DriveState::kSwitchOnDisabled);
+  ASSERT_EQ(rig.master.reset_fault(), Status::kOk);
+  bool booting = false, enable_before_configured = false;
+  for (int k = 0; k < 3000 && rig.master.state() != MasterState::kOperational; ++k) {
+    rig.process();
+    booting = booting || rig.master.state() == MasterState::kBooting;
+    for (int f = 0; f < rig.last_tx.count; ++f) {
+      const bus::CanFrame& fr = rig.last_tx.frames[f];
+      const bool enabling = fr.id() == bus::kRpdo2Base + 3 && fr.len == 2 && (fr.data[0] & 0x0F) == 0x0F;
+      enable_before_configured = enable_before_configured || (enabling && !configured(2));
+    }
+  }
+  ASSERT_EQ(rig.master.state(), MasterState::kOperational) << bus::fault_cause_name(rig.master.fault().cause);
+  EXPECT_TRUE(booting);
+  EXPECT_FALSE(enable_before_configured);
+  EXPECT_FALSE(rig.master.needs_reconfiguration());
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(configured(i)) << i;
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(rig.master.drive(i).target_counts, rig.drive(i).position()) << i;
+}
+
+// A reboot during the stop of another fault is remembered too: the reset then re-configures.
+TEST(DriveMaster, RebootDuringAnotherFaultStillReconfigures) {
+  LoopbackRig rig(3);
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 2000));
+  rig.drive(0).inject_emergency(0x2310);
+  ASSERT_TRUE(rig.run_until(MasterState::kFault, 20));
+  rig.drive(1).reboot();
+  for (int k = 0; k < 20; ++k) rig.process();
+  EXPECT_EQ(rig.master.fault().cause, FaultCause::kEmergency);  // the first cause stays latched
+  EXPECT_TRUE(rig.master.needs_reconfiguration());
+  ASSERT_EQ(rig.master.reset_fault(), Status::kOk);
+  ASSERT_TRUE(rig.run_until(MasterState::kBooting, 200));
+  ASSERT_TRUE(rig.run_until(MasterState::kOperational, 3000)) << bus::fault_cause_name(rig.master.fault().cause);
+  EXPECT_EQ(rig.drive(1).nmt(), bus::NmtState::kOperational);
+}
+
 TEST(DriveMaster, RefusedTransitionIsAnEnableTimeout) {
   LoopbackRig rig(2);
   rig.drive(1).refuse_transitions(true);

@@ -22,7 +22,7 @@ Status DriveMaster::init(const MasterConfig& config) {
       sdo_[i].clear(0);
     }
   }
-  started_ = pending_reset_ = pending_shutdown_ = false;
+  started_ = pending_reset_ = pending_shutdown_ = reconfigure_ = false;
   tpdo1_ = tpdo1_mapping(config);
   tpdo2_ = tpdo2_mapping();
   return Status::kOk;
@@ -102,10 +102,13 @@ void DriveMaster::handle_heartbeat(int i, NmtState nmt, std::uint64_t now) {
   if (!consumers_[i].on_heartbeat(nmt, now)) return;  // (only a boot-up needs more)
   if (master_.state() == MasterState::kBooting) {
     consumers_[i].set_booted();
-  } else if (master_.state() == MasterState::kConfiguring ||
-             master_.in(MasterState::kEnabling, MasterState::kOperational)) {
-    master_.raise(FaultCause::kUnexpectedBootUp, i, 0);
+    return;
   }
+  if (master_.in(MasterState::kIdle, MasterState::kStopped)) return;
+  // Configuring, enabling, operational or already faulted: the drive lost what it was told
+  // (a reboot during the stop of another fault counts too), and only a whole bring-up restores it.
+  reconfigure_ = true;
+  if (master_.state() != MasterState::kFault) master_.raise(FaultCause::kUnexpectedBootUp, i, 0);
 }
 
 void DriveMaster::handle_tpdo(const CanFrame& f, bool on_sync) {
@@ -251,7 +254,7 @@ void DriveMaster::process_sync(std::uint64_t now) {
   // A reset waits until no drive is still in its fault reaction (slowing down on its quick-stop
   // ramp): a drive reset mid-reaction would only fault again at standstill, after the enabling.
   if (master_.state() == MasterState::kFault && pending_reset_ && !any_fault_reaction()) process_reset(now);
-  sync_.send(master_);
+  if (master_.state() != MasterState::kBooting) sync_.send(master_);  // (a re-bring-up has just begun)
 }
 
 void DriveMaster::process_enabling(std::uint64_t now) {
@@ -285,6 +288,18 @@ bool DriveMaster::any_fault_reaction() const {
 void DriveMaster::process_reset(std::uint64_t now) {
   pending_reset_ = false;
   (void)master_.take_quick_stop();  // the reset replaces the stop asked for by the fault
+  if (reconfigure_) {
+    // A rebooted drive is never enabled on its factory objects: everything again from NMT reset.
+    // A faulted drive's fault is reset first, while its RPDO2 is still configured (NMT reset
+    // communication keeps the CiA 402 state, and a drive in fault never enables).
+    reconfigure_ = false;
+    for (int i = 0; i < config_.drives; ++i)
+      if (drives_[i].status().state == DriveState::kFault)
+        drives_[i].send_controlword(master_, controlword::kFaultReset);
+    master_.clear_fault();
+    begin_bring_up(now);
+    return;
+  }
   for (int i = 0; i < config_.drives; ++i) {
     drives_[i].reset_fault(master_);
     consumers_[i].restart(now);

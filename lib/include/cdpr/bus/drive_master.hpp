@@ -49,8 +49,13 @@ class DriveMaster {
   // Quick stop of every drive in the next process() call, latched as kControllerStop with `detail`.
   Status quick_stop(std::uint32_t detail);
   // Clears a latched fault: faulted drives get a fault reset, then the enable sequence runs again
-  // with targets at the actual positions.
+  // with targets at the actual positions. After a drive has booted again since its configuration
+  // (a brown-out: its objects are at their factory values, its reactions 0x605A/0x605E/0x6085
+  // among them), the reset is a whole bring-up instead: NMT reset communication, every drive's
+  // SDO configuration written again, NMT start, then the enable sequence.
   Status reset_fault();
+  // A drive booted again since the last configuration: the next reset re-configures every drive.
+  bool needs_reconfiguration() const { return reconfigure_; }
   // Disables every drive (controlword 0) and stops the nodes.
   Status shutdown();
 
@@ -90,6 +95,7 @@ class DriveMaster {
   PdoMapping tpdo1_, tpdo2_;  // the drives' TPDOs as configured (decoded with decode_pdo)
   bool started_ = false;
   bool pending_reset_ = false;
+  bool reconfigure_ = false;  // a boot-up was heard after the configuration began
   bool pending_shutdown_ = false;
 };
 

@@ -34,6 +34,8 @@ class SocketCanPort : public CanPort {
   const char* name() const override { return interface_.c_str(); }
   // Only frames whose (id & mask) == (filter & mask) pass; error frames always do.
   bool set_filters(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& id_mask);
+  // The socket, for a program that polls several ports (tools/vcan/bus_faults.cpp).
+  int descriptor() const { return fd_; }
   // Waits up to timeout_ms for a frame (0: just check).
   bool wait_readable(int timeout_ms);
   // Retries deferred frames (called by send and receive too).

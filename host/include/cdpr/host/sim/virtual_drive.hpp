@@ -64,7 +64,7 @@ class VirtualDrive {
   // Fault injection.
   void inject_emergency(std::uint16_t code) { pending_emcy_ = code; }
   void stop_heartbeat(bool stop) { heartbeat_stopped_ = stop; }
-  void reboot() { reboot_pending_ = true; }
+  void reboot() { reboot_pending_ = true; }  // a power cycle: factory objects, boot-up, pre-operational
   void refuse_transitions(bool refuse) { refuse_ = refuse; }
   void freeze_position(bool freeze) { frozen_ = freeze; }  // produces a following error
   void silence_tpdo(bool silent) { tpdo_silent_ = silent; }
