@@ -59,6 +59,7 @@ if(CDPR_BUILD_ESTIMATION)
                     estimation/damped_sinusoid_fit.cpp estimation/pencil_estimator.cpp estimation/mode_pairing.cpp
                     estimation/free_oscillation.cpp estimation/oscillation_campaign.cpp
                     estimation/mocap_export.cpp estimation/marker_repair.cpp estimation/record_import.cpp
+                    estimation/pushed_oscillation.cpp estimation/free_decays.cpp
                     PUBLIC cdpr::host_sim Ceres::ceres PRIVATE cdpr::host_io fmt::fmt)
 endif()
 # Parameter identification from measured lengths and frequencies (Ceres, Jets through lib's model).

@@ -201,6 +201,8 @@ cdpr_test(test_estimation unit unit/estimation_test.cpp)
 target_link_libraries(test_estimation PRIVATE cdpr::host_estimation)
 cdpr_test(test_mocap_export unit unit/mocap_export_test.cpp)
 target_link_libraries(test_mocap_export PRIVATE cdpr::host_estimation)
+cdpr_test(test_free_decays integration integration/free_decays_test.cpp integration/pushed_oscillation_test.cpp)
+target_link_libraries(test_free_decays PRIVATE cdpr::host_estimation)
 cdpr_test(test_free_oscillation integration integration/free_oscillation_test.cpp)
 target_link_libraries(test_free_oscillation PRIVATE cdpr::host_estimation)
 # The audit log of commands (issue 41).

@@ -605,6 +605,37 @@ TEST(Cli, EstimateRefusesABadRecordNamingTheRow) {
   EXPECT_NE(j["error"].get<std::string>().find("row 121"), std::string::npos) << j["error"];
 }
 
+// Issue 43: a hand-excited record (4 pushes) as a Nexus export with gaps, cut into its free decays:
+// every push found (its release never before the hand let go), the robot's two modes at small
+// amplitude, each within 4σ of the plant's linearised frequency.
+TEST(Cli, EstimateDecaysFindsThePushesAndTheTwoModesAtSmallAmplitude) {
+  const std::string csv = testing::TempDir() + "cdpr_pushed.csv";
+  const CliRun x = cdpr("experiment --robot " + robot("unibo-4cable") + " --pose 1.2 -0.1 -0.5 0 0 0 --pushes 4 " +
+                        "--displacement-mm 3 --format nexus --gaps 10 --seed 3 --json --csv " + csv);
+  ASSERT_EQ(x.exit_code, 0) << x.out;
+  const auto jx = nlohmann::json::parse(x.out);
+  ASSERT_EQ(jx["pushes"].size(), 4u);
+  ASSERT_EQ(jx["plant_hz"].size(), 2u);
+  const CliRun e = cdpr("estimate --csv " + csv + " --decays --robot " + robot("unibo-4cable") + " --json");
+  ASSERT_EQ(e.exit_code, 0) << e.out;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["format"], "nexus");
+  ASSERT_EQ(j["pushes"].size(), 4u) << e.out;
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_GE(j["pushes"][k]["release"].get<double>(), jx["pushes"][k]["release"].get<double>()) << k;
+    EXPECT_LE(j["pushes"][k]["release"].get<double>(), jx["pushes"][k]["release"].get<double>() + 0.5) << k;
+  }
+  ASSERT_EQ(j["modes"].size(), 2u) << e.out;
+  for (std::size_t m = 0; m < 2; ++m) {
+    const double f = j["modes"][m]["frequency_hz"], sigma = j["modes"][m]["sigma_hz"], plant = jx["plant_hz"][m];
+    EXPECT_NEAR(f, plant, 4.0 * sigma) << m;
+    EXPECT_LT(sigma, 1e-3 * plant) << m;
+  }
+  const CliRun t = cdpr("estimate --csv " + csv + " --decays --robot " + robot("unibo-4cable"));
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("4 push(es) found"), std::string::npos) << t.out;
+}
+
 TEST(Cli, CampaignTabulatesBothMethodsAndPlotsFig5) {
   const std::string png = testing::TempDir() + "cdpr_campaign.png";
   std::remove(png.c_str());

@@ -17,9 +17,11 @@
 #include "commands.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "cdpr/host/estimation/fft_estimator.hpp"
+#include "cdpr/host/estimation/free_decays.hpp"
 #include "cdpr/host/estimation/free_oscillation.hpp"
 #include "cdpr/host/estimation/marker_repair.hpp"
 #include "cdpr/host/estimation/mocap_export.hpp"
+#include "cdpr/host/estimation/pushed_oscillation.hpp"
 #include "cdpr/host/estimation/oscillation_campaign.hpp"
 #include "cdpr/host/estimation/pencil_estimator.hpp"
 #include "cdpr/host/estimation/record_import.hpp"
@@ -31,9 +33,11 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------- estimate
 struct EstimateOptions {
-  std::string csv, method = "pencil";
+  std::string csv, method = "pencil", robot;
   int max_modes = 6;
   double max_gap = 0.1;  // s: the longest marker gap filled
+  bool decays = false;   // cut the record into its free decays (hand pushes)
+  double window = 1.0;   // s: about the longest period (the decay finder's averaging)
   Output out;
 };
 
@@ -53,6 +57,82 @@ nlohmann::json repair_json(const host::MarkerRepairReport& r) {
           {"max_gap_frames", r.max_gap_frames},
           {"first_frame", r.first_frame + 1},
           {"last_frame", r.last_frame + 1}};
+}
+
+nlohmann::json decays_json(const host::DecayAnalysis& a) {
+  nlohmann::json decays = nlohmann::json::array(), modes = nlohmann::json::array();
+  for (const host::FreeDecay& d : a.decays) {
+    nlohmann::json f = nlohmann::json::array();
+    for (const host::EstimatedMode& m : d.estimate.modes) f.push_back(m.frequency_hz);
+    decays.push_back({{"start", d.start},
+                      {"end", d.end},
+                      {"release", number_or_null(d.release >= 0 ? d.release : NAN)},
+                      {"frequencies_hz", f},
+                      {"termination", d.estimate.termination},
+                      {"residual", d.estimate.noise_rms},
+                      {"refused", d.refused},
+                      {"dropped", d.dropped}});
+  }
+  for (const host::DecayMode& m : a.modes)
+    modes.push_back({{"frequency_hz", m.frequency_hz},
+                     {"sigma_hz", m.sigma_hz},
+                     {"backbone", m.backbone},
+                     {"slope", m.slope},
+                     {"slope_sigma", m.slope_sigma},
+                     {"birge", m.birge},
+                     {"decays", m.decay},
+                     {"decay_frequencies_hz", m.f},
+                     {"decay_sigma_hz", m.sigma},
+                     {"decay_amplitudes", m.amplitude},
+                     {"decay_damping", m.damping},
+                     {"shape", m.shape},
+                     {"note", m.note}});
+  nlohmann::json pushes = nlohmann::json::array();
+  for (const host::DecayAnalysis::Push& p : a.pushes) pushes.push_back({{"start", p.start}, {"release", p.release}});
+  return {{"contacts", a.contacts}, {"pushes", pushes}, {"decays", decays}, {"modes", modes}, {"notes", a.notes}};
+}
+
+// --decays: the record cut into its free decays, the modes at small amplitude.
+int run_decays(const EstimateOptions& o, const host::ImportedRecord& read) {
+  host::DecayOptions d;
+  d.window = o.window;
+  d.pencil.max_modes = o.max_modes;
+  if (!o.robot.empty()) {
+    const host::Result<host::RobotFile> r = host::load_robot_file(o.robot);
+    if (!r) return fail(o.out, {Status::kInvalidRobot, r.error().message});
+    d.modes = 6 - r->robot.n;  // the free coordinates
+  }
+  const host::Result<host::DecayAnalysis> a = host::analyse_free_decays(read.record, d);
+  if (!a) return fail(o.out, {a.error().status, o.csv + ": " + a.error().message});
+  if (o.out.json) {
+    nlohmann::json j = decays_json(*a);
+    j["status"] = "ok";
+    j["error"] = "";
+    j["format"] = read.format;
+    if (read.format != "record") j["repair"] = repair_json(read.repair);
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s: %d push(es) found, %zu free decay(s)\n", o.csv.c_str(), a->contacts, a->decays.size());
+  for (const host::FreeDecay& f : a->decays) {
+    std::printf("  %7.2f-%7.2f s%s:", f.start, f.end,
+                f.release >= 0 ? fmt::format(" (released at {:.2f} s)", f.release).c_str() : "");
+    if (!f.refused.empty()) std::printf(" not used: %s", f.refused.c_str());
+    for (const host::EstimatedMode& m : f.estimate.modes) std::printf(" %.4f", m.frequency_hz);
+    std::printf("%s\n", f.refused.empty() ? " Hz" : "");
+    for (const std::string& x : f.dropped) std::printf("    mode not used: %s\n", x.c_str());
+  }
+  std::printf(
+      "  mode  small-amplitude f (Hz)  +-1 sigma (Hz)  from            decays  per decay f (Hz) at amplitude\n");
+  for (std::size_t k = 0; k < a->modes.size(); ++k) {
+    const host::DecayMode& m = a->modes[k];
+    std::printf("  %4zu  %22.5f  %14.5f  %-15s %6zu ", k + 1, m.frequency_hz, m.sigma_hz,
+                m.backbone ? "backbone f0" : "mean", m.f.size());
+    for (std::size_t i = 0; i < m.f.size(); ++i) std::printf(" %.4f@%.3g", m.f[i], m.amplitude[i]);
+    std::printf("%s\n", m.note.empty() ? "" : ("  (" + m.note + ")").c_str());
+  }
+  for (const std::string& n : a->notes) std::printf("note: %s\n", n.c_str());
+  return 0;
 }
 
 nlohmann::json estimate_json(const host::FrequencyEstimate& e, const std::vector<std::string>& channels) {
@@ -90,6 +170,7 @@ int run_estimate(const EstimateOptions& o) {
   ro.max_gap = o.max_gap;
   host::Result<host::ImportedRecord> read = host::read_oscillation_file(o.csv, ro);
   if (!read) return fail(o.out, read.error());
+  if (o.decays) return run_decays(o, *read);
   const host::OscillationRecord& record = read->record;
   host::FrequencyEstimate e;
   if (o.method == "fft") {
@@ -136,6 +217,7 @@ int run_estimate(const EstimateOptions& o) {
 struct ExperimentOptions {
   std::string robot, csv, format = "csv";
   int gaps = 0, swaps = 0;  // the Nexus export's dropouts
+  int pushes = 0;           // > 0: a hand-push record (run_pushed_oscillation) instead of one release
   std::vector<double> pose, lengths, guess;
   double duration = 10.0, rate = 100.0, noise_mm = 0.1, displacement_mm = 1.0, ea = 0.0;
   std::uint64_t seed = 1;
@@ -172,6 +254,38 @@ host::Error write_experiment_record(const ExperimentOptions& o, const host::Osci
   return host::write_file_atomic(o.csv, host::format_nexus_trajectories(*track, o.format == "nexus-tab" ? '\t' : ','));
 }
 
+// --pushes N: the hand pushes the platform N times (each push about --displacement-mm), the record
+// written as asked; beside it the pushes (the truth a decay finder is checked against) and the plant's
+// linearised frequencies.
+int run_pushed_experiment(const ExperimentOptions& o, const Robot& robot, const VecN<double>& lengths,
+                          const Vec6<double>& guess, const host::FreeOscillationSettings& s) {
+  host::PushSettings p;
+  p.pushes = o.pushes;
+  p.displacement = s.displacement;
+  host::Result<host::PushedOscillationExperiment> ran = host::run_pushed_oscillation(robot, lengths, guess, s, p);
+  if (!ran) return fail(o.out, ran.error());
+  if (const host::Error e = write_experiment_record(o, ran->record)) return fail(o.out, e);
+  nlohmann::json pushes = nlohmann::json::array();
+  for (std::size_t k = 0; k < ran->contact_start.size(); ++k)
+    pushes.push_back({{"start", ran->contact_start[k]}, {"release", ran->contact_end[k]}});
+  if (o.out.json) {
+    nlohmann::json j = analysis_json(robot, ran->model);
+    j["csv"] = o.csv;
+    j["samples"] = ran->record.samples();
+    j["pushes"] = pushes;
+    j["plant_hz"] = ran->plant_hz;
+    j["min_tension"] = ran->min_tension;
+    j["slack_events"] = ran->slack_events;
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%d hand pushes on %s (%.2f mm each), %.4g s at %.4g Hz; plant's linearised frequencies (Hz):", o.pushes,
+              robot.name, o.displacement_mm, ran->record.t.back(), s.rate);
+  for (double f : ran->plant_hz) std::printf(" %.5f", f);
+  std::printf("\nlowest tension %.3g N; wrote %s\n", ran->min_tension, o.csv.c_str());
+  return 0;
+}
+
 int run_experiment(const ExperimentOptions& o) {
   Robot robot;
   host::FreeOscillationSettings s;
@@ -202,6 +316,7 @@ int run_experiment(const ExperimentOptions& o) {
     lengths = a.lengths;
     guess = a.pose;
   }
+  if (o.pushes > 0) return run_pushed_experiment(o, robot, lengths, guess, s);
   host::Result<host::FreeOscillationExperiment> ran = host::run_free_oscillation(robot, lengths, guess, s);
   if (!ran) return fail(o.out, ran.error());
   const host::FreeOscillationExperiment& x = *ran;
@@ -434,6 +549,14 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-modes", o->max_modes, "at most this many modes")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
+  cmd->add_flag("--decays", o->decays,
+                "a record of several pushes: cut into its free decays (contact left out), the small-amplitude "
+                "frequency per mode with an uncertainty that covers the scatter between decays");
+  cmd->add_option("--robot", o->robot, "with --decays: the robot file, whose free coordinates count the modes")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--window", o->window, "with --decays: about the longest period (s), the push finder's averaging")
+      ->check(CLI::Range(0.05, 100.0))
+      ->capture_default_str();
   cmd->add_flag("--json", o->out.json, "machine-readable output");
   cmd->callback([o, &exit_code] { exit_code = run_estimate(*o); });
 
@@ -454,6 +577,10 @@ void add_estimate_command(CLI::App& app, int& exit_code) {
   ex->add_option("--gaps", x->gaps, "nexus: runs of 1-5 frames in which a random marker is not seen")
       ->check(CLI::Range(0, 100000));
   ex->add_option("--swaps", x->swaps, "nexus: one-frame label swaps of two markers")->check(CLI::Range(0, 100000));
+  ex->add_option("--pushes", x->pushes,
+                 "a hand-excited record: the platform pushed N times (a force held 1.1 s, released, 6 s free), "
+                 "each about --displacement-mm (--duration unused)")
+      ->check(CLI::Range(0, 1000));
   add_record_options(ex, x->duration, x->rate, x->noise_mm, x->displacement_mm, x->ea, x->seed);
   ex->add_flag("--json", x->out.json, "machine-readable output");
   ex->callback([x, &exit_code] {
