@@ -11,7 +11,7 @@ install(TARGETS cdpr_core EXPORT cdprTargets ARCHIVE DESTINATION ${CMAKE_INSTALL
 if(CDPR_BUILD_HOST)
   install(DIRECTORY host/include/cdpr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
   install(FILES ${CDPR_LCM_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cdpr COMPONENT dev)
-  install(TARGETS ${CDPR_HOST_LIBRARIES} cdpr_host cdpr_lcm_types EXPORT cdprTargets
+  install(TARGETS ${CDPR_HOST_LIBRARIES} ${CDPR_HOST_ALIASES} cdpr_host cdpr_lcm_types EXPORT cdprTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
   install(TARGETS winch-controller cdpr-sim cdpr-drives RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY targets/robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cdpr/robots)

@@ -1,9 +1,10 @@
 # host/: the Linux parts. Headers under host/include/cdpr/host/<module>/ ("cdpr/host/sim/plant.hpp"),
-# sources under host/<module>/. One library per module, exported (cdpr::host_*), and cdpr::host is all
-# of them. Dependencies point one way: config, sim, bus (CAN, simulated drives, the one bus cycle) →
-# simulation (the lock-step loop; no telemetry) → lcm (telemetry and commands; adapts the loops'
-# samples) → app (the programs' runner). winch-controller and cdpr-sim need neither Ceres nor a JDK:
-# estimation, identification (Ceres) and the lcm-spy types jar (Java) are each behind an option.
+# sources under host/<module>/. Each folder is one library (cdpr::host_<folder>, exported), and
+# cdpr::host is all of them. Dependencies point one way, as docs/architecture.md draws them (and
+# tests/rules/include_rules_check.py checks): io, control, can → sim → config → canopen, auth → lcm →
+# app → calibration; estimation and identification beside them. winch-controller and cdpr-sim need
+# neither Ceres nor a JDK: estimation, identification (Ceres) and the lcm-spy types jar (Java) are each
+# behind an option.
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -24,22 +25,32 @@ endfunction()
 # Files written whole (temporary name, fsync, rename) or streamed in whole records (issue 20).
 find_package(fmt REQUIRED)
 cdpr_host_library(io SOURCES io/atomic_file.cpp io/gnuplot_plot.cpp io/bounded_file.cpp PRIVATE fmt::fmt)
-# Robot files (YAML).
-cdpr_host_library(config SOURCES config/robot_file.cpp config/authors_robot.cpp config/yaml_keys.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io PRIVATE yaml-cpp)
-# The simulated robot: the 6-DoF plant on elastic cables.
-cdpr_host_library(sim SOURCES sim/plant.cpp)
-# CAN ports (loopback; SocketCAN where the kernel has it), the one bus cycle, the simulated drives.
-cdpr_host_library(bus SOURCES can/loopback_bus.cpp can/socketcan_port.cpp can/bus_cycle.cpp sim/virtual_drive.cpp sim/virtual_drive_objects.cpp
-                  sim/drive_simulator.cpp control/event_text.cpp)
-# The host simulation's lock-step cycle (controller, bus, simulated drives, plant); no telemetry.
-cdpr_host_library(simulation SOURCES sim/simulation.cpp PUBLIC cdpr::host_sim cdpr::host_bus)
+# The controller's words for people and the records the programs keep of a plan (no I/O).
+cdpr_host_library(control SOURCES control/event_text.cpp)
+# CAN ports (loopback; SocketCAN where the kernel has it) and the one bus cycle.
+cdpr_host_library(can SOURCES can/loopback_bus.cpp can/socketcan_port.cpp can/bus_cycle.cpp)
+# The simulated robot: the 6-DoF plant on elastic cables, the simulated CiA 402 drives, and the
+# lock-step simulation of controller, bus, drives and plant (no telemetry).
+cdpr_host_library(sim SOURCES sim/plant.cpp sim/virtual_drive.cpp sim/virtual_drive_objects.cpp sim/drive_simulator.cpp
+                  sim/simulation.cpp PUBLIC cdpr::host_can cdpr::host_control)
+# Robot files (YAML); the sim: section is the plant's settings, checked by the plant's own rules.
+cdpr_host_library(config SOURCES config/robot_file.cpp config/authors_robot.cpp config/yaml_keys.cpp config/robot_file_edit.cpp config/controlled_coordinates.cpp config/workspace_region.cpp PUBLIC cdpr::host_io cdpr::host_sim PRIVATE yaml-cpp)
+# Before issue 36 the bus, the drives and the simulation were libraries of their own: the old names
+# stay as aliases of what they held, for users' CMake files.
+foreach(old bus simulation)
+  add_library(cdpr_host_${old} INTERFACE)
+  add_library(cdpr::host_${old} ALIAS cdpr_host_${old})
+  target_link_libraries(cdpr_host_${old} INTERFACE cdpr_host_sim)
+  set_target_properties(cdpr_host_${old} PROPERTIES EXPORT_NAME host_${old})
+endforeach()
+set(CDPR_HOST_ALIASES cdpr_host_bus cdpr_host_simulation CACHE INTERNAL "")
 # CANopen files (CiA 306): EDS/DCF read with inih, the DCF of what the master configures, the check
 # of a vendor EDS before bring-up.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(fmt REQUIRED)
 cdpr_host_library(canopen SOURCES canopen/device_description.cpp canopen/drive_configuration.cpp
-                  PUBLIC cdpr::host_bus cdpr::host_config PRIVATE fmt::fmt PkgConfig::INIH)
+                  PUBLIC cdpr::host_sim cdpr::host_config PRIVATE fmt::fmt PkgConfig::INIH)
 # LCM types, telemetry and commands, and the observer that adapts the loops' samples.
 add_subdirectory(lcm)
 # Authenticated commands: key files, the MAC, nonces and counters (libsodium).
@@ -48,7 +59,7 @@ pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 cdpr_host_library(auth SOURCES auth/command_auth.cpp auth/identity.cpp auth/operators.cpp PUBLIC cdpr::lcm_types cdpr::host_io PRIVATE PkgConfig::SODIUM yaml-cpp)
 # The programs' runner: shared options, prepare_run, the loop with its clocks (winch-controller, cdpr-sim).
 cdpr_host_library(app SOURCES app/program_options.cpp app/run_setup.cpp app/runner.cpp app/bus_loop.cpp
-                  app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_canopen cdpr::host_lcm cdpr::host_bus cdpr::host_sim CLI11::CLI11)
+                  app/lcm_session.cpp PUBLIC cdpr::host_config cdpr::host_canopen cdpr::host_lcm cdpr::host_sim CLI11::CLI11)
 
 # Frequency estimation from oscillation records (the paper's FFT pipeline; matrix pencil + Ceres)
 # and free-oscillation experiments on the plant. Never in the cycle.

@@ -54,4 +54,4 @@ endif()
 # thread (LCM and/or its own log), commands from LCM to the control thread, and the observer that
 # turns a control loop's plain samples into both.
 cdpr_host_library(lcm SOURCES telemetry.cpp telemetry_publisher.cpp telemetry_files.cpp modal_message.cpp command_decode.cpp command_listener.cpp command_keys.cpp command_planner.cpp lcm_observer.cpp audit_log.cpp
-                  PUBLIC cdpr::lcm_types cdpr::host_bus cdpr::host_auth cdpr::host_io Threads::Threads)
+                  PUBLIC cdpr::lcm_types cdpr::host_config cdpr::host_control cdpr::host_auth cdpr::host_io Threads::Threads)

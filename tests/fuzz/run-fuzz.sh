@@ -35,13 +35,13 @@ case "$target" in
     inc=(-I"$build/host/lcm/gen/cpp")
     clang++ -std=c++17 -O1 "${inc[@]}" -I"$src/lib/include" -I"$src/host/include" -I/usr/include/eigen3 \
       -DCDPR_WRITE_SEEDS "$src/tests/fuzz/lcm_command_fuzz.cpp" -o "$out/write-seeds" \
-      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_auth.a" "$build/host/libcdpr_host_bus.a" \
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_auth.a" "$build/host/libcdpr_host_sim.a" "$build/host/libcdpr_host_can.a" "$build/host/libcdpr_host_control.a" \
       "$build/host/libcdpr_host_io.a" "$build/lib/libcdpr_core.a" -llcm -lsodium -lyaml-cpp -lpthread
     "$out/write-seeds" "$out/corpus"
     cp -n "$src"/tests/fuzz/corpus-lcm-command/* "$out/corpus/" 2>/dev/null || true  # found bugs first
     clang++ "${flags[@]}" "${inc[@]}" "$src/tests/fuzz/lcm_command_fuzz.cpp" "$src/host/lcm/command_decode.cpp" \
       "$src/host/auth/command_auth.cpp" "$src/host/auth/identity.cpp" "$src/host/auth/operators.cpp" \
-      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_bus.a" \
+      "$build/host/lcm/libcdpr_host_lcm.a" "$build/host/libcdpr_host_io.a" "$build/host/libcdpr_host_sim.a" "$build/host/libcdpr_host_can.a" "$build/host/libcdpr_host_control.a" \
       "$build/lib/libcdpr_core.a" -llcm -lsodium -lyaml-cpp -lpthread \
       -o "$out/fuzzer"
     max_len=512; what="the LCM COMMAND decoder" ;;

@@ -8,7 +8,13 @@
   lib-host    lib/** includes nothing from host/ or tools/ (cdpr/host/..., generated LCM types,
               paths into host/ or tools/);
   lib-cycle   the include graph of lib/'s modules (lib/include/cdpr/<module>, lib/src/<module>)
-              has no cycle.
+              has no cycle;
+  host-layers each host module (host/<module>/, host/include/cdpr/host/<module>/: one folder, one
+              library) includes only the host modules docs/architecture.md lets it: the page's
+              table between `<!-- host-layers -->` and `<!-- /host-layers -->`, one row a module,
+              its last column the modules it may include (direct includes; the top-level
+              cdpr/host/*.hpp, error.hpp and exit_code.hpp, are for every module). A module that is
+              a folder but not a row fails, so the page cannot fall behind the tree.
 
 Includes are read from `#include "..."` and `#include <...>` lines (comments skipped) and resolved
 against lib/include, host/include and the including file's directory; only the project's own
@@ -172,6 +178,57 @@ RULES = {
 }
 
 
+HOST_MODULE = re.compile(r"^host/(?:include/cdpr/host/|(?!include/))([a-z_]+)/")
+
+
+def read_layers(top):
+    """{module: set of modules it may include} from docs/architecture.md's host-layers table."""
+    path = os.path.join(top, "docs", "architecture.md")
+    if not os.path.exists(path):
+        return None, f"host-layers: no {path}: the architecture page is the rule"
+    text = open(path, encoding="utf-8").read()
+    m = re.search(r"<!-- host-layers -->(.*?)<!-- /host-layers -->", text, re.S)
+    if not m:
+        return None, "host-layers: docs/architecture.md has no <!-- host-layers --> table"
+    layers = {}
+    for row in m.group(1).splitlines():
+        cells = [c.strip() for c in row.strip().strip("|").split("|")]
+        if len(cells) < 2 or not re.match(r"^`[a-z_]+`$", cells[0]):
+            continue
+        allowed = set(re.findall(r"`?([a-z_]+)`?", cells[-1])) - {"none"}
+        layers[cells[0].strip("`")] = allowed
+    return layers, None
+
+
+def host_layers(tree, ignored):
+    """Failures of the host-layers rule: (file, line, module, included module) not on the page."""
+    layers, err = read_layers(tree.top)
+    if err:
+        return [err], 0
+    fails = []
+    folders = sorted({HOST_MODULE.match(f).group(1) for f in tree.files if HOST_MODULE.match(f)})
+    for mod in folders:
+        if mod not in layers:
+            fails.append(f"host-layers: host module `{mod}` is not a row of docs/architecture.md's host-layers table")
+    for f in tree.files:
+        m = HOST_MODULE.match(f)
+        if not m or m.group(1) not in layers:
+            continue
+        mod = m.group(1)
+        for inc, res, line in tree.edges[f]:
+            name = header_name(inc, res)
+            n = re.match(r"^cdpr/host/([a-z_]+)/", name)
+            if not n or n.group(1) == mod or (f, name) in ignored:
+                continue
+            if n.group(1) not in layers[mod]:
+                fails.append(f"host-layers: {f}:{line} -> {name}: `{mod}` may include only "
+                             f"{', '.join(sorted(layers[mod])) or 'no other host module'} (docs/architecture.md)")
+    return fails, len(layers)
+
+
+ALL_RULES = list(RULES) + ["lib-cycle", "host-layers"]
+
+
 def read_allowlist(path):
     entries = []
     if not os.path.exists(path):
@@ -181,8 +238,8 @@ def read_allowlist(path):
         if not line:
             continue
         m = re.match(r"^(\S+)\s+(\S+)\s*->\s*(\S+)$", line)
-        if not m or m.group(1) not in list(RULES) + ["lib-cycle"]:
-            raise SystemExit(f"{path}:{n}: not `RULE FILE -> HEADER` (rules: {', '.join(list(RULES) + ['lib-cycle'])})")
+        if not m or m.group(1) not in ALL_RULES:
+            raise SystemExit(f"{path}:{n}: not `RULE FILE -> HEADER` (rules: {', '.join(ALL_RULES)})")
         entries.append((m.group(1), m.group(2), m.group(3)))
     return entries
 
@@ -212,13 +269,18 @@ def check(top, allowlist, label="include rules"):
     for comp, edges in comps:
         fails.append(f"lib-cycle: lib modules {' <-> '.join(comp)} include each other: " + "; ".join(edges))
     counts["lib-cycle"] = (len(ignored), len(comps))
+    ignored = {(f, h) for r, f, h in entries if r == "host-layers"}
+    layer_fails, n_layers = host_layers(tree, ignored)
+    fails += layer_fails
+    counts["host-layers"] = (len(ignored), len(layer_fails))
     for x in notes:
         print(x)
     for x in fails:
         print(x)
     order = " < ".join(topological(graph)) if not comps else "(cyclic)"
     summary = (f"{len(tree.files)} files; allowlist: {len(entries)} entries (" +
-               ", ".join(f"{r} {counts[r][0]}" for r in counts) + f"); lib modules: {order}")
+               ", ".join(f"{r} {counts[r][0]}" for r in counts) + f"); lib modules: {order}; "
+               f"host modules: {n_layers} on docs/architecture.md")
     print(f"{label}: {'FAIL' if fails else 'PASS'} ({summary})")
     return 1 if fails else 0
 
@@ -256,7 +318,7 @@ def self_test(rules_dir):
     if rc_all != 0:
         ok = False
         print("include self-test: FAIL: the fixture with its allowlist does not pass:\n" + text)
-    for rule in list(RULES) + ["lib-cycle"]:
+    for rule in ALL_RULES:
         if f"\n{rule}: " not in "\n" + text:
             ok = False
             print(f"include self-test: FAIL: rule {rule} not broken by the fixture without its allowlist:\n" + text)
@@ -273,7 +335,7 @@ def self_test(rules_dir):
     if rc_none == 0:
         ok = False
     if ok:
-        print(f"include self-test: PASS (each of the {len(RULES) + 1} rules broken by the fixture and found; "
+        print(f"include self-test: PASS (each of the {len(ALL_RULES)} rules broken by the fixture and found; "
               f"each of its {len(entries)} allowlist entries needed)")
     return 0 if ok else 1
 
