@@ -36,3 +36,9 @@ set_tests_properties(rules_period_verb rules_period_verb_self_test PROPERTIES LA
 add_test(NAME rules_error_convention COMMAND ${rules}/error_convention_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME rules_error_convention_self_test COMMAND ${rules}/error_convention_check.py --self-test ${rules})
 set_tests_properties(rules_error_convention rules_error_convention_self_test PROPERTIES LABELS unit)
+
+# The test of any module is found by its name: every .cpp of lib/src and host/ has tests/**/<name>_test.*
+# or a line in test_map.txt naming the tests that reach it and why (those only through a program marked).
+add_test(NAME rules_test_map COMMAND ${rules}/test_map_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME rules_test_map_self_test COMMAND ${rules}/test_map_check.py --self-test ${rules})
+set_tests_properties(rules_test_map rules_test_map_self_test PROPERTIES LABELS unit)
