@@ -231,6 +231,12 @@ set_tests_properties(service_unit PROPERTIES LABELS packaging TIMEOUT 120 SKIP_R
 add_test(NAME realtime_limits COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/realtime_limits_test.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(realtime_limits PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS packaging TIMEOUT 600 RUN_SERIAL TRUE)
+# Wherever the checkout lives: the tests that run a program as another user pass with the source and
+# the build tree under a 0700 directory (root's home directory), and no other test switches user.
+add_test(NAME private_checkout COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/private_checkout_test.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(private_checkout PROPERTIES ENVIRONMENT CDPR_VM_KERNEL_CACHE=${CMAKE_BINARY_DIR}/vm-kernels LABELS packaging TIMEOUT 900
+                     RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 # The tree's rules (pipelines, function length, module includes): tests/rules.
 add_subdirectory(rules)
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/format-check.sh)

@@ -8,18 +8,25 @@
 # Usage: realtime_limits_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd); src=$(cd "$2" && pwd)
-controller=$build/targets/winch-controller/winch-controller
-robot=$src/targets/robots/unibo-4cable.yaml
 work=$build/realtime-limits
 if [ "${3:-}" != --inside ]; then
   mkdir -p "$work"
+  # Uid 65534 runs a copy of the program and of the robot file in a directory anybody may enter: the
+  # checkout may live where other users cannot (root's home directory is 0700).
+  stage=$(mktemp -d "${TMPDIR:-/tmp}/cdpr-realtime.XXXXXX"); trap 'rm -rf "$stage"' EXIT
+  chmod 0755 "$stage"
+  install -m 0755 "$build/targets/winch-controller/winch-controller" "$stage/winch-controller"
+  install -m 0644 "$src/targets/robots/unibo-4cable.yaml" "$stage/robot.yaml"
   if [ "$(id -u)" = 0 ] && prlimit --rtprio=95:95 -- true 2> /dev/null; then
     echo "realtime limits: root may raise RLIMIT_RTPRIO here: natively"
-    exec "$0" "$build" "$src" --inside
+    "$0" "$build" "$src" --inside "$stage"; exit
   fi
   echo "realtime limits: root cannot raise RLIMIT_RTPRIO here (hard limit $(ulimit -Hr)): in the VM"
-  exec "$src/tools/vcan/run-in-vm.sh" "$work" "$0" "$build" "$src" --inside
+  "$src/tools/vcan/run-in-vm.sh" "$work" "$0" "$build" "$src" --inside "$stage"; exit
 fi
+stage=$4
+controller=$stage/winch-controller
+robot=$stage/robot.yaml
 
 out=$work/run.out
 rm -f "$out"

@@ -44,7 +44,12 @@ cp -a /etc "$work/etc"
 mkdir -p "$work/etc/cdpr"
 install -m 0644 "$src/targets/robots/unibo-4cable.yaml" "$work/etc/cdpr/robot.yaml"
 install -m 0644 "$src/packaging/winch-controller.conf" "$work/etc/cdpr/winch-controller.conf"
-robot=$src/targets/robots/unibo-4cable.yaml
+# The cdpr user runs what the package installs, from where it installs it: the program is copied out
+# of the build tree and the robot is read from /etc/cdpr, so the test passes wherever the checkout
+# lives (under root's 0700 home directory the cdpr user can enter neither the source nor the build).
+install -d -m 0755 "$work/bin"
+install -m 0755 "$build/targets/winch-controller/winch-controller" "$work/bin/winch-controller"
+robot=/etc/cdpr/robot.yaml
 cat > "$work/inside.sh" <<INSIDE
 set -euo pipefail
 mount --make-rprivate /
@@ -62,7 +67,7 @@ ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
 limits=(prlimit --rtprio=95:95 --memlock=unlimited:unlimited --)
 if ! prlimit --rtprio=95:95 -- true 2> /dev/null; then limits=(); echo "no CAP_SYS_RESOURCE here"; fi
 "\${limits[@]}" setpriv --reuid=cdpr --regid=cdpr --clear-groups --inh-caps=-all --bounding-set=-all --no-new-privs -- \
-  "$build/targets/winch-controller/winch-controller" --robot "$robot" --command-key /etc/cdpr/command.key \
+  "$work/bin/winch-controller" --robot "$robot" --command-key /etc/cdpr/command.key \
   --duration 0.5 --quiet > "$work/run.out" 2>&1 || { echo "FAIL: winch-controller as cdpr:"; cat "$work/run.out"; exit 1; }
 INSIDE
 unshare -m -n bash "$work/inside.sh" > "$work/inside.out" 2>&1 || { cat "$work/inside.out"; exit 1; }
