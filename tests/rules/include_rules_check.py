@@ -31,6 +31,8 @@ Exit 0 pass, 1 fail, 2 usage.
 import os
 import re
 import sys
+
+from rule_main import rule_main
 from collections import deque
 
 EXTS = (".cpp", ".hpp", ".h", ".cc", ".hh", ".ipp", ".inl")
@@ -341,19 +343,8 @@ def self_test(rules_dir):
 
 
 def main(argv):
-    args = argv[1:]
-    if args[:1] == ["--self-test"]:
-        return self_test(args[1] if len(args) > 1 else os.path.dirname(os.path.abspath(__file__)))
-    if not args or args[0].startswith("-"):
-        print(__doc__)
-        return 2
-    allowlist = os.path.join(os.path.dirname(os.path.abspath(__file__)), "include_allowlist.txt")
-    if len(args) == 3 and args[1] == "--allowlist":
-        allowlist = args[2]
-    elif len(args) != 1:
-        print(__doc__)
-        return 2
-    return check(args[0], allowlist)
+    here = os.path.dirname(os.path.abspath(__file__))
+    return rule_main(argv, __doc__, check, self_test, "--allowlist", os.path.join(here, "include_allowlist.txt"))
 
 
 if __name__ == "__main__":

@@ -20,6 +20,8 @@ import os
 import re
 import sys
 
+from rule_main import rule_main
+
 TEST_EXTS = ("_test.cpp", "_test.py", "_test.sh")
 DECL = re.compile(r"^\s*(?:template\s*<[^>]*>\s*)?(?:[\w:<>,*&]+\s+)+(?:\w+::)*([A-Za-z_]\w+)\s*\(", re.M)
 TYPE = re.compile(r"\b(?:class|struct|enum class|enum)\s+([A-Z]\w+)")
@@ -158,19 +160,8 @@ def self_test(rules_dir):
 
 
 def main(argv):
-    args = argv[1:]
-    if args[:1] == ["--self-test"]:
-        return self_test(args[1] if len(args) > 1 else os.path.dirname(os.path.abspath(__file__)))
-    if not args or args[0].startswith("-"):
-        print(__doc__)
-        return 2
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "test_map.txt")
-    if len(args) == 3 and args[1] == "--map":
-        path = args[2]
-    elif len(args) != 1:
-        print(__doc__)
-        return 2
-    return check(args[0], path)
+    here = os.path.dirname(os.path.abspath(__file__))
+    return rule_main(argv, __doc__, check, self_test, "--map", os.path.join(here, "test_map.txt"))
 
 
 if __name__ == "__main__":
