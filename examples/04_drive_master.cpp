@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cdpr/bus/drive_master.hpp"
+#include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/can_port.hpp"
 #include "cdpr/host/sim/drive_simulator.hpp"
 
@@ -45,12 +46,8 @@ int main() {
   bool ramping = false;
   int ramp_ms = 0;  // ms into the ramp
   for (int cycle = 0; cycle < 4000; ++cycle, now += 1000) {
-    rx.clear();
-    port->receive(rx);
-    tx.clear();
-    master.process(now, rx.frames, rx.count, tx);
-    for (int k = 0; k < tx.count; ++k) port->send(tx.frames[k]);
-    sim.process(now);
+    // The programs' own cycle: receive, process, drop stale frames on a new fault, send; then the drives.
+    host::run_bus_cycle(master, *port, now, rx, tx, [&](std::uint64_t t) { sim.process(t); });
     if (master.state() == bus::MasterState::kFault) {
       std::fprintf(stderr, "fault: %s\n", bus::fault_cause_name(master.fault().cause));
       return 1;

@@ -1,5 +1,6 @@
 // A DriveMaster and n virtual drives on one CAN port family (loopback or SocketCAN), stepped in
-// 1 ms cycles: master first, then the drives (host::DriveSimulator), frames moved through the ports.
+// 1 ms cycles of host::run_bus_cycle: master first, then the drives (host::DriveSimulator), frames moved
+// through the ports.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "cdpr/host/can/bus_cycle.hpp"
 #include "cdpr/host/can/can_port.hpp"
 #include "cdpr/bus/drive_master.hpp"
 #include "cdpr/host/sim/drive_simulator.hpp"
@@ -53,13 +55,17 @@ struct BusRig {
   }
   host::VirtualDrive& drive(int i) { return drives.drive(i); }
   int count() const { return drives.count(); }
+  // The programs' own cycle (host::run_bus_cycle: a new fault drops the stale queued frames); a dead
+  // master still has its port drained, and sends nothing.
   void process() {
-    rx.clear();
-    master_port->receive(rx);
-    last_tx.clear();
-    if (master_alive) master.process(now, rx.frames, rx.count, last_tx);
-    for (int k = 0; k < last_tx.count; ++k) master_port->send(last_tx.frames[k]);
-    drives.process(now);
+    if (master_alive) {
+      host::run_bus_cycle(master, *master_port, now, rx, last_tx, [this](std::uint64_t t) { drives.process(t); });
+    } else {
+      rx.clear();
+      master_port->receive(rx);
+      last_tx.clear();
+      drives.process(now);
+    }
     now += 1000;
   }
   bool run_until(bus::MasterState s, int max_cycles) {
