@@ -97,7 +97,8 @@ lan "$cmd" --lcm-url "$lan_url" --prefix CDPR_ --key "$work/operator.key" "${pin
 # A local user with another key: refused, and told so (exit 1, never 0).
 s=0; "$cmd" --lcm-url "$url" --prefix CDPR_ --key "$work/other.key" "${pin[@]}" shutdown > "$work/other.out" || s=$?
 [ $s = 1 ] || fail "another key's shutdown exited $s, not 1: $(cat "$work/other.out")"
-sleep 2.5  # the move (2.4 s) completes
+# The move (2.4 s) completes: waited for (a loaded machine slows the move, whose clock is the cycle count).
+for _ in $(seq 1 120); do grep -q "move complete after" "$work/wc1.out" && break; sleep 0.25; done
 # ---- a flood of signed RESETs with a QUICK_STOP in it, mid-move --------------------------------------
 "$probe" --lcm-url "$url" --key "$work/operator.key" --send move --goal 0.36 -0.82 -0.37 -0.35 0.51 0.12 \
   --expect "move started" > "$work/op2.out" || fail "the second goal did not start: $(cat "$work/op2.out")"

@@ -84,7 +84,12 @@ for _ in 1 2 3 4 5 6; do
 done
 echo "$wc_goal" | sed 's/^/  winch-controller goal: /'
 case "$wc_goal" in *"move started"*) ;; *) echo "FAIL: winch-controller did not start the goal sent over LCM"; rc=1 ;; esac
-sleep 3.5  # the move (2.4 s) completes
+# The move (2.4 s) completes: waited for, not slept for (a loaded machine slows the move: the trajectory
+# clock is the cycle count, and a late cycle slows it rather than doubling a winch step).
+for _ in $(seq 1 120); do
+  grep -q "move complete after" "$work/wc.out" && break
+  sleep 0.25
+done
 "$build/tools/lcm/cdpr-command" --lcm-url "$url" --prefix CDPR_ --key "$work/operator.key" --controller "$work/ctl.id.pub" shutdown
 started=$(date +%s)
 wait $wc; wc_rc=$?
