@@ -141,7 +141,7 @@ set_tests_properties(baremetal_build_check PROPERTIES LABELS baremetal TIMEOUT 9
 # identical frames, lengths within 1e-9 m (targets/baremetal/qemu_move_test.sh; skipped without qemu-system-arm).
 add_executable(paper_move_host ${PROJECT_SOURCE_DIR}/targets/baremetal/paper_move.cpp
                ${PROJECT_SOURCE_DIR}/targets/baremetal/trace.cpp ${PROJECT_SOURCE_DIR}/targets/baremetal/board_host.cpp)
-target_link_libraries(paper_move_host PRIVATE cdpr::core cdpr::host_bus)
+target_link_libraries(paper_move_host PRIVATE cdpr::core cdpr::host_sim)
 add_test(NAME baremetal_qemu_move COMMAND ${PROJECT_SOURCE_DIR}/targets/baremetal/qemu_move_test.sh
          ${CMAKE_BINARY_DIR}/baremetal $<TARGET_FILE:paper_move_host> ${CMAKE_BINARY_DIR}/baremetal-qemu)
 set_tests_properties(baremetal_qemu_move PROPERTIES LABELS baremetal TIMEOUT 900 SKIP_RETURN_CODE 77 DEPENDS baremetal_build_check

@@ -25,5 +25,5 @@ add_subdirectory(lcm)
 
 # The bus fault injector between two SocketCAN interfaces (tests/vcan, issue 40): a test tool, not installed.
 add_executable(cdpr-bus-faults vcan/bus_faults.cpp)
-target_link_libraries(cdpr-bus-faults PRIVATE cdpr::host_bus cdpr::core CLI11::CLI11)
+target_link_libraries(cdpr-bus-faults PRIVATE cdpr::host_sim cdpr::core CLI11::CLI11)
 target_compile_options(cdpr-bus-faults PRIVATE -Wall -Wextra $<$<BOOL:${CDPR_WERROR}>:-Werror>)
