@@ -36,9 +36,11 @@ rtprio=$(sed -n 's/^LimitRTPRIO=//p' "$src/packaging/cdpr-winch-controller.servi
 [ -n "$rtprio" ] || { echo "FAIL: no LimitRTPRIO in the unit"; exit 1; }
 prlimit --rtprio="$rtprio:$rtprio" --memlock=unlimited:unlimited -- \
   setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all --bounding-set=-all --no-new-privs -- \
-  "$controller" --robot "$robot" --no-lcm --enable-on-start --duration 8 > "$out" 2>&1 &
+  "$controller" --robot "$robot" --no-lcm --enable-on-start --duration 120 > "$out" 2>&1 &
 pid=$!
-sleep 2  # python starts slowly under TCG: the controller runs 8 s
+# Probed while it runs, then stopped by SIGTERM (a clean stop, exit 0): on a loaded host the VM's python
+# can take seconds to start, so the probe waits for the controller instead of a fixed sleep.
+for _ in $(seq 1 240); do grep -q "memory locked\|SCHED_FIFO" "$out" 2> /dev/null && break; sleep 0.25; done
 # Each thread's policy while it runs: the control thread (the main one) alone SCHED_FIFO.
 threads=$(python3 - "$pid" <<'PY'
 import os, sys
@@ -56,6 +58,7 @@ for tid in sorted(int(t) for t in tids):
 print(" ".join(rows))
 PY
 )
+kill -TERM "$pid" 2> /dev/null || true
 rc=0; wait "$pid" || rc=$?
 cat "$out"
 echo "threads: $threads"
