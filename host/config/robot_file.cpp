@@ -102,10 +102,20 @@ std::string scalar_string(const YAML::Node& node, const std::string& key) {
   return node.Scalar();
 }
 
-Cable parse_cable(const YAML::Node& node, const std::string& prefix) {
+// The cable's own numbers (issue 37): `mass_per_length` (kg/m) and `ea` (N), in the robot's `cable`
+// section (every cable's default) or in a cable's entry (overriding it); validate_robot bounds them.
+void cable_material(const YAML::Node& node, const std::string& prefix, Cable& c) {
+  if (node["mass_per_length"]) c.mass_per_length = number(node["mass_per_length"], join(prefix, "mass_per_length"));
+  if (node["ea"]) c.ea = number(node["ea"], join(prefix, "ea"));
+}
+
+Cable parse_cable(const YAML::Node& node, const std::string& prefix, const Cable& material) {
   require_map(node, prefix);
-  check_keys(node, prefix, {"name", "pulley", "attachment", "winch"});
+  check_keys(node, prefix, {"name", "pulley", "attachment", "winch", "mass_per_length", "ea"});
   Cable c;
+  c.mass_per_length = material.mass_per_length;
+  c.ea = material.ea;
+  cable_material(node, prefix, c);
   copy_name(scalar_string(required(node, prefix, "name"), join(prefix, "name")), c.name, join(prefix, "name"));
   const std::string pp = join(prefix, "pulley");
   const YAML::Node pulley = required(node, prefix, "pulley");
@@ -208,7 +218,7 @@ PlantSettings parse_sim(const YAML::Node& node) {
 
 Robot parse_robot(const YAML::Node& root) {
   require_map(root, "");
-  check_keys(root, "", {"name", "gravity", "angles", "platform", "cables", "sim"});
+  check_keys(root, "", {"name", "gravity", "angles", "platform", "cables", "cable", "sim"});
   Robot robot;
   copy_name(scalar_string(required(root, "", "name"), "name"), robot.name, "name");
   robot.gravity = vec3(required(root, "", "gravity"), "gravity");
@@ -239,8 +249,14 @@ Robot parse_robot(const YAML::Node& root) {
   if (cables.size() < static_cast<size_t>(kMinCables) || cables.size() > static_cast<size_t>(kMaxCables))
     throw KeyError{"cables", "an underactuated robot needs 2 to 5 cables, got " + std::to_string(cables.size())};
   robot.n = static_cast<int>(cables.size());
+  Cable material;
+  if (const YAML::Node m = root["cable"]) {
+    require_map(m, "cable");
+    check_keys(m, "cable", {"mass_per_length", "ea"});
+    cable_material(m, "cable", material);
+  }
   for (int i = 0; i < robot.n; ++i) {
-    robot.cables[i] = parse_cable(cables[i], "cables[" + std::to_string(i) + "]");
+    robot.cables[i] = parse_cable(cables[i], "cables[" + std::to_string(i) + "]", material);
     if (!cables[i]["winch"]) robot.cables[i].winch.node_id = i + 1;  // distinct, as validation wants
   }
 
@@ -280,6 +296,12 @@ Result<RobotFile> parse_robot_yaml(const std::string& text, const std::string& o
     if (root["sim"]) {
       result.sim = parse_sim(root["sim"]);
       result.has_sim = true;
+    }
+    // The plant's one EA defaults to the model's (the stiffest cable's where they differ).
+    if (!(root["sim"] && root["sim"]["ea"])) {
+      double ea = 0.0;
+      for (int i = 0; i < result.robot.n; ++i) ea = std::max(ea, result.robot.cables[i].ea);
+      if (ea > 0.0) result.sim.ea = ea;
     }
     g_warnings = nullptr;
   } catch (const KeyError& e) {
@@ -352,6 +374,8 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
     y << "    pulley: {d: " << fmt_vec(c.d) << ", radius: " << fmt_number(c.radius) << ", x: " << fmt_vec(c.x)
       << ", y: " << fmt_vec(c.y) << ", z: " << fmt_vec(c.z) << "}\n";
     y << "    attachment: " << fmt_vec(c.attachment) << "\n";
+    if (c.mass_per_length != 0.0) y << "    mass_per_length: " << fmt_number(c.mass_per_length) << "\n";
+    if (c.ea != 0.0) y << "    ea: " << fmt_number(c.ea) << "\n";
     y << "    winch: {node_id: " << c.winch.node_id << ", drum_radius: " << fmt_number(c.winch.drum_radius)
       << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
       << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)

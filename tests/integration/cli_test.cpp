@@ -59,6 +59,37 @@ TEST(Cli, FreqFromLengthsFindsTheSamePose) {
     EXPECT_NEAR(jb["frequencies_hz"][k].get<double>(), ja["frequencies_hz"][k].get<double>(), 1e-5);
 }
 
+// Issue 37: heavy cables. The massless model at the top level (as before, `tensions_pulley` beside
+// `tensions`), the elastic catenary at the same lengths under `catenary`, a warning past 1 %.
+TEST(Cli, FreqGivesTheCatenaryOfHeavyCables) {
+  const std::string stadium = test::source_path("tests/data/heavy_cables/stadium-4cable.yaml");
+  const CliRun r = cdpr("freq --robot " + stadium + " --lengths 60.5 60.5 60.5 60.5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  // The file's 0.2 m pulleys take 0.4 m of each cable round their arcs (issue 37's 12.448 m and
+  // 12.594 m are for point pulleys: tests/unit/catenary_equilibrium_test.cpp).
+  EXPECT_NEAR(j["pose"][2].get<double>(), 13.0775, 5e-4);  // the massless model's
+  EXPECT_EQ(j["tensions_pulley"], j["tensions"]);
+  const auto& c = j["catenary"];
+  EXPECT_NEAR(c["pose"][2].get<double>(), 13.2182, 5e-4);
+  EXPECT_NEAR(c["tensions"][0].get<double>(), 204.48, 0.01);
+  EXPECT_NEAR(c["tensions_pulley"][0].get<double>(), 212.80, 0.01);
+  EXPECT_NEAR(c["string_modes_hz"][0][0].get<double>(),
+              0.5 / c["free_lengths"][0].get<double>() * std::sqrt(0.5 * (204.48 + 212.80) / 0.05), 1e-3);
+  EXPECT_GT(c["validity"]["tension_error"].get<double>(), 0.2);
+  ASSERT_GE(j["warnings"].size(), 1u);
+  EXPECT_NE(j["warnings"].back().get<std::string>().find("the massless model is off by"), std::string::npos);
+  // Massless cables: both ends pull the same, and no catenary.
+  const CliRun m = cdpr("freq --robot " + robot("unibo-4cable") + " --pose 1.0 -0.2 -0.3 0 0 0.05 --json");
+  ASSERT_EQ(m.exit_code, 0);
+  const auto jm = nlohmann::json::parse(m.out);
+  EXPECT_EQ(jm["tensions_pulley"], jm["tensions"]);
+  EXPECT_FALSE(jm.contains("catenary"));
+  const CliRun text = cdpr("freq --robot " + stadium + " --pose 0 0 12 0 0 0");
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("at the pulley"), std::string::npos) << text.out;
+}
+
 TEST(Cli, FreqTextIsReadable) {
   const CliRun r = cdpr("freq --robot " + robot("unibo-2cable") + " --pose 0.83 -0.54 -0.67 0 0 0");
   ASSERT_EQ(r.exit_code, 0);

@@ -300,6 +300,62 @@ TEST(RobotFile, SimSectionRoundTrips) {
   EXPECT_FALSE(no_sim->has_sim);
 }
 
+// Issue 37: the cables' own numbers. A robot-level `cable` section is every cable's default, a
+// cable's entry overrides it; they are the model's (Robot), and the plant's EA defaults to them.
+TEST(RobotFile, CableMassAndStiffnessArePartOfTheModel) {
+  const Robot plain = test::load_robot("unibo-4cable");
+  for (int i = 0; i < plain.n; ++i) {  // without the keys: massless and inextensible, as the paper's
+    EXPECT_EQ(plain.cables[i].mass_per_length, 0.0);
+    EXPECT_EQ(plain.cables[i].ea, 0.0);
+  }
+  EXPECT_FALSE(plain.heavy_cables());
+  const std::string base = host::robot_to_yaml(plain);
+  EXPECT_EQ(base.find("mass_per_length"), std::string::npos) << "massless cables write no key";
+  std::string text = base + "cable: {mass_per_length: 0.05, ea: 2.0e6}\n";
+  // Cable 3 (index 2) overrides both.
+  const std::string third = "  - name: \"" + std::string(plain.cables[2].name) + "\"\n";
+  const std::size_t at = text.find(third);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + third.size(), "    mass_per_length: 0.2\n    ea: 5.0e6\n");
+  const host::Result<host::RobotFile> r = host::parse_robot_yaml(text, "<cable>");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_TRUE(r->robot.heavy_cables());
+  for (int i = 0; i < r->robot.n; ++i) {
+    EXPECT_EQ(r->robot.cables[i].mass_per_length, i == 2 ? 0.2 : 0.05) << i;
+    EXPECT_EQ(r->robot.cables[i].ea, i == 2 ? 5.0e6 : 2.0e6) << i;
+  }
+  EXPECT_EQ(r->sim.ea, 5.0e6) << "the plant's one EA: the stiffest cable's";
+  const host::Result<host::RobotFile> with_sim = host::parse_robot_yaml(text + "sim: {ea: 3e5}\n", "<sim>");
+  ASSERT_TRUE(with_sim) << with_sim.error().message;
+  EXPECT_EQ(with_sim->sim.ea, 3e5) << "sim.ea, when given, is the plant's";
+  // Written and read back exactly.
+  const host::Result<host::RobotFile> back = host::parse_robot_yaml(host::robot_to_yaml(r->robot), "<back>");
+  ASSERT_TRUE(back) << back.error().message;
+  for (int i = 0; i < r->robot.n; ++i) {
+    EXPECT_EQ(back->robot.cables[i].mass_per_length, r->robot.cables[i].mass_per_length);
+    EXPECT_EQ(back->robot.cables[i].ea, r->robot.cables[i].ea);
+  }
+  // Bad values are refused naming the key; unknown keys in the section too.
+  const struct {
+    const char* section;
+    const char* key;
+    const char* reason;
+  } bad[] = {
+      {"cable: {mass_per_length: -0.1}", "cables[0].mass_per_length", "within 0 .. 100 kg/m"},
+      {"cable: {mass_per_length: 1e3}", "cables[0].mass_per_length", "within 0 .. 100 kg/m"},
+      {"cable: {ea: -5}", "cables[0].ea", "within 0 .. 1e11 N"},
+      {"cable: {ea: .nan}", "ea", ""},
+      {"cable: {mass: 0.05}", "cable.mass", "unknown key"},
+      {"cable: 0.05", "cable", ""},
+  };
+  for (const auto& b : bad) {
+    const host::Result<host::RobotFile> e = host::parse_robot_yaml(base + b.section + "\n", "<bad>");
+    ASSERT_FALSE(e) << b.section;
+    EXPECT_NE(e.error().message.find(std::string(b.key) + ":"), std::string::npos) << e.error().message;
+    EXPECT_NE(e.error().message.find(b.reason), std::string::npos) << e.error().message;
+  }
+}
+
 // A long name of stray UTF-8 continuation bytes is shortened, not emptied (the fuzzer found one
 // that the boundary search walked back to nothing).
 TEST(RobotFile, ALongNameOfStrayBytesIsShortenedNotEmptied) {

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/dynamics/string_modes.hpp"
+#include "cdpr/statics/catenary_equilibrium.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
 #include "cdpr/kinematics/pose_kinematics.hpp"
 #include "cli_common.hpp"
@@ -55,6 +57,90 @@ std::vector<std::string> equilibrium_warnings(const Robot& robot, const Equilibr
     }
   }
   return warnings;
+}
+
+// Heavy cables (issue 37): the same paid-out lengths hang as elastic catenaries. How far the massless
+// model's pose and tensions are from them is the validity figure of the pose; past 1 % a warning.
+constexpr double kValidityWarning = 0.01;
+constexpr int kStringModes = 3;  // each cable's lowest transverse modes reported
+
+// Cable i's k-th transverse mode (taut string, its mean tension over the span).
+double string_mode_hz(const Robot& robot, const CatenaryEquilibrium<double>& eq, int i, int k) {
+  const double tension = 0.5 * (eq.tensions[i] + eq.tensions_pulley[i]);
+  return taut_string_frequency(k, eq.cables[i].free_length, tension, robot.cables[i].mass_per_length);
+}
+
+struct HeavyCableResult {
+  bool computed = false;
+  CatenaryEquilibrium<double> eq;
+  double tension_error = 0.0;  // max_i |τ_massless − T_A| / T_A
+  double pose_error_m = 0.0, pose_error_rad = 0.0;
+};
+
+Status heavy_cable_statics(const Robot& robot, const EquilibriumAnalysis& a, HeavyCableResult& h) {
+  NewtonOptions options;
+  options.tolerance = 1e-10;  // above the forces' rounding floor EA/l · eps · |A| of stiff, long cables
+  const Status st = catenary_equilibrium_from_lengths(robot, a.lengths, a.pose, options, h.eq);
+  if (st != Status::kOk) return st;
+  h.computed = true;
+  for (int i = 0; i < robot.n; ++i)
+    h.tension_error = std::max(h.tension_error, std::fabs(a.tensions[i] - h.eq.tensions[i]) / h.eq.tensions[i]);
+  h.pose_error_m = (a.pose.head<3>() - h.eq.pose.head<3>()).norm();
+  h.pose_error_rad = (a.pose.tail<3>() - h.eq.pose.tail<3>()).norm();
+  return Status::kOk;
+}
+
+void heavy_cable_warnings(const Robot& robot, const HeavyCableResult& h, std::vector<std::string>& warnings) {
+  double weight = 0.0;
+  for (int i = 0; i < robot.n; ++i)
+    weight += robot.cables[i].mass_per_length * robot.gravity.norm() * h.eq.cables[i].free_length;
+  if (h.tension_error > kValidityWarning)
+    warnings.push_back(fmt::format(
+        "the massless model is off by {:.1f} % in tension and {:.3f} m in position at these cable lengths (the "
+        "cables weigh {:.1f} N against the platform's {:.1f} N): the elastic catenary's pose and tensions are "
+        "under 'catenary' (the frequencies are still the massless model's)",
+        100.0 * h.tension_error, h.pose_error_m, weight, robot.mass * robot.gravity.norm()));
+}
+
+nlohmann::json heavy_cable_json(const Robot& robot, const HeavyCableResult& h) {
+  VecN<double> free(h.eq.tensions.size());
+  nlohmann::json strings = nlohmann::json::array();
+  for (int i = 0; i < free.size(); ++i) {
+    free[i] = h.eq.cables[i].free_length;
+    nlohmann::json f = nlohmann::json::array();
+    for (int k = 1; k <= kStringModes; ++k) f.push_back(string_mode_hz(robot, h.eq, i, k));
+    strings.push_back(f);
+  }
+  return {
+      {"pose", to_json(h.eq.pose)},
+      {"tensions", to_json_vector(h.eq.tensions)},
+      {"tensions_pulley", to_json_vector(h.eq.tensions_pulley)},
+      {"tensions_lowest", to_json_vector(h.eq.tensions_lowest)},
+      {"free_lengths", to_json_vector(free)},
+      {"iterations", h.eq.report.iterations},
+      {"string_modes_hz", strings},
+      {"validity",
+       {{"tension_error", h.tension_error}, {"pose_error_m", h.pose_error_m}, {"pose_error_rad", h.pose_error_rad}}}};
+}
+
+std::string heavy_cable_text(const Robot& robot, const HeavyCableResult& h) {
+  const Vec6<double>& p = h.eq.pose;
+  std::string t =
+      fmt::format("catenary (weight)  x {:.4f}  y {:.4f}  z {:.4f} m   e1 {:.4f}  e2 {:.4f}  e3 {:.4f} rad\n", p[0],
+                  p[1], p[2], p[3], p[4], p[5]);
+  t += "  at the platform  ";
+  for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.2f} N  ", robot.cables[i].name, h.eq.tensions[i]);
+  t += "\n  at the pulley    ";
+  for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.2f} N  ", robot.cables[i].name, h.eq.tensions_pulley[i]);
+  t += "\n  cable modes      ";
+  for (int i = 0; i < robot.n; ++i) {
+    t += fmt::format("{}:", robot.cables[i].name);
+    for (int k = 1; k <= kStringModes; ++k) t += fmt::format(" {:.3f}", string_mode_hz(robot, h.eq, i, k));
+    t += " Hz  ";
+  }
+  t += fmt::format("\n  massless model off by {:.2f} % in tension, {:.4f} m and {:.4f} rad in pose\n",
+                   100.0 * h.tension_error, h.pose_error_m, h.pose_error_rad);
+  return t;
 }
 
 int run(const FreqOptions& o) {
@@ -119,13 +205,24 @@ int run(const FreqOptions& o) {
                 fmt::format("equilibrium (Newton stopped after {} iterations with the residual at {:.3g})",
                             a.report.iterations, a.report.residual));
   if (st != Status::kOk) return fail(o.out, st, "equilibrium");
-  const std::vector<std::string> warnings = equilibrium_warnings(robot, a, o.margin);
+  std::vector<std::string> warnings = equilibrium_warnings(robot, a, o.margin);
+  HeavyCableResult heavy;
+  if (robot.heavy_cables()) {
+    const Status h = heavy_cable_statics(robot, a, heavy);
+    if (h != Status::kOk) return fail(o.out, h, "the elastic catenary's equilibrium at these lengths");
+    heavy_cable_warnings(robot, heavy, warnings);
+  }
   if (o.out.json) {
     nlohmann::json j = analysis_json(robot, a);
+    // The top level is the massless model's (as before), whose cables pull the same at both ends; the
+    // heavy cables' two ends differ by about their weight: `catenary.tensions` and `.tensions_pulley`.
+    j["tensions_pulley"] = to_json_vector(a.tensions);
+    if (heavy.computed) j["catenary"] = heavy_cable_json(robot, heavy);
     j["warnings"] = warnings;
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s", analysis_text(robot, a).c_str());
+    if (heavy.computed) std::printf("%s", heavy_cable_text(robot, heavy).c_str());
     for (const std::string& w : warnings) std::printf("warning: %s\n", w.c_str());
   }
   return 0;

@@ -42,6 +42,10 @@ RobotError validate_cable(const Cable& c, int i) {
   if (!finite(c.attachment)) return error(i, "attachment", "is not finite");
   if (c.attachment.norm() > B::kMaxAttachment)
     return error(i, "attachment", "is more than 1000 m from P (millimetres?)");
+  if (!std::isfinite(c.mass_per_length) || c.mass_per_length < 0.0 || c.mass_per_length > B::kMaxMassPerLength)
+    return error(i, "mass_per_length", "must be within 0 .. 100 kg/m (0: a massless cable)");
+  if (!std::isfinite(c.ea) || c.ea < 0.0 || c.ea > B::kMaxEa)
+    return error(i, "ea", "must be within 0 .. 1e11 N (0: not given, an inextensible cable)");
   const WinchParams& w = c.winch;
   if (w.node_id < 1 || w.node_id > 127) return error(i, "winch.node_id", "must be a CANopen node id in 1..127");
   if (!std::isfinite(w.drum_radius) || w.drum_radius <= 0.0)

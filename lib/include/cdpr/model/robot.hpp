@@ -21,6 +21,11 @@ struct CableT {
   Vec3<S> y = Vec3<S>::UnitY();  //   runs along +z at D
   Vec3<S> z = Vec3<S>::UnitZ();
   Vec3<S> attachment = Vec3<S>::Zero();  // P→A_i in the platform frame (ᴾa′_i)
+  // The cable itself (issue 37). μ: kg per metre of unstretched cable; 0 is the paper's massless,
+  // straight cable, and every model result is then the paper's. EA: axial stiffness E·A (N); 0 = not
+  // given (the model's cables are inextensible; the plant's EA then defaults to its own, 1e5 N).
+  S mass_per_length = S(0);
+  S ea = S(0);
   WinchParams winch;
 
   template <class T>
@@ -33,6 +38,8 @@ struct CableT {
     c.y = y.template cast<T>();
     c.z = z.template cast<T>();
     c.attachment = attachment.template cast<T>();
+    c.mass_per_length = T(mass_per_length);
+    c.ea = T(ea);
     c.winch = winch;
     return c;
   }
@@ -60,6 +67,12 @@ struct RobotT {
   AngleConvention angles = AngleConvention::kXyz;  // meaning of ε in every pose
 
   int free_count() const { return 6 - n; }  // λ
+  // Whether any cable weighs something (then the catenary statics apply, statics/elastic_catenary.hpp).
+  bool heavy_cables() const {
+    for (int i = 0; i < n; ++i)
+      if (cables[i].mass_per_length > S(0)) return true;
+    return false;
+  }
 
   template <class T>
   RobotT<T> cast() const {
@@ -132,6 +145,8 @@ struct RobotBounds {
   static constexpr double kMaxGearRatio = 1e4;
   static constexpr int kMaxCountsPerRev = 1 << 30;
   static constexpr double kMaxLengthOffset = 1000.0;  // m
+  static constexpr double kMaxMassPerLength = 100.0;  // kg/m (a 120 mm steel wire rope is about 60)
+  static constexpr double kMaxEa = 1e11;              // N (a steel bar of 0.7 m diameter)
   // A following-error window wider than this share of the cable's range (its pulley's distance to the
   // farthest other pulley) switches following-error supervision off in effect.
   static constexpr double kMaxFollowingShare = 0.1;
