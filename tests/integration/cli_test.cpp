@@ -77,8 +77,17 @@ TEST(Cli, FreqGivesTheCatenaryOfHeavyCables) {
   EXPECT_NEAR(c["string_modes_hz"][0][0].get<double>(),
               0.5 / c["free_lengths"][0].get<double>() * std::sqrt(0.5 * (204.48 + 212.80) / 0.05), 1e-3);
   EXPECT_GT(c["validity"]["tension_error"].get<double>(), 0.2);
+  ASSERT_EQ(c["frequencies_hz"].size(), 6u);  // the platform's six on catenaries (catenary_modes_test)
+  EXPECT_NEAR(c["frequencies_hz"][0].get<double>(), 0.982, 1e-3);
+  EXPECT_TRUE(c["stable"].get<bool>());
   ASSERT_GE(j["warnings"].size(), 1u);
-  EXPECT_NE(j["warnings"].back().get<std::string>().find("the massless model is off by"), std::string::npos);
+  bool off = false, couple = false;
+  for (const auto& w : j["warnings"]) {
+    off = off || w.get<std::string>().find("the massless model is off by") != std::string::npos;
+    couple = couple || w.get<std::string>().find("transverse mode") != std::string::npos;
+  }
+  EXPECT_TRUE(off) << j["warnings"];
+  EXPECT_TRUE(couple) << j["warnings"];  // 0.52 / 1.04 Hz among 0.98-3.6 Hz
   // Massless cables: both ends pull the same, and no catenary.
   const CliRun m = cdpr("freq --robot " + robot("unibo-4cable") + " --pose 1.0 -0.2 -0.3 0 0 0.05 --json");
   ASSERT_EQ(m.exit_code, 0);

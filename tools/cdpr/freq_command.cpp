@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/dynamics/catenary_modes.hpp"
 #include "cdpr/dynamics/string_modes.hpp"
 #include "cdpr/statics/catenary_equilibrium.hpp"
 #include "cdpr/statics/hanging_guess.hpp"
@@ -73,6 +74,7 @@ double string_mode_hz(const Robot& robot, const CatenaryEquilibrium<double>& eq,
 struct HeavyCableResult {
   bool computed = false;
   CatenaryEquilibrium<double> eq;
+  CatenaryModes modes;         // the platform's six on catenaries
   double tension_error = 0.0;  // max_i |τ_massless − T_A| / T_A
   double pose_error_m = 0.0, pose_error_rad = 0.0;
 };
@@ -82,6 +84,8 @@ Status heavy_cable_statics(const Robot& robot, const EquilibriumAnalysis& a, Hea
   options.tolerance = 1e-10;  // above the forces' rounding floor EA/l · eps · |A| of stiff, long cables
   const Status st = catenary_equilibrium_from_lengths(robot, a.lengths, a.pose, options, h.eq);
   if (st != Status::kOk) return st;
+  const Status m = catenary_modes(robot, a.lengths, h.eq.pose, h.modes);
+  if (m != Status::kOk) return m;
   h.computed = true;
   for (int i = 0; i < robot.n; ++i)
     h.tension_error = std::max(h.tension_error, std::fabs(a.tensions[i] - h.eq.tensions[i]) / h.eq.tensions[i]);
@@ -98,8 +102,22 @@ void heavy_cable_warnings(const Robot& robot, const HeavyCableResult& h, std::ve
     warnings.push_back(fmt::format(
         "the massless model is off by {:.1f} % in tension and {:.3f} m in position at these cable lengths (the "
         "cables weigh {:.1f} N against the platform's {:.1f} N): the elastic catenary's pose and tensions are "
-        "under 'catenary' (the frequencies are still the massless model's)",
+        "under 'catenary', with the platform's six frequencies on catenaries",
         100.0 * h.tension_error, h.pose_error_m, weight, robot.mass * robot.gravity.norm()));
+  // A cable mode among the platform's couples with them: a shaper for the platform alone leaves it ringing.
+  const double f_lo = h.modes.frequencies_hz.minCoeff(), f_hi = h.modes.frequencies_hz.maxCoeff();
+  for (int i = 0; i < robot.n; ++i) {
+    for (int k = 1; k <= kStringModes; ++k) {
+      const double f = string_mode_hz(robot, h.eq, i, k);
+      if (f >= f_lo && f <= f_hi) {
+        warnings.push_back(
+            fmt::format("cable {}'s transverse mode {} ({:.3f} Hz) lies among the platform's modes "
+                        "on catenaries ({:.3f}-{:.3f} Hz): they couple",
+                        robot.cables[i].name, k, f, f_lo, f_hi));
+        break;
+      }
+    }
+  }
 }
 
 nlohmann::json heavy_cable_json(const Robot& robot, const HeavyCableResult& h) {
@@ -119,6 +137,8 @@ nlohmann::json heavy_cable_json(const Robot& robot, const HeavyCableResult& h) {
       {"free_lengths", to_json_vector(free)},
       {"iterations", h.eq.report.iterations},
       {"string_modes_hz", strings},
+      {"frequencies_hz", to_json(h.modes.frequencies_hz)},
+      {"stable", h.modes.stable},
       {"validity",
        {{"tension_error", h.tension_error}, {"pose_error_m", h.pose_error_m}, {"pose_error_rad", h.pose_error_rad}}}};
 }
@@ -132,6 +152,10 @@ std::string heavy_cable_text(const Robot& robot, const HeavyCableResult& h) {
   for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.2f} N  ", robot.cables[i].name, h.eq.tensions[i]);
   t += "\n  at the pulley    ";
   for (int i = 0; i < robot.n; ++i) t += fmt::format("{}: {:.2f} N  ", robot.cables[i].name, h.eq.tensions_pulley[i]);
+  t += "\n  platform modes   ";
+  for (int k = 0; k < 6; ++k) t += fmt::format(" {:.4f}", h.modes.frequencies_hz[k]);
+  t +=
+      fmt::format(" Hz ({}; all six coordinates, the cables' sag and stretch)", h.modes.stable ? "stable" : "UNSTABLE");
   t += "\n  cable modes      ";
   for (int i = 0; i < robot.n; ++i) {
     t += fmt::format("{}:", robot.cables[i].name);
