@@ -40,6 +40,23 @@ Eigen::MatrixXd moving_average(const Eigen::MatrixXd& x, int half) {
   return out;
 }
 
+// Per channel the median of x's rows [k − reach, k + reach] ∩ [first, last), computed every `stride`
+// rows and held between them.
+Eigen::MatrixXd running_median(const Eigen::MatrixXd& x, int first, int last, int reach, int stride) {
+  const Eigen::Index n = x.rows();
+  Eigen::MatrixXd out(n, x.cols());
+  Eigen::RowVectorXd m = medians(x.middleRows(first, last - first));
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if ((k - first) % stride == 0 || k == 0) {
+      const Eigen::Index a = std::max<Eigen::Index>(first, std::min<Eigen::Index>(k, last - 1) - reach);
+      const Eigen::Index b = std::min<Eigen::Index>(last, std::max<Eigen::Index>(k, first) + reach + 1);
+      m = medians(x.middleRows(a, b - a));
+    }
+    out.row(k) = m;
+  }
+  return out;
+}
+
 struct Contact {
   int first = 0, last = 0;  // samples: the averaged offset large beside the oscillation
   int release = 0;          // sample: the offset down to half its peak after the peak (the hand let go)
@@ -56,9 +73,12 @@ std::vector<Contact> find_contacts(const OscillationRecord& r, const DecayOption
   const Eigen::MatrixXd mean = moving_average(moving_average(moving_average(r.y, half), half), half);
   const Eigen::MatrixXd about = r.y - mean;
   const Eigen::VectorXd power = moving_average(about.rowwise().squaredNorm(), half).col(0);
-  // The rest: the average's median over time (free most of the time, it sits at the rest then; the
-  // record's own median is pulled by a contact's share of the samples, ~A·sin(π ε / 2) for a swing).
-  const Eigen::VectorXd offset = (mean.rowwise() - medians(mean.middleRows(edge, n - 2 * edge))).rowwise().norm();
+  // The rest: the average's running median over ±4 windows (free most of the time, it sits at the
+  // rest then; the record's own median is pulled by a contact's share of the samples, ~A·sin(π ε / 2)
+  // for a swing). Running, because a wide swing's mean is not the rest: on unibo-4cable at ~9 mm it
+  // sits 10 % of the amplitude away, a different place in every decay.
+  const Eigen::MatrixXd rest = running_median(mean, edge, n - edge, 8 * half, std::max(1, half / 2));
+  const Eigen::VectorXd offset = (mean - rest).rowwise().norm();
   const double floor = 0.05 * offset.segment(edge, n - 2 * edge).maxCoeff();
   auto above = [&](int k, double scale) {
     return offset[k] > scale * floor && offset[k] > scale * o.offset_ratio * std::sqrt(2.0 * power[k]);

@@ -89,14 +89,17 @@ TEST(FreeDecays, SeveralPushesGiveTheirDecaysAndTheRobotsTwoModesWithinSigma) {
 
 // The interval's coverage over seeds: the fraction of mode estimates whose small-amplitude frequency
 // lies within 1σ and 2σ of the plant's linearised one (68 % and 95 % for an honest σ), and the σ not
-// bought by size (its mean below 0.05 %). CDPR_DECAY_SEEDS=N for N seeds (default 4).
+// bought by size (its mean below 0.05 % at 3 mm). CDPR_DECAY_SEEDS=N for N seeds (default 4),
+// CDPR_DECAY_DISPLACEMENT_MM for the pushes' size (default 3).
 TEST(FreeDecays, TheIntervalCoversThePlantsFrequencyOverSeeds) {
   const char* env = std::getenv("CDPR_DECAY_SEEDS");
   const int seeds = env ? std::max(1, std::atoi(env)) : 4;
+  const char* mm = std::getenv("CDPR_DECAY_DISPLACEMENT_MM");  // the pushes' size (default 3 mm)
+  const double displacement = mm ? 1e-3 * std::atof(mm) : 3e-3;
   int within1 = 0, within2 = 0, total = 0, contacts = 0, decays = 0, holding = 0;
   double worst_pct[2] = {0.0, 0.0}, sum_pct[2] = {0.0, 0.0}, sum_sigma_pct[2] = {0.0, 0.0};
   for (int seed = 1; seed <= seeds; ++seed) {
-    const PushedRun r = pushed_run(100 + static_cast<std::uint64_t>(seed), 3e-3);
+    const PushedRun r = pushed_run(100 + static_cast<std::uint64_t>(seed), displacement);
     contacts += r.a.contacts;
     if (r.a.contacts != 6) {
       std::printf("seed %d: %d pushes found:", seed, r.a.contacts);
@@ -140,7 +143,7 @@ TEST(FreeDecays, TheIntervalCoversThePlantsFrequencyOverSeeds) {
   EXPECT_GE(within2, (total * 8 + 9) / 10);
   for (int j = 0; j < 2; ++j) {
     EXPECT_LT(worst_pct[j], 0.2) << j;
-    EXPECT_LT(sum_sigma_pct[j] / seeds, 0.05) << j;
+    EXPECT_LT(sum_sigma_pct[j] / seeds, 0.05 * 3e-3 / displacement) << j;  // σ ∝ 1/amplitude
   }
 }
 

@@ -5,9 +5,9 @@
 //   - The hand holds the platform displaced: the record averaged over three boxes of `window` (about
 //     the longest period) sits at the rest while the platform swings freely (a swing at f ≥ 1/window
 //     leaks into it at most sinc³ ≈ 1 % of its amplitude) and away from it while the hand holds it.
-//     The rest is that average's median over time. Contact: the average's offset from rest above
-//     offset_ratio × the oscillation's amplitude and 5 % of the largest offset, left below half of
-//     both. The release: where the offset falls through half its peak (on the simulated pushes, 0.8 s
+//     The rest is that average's running median over ±4 windows (a wide swing's mean is not the rest). Contact: the
+//     average's offset from rest above offset_ratio × the oscillation's amplitude and 5 % of the largest offset, left
+//     below half of both. The release: where the offset falls through half its peak (on the simulated pushes, 0.8 s
 //     rise and 0.3 s hold, 0.30-0.31 s after the hand let go, never before). A decay runs from a
 //     quarter window after a release to a window's half before the next contact. No contact found:
 //     the whole record is one decay (a single release, as `cdpr experiment` records).
