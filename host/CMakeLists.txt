@@ -89,6 +89,7 @@ endif()
 if(CDPR_BUILD_ESTIMATION AND CDPR_BUILD_IDENTIFICATION)
   cdpr_host_library(calibration SOURCES calibration/calibration_plan.cpp calibration/calibration_recorder.cpp
                     calibration/calibration_analysis.cpp calibration/calibration_run.cpp
+                    calibration/mode_tensions.cpp
                     PUBLIC cdpr::host_app cdpr::host_estimation cdpr::host_identification nlohmann_json::nlohmann_json
                     PRIVATE cdpr::host_io fmt::fmt)
 endif()

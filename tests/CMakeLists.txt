@@ -92,6 +92,9 @@ target_compile_definitions(test_sim_program PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr
 add_dependencies(test_sim_program cdpr-sim cdpr-command)
 # --calibrate on the simulated robot (issue 21): needs the calibration (Ceres) in cdpr-sim.
 if(TARGET cdpr::host_calibration)
+  # Each mode's tension change against the plant released along it (the model's side of the MAC pairing).
+  cdpr_test(test_mode_tensions unit unit/mode_tensions_test.cpp)
+  target_link_libraries(test_mode_tensions PRIVATE cdpr::host_calibration cdpr::host_sim)
   cdpr_test(test_calibration integration integration/calibration_test.cpp)
   target_compile_definitions(test_calibration PRIVATE CDPR_SIM="$<TARGET_FILE:cdpr-sim>" CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>")
   target_link_libraries(test_calibration PRIVATE cdpr::host_config)

@@ -108,6 +108,30 @@ void log_planned(size_t k, const PreparedMove& m, const Robot& robot) {
   log_line(0, b);
 }
 
+// Why the planner refused a move, in the options' words: the multi-mode shaper's band (its middle
+// amplitudes ½ − a turn negative beyond 5:1), the band shaper's, or the status's own words.
+std::string plan_refusal(const MoveRequest& req, const PlanReport& r, Status st) {
+  if (st == Status::kInvalidArgument && req.kind != LawKind::kStandard && req.shaper == ShaperKind::kMulti &&
+      r.design_f_max > 5.0 * r.design_f_min) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "the multi-mode shaper (--shaper multi) covers a band of at most 5:1, and this move's is %.3f-%.3f "
+                  "Hz (the free motion along the path and the internal dynamics; --shaper band covers any band)",
+                  r.design_f_min, r.design_f_max);
+    return b;
+  }
+  if (st == Status::kNoConvergence && req.kind != LawKind::kStandard && req.shaper == ShaperKind::kBand) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "the band shaper (--shaper band) found no shaper within --tolerance for this move's band %.3f-%.3f "
+                  "Hz (%.0f:1: the free motion along the path and the internal dynamics) in up to 12 periods of its "
+                  "lowest frequency",
+                  r.design_f_min, r.design_f_max, r.design_f_max / r.design_f_min);
+    return b;
+  }
+  return status_message(st);
+}
+
 // One goal planned and checked from `at`; an Error when refused (the reason in the words of the options).
 Error plan_goal(const RunSetup& s, const RunRequest& request, const MoveDefaults& defaults, const std::string& law,
                 size_t k, const Vec6<double>& at, const Vec6<double>& goal, PreparedMove& m) {
@@ -117,6 +141,7 @@ Error plan_goal(const RunSetup& s, const RunRequest& request, const MoveDefaults
   m.record.law = defaults.law;
   m.record.shaper = defaults.shaper;
   Status st = plan_move(robot, req, m.record.plan, m.record.report);
+  const Status planned = st;
   if (st == Status::kOk) st = control::check_move(robot, s.limits, m.record.plan, m.move);
   m.record.check = m.move.report();
   if (st == Status::kSlackCable && request.force) {
@@ -128,7 +153,8 @@ Error plan_goal(const RunSetup& s, const RunRequest& request, const MoveDefaults
     st = control::check_move(robot, s.limits, unchecked, m.move);
   }
   if (st != Status::kOk) {
-    const std::string why = m.move.report().status == st
+    const std::string why = planned != Status::kOk && st == planned ? plan_refusal(req, m.record.report, st)
+                            : m.move.report().status == st
                                 ? refusal_text(robot, m.move.report(), "--max-cable-speed", "--max-cable-accel")
                                 : status_message(st);
     return make_error(st, "move " + std::to_string(k + 1) + " (" + law + ") is refused before any motion: " + why +
@@ -149,6 +175,8 @@ Error plan_goal_spec(const RunSetup& s, const RunRequest& request, const std::st
     d.T = g.T;
     d.alpha = g.alpha;
     name = law_kind_name(LawKind::kStandard);
+  } else if (g.robust) {
+    d.shaper = ShaperKind::kBand;
   }
   if (Error e = plan_goal(s, request, d, name, k, at, g.goal, m)) return e;
   m.hold = g.hold;

@@ -95,7 +95,32 @@ void random_sets(const std::vector<Candidate>& cands, const Eigen::MatrixXd& A0,
   plan.log_det_random_max = s.random_sets > 0 ? best_random : 0.0;
 }
 
+// The pose's excitation through the program's check (its duration: the pose's shortest period).
+// Not stretched where refused: a pose whose 1.5-times-longer excitation passed the model's tension
+// margin left a cable of the true 4-cable robot at 0.9 N.
+Error check_excitation(const ExcitationCheck& check, CalibrationPose& pose) {
+  return check ? check(pose.approach, pose.pose, pose.step_time) : Error::ok();
+}
+
 }  // namespace
+
+void RefusalTally::add(const Error& e) {
+  ++total_;
+  for (Cause& c : causes_)
+    if (c.status == e.status) {
+      ++c.count;
+      return;
+    }
+  causes_.push_back({e.status, 1, e.message});
+}
+
+std::string RefusalTally::text() const {
+  std::string out;
+  for (const Cause& c : causes_)
+    out += (out.empty() ? "" : "; ") + std::to_string(c.count) + " for " + status_message(c.status) +
+           " (the first: " + c.first + ")";
+  return out;
+}
 
 Error check_calibration_settings(const CalibrationSettings& s) {
   const auto bad = [](const char* what) { return make_error(Status::kInvalidArgument, what); };
@@ -110,6 +135,11 @@ Error check_calibration_settings(const CalibrationSettings& s) {
   if (!std::isfinite(s.record) || s.record < 2.0 || s.record > 120.0) return bad("record: [2, 120] s");
   if (!std::isfinite(s.min_tension) || s.min_tension < 0.0) return bad("minimum tension: >= 0 N");
   if (s.ident.tiers.empty()) return bad("no parameters to identify");
+  for (const auto& [range, what] :
+       {std::pair{&s.x, "region x"}, std::pair{&s.y, "region y"}, std::pair{&s.z, "region z"}})
+    if (!range->empty() && (range->size() != 2 || !std::isfinite((*range)[0]) || !std::isfinite((*range)[1]) ||
+                            !((*range)[0] < (*range)[1])))
+      return make_error(Status::kInvalidArgument, std::string(what) + ": MIN MAX, finite, MIN < MAX (m)");
   return Error::ok();
 }
 
@@ -124,7 +154,7 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
   if (u.squaredNorm() == 0.0) return make_error(Status::kInvalidArgument, "calibration: no controlled position");
   u.normalize();
 
-  std::vector<double> xr, yr, zs;
+  std::vector<double> xr = s.x, yr = s.y, zs = s.z;
   default_workspace_ranges(robot, xr, yr, zs);
   const bool y_controlled = std::find(split.order, split.order + robot.n, 1) != split.order + robot.n;
   const std::vector<double> xs = linspace(xr.front(), xr.back(), s.grid);
@@ -157,10 +187,12 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
                           " candidate poses are stable with every cable above " + std::to_string(s.min_tension) +
                           " N (the excitation's start as well); " + std::to_string(s.poses) + " are asked for");
 
-  // The excitation's duration: a fraction of the shortest period anywhere in the candidates.
-  double f_max = 0.0;
-  for (const Candidate& c : cands) f_max = std::max(f_max, c.pose.frequencies.maxCoeff());
-  plan.step_time = s.step_time > 0.0 ? s.step_time : std::max(0.05, 1.0 / f_max);
+  // The excitation's duration: each pose's shortest natural period (it leaves 0.4 of the step at the
+  // highest mode, more below). One period for all, the shortest anywhere (0.086 s on the 2-cable
+  // prototype, whose highest mode reaches 11.6 Hz high in its region), jerked the cables of poses
+  // whose modes lie at 1.4-5 Hz into ±100 N axial ringing.
+  for (Candidate& c : cands)
+    c.pose.step_time = s.step_time > 0.0 ? s.step_time : std::max(0.05, 1.0 / c.pose.frequencies.maxCoeff());
 
   Eigen::MatrixXd A0 = Eigen::MatrixXd::Zero(P, P);
   for (int p = 0; p < P; ++p) A0(p, p) = 1.0 / (prior[p] * prior[p]);
@@ -185,13 +217,16 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
     }
     if (best < 0 && static_cast<int>(plan.poses.size()) >= s.poses) break;  // fewer spares
     if (best < 0)
-      return make_error(Status::kNoConvergence,
-                        "calibration: only " + std::to_string(plan.poses.size()) + " poses of " +
-                            std::to_string(s.poses) + " have an excitation the check accepts (" +
-                            std::to_string(plan.refused) + " refused: a smaller --excitation-step pulls less)");
+      return make_error(Status::kRefused,
+                        "calibration: " + std::to_string(plan.poses.size()) + " of the " + std::to_string(s.poses) +
+                            " poses asked for have an excitation the move check accepts: of " +
+                            std::to_string(plan.feasible) + " feasible candidates, " + std::to_string(plan.refused) +
+                            " excitations are refused, " + plan.refusals.text() +
+                            " (fewer --poses, a smaller --excitation-step, or another --calibration-region)");
     used[best] = true;
-    if (check && !check(cands[best].pose.approach, cands[best].pose.pose, plan.step_time)) {
+    if (const Error refused = check_excitation(check, cands[best].pose)) {
       ++plan.refused;
+      plan.refusals.add(refused);
       continue;
     }
     A += cands[best].info;
@@ -205,6 +240,8 @@ Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSpl
     }
   }
   random_sets(cands, A0, s, plan);
+  plan.step_time = 1e300;
+  for (const CalibrationPose& p : plan.poses) plan.step_time = std::min(plan.step_time, p.step_time);
   return plan;
 }
 

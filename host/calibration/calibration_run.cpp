@@ -64,7 +64,7 @@ Error write_report_png(const std::string& png, const CalibrationResult& res) {
       before.y.push_back(p.f_before[m]);
       eb.x.push_back(x);
       eb.y.push_back(100.0 * std::fabs(p.f_before[m] - p.f_measured[m]) / p.f_measured[m]);
-      if (m < p.f_after.size() && p.f_after[m] > 0.0) {
+      if (m < p.f_after.size() && std::isfinite(p.f_after[m])) {
         after.x.push_back(x);
         after.y.push_back(p.f_after[m]);
         ea.x.push_back(x);
@@ -91,6 +91,9 @@ Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& 
   settings_ = CalibrationSettings{};
   settings_.poses = o.poses;
   settings_.grid = o.grid;
+  settings_.x = o.x;
+  settings_.y = o.y;
+  settings_.z = o.z;
   settings_.step = o.step;
   settings_.step_time = o.step_time;
   settings_.settle = o.settle;
@@ -98,6 +101,10 @@ Error CalibrationRun::configure(const CalibrationOptions& o, const std::string& 
   settings_.min_tension = o.min_tension;
   settings_.ident.tiers = *tiers;
   settings_.ident.sigma_f = 0.005;  // Hz: the rigid model against elastic cables, not the pencil's σ
+  for (const auto& [name, range] :
+       {std::pair{"--calibration-x", &o.x}, std::pair{"--calibration-y", &o.y}, std::pair{"--calibration-z", &o.z}})
+    if (!range->empty() && !((*range)[0] < (*range)[1]))
+      return make_error(Status::kInvalidArgument, std::string(name) + ": MIN MAX with MIN < MAX (m)");
   if (const Error e = check_calibration_settings(settings_)) return make_error(e.status, "--calibrate: " + e.message);
   return Error::ok();
 }
@@ -112,28 +119,25 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
     g.unshaped = true;
     g.T = T;
     PreparedMove m;
-    const Error e = plan_goal_spec(s, request, "", 0, from, g, m);
-    if (e && first_refusal_.empty()) first_refusal_ = e.message;
-    return !e;
+    return plan_goal_spec(s, request, "the excitation", 0, from, g, m);
   };
   auto plan = plan_calibration(s.robot(), s.controlled, settings_, check);
-  if (!plan) {
-    if (first_refusal_.empty()) return plan.error();
-    return make_error(plan.error().status, plan.error().message + "; the first refusal: " + first_refusal_);
-  }
+  if (!plan) return plan.error();
   plan_ = std::move(*plan);
   std::fprintf(stderr,
                "calibration: %d poses of %d candidates (%d feasible, %d excitations refused); log det of the "
                "information %.1f (priors alone %.1f, %d random sets of as many poses: mean %.1f, best %.1f); "
-               "excitation %.3f m in %.3f s, record %.1f s\n",
+               "excitation %.3f m in %.3f s or more (each pose's shortest period), record %.1f s\n",
                static_cast<int>(plan_.poses.size()), plan_.candidates, plan_.feasible, plan_.refused, plan_.log_det,
                plan_.log_det_prior, settings_.random_sets, plan_.log_det_random_mean, plan_.log_det_random_max,
                settings_.step, plan_.step_time, settings_.record);
+  if (plan_.refused > 0) std::fprintf(stderr, "calibration: excitations refused: %s\n", plan_.refusals.text().c_str());
   // The visiting order: each next pose the nearest (in position) to the last, from the start; each
   // approach (shaped, the program's law and T) planned from where the last excitation leaves the
   // winches, and a pose whose approach the check refuses is left out (said).
   std::vector<CalibrationPose> order, pool = plan_.poses;
   std::size_t spare = 0;
+  RefusalTally left_out;
   Vec6<double> at = s.start_pose;
   while (!pool.empty()) {
     std::size_t next = 0;
@@ -145,13 +149,22 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
     GoalSpec a;
     a.goal = p.approach;
     a.hold = settings_.settle;
+    // The robot is not calibrated yet: the approach's shaper is robust over the band (the band
+    // shaper). With the program's multi-mode ZV shaper, the 3-cable prototype's approaches left the
+    // true robot swinging by 0.03-0.09 rad, and at that amplitude it rings up to 20 % off the linear
+    // model's frequencies; two approaches slackened a cable.
+    a.robust = true;
     GoalSpec e;
     e.goal = p.pose;
     e.unshaped = true;
-    e.T = plan_.step_time;
+    e.T = p.step_time;
     e.hold = settings_.record;
     PreparedMove ma, me;
     Error refused = plan_goal_spec(s, request, "the approach", 0, at, a, ma);
+    if (refused) {  // the band shaper finds none for every band (20:1 on the 2-cable prototype): the program's
+      a.robust = false;
+      if (!plan_goal_spec(s, request, "the approach", 0, at, a, ma)) refused = Error::ok();
+    }
     Vec6<double> after = p.approach;
     EquilibriumAnalysis eq;
     if (!refused && analyse_at_lengths(s.robot(), ma.move.report().tensions.held_lengths, ma.record.plan.goal, {},
@@ -159,6 +172,7 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
       after = eq.pose;
     if (!refused) refused = plan_goal_spec(s, request, "the excitation", 0, after, e, me);
     if (refused) {
+      left_out.add(refused);
       const bool replaced = spare < plan_.spares.size();
       std::fprintf(stderr, "calibration: a pose left out (%.3f %.3f %.3f)%s: %s\n", p.pose[0], p.pose[1], p.pose[2],
                    replaced ? ", the next spare instead" : "", refused.message.c_str());
@@ -175,8 +189,17 @@ Error CalibrationRun::goals(const RunSetup& s, const RunRequest& request, std::v
     goals.push_back(e);
     order.push_back(p);
   }
+  // Fewer than asked: refused before anything moves, with why (every feasible candidate was tried).
+  if (static_cast<int>(order.size()) < settings_.poses)
+    return make_error(Status::kRefused,
+                      fmt::format("calibration: {} of the {} poses asked for can be visited: of {} candidates in the "
+                                  "region {} are feasible, {} excitations were refused ({}), and {} poses were left "
+                                  "out on the way ({}); ask fewer --poses, a smaller --excitation-step, or another "
+                                  "--calibration-x/-y/-z",
+                                  order.size(), settings_.poses, plan_.candidates, plan_.feasible, plan_.refused,
+                                  plan_.refused ? plan_.refusals.text() : "none", left_out.total(),
+                                  left_out.total() ? left_out.text() : "none"));
   plan_.poses = std::move(order);
-  if (plan_.poses.empty()) return make_error(Status::kNoConvergence, "calibration: every pose was left out");
   return Error::ok();
 }
 
@@ -196,6 +219,7 @@ nlohmann::json CalibrationRun::report_json(const CalibrationResult& res, std::si
     nlohmann::json j;
     j["pose"] = p.pose + 1;
     j["target"] = std::vector<double>(cp.pose.data(), cp.pose.data() + 6);
+    j["excitation_time_s"] = cp.step_time;
     j["lengths"] = std::vector<double>(p.lengths.data(), p.lengths.data() + p.lengths.size());
     j["torque_permille_mean"] = std::vector<double>(p.torque_permille.data(), p.torque_permille.data() + n);
     j["min_torque_permille"] = p.min_torque_permille;
@@ -203,16 +227,33 @@ nlohmann::json CalibrationRun::report_json(const CalibrationResult& res, std::si
     j["f_raw"] = p.f_raw;
     j["elastic_ratio"] = p.elastic_ratio;
     j["f_sigma"] = p.f_sigma;
+    j["mac"] = p.mac;          // the pair's shape agreement in the tensions (null: not found)
+    j["missing"] = p.missing;  // the model modes not found, each with why
     j["f_before"] = p.f_before;
     j["f_after"] = p.f_after;
     j["problem"] = p.problem;
     j["pencil_modes"] = static_cast<int>(p.estimate.modes.size());
+    nlohmann::json pencil = nlohmann::json::array();  // every mode the pencil found, paired or not
+    for (const EstimatedMode& m : p.estimate.modes)
+      pencil.push_back({{"f", m.frequency_hz},
+                        {"sigma", m.uncertainty_hz},
+                        {"damping", finite_or_null(m.damping)},
+                        {"amplitude_permille", m.amplitude}});
+    j["pencil"] = pencil;
+    j["pencil_mode"] = p.pencil_mode;  // per model mode its index in "pencil" (-1: none)
+    j["f_model_paired"] = p.f_model;   // the model's frequencies the pairing used (the robot identified's)
     poses.push_back(j);
     std::string line = fmt::format("  pose {:2d}:", p.pose + 1);
+    const auto hz = [](const std::vector<double>& v, std::size_t m) {
+      return m < v.size() && std::isfinite(v[m]) ? fmt::format("{:.4f}", v[m]) : std::string("-");
+    };
     for (std::size_t m = 0; m < p.f_before.size(); ++m)
-      line += fmt::format("  {:.4f} | {:.4f} | {}", p.f_measured[m], p.f_before[m],
-                          m < p.f_after.size() ? fmt::format("{:.4f}", p.f_after[m]) : "-");
-    if (!p.problem.empty()) line += "  (" + p.problem + ")";
+      line += fmt::format("  {} | {} | {}", hz(p.f_measured, m) != "-" ? hz(p.f_measured, m) : "not found",
+                          hz(p.f_before, m), hz(p.f_after, m));
+    if (!p.problem.empty())
+      line += "  (" + p.problem + ")";
+    else if (!p.missing.empty())
+      line += "  (" + p.missing + ": left out of the fit)";
     std::fprintf(stderr, "%s\n", line.c_str());
   }
   nlohmann::json params = nlohmann::json::array();
@@ -267,8 +308,8 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
     if (Error e = write_file_atomic(base + ".csv", csv_of(rec.names, r.t, r.torque, ",{:.0f}"))) return e;
     if (Error e = write_file_atomic(base + ".lengths.csv", csv_of(length_names, r.t, r.lengths, ",{:.7f}"))) return e;
   }
-  std::fprintf(stderr, "calibration: %d of %d poses recorded; estimating and identifying\n",
-               static_cast<int>(records.size()), static_cast<int>(plan_.poses.size()));
+  std::fprintf(stderr, "calibration: %d of the %d poses asked for recorded; estimating and identifying\n",
+               static_cast<int>(records.size()), settings_.poses);
   settings_.rated_torques = recorder_->rated_torques();
   CalibrationResult res;
   if (Error e = analyse_calibration(robot, plan_, records, settings_, res)) return e;
@@ -284,11 +325,25 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
                   (settings_.ea > 0.0 ? fmt::format(", each + its elastic stretch T l/EA (EA {:g} N)", settings_.ea)
                                       : std::string()))))
     return e;
+  // The report whatever comes next: why a pose gave no row, and the fit as far as it got.
+  report = report_json(res, records.size());
+  if (Error e = write_file_atomic(stem + ".report.json", report.dump(2) + "\n")) return e;
   // As `cdpr ident`: a fit that did not converge writes no robot (the rows and records are written:
   // `cdpr ident` can take them up with other settings).
   if (res.ident_error)
     return make_error(res.ident_error.status, "calibration: identification: " + res.ident_error.message +
-                                                  " (no robot file written; " + stem + ".rows.json holds the rows)");
+                                                  " (no robot file written; " + stem + ".rows.json holds the rows, " +
+                                                  stem + ".report.json the poses)");
+  // A fit that does not explain its records (a mode mispaired, a model that lacks what the robot
+  // does): its parameters would be what the misfit pulls them to. Said, and no robot is written.
+  if (res.ident.chi2_reduced > options_.max_chi2) {
+    return make_error(Status::kRefused,
+                      fmt::format("calibration: the fit does not explain the records: reduced chi2 {:.3g}, above "
+                                  "--max-chi2 {:g} (the per-pose table above shows where the model and the "
+                                  "measurements part); no robot file written ({}.rows.json holds the rows, "
+                                  "{}.report.json the fit)",
+                                  res.ident.chi2_reduced, options_.max_chi2, stem, stem));
+  }
   std::vector<ExperimentRow> moved = res.rows;
   for (ExperimentRow& row : moved)
     for (int c = 0; c < row.n_cables; ++c) row.lengths[c] += res.ident.offsets[row.cables[c]];
@@ -308,7 +363,6 @@ Error CalibrationRun::finish(const RunSetup& s, nlohmann::json& report) {
            robot_to_yaml(res.ident.robot, s.file.has_sim ? &s.file.sim : nullptr);
   if (Error e = write_file_atomic(options_.out, text)) return e;
 
-  report = report_json(res, records.size());
   // The PNG beside it: a missing gnuplot is said, not a failed calibration (the JSON has it all).
   if (const Error png = write_report_png(stem + ".report.png", res))
     std::fprintf(stderr, "warning: calibration: no %s.report.png: %s\n", stem.c_str(), png.message.c_str());

@@ -40,20 +40,26 @@ double mac(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) {
   return std::norm(a.dot(b)) / (na * nb);
 }
 
+std::vector<int> pair_by_score(const Eigen::MatrixXd& score, double min_score) {
+  const int lambda = static_cast<int>(score.rows()), k = static_cast<int>(score.cols());
+  Search s{&score, min_score, std::vector<int>(lambda, -1), std::vector<int>(lambda, -1), std::vector<bool>(k, false)};
+  if (lambda <= 8 && k <= 8) s.run(0, 0.0);
+  return s.best;
+}
+
 std::vector<int> pair_by_mac(const Eigen::MatrixXcd& model, const Eigen::MatrixXcd& estimated, double min_mac,
                              std::vector<double>* macs) {
   const int lambda = static_cast<int>(model.cols()), k = static_cast<int>(estimated.cols());
   Eigen::MatrixXd m(lambda, k);
   for (int i = 0; i < lambda; ++i)
     for (int j = 0; j < k; ++j) m(i, j) = mac(model.col(i), estimated.col(j));
-  Search s{&m, min_mac, std::vector<int>(lambda, -1), std::vector<int>(lambda, -1), std::vector<bool>(k, false)};
-  if (lambda <= 8 && k <= 8) s.run(0, 0.0);
+  const std::vector<int> best = pair_by_score(m, min_mac);
   if (macs) {
     macs->assign(lambda, 0.0);
     for (int i = 0; i < lambda; ++i)
-      if (s.best[i] >= 0) (*macs)[i] = m(i, s.best[i]);
+      if (best[i] >= 0) (*macs)[i] = m(i, best[i]);
   }
-  return s.best;
+  return best;
 }
 
 }  // namespace cdpr::host

@@ -6,15 +6,18 @@
 // less than with the nominal one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "cdpr/dynamics/equilibrium_analysis.hpp"
 #include "cdpr/host/config/robot_file.hpp"
 #include "program_runner.hpp"
 #include "test_support.hpp"
@@ -26,6 +29,15 @@ using nlohmann::json;
 
 const std::string kNominal = test::source_path("targets/robots/unibo-4cable.yaml");
 const std::string kFrom = " --from 1.2 -0.2 -0.3 0 0 0";
+
+// An architecture calibrated: its robot file, where it starts, and the calibration's options.
+struct Architecture {
+  std::string name, file, from, options;
+  int poses;
+};
+const Architecture kFour{"4 cables", kNominal, kFrom, "", 20};
+const Architecture kThree{"3 cables", test::source_path("targets/robots/unibo-3cable.yaml"),
+                          " --from 1.5 -0.4 -0.5 0 0 0", "", 12};
 
 std::string temp_path(const std::string& name) {
   const std::string path = ::testing::TempDir() + "cdpr_calibration_" + name;
@@ -40,8 +52,8 @@ struct Truth {
 
 // The prototype perturbed: CoM by 1 cm in a random direction, each inertia diagonal entry by 5-8 %
 // (random sign), each encoder zero (length_offset) by up to ±4 mm.
-Truth make_truth(unsigned seed) {
-  auto nominal = host::load_robot_file(kNominal);
+Truth make_truth(unsigned seed, const std::string& file = kNominal, const std::string& tag = "") {
+  auto nominal = host::load_robot_file(file);
   EXPECT_TRUE(nominal.ok());
   Robot r = nominal->robot;
   std::mt19937 rng(seed);
@@ -52,9 +64,15 @@ Truth make_truth(unsigned seed) {
   for (int k = 0; k < 3; ++k) r.inertia_com(k, k) *= 1.0 + (u(rng) < 0.5 ? -1.0 : 1.0) * (0.05 + 0.03 * u(rng));
   for (int i = 0; i < r.n; ++i) r.cables[i].winch.length_offset += 0.004 * (2.0 * u(rng) - 1.0);
   std::snprintf(r.name, sizeof r.name, "true-%u", seed);
-  Truth t{temp_path("true" + std::to_string(seed) + ".yaml"), r};
+  Truth t{temp_path("true" + tag + std::to_string(seed) + ".yaml"), r};
   std::ofstream(t.file) << host::robot_to_yaml(r);
   return t;
+}
+
+std::string fmt_hz(double f) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", f);
+  return b;
 }
 
 json read_json(const std::string& path) {
@@ -74,13 +92,14 @@ struct Calibrated {
   std::string out;
 };
 
-Calibrated calibrate(const Truth& t, unsigned seed, int poses) {
+Calibrated calibrate(const Truth& t, unsigned seed, int poses, const Architecture& a = kFour) {
   Calibrated c;
-  c.out = temp_path("identified" + std::to_string(seed) + ".yaml");
-  const std::string json_path = temp_path("summary" + std::to_string(seed) + ".json");
-  c.run = test::run_program(CDPR_SIM, "--robot " + kNominal + " --plant-robot " + t.file + kFrom +
+  const std::string tag = a.file == kNominal ? "" : std::to_string(a.poses) + "_" + a.name.substr(0, 1);
+  c.out = temp_path("identified" + tag + std::to_string(seed) + ".yaml");
+  const std::string json_path = temp_path("summary" + tag + std::to_string(seed) + ".json");
+  c.run = test::run_program(CDPR_SIM, "--robot " + a.file + " --plant-robot " + t.file + a.from +
                                           " --calibrate --poses " + std::to_string(poses) + " --out " + c.out +
-                                          " --json " + json_path + " --no-lcm --quiet");
+                                          " --json " + json_path + " --no-lcm --quiet" + a.options);
   c.summary = read_json(json_path);
   return c;
 }
@@ -187,6 +206,96 @@ TEST_P(Calibration, RecoversThePlantRobotThroughItsDrivesAlone) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Calibration, ::testing::Values(1u, 2u, 3u));
 
+// The other architectures (issue 44): the paper's 3-cable prototype, seeded true robots as above.
+// Recovered within the same bounds; the fit explains its records (reduced chi2 under --max-chi2);
+// pose by pose, every mode the estimator reports is the true robot's mode of that rank (its
+// frequency at the same lengths, through the true encoder zeros, within 1 %: a pairing crossed
+// between two modes would be 7 % or more off), and at most one mode per pose is not found.
+// More seeds: CDPR_CALIBRATION_SEEDS=N (each calibration is ~7 s of wall time on this machine).
+struct ArchitectureCase {
+  const Architecture* arch;
+  unsigned seed;
+};
+
+class CalibrationArchitectures : public ::testing::TestWithParam<ArchitectureCase> {};
+
+TEST_P(CalibrationArchitectures, RecoversTheTrueRobotAndPairsEveryModeFound) {
+  const Architecture& a = *GetParam().arch;
+  const unsigned seed = GetParam().seed;
+  const Truth truth = make_truth(seed, a.file, std::to_string(a.poses) + a.name.substr(0, 1));
+  const Calibrated c = calibrate(truth, seed, a.poses, a);
+  ASSERT_EQ(c.run.exit_code, 0) << a.name << " seed " << seed << "\n" << c.run.out;
+  const json& report = c.summary["calibration"];
+  ASSERT_TRUE(report.is_object()) << c.run.out;
+  EXPECT_EQ(report["poses_recorded"].get<int>(), a.poses) << c.run.out;
+  const double chi2 = report["chi2_reduced"].get<double>();
+  EXPECT_LT(chi2, 3.0) << c.run.out;
+  auto id = host::load_robot_file(c.out);
+  ASSERT_TRUE(id.ok()) << id.error().message;
+  const Robot& r = id->robot;
+  std::printf("%s seed %u: CoM error %+.2f %+.2f %+.2f mm; inertia diagonal %+.2f %+.2f %+.2f %%; zeros",
+              a.name.c_str(), seed, 1e3 * (r.com[0] - truth.robot.com[0]), 1e3 * (r.com[1] - truth.robot.com[1]),
+              1e3 * (r.com[2] - truth.robot.com[2]), 100 * (r.inertia_com(0, 0) / truth.robot.inertia_com(0, 0) - 1),
+              100 * (r.inertia_com(1, 1) / truth.robot.inertia_com(1, 1) - 1),
+              100 * (r.inertia_com(2, 2) / truth.robot.inertia_com(2, 2) - 1));
+  for (int i = 0; i < r.n; ++i)
+    std::printf(" %+.2f", 1e3 * (r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset));
+  std::printf(" mm; reduced chi2 %.3g\n", chi2);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(std::fabs(r.com[k] - truth.robot.com[k]), 1.5e-3) << "com " << k << " seed " << seed;
+    EXPECT_LT(std::fabs(r.inertia_com(k, k) / truth.robot.inertia_com(k, k) - 1.0), 0.03) << "inertia " << k;
+  }
+  for (int i = 0; i < r.n; ++i)
+    EXPECT_LT(std::fabs(r.cables[i].winch.length_offset - truth.robot.cables[i].winch.length_offset), 1.0e-3)
+        << "cable " << i + 1 << " seed " << seed;
+  // Pose by pose: the modes found against the true robot's at the same lengths.
+  const std::string stem = c.out.substr(0, c.out.size() - 5);
+  const json rows = read_json(stem + ".rows.json")["rows"];
+  ASSERT_TRUE(rows.is_array());
+  int found = 0, modes = 0;
+  for (const json& row : rows) {
+    VecN<double> l(r.n);
+    Vec6<double> guess;
+    for (int i = 0; i < r.n; ++i) l[i] = row["l"][i].get<double>() + truth.robot.cables[i].winch.length_offset;
+    for (int k = 0; k < 6; ++k) guess[k] = row["pose"][k].get<double>();
+    EquilibriumAnalysis eq;
+    ASSERT_EQ(analyse_at_lengths(truth.robot, l, guess, AnalysisOptions{}, eq), Status::kOk);
+    const json& f = row["f_exp"];
+    ASSERT_EQ(static_cast<int>(f.size()), eq.modal.lambda);
+    int here = 0;
+    std::printf("  pose %d:", row["exp"].get<int>());
+    for (int j = 0; j < eq.modal.lambda; ++j) {
+      const double fe = f[j].get<double>(), ft = eq.modal.frequencies_hz[j];
+      std::printf(" %s/%.4f", fe > 0.0 ? fmt_hz(fe).c_str() : "not found", ft);
+      if (!(fe > 0.0)) continue;  // the rows' format: 0 = not found
+      ++here;
+      EXPECT_LT(std::fabs(fe / ft - 1.0), 0.01) << "pose " << row["exp"] << " mode " << j + 1 << ": measured " << fe
+                                                << " Hz, the true robot's " << ft << " Hz";
+    }
+    std::printf(" Hz (measured/true)\n");
+    EXPECT_GE(here, eq.modal.lambda - 1) << "pose " << row["exp"];
+    found += here;
+    modes += eq.modal.lambda;
+  }
+  std::printf("%s seed %u: %d of %d modes found over %zu poses\n", a.name.c_str(), seed, found, modes, rows.size());
+}
+
+std::vector<ArchitectureCase> architecture_cases() {
+  const char* more = std::getenv("CDPR_CALIBRATION_SEEDS");
+  const unsigned seeds = more ? static_cast<unsigned>(std::max(1, std::atoi(more))) : 2u;
+  std::vector<ArchitectureCase> cases;
+  // From 3: seed 2's true robot swings 0.5 rad and slackens every cable on the first approach from
+  // --from (the plant, not the calibration; seeds 3-7 are measured in docs/calibration.md).
+  for (unsigned s = 0; s < seeds; ++s) cases.push_back({&kThree, 3u + s});
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, CalibrationArchitectures, ::testing::ValuesIn(architecture_cases()),
+                         [](const ::testing::TestParamInfo<ArchitectureCase>& info) {
+                           return std::to_string(info.param.arch->poses) + "poses_" +
+                                  info.param.arch->name.substr(0, 1) + "cables_seed" + std::to_string(info.param.seed);
+                         });
+
 TEST(CalibrationOptions, BadOnesAreRefusedBeforeAnythingMoves) {
   const std::string base = "--robot " + kNominal + kFrom + " --no-lcm --quiet --calibrate";
   test::ProgramResult r = test::run_program(CDPR_SIM, base);
@@ -202,15 +311,18 @@ TEST(CalibrationOptions, BadOnesAreRefusedBeforeAnythingMoves) {
   EXPECT_NE(r.exit_code, 0) << r.out;
 }
 
-// A user's 3-cable robot with few poses: its encoder zeros are weakly seen and Ceres stops at its
-// iteration limit. As `cdpr ident`, that writes no robot file (the rows are kept) and fails.
-TEST(CalibrationOptions, AFitThatDoesNotConvergeWritesNoRobot) {
+// A fit that does not explain its records (a reduced chi2 above --max-chi2, here set below any fit's)
+// writes no robot file and fails; the rows and the report are written (a user's 3-cable robot, 8 poses).
+TEST(CalibrationOptions, AFitThatDoesNotExplainItsRecordsWritesNoRobot) {
   const std::string out = temp_path("u3.yaml");
-  const test::ProgramResult r = test::run_program(
-      CDPR_SIM, "--robot " + test::source_path("tests/data/user_robots/user-3cable-b.yaml") +
-                    " --from 0.2 -0.5 0.8 0 0 0 --calibrate --poses 8 --out " + out + " --no-lcm --quiet");
+  const test::ProgramResult r =
+      test::run_program(CDPR_SIM, "--robot " + test::source_path("tests/data/user_robots/user-3cable-b.yaml") +
+                                      " --from 0.2 -0.5 0.8 0 0 0 --calibrate --poses 8 --max-chi2 1e-6 --out " + out +
+                                      " --no-lcm --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("the fit does not explain the records"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("no robot file written"), std::string::npos) << r.out;
+  EXPECT_TRUE(read_json(out.substr(0, out.size() - 5) + ".report.json")["poses"].is_array());
   EXPECT_FALSE(std::ifstream(out).good());
   EXPECT_TRUE(read_json(out.substr(0, out.size() - 5) + ".rows.json")["rows"].is_array());
 }
@@ -231,7 +343,7 @@ TEST(CalibrationOnTheController, RecordsThroughTheSameRunner) {
       test::run_program(CDPR_WINCH_CONTROLLER, "--robot " + kNominal + kFrom +
                                                    " --calibrate --poses 1 --settle 0 --record 2 --rate 250 --out " +
                                                    out + " --no-realtime --enable-on-start --no-lcm --quiet");
-  EXPECT_NE(r.out.find("calibration: 1 of 1 poses recorded"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("calibration: 1 of the 1 poses asked for recorded"), std::string::npos) << r.out;
   std::ifstream csv(out.substr(0, out.size() - 5) + ".pose01.csv");
   std::string line;
   std::getline(csv, line);

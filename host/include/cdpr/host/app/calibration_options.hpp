@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +16,8 @@ struct CalibrationOptions {
   std::string params = "com,inertia,offsets";
   double step = 0.01, step_time = 0.0, settle = 1.0, record = 10.0, min_tension = 2.0;
   int grid = 9;
+  double max_chi2 = 3.0;        // a fit whose reduced chi2 is above this writes no robot
+  std::vector<double> x, y, z;  // the region searched (m, MIN MAX each; empty: the workspace's default)
 };
 
 inline void add_calibration_options(CLI::App& app, CalibrationOptions& o) {
@@ -41,6 +44,22 @@ inline void add_calibration_options(CLI::App& app, CalibrationOptions& o) {
   g->add_option("--calibration-grid", o.grid, "candidate poses per axis of the workspace region")
       ->check(CLI::Range(2, 50))
       ->capture_default_str();
+  g->add_option("--max-chi2", o.max_chi2,
+                "a fit whose reduced chi2 is above this does not explain its records: no robot file is written "
+                "(the rows and records are; a large value accepts any fit)")
+      ->check(CLI::Range(0.0, 1e12))
+      ->capture_default_str();
+  // The region as `cdpr workspace --x --y --z` takes it (its default: from the pulleys alone, which for
+  // a robot whose home hangs low, as irma4u's at z = -0.119 m, is far above where it works).
+  g->add_option("--calibration-x", o.x, "m: the candidate poses' x range (default: the pulleys' span)")
+      ->expected(2)
+      ->type_name("XMIN XMAX");
+  g->add_option("--calibration-y", o.y, "m: their y range (default: the pulleys' span)")
+      ->expected(2)
+      ->type_name("YMIN YMAX");
+  g->add_option("--calibration-z", o.z, "m: their heights' range (default: below the pulleys, as cdpr workspace)")
+      ->expected(2)
+      ->type_name("ZMIN ZMAX");
 }
 
 }  // namespace cdpr::host

@@ -28,6 +28,9 @@ struct GoalSpec {
   Vec6<double> goal = Vec6<double>::Zero();
   // The unshaped trapezoid (STD_T) of duration T instead of the program's law: an excitation.
   bool unshaped = false;
+  // The program's law with the band shaper, whatever the program's shaper: robust over the whole band
+  // to frequencies some % off, for a move whose model is not yet trusted (a calibration's approach).
+  bool robust = false;
   double T = 0.0, alpha = 0.5;
   double hold = -1.0;  // s after arrival before the next goal (< 0: the program's hold)
   int tag = -1;        // the caller's (the calibration's pose)

@@ -4,9 +4,9 @@
 // so its poles are the platform's), block-averaged to a rate ten times the highest model frequency
 // and given to the matrix pencil (pencil_estimator.hpp); the lengths the drives measured (through the
 // controller's winch map: its encoder zeros, whose error the offsets tier identifies); each estimated
-// frequency paired with the nearest of the model's at those lengths; the rows in `cdpr ident`'s
-// experiments format; then the identification (identification.hpp) and, per pose, the frequencies
-// measured and modelled before and after.
+// mode paired with the model's at those lengths by its shape in the tensions and its frequency; the rows in `cdpr
+// ident`'s experiments format (a mode not found is left out and named); then the identification (identification.hpp)
+// and, per pose, the frequencies measured and modelled before and after.
 #pragma once
 
 #include <string>
@@ -25,20 +25,28 @@ struct PoseResult {
   VecN<double> lengths;          // m, the mean of the drives' measured lengths over the record
   VecN<double> torque_permille;  // the mean torque per drive over the record
   FrequencyEstimate estimate;    // the pencil on the torque channels
-  // Per model mode (ascending): the measured frequency paired with it (0: none) and its 1σ, the
-  // model's at the measured lengths before (the robot calibrated) and after (the identified one).
-  // f_measured is what the fit takes: the pencil's frequency × elastic_ratio (f_rigid / f_elastic
-  // of the robot calibrated at these lengths; 1 with rigid cables), f_raw the pencil's own.
-  std::vector<double> f_measured, f_sigma, f_before, f_after, f_raw, elastic_ratio;
-  double min_torque_permille = 0.0;  // the lowest torque sample of any drive (a slack cable reads ~0)
-  std::string problem;               // why the pose gave no row ("" when it did)
+  // Per model mode (ascending): the measured frequency paired with it (NaN: not found, and left out of
+  // the fit) and its 1σ, the model's at the measured lengths before (the robot calibrated) and after
+  // (the identified one). f_measured is what the fit takes: the pencil's frequency × elastic_ratio
+  // (f_rigid / f_elastic of the robot calibrated at these lengths; 1 with rigid cables), f_raw the
+  // pencil's own; mac the pair's shape agreement in the tensions (NaN: not found).
+  std::vector<double> f_measured, f_sigma, f_before, f_after, f_raw, elastic_ratio, mac;
+  std::string missing;           // the model modes not found at this pose, each with why ("" when all were)
+  std::vector<int> pencil_mode;  // per model mode the pencil's mode paired with it (−1: none)
+  std::vector<double> f_model;   // the model's frequencies the last pairing used (the robot identified's)
+  bool measured = false;         // the record gave lengths and a pencil estimate
+  VecN<double> unstretched;      // m, the drives' lengths (pr.lengths is them stretched)
+  Vec6<double> guess = Vec6<double>::Zero();  // the model's equilibrium at the measured lengths
+  double min_torque_permille = 0.0;           // the lowest torque sample of any drive (a slack cable reads ~0)
+  std::string problem;                        // why the pose gave no row ("" when it did)
 };
 
 struct CalibrationResult {
   std::vector<PoseResult> poses;
   std::vector<ExperimentRow> rows;  // the poses that gave a frequency
   IdentResult ident;
-  Error ident_error;  // the identification's status (kNoConvergence: the result is still complete)
+  int pairing_rounds = 0;  // fits, each with the pairing renewed by the robot the last identified
+  Error ident_error;       // the identification's status (kNoConvergence: the result is still complete)
 };
 
 // The record of one pose as `cdpr estimate` reads it (t from 0, one torque channel per drive).

@@ -35,12 +35,17 @@ namespace cdpr::host {
 
 struct CalibrationSettings {
   int poses = 12;
-  int grid = 9;            // candidates per horizontal axis and height (the workspace region's grid)
+  int grid = 9;  // candidates per horizontal axis and height (the workspace region's grid)
+  // The region searched (m, each MIN MAX; empty: `cdpr workspace`'s default from the pulleys,
+  // workspace_region.hpp). z is the range of the heights (three or more, grid / 3; two cables: grid).
+  std::vector<double> x, y, z;
   std::uint64_t seed = 1;  // the random pose sets reported beside the chosen ones
   int random_sets = 20;
-  int spares = 6;            // chosen after the poses, for those the visiting order's checks leave out
+  // Chosen after the poses, in order of information, for those the visiting order's checks leave out:
+  // by default every feasible candidate, so that the visit reaches --poses whenever the region can.
+  int spares = 200;
   double step = 0.01;        // m: the excitation's step (along every controlled position coordinate)
-  double step_time = 0.0;    // s: its trapezoid's duration (0: the shortest natural period)
+  double step_time = 0.0;    // s: its trapezoid's duration (0: the pose's shortest natural period)
   double settle = 1.0;       // s held before the step (the shaped approach leaves little to settle)
   double record = 10.0;      // s of free oscillation recorded after the step (the paper: 10 s)
   double min_tension = 2.0;  // N: candidates with a cable below this are not visited
@@ -64,6 +69,25 @@ struct CalibrationSettings {
   }
 };
 
+// The refusals of a calibration's moves, counted by their cause (the status) with the first one's
+// message in full: what a user reads when fewer poses than asked can be visited.
+class RefusalTally {
+ public:
+  void add(const Error& e);
+  int total() const { return total_; }
+  // "3 for <the status's words> (the first: <its message>); 1 for ..."; "" when none.
+  std::string text() const;
+
+ private:
+  struct Cause {
+    Status status;
+    int count;
+    std::string first;
+  };
+  std::vector<Cause> causes_;
+  int total_ = 0;
+};
+
 // What is wrong with the settings (kInvalidArgument, naming the setting and its range).
 Error check_calibration_settings(const CalibrationSettings& s);
 
@@ -72,6 +96,7 @@ struct CalibrationPose {
   Vec6<double> approach = Vec6<double>::Zero();  // where the excitation starts (controlled coordinates)
   VecN<double> lengths;                          // the model's cable lengths at the pose
   VecF<double> frequencies;                      // the model's natural frequencies there (Hz)
+  double step_time = 0.0;                        // s: the excitation's trapezoid, as the check accepted it
   double gain = 0.0;                             // log det gained when it was chosen
 };
 
@@ -81,15 +106,16 @@ struct CalibrationPlan {
   int candidates = 0;                   // grid points tried
   int feasible = 0;                     // of them: stable, taut, and the excitation's start as well
   int refused = 0;                      // of the best ones: the excitation refused by the program's check
+  RefusalTally refusals;                // their causes
   double log_det = 0.0;                 // of the information matrix with the chosen poses
   double log_det_prior = 0.0;           // with the priors alone
   double log_det_random_mean = 0.0, log_det_random_max = 0.0;  // random sets of as many feasible poses
-  double step_time = 0.0;                                      // s: the excitation's duration used
+  double step_time = 0.0;  // s: the shortest excitation of the poses (each pose's: CalibrationPose::step_time)
 };
 
 // Whether the excitation from `from` to `to` (controlled coordinates), a trapezoid of T s, passes the
-// program's check (the tensions and the winch limits over its dry run); null: not checked.
-using ExcitationCheck = std::function<bool(const Vec6<double>& from, const Vec6<double>& to, double T)>;
+// program's check (the tensions and the winch limits over its dry run): its refusal, or ok; null: not checked.
+using ExcitationCheck = std::function<Error(const Vec6<double>& from, const Vec6<double>& to, double T)>;
 
 // kInvalidArgument for bad settings; kNoConvergence when fewer feasible candidates than poses exist.
 Result<CalibrationPlan> plan_calibration(const Robot& robot, const CoordinateSplit& controlled,

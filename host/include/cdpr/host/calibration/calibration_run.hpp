@@ -48,7 +48,6 @@ class CalibrationRun {
   CalibrationSettings settings_;
   CalibrationPlan plan_;
   std::unique_ptr<CalibrationRecorder> recorder_;
-  std::string first_refusal_;  // of an excitation, for the error when too few pass
 };
 
 }  // namespace cdpr::host
