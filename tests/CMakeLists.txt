@@ -111,6 +111,12 @@ add_dependencies(test_files cdpr cdpr-sim winch-controller)
 target_compile_definitions(test_cli PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>")
 add_dependencies(test_cli cdpr)
 
+# Issue 42: the stadium user's moves as printed, through cdpr-sim and winch-controller on the defaults.
+cdpr_test(test_operator integration integration/operator_test.cpp)
+target_compile_definitions(test_operator PRIVATE CDPR_CLI="$<TARGET_FILE:cdpr>" CDPR_SIM="$<TARGET_FILE:cdpr-sim>"
+                           CDPR_WINCH_CONTROLLER="$<TARGET_FILE:winch-controller>")
+add_dependencies(test_operator cdpr cdpr-sim winch-controller)
+
 # Issue 36: every program's exit status against the one table (host/exit_code.hpp, docs/cli.md).
 cdpr_test(test_exit_codes integration integration/exit_codes_test.cpp)
 target_include_directories(test_exit_codes PRIVATE ${PROJECT_SOURCE_DIR}/host/include)

@@ -25,7 +25,8 @@ void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& 
                  "goal over LCM; default per n (x y z e3 for 4 cables), as in cdpr plan")
       ->expected(1, 6);
   add_move_options(app, o.move);
-  add_simulated_drive_options(app, o.drives);
+  o.drives.max_speed = 0.0;  // unset: the winch limit (simulated_drive_settings)
+  add_simulated_drive_options(app, o.drives, "; default: --max-cable-speed");
   add_winch_limit_options(app, o.max_speed, o.max_accel);
   app.add_flag("--rigid-cables,--rigid-prediction", o.rigid_cables,
                "judge a move's tensions with rigid cables (the paper's model) instead of the elastic ones of the robot "
@@ -36,6 +37,12 @@ void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& 
       "--torque", o.torque,
       "map each drive's torque actual (0x6077, per mille of 0x6076) into its TPDO1 at every SYNC (2 bytes more "
       "per drive; counted in the bus load; reported per drive at the end)");
+}
+
+SimulatedDriveSettings simulated_drive_settings(const ProgramOptions& o) {
+  SimulatedDriveSettings s = o.drives;
+  if (!(s.max_speed > 0.0)) s.max_speed = o.max_speed;
+  return s;
 }
 
 }  // namespace cdpr::host

@@ -145,7 +145,13 @@ Cable parse_cable(const YAML::Node& node, const std::string& prefix, const Cable
   c.winch.counts_per_rev = integer(required(winch, wp, "counts_per_rev"), join(wp, "counts_per_rev"));
   c.winch.sign = integer(required(winch, wp, "sign"), join(wp, "sign"));
   c.winch.length_offset = number(required(winch, wp, "length_offset"), join(wp, "length_offset"));
-  if (winch["following_error"]) c.winch.following_error = number(winch["following_error"], join(wp, "following_error"));
+  if (winch["following_error"]) {  // left out: the window follows from the winch limits (bus::following_window)
+    c.winch.following_error = number(winch["following_error"], join(wp, "following_error"));
+    if (!(c.winch.following_error > 0.0))
+      throw KeyError{join(wp, "following_error"),
+                     "must be a positive length (m), or left out (derived from the winch "
+                     "limits)"};
+  }
   // The drive's own reactions (0x605A, 0x605E): only the ones the master configures a ramp for.
   if (winch["quick_stop_option"]) {
     const std::string key = join(wp, "quick_stop_option");
@@ -379,7 +385,7 @@ std::string robot_to_yaml(const Robot& robot, const PlantSettings* sim) {
     y << "    winch: {node_id: " << c.winch.node_id << ", drum_radius: " << fmt_number(c.winch.drum_radius)
       << ", gear_ratio: " << fmt_number(c.winch.gear_ratio) << ", counts_per_rev: " << c.winch.counts_per_rev
       << ", sign: " << c.winch.sign << ", length_offset: " << fmt_number(c.winch.length_offset)
-      << ", following_error: " << fmt_number(c.winch.following_error)
+      << (c.winch.following_error > 0.0 ? ", following_error: " + fmt_number(c.winch.following_error) : "")
       << ", quick_stop_option: " << c.winch.quick_stop_option << ", fault_reaction: " << c.winch.fault_reaction
       << "}\n";
   }

@@ -21,6 +21,11 @@ std::string number(double v, const char* unit, int decimals = 3) {
   return b;
 }
 
+// Where a following-error window comes from (bus::following_window), in the options' words.
+constexpr const char* kFollowingWindowSource =
+    "the window is the robot file's winch.following_error, or, left out, twice the lag of 3 periods (--rate) at "
+    "--max-cable-speed, at least 20 mm";
+
 std::string cable_name(const Robot& robot, int cable) {
   if (cable < 0 || cable >= robot.n) return "the whole bus";
   return std::string("cable ") + robot.cables[cable].name;
@@ -130,7 +135,7 @@ std::string sdo_abort_text(std::uint32_t code) {
 
 std::string refusal_text(const Robot& robot, const control::MoveReport& r, const char* speed_option,
                          const char* accel_option) {
-  char b[320];
+  char b[512];
   if (r.status == Status::kOk) return "";
   if (r.status == Status::kSlackCable && r.tensions.worst_cable >= 0) {
     const double minimum = r.tensions.required;
@@ -153,6 +158,15 @@ std::string refusal_text(const Robot& robot, const control::MoveReport& r, const
                   robot.cables[r.violation.cable].name, speed ? "run at" : "accelerate at",
                   std::fabs(r.violation.value), speed ? "m/s" : "m/s^2", r.violation.at, r.violation.limit,
                   speed ? "m/s" : "m/s^2", *option ? " (" : "", option, *option ? ", or a longer --T)" : "");
+    return b;
+  }
+  if (r.status == Status::kFollowingError && r.following.worst_cable >= 0) {
+    const int i = r.following.worst_cable;
+    std::snprintf(b, sizeof b,
+                  "cable %s would trail its target by %.1f mm at t = %.3f s, over its following-error window of %.1f "
+                  "mm (%s; or a longer --T)",
+                  robot.cables[i].name, r.peaks.following[i] * 1e3, r.peaks.following_at[i],
+                  r.following.window[i] * 1e3, kFollowingWindowSource);
     return b;
   }
   return status_message(r.status);
@@ -178,7 +192,8 @@ std::string describe(const control::Event& e, const Robot& robot) {
         else if (cause == bus::FaultCause::kSdoAbort)
           detail = ", " + sdo_abort_text(e.detail2);
         else if (cause == bus::FaultCause::kFollowingError)
-          detail = ", " + std::to_string(e.detail2) + " counts";
+          detail = ", " + std::to_string(e.detail2) + " counts = " + number(e.value * 1e3, "mm", 1) +
+                   ", over its window of " + number(e.limit * 1e3, "mm", 1) + ": " + kFollowingWindowSource;
         else if (cause == bus::FaultCause::kStatuswordFault)
           detail = ", statusword " + hex(e.detail2, 4);
         else if (cause == bus::FaultCause::kHeartbeatTimeout)

@@ -54,6 +54,8 @@ const char* status_name(Status status) {
       return "kUnavailable";
     case Status::kIoError:
       return "kIoError";
+    case Status::kFollowingError:
+      return "kFollowingError";
   }
   return "kUnknown";
 }
@@ -111,6 +113,8 @@ const char* status_message(Status status) {
       return "not available yet (a network or a bus interface not up): a retry may succeed";
     case Status::kIoError:
       return "a file could not be read or written";
+    case Status::kFollowingError:
+      return "a cable's following error would not fit its following-error window";
   }
   return "unknown status";
 }

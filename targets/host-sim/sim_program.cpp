@@ -206,6 +206,16 @@ nlohmann::json move_json(const RunSetup& s, const MoveRun& r) {
   nlohmann::json sl = nlohmann::json::array();
   for (const auto& [cable, when] : r.slacks) sl.push_back({{"cable", s.robot().cables[cable].name}, {"t", when}});
   m["slack_events"] = sl;
+  // What the master will compare (the newest target against the position the drive reported), as the
+  // dry run predicts it, beside each window (m).
+  const control::MoveReport& report = pm.move.report();
+  nlohmann::json fp = nlohmann::json::array(), fw = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    fp.push_back(report.peaks.following[i]);
+    fw.push_back(report.following.window[i]);
+  }
+  m["following_error_predicted"] = fp;
+  m["following_window"] = fw;
   return m;
 }
 
@@ -254,6 +264,11 @@ void print_move(const RunSetup& s, size_t k, const MoveRun& r, const nlohmann::j
     std::printf("cable %s %.0f ms (first at %.3f s)  ", s.robot().cables[i].name, r.slack_time[i] * 1e3, first);
   }
   if (!r.slacks.empty()) std::printf("\n");
+  std::printf("  following error predicted (mm; window):");
+  for (int i = 0; i < n; ++i)
+    std::printf(" %.1f (%.1f)", m["following_error_predicted"][i].get<double>() * 1e3,
+                m["following_window"][i].get<double>() * 1e3);
+  std::printf("\n");
 }
 
 // The summary: the plant beside the prediction, per move; JSON to `json_path` if given.
@@ -295,6 +310,16 @@ Error summarise(const RunSetup& s, const Robots& robots, const Simulation& sim, 
     moves.push_back(m);
   }
   out["moves"] = moves;
+  // The drives' peak following error over the run, as the master measured it (m).
+  nlohmann::json following = nlohmann::json::array();
+  std::printf("\npeak following error in the simulated drives (mm):");
+  for (int i = 0; i < s.robot().n; ++i) {
+    const double per_metre = std::fabs(s.config.master.drive[i].winch.counts_per_metre());
+    following.push_back(static_cast<double>(r.peak_following[i]) / per_metre);
+    std::printf(" %.1f", following.back().get<double>() * 1e3);
+  }
+  std::printf("\n");
+  out["peak_following_error"] = following;
   if (calibration) out["calibration"] = *calibration;
   out["slack_events"] = slack_total;
   out["status"] = r.trouble ? "fault" : (slack_total > 0 ? "slack" : "ok");
@@ -375,7 +400,7 @@ int run_simulation(const ProgramOptions& options, const SimOptions& so) {
   sc.controller = s.config;
   sc.plant = robots.plant;
   sc.plant_robot = plant_file ? &plant_file->robot : nullptr;
-  sc.drives = o.drives;
+  sc.drives = simulated_drive_settings(o);
   sc.can_interface = o.can_interface;
   auto sim = std::make_unique<Simulation>();
   if (Error e = sim->init(s.robot(), sc, s.start_pose, s.start_lengths)) return fail(e);

@@ -31,7 +31,6 @@ int main(int argc, char** argv) {
       "(retried 5 times over 7.5 s first).");
   cdpr::host::ProgramOptions options;
   cdpr::host::ProgramTraits traits;
-  traits.rate = 500.0;
   traits.min_rate = 10.0;
   traits.simulation = false;
   traits.prefix = cdpr::host::kControllerPrefix;

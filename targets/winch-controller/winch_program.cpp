@@ -192,8 +192,9 @@ int run_winch_controller(const ProgramOptions& options, const WinchOptions& w) {
   if (Error e = check_enable_path(o, w)) return exit_with(e, When::kStarting);
   log_line(0, "control period " + std::to_string(s.config.master.sync_period_us) + " us");
   BusLoop loop;
-  if (Error e =
-          with_retries([&] { return loop.init(s.robot(), s.config, o.can_interface, s.start_lengths, o.drives); }))
+  if (Error e = with_retries([&] {
+        return loop.init(s.robot(), s.config, o.can_interface, s.start_lengths, simulated_drive_settings(o));
+      }))
     return exit_with(e, When::kStarting);
   log_line(0, loop.simulated()
                   ? "bus: in-process loopback with " + std::to_string(s.robot().n) + " simulated CiA 402 drives"

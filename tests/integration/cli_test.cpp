@@ -250,7 +250,7 @@ TEST(Cli, ClearInputsDefaultsAndOutputs) {
   EXPECT_NE(both.out.find("--T excludes --vmax"), std::string::npos) << both.out;
 
   const CliRun help = cdpr("plan --help");
-  for (const char* shown : {"--T FLOAT=1.5", "--alpha FLOAT=0.2", "=1000", "--min-tension FLOAT=1", "=multi"})
+  for (const char* shown : {"--T FLOAT=1.5", "--alpha FLOAT=0.2", "=500", "--min-tension FLOAT=1", "=multi"})
     EXPECT_NE(help.out.find(shown), std::string::npos) << shown;
   const CliRun freq_help = cdpr("freq --help");
   EXPECT_NE(freq_help.out.find("--lengths L1 .. Ln"), std::string::npos) << freq_help.out;
@@ -450,7 +450,7 @@ TEST(Cli, TuneFindsAPlanWithinItsBoundsNoLongerThanTheGrid) {
   EXPECT_EQ(nlohmann::json::parse(cdpr(small + " --min-tension 6").out)["accepted"], 0);
   EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rigid-cables").out)["best"]["min_tension"],
             plain["best"]["min_tension"]);
-  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 500").out)["best"]["min_tension"],
+  EXPECT_NE(nlohmann::json::parse(cdpr(small + " --rate 1000").out)["best"]["min_tension"],
             plain["best"]["min_tension"]);
   EXPECT_LT(nlohmann::json::parse(cdpr(small + " --tolerances 0.1").out)["candidates"].get<int>(),
             plain["candidates"].get<int>());

@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "cdpr/host/control/event_text.hpp"
 #include "controller_rig.hpp"
 
 namespace cdpr {
@@ -65,7 +66,7 @@ TEST(ControllerConfig, InitRefusesDrivesWhoseWinchIsNotTheRobots) {
   const std::function<void(WinchParams&)> changes[] = {
       [](WinchParams& w) { w.counts_per_rev *= 2; },   [](WinchParams& w) { w.drum_radius *= 1.01; },
       [](WinchParams& w) { w.gear_ratio = 2.0; },      [](WinchParams& w) { w.sign = -w.sign; },
-      [](WinchParams& w) { w.length_offset += 1e-3; }, [](WinchParams& w) { w.following_error *= 2; },
+      [](WinchParams& w) { w.length_offset += 1e-3; }, [](WinchParams& w) { w.following_error += 0.01; },
       [](WinchParams& w) { w.node_id = 9; },
   };
   for (const auto& change : changes) {
@@ -425,6 +426,126 @@ TEST_F(Section6, AtRestTheDrivesFaultAtTheirConsumerTimeWhenTheMastersHeartbeatS
   }
   std::printf("master heartbeat lost: the drives faulted %.0f ms after the controller died (consumer time %.0f ms)\n",
               after_ms, consumer_ms);
+}
+
+// ---- the following-error window ------------------------------------------------------------------
+
+// The window: the robot file's when set, else twice the lag of kFollowingLagPeriods periods at the
+// winch's top speed, never under 20 mm; the master's window in counts is the same through the map.
+TEST(FollowingWindow, IsTheRobotFilesElseTwiceTheLagAtTopSpeedAndAtLeast20mm) {
+  WinchParams p;
+  EXPECT_EQ(p.following_error, 0.0);  // unset unless a robot file sets it
+  EXPECT_NEAR(bus::following_window(p, bus::WinchLimits{8.0, 4.0}, 2e-3), 2.0 * 8.0 * 3 * 2e-3, 1e-15);  // 96 mm
+  EXPECT_NEAR(bus::following_window(p, bus::WinchLimits{8.0, 4.0}, 4e-3), 0.192, 1e-15);
+  EXPECT_EQ(bus::following_window(p, bus::WinchLimits{1.5, 10.0}, 1e-3), 0.02);  // 9 mm: the floor
+  p.following_error = 0.05;
+  EXPECT_EQ(bus::following_window(p, bus::WinchLimits{8.0, 4.0}, 2e-3), 0.05);
+  const auto loaded = host::load_robot_file(test::source_path("tests/data/user_robots/user-stadium-4cable.yaml"));
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const Robot& stadium = loaded->robot;
+  const control::ControllerConfig c = control::make_controller_config(stadium, 500.0, bus::WinchLimits{8.0, 4.0});
+  const double per_metre = std::fabs(c.master.drive[0].winch.counts_per_metre());
+  EXPECT_EQ(bus::following_window_counts(c.master.drive[0], c.master.sync_period_us), std::llround(0.096 * per_metre));
+}
+
+// The supervisor's predicted following error is |l_k - l_{k-3}|: a second route over a seeded random
+// stream, and 3 v T on a constant-speed ramp.
+TEST(FollowingWindow, ThePredictionIsTheLengthThreePeriodsEarlier) {
+  control::SetpointLimits limits;
+  limits.n = 2;
+  limits.period = 2e-3;
+  for (int i = 0; i < 2; ++i) limits.cable[i] = bus::WinchLimits{100.0, 1e6};
+  control::SetpointSupervisor s;
+  ASSERT_EQ(s.init(limits), Status::kOk);
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> step(-1e-3, 1e-3);
+  std::vector<double> a{1.0}, b{2.0};
+  double l[2] = {1.0, 2.0};
+  s.reset(l);
+  double peak_a = 0.0, peak_b = 0.0;
+  for (int k = 1; k <= 500; ++k) {
+    a.push_back(a.back() + step(rng));
+    b.push_back(b.back() + 0.004);  // 2 m/s
+    l[0] = a.back();
+    l[1] = b.back();
+    control::LimitViolation v;
+    ASSERT_EQ(s.check(l, k * 2e-3, v), Status::kOk) << k;
+    const size_t back = static_cast<size_t>(std::max(0, k - 3));
+    peak_a = std::max(peak_a, std::fabs(a.back() - a[back]));
+    peak_b = std::max(peak_b, std::fabs(b.back() - b[back]));
+  }
+  EXPECT_NEAR(s.peaks().following[0], peak_a, 1e-15);
+  EXPECT_NEAR(s.peaks().following[1], 3 * 2.0 * 2e-3, 1e-12);
+  EXPECT_NEAR(peak_b, 0.012, 1e-12);
+}
+
+// What the master measures on the drives (single-step simulated drives: their report is exactly three
+// periods old) is the dry run's prediction, count for count.
+TEST_F(Section6, TheMastersFollowingErrorIsTheDryRunsPrediction) {
+  bring_up();
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move), Status::kOk);
+  ASSERT_TRUE(move.report().following.fits);
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  std::int64_t peak[4] = {};
+  for (int k = 0; k < 20000 && (rig.controller->move_pending() || rig.controller->state() != ControllerState::kHolding);
+       ++k) {
+    rig.process();
+    for (int i = 0; i < 4; ++i) {
+      const bus::DriveStatus& d = rig.controller->master().drive(i);
+      peak[i] =
+          std::max<std::int64_t>(peak[i], std::llabs(static_cast<std::int64_t>(d.target_counts) - d.actual_counts));
+    }
+  }
+  ASSERT_EQ(rig.controller->state(), ControllerState::kHolding);
+  for (int i = 0; i < 4; ++i) {
+    const double per_metre = std::fabs(rig.config.master.drive[i].winch.counts_per_metre());
+    const double predicted = move.report().peaks.following[i] * per_metre;
+    std::printf("cable %d: following error predicted %.1f counts, measured %lld counts, window %.1f counts\n", i + 1,
+                predicted, static_cast<long long>(peak[i]), move.report().following.window[i] * per_metre);
+    EXPECT_NEAR(static_cast<double>(peak[i]), predicted, 1.0) << i;
+    EXPECT_GT(peak[i], 0) << i;
+  }
+}
+
+// A window the robot file sets too narrow for the move: refused before motion, naming both numbers
+// and where the window comes from; the fault's words name the window too.
+TEST_F(Section6, AMoveWhosePredictedFollowingErrorDoesNotFitTheWindowIsRefused) {
+  bring_up();
+  Plan plan;
+  control::CheckedMove move;
+  ASSERT_EQ(rig.check(rig.request(rig.start_pose, kRobots[0].to), move, &plan), Status::kOk);
+  Robot narrow = rig.robot;
+  for (int i = 0; i < 4; ++i) narrow.cables[i].winch.following_error = 1e-3;
+  control::CheckedMove refused;
+  EXPECT_EQ(control::check_move(narrow, rig.controller->limits(), plan, refused), Status::kFollowingError);
+  const control::MoveReport& r = refused.report();
+  ASSERT_GE(r.following.worst_cable, 0);
+  EXPECT_FALSE(r.following.fits);
+  EXPECT_EQ(r.following.window[r.following.worst_cable], 1e-3);
+  EXPECT_GT(r.peaks.following[r.following.worst_cable], 1e-3);
+  const std::string why = host::refusal_text(narrow, r);
+  EXPECT_NE(why.find("over its following-error window of 1.0 mm"), std::string::npos) << why;
+  EXPECT_NE(why.find("winch.following_error"), std::string::npos) << why;
+  EXPECT_NE(why.find("--max-cable-speed"), std::string::npos) << why;
+  char mm[32];
+  std::snprintf(mm, sizeof mm, "%.1f mm", r.peaks.following[r.following.worst_cable] * 1e3);
+  EXPECT_NE(why.find(mm), std::string::npos) << why;
+
+  // A drive that stops following (frozen) faults: the words name the error, the window and its source.
+  ASSERT_EQ(rig.controller->submit(move), Status::kOk);
+  while (rig.controller->move_time() < 0.5) rig.process();
+  rig.drives.drive(1).freeze_position(true);
+  for (int k = 0; k < 2000 && rig.controller->state() == ControllerState::kMoving; ++k) rig.process();
+  ASSERT_EQ(rig.controller->state(), ControllerState::kFault);
+  const control::Event* f = rig.last(EventCode::kFault);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(static_cast<bus::FaultCause>(f->detail), bus::FaultCause::kFollowingError);
+  EXPECT_NEAR(f->limit, 0.02, 1e-4);  // 1.5 m/s at 1 kHz: the 20 mm floor
+  EXPECT_GT(f->value, f->limit);
+  const std::string words = host::describe(*f, rig.robot);
+  EXPECT_NE(words.find("over its window of 20.0 mm"), std::string::npos) << words;
+  EXPECT_NE(words.find("winch.following_error"), std::string::npos) << words;
 }
 
 // ---- the per-cycle limit check --------------------------------------------------------------------

@@ -23,7 +23,7 @@ std::string bad_robot() {
 }
 
 Status status_named(const std::string& name) {
-  for (int k = 0; k <= static_cast<int>(Status::kIoError); ++k)
+  for (int k = 0; k <= static_cast<int>(Status::kFollowingError); ++k)
     if (name == status_name(static_cast<Status>(k))) return static_cast<Status>(k);
   ADD_FAILURE() << "no Status is named " << name;
   return Status::kOk;
@@ -56,7 +56,7 @@ TEST(ExitCodes, TheTableNamesEveryStatus) {
     EXPECT_EQ(host::exit_code_of(s), ExitCode::kBadConfiguration) << status_name(s);
   EXPECT_EQ(host::exit_code_of(Status::kUnavailable), ExitCode::kTransient);
   for (Status s : {Status::kSlackCable, Status::kUnstable, Status::kSingular, Status::kNoConvergence, Status::kRefused,
-                   Status::kFault, Status::kIoError, Status::kSpeedLimit})
+                   Status::kFault, Status::kIoError, Status::kSpeedLimit, Status::kFollowingError})
     EXPECT_EQ(host::exit_code_of(s), ExitCode::kRefused) << status_name(s);
   // While a program starts every cause but a transient one is its configuration's.
   EXPECT_EQ(host::exit_code_of(Status::kSlackCable, host::When::kStarting), ExitCode::kBadConfiguration);

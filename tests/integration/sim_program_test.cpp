@@ -25,8 +25,10 @@ using nlohmann::json;
 const std::string kRobot = "--robot " + test::source_path("targets/robots/unibo-4cable.yaml");
 const std::string kFrom = " --from 0.36 -0.82 -0.37 -0.35 0.51 0.12";
 const std::string kMove = kFrom + " --to 1.82 0.55 -0.37 0.38 -0.25 0";
-// The paper's winches are fast enough for STD_T (1.5 s); the shipped default limit (1 m/s) is not.
-const std::string kBase = kRobot + kMove + " --max-cable-speed 2 --no-lcm --quiet";
+// The paper's winches are fast enough for STD_T (1.5 s); the shipped default limit (1 m/s) is not. At
+// the paper's 1 kHz (the programs default to 500 Hz): the figures below were measured there.
+const std::string kAtRate = kRobot + kMove + " --max-cable-speed 2 --no-lcm --quiet";
+const std::string kBase = kAtRate + " --rate 1000";
 
 // A path of its own for this run: the programs refuse to overwrite a --log or --csv unasked, and a
 // previous run's file must not make this one fail.
@@ -286,7 +288,7 @@ TEST(CdprSim, OptionsAct) {
   EXPECT_GT(stiff["plant"]["omega_max"].get<double>(), 5.0 * base["plant"]["omega_max"].get<double>());
   EXPECT_GT(stiff["plant"]["substeps"].get<int>(), 1);  // the RK4 step follows the stiffest mode
 
-  const json fast = sim_json(kBase + " --rate 2000");
+  const json fast = sim_json(kAtRate + " --rate 2000");
   EXPECT_NEAR(fast["plant"]["step"].get<double>() * fast["plant"]["substeps"].get<int>(), 5e-4, 1e-12);
 
   // A run cut short stops the move along its path (the stop takes its own time), and says so.
@@ -477,7 +479,7 @@ TEST(CdprSim, RefusesBadInput) {
       {kBase + " --cable-damping 1", "cable_damping: a damping ratio in [0, 1)"},
       {kBase + " --cable-damping -0.1", "cable_damping"},
       {kBase + " --platform-damping 0.4 -1", "platform_damping.angular"},
-      {kBase + " --rate 10", "--rate"},
+      {kAtRate + " --rate 10", "--rate"},
       {kBase + " --law fast", "--law"},
       {kBase + " --shaper zvx", "--shaper"},
       {kBase + " --to 1 2 3", "--to"},

@@ -22,7 +22,7 @@ using host::Result;
 namespace {
 struct DcfOptions {
   std::string robot, out;
-  double rate = 500.0;  // winch-controller's default SYNC rate
+  double rate = host::kDefaultControlRate;  // winch-controller's default SYNC rate
   // winch-controller's default winch limits (host/app ProgramOptions): the acceleration is the
   // quick-stop ramp 0x6085 the master writes.
   double max_speed = host::kDefaultMaxCableSpeed, max_accel = host::kDefaultMaxCableAccel;

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "cdpr/host/app/winch_limit_options.hpp"
 #include "cdpr/host/io/atomic_file.hpp"
 #include "cdpr/motion/planner.hpp"
 #include "cli_common.hpp"
@@ -23,7 +24,8 @@ struct PlanOptions {
   std::string robot;
   std::vector<double> from, to;
   std::vector<std::string> controlled, laws{"std", "is", "std-long"};
-  double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = 1000.0, hold = 2.0, min_tension = 1.0;
+  double T = 1.5, alpha = 0.2, zeta = 0.0, v_tol = 0.05, rate = host::kDefaultControlRate, hold = 2.0,
+         min_tension = 1.0;
   double jerk_time = 0.0;
   double disagreement = 3.0;  // warn when the linear bound and the simulation disagree by more
   double ea = -1.0;           // < 0: the robot file's (its sim section, else the plant's default)

@@ -35,7 +35,7 @@ struct TuneOptions {
   std::vector<std::string> shapers{"multi", "band", "zvd", "ei"};
   std::vector<double> tolerances{0.02, 0.05, 0.1};
   std::vector<double> dampings{0.0};  // damping ratios the shapers are designed for
-  double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = 1000.0, hold = 2.0;
+  double max_residual = 0.02, min_tension = 1.0, t_min = 0.4, t_max = 5.0, rate = host::kDefaultControlRate, hold = 2.0;
   int t_steps = 12, refine = 6, jobs = 0;  // jobs 0: every core
   std::vector<std::string> controlled;
   double max_speed = host::kDefaultMaxCableSpeed, max_accel = host::kDefaultMaxCableAccel;  // as the programs take them

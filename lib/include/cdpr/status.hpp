@@ -29,6 +29,7 @@ enum class Status {
   kUnstableZeroDynamics,    // prescribing the controlled point's motion makes the free coordinates' dynamics unstable
   kUnavailable,             // a resource not there yet (a network, a CAN interface down): a retry may succeed
   kIoError,                 // a file could not be read or written whole (host: a full disk, EIO, an existing output)
+  kFollowingError,          // a cable's predicted following error does not fit its following-error window
 };
 
 // Stable machine-readable name, e.g. "kSlackCable" (used in the CLI's JSON "status").

@@ -2,11 +2,11 @@
 
 namespace cdpr::bus {
 
-void Cia402Drive::configure(const DriveConfig& config, bool packed) {
+void Cia402Drive::configure(const DriveConfig& config, bool packed, std::uint32_t sync_period_us) {
   winch_ = config.winch;
   node_ = static_cast<std::uint8_t>(config.winch.params.node_id);
   packed_ = packed;
-  following_window_ = following_window_counts(config);
+  following_window_ = following_window_counts(config, sync_period_us);
   status_ = DriveStatus{};
 }
 

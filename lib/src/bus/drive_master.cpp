@@ -14,7 +14,7 @@ Status DriveMaster::init(const MasterConfig& config) {
   master_.reset();
   heartbeat_.configure(config.master_node_id, config.master_heartbeat_ms);
   for (int i = 0; i < kMaxDrives; ++i) {
-    drives_[i].configure(i < config.drives ? config.drive[i] : DriveConfig{}, config.packed);
+    drives_[i].configure(i < config.drives ? config.drive[i] : DriveConfig{}, config.packed, config.sync_period_us);
     consumers_[i].reset();
     if (i < config.drives) {
       (void)build_drive_configuration(config, i, sdo_[i]);

@@ -30,8 +30,9 @@ bool supported_fault_reaction(int option) {
   return option == 0 || option == 2;
 }
 
-double window_counts(const DriveConfig& drive) {
-  return drive.winch.params.following_error * std::fabs(drive.winch.counts_per_metre());
+double window_counts(const DriveConfig& drive, std::uint32_t sync_period_us) {
+  return following_window(drive.winch.params, drive.winch.limits, sync_period_us * 1e-6) *
+         std::fabs(drive.winch.counts_per_metre());
 }
 
 // One PDO, the CiA 301 way: COB-ID disabled (bit 31), mapping cleared, entries written, count set,
@@ -56,7 +57,7 @@ Status check_master_config(const MasterConfig& config) {
   for (int i = 0; i < config.drives; ++i) {
     const int id = config.drive[i].winch.params.node_id;
     if (id < 1 || id > 127 || id == config.master_node_id) return Status::kInvalidArgument;
-    const double window = window_counts(config.drive[i]);
+    const double window = window_counts(config.drive[i], config.sync_period_us);
     if (!(window >= 1.0) || !(window < 2147483647.0)) return Status::kInvalidArgument;  // at least a count
     const double ramp = quick_stop_deceleration_counts(config.drive[i]);
     if (!(ramp >= 1.0) || !(ramp < 4294967295.0)) return Status::kInvalidArgument;  // 0x6085 is UNSIGNED32
@@ -69,8 +70,8 @@ Status check_master_config(const MasterConfig& config) {
   return Status::kOk;
 }
 
-std::int64_t following_window_counts(const DriveConfig& drive) {
-  return static_cast<std::int64_t>(std::llround(window_counts(drive)));
+std::int64_t following_window_counts(const DriveConfig& drive, std::uint32_t sync_period_us) {
+  return static_cast<std::int64_t>(std::llround(window_counts(drive, sync_period_us)));
 }
 
 double quick_stop_deceleration_counts(const DriveConfig& drive) {

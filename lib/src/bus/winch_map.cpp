@@ -5,6 +5,11 @@
 namespace cdpr {
 namespace bus {
 
+double following_window(const WinchParams& params, const WinchLimits& limits, double period) {
+  if (params.following_error > 0.0) return params.following_error;
+  return std::fmax(kMinFollowingWindow, kFollowingWindowMargin * limits.max_speed * kFollowingLagPeriods * period);
+}
+
 double WinchMap::counts_per_metre() const {
   return params.counts_per_metre();
 }

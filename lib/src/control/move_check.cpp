@@ -30,6 +30,22 @@ class LimitObserver final : public SetpointObserver {
   bool first_ = true;
 };
 
+// Each cable's predicted following error (the dry run's peaks) against its window.
+FollowingPrediction predict_following(const Robot& robot, const SetpointLimits& limits, const StepPeaks& peaks) {
+  FollowingPrediction f;
+  double worst = -1.0;
+  for (int i = 0; i < robot.n; ++i) {
+    f.window[i] = bus::following_window(robot.cables[i].winch, limits.cable[i], limits.period);
+    const double share = peaks.following[i] / f.window[i];
+    if (share > worst) {
+      worst = share;
+      f.worst_cable = i;
+    }
+    if (!(peaks.following[i] <= f.window[i])) f.fits = false;
+  }
+  return f;
+}
+
 }  // namespace
 
 Status check_move(const Robot& robot, const SetpointLimits& limits, const Plan& plan, CheckedMove& out) {
@@ -48,8 +64,15 @@ Status check_move(const Robot& robot, const SetpointLimits& limits, const Plan& 
   const Status dry_run = generator.check_and_arm(robot, plan, &r.tensions, &observer);
   r.violation = observer.violation;
   r.peaks = supervisor.peaks();
-  // A winch that cannot follow comes first; then the tensions; then any other failure of the run.
-  r.status = r.violation.status != Status::kOk ? r.violation.status : dry_run;
+  r.following = predict_following(robot, limits, r.peaks);
+  // A winch that cannot follow comes first, then a drive that would trail out of its window; then the
+  // tensions; then any other failure of the run.
+  if (r.violation.status != Status::kOk)
+    r.status = r.violation.status;
+  else if (!r.following.fits)
+    r.status = Status::kFollowingError;
+  else
+    r.status = dry_run;
   return r.status;
 }
 

@@ -18,7 +18,9 @@ void SetpointSupervisor::reset(const double* lengths) {
   for (int i = 0; i < limits_.n; ++i) {
     length_[i] = lengths[i];
     rate_[i] = 0.0;
+    for (int k = 0; k < bus::kFollowingLagPeriods; ++k) history_[k][i] = lengths[i];
   }
+  next_ = 0;
   peaks_ = StepPeaks{};
 }
 
@@ -59,7 +61,14 @@ void SetpointSupervisor::commit(const double* lengths, const double* rate, const
       peaks_.accel[i] = std::fabs(accel[i]);
       peaks_.accel_at[i] = at;
     }
+    const double following = std::fabs(lengths[i] - history_[next_][i]);
+    if (following > peaks_.following[i]) {
+      peaks_.following[i] = following;
+      peaks_.following_at[i] = at;
+    }
+    history_[next_][i] = lengths[i];
   }
+  next_ = (next_ + 1) % bus::kFollowingLagPeriods;
 }
 
 }  // namespace cdpr::control

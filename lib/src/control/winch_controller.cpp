@@ -325,6 +325,13 @@ void WinchController::watch_master(bus::MasterState before) {
         e.detail = static_cast<std::uint32_t>(f.cause);
         e.detail2 = f.detail;
         e.at = move_time();
+        if (f.cause == bus::FaultCause::kFollowingError && f.drive >= 0 && f.drive < config_.master.drives) {
+          // In metres, beside the window it left (what a user changes is in metres).
+          const bus::DriveConfig& d = config_.master.drive[f.drive];
+          const double per_metre = std::fabs(d.winch.counts_per_metre());
+          e.value = f.detail / per_metre;
+          e.limit = static_cast<double>(bus::following_window_counts(d, config_.master.sync_period_us)) / per_metre;
+        }
         emit(e);
         end_move_by_fault();
       }

@@ -63,8 +63,10 @@ RobotError validate_cable(const Cable& c, int i) {
   if (!std::isfinite(w.length_offset)) return error(i, "winch.length_offset", "is not finite");
   if (std::abs(w.length_offset) > B::kMaxLengthOffset)
     return error(i, "winch.length_offset", "must be within -1000 .. 1000 m");
-  if (!std::isfinite(w.following_error) || !(w.following_error > 0.0))
-    return error(i, "winch.following_error", "must be a positive length (m)");
+  // 0: not set, the window follows from the winch limits (bus::following_window).
+  if (!std::isfinite(w.following_error) || !(w.following_error >= 0.0))
+    return error(i, "winch.following_error",
+                 "must be a positive length (m), or left out (derived from the winch limits)");
   return {};
 }
 

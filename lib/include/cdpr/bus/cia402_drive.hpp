@@ -25,7 +25,7 @@ struct DriveStatus {
 
 class Cia402Drive {
  public:
-  void configure(const DriveConfig& config, bool packed);
+  void configure(const DriveConfig& config, bool packed, std::uint32_t sync_period_us);
   // Before a bring-up: nothing known.
   void reset() { status_ = DriveStatus{}; }
   std::uint8_t node() const { return node_; }
@@ -58,7 +58,7 @@ class Cia402Drive {
   WinchMap winch_;
   std::uint8_t node_ = 0;
   bool packed_ = false;
-  std::int64_t following_window_ = 0;  // counts, from the winch's following_error (m)
+  std::int64_t following_window_ = 0;  // counts: following_window_counts at the SYNC period
   std::uint16_t controlword_ = 0;
   DriveStatus status_;
 };

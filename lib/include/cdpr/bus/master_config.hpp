@@ -15,7 +15,7 @@ namespace cdpr::bus {
 inline constexpr int kMaxDrives = 8;
 
 struct DriveConfig {
-  WinchMap winch;  // its params.following_error (m) is the window, in counts through the map
+  WinchMap winch;  // its window: bus::following_window(params, limits, SYNC period), in counts through the map
 };
 
 struct MasterConfig {
@@ -55,8 +55,8 @@ Status check_master_config(const MasterConfig& config);
 // Drive i's quick-stop deceleration 0x6085 in counts/s² (its winch's acceleration limit), rounded.
 double quick_stop_deceleration_counts(const DriveConfig& drive);
 
-// The following-error window of drive i in counts (from its winch's following_error, m).
-std::int64_t following_window_counts(const DriveConfig& drive);
+// The following-error window of drive i in counts (bus::following_window at the SYNC period, through its map).
+std::int64_t following_window_counts(const DriveConfig& drive, std::uint32_t sync_period_us);
 
 // The drives' TPDO1 (on SYNC) and TPDO2 (packed: statusword on change), as the master decodes them.
 PdoMapping tpdo1_mapping(const MasterConfig& config);

@@ -20,6 +20,20 @@ struct WinchLimits {
                     double& accel) const;
 };
 
+// What the master compares (docs/control-and-bus.md "The following-error window"): in cycle k its newest
+// target l_k with the position the drive reported at SYNC k-1, where the drive had just reached l_{k-2}
+// (it interpolates each target over the period after its SYNC) or, sampling a little before the SYNC,
+// a bit less: the error is l_k - l_{k-2} plus at most one more period, so at most |l_k - l_{k-3}|.
+inline constexpr int kFollowingLagPeriods = 3;
+// The derived window: this many times the lag at the winch's top speed (room for the drive's own
+// position loop and for accelerations), and never under the window of slow winches.
+inline constexpr double kFollowingWindowMargin = 2.0;
+inline constexpr double kMinFollowingWindow = 0.02;  // m
+
+// The following-error window (m) of a winch at a control period (s): its `following_error` when set
+// (> 0), else max(kMinFollowingWindow, kFollowingWindowMargin · max_speed · kFollowingLagPeriods · period).
+double following_window(const WinchParams& params, const WinchLimits& limits, double period);
+
 struct WinchMap {
   WinchParams params;
   WinchLimits limits;

@@ -15,7 +15,8 @@ enum class EventCode : std::uint8_t {
   kStateChanged,        // the controller's state: detail = from, detail2 = to (ControllerState)
   kMasterStateChanged,  // the drive master's state: detail = from, detail2 = to (bus::MasterState)
   kFault,               // drives quick-stopped and latched. status kFault: the master's cause, detail =
-                        // bus::FaultCause, detail2 = its detail (EMCY code, ...), cable = the drive;
+                        // bus::FaultCause, detail2 = its detail (EMCY code, ...), cable = the drive
+                        // (a following error: value = the error, limit = the window, in m);
                         // else the controller's cause (kSpeedLimit, kAccelerationLimit, the
                         // generator's status) with cable, value, limit, at
   kMoveStarted,         // value = the planned duration (s)

@@ -9,12 +9,23 @@
 
 namespace cdpr::control {
 
+// The following error the master will see over the move, per cable, against its window: the dry run's
+// largest |l_k - l_{k-kFollowingLagPeriods}| (bus/winch_map.hpp: the newest target against the position
+// the drive reported), beside bus::following_window (the robot file's, else derived from the limits).
+struct FollowingPrediction {
+  double window[kMaxCables] = {};  // m
+  int worst_cable = -1;            // the cable with the largest share of its window
+  bool fits = true;                // every cable's peak (peaks.following) within its window
+};
+
 struct MoveReport {
-  // kOk, or why the move is refused: kSlackCable (tensions.worst_cable, worst_time), kSpeedLimit or
-  // kAccelerationLimit (violation), or the plan's or the generator's own status.
+  // kOk, or why the move is refused: kSpeedLimit or kAccelerationLimit (violation), kFollowingError
+  // (following), kSlackCable (tensions.worst_cable, worst_time), or the plan's or the generator's own
+  // status. Every check runs over the whole move whichever refuses it, so each reason is in the report.
   Status status = Status::kOk;
   TensionPrediction tensions;
   LimitViolation violation;
+  FollowingPrediction following;
   StepPeaks peaks;  // per cable, over the whole move as checked
 };
 

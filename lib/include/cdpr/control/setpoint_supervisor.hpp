@@ -24,10 +24,12 @@ struct LimitViolation {
   double at = 0.0;     // s into the move
 };
 
-// Peaks over everything checked since the last reset (|rate|, |acceleration|, and when).
+// Peaks over everything checked since the last reset (|rate|, |acceleration|, and when), and the
+// following error the master will see: |l_k - l_{k-kFollowingLagPeriods}| (bus/winch_map.hpp).
 struct StepPeaks {
   double rate[kMaxCables] = {}, rate_at[kMaxCables] = {};
   double accel[kMaxCables] = {}, accel_at[kMaxCables] = {};
+  double following[kMaxCables] = {}, following_at[kMaxCables] = {};
 };
 
 class SetpointSupervisor {
@@ -49,6 +51,8 @@ class SetpointSupervisor {
   void commit(const double* lengths, const double* rate, const double* accel, double at);
   SetpointLimits limits_;
   double length_[kMaxCables] = {}, rate_[kMaxCables] = {};
+  double history_[bus::kFollowingLagPeriods][kMaxCables] = {};  // the last lengths, a ring (oldest at next_)
+  int next_ = 0;
   StepPeaks peaks_;
 };
 

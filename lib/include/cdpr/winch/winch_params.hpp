@@ -16,9 +16,10 @@ struct WinchParams {
   int counts_per_rev = 4096;   // encoder counts per motor turn
   int sign = 1;                // +1: positive counts lengthen the cable
   double length_offset = 0.0;  // m, cable length at zero counts
-  // m: |target − actual| beyond this is a fault (a blocked winch). A CSP drive trails its newest target
-  // by about 2 v T (it interpolates over one period, reported one period late): 5.6 mm at 1.4 m/s, 500 Hz.
-  double following_error = 0.02;
+  // m: |target − actual| beyond this is a fault (a blocked winch). 0: not set (the robot file has no
+  // `following_error`): the window follows from the winch's speed limit and the control period
+  // (bus::following_window, docs/control-and-bus.md "The following-error window").
+  double following_error = 0.0;
   // What the drive does by itself, written by the master at bring-up (CiA 402): on a quick stop
   // (0x605A) and on a fault, a lost master included (0x605E; 0x6007 = 1 makes the loss a fault).
   // Both ramps are the quick-stop deceleration 0x6085, the winch's acceleration limit in counts/s².

@@ -19,8 +19,8 @@ namespace cdpr::host {
 
 struct ProgramOptions {
   std::string robot_file, can_interface;
-  double rate = 1000.0;   // Hz: SYNC and control (the period: control::control_period_us)
-  double duration = 0.0;  // s (0: until the goals are done, or a signal / SHUTDOWN)
+  double rate = kDefaultControlRate;  // Hz: SYNC and control (the period: control::control_period_us)
+  double duration = 0.0;              // s (0: until the goals are done, or a signal / SHUTDOWN)
   std::vector<double> from;
   std::vector<std::vector<double>> to_groups;
   std::vector<std::string> controlled;  // --controlled (empty: the robot's default), as cdpr plan reads it
@@ -36,8 +36,8 @@ struct ProgramOptions {
 
 // What differs between the programs in the shared options: defaults and help.
 struct ProgramTraits {
-  double rate = 1000.0;    // Hz, the default --rate
-  double min_rate = 50.0;  // Hz
+  double rate = kDefaultControlRate;  // Hz, the default --rate
+  double min_rate = 50.0;             // Hz
   const char* prefix = "CDPR_SIM_";
   bool from_required = false;
   bool simulation = true;  // a simulation takes unauthenticated LCM commands without --command-key
@@ -50,5 +50,9 @@ struct ProgramTraits {
 };
 
 void add_program_options(CLI::App& app, ProgramOptions& o, const ProgramTraits& traits);
+
+// The simulated drives' settings: their speed limit the winch limit (--max-cable-speed) unless
+// --drive-max-speed gives one (a drive slower than the limits its moves are checked against faults).
+SimulatedDriveSettings simulated_drive_settings(const ProgramOptions& o);
 
 }  // namespace cdpr::host

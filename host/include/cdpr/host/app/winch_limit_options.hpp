@@ -8,6 +8,9 @@
 
 namespace cdpr::host {
 
+// Hz: the SYNC / control rate every program and tool defaults to (winch-controller, cdpr-sim, tune, plan,
+// dcf): 4 drives at 1 kHz load a 1 Mbit/s bus to 90 %, over winch-controller's 70 % budget.
+inline constexpr double kDefaultControlRate = 500.0;
 inline constexpr double kDefaultMaxCableSpeed = 1.5;   // m/s of cable
 inline constexpr double kDefaultMaxCableAccel = 10.0;  // m/s² of cable (also the drives' quick-stop ramp 0x6085)
 
