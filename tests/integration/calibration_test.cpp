@@ -318,7 +318,7 @@ TEST(CalibrationOptions, AFitThatDoesNotExplainItsRecordsWritesNoRobot) {
   const test::ProgramResult r =
       test::run_program(CDPR_SIM, "--robot " + test::source_path("tests/data/user_robots/user-3cable-b.yaml") +
                                       " --from 0.2 -0.5 0.8 0 0 0 --calibrate --poses 8 --max-chi2 1e-6 --out " + out +
-                                      " --no-lcm --quiet");
+                                      " --no-lcm --quiet --rate 1000");  // at 500 Hz no mode clears the noise
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("the fit does not explain the records"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("no robot file written"), std::string::npos) << r.out;
